@@ -1,0 +1,72 @@
+//! Command-line front end. Conventions shared by every command:
+//! - `--json` prints one machine-readable JSON document on stdout instead of the human text;
+//! - exit code 0 on success, 2 on bad input (arguments, scenario or model files), 1 on an
+//!   internal error;
+//! - errors go to stderr in one or two plain sentences.
+//!
+//! Each command group lives in its own file and only translates arguments into library calls.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// An error as the CLI reports it: the exit code follows the class.
+#[derive(Debug)]
+pub enum CliError {
+    /// The user's input is wrong (exit 2).
+    Input(anyhow::Error),
+    /// Something failed inside the tool (exit 1).
+    Internal(anyhow::Error),
+}
+
+impl CliError {
+    pub fn input(e: impl Into<anyhow::Error>) -> Self {
+        CliError::Input(e.into())
+    }
+    pub fn internal(e: impl Into<anyhow::Error>) -> Self {
+        CliError::Internal(e.into())
+    }
+}
+
+pub type CliResult = Result<(), CliError>;
+
+/// Print `value` as pretty JSON when `json` is set, otherwise the human text.
+pub fn emit<T: serde::Serialize>(json: bool, value: &T, human: impl FnOnce() -> String) -> CliResult {
+    if json {
+        let s = serde_json::to_string_pretty(value).map_err(CliError::internal)?;
+        println!("{s}");
+    } else {
+        print!("{}", human());
+    }
+    Ok(())
+}
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "deltatwin",
+    version,
+    about = "Digital twin of the PoliMi linear delta shaker (foot-transmitted vibration)",
+    long_about = None
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {}
+
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    let result: CliResult = match cli.command {};
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(CliError::Input(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+        Err(CliError::Internal(e)) => {
+            eprintln!("internal error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}

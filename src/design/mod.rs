@@ -1,0 +1,1 @@
+//! design (to be written)

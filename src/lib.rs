@@ -1,0 +1,37 @@
+//! # deltatwin
+//!
+//! A physics-simulation digital twin of the linear delta shaker built at Politecnico di Milano
+//! to study foot-transmitted vibration in standing workers (the dissertation in `shared/seed`).
+//!
+//! Module map (each module's doc says what it owns, what it may use and which thesis sections
+//! it implements):
+//!
+//! | module | owns |
+//! |---|---|
+//! | [`kinematics`] | geometry, IK, FK, Jacobian, ICN, workspace checks (2.1.1) |
+//! | [`design`] | dimension synthesis, normalised atlas, drive-train sizing, bearings (2.1, 2.2) |
+//! | [`model`] | URDF + parameter-file loading and validation (2.2, 2.3) |
+//! | [`sim`] | the rapier3d-f64 world, actuators, trajectory, sensors (2.2, 3.x) |
+//! | [`body`] | payload models: rigid, 2-DOF body, 7-DOF foot-ankle (Ch. IV) |
+//! | [`signal`] | excitation signals and drive compensation (2.2, 3.1, 3.2) |
+//! | [`analysis`] | spectra, H1, coherence, harmonics, RMS, crosstalk (3.1, 3.2) |
+//! | [`scenario`] | scenario file schema and validation |
+//! | [`record`] | Rerun `.rrd` logging |
+//! | [`report`] | JSON / CSV / PNG results |
+//! | [`study`] | what-if sweeps over variants (3.1.3, 4.5) |
+//!
+//! Rules: `kinematics`, `signal`, `analysis` and `body` are pure math (nalgebra) and know nothing
+//! of rapier or rerun; `sim` is the only module that talks to rapier; `record` the only one that
+//! talks to rerun; the binary only parses arguments and calls the library. SI units everywhere.
+
+pub mod analysis;
+pub mod body;
+pub mod design;
+pub mod kinematics;
+pub mod model;
+pub mod record;
+pub mod report;
+pub mod scenario;
+pub mod signal;
+pub mod sim;
+pub mod study;

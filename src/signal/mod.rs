@@ -1,0 +1,1 @@
+//! signal (to be written)
