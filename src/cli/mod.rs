@@ -6,6 +6,9 @@
 //!
 //! Each command group lives in its own file and only translates arguments into library calls.
 
+mod design;
+mod model;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -30,7 +33,11 @@ impl CliError {
 pub type CliResult = Result<(), CliError>;
 
 /// Print `value` as pretty JSON when `json` is set, otherwise the human text.
-pub fn emit<T: serde::Serialize>(json: bool, value: &T, human: impl FnOnce() -> String) -> CliResult {
+pub fn emit<T: serde::Serialize>(
+    json: bool,
+    value: &T,
+    human: impl FnOnce() -> String,
+) -> CliResult {
     if json {
         let s = serde_json::to_string_pretty(value).map_err(CliError::internal)?;
         println!("{s}");
@@ -53,11 +60,19 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-pub enum Command {}
+pub enum Command {
+    /// Dimension synthesis (2.1.1), drive-train sizing (eq 2.47), bearing checks (eq 2.48).
+    Design(design::DesignArgs),
+    /// Machine model tools.
+    Model(model::ModelArgs),
+}
 
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
-    let result: CliResult = match cli.command {};
+    let result: CliResult = match cli.command {
+        Command::Design(a) => design::run(a),
+        Command::Model(a) => model::run(a),
+    };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(CliError::Input(e)) => {

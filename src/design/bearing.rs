@@ -1,0 +1,152 @@
+//! Bearing checks of the cardan joints, thesis 2.2 (Tables 5–6, eq 2.48).
+//!
+//! Equivalent static load `P0 = 0.5 Fr + Y0 Fa` (eq 2.48) and equivalent dynamic load
+//! `P = Fr` when `Fa/Fr ≤ e`, else `P = X Fr + Y1 Fa`. Loads per bearing follow the thesis's
+//! sharing hypotheses: the link's axial force is shared radially by the two BEP 7200 ball
+//! bearings; the cardan's radial force is shared by the two 32912 tapered bearings while the axial
+//! force acts on one only.
+
+use super::{DesignError, positive};
+use serde::{Deserialize, Serialize};
+
+/// Catalogue data of one bearing (SI units).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bearing {
+    /// Designation, e.g. "BEP 7200".
+    pub designation: String,
+    pub bore_m: f64,
+    pub outer_diameter_m: f64,
+    pub width_m: f64,
+    /// Basic dynamic load rating, N.
+    pub dynamic_rating_n: f64,
+    /// Basic static load rating, N.
+    pub static_rating_n: f64,
+    /// Limit of Fa/Fr below which `P = Fr`.
+    pub e: f64,
+    pub y0: f64,
+    pub y1: f64,
+    /// Radial factor X of `P = X Fr + Y1 Fa` when `Fa/Fr > e` (catalogue; see the model file).
+    pub x: f64,
+}
+
+/// Forces on one bearing, N.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BearingLoad {
+    pub radial_n: f64,
+    pub axial_n: f64,
+}
+
+/// Result of a bearing check.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BearingCheck {
+    pub designation: String,
+    pub load: BearingLoad,
+    /// Eq 2.48, N.
+    pub static_equivalent_n: f64,
+    /// N.
+    pub dynamic_equivalent_n: f64,
+    /// `C0 / P0`.
+    pub static_safety: f64,
+    /// `C / P`.
+    pub dynamic_safety: f64,
+}
+
+impl Bearing {
+    /// Check one bearing under `load` (eq 2.48 and the dynamic equivalent load).
+    pub fn check(&self, load: BearingLoad) -> Result<BearingCheck, DesignError> {
+        positive("static_rating_n", self.static_rating_n)?;
+        positive("dynamic_rating_n", self.dynamic_rating_n)?;
+        for (name, v) in [("radial_n", load.radial_n), ("axial_n", load.axial_n)] {
+            if !v.is_finite() || v < 0.0 {
+                return Err(DesignError::InvalidParameter {
+                    name,
+                    value: v,
+                    expected: "a finite force ≥ 0 N",
+                });
+            }
+        }
+        let p0 = 0.5 * load.radial_n + self.y0 * load.axial_n;
+        let p = if load.radial_n > 0.0 && load.axial_n / load.radial_n <= self.e {
+            load.radial_n
+        } else {
+            self.x * load.radial_n + self.y1 * load.axial_n
+        };
+        Ok(BearingCheck {
+            designation: self.designation.clone(),
+            load,
+            static_equivalent_n: p0,
+            dynamic_equivalent_n: p,
+            static_safety: self.static_rating_n / p0,
+            dynamic_safety: self.dynamic_rating_n / p,
+        })
+    }
+}
+
+/// Loads per BEP 7200 from the link axial force (shared radially by two bearings, no axial load).
+pub fn ball_bearing_load(link_axial_force_n: f64) -> BearingLoad {
+    BearingLoad {
+        radial_n: 0.5 * link_axial_force_n,
+        axial_n: 0.0,
+    }
+}
+
+/// Loads per 32912 from the cardan radial and axial forces (radial shared by two, axial on one).
+pub fn tapered_bearing_load(cardan_radial_n: f64, cardan_axial_n: f64) -> BearingLoad {
+    BearingLoad {
+        radial_n: 0.5 * cardan_radial_n,
+        axial_n: cardan_axial_n,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bep7200() -> Bearing {
+        Bearing {
+            designation: "BEP 7200".into(),
+            bore_m: 0.010,
+            outer_diameter_m: 0.030,
+            width_m: 0.009,
+            dynamic_rating_n: 7020.0,
+            static_rating_n: 3350.0,
+            e: 1.14,
+            y0: 0.52,
+            y1: 0.55,
+            x: 0.35,
+        }
+    }
+
+    #[test]
+    fn thesis_ball_bearing_static_load_is_0_93_kn() {
+        let c = bep7200().check(ball_bearing_load(3700.0)).unwrap();
+        assert!((c.static_equivalent_n - 925.0).abs() < 1e-9);
+        // Thesis: equivalent dynamic load 1.85 kN, 3.8 times below C.
+        assert!((c.dynamic_equivalent_n - 1850.0).abs() < 1e-9);
+        assert!((c.dynamic_safety - 3.8).abs() < 0.05);
+    }
+
+    #[test]
+    fn axial_load_above_e_switches_to_the_combined_formula() {
+        let c = bep7200()
+            .check(BearingLoad {
+                radial_n: 100.0,
+                axial_n: 200.0,
+            })
+            .unwrap();
+        assert!((c.dynamic_equivalent_n - (0.35 * 100.0 + 0.55 * 200.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn negative_force_is_rejected() {
+        assert!(
+            bep7200()
+                .check(BearingLoad {
+                    radial_n: -1.0,
+                    axial_n: 0.0
+                })
+                .is_err()
+        );
+    }
+}

@@ -1,0 +1,188 @@
+//! Drive-train sizing, thesis 2.2, eq 2.47.
+//!
+//! Each actuator is a servomotor, a coupling and a ball screw. Rotary inertia is reflected to the
+//! slider through the screw lead `p` (m/rev): `m_refl = J_s (2π/p)²`. The largest vertical
+//! acceleration the drive can give a translating mass `M` per actuator against gravity is
+//! `A = (2π T_max − p M g) / (p (J_s (2π/p)² + M))` (eq 2.47), with `M` = total translating
+//! mass / 3 and `J_s` = motor + screw (a solid steel cylinder) + coupling.
+
+use super::{DesignError, positive};
+use serde::{Deserialize, Serialize};
+
+/// Standard gravity, m/s².
+pub const G_MPS2: f64 = 9.806_65;
+
+/// One actuator's drive train (catalogue data; see `models/delta_shaker.toml` for sources).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveTrain {
+    /// Motor rotor inertia (with brake), kg·m².
+    pub motor_inertia_kgm2: f64,
+    /// Coupling inertia, kg·m².
+    pub coupling_inertia_kgm2: f64,
+    /// Screw nominal diameter, m.
+    pub screw_diameter_m: f64,
+    /// Screw shaft length taken as a solid cylinder, m.
+    pub screw_length_m: f64,
+    /// Screw material density, kg/m³.
+    pub screw_density_kgpm3: f64,
+    /// Screw lead (advance per revolution), m.
+    pub lead_m: f64,
+    /// Motor nominal (continuous) torque, N·m.
+    pub nominal_torque_nm: f64,
+    /// Motor peak (momentary) torque, N·m.
+    pub peak_torque_nm: f64,
+    /// Motor nominal speed, rpm.
+    pub nominal_speed_rpm: f64,
+}
+
+/// What eq 2.47 gives for a drive train and a translating mass.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DriveSizing {
+    /// Screw inertia as a solid cylinder, kg·m².
+    pub screw_inertia_kgm2: f64,
+    /// `J_s` = motor + screw + coupling, kg·m².
+    pub rotary_inertia_kgm2: f64,
+    /// `J_s (2π/p)²`, the rotary inertia seen at the slider, kg.
+    pub reflected_mass_kg: f64,
+    /// Total translating mass (platform, carriages, links, payload), kg.
+    pub translating_mass_kg: f64,
+    /// `M` = translating mass / 3, kg.
+    pub mass_per_actuator_kg: f64,
+    /// Eq 2.47 with the peak torque, m/s².
+    pub max_vertical_accel_mps2: f64,
+    /// Eq 2.47 with the nominal torque, m/s².
+    pub nominal_vertical_accel_mps2: f64,
+    /// Continuous slider force from the nominal torque, `2π T_n / p`, N.
+    pub nominal_force_n: f64,
+    /// Peak slider force from the peak torque, N.
+    pub peak_force_n: f64,
+    /// Slider speed at nominal motor speed, m/s.
+    pub nominal_speed_mps: f64,
+}
+
+impl DriveTrain {
+    /// Validate every field (finite, positive).
+    pub fn validate(&self) -> Result<(), DesignError> {
+        positive("motor_inertia_kgm2", self.motor_inertia_kgm2)?;
+        positive("coupling_inertia_kgm2", self.coupling_inertia_kgm2)?;
+        positive("screw_diameter_m", self.screw_diameter_m)?;
+        positive("screw_length_m", self.screw_length_m)?;
+        positive("screw_density_kgpm3", self.screw_density_kgpm3)?;
+        positive("lead_m", self.lead_m)?;
+        positive("nominal_torque_nm", self.nominal_torque_nm)?;
+        positive("peak_torque_nm", self.peak_torque_nm)?;
+        positive("nominal_speed_rpm", self.nominal_speed_rpm)?;
+        Ok(())
+    }
+
+    /// Solid-cylinder screw inertia `½ m r²`, kg·m².
+    pub fn screw_inertia_kgm2(&self) -> f64 {
+        let r = 0.5 * self.screw_diameter_m;
+        let m = std::f64::consts::PI * r * r * self.screw_length_m * self.screw_density_kgpm3;
+        0.5 * m * r * r
+    }
+
+    /// `J_s`, kg·m².
+    pub fn rotary_inertia_kgm2(&self) -> f64 {
+        self.motor_inertia_kgm2 + self.coupling_inertia_kgm2 + self.screw_inertia_kgm2()
+    }
+
+    /// Transmission ratio `2π/p`, rad/m.
+    pub fn ratio_rad_per_m(&self) -> f64 {
+        2.0 * std::f64::consts::PI / self.lead_m
+    }
+
+    /// Rotary inertia reflected to the slider, kg.
+    pub fn reflected_mass_kg(&self) -> f64 {
+        self.rotary_inertia_kgm2() * self.ratio_rad_per_m().powi(2)
+    }
+
+    /// Slider force from a motor torque, N (ideal screw).
+    pub fn force_from_torque_n(&self, torque_nm: f64) -> f64 {
+        torque_nm * self.ratio_rad_per_m()
+    }
+
+    /// Eq 2.47 for a given motor torque and mass per actuator, m/s².
+    pub fn vertical_accel_mps2(&self, torque_nm: f64, mass_per_actuator_kg: f64) -> f64 {
+        let p = self.lead_m;
+        let two_pi = 2.0 * std::f64::consts::PI;
+        (two_pi * torque_nm - p * mass_per_actuator_kg * G_MPS2)
+            / (p * (self.reflected_mass_kg() + mass_per_actuator_kg))
+    }
+
+    /// Size the drive for a total translating mass (kg), eq 2.47.
+    pub fn size(&self, translating_mass_kg: f64) -> Result<DriveSizing, DesignError> {
+        self.validate()?;
+        positive("translating_mass_kg", translating_mass_kg)?;
+        let m = translating_mass_kg / 3.0;
+        Ok(DriveSizing {
+            screw_inertia_kgm2: self.screw_inertia_kgm2(),
+            rotary_inertia_kgm2: self.rotary_inertia_kgm2(),
+            reflected_mass_kg: self.reflected_mass_kg(),
+            translating_mass_kg,
+            mass_per_actuator_kg: m,
+            max_vertical_accel_mps2: self.vertical_accel_mps2(self.peak_torque_nm, m),
+            nominal_vertical_accel_mps2: self.vertical_accel_mps2(self.nominal_torque_nm, m),
+            nominal_force_n: self.force_from_torque_n(self.nominal_torque_nm),
+            peak_force_n: self.force_from_torque_n(self.peak_torque_nm),
+            nominal_speed_mps: self.nominal_speed_rpm / 60.0 * self.lead_m,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn drive() -> DriveTrain {
+        DriveTrain {
+            motor_inertia_kgm2: 7.31e-3,
+            coupling_inertia_kgm2: 1.04e-4,
+            screw_diameter_m: 0.032,
+            screw_length_m: 0.4,
+            screw_density_kgpm3: 7860.0,
+            lead_m: 0.032,
+            nominal_torque_nm: 28.7,
+            peak_torque_nm: 71.6,
+            nominal_speed_rpm: 1000.0,
+        }
+    }
+
+    #[test]
+    fn eq_2_47_balances_gravity_and_inertia() {
+        let d = drive();
+        let m = 77.0;
+        let a = d.vertical_accel_mps2(d.peak_torque_nm, m);
+        // Newton at the slider: F = (m_refl + M) A + M g, with F = 2π T / p.
+        let f = d.force_from_torque_n(d.peak_torque_nm);
+        let lhs = (d.reflected_mass_kg() + m) * a + m * G_MPS2;
+        assert!((f - lhs).abs() < 1e-9 * f);
+    }
+
+    #[test]
+    fn screw_inertia_is_half_m_r_squared() {
+        let d = drive();
+        let m = std::f64::consts::PI * 0.016f64.powi(2) * 0.4 * 7860.0;
+        assert!((d.screw_inertia_kgm2() - 0.5 * m * 0.016f64.powi(2)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn heavier_payload_lowers_the_acceleration() {
+        let d = drive();
+        let a1 = d.size(32.0).unwrap().max_vertical_accel_mps2;
+        let a2 = d.size(232.0).unwrap().max_vertical_accel_mps2;
+        assert!(a2 < a1 && a2 > 0.0);
+    }
+
+    #[test]
+    fn negative_mass_is_rejected_by_name() {
+        assert!(matches!(
+            drive().size(-1.0),
+            Err(DesignError::InvalidParameter {
+                name: "translating_mass_kg",
+                ..
+            })
+        ));
+    }
+}

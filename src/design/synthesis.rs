@@ -1,0 +1,158 @@
+//! Dimension synthesis by exhaustive grid search, thesis 2.1.1 (Fig. 12).
+//!
+//! For every link length `L` and base radius `s` of the grid (platform radius `b` fixed), the
+//! inverse condition number is evaluated at every point of the horizontal working square. A pair
+//! with an unreachable point ("imaginary value") is discarded; of the rest, those with
+//! `Cmax > cmax_min` and `Cmin > cmin_min` are feasible, and the "smaller dimensions" pair is the
+//! one with the smallest `L + s` (ties: smaller `s`). The thesis finds L = 215 mm, s = 420 mm with
+//! Cmin 0.55, Cmax 0.91.
+
+use super::{DesignError, inclusive_range, positive};
+use crate::kinematics::{Geometry, WorkArea, icn_extremes};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// The search grid and thresholds (SI units).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SynthesisSpec {
+    pub link_from_m: f64,
+    pub link_to_m: f64,
+    pub link_step_m: f64,
+    pub base_from_m: f64,
+    pub base_to_m: f64,
+    pub base_step_m: f64,
+    pub platform_radius_m: f64,
+    pub area: WorkArea,
+    /// Required: Cmax strictly above this.
+    pub cmax_min: f64,
+    /// Required: Cmin strictly above this.
+    pub cmin_min: f64,
+}
+
+impl SynthesisSpec {
+    /// The grid of thesis 2.1.1: L 150–250 mm step 5, s 250–500 mm step 10, b = 250 mm,
+    /// ±20 mm square at 1 mm, Cmax > 0.9, Cmin > 0.55.
+    pub fn thesis() -> Self {
+        Self {
+            link_from_m: 0.150,
+            link_to_m: 0.250,
+            link_step_m: 0.005,
+            base_from_m: 0.250,
+            base_to_m: 0.500,
+            base_step_m: 0.010,
+            platform_radius_m: 0.250,
+            area: WorkArea {
+                half_x_m: 0.020,
+                half_y_m: 0.020,
+                step_m: 0.001,
+            },
+            cmax_min: 0.9,
+            cmin_min: 0.55,
+        }
+    }
+}
+
+/// One evaluated (L, s) pair.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SynthesisPair {
+    pub link_length_m: f64,
+    pub base_radius_m: f64,
+    /// Minimum ICN over the working area.
+    pub cmin: f64,
+    /// Maximum ICN over the working area.
+    pub cmax: f64,
+}
+
+/// The outcome of a grid search.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SynthesisResult {
+    pub spec: SynthesisSpec,
+    /// Pairs evaluated (reachable or not).
+    pub pairs_total: usize,
+    /// Pairs discarded for an unreachable point in the working area.
+    pub pairs_unreachable: usize,
+    /// Pairs meeting both thresholds, sorted by `L + s`, then `s`.
+    pub feasible: Vec<SynthesisPair>,
+    /// The smallest feasible pair, if any.
+    pub choice: Option<SynthesisPair>,
+}
+
+/// Run the grid search of 2.1.1 (parallel over pairs; the result does not depend on the number
+/// of threads because every pair is evaluated independently and the list is sorted).
+pub fn synthesize(spec: &SynthesisSpec) -> Result<SynthesisResult, DesignError> {
+    positive("platform_radius", spec.platform_radius_m)?;
+    positive("area.step", spec.area.step_m)?;
+    let links = inclusive_range("link", spec.link_from_m, spec.link_to_m, spec.link_step_m)?;
+    let bases = inclusive_range("base", spec.base_from_m, spec.base_to_m, spec.base_step_m)?;
+    let combos: Vec<(f64, f64)> = links
+        .iter()
+        .flat_map(|&l| bases.iter().map(move |&s| (l, s)))
+        .collect();
+    let evaluated: Vec<Option<SynthesisPair>> = combos
+        .par_iter()
+        .map(|&(l, s)| {
+            let g = Geometry::new(s, spec.platform_radius_m, l).ok()?;
+            let (cmin, cmax) = icn_extremes(&g, &spec.area)?;
+            Some(SynthesisPair {
+                link_length_m: l,
+                base_radius_m: s,
+                cmin,
+                cmax,
+            })
+        })
+        .collect();
+    let pairs_unreachable = evaluated.iter().filter(|e| e.is_none()).count();
+    let mut feasible: Vec<SynthesisPair> = evaluated
+        .into_iter()
+        .flatten()
+        .filter(|p| p.cmax > spec.cmax_min && p.cmin > spec.cmin_min)
+        .collect();
+    feasible.sort_by(|a, b| {
+        (a.link_length_m + a.base_radius_m)
+            .total_cmp(&(b.link_length_m + b.base_radius_m))
+            .then(a.base_radius_m.total_cmp(&b.base_radius_m))
+    });
+    Ok(SynthesisResult {
+        spec: *spec,
+        pairs_total: combos.len(),
+        pairs_unreachable,
+        choice: feasible.first().copied(),
+        feasible,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thesis_grid_search_chooses_215_420() {
+        let r = synthesize(&SynthesisSpec::thesis()).unwrap();
+        let c = r.choice.expect("a feasible pair");
+        assert!((c.link_length_m - 0.215).abs() < 1e-12);
+        assert!((c.base_radius_m - 0.420).abs() < 1e-12);
+        assert!((c.cmin - 0.55).abs() < 0.005 && (c.cmax - 0.91).abs() < 0.005);
+        assert_eq!(r.pairs_total, 21 * 26);
+        // Every feasible pair really meets the thresholds.
+        assert!(r.feasible.iter().all(|p| p.cmin > 0.55 && p.cmax > 0.9));
+    }
+
+    #[test]
+    fn stricter_threshold_moves_the_choice_to_larger_dimensions() {
+        let mut spec = SynthesisSpec::thesis();
+        spec.cmin_min = 0.59;
+        let c = synthesize(&spec).unwrap().choice.unwrap();
+        assert!(c.link_length_m + c.base_radius_m > 0.215 + 0.420);
+        assert!(c.cmin > 0.59);
+    }
+
+    #[test]
+    fn malformed_range_is_a_typed_error() {
+        let mut spec = SynthesisSpec::thesis();
+        spec.link_step_m = 0.0;
+        assert!(matches!(
+            synthesize(&spec),
+            Err(DesignError::BadRange { name: "link", .. })
+        ));
+    }
+}
