@@ -1,1 +1,214 @@
-//! report (to be written)
+//! Results a person or a program reads: JSON documents, CSV tables, thesis-comparison tables
+//! (markdown), PNG plots ([`plot`] when present).
+//!
+//! Owns the output formats and atomic writing: every file is written to a temporary file in the
+//! target directory and renamed into place, so an interrupted run never leaves a half-written
+//! report. May use serde/serde_json and plotters; knows nothing of rapier or rerun.
+
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Errors of report writing. Each names the file.
+#[derive(Debug, Error)]
+pub enum ReportError {
+    #[error("cannot write {path}: {message}")]
+    Write { path: PathBuf, message: String },
+    #[error("table `{table}`: row {row} has {found} cells, the header has {expected}")]
+    Ragged {
+        table: String,
+        row: usize,
+        found: usize,
+        expected: usize,
+    },
+}
+
+fn werr(path: &Path, e: impl std::fmt::Display) -> ReportError {
+    ReportError::Write {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// Write `bytes` to `path` atomically: a temporary file in the same directory, fsync, rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| werr(path, e))?;
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| werr(path, e))?;
+    tmp.write_all(bytes).map_err(|e| werr(path, e))?;
+    tmp.as_file().sync_all().map_err(|e| werr(path, e))?;
+    tmp.persist(path).map_err(|e| werr(path, e.error))?;
+    Ok(())
+}
+
+/// Write a value as pretty JSON, atomically.
+pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), ReportError> {
+    let s = serde_json::to_string_pretty(value).map_err(|e| werr(path, e))?;
+    write_atomic(path, s.as_bytes())
+}
+
+/// A table of strings with a header: written as CSV or shown as markdown.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Table {
+    pub name: String,
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    pub fn new(name: &str, header: &[&str]) -> Self {
+        Self {
+            name: name.into(),
+            header: header.iter().map(|s| s.to_string()).collect(),
+            rows: Vec::new(),
+        }
+    }
+
+    /// Append a row (cells already formatted).
+    pub fn push(&mut self, row: Vec<String>) -> Result<(), ReportError> {
+        if row.len() != self.header.len() {
+            return Err(ReportError::Ragged {
+                table: self.name.clone(),
+                row: self.rows.len(),
+                found: row.len(),
+                expected: self.header.len(),
+            });
+        }
+        self.rows.push(row);
+        Ok(())
+    }
+
+    fn csv_cell(c: &str) -> String {
+        if c.contains([',', '"', '\n']) {
+            format!("\"{}\"", c.replace('"', "\"\""))
+        } else {
+            c.to_string()
+        }
+    }
+
+    /// RFC 4180 CSV.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::new();
+        for row in std::iter::once(&self.header).chain(self.rows.iter()) {
+            let cells: Vec<String> = row.iter().map(|c| Self::csv_cell(c)).collect();
+            s += &cells.join(",");
+            s += "\n";
+        }
+        s
+    }
+
+    /// GitHub-flavoured markdown.
+    pub fn to_markdown(&self) -> String {
+        let mut s = format!("| {} |\n|", self.header.join(" | "));
+        for _ in &self.header {
+            s += "---|";
+        }
+        s += "\n";
+        for r in &self.rows {
+            s += &format!("| {} |\n", r.join(" | "));
+        }
+        s
+    }
+}
+
+/// Columns of numbers (e.g. a spectrum: frequency and moduli) as CSV.
+pub fn columns_csv(header: &[&str], columns: &[&[f64]]) -> String {
+    let n = columns.iter().map(|c| c.len()).max().unwrap_or(0);
+    let mut s = header.join(",") + "\n";
+    for i in 0..n {
+        let row: Vec<String> = columns
+            .iter()
+            .map(|c| c.get(i).map_or(String::new(), |v| format!("{v:.9e}")))
+            .collect();
+        s += &row.join(",");
+        s += "\n";
+    }
+    s
+}
+
+/// One row of a thesis comparison: what the thesis says, what the twin gives, and whether it
+/// is inside the stated tolerance.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Comparison {
+    pub quantity: String,
+    pub unit: String,
+    pub thesis: f64,
+    pub twin: f64,
+    /// Absolute tolerance in `unit`; `None` means "reported, not claimed".
+    pub tolerance: Option<f64>,
+}
+
+impl Comparison {
+    pub fn within(&self) -> Option<bool> {
+        self.tolerance.map(|t| (self.twin - self.thesis).abs() <= t)
+    }
+}
+
+/// A markdown table of comparisons.
+pub fn comparisons_markdown(title: &str, rows: &[Comparison]) -> String {
+    let mut t = Table::new(
+        title,
+        &["quantity", "thesis", "twin", "tolerance", "status"],
+    );
+    for c in rows {
+        let status = match c.within() {
+            Some(true) => "within",
+            Some(false) => "outside",
+            None => "reported",
+        };
+        let tol = c
+            .tolerance
+            .map_or("—".into(), |t| format!("±{t} {}", c.unit));
+        // Cannot fail: five cells for five columns.
+        let _ = t.push(vec![
+            c.quantity.clone(),
+            format!("{} {}", c.thesis, c.unit),
+            format!("{:.4} {}", c.twin, c.unit),
+            tol,
+            status.into(),
+        ]);
+    }
+    format!("## {title}\n\n{}", t.to_markdown())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atomic_write_replaces_the_file_whole() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("sub/r.json");
+        write_json(&p, &serde_json::json!({"a": 1})).unwrap();
+        write_json(&p, &serde_json::json!({"a": 2})).unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&p).unwrap()).unwrap();
+        assert_eq!(v["a"], 2);
+        // No temporary files left behind.
+        assert_eq!(std::fs::read_dir(p.parent().unwrap()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn csv_quotes_what_needs_quoting() {
+        let mut t = Table::new("t", &["a", "b"]);
+        t.push(vec!["1,5".into(), "say \"hi\"".into()]).unwrap();
+        assert_eq!(t.to_csv(), "a,b\n\"1,5\",\"say \"\"hi\"\"\"\n");
+        assert!(t.push(vec!["x".into()]).is_err());
+    }
+
+    #[test]
+    fn comparison_status() {
+        let c = Comparison {
+            quantity: "x".into(),
+            unit: "N".into(),
+            thesis: 955.0,
+            twin: 950.0,
+            tolerance: Some(10.0),
+        };
+        assert_eq!(c.within(), Some(true));
+        assert!(comparisons_markdown("T", &[c]).contains("within"));
+    }
+}
