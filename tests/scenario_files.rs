@@ -1,0 +1,99 @@
+//! Every shipped scenario is valid, and bad scenarios are refused before anything runs.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_deltatwin"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn every_shipped_scenario_checks() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let out = run(&["check", p.to_str().unwrap(), "--json"]);
+            assert!(
+                out.status.success(),
+                "{}: {}",
+                p.display(),
+                String::from_utf8_lossy(&out.stderr)
+            );
+            n += 1;
+        }
+    }
+    assert!(n >= 20, "expected the thesis scenarios, found {n}");
+}
+
+fn refused_with(edit: impl Fn(String) -> String, needles: &[&str]) {
+    let src = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pseudo_random_3axis_unloaded.toml"),
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    // Keep the relative model path valid.
+    let p = dir.path().join("s.toml");
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/delta_shaker.toml");
+    let text = edit(src).replace(
+        "\"../models/delta_shaker.toml\"",
+        &format!("{:?}", model.to_str().unwrap()),
+    );
+    std::fs::write(&p, text).unwrap();
+    let out = run(&["check", p.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&out.stderr);
+    for n in needles {
+        assert!(e.contains(n), "`{n}` not in: {e}");
+    }
+}
+
+#[test]
+fn regression_unknown_key_names_key_and_line() {
+    refused_with(
+        |s| s.replace("rms_mps2 = 1.0", "rms = 1.0"),
+        &["rms", "line"],
+    );
+}
+
+#[test]
+fn regression_wrong_type_names_the_key() {
+    refused_with(
+        |s| s.replace("duration_s = 120.0", "duration_s = \"two minutes\""),
+        &["duration_s", "line"],
+    );
+}
+
+#[test]
+fn regression_negative_duration_names_key_and_value() {
+    refused_with(
+        |s| s.replace("duration_s = 120.0", "duration_s = -5.0"),
+        &["excitation.duration_s", "-5"],
+    );
+}
+
+#[test]
+fn regression_band_above_nyquist_is_refused() {
+    refused_with(
+        |s| {
+            s.replace(
+                "band_hz = [1.0, 100.0]\nduration",
+                "band_hz = [1.0, 700.0]\nduration",
+            )
+        },
+        &["excitation.band_hz", "Nyquist"],
+    );
+}
+
+#[test]
+fn regression_unknown_excitation_kind_lists_the_kinds() {
+    refused_with(
+        |s| s.replace("kind = \"multisine\"", "kind = \"chirp\""),
+        &["excitation.kind", "chirp", "stepped_sine"],
+    );
+}
