@@ -95,15 +95,15 @@ fn spectra_match_a_naive_dft_oracle() {
         assert!(e < 1e-12, "linear spectrum vs naive DFT, seg {seg}: {e:e}");
         let cs = analysis::csd(&x, &y, fs, &avg).unwrap();
         let scale = pxy.iter().map(|c| c.norm()).fold(0.0, f64::max) * fold(1) / (m * fs * sw2);
-        for k in 0..bins {
-            let o = pxy[k] * (fold(k) / (m * fs * sw2));
+        for (k, (got, sum)) in cs.pxy.iter().zip(&pxy).enumerate() {
+            let o = sum * (fold(k) / (m * fs * sw2));
             assert!(
-                (cs.pxy[k] - o).norm() < 1e-12 * scale,
+                (got - o).norm() < 1e-12 * scale,
                 "CSD bin {k}, seg {seg}"
             );
         }
-        for k in 0..bins {
-            assert!((psd.freq_hz[k] - k as f64 * fs / seg as f64).abs() < 1e-12);
+        for (k, f) in psd.freq_hz.iter().enumerate() {
+            assert!((f - k as f64 * fs / seg as f64).abs() < 1e-12);
         }
     }
 }
