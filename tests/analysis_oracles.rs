@@ -97,10 +97,7 @@ fn spectra_match_a_naive_dft_oracle() {
         let scale = pxy.iter().map(|c| c.norm()).fold(0.0, f64::max) * fold(1) / (m * fs * sw2);
         for (k, (got, sum)) in cs.pxy.iter().zip(&pxy).enumerate() {
             let o = sum * (fold(k) / (m * fs * sw2));
-            assert!(
-                (got - o).norm() < 1e-12 * scale,
-                "CSD bin {k}, seg {seg}"
-            );
+            assert!((got - o).norm() < 1e-12 * scale, "CSD bin {k}, seg {seg}");
         }
         for (k, f) in psd.freq_hz.iter().enumerate() {
             assert!((f - k as f64 * fs / seg as f64).abs() < 1e-12);
@@ -454,4 +451,64 @@ fn detrend_mean_removes_an_offset_from_the_psd() {
     let raw = psd_welch(&x, fs, &avg).unwrap();
     let det = psd_welch(&x, fs, &avg.with_detrend(Detrend::Mean)).unwrap();
     assert!(raw.density[0] > 1e4 * det.density[0]);
+}
+
+#[test]
+fn impact_frf_with_exponential_window_is_the_frf_with_shifted_poles() {
+    // Hammer hits (half-sine pulses, 3 ms, three strengths, plus noise after the pulse that the
+    // force window removes) on the FOH-exact 1-DOF oscillator; the exponential window on both
+    // channels makes the estimate H(iω + 1/τ).
+    let (m, fn_hz, zeta) = (2.0, 20.0, 0.05);
+    let wn = TAU * fn_hz;
+    let (k, c) = (m * wn * wn, 2.0 * zeta * m * wn);
+    let fs = 4096.0;
+    let n = 2 * 4096;
+    let tau = 0.5;
+    let noise = gaussian(21, n);
+    let mut forces = Vec::new();
+    let mut responses = Vec::new();
+    for (h, peak) in [40.0, 100.0, 70.0].into_iter().enumerate() {
+        let pulse = deltatwin::signal::half_sine_pulse(peak, 0.003, 0.01, 2.0, fs).unwrap();
+        let y = simulate_oscillator_foh(&pulse, fs, m, c, k);
+        let measured: Vec<f64> = pulse
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                p + if i as f64 / fs > 0.02 {
+                    0.5 * noise[(i + 977 * h) % n]
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        forces.push(measured);
+        responses.push(y);
+    }
+    let hits: Vec<(&[f64], &[f64])> = forces
+        .iter()
+        .zip(&responses)
+        .map(|(f, y)| (f.as_slice(), y.as_slice()))
+        .collect();
+    let w = analysis::ImpactWindows {
+        force_width_s: Some(0.015),
+        exp_tau_s: Some(tau),
+    };
+    let frf = analysis::frf_impact(&hits, fs, &w).unwrap();
+    assert_eq!(frf.segments, 3);
+    let mut max_err: f64 = 0.0;
+    for (i, &f) in frf.freq_hz.iter().enumerate() {
+        if !(1.0..=100.0).contains(&f) {
+            continue;
+        }
+        let s = Complex64::new(1.0 / tau, TAU * f);
+        let h = Complex64::new(1.0, 0.0) / (s * s * m + s * c + k);
+        max_err = max_err.max((frf.h1[i] - h).norm() / h.norm());
+        assert!(
+            frf.coherence[i] > 0.999,
+            "coherence {} at {f} Hz",
+            frf.coherence[i]
+        );
+    }
+    eprintln!("impact H1 vs H(iω + 1/τ): max relative error {max_err:.3e}");
+    assert!(max_err < 0.01, "max relative error {max_err}");
 }

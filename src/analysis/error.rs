@@ -14,6 +14,13 @@ pub enum AnalysisError {
         segment_len: usize,
         signal_len: usize,
     },
+    /// A segment given in seconds is not a whole number of samples.
+    #[error("segment of {segment_s} s at {fs_hz} Hz is {samples} samples, not a whole number")]
+    NonIntegerSegment {
+        segment_s: f64,
+        fs_hz: f64,
+        samples: f64,
+    },
     /// A segment must hold at least two samples.
     #[error("segment of {segment_len} samples is too short (need at least 2)")]
     SegmentTooShort { segment_len: usize },

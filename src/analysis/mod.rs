@@ -38,6 +38,8 @@
 //! - **Harmonics** ([`harmonics()`]): rectangular window, segments of an integer number of
 //!   fundamental periods, complex mean `X̄_k`; line peak amplitude `2 |X̄_k| / N`, phase
 //!   `arg X̄_k` in the convention `A cos(2π f τ + φ)`, `τ` = time from a segment start.
+//! - **Impact FRF** ([`frf_impact`]): per-hit raw DFTs, force × exponential window on the
+//!   force, the same exponential on the response; ratios of sums (no density scaling).
 //! - Segments start at `0, s, 2s, …` with step `s = segment_len − overlap_len`; trailing samples
 //!   that do not fill a segment are dropped (as scipy does).
 //! - Band edges are inclusive: a bin belongs to `[f_lo, f_hi]` when `f_lo <= f_k <= f_hi`
@@ -45,6 +47,7 @@
 
 pub mod error;
 pub mod harmonics;
+pub mod impact;
 pub mod metrics;
 mod serde_complex;
 pub mod spectrum;
@@ -52,6 +55,7 @@ pub mod window;
 
 pub use error::AnalysisError;
 pub use harmonics::{HarmonicLine, Harmonics, harmonics};
+pub use impact::{ImpactWindows, frf_impact};
 pub use metrics::{
     CrosstalkRow, OutOfTolerance, PhaseDifference, PhaseSummary, RmsDifference, ToleranceCheck,
     ToneFit, band_rms, crosstalk_row, mean_quadratic_error, phase_difference, rms, rms_above,

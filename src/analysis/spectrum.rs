@@ -41,6 +41,24 @@ impl Averaging {
         }
     }
 
+    /// Segments of `segment_s` seconds at `fs_hz` (must be a whole number of samples, within
+    /// 1e-9), no overlap, no detrending. The thesis settings: platform spectra (3.2.1)
+    /// `Averaging::from_seconds(1.0, 1024.0, Window::Hann)`; drive FRF (3.1.2, 12 windows of
+    /// 10 s; the window is not stated) `Averaging::from_seconds(10.0, fs, Window::Hann)`.
+    pub fn from_seconds(segment_s: f64, fs_hz: f64, window: Window) -> Result<Self, AnalysisError> {
+        check_positive("segment_s", segment_s)?;
+        check_positive("fs_hz", fs_hz)?;
+        let n = segment_s * fs_hz;
+        if (n - n.round()).abs() > 1e-9 * n.max(1.0) {
+            return Err(AnalysisError::NonIntegerSegment {
+                segment_s,
+                fs_hz,
+                samples: n,
+            });
+        }
+        Ok(Self::new(n.round() as usize, window))
+    }
+
     /// Sets the overlap, samples.
     pub fn with_overlap(mut self, overlap_len: usize) -> Self {
         self.overlap_len = overlap_len;
@@ -432,6 +450,20 @@ mod tests {
         )
         .unwrap();
         assert!((s.rms[0] - 0.3).abs() < 1e-14);
+    }
+
+    #[test]
+    fn averaging_from_seconds_converts_and_refuses_fractional_samples() {
+        assert_eq!(
+            Averaging::from_seconds(1.0, 1024.0, Window::Hann)
+                .unwrap()
+                .segment_len,
+            1024
+        );
+        assert!(matches!(
+            Averaging::from_seconds(0.1, 1000.5, Window::Hann),
+            Err(AnalysisError::NonIntegerSegment { fs_hz, .. }) if fs_hz == 1000.5
+        ));
     }
 
     #[test]
