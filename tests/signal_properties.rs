@@ -143,6 +143,11 @@ fn design_signal_peaks_are_in_the_range_the_digest_reports() {
     for (j, p) in peaks.iter_mut().enumerate() {
         p.sort_by(f64::total_cmp);
         let median = p[p.len() / 2];
+        eprintln!(
+            "design sets, axis {j}: peak position min {:.1} / median {median:.1} / max {:.1} mm",
+            p[0],
+            p[p.len() - 1]
+        );
         let (lo, hi) = if j == 2 { (20.0, 60.0) } else { (12.0, 40.0) };
         assert!(
             (lo..hi).contains(&median),
