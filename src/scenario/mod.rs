@@ -13,6 +13,8 @@
 //!
 //! Paths in a scenario are relative to the scenario file.
 
+pub mod run;
+
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use thiserror::Error;

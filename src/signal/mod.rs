@@ -32,6 +32,7 @@
 //! on the usual targets they agree to the last bit in practice, but Rust does not guarantee it.
 
 pub mod compensate;
+pub mod drive;
 pub mod error;
 pub mod integrate;
 pub mod multisine;
@@ -40,6 +41,7 @@ pub mod rng;
 pub mod sine;
 pub mod triaxial;
 
+pub use drive::DriveTrajectory;
 pub use error::SignalError;
 pub use integrate::{Integrated, integrate_detrended, integrate_periodic};
 pub use multisine::{

@@ -1,0 +1,57 @@
+//! The dissertation's reported figures that scenario runs are compared against, in one place,
+//! each with its table or section (digest §2 and §4). Units as the thesis prints them.
+
+/// Table 9: mean quadratic error of the spectrum modulus, 1–100 Hz, mm/s², X/Y/Z.
+pub const MQE_1_100_UNLOADED_MMPS2: [f64; 3] = [7.0, 11.4, 10.8];
+/// Table 9, loaded (62 kg subject).
+pub const MQE_1_100_LOADED_MMPS2: [f64; 3] = [5.3, 9.3, 8.1];
+/// 3.2.1: mean over the three axes of the MQE in 1–80 Hz, unloaded, mm/s² (± 0.5).
+pub const MQE_1_80_UNLOADED_MEAN_MMPS2: f64 = 6.9;
+/// 3.2.1: same, loaded.
+pub const MQE_1_80_LOADED_MEAN_MMPS2: f64 = 5.5;
+/// Table 10: RMS above 100 Hz, mm/s², unloaded.
+pub const RMS_ABOVE_100_UNLOADED_MMPS2: [f64; 3] = [9.8, 7.3, 8.3];
+/// Table 10, loaded.
+pub const RMS_ABOVE_100_LOADED_MMPS2: [f64; 3] = [9.9, 7.5, 8.1];
+/// Table 11: RMS, m/s² (reference 1.000), unloaded.
+pub const RMS_UNLOADED_MPS2: [f64; 3] = [1.094, 1.010, 1.049];
+/// Table 11, loaded.
+pub const RMS_LOADED_MPS2: [f64; 3] = [1.063, 1.016, 1.046];
+
+/// Tables 12–20: crosstalk, one axis driven at 1, 2, 3 m/s² RMS (1–50 Hz, no load): measured
+/// RMS on X, Y, Z, m/s². Index: `[driven axis][level − 1]`.
+pub const CROSSTALK_MPS2: [[[f64; 3]; 3]; 3] = [
+    [[0.93, 0.12, 0.37], [1.96, 0.23, 0.70], [3.05, 0.39, 1.05]],
+    [[0.19, 0.94, 0.24], [0.37, 1.97, 0.41], [0.54, 3.06, 0.66]],
+    [[0.09, 0.08, 0.98], [0.10, 0.18, 1.96], [0.11, 0.23, 2.96]],
+];
+
+/// Tables 21–23: RMS difference vs the centre reference, %, at 5, 10, 15, 20 Hz, channels
+/// X_y+, X_y−, Y_x+, Y_x−, Z_y+, Z_y−, Z_x+, Z_x−.
+pub const EDGE_FREQS_HZ: [f64; 4] = [5.0, 10.0, 15.0, 20.0];
+/// Channel names in the order of [`EDGE_DIFF_PCT`]'s columns.
+pub const EDGE_CHANNELS: [&str; 8] = [
+    "X_y+", "X_y-", "Y_x+", "Y_x-", "Z_y+", "Z_y-", "Z_x+", "Z_x-",
+];
+/// Rows follow [`EDGE_FREQS_HZ`].
+pub const EDGE_DIFF_PCT: [[f64; 8]; 4] = [
+    [9.0, 15.0, 5.0, -3.0, 2.0, -3.0, -9.0, 10.0],
+    [9.0, 14.0, 6.0, -4.0, -1.0, 3.0, -10.0, 6.0],
+    [5.0, -1.0, 4.0, -2.0, 3.0, 15.0, -8.0, 9.0],
+    [17.0, -2.0, 3.0, 5.0, 15.0, 23.0, 9.0, 5.0],
+];
+/// 3.2.2a: phase between opposite vertical edge accelerometers under horizontal drive, degrees
+/// (mean, sd); under vertical drive it stays ≤ 15°.
+pub const ROCKING_PHASE_HORIZONTAL_DEG: (f64, f64) = (150.0, 46.0);
+pub const ROCKING_PHASE_VERTICAL_MAX_DEG: f64 = 15.0;
+
+/// 3.2.2b: the dominant distortion, max 3X/1X at the platform centre and where, per axis
+/// `[X, Y, Z]` and level (1, 5 m/s²): `(ratio, freq_hz)`.
+pub const STEPPED_SINE_MAX_3X: [[(f64, f64); 2]; 3] = [
+    [(0.76, 27.0), (0.46, 24.0)],
+    [(0.72, 27.0), (0.36, 27.0)],
+    [(0.69, 30.0), (0.20, 32.0)],
+];
+
+/// 3.1.2, Fig. 46: the horizontal axes resonate at 47 Hz.
+pub const DRIVE_FRF_HORIZONTAL_RESONANCE_HZ: f64 = 47.0;
