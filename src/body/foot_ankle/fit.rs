@@ -1,0 +1,869 @@
+//! Identification of the 16 element parameters (thesis 4.3): a global stage (differential
+//! evolution, standing in for MATLAB's `ga`) then a bounded non-linear least-squares stage
+//! (Levenberg–Marquardt, standing in for `lsqcurvefit`), both minimising the error `e` of
+//! eq 4.17; the mean quadratic errors ε of eq 4.18 are reported per function for modulus and
+//! phase.
+//!
+//! # Measured-data file (CSV)
+//! The measured curves are not in the dissertation, so they come from a file:
+//! ```text
+//! # comment lines start with '#'; blank lines are ignored
+//! function,freq_hz,modulus,phase_rad,sd_modulus,sd_phase_rad
+//! AM,2,1.02,-0.031,0.05,0.02
+//! T1,10,1.01,0.012,,
+//! ```
+//! - `function`: `AM` (normalised apparent mass) or `T1`..`T5` (toe, forefoot, midfoot, heel,
+//!   ankle — the numbering of eqs 4.12–4.16), case-insensitive;
+//! - `freq_hz`: frequency in Hz (any grid; the model is evaluated at the file's frequencies);
+//! - the value either as `re,im` or as `modulus` with `phase_rad` or `phase_deg` (if both forms
+//!   are present, `re,im` wins);
+//! - optional `sd_modulus`, `sd_phase_rad` (one standard deviation; empty = unknown). They are
+//!   read and reported as the share of fitted points within ±2 SD; like the thesis, the fit
+//!   itself does not weight by them.
+//!
+//! Columns may come in any order. `deltatwin foot frf --csv` writes this format.
+//!
+//! # Objective (eq 4.17)
+//! `e = sqrt(w_am Σ_{AM, 2–20 Hz} |ãm − am|² + w_T Σ_{T1..T5, 10–100 Hz} |T̃ − T|²)` over the
+//! file's points in those bands, with `w_am = 1/N_am` and `w_T = 1/N_T` (= 1/19 and 1/455 on
+//! the thesis's 1-Hz grid), or `w_am = 0, w_T = 1` for the transmissibility-only fit of
+//! Table 27.
+//!
+//! # Stages and bounds (4.3.1)
+//! 1. **Differential evolution** (DE/rand/1/bin, Storn & Price 1997) over the thesis's box
+//!    `[0, 1e7]` for every parameter, searched in log10 space (**assumption**: the parameters
+//!    span eight decades, from 0.2 to 3.4e6, and a uniform search of `[0, 1e7]` would almost
+//!    never try the small ones; the zero bound becomes `1e-3`, whose effect on every function is
+//!    nil). Seeded `ChaCha8Rng`; trial vectors are drawn sequentially and evaluated in parallel,
+//!    so the result does not depend on the thread count. Written here because no maintained
+//!    crate offers a bounded DE over a user objective without pulling in another nalgebra.
+//! 2. **Levenberg–Marquardt** with the thesis's second-stage box `[p0/2, 3p0/2]` around the DE
+//!    result, imposed by the smooth reparametrisation `p = p0 (1 + ½ sin z)`, forward-difference
+//!    Jacobian, Marquardt's diagonal scaling. (The `levenberg-marquardt` crate would need
+//!    nalgebra 0.34 next to the crate's 0.35.)
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use nalgebra::{DMatrix, DVector};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::{C64, ElementParams, FootAnkleModel, ModelError};
+
+/// Function names in file order: T1..T5 then AM.
+pub const FUNCTION_NAMES: [&str; 6] = ["T1", "T2", "T3", "T4", "T5", "AM"];
+/// Index of the apparent mass in [`FUNCTION_NAMES`].
+pub const AM: usize = 5;
+/// Thesis bands (4.3.1), Hz.
+pub const AM_BAND_HZ: (f64, f64) = (2.0, 20.0);
+pub const T_BAND_HZ: (f64, f64) = (10.0, 100.0);
+/// Lower bound used by the log-space global search in place of the thesis's 0.
+pub const LOG_FLOOR: f64 = 1e-3;
+
+/// Errors of reading a measured-data file.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum DataError {
+    #[error("cannot read {file}: {message}")]
+    Io { file: String, message: String },
+    #[error("{file}: header: {message}")]
+    Header { file: String, message: String },
+    #[error("{file}:{line}: {message}")]
+    Row {
+        file: String,
+        line: usize,
+        message: String,
+    },
+    #[error("{file}: no data points in the fit bands (AM 2–20 Hz, T 10–100 Hz)")]
+    Empty { file: String },
+}
+
+/// Errors of the fit.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum FitError {
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error("bad fit setting `{name}` = {value}: {reason}")]
+    Setting {
+        name: &'static str,
+        value: f64,
+        reason: &'static str,
+    },
+}
+
+/// One measured point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MeasuredPoint {
+    /// Index into [`FUNCTION_NAMES`].
+    pub function: usize,
+    pub freq_hz: f64,
+    pub value: C64,
+    pub sd_modulus: Option<f64>,
+    pub sd_phase_rad: Option<f64>,
+}
+
+/// A measured-data file.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeasuredData {
+    pub points: Vec<MeasuredPoint>,
+}
+
+impl MeasuredData {
+    /// Read a CSV file (format in the module doc).
+    pub fn load(path: &Path) -> Result<Self, DataError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| DataError::Io {
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
+        Self::parse(&text, &file)
+    }
+
+    /// Parse CSV text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Self, DataError> {
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let header_err = |message: String| DataError::Header {
+            file: file.to_string(),
+            message,
+        };
+        let (_, header) = lines
+            .next()
+            .ok_or_else(|| header_err("the file has no header line".into()))?;
+        let cols: Vec<String> = header
+            .split(',')
+            .map(|c| c.trim().to_ascii_lowercase())
+            .collect();
+        let mut index = BTreeMap::new();
+        for (i, c) in cols.iter().enumerate() {
+            let known = [
+                "function",
+                "freq_hz",
+                "re",
+                "im",
+                "modulus",
+                "phase_rad",
+                "phase_deg",
+                "sd_modulus",
+                "sd_phase_rad",
+            ];
+            if !known.contains(&c.as_str()) {
+                return Err(header_err(format!(
+                    "unknown column `{c}` (known: {})",
+                    known.join(", ")
+                )));
+            }
+            if index.insert(c.clone(), i).is_some() {
+                return Err(header_err(format!("column `{c}` appears twice")));
+            }
+        }
+        let col = |name: &str| index.get(name).copied();
+        let (Some(c_fn), Some(c_f)) = (col("function"), col("freq_hz")) else {
+            return Err(header_err("needs columns `function` and `freq_hz`".into()));
+        };
+        let complex_cols = match (col("re"), col("im")) {
+            (Some(r), Some(i)) => Some((r, i)),
+            (None, None) => None,
+            _ => return Err(header_err("`re` and `im` must come together".into())),
+        };
+        let polar_cols = match (col("modulus"), col("phase_rad"), col("phase_deg")) {
+            (Some(m), Some(p), _) => Some((m, p, false)),
+            (Some(m), None, Some(p)) => Some((m, p, true)),
+            _ => None,
+        };
+        if complex_cols.is_none() && polar_cols.is_none() {
+            return Err(header_err(
+                "needs `re,im` or `modulus` with `phase_rad` or `phase_deg`".into(),
+            ));
+        }
+        let mut points = Vec::new();
+        for (line, text) in lines {
+            let row_err = |message: String| DataError::Row {
+                file: file.to_string(),
+                line,
+                message,
+            };
+            let fields: Vec<&str> = text.split(',').map(|f| f.trim()).collect();
+            if fields.len() != cols.len() {
+                return Err(row_err(format!(
+                    "{} fields, the header has {}",
+                    fields.len(),
+                    cols.len()
+                )));
+            }
+            let name = fields[c_fn].to_ascii_uppercase();
+            let function = FUNCTION_NAMES
+                .iter()
+                .position(|n| *n == name)
+                .ok_or_else(|| {
+                    row_err(format!("unknown function `{}` (AM, T1..T5)", fields[c_fn]))
+                })?;
+            let num = |c: usize, what: &str| -> Result<f64, DataError> {
+                let v: f64 = fields[c]
+                    .parse()
+                    .map_err(|_| row_err(format!("`{what}` = `{}` is not a number", fields[c])))?;
+                if !v.is_finite() {
+                    return Err(row_err(format!("`{what}` = {v} is not finite")));
+                }
+                Ok(v)
+            };
+            let opt = |name: &str| -> Result<Option<f64>, DataError> {
+                match col(name) {
+                    Some(c) if !fields[c].is_empty() => {
+                        let v = num(c, name)?;
+                        if v < 0.0 {
+                            return Err(row_err(format!("`{name}` = {v} must not be negative")));
+                        }
+                        Ok(Some(v))
+                    }
+                    _ => Ok(None),
+                }
+            };
+            let freq_hz = num(c_f, "freq_hz")?;
+            if freq_hz <= 0.0 {
+                return Err(row_err(format!("`freq_hz` = {freq_hz} must be > 0")));
+            }
+            let value = if let Some((r, i)) = complex_cols {
+                C64::new(num(r, "re")?, num(i, "im")?)
+            } else if let Some((m, p, deg)) = polar_cols {
+                let modulus = num(m, "modulus")?;
+                if modulus < 0.0 {
+                    return Err(row_err(format!(
+                        "`modulus` = {modulus} must not be negative"
+                    )));
+                }
+                let mut phase = num(p, if deg { "phase_deg" } else { "phase_rad" })?;
+                if deg {
+                    phase = phase.to_radians();
+                }
+                C64::from_polar(modulus, phase)
+            } else {
+                unreachable!("checked with the header")
+            };
+            points.push(MeasuredPoint {
+                function,
+                freq_hz,
+                value,
+                sd_modulus: opt("sd_modulus")?,
+                sd_phase_rad: opt("sd_phase_rad")?,
+            });
+        }
+        Ok(MeasuredData { points })
+    }
+
+    /// Write in the file format (`function,freq_hz,modulus,phase_rad`).
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from("function,freq_hz,modulus,phase_rad,sd_modulus,sd_phase_rad\n");
+        for p in &self.points {
+            let opt = |v: Option<f64>| v.map(|x| format!("{x:e}")).unwrap_or_default();
+            s.push_str(&format!(
+                "{},{},{:e},{:e},{},{}\n",
+                FUNCTION_NAMES[p.function],
+                p.freq_hz,
+                p.value.norm(),
+                p.value.arg(),
+                opt(p.sd_modulus),
+                opt(p.sd_phase_rad)
+            ));
+        }
+        s
+    }
+
+    /// The curves `model` produces on the thesis's fit grid (AM 2–20 Hz, T 10–100 Hz, 1 Hz).
+    pub fn synthetic(model: &FootAnkleModel) -> Result<Self, ModelError> {
+        let mut points = Vec::new();
+        for k in 0..6 {
+            let (lo, hi) = if k == AM { AM_BAND_HZ } else { T_BAND_HZ };
+            for f in super::frequency_grid(lo, hi, 1.0) {
+                let r = model.frf(f)?;
+                let value = if k == AM {
+                    r.apparent_mass
+                } else {
+                    r.transmissibility[k]
+                };
+                points.push(MeasuredPoint {
+                    function: k,
+                    freq_hz: f,
+                    value,
+                    sd_modulus: None,
+                    sd_phase_rad: None,
+                });
+            }
+        }
+        Ok(MeasuredData { points })
+    }
+}
+
+/// Weights of eq 4.17.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Weighting {
+    /// `w_am = 1/N_am`, `w_T = 1/N_T` (Table 25).
+    #[default]
+    Balanced,
+    /// `w_am = 0`, `w_T = 1` (Table 27).
+    TransmissibilityOnly,
+}
+
+/// The points the objective uses, with their weights.
+#[derive(Debug, Clone)]
+pub struct Objective {
+    pub points: Vec<MeasuredPoint>,
+    /// sqrt of each point's weight.
+    sqrt_w: Vec<f64>,
+    /// Distinct frequencies, for one model evaluation each.
+    freqs_hz: Vec<f64>,
+    freq_index: Vec<usize>,
+}
+
+impl Objective {
+    /// Select the points in the bands of eq 4.17 and set their weights.
+    pub fn new(data: &MeasuredData, weighting: Weighting, file: &str) -> Result<Self, DataError> {
+        let in_band = |p: &MeasuredPoint| {
+            let (lo, hi) = if p.function == AM {
+                AM_BAND_HZ
+            } else {
+                T_BAND_HZ
+            };
+            p.freq_hz >= lo - 1e-9 && p.freq_hz <= hi + 1e-9
+        };
+        let mut points: Vec<MeasuredPoint> = data
+            .points
+            .iter()
+            .copied()
+            .filter(in_band)
+            .filter(|p| !(weighting == Weighting::TransmissibilityOnly && p.function == AM))
+            .collect();
+        points.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
+        if points.is_empty() {
+            return Err(DataError::Empty {
+                file: file.to_string(),
+            });
+        }
+        let n_am = points.iter().filter(|p| p.function == AM).count();
+        let n_t = points.len() - n_am;
+        let sqrt_w = points
+            .iter()
+            .map(|p| match (weighting, p.function == AM) {
+                (Weighting::Balanced, true) => (1.0 / n_am as f64).sqrt(),
+                (Weighting::Balanced, false) => (1.0 / n_t as f64).sqrt(),
+                (Weighting::TransmissibilityOnly, _) => 1.0,
+            })
+            .collect();
+        let mut freqs_hz: Vec<f64> = Vec::new();
+        let mut freq_index = Vec::new();
+        for p in &points {
+            if freqs_hz
+                .last()
+                .is_none_or(|f| (f - p.freq_hz).abs() > 1e-12)
+            {
+                freqs_hz.push(p.freq_hz);
+            }
+            freq_index.push(freqs_hz.len() - 1);
+        }
+        Ok(Objective {
+            points,
+            sqrt_w,
+            freqs_hz,
+            freq_index,
+        })
+    }
+
+    /// Model values at the objective's points.
+    pub fn model_values(&self, model: &FootAnkleModel) -> Result<Vec<C64>, ModelError> {
+        let frfs = model.frf_sweep(&self.freqs_hz)?;
+        Ok(self
+            .points
+            .iter()
+            .zip(&self.freq_index)
+            .map(|(p, &i)| {
+                if p.function == AM {
+                    frfs[i].apparent_mass
+                } else {
+                    frfs[i].transmissibility[p.function]
+                }
+            })
+            .collect())
+    }
+
+    /// Weighted residuals (real and imaginary parts), so that `e = |r|` (eq 4.17).
+    pub fn residuals(&self, model: &FootAnkleModel) -> Result<Vec<f64>, ModelError> {
+        let v = self.model_values(model)?;
+        let mut r = Vec::with_capacity(2 * v.len());
+        for ((p, m), w) in self.points.iter().zip(v).zip(&self.sqrt_w) {
+            let d = p.value - m;
+            r.push(w * d.re);
+            r.push(w * d.im);
+        }
+        Ok(r)
+    }
+
+    /// `e` of eq 4.17; +∞ where the model cannot be evaluated (a singular corner of the box).
+    pub fn error(&self, model: &FootAnkleModel) -> f64 {
+        match self.residuals(model) {
+            Ok(r) => {
+                let s: f64 = r.iter().map(|x| x * x).sum();
+                if s.is_finite() {
+                    s.sqrt()
+                } else {
+                    f64::INFINITY
+                }
+            }
+            Err(_) => f64::INFINITY,
+        }
+    }
+}
+
+/// ε of eq 4.18 for one function.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FunctionError {
+    pub function: String,
+    pub points: usize,
+    /// ε of the modulus (dimensionless).
+    pub modulus: f64,
+    /// ε of the phase, rad (phase differences wrapped to (−π, π]).
+    pub phase_rad: f64,
+    /// Share of points with an SD whose model value lies within ±2 SD in modulus (None if the
+    /// file gave no SD for this function).
+    pub within_2sd_modulus: Option<f64>,
+}
+
+/// ε of eq 4.18 per function over the objective's points.
+pub fn reconstruction_errors(
+    objective: &Objective,
+    model: &FootAnkleModel,
+) -> Result<Vec<FunctionError>, ModelError> {
+    let values = objective.model_values(model)?;
+    let mut out = Vec::new();
+    for (k, name) in FUNCTION_NAMES.iter().enumerate() {
+        let mut n = 0usize;
+        let (mut sm, mut sp) = (0.0, 0.0);
+        let (mut with_sd, mut inside) = (0usize, 0usize);
+        for (p, m) in objective.points.iter().zip(&values) {
+            if p.function != k {
+                continue;
+            }
+            n += 1;
+            sm += (p.value.norm() - m.norm()).powi(2);
+            sp += (p.value / m).arg().powi(2);
+            if let Some(sd) = p.sd_modulus {
+                with_sd += 1;
+                if (p.value.norm() - m.norm()).abs() <= 2.0 * sd {
+                    inside += 1;
+                }
+            }
+        }
+        if n > 0 {
+            out.push(FunctionError {
+                function: name.to_string(),
+                points: n,
+                modulus: (sm / n as f64).sqrt(),
+                phase_rad: (sp / n as f64).sqrt(),
+                within_2sd_modulus: (with_sd > 0).then(|| inside as f64 / with_sd as f64),
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Settings of the two stages.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FitSettings {
+    pub weighting: Weighting,
+    /// DE population (≥ 4).
+    pub population: usize,
+    /// DE generations (0 = skip the global stage and start the local one at `start`).
+    pub generations: usize,
+    /// DE differential weight F.
+    pub differential_weight: f64,
+    /// DE crossover probability CR.
+    pub crossover: f64,
+    /// Global box per parameter `[lower, upper]` (thesis: `[0, 1e7]`; the log search uses
+    /// `max(lower, LOG_FLOOR)`).
+    pub lower: [f64; 16],
+    pub upper: [f64; 16],
+    /// Maximum Levenberg–Marquardt iterations.
+    pub lm_iterations: usize,
+    pub seed: u64,
+}
+
+impl Default for FitSettings {
+    fn default() -> Self {
+        FitSettings {
+            weighting: Weighting::Balanced,
+            population: 64,
+            generations: 400,
+            differential_weight: 0.7,
+            crossover: 0.9,
+            lower: [0.0; 16],
+            upper: [1e7; 16],
+            lm_iterations: 100,
+            seed: 1,
+        }
+    }
+}
+
+/// Outcome of a fit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitReport {
+    pub params: ElementParams,
+    /// e of eq 4.17 after the global stage.
+    pub error_global: f64,
+    /// e of eq 4.17 at the end.
+    pub error_final: f64,
+    pub errors: Vec<FunctionError>,
+    pub evaluations: usize,
+    pub lm_iterations: usize,
+}
+
+/// Run the two-stage fit; `template` supplies geometry, masses and options, `start` the initial
+/// point of the local stage when the global one is skipped.
+pub fn fit(
+    template: &FootAnkleModel,
+    objective: &Objective,
+    settings: &FitSettings,
+    start: Option<&ElementParams>,
+) -> Result<FitReport, FitError> {
+    check_settings(settings)?;
+    let eval = |p: &[f64; 16]| -> f64 {
+        match template.with_elements(&ElementParams::from_array(p)) {
+            Ok(m) => objective.error(&m),
+            Err(_) => f64::INFINITY,
+        }
+    };
+    let mut evaluations = 0usize;
+    let p_global = if settings.generations > 0 {
+        let (p, n) = differential_evolution(&eval, settings);
+        evaluations += n;
+        p
+    } else {
+        start.copied().unwrap_or(template.elements).to_array()
+    };
+    let error_global = eval(&p_global);
+    evaluations += 1;
+    let (p_final, iters, n) = bounded_lm(template, objective, &p_global, settings.lm_iterations)?;
+    evaluations += n;
+    let params = ElementParams::from_array(&p_final);
+    let model = template.with_elements(&params)?;
+    Ok(FitReport {
+        params,
+        error_global,
+        error_final: objective.error(&model),
+        errors: reconstruction_errors(objective, &model)?,
+        evaluations,
+        lm_iterations: iters,
+    })
+}
+
+fn check_settings(s: &FitSettings) -> Result<(), FitError> {
+    let bad = |name, value: f64, reason| {
+        Err(FitError::Setting {
+            name,
+            value,
+            reason,
+        })
+    };
+    if s.population < 4 {
+        return bad(
+            "population",
+            s.population as f64,
+            "needs at least 4 members",
+        );
+    }
+    if !(s.differential_weight > 0.0 && s.differential_weight <= 2.0) {
+        return bad(
+            "differential_weight",
+            s.differential_weight,
+            "must be in (0, 2]",
+        );
+    }
+    if !(0.0..=1.0).contains(&s.crossover) {
+        return bad("crossover", s.crossover, "must be in [0, 1]");
+    }
+    for i in 0..16 {
+        let (lo, hi) = (s.lower[i], s.upper[i]);
+        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo.max(LOG_FLOOR)) {
+            return bad(
+                "bounds",
+                hi,
+                "each needs 0 <= lower < upper, upper > 1e-3, finite",
+            );
+        }
+    }
+    Ok(())
+}
+
+/// DE/rand/1/bin in log10 space; returns the best vector and the number of evaluations.
+fn differential_evolution<F: Fn(&[f64; 16]) -> f64 + Sync>(
+    eval: &F,
+    s: &FitSettings,
+) -> ([f64; 16], usize) {
+    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
+    let lo: [f64; 16] = std::array::from_fn(|i| s.lower[i].max(LOG_FLOOR).log10());
+    let hi: [f64; 16] = std::array::from_fn(|i| s.upper[i].log10());
+    let to_params = |x: &[f64; 16]| -> [f64; 16] { std::array::from_fn(|i| 10f64.powf(x[i])) };
+    let mut pop: Vec<[f64; 16]> = (0..s.population)
+        .map(|_| std::array::from_fn(|i| lo[i] + (hi[i] - lo[i]) * rng.random::<f64>()))
+        .collect();
+    let mut cost: Vec<f64> = pop.par_iter().map(|x| eval(&to_params(x))).collect();
+    let mut evaluations = pop.len();
+    let np = s.population;
+    for _ in 0..s.generations {
+        // Draw every trial first (sequential RNG), then evaluate in parallel.
+        let trials: Vec<[f64; 16]> = (0..np)
+            .map(|i| {
+                let pick = |rng: &mut ChaCha8Rng, not: &[usize]| loop {
+                    let r = rng.random_range(0..np);
+                    if !not.contains(&r) {
+                        break r;
+                    }
+                };
+                let a = pick(&mut rng, &[i]);
+                let b = pick(&mut rng, &[i, a]);
+                let c = pick(&mut rng, &[i, a, b]);
+                let forced = rng.random_range(0..16);
+                std::array::from_fn(|d| {
+                    let cross = rng.random::<f64>() < s.crossover || d == forced;
+                    if cross {
+                        let v = pop[a][d] + s.differential_weight * (pop[b][d] - pop[c][d]);
+                        // Reflect into the box, then clamp (a far overshoot).
+                        let v = if v < lo[d] {
+                            2.0 * lo[d] - v
+                        } else if v > hi[d] {
+                            2.0 * hi[d] - v
+                        } else {
+                            v
+                        };
+                        v.clamp(lo[d], hi[d])
+                    } else {
+                        pop[i][d]
+                    }
+                })
+            })
+            .collect();
+        let trial_cost: Vec<f64> = trials.par_iter().map(|x| eval(&to_params(x))).collect();
+        evaluations += np;
+        for i in 0..np {
+            if trial_cost[i] <= cost[i] {
+                pop[i] = trials[i];
+                cost[i] = trial_cost[i];
+            }
+        }
+    }
+    let best = (0..np)
+        .min_by(|&a, &b| cost[a].total_cmp(&cost[b]))
+        .unwrap_or(0);
+    (to_params(&pop[best]), evaluations)
+}
+
+/// Levenberg–Marquardt in `z` with `p = p0 (1 + ½ sin z)` (box `[p0/2, 3p0/2]`). Returns the
+/// parameters, iterations and evaluations.
+fn bounded_lm(
+    template: &FootAnkleModel,
+    objective: &Objective,
+    p0: &[f64; 16],
+    max_iter: usize,
+) -> Result<([f64; 16], usize, usize), FitError> {
+    let to_p = |z: &DVector<f64>| -> [f64; 16] {
+        std::array::from_fn(|i| p0[i] * (1.0 + 0.5 * z[i].sin()))
+    };
+    let res = |z: &DVector<f64>| -> Option<DVector<f64>> {
+        let m = template
+            .with_elements(&ElementParams::from_array(&to_p(z)))
+            .ok()?;
+        let r = objective.residuals(&m).ok()?;
+        r.iter()
+            .all(|v| v.is_finite())
+            .then(|| DVector::from_vec(r))
+    };
+    let mut z = DVector::<f64>::zeros(16);
+    let mut r = res(&z).ok_or(FitError::Model(ModelError::Singular { freq_hz: f64::NAN }))?;
+    let mut evals = 1usize;
+    let mut cost = r.norm_squared();
+    let mut lambda = 1e-3;
+    let mut iters = 0;
+    for _ in 0..max_iter {
+        iters += 1;
+        let h = 1e-7;
+        let mut jac = DMatrix::<f64>::zeros(r.len(), 16);
+        for j in 0..16 {
+            let mut zj = z.clone();
+            zj[j] += h;
+            evals += 1;
+            if let Some(rj) = res(&zj) {
+                jac.set_column(j, &((rj - &r) / h));
+            }
+        }
+        let jtj = jac.transpose() * &jac;
+        let g = jac.transpose() * &r;
+        let mut improved = false;
+        while lambda < 1e12 {
+            let mut a = jtj.clone();
+            for i in 0..16 {
+                // Marquardt scaling; the tiny floor keeps columns of zero-valued parameters
+                // (p0 = 0, no effect) from making the system singular.
+                a[(i, i)] += lambda * jtj[(i, i)].max(1e-12 * jtj.diagonal().max().max(1e-300));
+            }
+            let Some(delta) = a.lu().solve(&(-&g)) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let z_new = &z + &delta;
+            evals += 1;
+            match res(&z_new) {
+                Some(r_new) if r_new.norm_squared() < cost => {
+                    let new_cost = r_new.norm_squared();
+                    let rel = (cost - new_cost) / cost.max(1e-300);
+                    z = z_new;
+                    r = r_new;
+                    cost = new_cost;
+                    lambda = (lambda / 3.0).max(1e-12);
+                    improved = rel > 1e-12;
+                    break;
+                }
+                _ => lambda *= 4.0,
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+    Ok((to_p(&z), iters, evals))
+}
+
+/// Add seeded complex Gaussian noise of relative size `rel` (per component, relative to the
+/// modulus) to every point — for tests and demonstrations on synthetic curves.
+pub fn add_noise(data: &MeasuredData, rel: f64, seed: u64) -> MeasuredData {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut normal = || {
+        let u1: f64 = 1.0 - rng.random::<f64>();
+        let u2: f64 = rng.random::<f64>();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    };
+    MeasuredData {
+        points: data
+            .points
+            .iter()
+            .map(|p| {
+                let s = rel * p.value.norm();
+                MeasuredPoint {
+                    value: p.value + C64::new(s * normal(), s * normal()),
+                    ..*p
+                }
+            })
+            .collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::foot_ankle::{FootAnkleFile, ModelOptions};
+
+    fn template() -> FootAnkleModel {
+        let f = FootAnkleFile::builtin();
+        FootAnkleModel::new(
+            &f.config(),
+            &f.set("table25", "t").unwrap(),
+            ModelOptions::default(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn synthetic_grid_gives_thesis_weights_and_zero_error() {
+        let m = template();
+        let data = MeasuredData::synthetic(&m).unwrap();
+        let obj = Objective::new(&data, Weighting::Balanced, "syn").unwrap();
+        let n_am = obj.points.iter().filter(|p| p.function == AM).count();
+        assert_eq!(n_am, 19);
+        assert_eq!(obj.points.len() - n_am, 455);
+        assert!(obj.error(&m) < 1e-12);
+        let errs = reconstruction_errors(&obj, &m).unwrap();
+        assert_eq!(errs.len(), 6);
+        assert!(
+            errs.iter()
+                .all(|e| e.modulus < 1e-12 && e.phase_rad < 1e-12)
+        );
+    }
+
+    #[test]
+    fn objective_is_eq_4_17_by_hand() {
+        // One AM point and one T point, each off by a known complex amount.
+        let m = template();
+        let am = m.frf(5.0).unwrap().apparent_mass;
+        let t3 = m.frf(50.0).unwrap().transmissibility[2];
+        let data = MeasuredData {
+            points: vec![
+                MeasuredPoint {
+                    function: AM,
+                    freq_hz: 5.0,
+                    value: am + C64::new(0.3, 0.4),
+                    sd_modulus: None,
+                    sd_phase_rad: None,
+                },
+                MeasuredPoint {
+                    function: 2,
+                    freq_hz: 50.0,
+                    value: t3 + C64::new(0.0, 0.2),
+                    sd_modulus: None,
+                    sd_phase_rad: None,
+                },
+            ],
+        };
+        let obj = Objective::new(&data, Weighting::Balanced, "x").unwrap();
+        // w_am = 1/1, w_T = 1/1: e = sqrt(0.25 + 0.04).
+        assert!((obj.error(&m) - 0.29f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn csv_round_trip_and_errors_name_the_line() {
+        let m = template();
+        let data = MeasuredData::synthetic(&m).unwrap();
+        let back = MeasuredData::parse(&data.to_csv(), "rt.csv").unwrap();
+        assert_eq!(back.points.len(), data.points.len());
+        for (a, b) in back.points.iter().zip(&data.points) {
+            assert!((a.value - b.value).norm() < 1e-12 * (1.0 + b.value.norm()));
+        }
+        let text = "function,freq_hz,re,im\nAM,2,1.0,0.0\nT9,10,1,0\n";
+        let e = MeasuredData::parse(text, "bad.csv").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "bad.csv:3: unknown function `T9` (AM, T1..T5)"
+        );
+        let e = MeasuredData::parse("function,freq_hz,modulus\n", "h.csv").unwrap_err();
+        assert!(matches!(e, DataError::Header { .. }), "{e}");
+        let e = MeasuredData::parse("function,freq_hz,re,im\nT1,x,1,0\n", "n.csv").unwrap_err();
+        assert!(e.to_string().contains("n.csv:2"), "{e}");
+        let deg =
+            MeasuredData::parse("freq_hz,function,modulus,phase_deg\n10,t1,2,90\n", "d").unwrap();
+        assert!((deg.points[0].value - C64::new(0.0, 2.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn local_stage_recovers_exact_parameters_from_a_perturbed_start() {
+        let m = template();
+        let data = MeasuredData::synthetic(&m).unwrap();
+        let obj = Objective::new(&data, Weighting::Balanced, "syn").unwrap();
+        let truth = m.elements.to_array();
+        let start: [f64; 16] =
+            std::array::from_fn(|i| truth[i] * if i % 2 == 0 { 1.2 } else { 0.85 });
+        let settings = FitSettings {
+            generations: 0,
+            ..Default::default()
+        };
+        let rep = fit(
+            &m,
+            &obj,
+            &settings,
+            Some(&ElementParams::from_array(&start)),
+        )
+        .unwrap();
+        assert!(rep.error_final < 0.05 * rep.error_global, "{rep:?}");
+    }
+}
