@@ -60,18 +60,29 @@ pub const OUTPUT_NAMES: [&str; 5] = ["T1 toe", "T2 forefoot", "T3 midfoot", "T4 
 /// terms of the absolute angles, whose senses differ (θ1 anticlockwise, θ2 and θ3 clockwise,
 /// θ4 as in eq 4.12, see [`geometry`]). This is the single switch behind which the defensible
 /// readings of the text are kept.
+///
+/// Which reproduces the thesis (measured, `deltatwin foot frf --set table25 --convention …`,
+/// apparent-mass peak of Table 25 over 0.5–30 Hz): `geometric` 6.24 Hz |am| 1.42;
+/// `subtracted` 4.83 Hz 1.30; `subtracted-ankle` 4.92 Hz 1.31; `subtracted-toe` 6.19 Hz 1.40.
+/// The thesis reports the main resonance "at about 5 Hz" (4.3.2) — the ankle slip moves it there,
+/// the toe sign hardly matters for the peak. Of the two readings with the ankle slip,
+/// `subtracted-ankle` also reproduces the Monte Carlo COVs of 4.4 best (see
+/// [`sensitivity`]), so it is the **default**: the published parameter sets (Tables 25, 27) are
+/// only meaningful with the kinematics they were fitted with. `geometric` is the faithful
+/// reading of the text and the one to use for new fits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum RelativeAngleConvention {
     /// The rotations the geometry implies: `Δb = Δθ1 + Δθ2` (the included angle at the ankle,
     /// both angles opening away from the vertical) and `Δc = Δθ3 + Δθ4` (with eq 4.12's toe
     /// sign, a rigid S1–S2 pair keeps `θ3 + θ4` constant).
-    #[default]
     Geometric,
     /// Angles subtracted as if all were measured in one sense: `Δb = Δθ1 − Δθ2`,
     /// `Δc = Δθ4 − Δθ3` — the easy slip the issue warns about, kept to compare.
     Subtracted,
-    /// Only the ankle element slipped: `Δb = Δθ1 − Δθ2`, `Δc = Δθ3 + Δθ4`.
+    /// Only the ankle element slipped: `Δb = Δθ1 − Δθ2`, `Δc = Δθ3 + Δθ4`. Reproduces the
+    /// thesis (default, see above).
+    #[default]
     SubtractedAnkle,
     /// Only the toe element slipped: `Δb = Δθ1 + Δθ2`, `Δc = Δθ4 − Δθ3`.
     SubtractedToe,
@@ -92,6 +103,10 @@ impl RelativeAngleConvention {
             RelativeAngleConvention::SubtractedAnkle => ((1.0, -1.0), (1.0, 1.0)),
             RelativeAngleConvention::SubtractedToe => ((1.0, 1.0), (-1.0, 1.0)),
         }
+    }
+    /// Parse the kebab-case name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
     }
     pub fn name(self) -> &'static str {
         match self {
@@ -661,27 +676,126 @@ mod tests {
     }
 
     #[test]
-    fn print_peaks() {
+    fn apparent_mass_tends_to_one_at_low_frequency() {
         for set in ["table25", "table27"] {
             for conv in RelativeAngleConvention::ALL {
-                let m = model(set, conv);
-                let (f, a) = apparent_mass_peak(&m, 0.5, 30.0).unwrap();
-                let p = m.frf(1.0).unwrap();
-                eprintln!(
-                    "{set} {:?}: AM peak {f:.2} Hz {a:.3}; am(1Hz) {:.4}; T@20 {:?}",
-                    conv,
-                    p.apparent_mass.norm(),
-                    m.frf(20.0)
-                        .unwrap()
-                        .transmissibility
-                        .map(|c| (c.norm() * 1000.0).round() / 1000.0)
-                );
+                for geo in [GeometricStiffness::Neglected, GeometricStiffness::Included] {
+                    let file = FootAnkleFile::builtin();
+                    let opts = ModelOptions {
+                        convention: conv,
+                        geometric_stiffness: geo,
+                        insole: None,
+                    };
+                    let el = file.set(set, "t").unwrap();
+                    let m = FootAnkleModel::new(&file.config(), &el, opts).unwrap();
+                    let p = m.frf(1e-3).unwrap();
+                    assert!(
+                        (p.apparent_mass - 1.0).norm() < 1e-4,
+                        "{set} {conv:?} {p:?}"
+                    );
+                    for t in p.transmissibility {
+                        assert!((t - 1.0).norm() < 1e-4, "{set} {conv:?} {t}");
+                    }
+                }
             }
         }
+    }
+
+    #[test]
+    fn table25_apparent_mass_peak_per_convention() {
+        // Regression guard on the figures quoted in the docs and the README (0.01 Hz grid).
+        let expected = [
+            (RelativeAngleConvention::Geometric, 6.24, 1.424),
+            (RelativeAngleConvention::Subtracted, 4.83, 1.297),
+            (RelativeAngleConvention::SubtractedAnkle, 4.92, 1.306),
+            (RelativeAngleConvention::SubtractedToe, 6.19, 1.399),
+        ];
+        for (conv, f_hz, modulus) in expected {
+            let (f, a) = apparent_mass_peak(&model("table25", conv), 0.5, 30.0).unwrap();
+            assert!((f - f_hz).abs() < 0.011, "{conv:?}: {f} Hz");
+            assert!((a - modulus).abs() < 2e-3, "{conv:?}: {a}");
+        }
+        // The default reading reproduces the thesis's "about 5 Hz" (4.3.2).
+        let (f, _) = apparent_mass_peak(&model("table25", Default::default()), 0.5, 30.0).unwrap();
+        assert!((4.5..5.5).contains(&f), "{f}");
+    }
+
+    #[test]
+    fn rigid_insole_changes_nothing_and_frequency_errors_are_typed() {
         let file = FootAnkleFile::builtin();
-        eprintln!(
-            "{:?}",
-            static_preloads(&file.config(), RelativeAngleConvention::Geometric)
+        let el = file.set("table25", "t").unwrap();
+        let plain = FootAnkleModel::new(&file.config(), &el, ModelOptions::default()).unwrap();
+        let opts = ModelOptions {
+            insole: Some(Insole {
+                stiffness_n_per_m: 1e13,
+                damping_n_s_per_m: 0.0,
+            }),
+            ..Default::default()
+        };
+        let rigid = FootAnkleModel::new(&file.config(), &el, opts).unwrap();
+        for f in [3.0, 30.0, 100.0] {
+            let (a, b) = (plain.frf(f).unwrap(), rigid.frf(f).unwrap());
+            for k in 0..5 {
+                let d = (a.transmissibility[k] - b.transmissibility[k]).norm();
+                assert!(d < 1e-4 * a.transmissibility[k].norm(), "{f} Hz T{k}: {d}");
+            }
+        }
+        assert_eq!(
+            plain.frf(0.0).unwrap_err(),
+            ModelError::BadFrequency { freq_hz: 0.0 }
         );
+        assert!(plain.frf(f64::NAN).is_err());
+        let bad = ModelOptions {
+            insole: Some(Insole {
+                stiffness_n_per_m: -1.0,
+                damping_n_s_per_m: 0.0,
+            }),
+            ..Default::default()
+        };
+        assert!(FootAnkleModel::new(&file.config(), &el, bad).is_err());
+    }
+
+    #[test]
+    fn mass_damping_stiffness_are_symmetric_and_semidefinite() {
+        for conv in RelativeAngleConvention::ALL {
+            let m = model("table25", conv);
+            for mat in [m.mass_matrix(), m.damping_matrix(), m.stiffness_matrix()] {
+                assert!((mat - mat.transpose()).abs().max() <= 1e-9 * mat.abs().max());
+            }
+            let p = m.partition();
+            // M_FF positive definite (Cholesky exists); the ground carries no mass (M_FC = 0).
+            assert!(p.m_ff.cholesky().is_some());
+            assert_eq!(p.m_fc, Vec7::zeros());
+            // K is singular on the rigid-body translation (all y + δ, angles fixed).
+            let mut rigid = Coords::zeros();
+            for i in [Y_A, Y_B, Y_C, Y_IN] {
+                rigid[i] = 1.0;
+            }
+            assert!((m.stiffness_matrix() * rigid).norm() < 1e-6);
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(32))]
+        /// Any non-negative element set and insole keeps the static limits: the foot follows the
+        /// ground and the apparent mass is the static mass.
+        #[test]
+        fn low_frequency_limits_hold_for_any_parameters(
+            scale in proptest::collection::vec(0.2f64..5.0, 16),
+            ins_k in 1e3f64..1e7,
+            ins_c in 0.0f64..1e3,
+        ) {
+            let file = FootAnkleFile::builtin();
+            let base = file.set("table25", "t").unwrap().to_array();
+            let p: [f64; 16] = std::array::from_fn(|i| base[i] * scale[i]);
+            let opts = ModelOptions {
+                insole: Some(Insole { stiffness_n_per_m: ins_k, damping_n_s_per_m: ins_c }),
+                ..Default::default()
+            };
+            let m = FootAnkleModel::new(&file.config(), &ElementParams::from_array(&p), opts)
+                .unwrap();
+            let r = m.frf(1e-3).unwrap();
+            proptest::prop_assert!((r.apparent_mass - 1.0).norm() < 1e-3, "{:?}", r);
+        }
     }
 }
