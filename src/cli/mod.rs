@@ -6,6 +6,8 @@
 //!
 //! Each command group lives in its own file and only translates arguments into library calls.
 
+mod foot;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -57,11 +59,16 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-pub enum Command {}
+pub enum Command {
+    /// The foot-ankle model of Ch. IV: frf, fit, sensitivity.
+    Foot(foot::FootArgs),
+}
 
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
-    let result: CliResult = match cli.command {};
+    let result: CliResult = match cli.command {
+        Command::Foot(args) => foot::run(args),
+    };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(CliError::Input(e)) => {

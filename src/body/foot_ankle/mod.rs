@@ -29,6 +29,7 @@ pub mod nonlinear;
 pub mod params;
 pub mod sensitivity;
 pub mod stepper;
+pub mod whatif;
 
 use nalgebra::{Complex, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -135,6 +136,7 @@ pub enum GeometricStiffness {
 /// An insole (thesis 4.5): a Kelvin–Voigt element in series between the ground and each of the
 /// ground elements e, f, g (same k, c under each; the node between them is massless).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Insole {
     pub stiffness_n_per_m: f64,
     pub damping_n_s_per_m: f64,
