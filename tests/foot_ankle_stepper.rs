@@ -63,14 +63,12 @@ fn stepper_steady_state_equals_frf_within_1_percent() {
         for freq_hz in [2.0, 5.0, 20.0, 50.0, 100.0] {
             let (t, force) = stepped_response(&m, freq_hz, 1e-4);
             let frf = m.frf(freq_hz).unwrap();
-            for k in 0..5 {
-                let err = (t[k] - frf.transmissibility[k]).norm() / frf.transmissibility[k].norm();
+            for (k, (tk, fk)) in t.iter().zip(&frf.transmissibility).enumerate() {
+                let err = (tk - fk).norm() / fk.norm();
                 assert!(
                     err < 0.01,
-                    "{conv:?} {freq_hz} Hz T{}: stepped {} vs FRF {} (rel {err:.2e})",
-                    k + 1,
-                    t[k],
-                    frf.transmissibility[k]
+                    "{conv:?} {freq_hz} Hz T{}: stepped {tk} vs FRF {fk} (rel {err:.2e})",
+                    k + 1
                 );
             }
             let f_frf: C64 = frf.ground_force_per_m.iter().sum();

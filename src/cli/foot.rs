@@ -99,10 +99,10 @@ pub struct FitArgs {
     #[arg(long)]
     pub transmissibility_only: bool,
     /// Differential-evolution population.
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 96)]
     pub population: usize,
     /// Differential-evolution generations (0: skip the global stage).
-    #[arg(long, default_value_t = 400)]
+    #[arg(long, default_value_t = 2000)]
     pub generations: usize,
     /// Seed of the global stage.
     #[arg(long, default_value_t = 1)]

@@ -496,8 +496,10 @@ impl Default for FitSettings {
     fn default() -> Self {
         FitSettings {
             weighting: Weighting::Balanced,
-            population: 64,
-            generations: 400,
+            // 96 × 2000 recovers Table 25 from its own curves over the thesis's whole box
+            // (e = 4e-6, ~40 s); 64 × 400 stops in a local minimum at e ≈ 0.08.
+            population: 96,
+            generations: 2000,
             differential_weight: 0.7,
             crossover: 0.9,
             lower: [0.0; 16],

@@ -59,9 +59,9 @@ impl ExactEnergies {
     pub fn potential(&self, q: &Coords) -> f64 {
         let ks = self.elements.stiffness();
         let mut u = 0.0;
-        for n in 0..8 {
+        for (n, (k, f)) in ks.iter().zip(&self.preloads).enumerate() {
             let d = deformation(&self.geometry, n, q, self.convention);
-            u += self.preloads[n] * d + 0.5 * ks[n] * d * d;
+            u += f * d + 0.5 * k * d * d;
         }
         if self.gravity {
             let g = &self.geometry;
