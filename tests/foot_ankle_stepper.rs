@@ -71,6 +71,11 @@ fn stepper_steady_state_equals_frf_within_1_percent() {
                     k + 1
                 );
             }
+            let t_err = t
+                .iter()
+                .zip(&frf.transmissibility)
+                .map(|(a, b)| (a - b).norm() / b.norm())
+                .fold(0.0, f64::max);
             let f_frf: C64 = frf.ground_force_per_m.iter().sum();
             let err = (force - f_frf).norm() / f_frf.norm();
             assert!(
@@ -81,7 +86,9 @@ fn stepper_steady_state_equals_frf_within_1_percent() {
             let w = 2.0 * PI * freq_hz;
             let am = force / (-w * w * m.static_mass_kg());
             assert!((am - frf.apparent_mass).norm() / frf.apparent_mass.norm() < 0.01);
-            eprintln!("{conv:?} {freq_hz:>5} Hz: force rel err {err:.2e}");
+            eprintln!(
+                "{conv:?} {freq_hz:>5} Hz: max T rel err {t_err:.2e}, force rel err {err:.2e}"
+            );
         }
     }
 }

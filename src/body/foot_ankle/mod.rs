@@ -130,6 +130,8 @@ pub enum GeometricStiffness {
     Neglected,
     /// Adds `Σ F_n ∂²Δ_n/∂v² + g Σ m ∂²y/∂v²` with the static forces of [`static_preloads`]
     /// (**assumption**: the toe element c carries no static moment, which makes them unique).
+    /// It softens the arch: the Table 25 apparent-mass peak moves from 4.92 to 4.19 Hz
+    /// (`subtracted-ankle`) and from 6.24 to 5.10 Hz (`geometric`).
     Included,
 }
 

@@ -10,6 +10,13 @@
 //! because a negative stiffness or damping is not physical. The normal deviates come from a
 //! Box–Muller transform of [`rand_chacha::ChaCha8Rng`] uniforms, so a seed gives the same sets
 //! on every platform.
+//!
+//! Measured (`deltatwin foot sensitivity --seed 1`, Table 25, default reading), mean ± sd:
+//! T modulus 8.6 ± 8.3 (thesis 9.2 ± 8.9), T phase 32.7 ± 33.3 (22.8 ± 14), AM modulus
+//! 10.4 ± 4.4 (11.8 ± 4.8), AM phase 9.2 ± 4.2 (10.5 ± 5.5). Seeds 1–10 give T modulus
+//! 8.5–9.9, AM modulus 10.2–12.4, AM phase 9.2–11.0: the modulus and AM-phase figures are
+//! reproduced within the Monte Carlo's own spread; the T phase COV is not (the toe phase is a
+//! few degrees, so eq 4.19's division by it inflates the COV).
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
