@@ -32,11 +32,7 @@ impl CliError {
 pub type CliResult = Result<(), CliError>;
 
 /// Print `value` as pretty JSON when `json` is set, otherwise the human text.
-pub fn emit<T: serde::Serialize>(
-    json: bool,
-    value: &T,
-    human: impl FnOnce() -> String,
-) -> CliResult {
+pub fn emit<T: serde::Serialize>(json: bool, value: &T, human: impl FnOnce() -> String) -> CliResult {
     if json {
         let s = serde_json::to_string_pretty(value).map_err(CliError::internal)?;
         println!("{s}");
