@@ -7,6 +7,7 @@
 //! Each command group lives in its own file and only translates arguments into library calls.
 
 mod design;
+mod foot;
 mod model;
 mod scenario;
 
@@ -68,6 +69,8 @@ pub enum Command {
     Model(model::ModelArgs),
     /// Validate a scenario file without running it.
     Check(scenario::CheckArgs),
+    /// The foot-ankle model of Ch. IV: frf, fit, sensitivity.
+    Foot(foot::FootArgs),
 }
 
 pub fn run() -> ExitCode {
@@ -76,6 +79,7 @@ pub fn run() -> ExitCode {
         Command::Design(a) => design::run(a),
         Command::Model(a) => model::run(a),
         Command::Check(a) => scenario::check(a),
+        Command::Foot(args) => foot::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -240,7 +240,12 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    fn sim(&mut self, plant: &mut dyn Plant, stage: &str, drive: &DriveTrajectory) -> Result<Channels, RunError> {
+    fn sim(
+        &mut self,
+        plant: &mut dyn Plant,
+        stage: &str,
+        drive: &DriveTrajectory,
+    ) -> Result<Channels, RunError> {
         self.warnings.extend(plant.check_limits(drive)?);
         let progress = &mut *self.progress;
         let mut stopped = false;
@@ -278,7 +283,10 @@ fn period_average(x: &[Vec<f64>; 3], period_len: usize) -> [Vec<f64>; 3] {
         let n = x[i].len() / period_len;
         let mut out = vec![0.0; period_len];
         for p in 0..n {
-            for (o, v) in out.iter_mut().zip(&x[i][p * period_len..(p + 1) * period_len]) {
+            for (o, v) in out
+                .iter_mut()
+                .zip(&x[i][p * period_len..(p + 1) * period_len])
+            {
                 *o += v;
             }
         }
@@ -357,13 +365,7 @@ fn compensation(
     }
     let cmd = slice3(&drive.accel_mps2, drive.lead_in_len, drive.len());
     let resp = slice3(&ch.platform_accel_mps2, drive.lead_in_len, drive.len());
-    let frf = compensate::identify(
-        &cmd,
-        &resp,
-        fs,
-        &Averaging::new(n, Window::Hann),
-        [lo, hi],
-    )?;
+    let frf = compensate::identify(&cmd, &resp, fs, &Averaging::new(n, Window::Hann), [lo, hi])?;
     let mut d = compensate::prefilter(target, fs, &frf, mode, c.regularisation)?;
     let mut history = Vec::new();
     for it in 0..=c.iterations {
@@ -372,7 +374,10 @@ fn compensation(
         if ctx.interrupted {
             break;
         }
-        let m = period_average(&slice3(&ch.platform_accel_mps2, traj.lead_in_len + n, traj.len()), n);
+        let m = period_average(
+            &slice3(&ch.platform_accel_mps2, traj.lead_in_len + n, traj.len()),
+            n,
+        );
         history.push(IterationError {
             iteration: it,
             rms_error_mps2: compensate::rms_error(target, &m),
@@ -398,7 +403,8 @@ fn run_multisine(
     let s = &ctx.scenario.scenario;
     let fs = ctx.fs;
     let target = multisine_period(spec, fs, s.scenario.seed)?;
-    let (drive_period, history) = compensation(ctx, plant, &target, spec.band_hz, s.scenario.seed, opts)?;
+    let (drive_period, history) =
+        compensation(ctx, plant, &target, spec.band_hz, s.scenario.seed, opts)?;
     let n = target[0].len();
     let period_s = n as f64 / fs;
     let repeats = periods_in(scaled(spec.duration_s, opts), period_s);
@@ -408,10 +414,13 @@ fn run_multisine(
     let seg = (s.analysis.segment_s * fs).round() as usize;
     // Whole segments of the steady part.
     let steady_len = done.saturating_sub(traj.lead_in_len) / seg * seg;
-    let measured = slice3(&ch.platform_accel_mps2, traj.lead_in_len, traj.lead_in_len + steady_len);
-    let reference: [Vec<f64>; 3] = std::array::from_fn(|i| {
-        target[i].iter().cycle().take(steady_len).copied().collect()
-    });
+    let measured = slice3(
+        &ch.platform_accel_mps2,
+        traj.lead_in_len,
+        traj.lead_in_len + steady_len,
+    );
+    let reference: [Vec<f64>; 3] =
+        std::array::from_fn(|i| target[i].iter().cycle().take(steady_len).copied().collect());
     if let Some(rec) = rec {
         log_channels(rec, &ch, &traj, fs)?;
     }
@@ -436,10 +445,23 @@ fn run_multisine(
         } else {
             (f64::NAN, None)
         };
-        let above = band_rms(&measured[i], fs, band[1] * (1.0 + 1e-9) + 0.5 * fs / seg as f64, 0.5 * fs)?;
+        let above = band_rms(
+            &measured[i],
+            fs,
+            band[1] * (1.0 + 1e-9) + 0.5 * fs / seg as f64,
+            0.5 * fs,
+        )?;
         if let Some(rec) = rec {
-            rec.log_spectrum(&format!("spectra/platform/accel_{}", a.name()), &ms.freq_hz, &ms.rms)?;
-            rec.log_spectrum(&format!("spectra/target/accel_{}", a.name()), &rs.freq_hz, &rs.rms)?;
+            rec.log_spectrum(
+                &format!("spectra/platform/accel_{}", a.name()),
+                &ms.freq_hz,
+                &ms.rms,
+            )?;
+            rec.log_spectrum(
+                &format!("spectra/target/accel_{}", a.name()),
+                &rs.freq_hz,
+                &rs.rms,
+            )?;
         }
         axes.push(AxisFigures {
             axis: a.name().into(),
@@ -454,8 +476,18 @@ fn run_multisine(
         });
     }
     let crosstalk = if spec.axes.len() == 1 {
-        let m = signal::ThreeAxisSignal::new(fs, measured[0].clone(), measured[1].clone(), measured[2].clone())?;
-        Some(analysis::crosstalk_row(to_signal_axis(spec.axes[0]), spec.rms_mps2, &m, None)?)
+        let m = signal::ThreeAxisSignal::new(
+            fs,
+            measured[0].clone(),
+            measured[1].clone(),
+            measured[2].clone(),
+        )?;
+        Some(analysis::crosstalk_row(
+            to_signal_axis(spec.axes[0]),
+            spec.rms_mps2,
+            &m,
+            None,
+        )?)
     } else {
         None
     };
@@ -486,9 +518,17 @@ fn multisine_comparisons(
     let all3 = spec.axes.len() == 3 && (spec.rms_mps2 - 1.0).abs() < 1e-12;
     if all3 && (band[1] - 100.0).abs() < 1e-9 {
         let (mqe, above, rms) = if loaded(ls) {
-            (thesis::MQE_1_100_LOADED_MMPS2, thesis::RMS_ABOVE_100_LOADED_MMPS2, thesis::RMS_LOADED_MPS2)
+            (
+                thesis::MQE_1_100_LOADED_MMPS2,
+                thesis::RMS_ABOVE_100_LOADED_MMPS2,
+                thesis::RMS_LOADED_MPS2,
+            )
         } else {
-            (thesis::MQE_1_100_UNLOADED_MMPS2, thesis::RMS_ABOVE_100_UNLOADED_MMPS2, thesis::RMS_UNLOADED_MPS2)
+            (
+                thesis::MQE_1_100_UNLOADED_MMPS2,
+                thesis::RMS_ABOVE_100_UNLOADED_MMPS2,
+                thesis::RMS_UNLOADED_MPS2,
+            )
         };
         for i in 0..3 {
             out.push(Comparison {
@@ -534,7 +574,10 @@ fn multisine_comparisons(
             let d = spec.axes[0].index();
             for i in 0..3 {
                 out.push(Comparison {
-                    quantity: format!("Tables 12–20: {} driven at {level} m/s², RMS {}", names[d], names[i]),
+                    quantity: format!(
+                        "Tables 12–20: {} driven at {level} m/s², RMS {}",
+                        names[d], names[i]
+                    ),
                     unit: "m/s²".into(),
                     thesis: thesis::CROSSTALK_MPS2[d][level - 1][i],
                     twin: c.measured_rms_mps2[i],
@@ -583,10 +626,20 @@ fn run_white_noise(
     let done = ch.samples.min(traj.len());
     let steady = done.saturating_sub(traj.lead_in_len) / seg * seg;
     if steady < seg {
-        return Err(RunError::Plant("less than one analysis segment was simulated".into()));
+        return Err(RunError::Plant(
+            "less than one analysis segment was simulated".into(),
+        ));
     }
-    let cmd = slice3(&traj.accel_mps2, traj.lead_in_len, traj.lead_in_len + steady);
-    let resp = slice3(&ch.platform_accel_mps2, traj.lead_in_len, traj.lead_in_len + steady);
+    let cmd = slice3(
+        &traj.accel_mps2,
+        traj.lead_in_len,
+        traj.lead_in_len + steady,
+    );
+    let resp = slice3(
+        &ch.platform_accel_mps2,
+        traj.lead_in_len,
+        traj.lead_in_len + steady,
+    );
     let avg = Averaging::new(seg, Window::Hann);
     let mut h1_modulus: [Vec<f64>; 3] = Default::default();
     let mut h1_phase_deg: [Vec<f64>; 3] = Default::default();
@@ -608,8 +661,16 @@ fn run_white_noise(
         }
         peak[i] = best.1;
         if let Some(rec) = rec {
-            rec.log_spectrum(&format!("spectra/frf/h1_modulus_{}", a.name()), &freq_hz, &h1_modulus[i])?;
-            rec.log_spectrum(&format!("spectra/frf/coherence_{}", a.name()), &freq_hz, &coherence[i])?;
+            rec.log_spectrum(
+                &format!("spectra/frf/h1_modulus_{}", a.name()),
+                &freq_hz,
+                &h1_modulus[i],
+            )?;
+            rec.log_spectrum(
+                &format!("spectra/frf/coherence_{}", a.name()),
+                &freq_hz,
+                &coherence[i],
+            )?;
         }
     }
     let mut comparisons = Vec::new();
@@ -636,7 +697,13 @@ fn run_white_noise(
     ))
 }
 
-fn sine_period(fs: f64, freq_hz: f64, amp_peak: f64, axis: usize, duration_s: f64) -> Result<[Vec<f64>; 3], RunError> {
+fn sine_period(
+    fs: f64,
+    freq_hz: f64,
+    amp_peak: f64,
+    axis: usize,
+    duration_s: f64,
+) -> Result<[Vec<f64>; 3], RunError> {
     let n = signal::sample_count(duration_s, fs)?;
     let mut out: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; n]);
     out[axis] = (0..n)
@@ -662,7 +729,13 @@ fn run_sine(
             let dur = scaled(spec.duration_s, opts).round().max(1.0);
             // One 1 s period (integer cycles for integer-Hz sines), faded in over one period,
             // then repeated for the test duration.
-            let per = sine_period(fs, f, spec.rms_mps2 * std::f64::consts::SQRT_2, a.index(), 1.0)?;
+            let per = sine_period(
+                fs,
+                f,
+                spec.rms_mps2 * std::f64::consts::SQRT_2,
+                a.index(),
+                1.0,
+            )?;
             let traj = DriveTrajectory::from_periodic(&per, fs, 1, dur as usize)?;
             let ch = ctx.sim(plant, &format!("sine {} {f} Hz", a.name()), &traj)?;
             if ctx.interrupted {
@@ -688,12 +761,23 @@ fn run_sine(
             };
             let mut phases = Vec::new();
             for (p, m) in [("Z_x+", "Z_x-"), ("Z_y+", "Z_y-")] {
-                let get = |n: &str| ch.edge_accel_mps2.iter().find(|(k, _)| k == n).map(|(_, v)| &v[from..to]);
+                let get = |n: &str| {
+                    ch.edge_accel_mps2
+                        .iter()
+                        .find(|(k, _)| k == n)
+                        .map(|(_, v)| &v[from..to])
+                };
                 if let (Some(pa), Some(pb)) = (get(p), get(m)) {
-                    phases.push((format!("{p} vs {m}"), analysis::phase_difference(pa, pb, fs, f)?));
+                    phases.push((
+                        format!("{p} vs {m}"),
+                        analysis::phase_difference(pa, pb, fs, f)?,
+                    ));
                 }
             }
-            if let Some(row) = thesis::EDGE_FREQS_HZ.iter().position(|x| (x - f).abs() < 1e-9) {
+            if let Some(row) = thesis::EDGE_FREQS_HZ
+                .iter()
+                .position(|x| (x - f).abs() < 1e-9)
+            {
                 for d in &diffs {
                     if let Some(col) = thesis::EDGE_CHANNELS.iter().position(|c| *c == d.channel) {
                         comparisons.push(Comparison {
@@ -727,7 +811,8 @@ fn run_stepped(
     let fs = ctx.fs;
     let orders = ctx.scenario.scenario.analysis.harmonics;
     let seg = fs as usize; // 1 s segments (thesis): integer periods for integer-Hz steps
-    let n_steps = ((spec.freq_to_hz - spec.freq_from_hz) / spec.freq_step_hz + 1e-9).floor() as usize + 1;
+    let n_steps =
+        ((spec.freq_to_hz - spec.freq_from_hz) / spec.freq_step_hz + 1e-9).floor() as usize + 1;
     let mut steps = Vec::new();
     let mut comparisons = Vec::new();
     for a in &spec.axes {
@@ -756,7 +841,13 @@ fn run_stepped(
             }
             let from = traj.lead_in_len;
             let to = from + (ch.samples.min(traj.len()) - from) / seg * seg;
-            let centre = analysis::harmonics(&ch.platform_accel_mps2[a.index()][from..to], fs, f, seg, orders)?;
+            let centre = analysis::harmonics(
+                &ch.platform_accel_mps2[a.index()][from..to],
+                fs,
+                f,
+                seg,
+                orders,
+            )?;
             let c = centre.normalised_by(&centre)?;
             let act: [Vec<f64>; 3] = std::array::from_fn(|i| {
                 analysis::harmonics(&ch.actuator_accel_mps2[i][from..to], fs, f, seg, orders)
@@ -784,14 +875,22 @@ fn run_stepped(
         if let Some(l) = level {
             let (r, fr) = thesis::STEPPED_SINE_MAX_3X[a.index()][l];
             comparisons.push(Comparison {
-                quantity: format!("3.2.2b max 3X/1X {} at {} m/s²", a.name().to_uppercase(), spec.amplitude_mps2),
+                quantity: format!(
+                    "3.2.2b max 3X/1X {} at {} m/s²",
+                    a.name().to_uppercase(),
+                    spec.amplitude_mps2
+                ),
                 unit: "".into(),
                 thesis: r,
                 twin: max3.0,
                 tolerance: None,
             });
             comparisons.push(Comparison {
-                quantity: format!("3.2.2b frequency of max 3X {} at {} m/s²", a.name().to_uppercase(), spec.amplitude_mps2),
+                quantity: format!(
+                    "3.2.2b frequency of max 3X {} at {} m/s²",
+                    a.name().to_uppercase(),
+                    spec.amplitude_mps2
+                ),
                 unit: "Hz".into(),
                 thesis: fr,
                 twin: max3.1,
@@ -804,13 +903,28 @@ fn run_stepped(
 
 /// Log a simulated stretch: target and measured platform acceleration, slider set-points,
 /// positions and forces, actuator accelerations, body poses.
-fn log_channels(rec: &Recorder, ch: &Channels, traj: &DriveTrajectory, fs: f64) -> Result<(), RunError> {
+fn log_channels(
+    rec: &Recorder,
+    ch: &Channels,
+    traj: &DriveTrajectory,
+    fs: f64,
+) -> Result<(), RunError> {
     let n = ch.samples.min(traj.len());
     let t: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
     for (i, a) in ["x", "y", "z"].iter().enumerate() {
-        rec.log_series(&format!("signals/target/accel_{a}"), &format!("target {a}"), &t, &traj.accel_mps2[i][..n])?;
+        rec.log_series(
+            &format!("signals/target/accel_{a}"),
+            &format!("target {a}"),
+            &t,
+            &traj.accel_mps2[i][..n],
+        )?;
         if ch.platform_accel_mps2[i].len() >= n {
-            rec.log_series(&format!("signals/platform/accel_{a}"), &format!("platform {a}"), &t, &ch.platform_accel_mps2[i][..n])?;
+            rec.log_series(
+                &format!("signals/platform/accel_{a}"),
+                &format!("platform {a}"),
+                &t,
+                &ch.platform_accel_mps2[i][..n],
+            )?;
         }
     }
     for i in 0..3 {
@@ -822,7 +936,12 @@ fn log_channels(rec: &Recorder, ch: &Channels, traj: &DriveTrajectory, fs: f64) 
             ("accel", &ch.actuator_accel_mps2[i]),
         ] {
             if v.len() >= n {
-                rec.log_series(&format!("signals/slider/{k}/{name}"), &format!("slider {k} {name}"), &t, &v[..n])?;
+                rec.log_series(
+                    &format!("signals/slider/{k}/{name}"),
+                    &format!("slider {k} {name}"),
+                    &t,
+                    &v[..n],
+                )?;
             }
         }
     }
@@ -834,7 +953,9 @@ fn log_channels(rec: &Recorder, ch: &Channels, traj: &DriveTrajectory, fs: f64) 
     }
     if ch.pose_rate_hz > 0.0 {
         for (body, poses) in &ch.body_poses {
-            let tp: Vec<f64> = (0..poses.len()).map(|k| k as f64 / ch.pose_rate_hz).collect();
+            let tp: Vec<f64> = (0..poses.len())
+                .map(|k| k as f64 / ch.pose_rate_hz)
+                .collect();
             rec.log_poses(&format!("machine/{body}"), &tp, poses)?;
         }
     }
@@ -862,9 +983,15 @@ pub fn run(
     }
     let s = &scenario.scenario;
     let started = std::time::Instant::now();
-    let out_dir = opts.out_dir.clone().unwrap_or_else(|| scenario.output_dir());
+    let out_dir = opts
+        .out_dir
+        .clone()
+        .unwrap_or_else(|| scenario.output_dir());
     let rec = if s.output.rrd {
-        let r = Recorder::create(out_dir.join(format!("{}.rrd", s.scenario.name)), &s.scenario.name)?;
+        let r = Recorder::create(
+            out_dir.join(format!("{}.rrd", s.scenario.name)),
+            &s.scenario.name,
+        )?;
         if let Some(m) = machine {
             r.log_machine(m)?;
         }
@@ -918,7 +1045,11 @@ pub fn run(
         report.scenario,
         s.scenario.description,
         report.thesis,
-        if report.complete { "Complete run." } else { "**Incomplete run (interrupted).**" },
+        if report.complete {
+            "Complete run."
+        } else {
+            "**Incomplete run (interrupted).**"
+        },
         report::comparisons_markdown("Thesis vs twin", &report.comparisons)
     );
     report::write_atomic(&out_dir.join("comparison.md"), md.as_bytes())?;
@@ -933,9 +1064,15 @@ pub fn run(
         let path = if report.complete {
             r.finish()?
         } else {
-            r.finish_incomplete("The run was interrupted; the recording covers what was simulated.")?
+            r.finish_incomplete(
+                "The run was interrupted; the recording covers what was simulated.",
+            )?
         };
-        outputs.push(path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default());
+        outputs.push(
+            path.file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        );
     }
     outputs.push("report.json".into());
     let report = RunReport { outputs, ..report };
@@ -948,54 +1085,176 @@ pub fn tables(r: &RunReport) -> Vec<Table> {
     let mut out = Vec::new();
     let f = |v: f64| format!("{v:.6}");
     match &r.results {
-        Results::Multisine { axes, crosstalk, compensation } => {
-            let mut t = Table::new("axes", &["axis", "target_rms_mps2", "rms_mps2", "mqe_mmps2", "rms_above_band_mmps2", "bins_out_of_tolerance"]);
+        Results::Multisine {
+            axes,
+            crosstalk,
+            compensation,
+        } => {
+            let mut t = Table::new(
+                "axes",
+                &[
+                    "axis",
+                    "target_rms_mps2",
+                    "rms_mps2",
+                    "mqe_mmps2",
+                    "rms_above_band_mmps2",
+                    "bins_out_of_tolerance",
+                ],
+            );
             for a in axes {
-                let _ = t.push(vec![a.axis.clone(), f(a.target_rms_mps2), f(a.rms_mps2), f(a.mqe_mmps2), f(a.rms_above_band_mmps2), a.bins_out_of_tolerance.to_string()]);
+                let _ = t.push(vec![
+                    a.axis.clone(),
+                    f(a.target_rms_mps2),
+                    f(a.rms_mps2),
+                    f(a.mqe_mmps2),
+                    f(a.rms_above_band_mmps2),
+                    a.bins_out_of_tolerance.to_string(),
+                ]);
             }
             out.push(t);
             if let Some(c) = crosstalk {
-                let mut t = Table::new("crosstalk", &["driven", "reference_rms_mps2", "x_rms_mps2", "y_rms_mps2", "z_rms_mps2"]);
-                let _ = t.push(vec![c.driven.name().into(), f(c.reference_rms_mps2), f(c.measured_rms_mps2[0]), f(c.measured_rms_mps2[1]), f(c.measured_rms_mps2[2])]);
+                let mut t = Table::new(
+                    "crosstalk",
+                    &[
+                        "driven",
+                        "reference_rms_mps2",
+                        "x_rms_mps2",
+                        "y_rms_mps2",
+                        "z_rms_mps2",
+                    ],
+                );
+                let _ = t.push(vec![
+                    c.driven.name().into(),
+                    f(c.reference_rms_mps2),
+                    f(c.measured_rms_mps2[0]),
+                    f(c.measured_rms_mps2[1]),
+                    f(c.measured_rms_mps2[2]),
+                ]);
                 out.push(t);
             }
             if !compensation.is_empty() {
-                let mut t = Table::new("compensation", &["iteration", "x_rms_error_mps2", "y_rms_error_mps2", "z_rms_error_mps2"]);
+                let mut t = Table::new(
+                    "compensation",
+                    &[
+                        "iteration",
+                        "x_rms_error_mps2",
+                        "y_rms_error_mps2",
+                        "z_rms_error_mps2",
+                    ],
+                );
                 for c in compensation {
-                    let _ = t.push(vec![c.iteration.to_string(), f(c.rms_error_mps2[0]), f(c.rms_error_mps2[1]), f(c.rms_error_mps2[2])]);
+                    let _ = t.push(vec![
+                        c.iteration.to_string(),
+                        f(c.rms_error_mps2[0]),
+                        f(c.rms_error_mps2[1]),
+                        f(c.rms_error_mps2[2]),
+                    ]);
                 }
                 out.push(t);
             }
         }
-        Results::WhiteNoise { freq_hz, h1_modulus, h1_phase_deg, coherence, .. } => {
-            let mut t = Table::new("frf", &["freq_hz", "x_modulus", "x_phase_deg", "x_coherence", "y_modulus", "y_phase_deg", "y_coherence", "z_modulus", "z_phase_deg", "z_coherence"]);
+        Results::WhiteNoise {
+            freq_hz,
+            h1_modulus,
+            h1_phase_deg,
+            coherence,
+            ..
+        } => {
+            let mut t = Table::new(
+                "frf",
+                &[
+                    "freq_hz",
+                    "x_modulus",
+                    "x_phase_deg",
+                    "x_coherence",
+                    "y_modulus",
+                    "y_phase_deg",
+                    "y_coherence",
+                    "z_modulus",
+                    "z_phase_deg",
+                    "z_coherence",
+                ],
+            );
             for k in 0..freq_hz.len() {
                 let g = |v: &Vec<f64>| v.get(k).map_or(String::new(), |x| f(*x));
-                let _ = t.push(vec![f(freq_hz[k]), g(&h1_modulus[0]), g(&h1_phase_deg[0]), g(&coherence[0]), g(&h1_modulus[1]), g(&h1_phase_deg[1]), g(&coherence[1]), g(&h1_modulus[2]), g(&h1_phase_deg[2]), g(&coherence[2])]);
+                let _ = t.push(vec![
+                    f(freq_hz[k]),
+                    g(&h1_modulus[0]),
+                    g(&h1_phase_deg[0]),
+                    g(&coherence[0]),
+                    g(&h1_modulus[1]),
+                    g(&h1_phase_deg[1]),
+                    g(&coherence[1]),
+                    g(&h1_modulus[2]),
+                    g(&h1_phase_deg[2]),
+                    g(&coherence[2]),
+                ]);
             }
             out.push(t);
         }
         Results::Sine { steps } => {
-            let mut t = Table::new("edges", &["axis", "freq_hz", "channel", "rms_mps2", "reference_rms_mps2", "difference_pct"]);
+            let mut t = Table::new(
+                "edges",
+                &[
+                    "axis",
+                    "freq_hz",
+                    "channel",
+                    "rms_mps2",
+                    "reference_rms_mps2",
+                    "difference_pct",
+                ],
+            );
             for s in steps {
                 for d in &s.rms_differences {
-                    let _ = t.push(vec![s.axis.clone(), f(s.freq_hz), d.channel.clone(), f(d.rms), f(d.reference_rms), f(d.difference_pct)]);
+                    let _ = t.push(vec![
+                        s.axis.clone(),
+                        f(s.freq_hz),
+                        d.channel.clone(),
+                        f(d.rms),
+                        f(d.reference_rms),
+                        f(d.difference_pct),
+                    ]);
                 }
             }
             out.push(t);
-            let mut t = Table::new("rocking_phase", &["axis", "freq_hz", "pair", "difference_deg"]);
+            let mut t = Table::new(
+                "rocking_phase",
+                &["axis", "freq_hz", "pair", "difference_deg"],
+            );
             for s in steps {
                 for (pair, p) in &s.vertical_edge_phase {
-                    let _ = t.push(vec![s.axis.clone(), f(s.freq_hz), pair.clone(), f(p.difference_deg)]);
+                    let _ = t.push(vec![
+                        s.axis.clone(),
+                        f(s.freq_hz),
+                        pair.clone(),
+                        f(p.difference_deg),
+                    ]);
                 }
             }
             out.push(t);
         }
         Results::SteppedSine { steps } => {
-            let mut t = Table::new("harmonics", &["axis", "freq_hz", "amplitude_mps2", "channel", "1x", "2x", "3x", "4x"]);
+            let mut t = Table::new(
+                "harmonics",
+                &[
+                    "axis",
+                    "freq_hz",
+                    "amplitude_mps2",
+                    "channel",
+                    "1x",
+                    "2x",
+                    "3x",
+                    "4x",
+                ],
+            );
             for s in steps {
                 let row = |name: &str, v: &Vec<f64>| {
-                    let mut r = vec![s.axis.clone(), f(s.freq_hz), f(s.amplitude_mps2), name.to_string()];
+                    let mut r = vec![
+                        s.axis.clone(),
+                        f(s.freq_hz),
+                        f(s.amplitude_mps2),
+                        name.to_string(),
+                    ];
                     for k in 0..4 {
                         r.push(v.get(k).map_or(String::new(), |x| f(*x)));
                     }
