@@ -140,6 +140,11 @@ pub struct AxisFigures {
     pub rms_above_band_mmps2: f64,
     pub bins_out_of_tolerance: usize,
     pub out_of_tolerance_hz: Vec<f64>,
+    /// Averaged linear spectrum of the measured platform acceleration (RMS per bin), m/s².
+    pub spectrum_freq_hz: Vec<f64>,
+    pub spectrum_mps2: Vec<f64>,
+    /// Same for the target (reference) signal, m/s².
+    pub reference_mps2: Vec<f64>,
 }
 
 /// One compensation iteration's error.
@@ -473,6 +478,9 @@ fn run_multisine(
             out_of_tolerance_hz: tol
                 .map(|t| t.out_of_tolerance.iter().map(|o| o.freq_hz).collect())
                 .unwrap_or_default(),
+            spectrum_freq_hz: ms.freq_hz.clone(),
+            spectrum_mps2: ms.rms.clone(),
+            reference_mps2: rs.rms.clone(),
         });
     }
     let crosstalk = if spec.axes.len() == 1 {
