@@ -37,6 +37,7 @@ pub mod error;
 pub mod integrate;
 pub mod multisine;
 pub mod noise;
+pub mod resample;
 pub mod rng;
 pub mod sine;
 pub mod triaxial;

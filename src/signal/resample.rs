@@ -1,0 +1,190 @@
+//! Moving between the lab rate (1024 or 2048 Hz: what the controller and accelerometers use) and
+//! the simulation rate (an integer multiple of it).
+//!
+//! - Up: [`hermite5`] interpolates a commanded motion between lab samples from its position,
+//!   velocity and acceleration (quintic Hermite: C² and exact for polynomials up to degree 5), so
+//!   the simulator's set-points are smooth and consistent with the commanded acceleration.
+//! - Down: [`Decimator`] is a linear-phase windowed-sinc FIR low-pass (Blackman window) applied
+//!   centred (offline, zero phase) and sampled every `factor` samples — the anti-alias filter a
+//!   lab acquisition front end applies before sampling. Cut-off at `0.5 · fs_out`, span
+//!   `48 · factor + 1` taps: the pass band is flat to 1e-3 up to `0.4 · fs_out`, and everything
+//!   above `0.6 · fs_out` (what would alias into `[0, 0.4 · fs_out]`) is attenuated by more than
+//!   70 dB. Report spectra only up to `0.4 · fs_out`.
+
+use super::SignalError;
+
+/// Position, velocity, acceleration at `tau ∈ [0, 1]` of the quintic Hermite segment of length
+/// `h` (s) matching `(p, v, a)` at both ends.
+#[allow(clippy::too_many_arguments)]
+pub fn hermite5(
+    p0: f64,
+    v0: f64,
+    a0: f64,
+    p1: f64,
+    v1: f64,
+    a1: f64,
+    h: f64,
+    tau: f64,
+) -> (f64, f64, f64) {
+    let t = tau;
+    let (t2, t3) = (t * t, t * t * t);
+    let (t4, t5) = (t3 * t, t3 * t2);
+    // Basis functions and their first two derivatives w.r.t. tau.
+    let h0 = 1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5;
+    let h1 = t - 6.0 * t3 + 8.0 * t4 - 3.0 * t5;
+    let h2 = 0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5;
+    let h5 = 10.0 * t3 - 15.0 * t4 + 6.0 * t5;
+    let h4 = -4.0 * t3 + 7.0 * t4 - 3.0 * t5;
+    let h3 = 0.5 * t3 - t4 + 0.5 * t5;
+    let d0 = -30.0 * t2 + 60.0 * t3 - 30.0 * t4;
+    let d1 = 1.0 - 18.0 * t2 + 32.0 * t3 - 15.0 * t4;
+    let d2 = t - 4.5 * t2 + 6.0 * t3 - 2.5 * t4;
+    let d5 = 30.0 * t2 - 60.0 * t3 + 30.0 * t4;
+    let d4 = -12.0 * t2 + 28.0 * t3 - 15.0 * t4;
+    let d3 = 1.5 * t2 - 4.0 * t3 + 2.5 * t4;
+    let s0 = -60.0 * t + 180.0 * t2 - 120.0 * t3;
+    let s1 = -36.0 * t + 96.0 * t2 - 60.0 * t3;
+    let s2 = 1.0 - 9.0 * t + 18.0 * t2 - 10.0 * t3;
+    let s5 = 60.0 * t - 180.0 * t2 + 120.0 * t3;
+    let s4 = -24.0 * t + 84.0 * t2 - 60.0 * t3;
+    let s3 = 3.0 * t - 12.0 * t2 + 10.0 * t3;
+    let p = h0 * p0 + h1 * h * v0 + h2 * h * h * a0 + h5 * p1 + h4 * h * v1 + h3 * h * h * a1;
+    let v = (d0 * p0 + d1 * h * v0 + d2 * h * h * a0 + d5 * p1 + d4 * h * v1 + d3 * h * h * a1) / h;
+    let a = (s0 * p0 + s1 * h * v0 + s2 * h * h * a0 + s5 * p1 + s4 * h * v1 + s3 * h * h * a1)
+        / (h * h);
+    (p, v, a)
+}
+
+/// An anti-alias decimator by an integer factor.
+#[derive(Debug, Clone)]
+pub struct Decimator {
+    factor: usize,
+    taps: Vec<f64>,
+}
+
+impl Decimator {
+    /// Decimate by `factor` (≥ 1). The cut-off is `0.5 · fs_in / factor`; the filter spans
+    /// `48 · factor + 1` input samples.
+    pub fn new(factor: usize) -> Result<Self, SignalError> {
+        if factor == 0 {
+            return Err(SignalError::Empty {
+                name: "decimation factor",
+            });
+        }
+        if factor == 1 {
+            return Ok(Self {
+                factor,
+                taps: vec![1.0],
+            });
+        }
+        let half = 24 * factor;
+        let fc = 0.5 / factor as f64; // cycles per input sample
+        let len = 2 * half + 1;
+        let mut taps: Vec<f64> = (0..len)
+            .map(|k| {
+                let n = k as f64 - half as f64;
+                let sinc = if n == 0.0 {
+                    2.0 * fc
+                } else {
+                    (2.0 * std::f64::consts::PI * fc * n).sin() / (std::f64::consts::PI * n)
+                };
+                let x = k as f64 / (len - 1) as f64;
+                let w = 0.42 - 0.5 * (2.0 * std::f64::consts::PI * x).cos()
+                    + 0.08 * (4.0 * std::f64::consts::PI * x).cos();
+                sinc * w
+            })
+            .collect();
+        let sum: f64 = taps.iter().sum();
+        taps.iter_mut().for_each(|t| *t /= sum);
+        Ok(Self { factor, taps })
+    }
+
+    /// The decimation factor.
+    pub fn factor(&self) -> usize {
+        self.factor
+    }
+
+    /// Output sample `k` is the filtered input at index `k · factor` (time-aligned, zero phase);
+    /// the input is extended by its edge values beyond both ends.
+    pub fn apply(&self, x: &[f64]) -> Vec<f64> {
+        if x.is_empty() {
+            return Vec::new();
+        }
+        let half = (self.taps.len() / 2) as isize;
+        let n = x.len() as isize;
+        let out_len = x.len().div_ceil(self.factor);
+        (0..out_len)
+            .map(|k| {
+                let c = (k * self.factor) as isize;
+                self.taps
+                    .iter()
+                    .enumerate()
+                    .map(|(j, t)| {
+                        let i = (c + j as isize - half).clamp(0, n - 1);
+                        t * x[i as usize]
+                    })
+                    .sum()
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hermite_reproduces_a_quintic_exactly() {
+        let f = |t: f64| {
+            (
+                1.0 + 2.0 * t - t * t + 0.5 * t.powi(3) - 3.0 * t.powi(4) + t.powi(5),
+                2.0 - 2.0 * t + 1.5 * t * t - 12.0 * t.powi(3) + 5.0 * t.powi(4),
+                -2.0 + 3.0 * t - 36.0 * t * t + 20.0 * t.powi(3),
+            )
+        };
+        let (h, t0) = (0.3, 0.2);
+        let (p0, v0, a0) = f(t0);
+        let (p1, v1, a1) = f(t0 + h);
+        for k in 0..=10 {
+            let tau = k as f64 / 10.0;
+            let (p, v, a) = hermite5(p0, v0, a0, p1, v1, a1, h, tau);
+            let (pe, ve, ae) = f(t0 + tau * h);
+            assert!(
+                (p - pe).abs() < 1e-12 && (v - ve).abs() < 1e-11 && (a - ae).abs() < 1e-9,
+                "tau {tau}"
+            );
+        }
+    }
+
+    fn tone(fs: f64, f: f64, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|k| (std::f64::consts::TAU * f * k as f64 / fs).sin())
+            .collect()
+    }
+
+    fn amp(x: &[f64], fs: f64, f: f64) -> f64 {
+        let (mut c, mut s) = (0.0, 0.0);
+        for (k, v) in x.iter().enumerate() {
+            let ph = std::f64::consts::TAU * f * k as f64 / fs;
+            c += v * ph.cos();
+            s += v * ph.sin();
+        }
+        2.0 * (c * c + s * s).sqrt() / x.len() as f64
+    }
+
+    #[test]
+    fn decimator_passes_the_band_and_stops_aliases() {
+        let d = Decimator::new(16).unwrap();
+        let fs_in = 16384.0;
+        let n = 16384 * 2;
+        for f in [10.0, 100.0, 300.0, 400.0] {
+            let y = d.apply(&tone(fs_in, f, n));
+            let a = amp(&y[256..256 + 1024], 1024.0, f);
+            assert!((a - 1.0).abs() < 1e-3, "{f} Hz: gain {a}");
+        }
+        // 700 Hz would alias to 324 Hz at 1024 Hz.
+        let y = d.apply(&tone(fs_in, 700.0, n));
+        let a = amp(&y[256..256 + 1024], 1024.0, 324.0);
+        assert!(a < 3e-4, "alias {a}");
+    }
+}
