@@ -44,6 +44,21 @@
 //!   that do not fill a segment are dropped (as scipy does).
 //! - Band edges are inclusive: a bin belongs to `[f_lo, f_hi]` when `f_lo <= f_k <= f_hi`
 //!   (with a 1e-9 relative tolerance); "above `f`" means `f_k > f`.
+//!
+//! ```
+//! use deltatwin::analysis::{Averaging, SpectrumAverage, Window, linear_spectrum, psd_welch};
+//! // A 20 Hz sine of 1 m/s² RMS (peak √2), 10 s at 1024 Hz, 1 s Hann segments (thesis 3.2.1).
+//! let fs_hz = 1024.0;
+//! let accel_mps2: Vec<f64> = (0..10 * 1024)
+//!     .map(|n| 2f64.sqrt() * (std::f64::consts::TAU * 20.0 * n as f64 / fs_hz).sin())
+//!     .collect();
+//! let avg = Averaging::from_seconds(1.0, fs_hz, Window::Hann).unwrap();
+//! let s = linear_spectrum(&accel_mps2, fs_hz, &avg, SpectrumAverage::Power).unwrap();
+//! assert!((s.rms[20] - 1.0).abs() < 1e-12); // reads its RMS in its bin
+//! let p = psd_welch(&accel_mps2, fs_hz, &avg).unwrap();
+//! let mean_square: f64 = p.density.iter().sum::<f64>() * p.resolution_hz;
+//! assert!((mean_square - 1.0).abs() < 1e-12); // the PSD integrates to the mean square
+//! ```
 
 pub mod error;
 pub mod harmonics;
