@@ -1183,10 +1183,10 @@ pub fn tables(r: &RunReport) -> Vec<Table> {
                     "z_coherence",
                 ],
             );
-            for k in 0..freq_hz.len() {
+            for (k, fk) in freq_hz.iter().enumerate() {
                 let g = |v: &Vec<f64>| v.get(k).map_or(String::new(), |x| f(*x));
                 let _ = t.push(vec![
-                    f(freq_hz[k]),
+                    f(*fk),
                     g(&h1_modulus[0]),
                     g(&h1_phase_deg[0]),
                     g(&coherence[0]),
