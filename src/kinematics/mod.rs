@@ -26,6 +26,8 @@
 //!   ICN 0.00–0.53 for the chosen design, not the 0.55–0.91 the thesis reports: the thesis's
 //!   numbers came from true singular values.)
 
+pub mod dynamics;
+
 use nalgebra::{Matrix3, Vector2, Vector3};
 use thiserror::Error;
 
