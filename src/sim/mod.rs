@@ -1,1 +1,150 @@
-//! sim (to be written)
+//! The rapier3d-f64 twin of the delta shaker (thesis 2.2, 2.3, 3.1): the world built from a
+//! [`Machine`](crate::model::Machine), the stepping loop, the trajectory (acceleration → double
+//! integration → IK → slider set-points) and the design-force study of 2.2.
+//!
+//! Owns: everything that talks to rapier (this is the only module that does); the solver
+//! settings ([`SolverSettings`]: one place for `dt`, substeps and iterations, copied into every
+//! result); the conversion between rapier's glam types and nalgebra (done here, at the boundary).
+//!
+//! May use: rapier3d-f64, nalgebra, [`crate::model`], [`crate::kinematics`] (IK and the
+//! independent rigid inverse dynamics [`crate::kinematics::dynamics`], used as a check only).
+//!
+//! Structure of the world (see [`twin`]):
+//! - URDF links joined by `fixed` joints are merged into one rigid body (platform + wedges;
+//!   base + actuator axes); mass, CoM and inertia come from the model (parallel-axis sums);
+//! - every cardan is two revolute `ImpulseJoint`s through its cross body, as in the URDF; the two
+//!   loop closures of the parameter file are revolute `ImpulseJoint`s too. All joints are impulse
+//!   joints: rapier's multibody joint with two free angular DOFs panics (engine notes), and the
+//!   all-impulse closed chain stays assembled at `dt ≤ 1/4000 s`;
+//! - default topology [`Topology::Multibody`]: the platform is a free multibody root and the
+//!   three chains (crosses, links, carriages) hang from it in reduced coordinates; only the
+//!   carriage–nut joints are impulse joints. The all-impulse alternative
+//!   ([`Topology::ImpulseJoints`]) is kept for comparison: with the 220 kg design platform on
+//!   0.25 kg crosses its PGS converges so slowly that the horizontal tracking error reaches
+//!   +450 % at 100 Hz (a spurious mode near 130 Hz) and its statics under-read by 26 % at 4
+//!   iterations (measured; see `tests/sim_tracking.rs`);
+//! - rigid design model (2.2): each carriage is held by a fixed joint to a kinematic "nut" body
+//!   that follows the slider set-point; the actuator force is that joint's vertical impulse / dt
+//!   (substeps = 1, because rapier only writes back the last substep's impulses).
+
+pub mod design_forces;
+pub mod run;
+pub mod trajectory;
+pub mod twin;
+
+pub use design_forces::{DesignForceOptions, DesignForceReport, design_force_study};
+pub use run::{Run, run_signal};
+pub use trajectory::{Multisine, SliderTrajectory};
+pub use twin::{JointReaction, Payload, Topology, Twin, TwinConfig};
+
+use serde::Serialize;
+use thiserror::Error;
+
+/// Standard gravity used by the twin and its checks, m/s² (magnitude; the world's z is up).
+pub const GRAVITY_MPS2: f64 = 9.81;
+
+/// Errors of the simulation module.
+#[derive(Debug, Error)]
+pub enum SimError {
+    #[error("invalid solver setting {name} = {value}: {expected}")]
+    InvalidSetting {
+        name: &'static str,
+        value: f64,
+        expected: &'static str,
+    },
+    #[error("invalid twin configuration: {what}")]
+    InvalidConfig { what: String },
+    #[error("trajectory leaves the machine at t = {time_s:.4} s: {source}")]
+    Trajectory {
+        time_s: f64,
+        #[source]
+        source: crate::kinematics::KinematicsError,
+    },
+    #[error("kinematics: {0}")]
+    Kinematics(#[from] crate::kinematics::KinematicsError),
+    #[error(
+        "the closed chain came apart: joint `{joint}` anchor error {error_m:.3e} m > {limit_m:.1e} m at step {step}"
+    )]
+    ChainBroken {
+        joint: String,
+        error_m: f64,
+        limit_m: f64,
+        step: u64,
+    },
+}
+
+/// Solver settings: the one place that owns the fixed step and iteration counts. Every result
+/// of this module carries a copy.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SolverSettings {
+    /// Fixed time step, s.
+    pub dt_s: f64,
+    /// rapier substeps per step (`num_solver_iterations`). Must be 1 when forces are read back:
+    /// only the last substep's impulses are written back.
+    pub substeps: usize,
+    /// PGS iterations per substep (`num_internal_pgs_iterations`).
+    pub pgs_iterations: usize,
+    /// Stabilisation iterations per substep (`num_internal_stabilization_iterations`).
+    pub stabilization_iterations: usize,
+    /// Joint constraint regularisation, Hz (rapier `softness`; not a physical stiffness).
+    pub joint_natural_frequency_hz: f64,
+    /// Joint constraint regularisation damping ratio.
+    pub joint_damping_ratio: f64,
+    /// Warm-start the joint impulses from the previous step (rapier `warmstart_joints`).
+    pub warmstart_joints: bool,
+}
+
+impl Default for SolverSettings {
+    /// `dt = 1/16000 s`, 1 substep, 64 PGS iterations; joint softness at rapier's default
+    /// (1e6 Hz, ζ = 1: effectively rigid); no joint warm-starting (rapier's default; turning it
+    /// on changed nothing measurable).
+    ///
+    /// Why 64 iterations: with the multibody topology the only PGS rows are the three nut
+    /// joints, and their convergence sets the platform's horizontal tracking error (200 kg
+    /// payload, CoM 0.5 m, x at 100 Hz: 4 it. −27.6 %, 16 it. −3.9 %, 64 it. −0.89 %; measured
+    /// by `tests/sim_tracking.rs`). The cost is ~100 µs/step instead of ~70 µs/step.
+    fn default() -> Self {
+        Self {
+            dt_s: 1.0 / 16000.0,
+            substeps: 1,
+            pgs_iterations: 64,
+            stabilization_iterations: 1,
+            joint_natural_frequency_hz: 1.0e6,
+            joint_damping_ratio: 1.0,
+            warmstart_joints: false,
+        }
+    }
+}
+
+impl SolverSettings {
+    /// Check the settings: a positive finite step, at least one substep and iteration.
+    pub fn validate(&self) -> Result<(), SimError> {
+        if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 1e-2) {
+            return Err(SimError::InvalidSetting {
+                name: "dt_s",
+                value: self.dt_s,
+                expected: "0 < dt ≤ 0.01 s",
+            });
+        }
+        for (name, v) in [
+            ("substeps", self.substeps),
+            ("pgs_iterations", self.pgs_iterations),
+        ] {
+            if v == 0 {
+                return Err(SimError::InvalidSetting {
+                    name,
+                    value: 0.0,
+                    expected: "at least 1",
+                });
+            }
+        }
+        if !(self.joint_natural_frequency_hz > 0.0 && self.joint_damping_ratio >= 0.0) {
+            return Err(SimError::InvalidSetting {
+                name: "joint_natural_frequency_hz",
+                value: self.joint_natural_frequency_hz,
+                expected: "> 0 Hz with damping ratio ≥ 0",
+            });
+        }
+        Ok(())
+    }
+}

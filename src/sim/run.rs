@@ -1,0 +1,161 @@
+//! Running a periodic platform signal through the twin and recording its channels at the
+//! simulation rate.
+//!
+//! The twin starts at home at rest. The signal is faded in over a lead-in (quintic smoothstep of
+//! the displacement, so no velocity or acceleration jump), then exactly `periods` periods are
+//! recorded. Because the signal is periodic, the recorded part is the steady periodic response
+//! of the rigid machine (no startup transient).
+//!
+//! Timing convention (symplectic Euler, as rapier integrates): the impulses of step `n` change
+//! the velocities from `v_{n−1}` to `v_n`, i.e. they realise the acceleration
+//! `(x_n − 2 x_{n−1} + x_{n−2})/dt²` ≈ `ẍ(t_{n−1})`. Forces read after step `n` are therefore
+//! stamped `t_{n−1}` ([`Run::time_s`]); the platform acceleration is the same second difference,
+//! stamped the same way.
+
+use super::trajectory::{Multisine, SliderTrajectory, smoothstep5};
+use super::twin::{JointReaction, Twin, TwinConfig};
+use super::{SimError, SolverSettings};
+use crate::model::Machine;
+use nalgebra::Vector3;
+use serde::Serialize;
+
+/// Recorded channels of one run, at the simulation rate.
+#[derive(Debug, Clone, Serialize)]
+pub struct Run {
+    pub solver: SolverSettings,
+    /// Sample times (signal time, 0 = start of the recorded periods), s.
+    pub time_s: Vec<f64>,
+    /// Platform acceleration at the TCP (second difference of the positions), m/s².
+    pub platform_accel_mps2: Vec<[f64; 3]>,
+    /// Platform displacement from home, m.
+    pub platform_displacement_m: Vec<[f64; 3]>,
+    /// Platform rotation vector, rad (ideally zero: the delta only translates).
+    pub platform_rotation_rad: Vec<[f64; 3]>,
+    /// Actuator forces on the carriages (positive up), N.
+    pub actuator_force_n: Vec<[f64; 3]>,
+    /// Link axial forces (tension positive), N.
+    pub link_axial_force_n: Vec<[f64; 3]>,
+    /// Reactions at the slider-side cardan outer revolute (carriage → cross), world axes.
+    pub lower_cardan: Vec<[JointReaction; 3]>,
+    /// Largest joint-anchor separation seen, m.
+    pub max_anchor_error_m: f64,
+    /// Pose hash after the last step (determinism).
+    pub final_state_hash: u64,
+    /// Trajectory peaks (displacement, stroke, swing).
+    pub peak_displacement_m: [f64; 3],
+    pub peak_stroke_m: [f64; 3],
+    pub peak_swing_rad: [f64; 3],
+}
+
+/// Anchor separation beyond which the chain counts as broken, m.
+pub const CHAIN_BROKEN_M: f64 = 1e-3;
+
+/// Run `signal` (period `period_s`) for `periods` periods after a `lead_in_s` fade-in.
+pub fn run_signal(
+    machine: &Machine,
+    config: &TwinConfig,
+    signal: &Multisine,
+    period_s: f64,
+    periods: usize,
+    lead_in_s: f64,
+) -> Result<Run, SimError> {
+    let dt = config.solver.dt_s;
+    let lead_steps = (lead_in_s / dt).round() as usize;
+    let rec_steps = (period_s * periods as f64 / dt).round() as usize;
+    // Set-points from t0 = −lead_in (two extra samples for the second difference's stamp).
+    let t0 = -(lead_steps as f64) * dt;
+    let fade = |t: f64| {
+        if lead_steps == 0 {
+            1.0
+        } else {
+            smoothstep5((t - t0) / (lead_steps as f64 * dt))
+        }
+    };
+    let traj = SliderTrajectory::from_fn(
+        |t| signal.displacement_m(t) * fade(t),
+        &machine.geometry,
+        &machine.limits,
+        dt,
+        t0,
+        lead_steps + rec_steps + 1,
+    )?;
+    let mut twin = Twin::new(machine, config)?;
+    let home = machine.home_platform_m;
+    let mut run = Run {
+        solver: config.solver,
+        time_s: Vec::with_capacity(rec_steps),
+        platform_accel_mps2: Vec::with_capacity(rec_steps),
+        platform_displacement_m: Vec::with_capacity(rec_steps),
+        platform_rotation_rad: Vec::with_capacity(rec_steps),
+        actuator_force_n: Vec::with_capacity(rec_steps),
+        link_axial_force_n: Vec::with_capacity(rec_steps),
+        lower_cardan: Vec::with_capacity(rec_steps),
+        max_anchor_error_m: 0.0,
+        final_state_hash: 0,
+        peak_displacement_m: traj.peak_displacement_m,
+        peak_stroke_m: traj.peak_stroke_m,
+        peak_swing_rad: traj.peak_swing_rad,
+    };
+    let mut x_prev2 = twin.platform_position_m();
+    let mut x_prev1 = x_prev2;
+    // The twin starts at q(t0) = home (the fade is 0 there): step n drives to q(t0 + n dt).
+    for (n, q) in traj.q_m.iter().enumerate().skip(1) {
+        twin.step(q);
+        let x = twin.platform_position_m();
+        // Samples stamped t_{n−1}; recording starts at signal time 0.
+        let stamp_index = n as i64 - 1 - lead_steps as i64;
+        if stamp_index >= 0 && (stamp_index as usize) < rec_steps {
+            let t = stamp_index as f64 * dt;
+            let a = (x - x_prev1 * 2.0 + x_prev2) / (dt * dt);
+            run.time_s.push(t);
+            run.platform_accel_mps2.push(a.into());
+            let d: Vector3<f64> = x_prev1 - home;
+            run.platform_displacement_m.push(d.into());
+            run.platform_rotation_rad
+                .push(twin.platform_rotation_rad().into());
+            run.actuator_force_n.push(twin.actuator_forces_n());
+            run.link_axial_force_n.push(twin.link_axial_forces_n());
+            run.lower_cardan.push(twin.lower_cardan_reactions());
+        }
+        if n % 64 == 0 {
+            let (e, joint) = twin.max_anchor_error_m();
+            run.max_anchor_error_m = run.max_anchor_error_m.max(e);
+            if e > CHAIN_BROKEN_M {
+                return Err(SimError::ChainBroken {
+                    joint,
+                    error_m: e,
+                    limit_m: CHAIN_BROKEN_M,
+                    step: twin.steps(),
+                });
+            }
+        }
+        x_prev2 = x_prev1;
+        x_prev1 = x;
+    }
+    run.final_state_hash = twin.state_hash();
+    Ok(run)
+}
+
+/// RMS of a sequence.
+pub fn rms(v: impl IntoIterator<Item = f64>) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for x in v {
+        s += x * x;
+        n += 1;
+    }
+    if n == 0 { 0.0 } else { (s / n as f64).sqrt() }
+}
+
+/// Least-squares amplitude of the component at `freq_hz` in `(t, x)` samples (fit of
+/// `a cos ωt + b sin ωt + c`; exact for an integer number of periods).
+pub fn amplitude_at(time_s: &[f64], x: &[f64], freq_hz: f64) -> f64 {
+    let w = std::f64::consts::TAU * freq_hz;
+    let (mut c, mut s) = (0.0, 0.0);
+    let mean = x.iter().sum::<f64>() / x.len().max(1) as f64;
+    for (t, v) in time_s.iter().zip(x) {
+        c += (v - mean) * (w * t).cos();
+        s += (v - mean) * (w * t).sin();
+    }
+    let n = x.len().max(1) as f64;
+    2.0 * (c * c + s * s).sqrt() / n
+}

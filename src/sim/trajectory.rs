@@ -1,0 +1,204 @@
+//! Platform trajectories for the twin (thesis 2.2): target platform acceleration (3 axes) →
+//! exact double integration → IK (eq 2.7) → slider set-points.
+//!
+//! The multisine here is the 2.2 recipe, kept local on purpose: `crate::signal` (written on
+//! another branch) will own excitation signals; [`Multisine`] only needs `accel/velocity/
+//! displacement` and can be swapped for it.
+//!
+//! Double integration is exact for sums of harmonics: each harmonic `A cos(ωt + φ)` integrates
+//! to `(A/ω) sin(ωt + φ)` and `−(A/ω²) cos(ωt + φ)`. For integer-period multisines (frequencies
+//! multiples of `1/T`) this is the drift-free double integral of the thesis.
+
+use super::SimError;
+use crate::kinematics::{Geometry, Limits};
+use nalgebra::Vector3;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+/// One harmonic of an acceleration signal: `amp cos(2π f t + phase)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Harmonic {
+    pub freq_hz: f64,
+    pub amp_mps2: f64,
+    pub phase_rad: f64,
+}
+
+/// A three-axis sum of harmonics (platform acceleration, m/s², x/y/z).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Multisine {
+    pub axes: [Vec<Harmonic>; 3],
+}
+
+impl Multisine {
+    /// The 2.2 design signal: harmonics `k/T` for `f_min ≤ k/T ≤ f_max`, each of amplitude
+    /// `10 m/s² / N_harmonics` (vertical × 1.5), phases uniform in `[0, 2π)` from a
+    /// `ChaCha8Rng` seeded with `seed` (axes drawn in the order x, y, z).
+    pub fn design_2_2(seed: u64, duration_s: f64, f_min_hz: f64, f_max_hz: f64) -> Self {
+        let k_min = (f_min_hz * duration_s).ceil().max(1.0) as u64;
+        let k_max = (f_max_hz * duration_s + 1e-9).floor() as u64;
+        let n = (k_max + 1).saturating_sub(k_min) as f64;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let axes = std::array::from_fn(|axis| {
+            let scale = if axis == 2 { 1.5 } else { 1.0 };
+            (k_min..=k_max)
+                .map(|k| Harmonic {
+                    freq_hz: k as f64 / duration_s,
+                    amp_mps2: scale * 10.0 / n,
+                    phase_rad: rng.random::<f64>() * std::f64::consts::TAU,
+                })
+                .collect()
+        });
+        Self { axes }
+    }
+
+    /// A single sine `amp sin(2π f t)` on one axis (0 = x, 1 = y, 2 = z): starts at zero
+    /// acceleration; its displacement `−amp/ω² sin` and velocity `−amp/ω cos` are exact.
+    pub fn sine(axis: usize, freq_hz: f64, amp_mps2: f64) -> Self {
+        let mut axes: [Vec<Harmonic>; 3] = Default::default();
+        axes[axis.min(2)].push(Harmonic {
+            freq_hz,
+            amp_mps2,
+            phase_rad: -std::f64::consts::FRAC_PI_2,
+        });
+        Self { axes }
+    }
+
+    fn eval(&self, t: f64, order: i32) -> Vector3<f64> {
+        let mut out = Vector3::zeros();
+        for (axis, hs) in self.axes.iter().enumerate() {
+            let mut s = 0.0;
+            for h in hs {
+                let w = std::f64::consts::TAU * h.freq_hz;
+                let arg = w * t + h.phase_rad;
+                s += match order {
+                    0 => h.amp_mps2 * arg.cos(),
+                    -1 => h.amp_mps2 / w * arg.sin(),
+                    _ => -h.amp_mps2 / (w * w) * arg.cos(),
+                };
+            }
+            out[axis] = s;
+        }
+        out
+    }
+
+    /// Acceleration at `t`, m/s².
+    pub fn accel_mps2(&self, t: f64) -> Vector3<f64> {
+        self.eval(t, 0)
+    }
+    /// Velocity at `t` (exact integral, zero mean), m/s.
+    pub fn velocity_mps(&self, t: f64) -> Vector3<f64> {
+        self.eval(t, -1)
+    }
+    /// Displacement from the mean pose at `t` (exact double integral, zero mean), m.
+    pub fn displacement_m(&self, t: f64) -> Vector3<f64> {
+        self.eval(t, -2)
+    }
+}
+
+/// Slider set-points sampled at the twin's step, checked against the hard limits.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SliderTrajectory {
+    pub dt_s: f64,
+    /// `q_i(t_n)` for `t_n = n dt`, n = 0..=steps, m.
+    pub q_m: Vec<[f64; 3]>,
+    /// Largest |displacement| per axis, m (for the ±20/±20/±30 mm workspace warning).
+    pub peak_displacement_m: [f64; 3],
+    /// Largest slider travel from home per actuator, m.
+    pub peak_stroke_m: [f64; 3],
+    /// Largest cardan swing per actuator, rad.
+    pub peak_swing_rad: [f64; 3],
+}
+
+impl SliderTrajectory {
+    /// Sample `home + displacement(t)` for `t = 0, dt, …, duration`, run the IK and the hard
+    /// checks (reach, stroke, swing) at every sample. The first failing sample is reported with
+    /// its time.
+    pub fn from_signal(
+        signal: &Multisine,
+        geometry: &Geometry,
+        limits: &Limits,
+        dt_s: f64,
+        duration_s: f64,
+    ) -> Result<Self, SimError> {
+        let steps = (duration_s / dt_s).round() as usize;
+        Self::from_fn(
+            |t| signal.displacement_m(t),
+            geometry,
+            limits,
+            dt_s,
+            0.0,
+            steps,
+        )
+    }
+
+    /// Sample `home + displacement(t)` at `t_n = t0 + n dt`, n = 0..=steps, with the IK and the
+    /// hard checks at every sample.
+    pub fn from_fn(
+        displacement_m: impl Fn(f64) -> Vector3<f64>,
+        geometry: &Geometry,
+        limits: &Limits,
+        dt_s: f64,
+        t0_s: f64,
+        steps: usize,
+    ) -> Result<Self, SimError> {
+        let home = Vector3::from(limits.home_m);
+        let mut q_m = Vec::with_capacity(steps + 1);
+        let mut peak_d = [0.0f64; 3];
+        let mut peak_q = [0.0f64; 3];
+        let mut peak_s = [0.0f64; 3];
+        for n in 0..=steps {
+            let t = t0_s + n as f64 * dt_s;
+            let d = displacement_m(t);
+            let check = limits
+                .check(geometry, &(home + d))
+                .map_err(|source| SimError::Trajectory { time_s: t, source })?;
+            for i in 0..3 {
+                peak_d[i] = peak_d[i].max(d[i].abs());
+                peak_q[i] = peak_q[i].max(check.slider_from_home_m[i].abs());
+                peak_s[i] = peak_s[i].max(check.swing_rad[i]);
+            }
+            q_m.push(check.q_m);
+        }
+        Ok(Self {
+            dt_s,
+            q_m,
+            peak_displacement_m: peak_d,
+            peak_stroke_m: peak_q,
+            peak_swing_rad: peak_s,
+        })
+    }
+}
+
+/// Quintic smoothstep `10τ³ − 15τ⁴ + 6τ⁵` on `[0, 1]` (0 and 1 outside): its first and second
+/// derivatives vanish at both ends, so a signal faded in with it starts from rest without a
+/// velocity or acceleration jump.
+pub fn smoothstep5(tau: f64) -> f64 {
+    let t = tau.clamp(0.0, 1.0);
+    t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn design_signal_has_the_thesis_harmonics() {
+        let s = Multisine::design_2_2(7, 2.0, 0.5, 30.0);
+        assert_eq!(s.axes[0].len(), 60);
+        assert!((s.axes[0][0].freq_hz - 0.5).abs() < 1e-12);
+        assert!((s.axes[0][59].freq_hz - 30.0).abs() < 1e-12);
+        assert!((s.axes[0][0].amp_mps2 - 10.0 / 60.0).abs() < 1e-12);
+        assert!((s.axes[2][0].amp_mps2 - 1.5 * 10.0 / 60.0).abs() < 1e-12);
+        // Integer periods: displacement and velocity return to their start after T.
+        let d0 = s.displacement_m(0.0);
+        let d1 = s.displacement_m(2.0);
+        assert!((d0 - d1).norm() < 1e-12);
+        // The double integral's second derivative is the acceleration (central differences).
+        let h = 1e-4;
+        let t = 0.37;
+        let dd = (s.displacement_m(t + h) - s.displacement_m(t) * 2.0 + s.displacement_m(t - h))
+            / (h * h);
+        assert!((dd - s.accel_mps2(t)).norm() < 1e-4);
+    }
+}

@@ -1,0 +1,786 @@
+//! The rapier world of the delta shaker, built from a [`Machine`] (thesis 2.2: the rigid design
+//! model; compliance of 2.3 is added on the same bodies).
+//!
+//! Frames: rapier bodies are placed at the home pose of their representative URDF link (the
+//! platform for the platform group, the base for the base group), so every joint anchor is the
+//! URDF joint origin expressed in the two body frames. The platform body's origin is the TCP.
+
+use super::{GRAVITY_MPS2, SimError, SolverSettings};
+use crate::kinematics::dynamics::{ChainParts, RigidDelta, RigidPart};
+use crate::model::{JointKind, Machine};
+use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
+use rapier3d_f64::math::{Pose, Rotation, Vector};
+use rapier3d_f64::prelude::{
+    FixedJointBuilder, GenericJoint, ImpulseJointHandle, MassProperties, PhysicsWorld,
+    PrismaticJointBuilder, RevoluteJointBuilder, RigidBodyBuilder, RigidBodyHandle,
+    SpringCoefficients,
+};
+use serde::Serialize;
+
+fn v_glam(v: &Vector3<f64>) -> Vector {
+    Vector::new(v.x, v.y, v.z)
+}
+fn v_na(v: Vector) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+fn rot_glam(q: &UnitQuaternion<f64>) -> Rotation {
+    Rotation::from_xyzw(q.i, q.j, q.k, q.w)
+}
+fn pose_glam(iso: &Isometry3<f64>) -> Pose {
+    Pose::from_parts(v_glam(&iso.translation.vector), rot_glam(&iso.rotation))
+}
+fn mat_glam(m: &Matrix3<f64>) -> rapier3d_f64::math::Matrix {
+    rapier3d_f64::math::Matrix::from_cols(
+        Vector::new(m[(0, 0)], m[(1, 0)], m[(2, 0)]),
+        Vector::new(m[(0, 1)], m[(1, 1)], m[(2, 1)]),
+        Vector::new(m[(0, 2)], m[(1, 2)], m[(2, 2)]),
+    )
+}
+
+/// A rigid payload on the platform (thesis 2.2: 200 kg, the apparent mass of a 100 kg person at
+/// 6 Hz). Its CoM height above the TCP is not in the thesis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Payload {
+    pub mass_kg: f64,
+    /// CoM height above the platform centre (TCP), m.
+    pub com_height_m: f64,
+    /// Inertia about the CoM (diagonal, world axes), kg·m².
+    pub inertia_kgm2: [f64; 3],
+}
+
+impl Payload {
+    /// A rigid block of mass `mass_kg` standing on the platform with its CoM at `com_height_m`.
+    /// Assumption: a uniform box 0.5 × 0.5 m in plan and `2 h` tall (its CoM at mid-height) —
+    /// the inertia only enters the cardan reaction moments, never the actuator or link axial
+    /// forces of the translating delta (see [`crate::kinematics::dynamics`]).
+    pub fn block(mass_kg: f64, com_height_m: f64) -> Self {
+        let (a, b, c) = (0.5, 0.5, (2.0 * com_height_m).max(0.05));
+        let k = mass_kg / 12.0;
+        Self {
+            mass_kg,
+            com_height_m,
+            inertia_kgm2: [
+                k * (b * b + c * c),
+                k * (a * a + c * c),
+                k * (a * a + b * b),
+            ],
+        }
+    }
+}
+
+/// How the twin is built from the machine.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TwinConfig {
+    pub solver: SolverSettings,
+    /// Design variant of 2.2: replace the mass of the platform group (platform + wedges) by this
+    /// value, scaling its inertia in proportion (`None`: the model's masses).
+    pub platform_mass_kg: Option<f64>,
+    pub payload: Option<Payload>,
+    /// Axial ("twist") inertia of each link about its own axis, kg·m² (`None`: the URDF value).
+    ///
+    /// Why: the URDF's link is a bare Ø30 mm rod (axial inertia 5.6e-5 kg·m²); the real link
+    /// carries the cardan yokes and the bearing housings of its two crosses at its ends. With a
+    /// tiny axial inertia the twist constraint through the two cardans converges badly in PGS
+    /// and the platform's x amplitude is silently wrong (engine notes; tested in
+    /// `tests/sim_tracking.rs`). [`TwinConfig::LINK_TWIST_INERTIA_KGM2`] is the physical value
+    /// assumed here.
+    pub link_twist_inertia_kgm2: Option<f64>,
+    pub topology: Topology,
+}
+
+/// How rapier represents the mechanism.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Topology {
+    /// Every revolute (and loop closure) an `ImpulseJoint`, solved by PGS.
+    ImpulseJoints,
+    /// The platform as a free-floating multibody root with the three chains (12 revolutes) in
+    /// reduced coordinates; the carriages close the loops through impulse joints to the nuts.
+    /// The model's loop closures become tree joints (the tree is rooted at the platform).
+    Multibody,
+}
+
+impl TwinConfig {
+    /// Assumption: axial inertia of a link with its two cardan yokes, kg·m². Each yoke holds two
+    /// BEP 7200 bearings (Ø30 mm, thesis Table 5) about 40 mm off the link axis; yokes + bearings
+    /// ≈ 0.25 kg per end at a radius of gyration of ≈ 40 mm → 2 × 0.25 × 0.04² = 8e-4 kg·m².
+    pub const LINK_TWIST_INERTIA_KGM2: f64 = 8.0e-4;
+
+    /// The rigid design model of 2.2 with the model's own masses, no payload.
+    pub fn rigid() -> Self {
+        Self {
+            solver: SolverSettings::default(),
+            platform_mass_kg: None,
+            payload: None,
+            link_twist_inertia_kgm2: Some(Self::LINK_TWIST_INERTIA_KGM2),
+            topology: Topology::Multibody,
+        }
+    }
+
+    /// The design model of 2.2: moving parts only, rigid, platform 20 kg, payload `payload`.
+    pub fn design(payload: Payload) -> Self {
+        Self {
+            platform_mass_kg: Some(20.0),
+            payload: Some(payload),
+            ..Self::rigid()
+        }
+    }
+}
+
+/// Mass properties of a merged group, in the group body's frame.
+#[derive(Debug, Clone, Copy)]
+struct GroupMass {
+    mass_kg: f64,
+    com_m: Vector3<f64>,
+    inertia_kgm2: Matrix3<f64>,
+}
+
+impl GroupMass {
+    fn zero() -> Self {
+        Self {
+            mass_kg: 0.0,
+            com_m: Vector3::zeros(),
+            inertia_kgm2: Matrix3::zeros(),
+        }
+    }
+    /// Add a part (mass, CoM, inertia about its CoM, all in the group frame): parallel-axis sum.
+    fn add(&mut self, m: f64, c: Vector3<f64>, i: Matrix3<f64>) {
+        let total = self.mass_kg + m;
+        if total <= 0.0 {
+            return;
+        }
+        let com = (self.com_m * self.mass_kg + c * m) / total;
+        let shift = |mass: f64, d: Vector3<f64>| {
+            (Matrix3::identity() * d.dot(&d) - d * d.transpose()) * mass
+        };
+        self.inertia_kgm2 =
+            self.inertia_kgm2 + shift(self.mass_kg, self.com_m - com) + i + shift(m, c - com);
+        self.com_m = com;
+        self.mass_kg = total;
+    }
+}
+
+/// Forces read back at one step (after [`Twin::step`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct JointReaction {
+    /// Force on the joint's child-side body (body 2), world axes, N.
+    pub force_n: [f64; 3],
+    /// Torque on body 2 about the joint centre, world axes (approximate: rapier's angular rows
+    /// follow the relative rotation of the joint frames), N·m.
+    pub torque_nm: [f64; 3],
+}
+
+/// The twin: a rapier world plus the bookkeeping between URDF names and rapier handles.
+pub struct Twin {
+    world: PhysicsWorld,
+    config: TwinConfig,
+    /// Rapier body of each model body (merged groups share a handle).
+    body_of: Vec<RigidBodyHandle>,
+    /// Pose of each model link frame in its rapier body's frame.
+    link_in_body: Vec<Isometry3<f64>>,
+    /// Rapier joint of each model joint (fixed joints: `None`, they are merged).
+    joint_of: Vec<Option<ImpulseJointHandle>>,
+    platform: RigidBodyHandle,
+    /// The TCP in the platform body's frame (the body frame is at the group CoM), m.
+    tcp_in_platform_m: Vector3<f64>,
+    nuts: [RigidBodyHandle; 3],
+    nut_joints: [ImpulseJointHandle; 3],
+    nut_home_m: [Vector3<f64>; 3],
+    home_slider_m: [f64; 3],
+    lower_a: [usize; 3],
+    lower_b: [usize; 3],
+    upper_b: [usize; 3],
+    links: [usize; 3],
+    carriage_bodies: [RigidBodyHandle; 3],
+    lower_cross_bodies: [RigidBodyHandle; 3],
+    /// Linear velocities (CoM) before the last step: carriages, lower crosses, m/s.
+    prev_vel: [[Vector3<f64>; 3]; 2],
+    /// Linear velocities (CoM) after the last step.
+    vel: [[Vector3<f64>; 3]; 2],
+    steps: u64,
+    /// The parts as the independent inverse dynamics sees them (same masses, same variant).
+    rigid_delta: RigidDelta,
+}
+
+impl Twin {
+    /// Build the world (rigid design model: kinematic nuts drive the carriages).
+    pub fn new(machine: &Machine, config: &TwinConfig) -> Result<Self, SimError> {
+        config.solver.validate()?;
+        if let Some(m) = config.platform_mass_kg
+            && !(m.is_finite() && m > 0.0)
+        {
+            return Err(SimError::InvalidConfig {
+                what: format!("platform mass {m} kg must be > 0"),
+            });
+        }
+        if let Some(p) = &config.payload
+            && !(p.mass_kg.is_finite()
+                && p.mass_kg >= 0.0
+                && p.com_height_m.is_finite()
+                && p.inertia_kgm2.iter().all(|v| v.is_finite() && *v >= 0.0))
+        {
+            return Err(SimError::InvalidConfig {
+                what: format!("payload {p:?} must have finite, non-negative mass and inertia"),
+            });
+        }
+        if let Some(i) = config.link_twist_inertia_kgm2
+            && !(i.is_finite() && i > 0.0)
+        {
+            return Err(SimError::InvalidConfig {
+                what: format!("link twist inertia {i} kg·m² must be > 0"),
+            });
+        }
+        let n = machine.bodies.len();
+        let roles = &machine.roles;
+
+        // 1. Merge fixed-jointed links: union-find over fixed joints.
+        let mut group: Vec<usize> = (0..n).collect();
+        fn find(g: &mut [usize], mut i: usize) -> usize {
+            while g[i] != i {
+                g[i] = g[g[i]];
+                i = g[i];
+            }
+            i
+        }
+        for j in machine.joints.iter().filter(|j| j.kind == JointKind::Fixed) {
+            let (a, b) = (find(&mut group, j.parent), find(&mut group, j.child));
+            if a != b {
+                group[b] = a;
+            }
+        }
+        let roots: Vec<usize> = (0..n).map(|i| find(&mut group, i)).collect();
+        // Representative link of each group: platform or base role if present, else the root.
+        let mut rep: Vec<usize> = roots.clone();
+        for special in [roles.platform, roles.base] {
+            let r = roots[special];
+            for (i, root) in roots.iter().enumerate() {
+                if *root == r {
+                    rep[i] = special;
+                }
+            }
+        }
+        let platform_group = roots[roles.platform];
+        let base_group = roots[roles.base];
+        let link_of_chain: [usize; 3] =
+            std::array::from_fn(|i| machine.joints[roles.lower_cardans[i][1]].child);
+        let mut masses = vec![GroupMass::zero(); n];
+        let mut link_in_body = vec![Isometry3::identity(); n];
+        for (i, body) in machine.bodies.iter().enumerate() {
+            let g = roots[i];
+            let rel = machine.bodies[rep[i]].home.inverse() * body.home;
+            link_in_body[i] = rel;
+            let com = rel * nalgebra::Point3::from(body.com_m);
+            let r = rel.rotation.to_rotation_matrix();
+            let mut inertia = r.matrix() * body.inertia_kgm2 * r.matrix().transpose();
+            if link_of_chain.contains(&i)
+                && let Some(ax) = config.link_twist_inertia_kgm2
+            {
+                // Replace the axial moment (about the link line) keeping the transverse ones.
+                let u = machine.geometry.link_unit(
+                    &machine.home_platform_m,
+                    link_of_chain.iter().position(|&l| l == i).unwrap_or(0),
+                )?;
+                let u_body = body.home.rotation.inverse() * u;
+                let u_rel = rel.rotation * u_body;
+                let current = u_rel.dot(&(inertia * u_rel));
+                inertia += u_rel * u_rel.transpose() * (ax - current);
+            }
+            masses[g].add(body.mass_kg, com.coords, inertia);
+        }
+        if let Some(m) = config.platform_mass_kg {
+            let g = &mut masses[platform_group];
+            let k = m / g.mass_kg;
+            g.mass_kg = m;
+            g.inertia_kgm2 *= k;
+        }
+        // The platform-group mass before the payload (for the inverse-dynamics parts).
+        let platform_parts_mass = masses[platform_group];
+        if let Some(p) = &config.payload {
+            masses[platform_group].add(
+                p.mass_kg,
+                Vector3::new(0.0, 0.0, p.com_height_m),
+                Matrix3::from_diagonal(&Vector3::from(p.inertia_kgm2)),
+            );
+        }
+
+        // Every rapier body's frame sits at its group's centre of mass (axes of the representative
+        // link). Why: with the 200 kg payload's CoM 0.5 m above the TCP and the body frame at the
+        // TCP, the multibody root went unstable within 0.1 s (measured); with the frame at the
+        // CoM it is stable.
+        let body_home: Vec<Isometry3<f64>> = (0..n)
+            .map(|i| {
+                let g = roots[i];
+                machine.bodies[rep[i]].home * nalgebra::Translation3::from(masses[g].com_m)
+            })
+            .collect();
+        for i in 0..n {
+            link_in_body[i] = body_home[i].inverse() * machine.bodies[i].home;
+        }
+        // 2. Rapier bodies.
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -GRAVITY_MPS2);
+        let ip = &mut world.integration_parameters;
+        ip.dt = config.solver.dt_s;
+        ip.num_solver_iterations = config.solver.substeps;
+        ip.num_internal_pgs_iterations = config.solver.pgs_iterations;
+        ip.num_internal_stabilization_iterations = config.solver.stabilization_iterations;
+        ip.warmstart_joints = config.solver.warmstart_joints;
+        let mut handle_of_group = vec![None; n];
+        for i in 0..n {
+            let g = roots[i];
+            if handle_of_group[g].is_some() {
+                continue;
+            }
+            let home = pose_glam(&body_home[i]);
+            let m = &masses[g];
+            let builder = if g == base_group {
+                // Rigid design model: the base is the ground (anchored).
+                RigidBodyBuilder::fixed()
+            } else {
+                RigidBodyBuilder::dynamic()
+            }
+            .pose(home)
+            .can_sleep(false)
+            .additional_mass_properties(MassProperties::with_inertia_matrix(
+                Vector::ZERO,
+                m.mass_kg,
+                mat_glam(&m.inertia_kgm2),
+            ));
+            handle_of_group[g] = Some(world.insert_body(builder));
+        }
+        let body_of: Vec<RigidBodyHandle> = (0..n)
+            .map(|i| handle_of_group[roots[i]].expect("every group has a body"))
+            .collect();
+
+        // 3. Joints (revolute and loop closures). Sliders are replaced by the nut drive below.
+        let softness = SpringCoefficients::new(
+            config.solver.joint_natural_frequency_hz,
+            config.solver.joint_damping_ratio,
+        );
+        let mut joint_of = vec![None; machine.joints.len()];
+        // Joint data with body 1 = `from` side: for a reversed edge the frames swap.
+        let joint_data = |k: usize, reversed: bool| -> Result<GenericJoint, SimError> {
+            let j = &machine.joints[k];
+            let world_frame = machine.bodies[j.parent].home * j.frame_parent;
+            let home1 = body_home[j.parent];
+            let home2 = body_home[j.child];
+            let f1 = home1.inverse() * world_frame;
+            // The child anchor: the loop closure's own child frame (checked to coincide at home
+            // by the loader), or the parent's joint frame for URDF joints.
+            let f2 = home2.inverse() * machine.bodies[j.child].home * j.frame_child;
+            let axis_world = world_frame.rotation * j.axis.into_inner();
+            let mut a1 = home1.rotation.inverse() * axis_world;
+            let mut a2 = home2.rotation.inverse() * axis_world;
+            let (mut p1, mut p2) = (f1.translation.vector, f2.translation.vector);
+            if reversed {
+                std::mem::swap(&mut a1, &mut a2);
+                std::mem::swap(&mut p1, &mut p2);
+            }
+            let mut data: GenericJoint = match j.kind {
+                JointKind::Revolute => RevoluteJointBuilder::new(v_glam(&a1))
+                    .local_anchor1(v_glam(&p1))
+                    .local_anchor2(v_glam(&p2))
+                    .softness(softness)
+                    .build()
+                    .into(),
+                JointKind::Prismatic => PrismaticJointBuilder::new(v_glam(&a1))
+                    .local_anchor1(v_glam(&p1))
+                    .local_anchor2(v_glam(&p2))
+                    .softness(softness)
+                    .build()
+                    .into(),
+                JointKind::Spherical | JointKind::Fixed => {
+                    return Err(SimError::InvalidConfig {
+                        what: format!("joint `{}`: kind {:?} is not supported", j.name, j.kind),
+                    });
+                }
+            };
+            data.set_local_axis2(v_glam(&a2));
+            Ok(data)
+        };
+        let movable: Vec<usize> = (0..machine.joints.len())
+            .filter(|&k| machine.joints[k].kind != JointKind::Fixed && !roles.sliders.contains(&k))
+            .collect();
+        match config.topology {
+            Topology::ImpulseJoints => {
+                for &k in &movable {
+                    let j = &machine.joints[k];
+                    let data = joint_data(k, false)?;
+                    joint_of[k] =
+                        Some(world.insert_impulse_joint(body_of[j.parent], body_of[j.child], data));
+                }
+            }
+            Topology::Multibody => {
+                // Without the base and the sliders the joint graph is a tree rooted at the
+                // platform; insert it breadth-first so every multibody joint goes parent → child.
+                let mut reached = vec![false; n];
+                let mut frontier = vec![platform_group];
+                reached[platform_group] = true;
+                let mut used = vec![false; machine.joints.len()];
+                while let Some(g) = frontier.pop() {
+                    for &k in &movable {
+                        if used[k] {
+                            continue;
+                        }
+                        let j = &machine.joints[k];
+                        let (pg, cg) = (roots[j.parent], roots[j.child]);
+                        let (from, to, reversed) = if pg == g {
+                            (pg, cg, false)
+                        } else if cg == g {
+                            (cg, pg, true)
+                        } else {
+                            continue;
+                        };
+                        if reached[to] {
+                            return Err(SimError::InvalidConfig {
+                                what: format!(
+                                    "joint `{}` closes a loop that does not pass through the base",
+                                    j.name
+                                ),
+                            });
+                        }
+                        used[k] = true;
+                        reached[to] = true;
+                        let data = joint_data(k, reversed)?;
+                        let b1 = handle_of_group[from].expect("body");
+                        let b2 = handle_of_group[to].expect("body");
+                        world.insert_multibody_joint(b1, b2, data).ok_or_else(|| {
+                            SimError::InvalidConfig {
+                                what: format!("rapier refused multibody joint `{}`", j.name),
+                            }
+                        })?;
+                        frontier.push(to);
+                    }
+                }
+                if let Some(k) = movable.iter().find(|&&k| !used[k]) {
+                    return Err(SimError::InvalidConfig {
+                        what: format!(
+                            "joint `{}` is not reachable from the platform",
+                            machine.joints[*k].name
+                        ),
+                    });
+                }
+            }
+        }
+
+        // 4. Nuts: kinematic bodies at each slider joint's origin, fixed to the carriage.
+        let mut nuts = Vec::with_capacity(3);
+        let mut nut_joints = Vec::with_capacity(3);
+        let mut nut_home = Vec::with_capacity(3);
+        for &s in &roles.sliders {
+            let j = &machine.joints[s];
+            let origin = machine.bodies[j.parent].home * j.frame_parent;
+            let nut = world.insert_body(
+                RigidBodyBuilder::kinematic_position_based()
+                    .pose(Pose::from_translation(v_glam(&origin.translation.vector)))
+                    .can_sleep(false),
+            );
+            let carriage_home = body_home[j.child];
+            let anchor2 = carriage_home.inverse() * origin;
+            let data: GenericJoint = FixedJointBuilder::new()
+                .local_frame1(Pose::IDENTITY)
+                .local_frame2(pose_glam(&anchor2))
+                .softness(softness)
+                .build()
+                .into();
+            nut_joints.push(world.insert_impulse_joint(nut, body_of[j.child], data));
+            nuts.push(nut);
+            nut_home.push(origin.translation.vector);
+        }
+
+        // 5. The same parts for the independent inverse dynamics.
+        let rigid_delta = {
+            let part = |i: usize, origin: Vector3<f64>, twist: bool| -> RigidPart {
+                let b = &machine.bodies[i];
+                let r = b.home.rotation.to_rotation_matrix();
+                let mut inertia = r.matrix() * b.inertia_kgm2 * r.matrix().transpose();
+                let com = b.home * nalgebra::Point3::from(b.com_m);
+                if twist && let Some(ax) = config.link_twist_inertia_kgm2 {
+                    let u = (com.coords - origin).normalize();
+                    let current = u.dot(&(inertia * u));
+                    inertia += u * u.transpose() * (ax - current);
+                }
+                RigidPart {
+                    mass_kg: b.mass_kg,
+                    com_m: com.coords - origin,
+                    inertia_kgm2: inertia,
+                }
+            };
+            let home_p = machine.home_platform_m;
+            let chains: [ChainParts; 3] = std::array::from_fn(|i| {
+                let la = &machine.joints[roles.lower_cardans[i][0]];
+                let lb = &machine.joints[roles.lower_cardans[i][1]];
+                let ub = &machine.joints[roles.upper_cardans[i][0]];
+                let lower_o = (machine.bodies[la.parent].home * la.frame_parent)
+                    .translation
+                    .vector;
+                let upper_o = (machine.bodies[ub.parent].home * ub.frame_parent)
+                    .translation
+                    .vector;
+                let axis = |jt: &crate::model::Joint| {
+                    (machine.bodies[jt.parent].home * jt.frame_parent).rotation
+                        * jt.axis.into_inner()
+                };
+                ChainParts {
+                    carriage: part(la.parent, lower_o, false),
+                    lower_cross: part(la.child, lower_o, false),
+                    link: part(lb.child, lower_o, true),
+                    upper_cross: part(ub.child, upper_o, false),
+                    axis_a: axis(la),
+                    axis_b: axis(lb),
+                }
+            });
+            let pm = &platform_parts_mass;
+            let mut platform = GroupMass {
+                mass_kg: pm.mass_kg,
+                com_m: pm.com_m,
+                inertia_kgm2: pm.inertia_kgm2,
+            };
+            if let Some(p) = &config.payload {
+                platform.add(
+                    p.mass_kg,
+                    Vector3::new(0.0, 0.0, p.com_height_m),
+                    Matrix3::from_diagonal(&Vector3::from(p.inertia_kgm2)),
+                );
+            }
+            // The platform body frame is the TCP frame (parallel to the world at home).
+            RigidDelta {
+                geometry: machine.geometry,
+                home_m: home_p,
+                platform: RigidPart {
+                    mass_kg: platform.mass_kg,
+                    com_m: platform.com_m,
+                    inertia_kgm2: platform.inertia_kgm2,
+                },
+                chains,
+                gravity_mps2: Vector3::new(0.0, 0.0, -GRAVITY_MPS2),
+            }
+        };
+
+        let carriage_bodies =
+            std::array::from_fn(|i| body_of[machine.joints[roles.lower_cardans[i][0]].parent]);
+        let lower_cross_bodies =
+            std::array::from_fn(|i| body_of[machine.joints[roles.lower_cardans[i][0]].child]);
+        Ok(Self {
+            world,
+            config: config.clone(),
+            body_of,
+            link_in_body,
+            joint_of,
+            platform: handle_of_group[platform_group].expect("platform body"),
+            tcp_in_platform_m: (body_home[roles.platform].inverse()
+                * machine.bodies[roles.platform].home)
+                .translation
+                .vector,
+            nuts: [nuts[0], nuts[1], nuts[2]],
+            nut_joints: [nut_joints[0], nut_joints[1], nut_joints[2]],
+            nut_home_m: [nut_home[0], nut_home[1], nut_home[2]],
+            home_slider_m: machine.home_slider_m,
+            lower_a: std::array::from_fn(|i| roles.lower_cardans[i][0]),
+            lower_b: std::array::from_fn(|i| roles.lower_cardans[i][1]),
+            upper_b: std::array::from_fn(|i| roles.upper_cardans[i][0]),
+            links: link_of_chain,
+            carriage_bodies,
+            lower_cross_bodies,
+            prev_vel: [[Vector3::zeros(); 3]; 2],
+            vel: [[Vector3::zeros(); 3]; 2],
+            steps: 0,
+            rigid_delta,
+        })
+    }
+
+    /// The configuration the twin was built with (solver settings included).
+    pub fn config(&self) -> &TwinConfig {
+        &self.config
+    }
+
+    /// The same parts and variant for [`RigidDelta::actuator_forces_n`] (the independent check).
+    pub fn rigid_delta(&self) -> &RigidDelta {
+        &self.rigid_delta
+    }
+
+    /// Steps taken so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Advance one step with the slider set-points `q_m` (slider-side cardan heights, the `q`
+    /// of eq 2.7, m) reached at the end of the step.
+    pub fn step(&mut self, q_m: &[f64; 3]) {
+        for i in 0..3 {
+            let target = self.nut_home_m[i] + Vector3::z() * (q_m[i] - self.home_slider_m[i]);
+            self.world.bodies[self.nuts[i]].set_next_kinematic_translation(v_glam(&target));
+        }
+        self.world.step();
+        self.steps += 1;
+        self.prev_vel = self.vel;
+        for i in 0..3 {
+            self.vel[0][i] = v_na(self.world.bodies[self.carriage_bodies[i]].linvel());
+            self.vel[1][i] = v_na(self.world.bodies[self.lower_cross_bodies[i]].linvel());
+        }
+    }
+
+    /// Platform centre (TCP), world, m.
+    pub fn platform_position_m(&self) -> Vector3<f64> {
+        let b = &self.world.bodies[self.platform];
+        v_na(b.position() * v_glam(&self.tcp_in_platform_m))
+    }
+
+    /// Platform velocity at the TCP, world, m/s.
+    pub fn platform_velocity_mps(&self) -> Vector3<f64> {
+        let b = &self.world.bodies[self.platform];
+        v_na(b.velocity_at_point(b.position() * v_glam(&self.tcp_in_platform_m)))
+    }
+
+    /// Platform rotation from home as a rotation vector, rad.
+    pub fn platform_rotation_rad(&self) -> Vector3<f64> {
+        let q = self.world.bodies[self.platform].rotation();
+        let (axis, angle) = q.to_axis_angle();
+        v_na(axis) * angle
+    }
+
+    /// Reaction of a rapier joint over the last step: the impulses / dt, in world axes.
+    fn reaction(&self, h: ImpulseJointHandle) -> JointReaction {
+        let j = self.world.impulse_joints.get(h).expect("joint handle");
+        let b1 = &self.world.bodies[j.body1()];
+        let basis = *b1.rotation() * j.data.local_frame1.rotation;
+        // Only the last substep's impulses are written back: divide by the substep length.
+        let inv_dt = self.config.solver.substeps as f64 / self.config.solver.dt_s;
+        let imp = j.impulses;
+        // rapier's rows push body 1 along +impulse (measured: the home statics test reads
+        // −weight/3 otherwise), so the force on body 2 is the negated impulse.
+        let f = basis * Vector::new(imp[0], imp[1], imp[2]) * -inv_dt;
+        let t = basis * Vector::new(imp[3], imp[4], imp[5]) * -inv_dt;
+        JointReaction {
+            force_n: [f.x, f.y, f.z],
+            torque_nm: [t.x, t.y, t.z],
+        }
+    }
+
+    /// Actuator forces over the last step: the vertical force of each nut on its carriage, N
+    /// (positive up) = the locked z impulse / dt.
+    pub fn actuator_forces_n(&self) -> [f64; 3] {
+        std::array::from_fn(|i| self.reaction(self.nut_joints[i]).force_n[2])
+    }
+
+    /// Rail reactions (nut–carriage joint, the 5 components other than the screw force).
+    pub fn slider_reactions(&self) -> [JointReaction; 3] {
+        std::array::from_fn(|i| self.reaction(self.nut_joints[i]))
+    }
+
+    /// Reaction of a model joint by index, or `None` for merged (fixed) joints.
+    pub fn joint_reaction(&self, joint: usize) -> Option<JointReaction> {
+        self.joint_of
+            .get(joint)
+            .copied()
+            .flatten()
+            .map(|h| self.reaction(h))
+    }
+
+    /// Reactions at the slider-side cardans' outer revolute (carriage → cross): force and torque
+    /// the carriage applies to the cross, about the cardan centre, world axes.
+    ///
+    /// Newton–Euler on the carriage, which only translates: `F = F_nut + m_c (g − a_c)`,
+    /// `T = T_nut + (c − o) × m_c (g − a_c)`, with `F_nut, T_nut` the nut joint's reaction (its
+    /// anchor is the cardan centre `o`), `a_c` the carriage's acceleration over the last step.
+    /// This works for both topologies (multibody joints have no read-back).
+    pub fn lower_cardan_reactions(&self) -> [JointReaction; 3] {
+        let g = Vector3::new(0.0, 0.0, -GRAVITY_MPS2);
+        let dt = self.config.solver.dt_s;
+        std::array::from_fn(|i| {
+            let nut = self.reaction(self.nut_joints[i]);
+            let c = &self.world.bodies[self.carriage_bodies[i]];
+            let a = (self.vel[0][i] - self.prev_vel[0][i]) / dt;
+            let inertial = (g - a) * c.mass();
+            let f = Vector3::from(nut.force_n) + inertial;
+            let o = self.nut_anchor_world_m(i);
+            let com = v_na(c.center_of_mass());
+            let t = Vector3::from(nut.torque_nm) + (com - o).cross(&inertial);
+            JointReaction {
+                force_n: f.into(),
+                torque_nm: t.into(),
+            }
+        })
+    }
+
+    /// World position of nut `i`'s anchor (the slider-side cardan centre), m.
+    fn nut_anchor_world_m(&self, i: usize) -> Vector3<f64> {
+        v_na(self.world.bodies[self.nuts[i]].translation())
+    }
+
+    /// Link axial forces at the slider-side end, N (tension positive): Newton on the lower cross,
+    /// `F_link→cross = m_x (a_x − g) − F_carriage→cross`, projected on the link direction.
+    pub fn link_axial_forces_n(&self) -> [f64; 3] {
+        let g = Vector3::new(0.0, 0.0, -GRAVITY_MPS2);
+        let dt = self.config.solver.dt_s;
+        let lower = self.lower_cardan_reactions();
+        std::array::from_fn(|i| {
+            let x = &self.world.bodies[self.lower_cross_bodies[i]];
+            let a = (self.vel[1][i] - self.prev_vel[1][i]) / dt;
+            let f_link = (a - g) * x.mass() - Vector3::from(lower[i].force_n);
+            let link = &self.world.bodies[self.body_of[self.links[i]]];
+            let u = (v_na(link.center_of_mass()) - self.nut_anchor_world_m(i)).normalize();
+            f_link.dot(&u)
+        })
+    }
+
+    /// Largest anchor separation over all revolute joints, m (the chain's assembly error).
+    pub fn max_anchor_error_m(&self) -> (f64, String) {
+        let mut worst = (0.0, String::new());
+        let nut = self.nut_joints.map(Some);
+        for (k, h) in self.joint_of.iter().chain(nut.iter()).enumerate() {
+            let Some(h) = h else { continue };
+            let j = self.world.impulse_joints.get(*h).unwrap();
+            let p1 = self.world.bodies[j.body1()].position() * j.data.local_frame1.translation;
+            let p2 = self.world.bodies[j.body2()].position() * j.data.local_frame2.translation;
+            let e = (p1 - p2).length();
+            if e > worst.0 {
+                worst = (e, format!("#{k}"));
+            }
+        }
+        worst
+    }
+
+    /// Pose of a model link in the world now (for recordings).
+    pub fn link_pose(&self, body: usize) -> Isometry3<f64> {
+        let p = self.world.bodies[self.body_of[body]].position();
+        let iso = Isometry3::from_parts(
+            nalgebra::Translation3::new(p.translation.x, p.translation.y, p.translation.z),
+            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                p.rotation.w,
+                p.rotation.x,
+                p.rotation.y,
+                p.rotation.z,
+            )),
+        );
+        iso * self.link_in_body[body]
+    }
+
+    /// Mass of the rapier body carrying the platform (platform + wedges + payload), kg.
+    pub fn platform_body_mass_kg(&self) -> f64 {
+        self.world.bodies[self.platform].mass()
+    }
+
+    /// A 64-bit FNV-1a hash of every body's pose bits (determinism checks).
+    pub fn state_hash(&self) -> u64 {
+        let mut h: u64 = 0xcbf29ce484222325;
+        for (_, b) in self.world.bodies.iter() {
+            let p = b.position();
+            for v in [
+                p.translation.x,
+                p.translation.y,
+                p.translation.z,
+                p.rotation.x,
+                p.rotation.y,
+                p.rotation.z,
+                p.rotation.w,
+            ] {
+                for byte in v.to_bits().to_le_bytes() {
+                    h ^= byte as u64;
+                    h = h.wrapping_mul(0x100000001b3);
+                }
+            }
+        }
+        h
+    }
+}
