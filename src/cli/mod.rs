@@ -9,6 +9,7 @@
 mod design;
 mod foot;
 mod model;
+mod run;
 mod scenario;
 
 use clap::{Parser, Subcommand};
@@ -67,6 +68,8 @@ pub enum Command {
     Design(design::DesignArgs),
     /// Machine model tools.
     Model(model::ModelArgs),
+    /// Run a scenario on the twin: report directory (JSON, CSV, PNG) and a Rerun recording.
+    Run(run::RunArgs),
     /// Validate a scenario file without running it.
     Check(scenario::CheckArgs),
     /// The foot-ankle model of Ch. IV: frf, fit, sensitivity.
@@ -79,6 +82,7 @@ pub fn run() -> ExitCode {
         Command::Design(a) => design::run(a),
         Command::Model(a) => model::run(a),
         Command::Check(a) => scenario::check(a),
+        Command::Run(a) => run::run(a),
         Command::Foot(args) => foot::run(args),
     };
     match result {

@@ -44,6 +44,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
     let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| werr(path, e))?;
     tmp.write_all(bytes).map_err(|e| werr(path, e))?;
     tmp.as_file().sync_all().map_err(|e| werr(path, e))?;
+    // tempfile creates 0600; a report is an ordinary file others may read.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(0o644))
+            .map_err(|e| werr(path, e))?;
+    }
     tmp.persist(path).map_err(|e| werr(path, e.error))?;
     Ok(())
 }

@@ -28,6 +28,7 @@
 //!   (substeps = 1, because rapier only writes back the last substep's impulses).
 
 pub mod design_forces;
+pub mod plant;
 pub mod run;
 pub mod trajectory;
 pub mod twin;

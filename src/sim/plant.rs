@@ -1,0 +1,365 @@
+//! The twin as a [`Plant`] for the scenario runner: commanded platform motion in (lab rate),
+//! measured channels out (lab rate).
+//!
+//! Per simulation step (`dt = 1 / (oversampling · fs_lab)`): the commanded platform displacement
+//! is interpolated between lab samples with a quintic Hermite (position, velocity and
+//! acceleration match at every lab sample), the slider set-points follow from the inverse
+//! kinematics (eq 2.7), and the twin steps. Accelerometers are second differences of the
+//! world positions of their mounting points on the simulated bodies (exact kinematics of the
+//! rapier bodies; rounding contributes ~1e-8 m/s² at this step), low-passed and decimated to the
+//! lab rate by [`Decimator`] — the acquisition's anti-alias filter.
+//!
+//! Sensor positions (Fig. 48 is not in the text — **assumption**): the centre triaxial
+//! accelerometer on the platform's top surface above the TCP; single-axis edge accelerometers
+//! 0.28 m from the centre on the ±x and ±y axes (the platform radius is 0.30 m), named as in
+//! Tables 21–23 (`X_y+` is the X-axis accelerometer at the +y edge; every edge carries X, Y and Z
+//! channels so each table column exists); the actuator accelerometers on the carriages, at the
+//! slider-side cardan centre, vertical.
+
+use super::twin::{Payload, Twin, TwinConfig};
+use super::{SimError, design_forces};
+use crate::kinematics::KinematicsError;
+use crate::model::Machine;
+use crate::scenario::run::{Channels, Plant, Progress, RunError};
+use crate::scenario::{LoadedScenario, Payload as ScenarioPayload};
+use crate::signal::DriveTrajectory;
+use crate::signal::resample::{Decimator, hermite5};
+use nalgebra::{Point3, Vector3};
+use std::ops::ControlFlow;
+
+/// Simulation steps per lab sample (1024 Hz × 16 = 16384 Hz, `dt` ≈ 61 µs, the step the twin's
+/// checks were made at).
+pub const OVERSAMPLING: usize = 16;
+/// Height of the platform's top surface above the TCP, m (the URDF plate: 25 mm thick, 45 mm
+/// above the joint plane).
+pub const TOP_SURFACE_M: f64 = 0.070;
+/// Distance of the edge accelerometers from the centre, m (assumption, see the module doc).
+pub const EDGE_RADIUS_M: f64 = 0.28;
+/// Body poses are recorded at this rate, Hz.
+pub const POSE_RATE_HZ: f64 = 64.0;
+
+fn sim_err(e: SimError) -> RunError {
+    match e {
+        SimError::Trajectory { .. } | SimError::Kinematics(_) => RunError::Limits(e.to_string()),
+        other => RunError::Plant(other.to_string()),
+    }
+}
+
+/// The rapier twin behind the runner.
+pub struct TwinPlant<'m> {
+    machine: &'m Machine,
+    config: TwinConfig,
+    /// Seed-independent name of what was built, for the report.
+    description: serde_json::Value,
+    sets_override: Option<usize>,
+}
+
+impl<'m> TwinPlant<'m> {
+    /// Build the twin configuration a scenario asks for. Variants the twin does not model yet
+    /// are refused here, before anything runs.
+    pub fn new(machine: &'m Machine, scenario: &LoadedScenario) -> Result<Self, RunError> {
+        let s = &scenario.scenario;
+        let o = &s.machine.overrides;
+        let mut unsupported = Vec::new();
+        if o.rigid == Some(false) {
+            unsupported.push("machine.overrides.rigid = false (compliant joints)");
+        }
+        if o.rail_stiffness_factor.is_some() {
+            unsupported.push("machine.overrides.rail_stiffness_factor");
+        }
+        if o.screw_stiffness_factor.is_some() {
+            unsupported.push("machine.overrides.screw_stiffness_factor");
+        }
+        if o.anchored_base.is_some() {
+            unsupported.push("machine.overrides.anchored_base");
+        }
+        if o.coulomb_friction_n.is_some() {
+            unsupported.push("machine.overrides.coulomb_friction_n");
+        }
+        let payload = match &s.payload {
+            ScenarioPayload::None => None,
+            ScenarioPayload::Rigid {
+                mass_kg,
+                com_height_m,
+            } => Some(Payload::block(*mass_kg, *com_height_m)),
+            ScenarioPayload::Standing { .. } => {
+                unsupported.push("payload.kind = \"standing\"");
+                None
+            }
+            ScenarioPayload::TwoFeet { .. } => {
+                unsupported.push("payload.kind = \"two_feet\"");
+                None
+            }
+        };
+        if !unsupported.is_empty() {
+            return Err(RunError::Plant(format!(
+                "{}: the twin does not model {} yet (the rigid machine with a rigid payload is what runs today)",
+                scenario.path.display(),
+                unsupported.join(", ")
+            )));
+        }
+        let mut config = TwinConfig::rigid();
+        config.platform_mass_kg = o.platform_mass_kg;
+        config.payload = payload;
+        config.solver.dt_s = 1.0 / (OVERSAMPLING as f64 * s.sensors.rate_hz);
+        config.solver.validate().map_err(sim_err)?;
+        let description = serde_json::json!({
+            "twin": "rapier3d-f64 0.36, rigid machine (ideal joints, position-driven sliders)",
+            "solver": config.solver,
+            "oversampling": OVERSAMPLING,
+            "platform_mass_kg": config.platform_mass_kg,
+            "payload": config.payload,
+            "sensors": {
+                "centre_height_above_tcp_m": TOP_SURFACE_M,
+                "edge_radius_m": EDGE_RADIUS_M,
+                "anti_alias": "windowed-sinc (Blackman) FIR, cut-off 0.5 fs_lab, zero phase",
+            },
+        });
+        Ok(Self {
+            machine,
+            config,
+            description,
+            sets_override: None,
+        })
+    }
+
+    /// Limit the design-force study to fewer sets (tests).
+    pub fn with_design_sets(mut self, sets: usize) -> Self {
+        self.sets_override = Some(sets);
+        self
+    }
+}
+
+/// World positions of the accelerometer mounting points at one step.
+struct Probe {
+    centre: Vector3<f64>,
+    /// (+x, −x, +y, −y) edges.
+    edges: [Vector3<f64>; 4],
+    carriages: [f64; 3],
+}
+
+impl Plant for TwinPlant<'_> {
+    fn settings(&self) -> serde_json::Value {
+        self.description.clone()
+    }
+
+    fn check_limits(&self, drive: &DriveTrajectory) -> Result<Vec<String>, RunError> {
+        let m = self.machine;
+        let home = m.home_platform_m;
+        let mut peak = [0.0f64; 3];
+        for k in 0..drive.len() {
+            let d = Vector3::new(
+                drive.position_m[0][k],
+                drive.position_m[1][k],
+                drive.position_m[2][k],
+            );
+            for i in 0..3 {
+                peak[i] = peak[i].max(d[i].abs());
+            }
+            if let Err(e) = m.limits.check(&m.geometry, &(home + d)) {
+                let t = k as f64 / drive.fs_hz;
+                let what = match e {
+                    KinematicsError::OutOfStroke { .. } | KinematicsError::SwingLimit { .. } => {
+                        e.to_string()
+                    }
+                    other => other.to_string(),
+                };
+                return Err(RunError::Limits(format!(
+                    "at t = {t:.4} s (platform displacement x {:.2} mm, y {:.2} mm, z {:.2} mm): {what}",
+                    d.x * 1e3,
+                    d.y * 1e3,
+                    d.z * 1e3
+                )));
+            }
+        }
+        let mut warnings = Vec::new();
+        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+            if peak[i] > m.workspace_half_m[i] * (1.0 + 1e-9) {
+                warnings.push(format!(
+                    "platform {axis} peak {:.1} mm exceeds the nominal workspace ±{:.0} mm (a requirement, not a hard limit)",
+                    peak[i] * 1e3,
+                    m.workspace_half_m[i] * 1e3
+                ));
+            }
+        }
+        Ok(warnings)
+    }
+
+    fn simulate(
+        &mut self,
+        stage: &str,
+        drive: &DriveTrajectory,
+        progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+    ) -> Result<Channels, RunError> {
+        let m = self.machine;
+        let mut twin = Twin::new(m, &self.config).map_err(sim_err)?;
+        let dt = self.config.solver.dt_s;
+        let os = OVERSAMPLING;
+        let h = 1.0 / drive.fs_hz;
+        let n_lab = drive.len();
+        let home = m.home_platform_m;
+        let q_home = m
+            .geometry
+            .inverse(&home)
+            .map_err(|e| RunError::Limits(e.to_string()))?;
+        let platform = m.roles.platform;
+        let carriages: Vec<usize> = m.roles.sliders.iter().map(|&j| m.joints[j].child).collect();
+        let probe = |twin: &Twin| -> Probe {
+            let pose = twin.link_pose(platform);
+            let at = |x: f64, y: f64| (pose * Point3::new(x, y, TOP_SURFACE_M)).coords;
+            Probe {
+                centre: at(0.0, 0.0),
+                edges: [
+                    at(EDGE_RADIUS_M, 0.0),
+                    at(-EDGE_RADIUS_M, 0.0),
+                    at(0.0, EDGE_RADIUS_M),
+                    at(0.0, -EDGE_RADIUS_M),
+                ],
+                carriages: std::array::from_fn(|i| {
+                    twin.link_pose(carriages[i]).translation.vector.z
+                }),
+            }
+        };
+        // Sim-rate records (one sample per step, the first at t = 0).
+        let steps_total = (n_lab - 1) * os;
+        let mut centre = Vec::with_capacity(steps_total + 1);
+        let mut edges: Vec<[Vector3<f64>; 4]> = Vec::with_capacity(steps_total + 1);
+        let mut carr: Vec<[f64; 3]> = Vec::with_capacity(steps_total + 1);
+        let mut force = Vec::with_capacity(steps_total + 1);
+        let mut setpoint = Vec::with_capacity(steps_total + 1);
+        let mut poses = vec![Vec::new(); m.bodies.len()];
+        let pose_every = ((drive.fs_hz * os as f64 / POSE_RATE_HZ).round() as usize).max(1);
+        let p0 = probe(&twin);
+        centre.push(p0.centre);
+        edges.push(p0.edges);
+        carr.push(p0.carriages);
+        force.push(twin.actuator_forces_n());
+        setpoint.push(q_home.into());
+        let mut done_lab = 1usize;
+        'outer: for k in 0..n_lab - 1 {
+            for s in 1..=os {
+                let tau = s as f64 / os as f64;
+                let d = Vector3::from_fn(|i, _| {
+                    hermite5(
+                        drive.position_m[i][k],
+                        drive.velocity_mps[i][k],
+                        drive.accel_mps2[i][k],
+                        drive.position_m[i][k + 1],
+                        drive.velocity_mps[i][k + 1],
+                        drive.accel_mps2[i][k + 1],
+                        h,
+                        tau,
+                    )
+                    .0
+                });
+                let q = m.geometry.inverse(&(home + d)).map_err(|e| {
+                    RunError::Limits(format!("at t = {:.4} s: {e}", (k as f64 + tau) * h))
+                })?;
+                twin.step(&[q.x, q.y, q.z]);
+                let p = probe(&twin);
+                centre.push(p.centre);
+                edges.push(p.edges);
+                carr.push(p.carriages);
+                force.push(twin.actuator_forces_n());
+                setpoint.push([q.x, q.y, q.z]);
+                let step = k * os + s;
+                if step % pose_every == 0 {
+                    for (b, v) in poses.iter_mut().enumerate() {
+                        v.push(twin.link_pose(b));
+                    }
+                }
+            }
+            done_lab = k + 2;
+            if k % 256 == 0 {
+                let (err, joint) = twin.max_anchor_error_m();
+                if err > super::run::CHAIN_BROKEN_M {
+                    return Err(sim_err(SimError::ChainBroken {
+                        joint,
+                        error_m: err,
+                        limit_m: super::run::CHAIN_BROKEN_M,
+                        step: twin.steps(),
+                    }));
+                }
+                let flow = progress(Progress {
+                    stage,
+                    sim_time_s: (k + 1) as f64 * h,
+                    total_s: (n_lab - 1) as f64 * h,
+                });
+                if flow.is_break() {
+                    break 'outer;
+                }
+            }
+        }
+        let n_sim = centre.len();
+        // Second differences; the end samples copy their neighbours.
+        let accel = |x: &dyn Fn(usize) -> f64| -> Vec<f64> {
+            let mut a = vec![0.0; n_sim];
+            for j in 1..n_sim.saturating_sub(1) {
+                a[j] = (x(j + 1) - 2.0 * x(j) + x(j - 1)) / (dt * dt);
+            }
+            if n_sim >= 3 {
+                a[0] = 0.0;
+                a[n_sim - 1] = a[n_sim - 2];
+            }
+            a
+        };
+        let dec = Decimator::new(os).map_err(|e| RunError::Plant(e.to_string()))?;
+        let lab = |v: Vec<f64>| -> Vec<f64> {
+            let mut y = dec.apply(&v);
+            y.truncate(done_lab);
+            y
+        };
+        let platform_accel_mps2: [Vec<f64>; 3] =
+            std::array::from_fn(|i| lab(accel(&|j| centre[j][i])));
+        let names = [("x+", 0usize), ("x-", 1), ("y+", 2), ("y-", 3)];
+        let mut edge_accel_mps2 = Vec::new();
+        for (edge, e) in names {
+            for (axis, i) in [("X", 0usize), ("Y", 1), ("Z", 2)] {
+                edge_accel_mps2.push((format!("{axis}_{edge}"), lab(accel(&|j| edges[j][e][i]))));
+            }
+        }
+        let actuator_accel_mps2: [Vec<f64>; 3] =
+            std::array::from_fn(|i| lab(accel(&|j| carr[j][i])));
+        let pick = |v: &Vec<[f64; 3]>, i: usize, offset: f64| -> Vec<f64> {
+            (0..done_lab)
+                .map(|k| v[(k * os).min(v.len() - 1)][i] - offset)
+                .collect()
+        };
+        let slider_position_m: [Vec<f64>; 3] =
+            std::array::from_fn(|i| pick(&carr, i, m.home_slider_m[i]));
+        let slider_setpoint_m: [Vec<f64>; 3] =
+            std::array::from_fn(|i| pick(&setpoint, i, q_home[i]));
+        // Forces are averaged over each lab interval by the same anti-alias filter.
+        let actuator_force_n: [Vec<f64>; 3] =
+            std::array::from_fn(|i| lab(force.iter().map(|f| f[i]).collect()));
+        let body_poses = m
+            .bodies
+            .iter()
+            .zip(poses)
+            .map(|(b, p)| (b.name.clone(), p))
+            .collect();
+        Ok(Channels {
+            platform_accel_mps2,
+            edge_accel_mps2,
+            actuator_accel_mps2,
+            actuator_force_n,
+            slider_setpoint_m,
+            slider_position_m,
+            body_poses,
+            pose_rate_hz: drive.fs_hz * os as f64 / pose_every as f64,
+            samples: done_lab,
+        })
+    }
+
+    fn design_forces(&mut self, sets: usize, seed: u64) -> Result<serde_json::Value, RunError> {
+        let mut opts = design_forces::DesignForceOptions::thesis();
+        opts.sets = self.sets_override.unwrap_or(sets);
+        opts.seed = seed;
+        opts.twin.platform_mass_kg = self.config.platform_mass_kg.or(opts.twin.platform_mass_kg);
+        if let Some(p) = self.config.payload {
+            opts.twin.payload = Some(p);
+        }
+        let r = design_forces::design_force_study(self.machine, &opts).map_err(sim_err)?;
+        serde_json::to_value(&r).map_err(|e| RunError::Plant(e.to_string()))
+    }
+}
