@@ -410,6 +410,17 @@ fn run_multisine(
     let target = multisine_period(spec, fs, s.scenario.seed)?;
     let (drive_period, history) =
         compensation(ctx, plant, &target, spec.band_hz, s.scenario.seed, opts)?;
+    if ctx.interrupted {
+        // Stopped before the measurement: report what exists (the compensation history).
+        return Ok((
+            Results::Multisine {
+                axes: Vec::new(),
+                crosstalk: None,
+                compensation: history,
+            },
+            Vec::new(),
+        ));
+    }
     let n = target[0].len();
     let period_s = n as f64 / fs;
     let repeats = periods_in(scaled(spec.duration_s, opts), period_s);
@@ -428,6 +439,16 @@ fn run_multisine(
         std::array::from_fn(|i| target[i].iter().cycle().take(steady_len).copied().collect());
     if let Some(rec) = rec {
         log_channels(rec, &ch, &traj, fs)?;
+    }
+    if steady_len < seg && ctx.interrupted {
+        return Ok((
+            Results::Multisine {
+                axes: Vec::new(),
+                crosstalk: None,
+                compensation: history,
+            },
+            Vec::new(),
+        ));
     }
     if steady_len < seg {
         return Err(RunError::Plant(format!(
@@ -633,6 +654,18 @@ fn run_white_noise(
     let seg = (seg_s * fs).round() as usize;
     let done = ch.samples.min(traj.len());
     let steady = done.saturating_sub(traj.lead_in_len) / seg * seg;
+    if steady < seg && ctx.interrupted {
+        return Ok((
+            Results::WhiteNoise {
+                freq_hz: Vec::new(),
+                h1_modulus: Default::default(),
+                h1_phase_deg: Default::default(),
+                coherence: Default::default(),
+                peak_freq_hz: [f64::NAN; 3],
+            },
+            Vec::new(),
+        ));
+    }
     if steady < seg {
         return Err(RunError::Plant(
             "less than one analysis segment was simulated".into(),
