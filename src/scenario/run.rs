@@ -1053,9 +1053,10 @@ pub fn run(
         Excitation::WhiteNoise(w) => run_white_noise(&mut ctx, plant, w, opts, rec.as_ref()),
         Excitation::Sine(x) => run_sine(&mut ctx, plant, x, opts, rec.as_ref()),
         Excitation::SteppedSine(x) => run_stepped(&mut ctx, plant, x, opts, rec.as_ref()),
-        Excitation::DesignSets(d) => plant
-            .design_forces(d.sets, s.scenario.seed)
-            .map(|study| (Results::DesignForces { study }, Vec::new())),
+        Excitation::DesignSets(d) => plant.design_forces(d.sets, s.scenario.seed).map(|study| {
+            let c = design_force_comparisons(&study);
+            (Results::DesignForces { study }, c)
+        }),
     };
     let (results, comparisons) = match outcome {
         Ok(r) => r,
@@ -1119,6 +1120,46 @@ pub fn run(
     let report = RunReport { outputs, ..report };
     report::write_json(&out_dir.join("report.json"), &report)?;
     Ok(report)
+}
+
+/// Thesis 2.2 figures (955 N, 3.70 kN, Table 3) against a design-force study's JSON.
+fn design_force_comparisons(study: &serde_json::Value) -> Vec<Comparison> {
+    let mut out = Vec::new();
+    let num = |k: &str| study.get(k).and_then(|v| v.as_f64());
+    if let Some(v) = num("max_rms_actuator_force_n") {
+        out.push(Comparison {
+            quantity: "2.2 max RMS actuator force".into(),
+            unit: "N".into(),
+            thesis: 955.0,
+            twin: v,
+            tolerance: None,
+        });
+    }
+    if let Some(v) = num("max_link_axial_force_n") {
+        out.push(Comparison {
+            quantity: "2.2 max link axial force".into(),
+            unit: "N".into(),
+            thesis: 3700.0,
+            twin: v,
+            tolerance: None,
+        });
+    }
+    if let Some(t) = study.get("table3_twin").and_then(|v| v.as_array()) {
+        let names = ["Fx", "Fy", "Fz", "Mx", "My", "Mz"];
+        let thesis_t3 = [1916.0, 1908.0, 282.0, 148.0, 181.0, 320.0];
+        for (k, v) in t.iter().enumerate().take(6) {
+            if let Some(v) = v.as_f64() {
+                out.push(Comparison {
+                    quantity: format!("Table 3 {}", names[k]),
+                    unit: if k < 3 { "N".into() } else { "N·m".into() },
+                    thesis: thesis_t3[k],
+                    twin: v,
+                    tolerance: None,
+                });
+            }
+        }
+    }
+    out
 }
 
 /// The CSV tables of a report.
