@@ -117,7 +117,8 @@ impl Recorder {
     pub fn log_machine(&self, machine: &Machine) -> Result<(), RecordError> {
         for body in &machine.bodies {
             let entity = format!("machine/{}", body.name);
-            self.log_pose_static(&entity, &body.home)?;
+            // Temporal at t = 0, not static: a static Transform3D would shadow the run's poses.
+            self.log_poses(&entity, &[0.0], std::slice::from_ref(&body.home))?;
             for (k, v) in body.visuals.iter().enumerate() {
                 let ve = format!("{entity}/visual_{k}");
                 self.log_pose_static(&ve, &v.origin)?;

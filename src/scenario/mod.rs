@@ -269,7 +269,7 @@ pub struct SteppedSineSpec {
     pub freq_from_hz: f64,
     pub freq_to_hz: f64,
     pub freq_step_hz: f64,
-    /// Amplitude (RMS, as the thesis states its sine levels), m/s².
+    /// Amplitude (peak; the thesis's "amplitude" of 3.2.2b), m/s².
     pub amplitude_mps2: f64,
     /// `[freq_hz, amplitude_mps2]` pairs that cap the amplitude at low frequency.
     #[serde(default)]
@@ -471,6 +471,34 @@ impl V<'_> {
         }
         Ok(())
     }
+    /// `duration_s · rate_hz` must be a whole number of at least `min` samples.
+    fn whole_samples(
+        &self,
+        key: &str,
+        duration_s: f64,
+        rate_hz: f64,
+        min: f64,
+    ) -> Result<(), ScenarioError> {
+        let n = duration_s * rate_hz;
+        if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < min {
+            return Err(self.err(
+                key,
+                duration_s,
+                &format!("a whole number (≥ {min}) of samples at sensors.rate_hz = {rate_hz} Hz"),
+            ));
+        }
+        Ok(())
+    }
+    fn whole_hz(&self, key: &str, f: f64) -> Result<(), ScenarioError> {
+        if (f - f.round()).abs() > 1e-9 {
+            return Err(self.err(
+                key,
+                f,
+                "a whole number of Hz (sine tests run in 1 s periods)",
+            ));
+        }
+        Ok(())
+    }
     fn axes(&self, key: &str, a: &[Axis]) -> Result<(), ScenarioError> {
         if a.is_empty() {
             return Err(self.err(key, "[]", "at least one of \"x\", \"y\", \"z\""));
@@ -600,6 +628,7 @@ impl Scenario {
                 v.band("excitation.band_hz", *band_hz, nyq)?;
                 if let Some(p) = period_s {
                     v.positive("excitation.period_s", *p)?;
+                    v.whole_samples("excitation.period_s", *p, self.sensors.rate_hz, 2.0)?;
                     let n = duration_s / p;
                     if (n - n.round()).abs() > 1e-9 || n.round() < 1.0 {
                         return Err(v.err(
@@ -645,9 +674,11 @@ impl Scenario {
                 if freq_hz.is_empty() {
                     return Err(v.err("excitation.freq_hz", "[]", "at least one frequency"));
                 }
+                v.whole_samples("sensors.rate_hz", 1.0, self.sensors.rate_hz, 2.0)?;
                 for (k, f) in freq_hz.iter().enumerate() {
                     let key = format!("excitation.freq_hz[{k}]");
                     v.positive(&key, *f)?;
+                    v.whole_hz(&key, *f)?;
                     if *f >= nyq {
                         return Err(v.err(
                             &key,
@@ -673,6 +704,9 @@ impl Scenario {
                 v.axes("excitation.axes", axes)?;
                 v.positive("excitation.freq_from_hz", *freq_from_hz)?;
                 v.positive("excitation.freq_step_hz", *freq_step_hz)?;
+                v.whole_hz("excitation.freq_from_hz", *freq_from_hz)?;
+                v.whole_hz("excitation.freq_step_hz", *freq_step_hz)?;
+                v.whole_samples("sensors.rate_hz", 1.0, self.sensors.rate_hz, 2.0)?;
                 v.positive("excitation.amplitude_mps2", *amplitude_mps2)?;
                 v.non_negative("excitation.settle_s", *settle_s)?;
                 v.positive("excitation.measure_s", *measure_s)?;
@@ -709,8 +743,28 @@ impl Scenario {
                 "compensation.identification_s",
                 self.compensation.identification_s,
             )?;
+            if let Excitation::Multisine(m) = &self.excitation {
+                // The 3×3 H1 averages one multisine period per segment: it needs several.
+                let period = m.period_s.unwrap_or(m.duration_s);
+                if self.compensation.identification_s < 8.0 * period {
+                    return Err(v.err(
+                        "compensation.identification_s",
+                        self.compensation.identification_s,
+                        &format!(
+                            "≥ 8 multisine periods ({} s): identification averages one period per segment",
+                            8.0 * period
+                        ),
+                    ));
+                }
+            }
         }
         v.positive("analysis.segment_s", self.analysis.segment_s)?;
+        v.whole_samples(
+            "analysis.segment_s",
+            self.analysis.segment_s,
+            self.sensors.rate_hz,
+            2.0,
+        )?;
         v.positive("analysis.tolerance_db", self.analysis.tolerance_db)?;
         if let Some(b) = self.analysis.band_hz {
             v.band("analysis.band_hz", b, nyq)?;
@@ -801,6 +855,42 @@ period_s = 1.0
         let e = parse(&GOOD.replace("[1.0, 100.0]", "[1.0, 600.0]")).unwrap_err();
         let m = e.to_string();
         assert!(m.contains("excitation.band_hz") && m.contains("512"), "{m}");
+    }
+
+    #[test]
+    fn regression_fractional_segment_is_refused_before_running() {
+        let e = parse(&format!("{GOOD}[analysis]\nsegment_s = 0.0001\n")).unwrap_err();
+        assert!(e.to_string().contains("analysis.segment_s"), "{e}");
+    }
+
+    #[test]
+    fn regression_identification_needs_several_periods() {
+        let t = GOOD.replace("period_s = 1.0", "period_s = 30.0")
+            + "[compensation]\nmode = \"per_axis\"\nidentification_s = 60.0\n";
+        let e = parse(&t).unwrap_err();
+        assert!(
+            e.to_string().contains("compensation.identification_s"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn regression_non_integer_sine_frequency_is_refused() {
+        let t = r#"
+[scenario]
+name = "s"
+seed = 1
+[machine]
+model = "m.toml"
+[excitation]
+kind = "sine"
+axes = ["x"]
+freq_hz = [12.5]
+rms_mps2 = 1.0
+duration_s = 4.0
+"#;
+        let e = parse(t).unwrap_err();
+        assert!(e.to_string().contains("excitation.freq_hz[0]"), "{e}");
     }
 
     #[test]

@@ -363,7 +363,7 @@ fn compensation(
             &mut seeded_rng(seed ^ 0x1de7, i as u64),
         )?;
     }
-    let drive = DriveTrajectory::from_periodic(&noise, fs, 1, 1)?;
+    let drive = DriveTrajectory::with_lead_in(&noise, fs, fs.round() as usize, 1)?;
     let ch = ctx.sim(plant, "identification", &drive)?;
     if ctx.interrupted {
         return Ok((target.clone(), Vec::new()));
@@ -438,7 +438,13 @@ fn run_multisine(
     let reference: [Vec<f64>; 3] =
         std::array::from_fn(|i| target[i].iter().cycle().take(steady_len).copied().collect());
     if let Some(rec) = rec {
-        log_channels(rec, &ch, &traj, fs)?;
+        log_channels(
+            rec,
+            &ch,
+            &traj,
+            fs,
+            ctx.simulated_s - ch.samples as f64 / fs,
+        )?;
     }
     if steady_len < seg && ctx.interrupted {
         return Ok((
@@ -646,10 +652,16 @@ fn run_white_noise(
             vec![0.0; signal::sample_count(dur, fs)?]
         };
     }
-    let traj = DriveTrajectory::from_periodic(&noise, fs, 1, 1)?;
+    let traj = DriveTrajectory::with_lead_in(&noise, fs, fs.round() as usize, 1)?;
     let ch = ctx.sim(plant, "white noise", &traj)?;
     if let Some(rec) = rec {
-        log_channels(rec, &ch, &traj, fs)?;
+        log_channels(
+            rec,
+            &ch,
+            &traj,
+            fs,
+            ctx.simulated_s - ch.samples as f64 / fs,
+        )?;
     }
     let seg = (seg_s * fs).round() as usize;
     let done = ch.samples.min(traj.len());
@@ -783,7 +795,13 @@ fn run_sine(
                 break;
             }
             if let Some(rec) = rec {
-                log_channels(rec, &ch, &traj, fs)?;
+                log_channels(
+                    rec,
+                    &ch,
+                    &traj,
+                    fs,
+                    ctx.simulated_s - ch.samples as f64 / fs,
+                )?;
             }
             let from = traj.lead_in_len;
             let to = ch.samples.min(traj.len());
@@ -871,14 +889,21 @@ fn run_stepped(
             }
             let settle = scaled(spec.settle_s, opts).ceil().max(1.0) as usize;
             let measure = scaled(spec.measure_s, opts).round().max(1.0) as usize;
-            let per = sine_period(fs, f, amp * std::f64::consts::SQRT_2, a.index(), 1.0)?;
+            // The thesis's stepped-sine levels are amplitudes (peak), as in `signal::sine`.
+            let per = sine_period(fs, f, amp, a.index(), 1.0)?;
             let traj = DriveTrajectory::from_periodic(&per, fs, settle, measure)?;
             let ch = ctx.sim(plant, &format!("stepped sine {} {f} Hz", a.name()), &traj)?;
             if ctx.interrupted {
                 break;
             }
             if let Some(rec) = rec {
-                log_channels(rec, &ch, &traj, fs)?;
+                log_channels(
+                    rec,
+                    &ch,
+                    &traj,
+                    fs,
+                    ctx.simulated_s - ch.samples as f64 / fs,
+                )?;
             }
             let from = traj.lead_in_len;
             let to = from + (ch.samples.min(traj.len()) - from) / seg * seg;
@@ -890,11 +915,12 @@ fn run_stepped(
                 orders,
             )?;
             let c = centre.normalised_by(&centre)?;
-            let act: [Vec<f64>; 3] = std::array::from_fn(|i| {
-                analysis::harmonics(&ch.actuator_accel_mps2[i][from..to], fs, f, seg, orders)
-                    .and_then(|h| h.normalised_by(&centre))
-                    .unwrap_or_default()
-            });
+            let mut act: [Vec<f64>; 3] = Default::default();
+            for (i, a_i) in act.iter_mut().enumerate() {
+                *a_i =
+                    analysis::harmonics(&ch.actuator_accel_mps2[i][from..to], fs, f, seg, orders)?
+                        .normalised_by(&centre)?;
+            }
             if c.len() >= 3 && c[2] > max3.0 {
                 max3 = (c[2], f);
             }
@@ -949,9 +975,11 @@ fn log_channels(
     ch: &Channels,
     traj: &DriveTrajectory,
     fs: f64,
+    t0_s: f64,
 ) -> Result<(), RunError> {
     let n = ch.samples.min(traj.len());
-    let t: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
+    // Stages follow each other on the timeline: each starts where the previous ended.
+    let t: Vec<f64> = (0..n).map(|k| t0_s + k as f64 / fs).collect();
     for (i, a) in ["x", "y", "z"].iter().enumerate() {
         rec.log_series(
             &format!("signals/target/accel_{a}"),
@@ -994,8 +1022,9 @@ fn log_channels(
     }
     if ch.pose_rate_hz > 0.0 {
         for (body, poses) in &ch.body_poses {
+            // The plant records its first pose one pose interval after t = 0.
             let tp: Vec<f64> = (0..poses.len())
-                .map(|k| k as f64 / ch.pose_rate_hz)
+                .map(|k| t0_s + (k + 1) as f64 / ch.pose_rate_hz)
                 .collect();
             rec.log_poses(&format!("machine/{body}"), &tp, poses)?;
         }

@@ -47,6 +47,9 @@ fn aerr(e: impl std::fmt::Display) -> CompensationError {
     }
 }
 
+/// Fewest segments [`identify`] accepts.
+pub const MIN_IDENTIFICATION_SEGMENTS: usize = 6;
+
 /// Per-axis (diagonal) or full 3×3 inverse.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -85,6 +88,16 @@ pub fn identify(
     if drive.iter().chain(response.iter()).any(|c| c.len() != n) {
         return Err(CompensationError::Length {
             what: "drive and response channels must all have the same length".into(),
+        });
+    }
+    // S_dd is a sum of one rank-1 term per segment: with fewer than 3 it is singular, and a
+    // well-conditioned average needs a few more.
+    let segments = avg.segment_count(n).map_err(aerr)?;
+    if segments < MIN_IDENTIFICATION_SEGMENTS {
+        return Err(CompensationError::Invalid {
+            name: "identification segments",
+            value: segments as f64,
+            expected: "at least 6 averages (the 3×3 S_dd has rank ≤ segments)",
         });
     }
     let mut sdd = vec![vec![Vec::new(); 3]; 3];
@@ -160,10 +173,20 @@ impl DriveFrf {
 
     /// The regularised inverse `G(f)` that maps a wanted response to a drive.
     pub fn inverse_at(&self, f_hz: f64, mode: Mode, regularisation: f64) -> Matrix3<Complex64> {
+        self.inverse_with(f_hz, mode, regularisation, self.scales())
+    }
+
+    /// [`Self::inverse_at`] with the regularisation scales computed once by the caller.
+    fn inverse_with(
+        &self,
+        f_hz: f64,
+        mode: Mode,
+        regularisation: f64,
+        (diag, fro): ([f64; 3], f64),
+    ) -> Matrix3<Complex64> {
         let Some(h) = self.at(f_hz) else {
             return Matrix3::identity();
         };
-        let (diag, fro) = self.scales();
         match mode {
             Mode::PerAxis => Matrix3::from_fn(|i, j| {
                 if i == j {
@@ -230,9 +253,10 @@ fn apply(
     regularisation: f64,
 ) {
     let n = spec[0].len();
+    let scales = frf.scales();
     for k in 1..=(n / 2) {
         let f = k as f64 * fs_hz / n as f64;
-        let g = frf.inverse_at(f, mode, regularisation);
+        let g = frf.inverse_with(f, mode, regularisation, scales);
         let v = nalgebra::Vector3::new(spec[0][k], spec[1][k], spec[2][k]);
         let d = g * v;
         for i in 0..3 {

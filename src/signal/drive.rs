@@ -52,6 +52,20 @@ impl DriveTrajectory {
         repeats: usize,
     ) -> Result<Self, SignalError> {
         let n = period_accel_mps2[0].len();
+        Self::with_lead_in(period_accel_mps2, fs_hz, lead_in_periods * n, repeats)
+    }
+
+    /// Like [`Self::from_periodic`] with a fade-in of `lead_in_len` samples (any length): the
+    /// fade-in plays the end of the period so that the periodic part starts exactly at sample
+    /// `lead_in_len` with the period's first sample. For long periods (white noise, 120 s
+    /// records) this avoids simulating a whole extra period.
+    pub fn with_lead_in(
+        period_accel_mps2: &[Vec<f64>; 3],
+        fs_hz: f64,
+        lead_in_len: usize,
+        repeats: usize,
+    ) -> Result<Self, SignalError> {
+        let n = period_accel_mps2[0].len();
         if period_accel_mps2.iter().any(|c| c.len() != n) {
             return Err(SignalError::AxisLengthMismatch {
                 x_len: period_accel_mps2[0].len(),
@@ -65,7 +79,7 @@ impl DriveTrajectory {
         if repeats == 0 {
             return Err(SignalError::Empty { name: "repeats" });
         }
-        let lead = lead_in_periods * n;
+        let lead = lead_in_len;
         let total = lead + repeats * n;
         let t_lead = lead as f64 / fs_hz;
         let mut position_m: [Vec<f64>; 3] = Default::default();
@@ -73,17 +87,19 @@ impl DriveTrajectory {
         let mut accel_mps2: [Vec<f64>; 3] = Default::default();
         for axis in 0..3 {
             let per = integrate_periodic(&period_accel_mps2[axis], fs_hz)?;
+            // A periodic motion has no mean acceleration; drop it so (p, v, a) stay consistent.
+            let mean_a = period_accel_mps2[axis].iter().sum::<f64>() / n as f64;
             let (mut x, mut v, mut a) = (
                 Vec::with_capacity(total),
                 Vec::with_capacity(total),
                 Vec::with_capacity(total),
             );
             for k in 0..total {
-                let j = k % n;
+                let j = (k as isize - lead as isize).rem_euclid(n as isize) as usize;
                 let (p, pv, pa) = (
                     per.position_m[j],
                     per.velocity_mps[j],
-                    period_accel_mps2[axis][j],
+                    period_accel_mps2[axis][j] - mean_a,
                 );
                 let (w, w1, w2) = if lead == 0 {
                     (1.0, 0.0, 0.0)
@@ -161,6 +177,19 @@ mod tests {
         let w = std::f64::consts::TAU * 5.0;
         let peak = d.peak_position_m()[0];
         assert!((peak - 1.0 / (w * w)).abs() < 1e-6, "{peak}");
+    }
+
+    #[test]
+    fn a_short_lead_in_ends_on_the_period_start() {
+        let fs = 1024.0;
+        let p = sine_period(fs, 5.0, 4096);
+        let d =
+            DriveTrajectory::with_lead_in(&[p.clone(), p.clone(), p.clone()], fs, 300, 1).unwrap();
+        assert_eq!(d.len(), 300 + 4096);
+        assert_eq!(d.accel_mps2[0][0], 0.0);
+        for k in 0..4096 {
+            assert!((d.accel_mps2[0][300 + k] - p[k]).abs() < 1e-12);
+        }
     }
 
     #[test]
