@@ -11,6 +11,7 @@ mod foot;
 mod model;
 mod run;
 mod scenario;
+mod study;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -70,6 +71,8 @@ pub enum Command {
     Model(model::ModelArgs),
     /// Run a scenario on the twin: report directory (JSON, CSV, PNG) and a Rerun recording.
     Run(run::RunArgs),
+    /// What-if study: a scenario once per value of one key, figures side by side.
+    Study(study::StudyArgs),
     /// Validate a scenario file without running it.
     Check(scenario::CheckArgs),
     /// The foot-ankle model of Ch. IV: frf, fit, sensitivity.
@@ -83,6 +86,7 @@ pub fn run() -> ExitCode {
         Command::Model(a) => model::run(a),
         Command::Check(a) => scenario::check(a),
         Command::Run(a) => run::run(a),
+        Command::Study(a) => study::run(a),
         Command::Foot(args) => foot::run(args),
     };
     match result {

@@ -1,1 +1,233 @@
-//! study (to be written)
+//! What-if studies (thesis 3.1.3 and 4.5 ask them: a lighter platform, stiffer rails, a bolted
+//! base, an insole): one scenario run once per value of one key, and the figures side by side.
+//!
+//! Owns the variation of a scenario (a dotted key of the scenario file set to each value, the
+//! result re-validated as a whole scenario) and the comparison table. May use
+//! [`crate::scenario`] (parsing, validation, the runner) and [`crate::report`]; the plant is
+//! supplied by the caller, so this module does not talk to rapier.
+
+use crate::report::{self, Table};
+use crate::scenario::run::{Plant, Progress, RunError, RunOptions, RunReport, run};
+use crate::scenario::{LoadedScenario, Scenario, ScenarioError};
+use serde::Serialize;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+
+/// One key of the scenario file and the values it takes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Variation {
+    /// Dotted key, e.g. `machine.overrides.platform_mass_kg`.
+    pub key: String,
+    /// TOML values, e.g. `16.8`, `2.4`, `true`.
+    pub values: Vec<String>,
+}
+
+impl Variation {
+    /// Parse `KEY=V1,V2,...`.
+    pub fn parse(spec: &str) -> Result<Self, String> {
+        let (key, vals) = spec
+            .split_once('=')
+            .ok_or_else(|| format!("expected KEY=V1,V2,..., found `{spec}`"))?;
+        let values: Vec<String> = vals
+            .split(',')
+            .map(|v| v.trim().to_string())
+            .filter(|v| !v.is_empty())
+            .collect();
+        if key.trim().is_empty() || values.is_empty() {
+            return Err(format!("expected KEY=V1,V2,..., found `{spec}`"));
+        }
+        Ok(Self {
+            key: key.trim().to_string(),
+            values,
+        })
+    }
+}
+
+/// The scenario file's text with `key` set to `value` (a TOML value), re-validated.
+pub fn vary(
+    base: &LoadedScenario,
+    key: &str,
+    value: &str,
+) -> Result<LoadedScenario, ScenarioError> {
+    let invalid = |found: String, expected: &str| ScenarioError::Invalid {
+        path: base.path.clone(),
+        key: key.to_string(),
+        found,
+        expected: expected.to_string(),
+    };
+    let text = std::fs::read_to_string(&base.path).map_err(|source| ScenarioError::Io {
+        path: base.path.clone(),
+        source,
+    })?;
+    let mut doc: toml::Table = toml::from_str(&text).map_err(|e| ScenarioError::Parse {
+        path: base.path.clone(),
+        message: e.to_string(),
+    })?;
+    let parsed: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .ok_or_else(|| {
+            invalid(
+                value.to_string(),
+                "a TOML value (number, true/false, \"string\")",
+            )
+        })?;
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut table = &mut doc;
+    for p in &parts[..parts.len() - 1] {
+        table = table
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .ok_or_else(|| {
+                invalid(
+                    format!("`{p}` is not a table"),
+                    "a dotted key through tables",
+                )
+            })?;
+    }
+    table.insert(parts[parts.len() - 1].to_string(), parsed);
+    let new_text =
+        toml::to_string(&doc).map_err(|e| invalid(e.to_string(), "a serialisable scenario"))?;
+    let scenario = Scenario::parse(&new_text, &base.path)?;
+    Ok(LoadedScenario {
+        path: base.path.clone(),
+        scenario,
+    })
+}
+
+/// The outcome of a study: one report per value, and the figures side by side.
+#[derive(Debug, Clone, Serialize)]
+pub struct StudyReport {
+    pub scenario: String,
+    pub variation: Variation,
+    pub runs: Vec<RunReport>,
+    pub table: Table,
+}
+
+fn dir_name(key: &str, value: &str) -> String {
+    let v: String = value
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    format!("{}={v}", key.rsplit('.').next().unwrap_or(key))
+}
+
+/// Run `base` once per value of `variation` (each in its own report directory under `out_dir`)
+/// and tabulate every compared figure. `make_plant` builds the plant for each variant.
+pub fn study<'p>(
+    base: &LoadedScenario,
+    variation: &Variation,
+    out_dir: &Path,
+    duration_scale: Option<f64>,
+    make_plant: &mut dyn FnMut(&LoadedScenario) -> Result<Box<dyn Plant + 'p>, RunError>,
+    progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+) -> Result<StudyReport, RunError> {
+    // Validate every variant before running any.
+    let variants: Vec<LoadedScenario> = variation
+        .values
+        .iter()
+        .map(|v| vary(base, &variation.key, v))
+        .collect::<Result<_, _>>()?;
+    let mut runs = Vec::new();
+    for (v, sc) in variation.values.iter().zip(&variants) {
+        let mut plant = make_plant(sc)?;
+        let opts = RunOptions {
+            out_dir: Some(out_dir.join(dir_name(&variation.key, v))),
+            duration_scale,
+        };
+        let r = run(sc, plant.as_mut(), None, &opts, progress)?;
+        let stop = !r.complete;
+        runs.push(r);
+        if stop {
+            break;
+        }
+    }
+    let mut header = vec!["quantity".to_string(), "unit".into(), "thesis".into()];
+    header.extend(
+        variation
+            .values
+            .iter()
+            .take(runs.len())
+            .map(|v| format!("{} = {v}", variation.key)),
+    );
+    let mut table = Table {
+        name: "study".into(),
+        header,
+        rows: Vec::new(),
+    };
+    if let Some(first) = runs.first() {
+        for (k, c) in first.comparisons.iter().enumerate() {
+            let mut row = vec![c.quantity.clone(), c.unit.clone(), format!("{}", c.thesis)];
+            for r in &runs {
+                row.push(
+                    r.comparisons
+                        .get(k)
+                        .filter(|x| x.quantity == c.quantity)
+                        .map_or(String::new(), |x| format!("{:.4}", x.twin)),
+                );
+            }
+            table.push(row)?;
+        }
+    }
+    let md = format!(
+        "# Study: {} over {}\n\n{}",
+        base.scenario.scenario.name,
+        variation.key,
+        table.to_markdown()
+    );
+    report::write_atomic(&out_dir.join("study.md"), md.as_bytes())?;
+    report::write_atomic(&out_dir.join("study.csv"), table.to_csv().as_bytes())?;
+    let out = StudyReport {
+        scenario: base.scenario.scenario.name.clone(),
+        variation: variation.clone(),
+        runs,
+        table,
+    };
+    report::write_json(&out_dir.join("study.json"), &out)?;
+    Ok(out)
+}
+
+/// Default output folder of a study.
+pub fn default_dir(base: &LoadedScenario, variation: &Variation) -> PathBuf {
+    base.output_dir().join(format!(
+        "study_{}",
+        variation.key.rsplit('.').next().unwrap_or("key")
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn base() -> LoadedScenario {
+        Scenario::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/design_forces.toml"))
+            .unwrap()
+    }
+
+    #[test]
+    fn variation_parses_key_and_values() {
+        let v = Variation::parse("machine.overrides.platform_mass_kg=16.8, 2.4").unwrap();
+        assert_eq!(v.key, "machine.overrides.platform_mass_kg");
+        assert_eq!(v.values, vec!["16.8", "2.4"]);
+        assert!(Variation::parse("nokey").is_err());
+    }
+
+    #[test]
+    fn vary_sets_the_key_and_revalidates() {
+        let b = base();
+        let s = vary(&b, "machine.overrides.platform_mass_kg", "2.4").unwrap();
+        assert_eq!(s.scenario.machine.overrides.platform_mass_kg, Some(2.4));
+        // An invalid value is refused by the scenario's own validation, naming the key.
+        let e = vary(&b, "machine.overrides.platform_mass_kg", "-1.0").unwrap_err();
+        assert!(e.to_string().contains("platform_mass_kg"), "{e}");
+        // A misspelt key is refused like any unknown key.
+        assert!(vary(&b, "machine.overrides.platfrom_mass_kg", "2.4").is_err());
+    }
+}

@@ -1,0 +1,80 @@
+//! `deltatwin study FILE --vary KEY=V1,V2,…`: a what-if study — the scenario once per value,
+//! the thesis comparisons side by side (`study.md`, `study.csv`, `study.json`).
+
+use super::{CliError, CliResult, emit};
+use clap::Args;
+use deltatwin::model::Machine;
+use deltatwin::scenario::Scenario;
+use deltatwin::scenario::run::{Plant, Progress};
+use deltatwin::sim::plant::TwinPlant;
+use deltatwin::study::{self, Variation};
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct StudyArgs {
+    /// Scenario file (TOML).
+    pub file: PathBuf,
+    /// The key to vary and its values, e.g. `machine.overrides.platform_mass_kg=16.8,2.4`.
+    #[arg(long, value_parser = Variation::parse)]
+    pub vary: Variation,
+    /// Output folder (default: `out/<scenario>/study_<key>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Scale every duration, 0 < F ≤ 1.
+    #[arg(long)]
+    pub duration_scale: Option<f64>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: StudyArgs) -> CliResult {
+    let base = Scenario::load(&a.file).map_err(CliError::input)?;
+    if a.vary.key == "machine.model" {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--vary machine.model is not supported: vary the overrides of one model instead"
+        )));
+    }
+    let machine =
+        Machine::load(base.resolve(&base.scenario.machine.model)).map_err(CliError::input)?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| study::default_dir(&base, &a.vary));
+    let mut make = |sc: &deltatwin::scenario::LoadedScenario| {
+        TwinPlant::new(&machine, sc).map(|p| Box::new(p) as Box<dyn Plant + '_>)
+    };
+    let mut progress = |p: Progress| {
+        eprint!(
+            "\r{:<40} {:>8.2} / {:.2} s",
+            p.stage, p.sim_time_s, p.total_s
+        );
+        ControlFlow::Continue(())
+    };
+    let r = study::study(
+        &base,
+        &a.vary,
+        &out,
+        a.duration_scale,
+        &mut make,
+        &mut progress,
+    )
+    .map_err(|e| {
+        if e.is_input() {
+            CliError::input(e)
+        } else {
+            CliError::internal(e)
+        }
+    })?;
+    eprintln!();
+    emit(a.json, &r, || {
+        format!(
+            "study of `{}` over {} ({} runs) in {}\n\n{}",
+            r.scenario,
+            r.variation.key,
+            r.runs.len(),
+            out.display(),
+            r.table.to_markdown()
+        )
+    })
+}
