@@ -1,5 +1,6 @@
 //! `deltatwin design …`: dimension synthesis (2.1.1), drive-train sizing (eq 2.47), bearings (eq 2.48).
 
+use super::atlas;
 use super::{CliError, CliResult, emit};
 use clap::{Args, Subcommand};
 use deltatwin::design::{self, SynthesisSpec, bearing};
@@ -22,6 +23,10 @@ pub enum DesignCommand {
     Drive(DriveArgs),
     /// Cardan bearing checks from given forces (eq 2.48).
     Bearings(BearingArgs),
+    /// Normalised design atlas of 2.1.2: ICN surfaces, contours, fits and laws (eqs 2.31–2.46).
+    Atlas(atlas::AtlasArgs),
+    /// Smallest proportions for a required ICN and square working area (2.1.2).
+    Proportions(atlas::ProportionsArgs),
 }
 
 /// Grid search of thesis 2.1.1 (the default `design` action).
@@ -106,6 +111,8 @@ pub fn run(args: DesignArgs) -> CliResult {
         None => synth(args.synth),
         Some(DesignCommand::Drive(a)) => drive(a),
         Some(DesignCommand::Bearings(a)) => bearings(a),
+        Some(DesignCommand::Atlas(a)) => atlas::run_atlas(a),
+        Some(DesignCommand::Proportions(a)) => atlas::run_proportions(a),
     }
 }
 

@@ -6,6 +6,7 @@
 //!
 //! Each command group lives in its own file and only translates arguments into library calls.
 
+mod atlas;
 mod design;
 mod model;
 

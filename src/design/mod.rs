@@ -4,6 +4,7 @@
 //!
 //! May use: [`crate::kinematics`] and rayon. Pure computation: no rapier, no rerun, no files.
 
+pub mod atlas;
 pub mod bearing;
 pub mod drive;
 pub mod synthesis;

@@ -1,0 +1,378 @@
+//! Least-squares fits of 2.1.2: straight lines (eqs 2.31–2.32, 2.37), the median split of a
+//! contour into two asymptotic branches, the rotated hyperbola of eqs 2.33–2.36 and a bounded
+//! Levenberg–Marquardt solver for them and for the parameter laws.
+//!
+//! The thesis used MATLAB's interior-point method with bounds; here a projected
+//! Levenberg–Marquardt (steps clipped to the box, accepted only when the cost decreases) solves the
+//! same bounded problem. No maintained Rust crate offers bound constraints for nonlinear least
+//! squares (`levenberg-marquardt` and `argmin`'s Gauss–Newton are unconstrained).
+
+use super::contour::Point;
+use nalgebra::{DMatrix, DVector};
+
+/// `y = slope · x + intercept` fitted by least squares.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LineFit {
+    pub slope: f64,
+    pub intercept: f64,
+    /// Root mean square of the `y` residuals.
+    pub rmse: f64,
+    pub points: usize,
+}
+
+/// Ordinary least squares of `y` on `x`; `None` for fewer than two distinct `x`.
+pub fn line_fit(points: &[Point]) -> Option<LineFit> {
+    let n = points.len();
+    if n < 2 {
+        return None;
+    }
+    let nf = n as f64;
+    let mx = points.iter().map(|p| p.0).sum::<f64>() / nf;
+    let my = points.iter().map(|p| p.1).sum::<f64>() / nf;
+    let sxx: f64 = points.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    if !(sxx > 0.0) {
+        return None;
+    }
+    let slope = sxy / sxx;
+    let intercept = my - slope * mx;
+    let sse: f64 = points
+        .iter()
+        .map(|p| {
+            let r = p.1 - (slope * p.0 + intercept);
+            r * r
+        })
+        .sum();
+    Some(LineFit {
+        slope,
+        intercept,
+        rmse: (sse / nf).sqrt(),
+        points: n,
+    })
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// The two straight lines of eqs 2.31–2.32 fitted to one contour line.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TwoLines {
+    /// Median point `(D, L)` (medians taken separately in `D` and in `L`).
+    pub median: Point,
+    /// Fit of the points above the line through the origin and the median (eq 2.32).
+    pub sup: LineFit,
+    /// Fit of the points below it (eq 2.31).
+    pub inf: LineFit,
+}
+
+/// Split the contour points by the line through the origin and their median point; fit each side
+/// with a straight line using its `n_far` points farthest from the origin (2.1.2: 750).
+pub fn two_lines(points: &[Point], n_far: usize) -> Option<TwoLines> {
+    if points.len() < 4 {
+        return None;
+    }
+    let md = median(points.iter().map(|p| p.0).collect());
+    let ml = median(points.iter().map(|p| p.1).collect());
+    // Sign of the cross product (median × point): > 0 above the median line.
+    let (mut sup, mut inf): (Vec<Point>, Vec<Point>) =
+        points.iter().partition(|p| md * p.1 - ml * p.0 > 0.0);
+    let farthest = |v: &mut Vec<Point>| {
+        v.sort_by(|a, b| (b.0 * b.0 + b.1 * b.1).total_cmp(&(a.0 * a.0 + a.1 * a.1)));
+        v.truncate(n_far);
+    };
+    farthest(&mut sup);
+    farthest(&mut inf);
+    Some(TwoLines {
+        median: (md, ml),
+        sup: line_fit(&sup)?,
+        inf: line_fit(&inf)?,
+    })
+}
+
+/// Result of [`levenberg_marquardt`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct LmResult {
+    pub x: Vec<f64>,
+    /// Sum of squared residuals at `x`.
+    pub cost: f64,
+    pub iterations: usize,
+    pub converged: bool,
+}
+
+/// Minimise `Σ r_k(x)²` with `lower ≤ x ≤ upper` (use ±∞ for free parameters) by projected
+/// Levenberg–Marquardt with a central-difference Jacobian. `residuals(x, r)` fills `r`
+/// (length `m`); non-finite residuals count as an infinite cost, so a trial step into a
+/// singularity is rejected.
+pub fn levenberg_marquardt(
+    residuals: &dyn Fn(&[f64], &mut [f64]),
+    x0: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+    m: usize,
+) -> LmResult {
+    let n = x0.len();
+    let project = |x: &mut [f64]| {
+        for i in 0..n {
+            x[i] = x[i].clamp(lower[i], upper[i]);
+        }
+    };
+    let cost_of = |x: &[f64], r: &mut [f64]| -> f64 {
+        residuals(x, r);
+        let c: f64 = r.iter().map(|v| v * v).sum();
+        if c.is_finite() { c } else { f64::INFINITY }
+    };
+    let mut x = x0.to_vec();
+    project(&mut x);
+    let mut r = vec![0.0; m];
+    let mut cost = cost_of(&x, &mut r);
+    let mut lambda = 1e-3;
+    let mut converged = false;
+    let mut iterations = 0;
+    let mut rp = vec![0.0; m];
+    let mut rm = vec![0.0; m];
+    let mut trial_r = vec![0.0; m];
+    for it in 0..500 {
+        iterations = it + 1;
+        // Jacobian by central differences (one-sided at a bound).
+        let mut jac = DMatrix::<f64>::zeros(m, n);
+        for k in 0..n {
+            let h = 1e-7 * x[k].abs().max(1e-3);
+            let mut xp = x.clone();
+            let mut xm = x.clone();
+            xp[k] = (x[k] + h).min(upper[k]);
+            xm[k] = (x[k] - h).max(lower[k]);
+            let dh = xp[k] - xm[k];
+            if dh <= 0.0 {
+                continue;
+            }
+            residuals(&xp, &mut rp);
+            residuals(&xm, &mut rm);
+            for i in 0..m {
+                jac[(i, k)] = (rp[i] - rm[i]) / dh;
+            }
+        }
+        let rv = DVector::from_column_slice(&r);
+        let jtj = jac.transpose() * &jac;
+        let g = jac.transpose() * rv;
+        let mut improved = false;
+        for _ in 0..30 {
+            let mut a = jtj.clone();
+            for k in 0..n {
+                a[(k, k)] += lambda * jtj[(k, k)].max(1e-12);
+            }
+            let Some(step) = a.lu().solve(&(-&g)) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let mut trial: Vec<f64> = (0..n).map(|k| x[k] + step[k]).collect();
+            project(&mut trial);
+            let c = cost_of(&trial, &mut trial_r);
+            if c < cost {
+                let rel = (cost - c) / cost.max(1e-300);
+                let dx: f64 = (0..n)
+                    .map(|k| ((trial[k] - x[k]) / x[k].abs().max(1e-12)).abs())
+                    .fold(0.0, f64::max);
+                x = trial;
+                cost = c;
+                std::mem::swap(&mut r, &mut trial_r);
+                lambda = (lambda * 0.3).max(1e-12);
+                improved = true;
+                if rel < 1e-14 || dx < 1e-12 {
+                    converged = true;
+                }
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved || converged {
+            // No descent step exists within the box (a stationary point) or progress stalled.
+            converged = true;
+            break;
+        }
+    }
+    LmResult {
+        x,
+        cost,
+        iterations,
+        converged,
+    }
+}
+
+/// The rotated hyperbola of eqs 2.33–2.36 fitted to one `S_min` contour line.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct HyperbolaFit {
+    /// First guess: the two asymptotic lines (eqs 2.31–2.32 applied to the `S_min` contour).
+    pub lines: TwoLines,
+    /// First-guess centre and angle (eqs 2.34–2.35).
+    pub guess_dc: f64,
+    pub guess_lc: f64,
+    pub guess_psi: f64,
+    /// Fitted centre `(DC, LC)`, angle `Ψ` (rad) and `f`; `m` (eq 2.36) is held at its
+    /// first-guess value.
+    pub dc: f64,
+    pub lc: f64,
+    pub psi: f64,
+    pub f: f64,
+    pub m: f64,
+    /// The four line parameters equivalent to the fitted `(DC, LC, Ψ, m)` through eqs 2.34–2.36
+    /// (the `S_min` parameters of eqs 2.42–2.45).
+    pub m_sup: f64,
+    pub q_sup: f64,
+    pub m_inf: f64,
+    pub q_inf: f64,
+    /// RMS of the `Y` residuals over the fitted points.
+    pub rmse: f64,
+    pub points: usize,
+    pub converged: bool,
+}
+
+/// Rotate `(D, L)` about `(dc, lc)` by `psi` into the frame of eq 2.33.
+#[inline]
+pub fn to_hyperbola_frame(p: Point, dc: f64, lc: f64, psi: f64) -> Point {
+    let (dx, dy) = (p.0 - dc, p.1 - lc);
+    let (s, c) = psi.sin_cos();
+    (c * dx - s * dy, s * dx + c * dy)
+}
+
+/// Back from the frame of eq 2.33 to `(D, L)`.
+#[inline]
+pub fn from_hyperbola_frame(q: Point, dc: f64, lc: f64, psi: f64) -> Point {
+    let (s, c) = psi.sin_cos();
+    (c * q.0 + s * q.1 + dc, -s * q.0 + c * q.1 + lc)
+}
+
+fn bounds_5pct(v: f64) -> (f64, f64) {
+    let d = 0.05 * v.abs();
+    (v - d, v + d)
+}
+
+/// Fit eqs 2.33–2.36 to the points of one `S_min` contour: asymptotes from [`two_lines`]
+/// (`n_far` points per side), then `(DC, LC, Ψ, f)` by bounded least squares on the `n_near`
+/// points closest to the origin (thesis: 750 and 160; bounds ±5 % and `f ∈ [0.1, 10]`, first
+/// guess `f = 1`).
+pub fn hyperbola_fit(points: &[Point], n_far: usize, n_near: usize) -> Option<HyperbolaFit> {
+    let lines = two_lines(points, n_far)?;
+    let (ms, qs, mi, qi) = (
+        lines.sup.slope,
+        lines.sup.intercept,
+        lines.inf.slope,
+        lines.inf.intercept,
+    );
+    if (ms - mi).abs() < 1e-12 {
+        return None;
+    }
+    let dc0 = (qi - qs) / (ms - mi); // eq 2.34
+    let lc0 = mi * dc0 + qi;
+    let psi0 = std::f64::consts::FRAC_PI_2 - ms.atan(); // eq 2.35
+    let m = (std::f64::consts::FRAC_PI_2 - ms.atan() + mi.atan()).tan(); // eq 2.36
+    let mut near: Vec<Point> = points.to_vec();
+    near.sort_by(|a, b| (a.0 * a.0 + a.1 * a.1).total_cmp(&(b.0 * b.0 + b.1 * b.1)));
+    near.truncate(n_near);
+    let res = |x: &[f64], r: &mut [f64]| {
+        for (k, &p) in near.iter().enumerate() {
+            let (xx, yy) = to_hyperbola_frame(p, x[0], x[1], x[2]);
+            r[k] = yy - (m * xx * xx + x[3]) / xx;
+        }
+    };
+    let (l0, u0) = bounds_5pct(dc0);
+    let (l1, u1) = bounds_5pct(lc0);
+    let (l2, u2) = bounds_5pct(psi0);
+    let lm = levenberg_marquardt(
+        &res,
+        &[dc0, lc0, psi0, 1.0],
+        &[l0, l1, l2, 0.1],
+        &[u0, u1, u2, 10.0],
+        near.len(),
+    );
+    let [dc, lc, psi, f] = [lm.x[0], lm.x[1], lm.x[2], lm.x[3]];
+    let m_sup = (std::f64::consts::FRAC_PI_2 - psi).tan();
+    let m_inf = (m.atan() - psi).tan();
+    Some(HyperbolaFit {
+        lines,
+        guess_dc: dc0,
+        guess_lc: lc0,
+        guess_psi: psi0,
+        dc,
+        lc,
+        psi,
+        f,
+        m,
+        m_sup,
+        q_sup: lc - m_sup * dc,
+        m_inf,
+        q_inf: lc - m_inf * dc,
+        rmse: (lm.cost / near.len() as f64).sqrt(),
+        points: near.len(),
+        converged: lm.converged,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_fit_recovers_a_line() {
+        let pts: Vec<Point> = (0..10).map(|k| (k as f64, 1.5 * k as f64 - 2.0)).collect();
+        let f = line_fit(&pts).unwrap();
+        assert!((f.slope - 1.5).abs() < 1e-12 && (f.intercept + 2.0).abs() < 1e-12);
+        assert!(f.rmse < 1e-12);
+    }
+
+    #[test]
+    fn lm_respects_bounds_and_finds_interior_minimum() {
+        // r = (x0 − 3, x1 − 5) with x1 ≤ 4: minimum at (3, 4).
+        let res = |x: &[f64], r: &mut [f64]| {
+            r[0] = x[0] - 3.0;
+            r[1] = x[1] - 5.0;
+        };
+        let out = levenberg_marquardt(&res, &[0.0, 0.0], &[-10.0, -10.0], &[10.0, 4.0], 2);
+        assert!(
+            (out.x[0] - 3.0).abs() < 1e-8 && (out.x[1] - 4.0).abs() < 1e-12,
+            "{out:?}"
+        );
+    }
+
+    #[test]
+    fn hyperbola_fit_improves_on_its_first_guess_within_bounds() {
+        // A noisy rotated hyperbola, centre (0.5, 1.0), Ψ = 0.4, m = 0.8, f = 2, in a 100 × 100 box.
+        let (dc, lc, psi, m, f) = (0.5, 1.0, 0.4, 0.8, 2.0);
+        let mut pts = Vec::new();
+        for k in 1..20_000 {
+            let x = 0.005 * k as f64;
+            let wobble = 0.02 * (k as f64 * 0.7).sin();
+            let p = from_hyperbola_frame((x, m * x + f / x + wobble), dc, lc, psi);
+            if p.0 >= 0.0 && p.1 >= 0.0 && p.0 <= 100.0 && p.1 <= 100.0 {
+                pts.push(p);
+            }
+        }
+        let fit = hyperbola_fit(&pts, 750, 160).unwrap();
+        let mut near = pts.clone();
+        near.sort_by(|a, b| (a.0 * a.0 + a.1 * a.1).total_cmp(&(b.0 * b.0 + b.1 * b.1)));
+        near.truncate(160);
+        let rms_at = |dc: f64, lc: f64, psi: f64, f: f64| {
+            let sse: f64 = near
+                .iter()
+                .map(|&p| {
+                    let (x, y) = to_hyperbola_frame(p, dc, lc, psi);
+                    let r = y - (fit.m * x * x + f) / x;
+                    r * r
+                })
+                .sum();
+            (sse / near.len() as f64).sqrt()
+        };
+        let guess = rms_at(fit.guess_dc, fit.guess_lc, fit.guess_psi, 1.0);
+        assert!(fit.rmse <= guess, "{} > {}", fit.rmse, guess);
+        assert!((fit.rmse - rms_at(fit.dc, fit.lc, fit.psi, fit.f)).abs() < 1e-12);
+        assert!((0.1..=10.0).contains(&fit.f));
+        assert!((fit.psi - fit.guess_psi).abs() <= 0.05 * fit.guess_psi.abs() + 1e-15);
+        assert!((fit.dc - fit.guess_dc).abs() <= 0.05 * fit.guess_dc.abs() + 1e-15);
+    }
+}

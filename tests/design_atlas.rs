@@ -1,0 +1,59 @@
+//! The fast atlas (analytic feasibility, mirror symmetry, closed-form kernel) against the
+//! exhaustive SVD evaluation of every position, thesis 2.1.2.
+
+use deltatwin::design::atlas::{self, AtlasSpec, GridRange, Method, Shape};
+
+fn max_error(spec: &AtlasSpec) -> (f64, u64, u64) {
+    let fast = atlas::compute(spec, Method::Fast).unwrap();
+    let slow = atlas::compute(spec, Method::Exhaustive).unwrap();
+    assert_eq!(fast.s_min.len(), slow.s_min.len());
+    let mut worst: f64 = 0.0;
+    for k in 0..fast.s_min.len() {
+        // Feasibility must agree exactly (0 versus a positive value is a wrong answer).
+        assert_eq!(
+            fast.s_max[k] == 0.0,
+            slow.s_max[k] == 0.0,
+            "feasibility differs at {k}"
+        );
+        worst = worst
+            .max((fast.s_min[k] - slow.s_min[k]).abs())
+            .max((fast.s_max[k] - slow.s_max[k]).abs());
+    }
+    (worst, fast.stats.feasible_pairs, fast.stats.pairs)
+}
+
+#[test]
+fn fast_atlas_equals_exhaustive_svd_on_thesis_sample() {
+    // The thesis's working square (101 × 101 positions) on a coarse (L, D) grid spanning 1..100.
+    let spec = AtlasSpec {
+        link: GridRange::new(1.0, 100.0, 4.3),
+        offset: GridRange::new(1.0, 100.0, 4.7),
+        ..AtlasSpec::thesis()
+    };
+    let (worst, feasible, pairs) = max_error(&spec);
+    eprintln!(
+        "thesis sample: max |fast − SVD| = {worst:.3e} over {feasible}/{pairs} feasible pairs"
+    );
+    assert!(feasible > 100 && feasible < pairs);
+    assert!(worst < 1e-9, "max error {worst}");
+}
+
+#[test]
+fn fast_atlas_equals_exhaustive_svd_near_feasibility_edge_and_small_sizes() {
+    // Small robots (sizes comparable with the square) and the L ≈ D + 0.7 edge, where h → 0.
+    for shape in [Shape::Square, Shape::Disc] {
+        let spec = AtlasSpec {
+            link: GridRange::new(1.0, 8.0, 0.1),
+            offset: GridRange::new(1.0, 7.0, 0.1),
+            side: 1.0,
+            step: 0.05,
+            shape,
+        };
+        let (worst, feasible, pairs) = max_error(&spec);
+        eprintln!(
+            "{shape:?}: max |fast − SVD| = {worst:.3e} over {feasible}/{pairs} feasible pairs"
+        );
+        assert!(feasible > 100 && feasible < pairs);
+        assert!(worst < 1e-9, "{shape:?}: max error {worst}");
+    }
+}
