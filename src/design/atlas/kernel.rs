@@ -37,8 +37,10 @@ use crate::kinematics::inverse_condition_number;
 use nalgebra::Matrix3;
 use std::sync::OnceLock;
 
-/// Positions per vector block.
-pub const LANES: usize = 8;
+/// Positions per block: four AVX-512 vectors. One vector's dependency chain (13 square roots and
+/// divisions, the Chebyshev recurrence) is too long for out-of-order execution to overlap
+/// consecutive blocks, so four independent chains are interleaved; 8 lanes ran 3–4× slower.
+pub const LANES: usize = 32;
 
 /// Terms of the interpolant of `T` on `s ∈ [1/√2, 1]` (the far root only needs that range;
 /// the singularity at `s = −1` is then 12.6 half-widths away: 12 terms reach the rounding floor,
@@ -168,6 +170,17 @@ fn block(
     flag: &mut [bool; LANES],
     sep: &mut [f64; LANES],
 ) {
+    // Three passes over the block with short bodies and no dependence between lanes, so that
+    // out-of-order execution overlaps the long square-root/division chains of successive
+    // vectors (one pass with everything inside ran 3–4× slower).
+    let mut a_xx = [0.0; LANES];
+    let mut a_yy = [0.0; LANES];
+    let mut a_xy = [0.0; LANES];
+    let mut a_xz = [0.0; LANES];
+    let mut a_yz = [0.0; LANES];
+    let mut mean = [0.0; LANES];
+    let mut spread = [0.0; LANES];
+    let mut half_det = [0.0; LANES];
     for k in 0..LANES {
         let (x, y) = (px[k], py[k]);
         let dx0 = x - g.axis_x[0];
@@ -200,8 +213,22 @@ fn block(
         let b2 = 3.0 - m;
         let p = (b0 * b0 + b1 * b1 + b2 * b2 + 2.0 * (gxy * gxy + sx * sx + sy * sy)) * (1.0 / 6.0);
         let det = b0 * (b1 * b2 - sy * sy) - gxy * (gxy * b2 - sy * sx) + sx * (gxy * sy - b1 * sx);
+        a_xx[k] = gxx;
+        a_yy[k] = gyy;
+        a_xy[k] = gxy;
+        a_xz[k] = sx;
+        a_yz[k] = sy;
+        mean[k] = m;
+        spread[k] = p;
+        half_det[k] = 0.5 * det;
+    }
+    let mut far = [0.0; LANES];
+    let mut top = [false; LANES];
+    let mut one_minus_c = [0.0; LANES];
+    for k in 0..LANES {
+        let (m, p) = (mean[k], spread[k]);
         let sp = p.sqrt();
-        let c = 0.5 * det / (p * sp);
+        let c = half_det[k] / (p * sp);
         let c = if c > 1.0 {
             1.0
         } else if c < -1.0 {
@@ -209,18 +236,25 @@ fn block(
         } else {
             c
         };
-        let s_hi = (0.5 * (1.0 + c)).sqrt();
-        let s_lo = (0.5 * (1.0 - c)).sqrt();
-        // The root farthest from the other two: λmin if the top pair is the closer one
-        // (s_hi < s_lo), else λmax. Its argument s_far ≥ 1/√2 is far from the singular end.
-        let top_pair = s_hi < s_lo;
-        let s_far = if top_pair { s_lo } else { s_hi };
+        // The root farthest from the other two: λmin if the top pair is the closer one (c < 0,
+        // i.e. s < s'), else λmax. Its argument s_far = max(s, s') ≥ 1/√2 is far from the
+        // singular end; the other argument is only needed for the diagnostic separation.
+        let top_pair = c < 0.0;
+        let cabs = if top_pair { -c } else { c };
+        let s_far = (0.5 * (1.0 + cabs)).sqrt();
         let t = far_unit_root(s_far, a);
         let sign = if top_pair { -1.0 } else { 1.0 };
         let mu = m + sign * 2.0 * sp * t;
         // Deflation: eigenvector v of μ from the rows of A − μI (largest cross product), then the
         // other two eigenvalues from the 2 × 2 compression of A onto v⊥, whose gap comes from a
         // sum of squares (no cancellation, exact near a repeated pair).
+        far[k] = mu;
+        top[k] = top_pair;
+        one_minus_c[k] = 1.0 - cabs;
+    }
+    for k in 0..LANES {
+        let (gxx, gyy, gxy, sx, sy) = (a_xx[k], a_yy[k], a_xy[k], a_xz[k], a_yz[k]);
+        let (m, mu, top_pair) = (mean[k], far[k], top[k]);
         let (a00, a11, a22, a01, a02, a12) = (gxx - mu, gyy - mu, 3.0 - mu, gxy, sx, sy);
         // Rows r0 = (a00, a01, a02), r1 = (a01, a11, a12), r2 = (a02, a12, a22).
         let c01 = (
@@ -281,7 +315,8 @@ fn block(
         // best cross product vanishes against (tr A)⁴. NaN-safe comparisons.
         let scale = m * m;
         flag[k] = !(nv > 1e-24 * scale * scale && r.is_finite());
-        sep[k] = if s_hi < s_lo { s_hi } else { s_lo };
+        // min(s, s') = sqrt((1 − |c|)/2): how close the nearer pair of roots is.
+        sep[k] = one_minus_c[k];
     }
 }
 
@@ -451,7 +486,7 @@ mod tests {
         }
         for b in 0..12 {
             eprintln!(
-                "sep in [1e-{}, 1e-{}): n = {:10}, worst |ICN − SVD| = {:.2e}",
+                "1 − |c| in [1e-{}, 1e-{}): n = {:10}, worst |ICN − SVD| = {:.2e}",
                 b + 1,
                 b,
                 count[b],
