@@ -57,3 +57,23 @@ fn fast_atlas_equals_exhaustive_svd_near_feasibility_edge_and_small_sizes() {
         assert!(worst < 1e-9, "{shape:?}: max error {worst}");
     }
 }
+
+#[test]
+fn atlas_is_identical_whatever_the_thread_count() {
+    let spec = AtlasSpec {
+        link: GridRange::new(1.0, 30.0, 0.7),
+        offset: GridRange::new(1.0, 30.0, 0.9),
+        ..AtlasSpec::thesis()
+    };
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| atlas::compute(&spec, Method::Fast).unwrap())
+    };
+    let (one, three) = (run(1), run(3));
+    assert_eq!(one.s_min, three.s_min);
+    assert_eq!(one.s_max, three.s_max);
+    assert_eq!(one.stats, three.stats);
+}
