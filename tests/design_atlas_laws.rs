@@ -15,10 +15,17 @@ fn eq_2_37_on_the_full_thesis_grid() {
     let an = laws::analyse(&at, &AnalysisSpec::default()).unwrap();
     let f = an.eq_2_37.unwrap();
     let (a, b, rmse) = THESIS_EQ_2_37;
-    eprintln!("eq 2.37: L = {} D + {}, RMSE {}", f.slope, f.intercept, f.rmse);
+    eprintln!(
+        "eq 2.37: L = {} D + {}, RMSE {}",
+        f.slope, f.intercept, f.rmse
+    );
     assert_eq!(f.points, 66);
     assert!((f.slope - a).abs() <= 0.01 * a, "slope {}", f.slope);
-    assert!((f.intercept - b).abs() <= 0.01 * b, "intercept {}", f.intercept);
+    assert!(
+        (f.intercept - b).abs() <= 0.01 * b,
+        "intercept {}",
+        f.intercept
+    );
     assert!((f.rmse - rmse).abs() <= 0.02, "rmse {}", f.rmse);
     // The S_max laws (eqs 2.38–2.41) refit within the thesis's acceptance RMSE.
     for law in an.laws.iter().take(4) {

@@ -229,13 +229,8 @@ fn block(
         let (m, p) = (mean[k], spread[k]);
         let sp = p.sqrt();
         let c = half_det[k] / (p * sp);
-        let c = if c > 1.0 {
-            1.0
-        } else if c < -1.0 {
-            -1.0
-        } else {
-            c
-        };
+        // Rounding can push |c| just past 1; a NaN (A = m I) stays NaN and is flagged below.
+        let c = c.clamp(-1.0, 1.0);
         // The root farthest from the other two: λmin if the top pair is the closer one (c < 0,
         // i.e. s < s'), else λmax. Its argument s_far = max(s, s') ≥ 1/√2 is far from the
         // singular end; the other argument is only needed for the diagnostic separation.

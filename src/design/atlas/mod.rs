@@ -155,7 +155,7 @@ impl Sample {
         }
         let n_real = 0.5 * side / step;
         let n = n_real.round();
-        if (n - n_real).abs() > 1e-6 || n < 1.0 || n > 10_000.0 {
+        if (n - n_real).abs() > 1e-6 || !(1.0..=10_000.0).contains(&n) {
             return Err(bad(
                 "half the side must be a whole number (1..10000) of steps",
             ));

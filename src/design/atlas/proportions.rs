@@ -51,10 +51,10 @@ impl Requirement {
         if !(self.c_min > 0.0 && self.c_min < 1.0) {
             return Err(bad("--cmin", "must lie strictly between 0 and 1"));
         }
-        if let Some(c) = self.c_max {
-            if !(c > 0.0 && c <= 1.0) {
-                return Err(bad("--cmax", "must lie in (0, 1]"));
-            }
+        if let Some(c) = self.c_max
+            && !(c > 0.0 && c <= 1.0)
+        {
+            return Err(bad("--cmax", "must lie in (0, 1]"));
         }
         if !(self.side_m.is_finite() && self.side_m > 0.0) {
             return Err(bad("--side", "must be a length > 0 (m)"));
@@ -171,10 +171,10 @@ pub fn closest_in_region(region: &LawRegion) -> Option<(f64, f64)> {
         // For each D the first L (upwards) inside is the closest for that D.
         for i in 0..=10_000 {
             let l = i as f64 * 0.01;
-            if let Some((_, _, r)) = best {
-                if d * d + l * l >= r {
-                    break;
-                }
+            if let Some((_, _, r)) = best
+                && d * d + l * l >= r
+            {
+                break;
             }
             if region.contains(d, l) {
                 let r = d * d + l * l;
