@@ -4,9 +4,11 @@
 Same computation as `deltatwin design atlas`: positions k*step on the square of side 1, only
 y >= 0 (mirror symmetry), pairs that cannot reach the farthest corner set to 0, ICN =
 sqrt(lambda_min / lambda_max) of J^T J with J rows [d_x/h, d_y/h, 1], d = p - D u_i,
-h = sqrt(L^2 - |d|^2). Eigenvalues by numpy.linalg.eigvalsh, batched over all positions and
-all D of one L (the accurate vectorised choice in numpy; the trigonometric closed form loses
-~1e-7 near repeated roots, see src/design/atlas/kernel.rs).
+h = sqrt(L^2 - |d|^2), batched over all positions and all D of one L. Two eigenvalue methods:
+  --method deflation (default): the same algorithm as the Rust kernel, vectorised: the root of
+      the trigonometric cubic farthest from the other two (np.arccos/np.cos), then the other two
+      from the 2x2 compression of J^T J onto the complement of its eigenvector;
+  --method eigvalsh: numpy.linalg.eigvalsh (LAPACK) on the stacked 3x3 matrices.
 
 One run measures both on the same sub-grid and compares the numbers:
     python3 benches/peers/atlas_numpy.py --bin target/release/deltatwin \
@@ -29,7 +31,54 @@ def loadavg():
         return " ".join(f.read().split()[:3])
 
 
-def atlas(link, offset, step):
+def ratio_eigvalsh(A):
+    lam = np.linalg.eigvalsh(A)
+    return lam[..., 0] / lam[..., 2]
+
+
+def ratio_deflation(A):
+    gxx, gyy, gxy = A[..., 0, 0], A[..., 1, 1], A[..., 0, 1]
+    sx, sy = A[..., 0, 2], A[..., 1, 2]
+    m = (gxx + gyy + 3.0) / 3.0
+    b0, b1, b2 = gxx - m, gyy - m, 3.0 - m
+    p = (b0 * b0 + b1 * b1 + b2 * b2 + 2.0 * (gxy * gxy + sx * sx + sy * sy)) / 6.0
+    det = b0 * (b1 * b2 - sy * sy) - gxy * (gxy * b2 - sy * sx) + sx * (gxy * sy - b1 * sx)
+    sp = np.sqrt(p)
+    c = np.clip(0.5 * det / (p * sp), -1.0, 1.0)
+    top = c < 0.0
+    t = np.cos(np.arccos(np.abs(c)) / 3.0)
+    mu = m + np.where(top, -1.0, 1.0) * 2.0 * sp * t
+    M = A - mu[..., None, None] * np.eye(3)
+    r0, r1, r2 = M[..., 0, :], M[..., 1, :], M[..., 2, :]
+    cands = np.stack([np.cross(r0, r1), np.cross(r0, r2), np.cross(r1, r2)], axis=-2)
+    n2 = np.einsum("...ki,...ki->...k", cands, cands)
+    best = np.argmax(n2, axis=-1)
+    v = np.take_along_axis(cands, best[..., None, None], axis=-2)[..., 0, :]
+    v = v / np.sqrt(np.take_along_axis(n2, best[..., None], axis=-1))
+    vx, vy, vz = v[..., 0], v[..., 1], v[..., 2]
+    sg = np.where(vz >= 0.0, 1.0, -1.0)
+    ah = -1.0 / (sg + vz)
+    bh = vx * vy * ah
+    w1 = np.stack([1.0 + sg * vx * vx * ah, sg * bh, -sg * vx], axis=-1)
+    w2 = np.stack([bh, sg + vy * vy * ah, -vy], axis=-1)
+    aw1 = np.einsum("...ij,...j->...i", A, w1)
+    aw2 = np.einsum("...ij,...j->...i", A, w2)
+    k11 = np.einsum("...i,...i->...", w1, aw1)
+    k22 = np.einsum("...i,...i->...", w2, aw2)
+    k12 = np.einsum("...i,...i->...", w1, aw2)
+    mid, hd = 0.5 * (k11 + k22), 0.5 * (k11 - k22)
+    hg = np.sqrt(hd * hd + k12 * k12)
+    lmax = np.where(top, mid + hg, mu)
+    lmin = np.where(top, mu, mid - hg)
+    r = lmin / lmax
+    # Numerically isotropic A (undefined v): eigvalsh, as the Rust kernel falls back to the SVD.
+    bad = ~np.isfinite(r)
+    if bad.any():
+        r[bad] = ratio_eigvalsh(A[bad])
+    return r
+
+
+def atlas(link, offset, step, method):
     n = int(round(0.5 / step))
     k = np.arange(-n, n + 1)
     xs, ys = np.meshgrid(k * step, np.arange(0, n + 1) * step, indexing="ij")
@@ -58,8 +107,7 @@ def atlas(link, offset, step):
         J[..., 2] = 1.0
         # J[..., i, :] is row i: reshape to (nd, npts, 3 rows, 3 cols).
         A = np.einsum("...ki,...kj->...ij", J, J)
-        lam = np.linalg.eigvalsh(A)
-        ratio = np.clip(lam[..., 0] / lam[..., 2], 0.0, None)
+        ratio = np.clip(method(A), 0.0, None)
         s_min[i, idx] = np.sqrt(ratio.min(axis=1))
         s_max[i, idx] = np.sqrt(ratio.max(axis=1))
         evals += idx.size * px.size
@@ -72,12 +120,14 @@ def main():
     ap.add_argument("--d-range", default="1:40:0.1")
     ap.add_argument("--grid", type=float, default=0.01)
     ap.add_argument("--bin", help="deltatwin binary to time on the same sub-grid")
+    ap.add_argument("--method", choices=["deflation", "eigvalsh"], default="deflation")
     a = ap.parse_args()
     link, offset = rng(a.l_range), rng(a.d_range)
-    out = {"l_range": a.l_range, "d_range": a.d_range, "grid": a.grid}
+    out = {"l_range": a.l_range, "d_range": a.d_range, "grid": a.grid, "method": a.method}
+    method = ratio_deflation if a.method == "deflation" else ratio_eigvalsh
     lb = loadavg()
     t0 = time.perf_counter()
-    s_min, s_max, evals = atlas(link, offset, a.grid)
+    s_min, s_max, evals = atlas(link, offset, a.grid, method)
     tn = time.perf_counter() - t0
     out["numpy"] = {"wall_s": tn, "evaluations": evals, "per_s": evals / tn,
                     "threads": os.environ.get("OMP_NUM_THREADS", "numpy default"),
