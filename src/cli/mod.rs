@@ -8,6 +8,7 @@
 
 mod design;
 mod model;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -65,6 +66,8 @@ pub enum Command {
     Design(design::DesignArgs),
     /// Machine model tools.
     Model(model::ModelArgs),
+    /// Runs of the rapier twin (design-force study of 2.2, sines).
+    Simulate(simulate::SimulateArgs),
 }
 
 pub fn run() -> ExitCode {
@@ -72,6 +75,7 @@ pub fn run() -> ExitCode {
     let result: CliResult = match cli.command {
         Command::Design(a) => design::run(a),
         Command::Model(a) => model::run(a),
+        Command::Simulate(a) => simulate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -100,7 +100,11 @@ pub struct SetResult {
     pub rms_actuator_force_n: [f64; 3],
     pub max_abs_actuator_force_n: f64,
     pub max_abs_link_axial_force_n: f64,
+    /// Actuator frame: x radial, y tangential (the pin axis), z vertical.
     pub lower_cardan_max: ReactionMaxima,
+    /// Pin frame: z along the outer pin (tangential), x along the link's projection on the plane
+    /// normal to the pin, y = z × x (the Adams convention of a revolute's J marker, z = axis).
+    pub lower_cardan_pin_max: ReactionMaxima,
     /// RMS actuator forces of the independent rigid inverse dynamics (same samples, strided).
     pub id_rms_actuator_force_n: [f64; 3],
     /// RMS of (twin − inverse dynamics) / RMS of inverse dynamics, per actuator, on the strided
@@ -122,7 +126,10 @@ pub struct DesignForceReport {
     pub sets: Vec<SetResult>,
     pub max_rms_actuator_force_n: f64,
     pub max_link_axial_force_n: f64,
+    /// Maxima at the slider-side cardan, actuator frame (Fx, Fy, Fz N; Mx, My, Mz N·m).
     pub table3_twin: [f64; 6],
+    /// The same maxima in the pin frame (see [`SetResult::lower_cardan_pin_max`]).
+    pub table3_twin_pin_frame: [f64; 6],
     pub thesis_max_rms_actuator_force_n: f64,
     pub thesis_max_link_axial_force_n: f64,
     pub thesis_table3: [f64; 6],
@@ -149,11 +156,23 @@ fn evaluate(
     twin_delta: &crate::kinematics::dynamics::RigidDelta,
 ) -> Result<SetResult, SimError> {
     let mut lower = ReactionMaxima::default();
-    for sample in &run.lower_cardan {
+    let mut pin = ReactionMaxima::default();
+    for (k, sample) in run.lower_cardan.iter().enumerate() {
         for (i, r) in sample.iter().enumerate() {
             let [ex, ey, ez] = actuator_frame(machine, i);
             let f = Vector3::from(r.force_n);
             let t = Vector3::from(r.torque_nm);
+            let u = Vector3::from(run.link_unit[k][i]);
+            let px = (u - ey * u.dot(&ey)).normalize();
+            let py = ey.cross(&px);
+            pin = pin.max(ReactionMaxima {
+                fx_n: f.dot(&px).abs(),
+                fy_n: f.dot(&py).abs(),
+                fz_n: f.dot(&ey).abs(),
+                mx_nm: t.dot(&px).abs(),
+                my_nm: t.dot(&py).abs(),
+                mz_nm: t.dot(&ey).abs(),
+            });
             lower = lower.max(ReactionMaxima {
                 fx_n: f.dot(&ex).abs(),
                 fy_n: f.dot(&ey).abs(),
@@ -215,6 +234,7 @@ fn evaluate(
         max_abs_actuator_force_n: max_f,
         max_abs_link_axial_force_n: max_link,
         lower_cardan_max: lower,
+        lower_cardan_pin_max: pin,
         id_rms_actuator_force_n: id_rms,
         id_relative_rms_error: id_err,
         peak_displacement_m: run.peak_displacement_m,
@@ -240,7 +260,7 @@ pub fn design_force_study(
     }
     let probe = super::twin::Twin::new(machine, &opts.twin)?;
     let delta = probe.rigid_delta().clone();
-    let platform_mass = probe.platform_body_mass_kg();
+    let platform_mass = probe.rigid_delta().platform.mass_kg;
     drop(probe);
     let sets: Vec<SetResult> = (0..opts.sets)
         .into_par_iter()
@@ -270,6 +290,10 @@ pub fn design_force_study(
         .iter()
         .map(|s| s.lower_cardan_max)
         .fold(ReactionMaxima::default(), ReactionMaxima::max);
+    let table_pin = sets
+        .iter()
+        .map(|s| s.lower_cardan_pin_max)
+        .fold(ReactionMaxima::default(), ReactionMaxima::max);
     let max_err = sets
         .iter()
         .flat_map(|s| s.id_relative_rms_error)
@@ -282,6 +306,7 @@ pub fn design_force_study(
         max_rms_actuator_force_n: max_rms,
         max_link_axial_force_n: max_link,
         table3_twin: table.as_array(),
+        table3_twin_pin_frame: table_pin.as_array(),
         thesis_max_rms_actuator_force_n: THESIS_MAX_RMS_ACTUATOR_N,
         thesis_max_link_axial_force_n: THESIS_MAX_LINK_AXIAL_N,
         thesis_table3: THESIS_TABLE3,

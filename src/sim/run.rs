@@ -37,6 +37,8 @@ pub struct Run {
     pub link_axial_force_n: Vec<[f64; 3]>,
     /// Reactions at the slider-side cardan outer revolute (carriage → cross), world axes.
     pub lower_cardan: Vec<[JointReaction; 3]>,
+    /// Link unit vectors (slider-side cardan → link CoM), world.
+    pub link_unit: Vec<[[f64; 3]; 3]>,
     /// Largest joint-anchor separation seen, m.
     pub max_anchor_error_m: f64,
     /// Pose hash after the last step (determinism).
@@ -90,6 +92,7 @@ pub fn run_signal(
         actuator_force_n: Vec::with_capacity(rec_steps),
         link_axial_force_n: Vec::with_capacity(rec_steps),
         lower_cardan: Vec::with_capacity(rec_steps),
+        link_unit: Vec::with_capacity(rec_steps),
         max_anchor_error_m: 0.0,
         final_state_hash: 0,
         peak_displacement_m: traj.peak_displacement_m,
@@ -116,6 +119,7 @@ pub fn run_signal(
             run.actuator_force_n.push(twin.actuator_forces_n());
             run.link_axial_force_n.push(twin.link_axial_forces_n());
             run.lower_cardan.push(twin.lower_cardan_reactions());
+            run.link_unit.push(twin.link_units().map(|u| u.into()));
         }
         if n % 64 == 0 {
             let (e, joint) = twin.max_anchor_error_m();

@@ -187,9 +187,6 @@ pub struct Twin {
     nut_joints: [ImpulseJointHandle; 3],
     nut_home_m: [Vector3<f64>; 3],
     home_slider_m: [f64; 3],
-    lower_a: [usize; 3],
-    lower_b: [usize; 3],
-    upper_b: [usize; 3],
     links: [usize; 3],
     carriage_bodies: [RigidBodyHandle; 3],
     lower_cross_bodies: [RigidBodyHandle; 3],
@@ -576,9 +573,6 @@ impl Twin {
             nut_joints: [nut_joints[0], nut_joints[1], nut_joints[2]],
             nut_home_m: [nut_home[0], nut_home[1], nut_home[2]],
             home_slider_m: machine.home_slider_m,
-            lower_a: std::array::from_fn(|i| roles.lower_cardans[i][0]),
-            lower_b: std::array::from_fn(|i| roles.lower_cardans[i][1]),
-            upper_b: std::array::from_fn(|i| roles.upper_cardans[i][0]),
             links: link_of_chain,
             carriage_bodies,
             lower_cross_bodies,
@@ -708,6 +702,14 @@ impl Twin {
         v_na(self.world.bodies[self.nuts[i]].translation())
     }
 
+    /// Link directions (slider-side cardan centre → link CoM, on the link line), world, unit.
+    pub fn link_units(&self) -> [Vector3<f64>; 3] {
+        std::array::from_fn(|i| {
+            let link = &self.world.bodies[self.body_of[self.links[i]]];
+            (v_na(link.center_of_mass()) - self.nut_anchor_world_m(i)).normalize()
+        })
+    }
+
     /// Link axial forces at the slider-side end, N (tension positive): Newton on the lower cross,
     /// `F_link→cross = m_x (a_x − g) − F_carriage→cross`, projected on the link direction.
     pub fn link_axial_forces_n(&self) -> [f64; 3] {
@@ -754,11 +756,6 @@ impl Twin {
             )),
         );
         iso * self.link_in_body[body]
-    }
-
-    /// Mass of the rapier body carrying the platform (platform + wedges + payload), kg.
-    pub fn platform_body_mass_kg(&self) -> f64 {
-        self.world.bodies[self.platform].mass()
     }
 
     /// A 64-bit FNV-1a hash of every body's pose bits (determinism checks).

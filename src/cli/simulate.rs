@@ -1,0 +1,250 @@
+//! `deltatwin simulate …`: runs of the rapier twin (thesis 2.2).
+
+use super::{CliError, CliResult, emit};
+use clap::{Args, Subcommand, ValueEnum};
+use deltatwin::model::Machine;
+use deltatwin::sim::run::{amplitude_at, rms};
+use deltatwin::sim::{
+    DesignForceOptions, Multisine, Payload, SimError, SolverSettings, TwinConfig,
+    design_force_study, run_signal,
+};
+use serde::Serialize;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    #[command(subcommand)]
+    pub command: SimulateCommand,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum SimulateCommand {
+    /// The design-force study of 2.2: N sets × 2 s multisine on the rigid machine, max RMS
+    /// actuator force, max link axial force and joint-reaction maxima vs the thesis.
+    DesignForces(DesignForcesArgs),
+    /// One sine on one axis through the rigid twin: acceleration amplitude error and forces.
+    Sine(SineArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct DesignForcesArgs {
+    /// Machine parameter file.
+    #[arg(long, default_value = "models/delta_shaker.toml")]
+    pub model: PathBuf,
+    /// Number of signal sets (thesis: 25).
+    #[arg(long, default_value_t = 25)]
+    pub sets: usize,
+    /// Seed of the first set (set k uses seed + k).
+    #[arg(long, default_value_t = 22)]
+    pub seed: u64,
+    /// Rigid payload mass, kg (thesis: 200).
+    #[arg(long, default_value_t = 200.0)]
+    pub payload_kg: f64,
+    /// Payload CoM height above the TCP, m (not in the thesis; first assumption 0).
+    #[arg(long, default_value_t = 0.0)]
+    pub com_height_m: f64,
+    /// Platform + wedges mass, kg (thesis design model: 20). Ignored with --model-masses.
+    #[arg(long, default_value_t = 20.0)]
+    pub platform_kg: f64,
+    /// Use the model's own masses (moving parts 32.4 kg, thesis "later 32 kg") instead of the
+    /// 20 kg design platform.
+    #[arg(long)]
+    pub model_masses: bool,
+    /// Simulation rate, Hz.
+    #[arg(long, default_value_t = 16000.0)]
+    pub rate_hz: f64,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+#[derive(Args, Debug)]
+pub struct SineArgs {
+    #[arg(long, default_value = "models/delta_shaker.toml")]
+    pub model: PathBuf,
+    #[arg(long, value_enum, default_value = "x")]
+    pub axis: Axis,
+    /// Frequency, Hz.
+    #[arg(long, default_value_t = 10.0)]
+    pub freq_hz: f64,
+    /// Acceleration amplitude, m/s².
+    #[arg(long, default_value_t = 5.0)]
+    pub amp_mps2: f64,
+    /// Rigid payload, kg, CoM at --com-height-m.
+    #[arg(long, default_value_t = 200.0)]
+    pub payload_kg: f64,
+    #[arg(long, default_value_t = 0.5)]
+    pub com_height_m: f64,
+    #[arg(long, default_value_t = 16000.0)]
+    pub rate_hz: f64,
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn sim_err(e: SimError) -> CliError {
+    match e {
+        SimError::InvalidSetting { .. }
+        | SimError::InvalidConfig { .. }
+        | SimError::Trajectory { .. } => CliError::input(e),
+        _ => CliError::internal(e),
+    }
+}
+
+fn solver(rate_hz: f64) -> SolverSettings {
+    SolverSettings {
+        dt_s: 1.0 / rate_hz,
+        ..SolverSettings::default()
+    }
+}
+
+pub fn run(args: SimulateArgs) -> CliResult {
+    match args.command {
+        SimulateCommand::DesignForces(a) => design_forces(a),
+        SimulateCommand::Sine(a) => sine(a),
+    }
+}
+
+fn design_forces(a: DesignForcesArgs) -> CliResult {
+    let m = Machine::load(&a.model).map_err(CliError::input)?;
+    let mut opts = DesignForceOptions::thesis();
+    opts.sets = a.sets;
+    opts.seed = a.seed;
+    opts.twin.payload = Some(Payload::block(a.payload_kg, a.com_height_m));
+    opts.twin.platform_mass_kg = if a.model_masses {
+        None
+    } else {
+        Some(a.platform_kg)
+    };
+    opts.twin.solver = solver(a.rate_hz);
+    let r = design_force_study(&m, &opts).map_err(sim_err)?;
+    emit(a.json, &r, || {
+        let t = &r.table3_twin;
+        let th = &r.thesis_table3;
+        let peak_d = r.sets.iter().fold([0.0f64; 3], |acc, s| {
+            std::array::from_fn(|i| acc[i].max(s.peak_displacement_m[i]))
+        });
+        let peak_q = r
+            .sets
+            .iter()
+            .flat_map(|s| s.peak_stroke_m)
+            .fold(0.0, f64::max);
+        let peak_sw = r
+            .sets
+            .iter()
+            .flat_map(|s| s.peak_swing_deg)
+            .fold(0.0, f64::max);
+        format!(
+            "design-force study (thesis 2.2): {} sets × {} s, {}–{} Hz, payload {:.0} kg at CoM {:.2} m, platform body {:.1} kg\n\
+             \x20 solver: dt = 1/{:.0} s, {} substep(s), {} PGS iterations\n\
+             \x20 max RMS actuator force  {:8.1} N   (thesis 955 N)\n\
+             \x20 max link axial force    {:8.1} N   (thesis 3700 N)\n\
+             \x20 slider-side cardan reaction maxima (actuator frame: x radial, y tangential, z vertical):\n\
+             \x20   Fx {:7.1} N (1916)  Fy {:7.1} N (1908)  Fz {:7.1} N (282)\n\
+             \x20   Mx {:7.1} N·m (148)  My {:7.1} N·m (181)  Mz {:7.1} N·m (320)   [thesis Table 3 in brackets, {:?}]\n\
+             \x20 same, pin frame (z = pin axis, x = link in the pin's normal plane): Fx {:.1} Fy {:.1} Fz {:.1} N, Mx {:.1} My {:.1} Mz {:.1} N·m\n\
+             \x20 independent inverse dynamics: max relative RMS difference {:.2e}\n\
+             \x20 peaks over all sets: displacement {:.1}/{:.1}/{:.1} mm, slider travel {:.1} mm, swing {:.1}°\n",
+            r.sets.len(),
+            opts.duration_s,
+            opts.f_min_hz,
+            opts.f_max_hz,
+            a.payload_kg,
+            a.com_height_m,
+            r.platform_body_mass_kg,
+            1.0 / r.solver.dt_s,
+            r.solver.substeps,
+            r.solver.pgs_iterations,
+            r.max_rms_actuator_force_n,
+            r.max_link_axial_force_n,
+            t[0],
+            t[1],
+            t[2],
+            t[3],
+            t[4],
+            t[5],
+            th,
+            r.table3_twin_pin_frame[0],
+            r.table3_twin_pin_frame[1],
+            r.table3_twin_pin_frame[2],
+            r.table3_twin_pin_frame[3],
+            r.table3_twin_pin_frame[4],
+            r.table3_twin_pin_frame[5],
+            r.max_id_relative_rms_error,
+            peak_d[0] * 1e3,
+            peak_d[1] * 1e3,
+            peak_d[2] * 1e3,
+            peak_q * 1e3,
+            peak_sw
+        )
+    })
+}
+
+#[derive(Serialize)]
+struct SineSummary {
+    solver: SolverSettings,
+    axis: usize,
+    freq_hz: f64,
+    amp_mps2: f64,
+    simulated_amp_mps2: f64,
+    amplitude_error: f64,
+    rms_actuator_force_n: [f64; 3],
+    max_link_axial_force_n: f64,
+    final_state_hash: String,
+}
+
+fn sine(a: SineArgs) -> CliResult {
+    let m = Machine::load(&a.model).map_err(CliError::input)?;
+    if !(a.freq_hz > 0.0 && a.freq_hz.is_finite() && a.amp_mps2.is_finite()) {
+        return Err(CliError::input(anyhow::anyhow!(
+            "frequency must be > 0 Hz and amplitude finite (got {} Hz, {} m/s²)",
+            a.freq_hz,
+            a.amp_mps2
+        )));
+    }
+    let axis = a.axis as usize;
+    let mut cfg = TwinConfig::design(Payload::block(a.payload_kg, a.com_height_m));
+    cfg.solver = solver(a.rate_hz);
+    let sig = Multisine::sine(axis, a.freq_hz, a.amp_mps2);
+    let periods = (0.2 * a.freq_hz).ceil().max(1.0) as usize;
+    let run = run_signal(&m, &cfg, &sig, 1.0 / a.freq_hz, periods, 0.1).map_err(sim_err)?;
+    let acc: Vec<f64> = run.platform_accel_mps2.iter().map(|v| v[axis]).collect();
+    let amp = amplitude_at(&run.time_s, &acc, a.freq_hz);
+    let s = SineSummary {
+        solver: run.solver,
+        axis,
+        freq_hz: a.freq_hz,
+        amp_mps2: a.amp_mps2,
+        simulated_amp_mps2: amp,
+        amplitude_error: amp / a.amp_mps2 - 1.0,
+        rms_actuator_force_n: std::array::from_fn(|i| {
+            rms(run.actuator_force_n.iter().map(|f| f[i]))
+        }),
+        max_link_axial_force_n: run
+            .link_axial_force_n
+            .iter()
+            .flat_map(|f| f.iter().map(|v| v.abs()))
+            .fold(0.0, f64::max),
+        final_state_hash: format!("{:016x}", run.final_state_hash),
+    };
+    emit(a.json, &s, || {
+        format!(
+            "sine {:.1} Hz, {:.2} m/s² on axis {}: simulated {:.4} m/s² ({:+.3} %), RMS actuator forces {:.1}/{:.1}/{:.1} N, max link axial {:.1} N, state {}\n",
+            s.freq_hz,
+            s.amp_mps2,
+            ["x", "y", "z"][axis],
+            s.simulated_amp_mps2,
+            s.amplitude_error * 100.0,
+            s.rms_actuator_force_n[0],
+            s.rms_actuator_force_n[1],
+            s.rms_actuator_force_n[2],
+            s.max_link_axial_force_n,
+            s.final_state_hash
+        )
+    })
+}
