@@ -611,6 +611,66 @@ impl Machine {
             }
         }
 
+        if let Some(c) = &params.compliance {
+            for (key, v) in [
+                (
+                    "rail.vertex_stiffness_n_per_m",
+                    c.rail.vertex_stiffness_n_per_m,
+                ),
+                ("rail.vertex_spacing_along_m", c.rail.vertex_spacing_along_m),
+                (
+                    "rail.vertex_spacing_across_m",
+                    c.rail.vertex_spacing_across_m,
+                ),
+                (
+                    "screw.axial_stiffness_n_per_m",
+                    c.screw.axial_stiffness_n_per_m,
+                ),
+                (
+                    "bearings.ball_radial_deflection_m",
+                    c.bearings.ball_radial_deflection_m,
+                ),
+                ("bearings.ball_radial_load_n", c.bearings.ball_radial_load_n),
+                (
+                    "bearings.tapered_radial_deflection_m",
+                    c.bearings.tapered_radial_deflection_m,
+                ),
+                (
+                    "bearings.tapered_radial_load_n",
+                    c.bearings.tapered_radial_load_n,
+                ),
+                ("feet.circle_radius_m", c.feet.circle_radius_m),
+                (
+                    "feet.shear_stiffness_n_per_m",
+                    c.feet.shear_stiffness_n_per_m,
+                ),
+                (
+                    "feet.vertical_stiffness_n_per_m",
+                    c.feet.vertical_stiffness_n_per_m,
+                ),
+                ("feet.reference_frequency_hz", c.feet.reference_frequency_hz),
+            ] {
+                cp.positive("compliance", key, v)?;
+            }
+            for (key, v) in [
+                ("rail.damping_ratio", c.rail.damping_ratio),
+                ("screw.damping_ratio", c.screw.damping_ratio),
+                ("feet.loss_factor", c.feet.loss_factor),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(cp.bad("compliance", key, v, "finite and ≥ 0"));
+                }
+            }
+            if c.feet.count < 3 {
+                return Err(cp.bad(
+                    "compliance",
+                    "feet.count",
+                    c.feet.count as f64,
+                    "at least 3 feet",
+                ));
+            }
+        }
+
         // Geometry from the URDF: s, b, l per chain, which must agree.
         let world_point = |j: usize| -> Vector3<f64> {
             let jt = &joints[j];

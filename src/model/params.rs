@@ -19,6 +19,10 @@ pub struct Params {
     pub limits: LimitsParams,
     pub drive: DriveTrain,
     pub bearings: Bearings,
+    /// Physical compliances of thesis 2.3 (optional: a file without it describes only the
+    /// rigid design model of 2.2).
+    #[serde(default)]
+    pub compliance: Option<ComplianceParams>,
 }
 
 /// URDF names of the machine's kinematic roles.
@@ -75,4 +79,70 @@ pub struct LimitsParams {
 pub struct Bearings {
     pub ball: Bearing,
     pub tapered: Bearing,
+}
+
+/// Compliances of the machine (thesis 2.3): every one a spring-damper in the twin.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ComplianceParams {
+    pub rail: RailParams,
+    pub screw: ScrewParams,
+    pub bearings: BearingCompliance,
+    pub feet: FeetParams,
+}
+
+/// Rail/slider bushing: linear springs at the four vertices of each slider (thesis 2.3), acting
+/// normal to the rail; rotation about the rail (vertical) axis free.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RailParams {
+    pub vertex_stiffness_n_per_m: f64,
+    /// Distance between the vertex pairs along the rail (vertical), m.
+    pub vertex_spacing_along_m: f64,
+    /// Distance between the vertex pairs across the rail, m.
+    pub vertex_spacing_across_m: f64,
+    pub damping_ratio: f64,
+}
+
+/// Ball-screw axial stiffness (screw + nut + support bearings in series).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScrewParams {
+    pub axial_stiffness_n_per_m: f64,
+    pub damping_ratio: f64,
+}
+
+/// Cardan bearing radial compliance: deflection under the expected load (thesis 2.3).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BearingCompliance {
+    pub ball_radial_deflection_m: f64,
+    pub ball_radial_load_n: f64,
+    pub tapered_radial_deflection_m: f64,
+    pub tapered_radial_load_n: f64,
+}
+
+impl BearingCompliance {
+    /// Secant radial stiffness of the ball bearing, load / deflection, N/m.
+    pub fn ball_radial_stiffness_n_per_m(&self) -> f64 {
+        self.ball_radial_load_n / self.ball_radial_deflection_m
+    }
+    /// Secant radial stiffness of the tapered bearing, load / deflection, N/m.
+    pub fn tapered_radial_stiffness_n_per_m(&self) -> f64 {
+        self.tapered_radial_load_n / self.tapered_radial_deflection_m
+    }
+}
+
+/// The base on its rubber feet (thesis 2.3: steel plate on seven adjustable rubber feet).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FeetParams {
+    pub count: usize,
+    /// Feet other than the centre one sit on a circle of this radius, m.
+    pub circle_radius_m: f64,
+    pub shear_stiffness_n_per_m: f64,
+    pub vertical_stiffness_n_per_m: f64,
+    /// Rubber loss factor η; viscous damping c = η k / (2π f_ref).
+    pub loss_factor: f64,
+    pub reference_frequency_hz: f64,
 }

@@ -27,6 +27,7 @@
 //!   that follows the slider set-point; the actuator force is that joint's vertical impulse / dt
 //!   (substeps = 1, because rapier only writes back the last substep's impulses).
 
+pub mod bushing;
 pub mod design_forces;
 pub mod run;
 pub mod trajectory;

@@ -1,0 +1,89 @@
+//! Compliance check (issue 3): a bushing's natural frequency equals sqrt(k/m) within 1 % at the
+//! chosen step. The stiffest springs of the model are checked: the rail bushing on a carriage
+//! (lateral and tilt) and a rubber foot under the base's share of mass; the frequency loss of
+//! the implicit spring vs step size is printed.
+//!
+//! Run: `cargo test --release --test sim_bushing -- --nocapture`.
+
+use deltatwin::model::Machine;
+use deltatwin::sim::SolverSettings;
+use deltatwin::sim::bushing::{Bushing, free_vibration};
+
+#[test]
+fn bushing_frequencies_match_sqrt_k_over_m() {
+    let m = Machine::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/delta_shaker.toml"
+    ))
+    .unwrap();
+    let c = m.params.compliance.clone().expect("compliance section");
+    let carriage = m.bodies[m.body("carriage_1").unwrap()].clone();
+    let j = carriage.inertia_kgm2[(0, 0)];
+    let rail = Bushing::rail(&c.rail, carriage.mass_kg, j);
+    let foot = Bushing::foot(&c.feet);
+    // One foot carries 1/7 of the base + axes (150 + 3 × 20.6 kg, URDF assumptions).
+    let base_share = (150.0 + 3.0 * 20.6) / c.feet.count as f64;
+    let cases = [
+        (
+            "rail lateral (x), carriage",
+            rail,
+            0usize,
+            carriage.mass_kg,
+            j,
+            1e-5,
+        ),
+        (
+            "rail tilt (about x), carriage",
+            rail,
+            3,
+            carriage.mass_kg,
+            j,
+            1e-3,
+        ),
+        (
+            "foot vertical (z), base share",
+            foot,
+            2,
+            base_share,
+            1.0,
+            1e-4,
+        ),
+        ("foot shear (x), base share", foot, 0, base_share, 1.0, 1e-4),
+    ];
+    for rate in [4000.0, 16000.0, 32000.0] {
+        let solver = SolverSettings {
+            dt_s: 1.0 / rate,
+            ..SolverSettings::default()
+        };
+        for (name, b, axis, mass, inertia, x0) in cases {
+            let r = free_vibration(&b, axis, mass, inertia, x0, &solver, 20).unwrap();
+            println!(
+                "dt = 1/{rate} s: {name}: measured {:.3} Hz, sqrt(k/m) {:.3} Hz, error {:+.3} %",
+                r.measured_hz,
+                r.analytic_hz,
+                r.relative_error * 100.0
+            );
+            if rate == 16000.0 {
+                assert!(r.relative_error.abs() < 0.01, "{name}: {r:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn bearing_stiffness_from_stated_deflections() {
+    let m = Machine::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/delta_shaker.toml"
+    ))
+    .unwrap();
+    let b = m.params.compliance.expect("compliance section").bearings;
+    // 1850 N / 6.5 µm and 3780 N / 2 µm.
+    assert!((b.ball_radial_stiffness_n_per_m() - 1850.0 / 6.5e-6).abs() < 1.0);
+    assert!((b.tapered_radial_stiffness_n_per_m() - 3780.0 / 2.0e-6).abs() < 1.0);
+    println!(
+        "bearing radial stiffness: BEP 7200 {:.3e} N/m, 32912 {:.3e} N/m",
+        b.ball_radial_stiffness_n_per_m(),
+        b.tapered_radial_stiffness_n_per_m()
+    );
+}
