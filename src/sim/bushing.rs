@@ -38,19 +38,28 @@ impl Bushing {
     /// the rail): four vertex springs of stiffness `k` acting normal to the rail (x and y) at
     /// `(±w/2, ±a/2)` in the (tangential, vertical) plane of the carriage plate (assumed
     /// geometry, see the parameter file). Result: `k_x = k_y = 4k`; tilts about x and y
-    /// `4k (a/2)²`; z (the screw's job) and the rotation about the rail free (thesis 2.3).
+    /// `4k (a/2)²`; rotation about the rail `4k (w/2)²` (the radial springs at ±w/2); z free
+    /// (the screw's job).
+    ///
+    /// Deviation from the thesis FEM, which left the rotation about the vertical axis free: in
+    /// the twin that rotation would free the slider-side cardan axis and with it the platform's
+    /// twist path (measured: x tracking +24 % at 5 Hz with the 200 kg payload, a spurious
+    /// rocking mode near 11 Hz). The vertex springs' own geometry resists it, so it is kept.
     /// Damping: `c = 2ζ sqrt(k m)` with `m` the guided mass (rotations with `j` its inertia).
     pub fn rail(p: &RailParams, mass_kg: f64, inertia_kgm2: f64) -> Self {
         let k = p.vertex_stiffness_n_per_m;
         let half_a = 0.5 * p.vertex_spacing_along_m;
+        let half_w = 0.5 * p.vertex_spacing_across_m;
         let kl = 4.0 * k;
         let kt = 4.0 * k * half_a * half_a;
+        let kz = 4.0 * k * half_w * half_w;
         let z = p.damping_ratio;
         let cl = 2.0 * z * (kl * mass_kg).sqrt();
         let ct = 2.0 * z * (kt * inertia_kgm2).sqrt();
+        let cz = 2.0 * z * (kz * inertia_kgm2).sqrt();
         Self {
-            stiffness: [kl, kl, 0.0, kt, kt, 0.0],
-            damping: [cl, cl, 0.0, ct, ct, 0.0],
+            stiffness: [kl, kl, 0.0, kt, kt, kz],
+            damping: [cl, cl, 0.0, ct, ct, cz],
         }
     }
 

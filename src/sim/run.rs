@@ -102,8 +102,20 @@ pub fn run_signal(
     let mut x_prev2 = twin.platform_position_m();
     let mut x_prev1 = x_prev2;
     // The twin starts at q(t0) = home (the fade is 0 there): step n drives to q(t0 + n dt).
-    for (n, q) in traj.q_m.iter().enumerate().skip(1) {
-        twin.step(q);
+    // Slider velocity and acceleration set-points (servo feedforward): central differences of
+    // the IK samples (second order; the trajectory is smooth).
+    let qs = &traj.q_m;
+    let last = qs.len() - 1;
+    for (n, q) in qs.iter().enumerate().skip(1) {
+        let (np, nn) = (n.saturating_sub(1), (n + 1).min(last));
+        let v: [f64; 3] =
+            std::array::from_fn(|i| (qs[nn][i] - qs[np][i]) / ((nn - np) as f64 * dt));
+        let a: [f64; 3] = if nn > n {
+            std::array::from_fn(|i| (qs[nn][i] - 2.0 * qs[n][i] + qs[np][i]) / (dt * dt))
+        } else {
+            [0.0; 3]
+        };
+        twin.step_with(q, &v, &a);
         let x = twin.platform_position_m();
         // Samples stamped t_{n−1}; recording starts at signal time 0.
         let stamp_index = n as i64 - 1 - lead_steps as i64;

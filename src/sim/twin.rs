@@ -5,14 +5,15 @@
 //! platform for the platform group, the base for the base group), so every joint anchor is the
 //! URDF joint origin expressed in the two body frames. The platform body's origin is the TCP.
 
+use super::bushing::Bushing;
 use super::{GRAVITY_MPS2, SimError, SolverSettings};
 use crate::kinematics::dynamics::{ChainParts, RigidDelta, RigidPart};
 use crate::model::{JointKind, Machine};
 use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::{
-    FixedJointBuilder, GenericJoint, ImpulseJointHandle, MassProperties, PhysicsWorld,
-    PrismaticJointBuilder, RevoluteJointBuilder, RigidBodyBuilder, RigidBodyHandle,
+    FixedJointBuilder, GenericJoint, ImpulseJointHandle, JointAxis, MassProperties, MotorModel,
+    PhysicsWorld, PrismaticJointBuilder, RevoluteJointBuilder, RigidBodyBuilder, RigidBodyHandle,
     SpringCoefficients,
 };
 use serde::Serialize;
@@ -86,6 +87,50 @@ pub struct TwinConfig {
     /// assumed here.
     pub link_twist_inertia_kgm2: Option<f64>,
     pub topology: Topology,
+    pub drive: DriveMode,
+    /// Use the `[compliance]` springs of the parameter file (rail bushing carriage → base, screw
+    /// spring nut → carriage). `false` is the rigid switch (design model of 2.2).
+    pub compliant: bool,
+}
+
+/// How the sliders are driven.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DriveMode {
+    /// Rigid design model of 2.2: the nuts follow the set-points exactly (kinematic bodies).
+    Kinematic,
+    /// Servo actuators: each nut carries the reflected motor + coupling + screw inertia
+    /// `J_s (2π/p)²` (eq 2.47 data) on a prismatic joint to the base, driven by a
+    /// position/velocity cascade with feedforward, torque-limited, with Coulomb + viscous friction.
+    Servo(ServoParams),
+}
+
+/// Servo loop and friction. All values are assumptions (documented guesses, calibration targets
+/// of a later issue): the thesis gives no controller data.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ServoParams {
+    /// Position loop gain, 1/s (velocity command per metre of error).
+    pub position_gain_per_s: f64,
+    /// Velocity loop bandwidth, rad/s (force = reflected mass × gain × velocity error).
+    pub velocity_gain_rad_per_s: f64,
+    /// Coulomb friction of screw + rail per actuator, N.
+    pub coulomb_friction_n: f64,
+    /// Viscous friction per actuator, N·s/m.
+    pub viscous_friction_nspm: f64,
+}
+
+impl Default for ServoParams {
+    /// Assumptions: position loop 2π·40 rad/s, velocity loop 2π·200 rad/s (a stiff industrial
+    /// servo on a direct-coupled screw); Coulomb friction 40 N (≈ 0.2 N·m at the motor through
+    /// the 32 mm lead: preloaded nut + guide seals), viscous 200 N·s/m.
+    fn default() -> Self {
+        Self {
+            position_gain_per_s: std::f64::consts::TAU * 40.0,
+            velocity_gain_rad_per_s: std::f64::consts::TAU * 200.0,
+            coulomb_friction_n: 40.0,
+            viscous_friction_nspm: 200.0,
+        }
+    }
 }
 
 /// How rapier represents the mechanism.
@@ -114,6 +159,19 @@ impl TwinConfig {
             payload: None,
             link_twist_inertia_kgm2: Some(Self::LINK_TWIST_INERTIA_KGM2),
             topology: Topology::Multibody,
+            drive: DriveMode::Kinematic,
+            compliant: false,
+        }
+    }
+
+    /// The full twin: compliant rails and screws, servo actuators with friction, the model's
+    /// own masses, payload `payload`.
+    pub fn full(payload: Payload) -> Self {
+        Self {
+            payload: Some(payload),
+            drive: DriveMode::Servo(ServoParams::default()),
+            compliant: true,
+            ..Self::rigid()
         }
     }
 
@@ -186,6 +244,10 @@ pub struct Twin {
     nuts: [RigidBodyHandle; 3],
     nut_joints: [ImpulseJointHandle; 3],
     nut_home_m: [Vector3<f64>; 3],
+    /// Force on each nut from the servo last step, N, and whether it hit the torque limit.
+    motor_force_n: [f64; 3],
+    saturated: [bool; 3],
+    peak_force_n: f64,
     home_slider_m: [f64; 3],
     links: [usize; 3],
     carriage_bodies: [RigidBodyHandle; 3],
@@ -460,27 +522,92 @@ impl Twin {
             }
         }
 
-        // 4. Nuts: kinematic bodies at each slider joint's origin, fixed to the carriage.
+        // 4. Nuts at each slider joint's origin. Kinematic drive: kinematic bodies following the
+        // set-points. Servo: dynamic bodies of the reflected mass on a prismatic joint to the
+        // base (no weight: the reflected mass is rotary inertia), friction as a capped velocity
+        // motor on that joint. Rigid: nut fixed to the carriage. Compliant: screw spring on z
+        // only, and the carriage guided by the rail bushing to the base.
+        let compliance = if config.compliant {
+            Some(machine.params.compliance.clone().ok_or_else(|| SimError::InvalidConfig {
+                what: "compliant twin requested but the parameter file has no [compliance] section".into(),
+            })?)
+        } else {
+            None
+        };
+        let base_handle = handle_of_group[base_group].expect("base body");
+        let reflected_kg = machine.drive.reflected_mass_kg();
         let mut nuts = Vec::with_capacity(3);
         let mut nut_joints = Vec::with_capacity(3);
         let mut nut_home = Vec::with_capacity(3);
-        for &s in &roles.sliders {
-            let j = &machine.joints[s];
+        let mut rail_joints = Vec::with_capacity(3);
+        for &s_idx in &roles.sliders {
+            let j = &machine.joints[s_idx];
             let origin = machine.bodies[j.parent].home * j.frame_parent;
-            let nut = world.insert_body(
-                RigidBodyBuilder::kinematic_position_based()
-                    .pose(Pose::from_translation(v_glam(&origin.translation.vector)))
-                    .can_sleep(false),
-            );
+            let nut_pose = Pose::from_translation(v_glam(&origin.translation.vector));
+            let nut = match config.drive {
+                DriveMode::Kinematic => world.insert_body(
+                    RigidBodyBuilder::kinematic_position_based()
+                        .pose(nut_pose)
+                        .can_sleep(false),
+                ),
+                DriveMode::Servo(sp) => {
+                    let nut = world.insert_body(
+                        RigidBodyBuilder::dynamic()
+                            .pose(nut_pose)
+                            .can_sleep(false)
+                            .gravity_scale(0.0)
+                            .additional_mass_properties(MassProperties::new(
+                                Vector::ZERO,
+                                reflected_kg,
+                                Vector::splat(1.0),
+                            )),
+                    );
+                    let anchor_base = body_home[j.parent].inverse() * origin;
+                    let mut pj: GenericJoint = PrismaticJointBuilder::new(Vector::Z)
+                        .local_anchor1(v_glam(&anchor_base.translation.vector))
+                        .local_anchor2(Vector::ZERO)
+                        .softness(softness)
+                        .build()
+                        .into();
+                    if sp.coulomb_friction_n > 0.0 {
+                        // Coulomb friction (engine notes): a velocity motor towards 0 with a
+                        // large gain, capped at the friction force; it sticks and slips.
+                        pj.set_motor_velocity(JointAxis::LinX, 0.0, 1.0e7);
+                        pj.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
+                        pj.set_motor_max_force(JointAxis::LinX, sp.coulomb_friction_n);
+                    }
+                    world.insert_impulse_joint(base_handle, nut, pj);
+                    nut
+                }
+            };
             let carriage_home = body_home[j.child];
             let anchor2 = carriage_home.inverse() * origin;
-            let data: GenericJoint = FixedJointBuilder::new()
-                .local_frame1(Pose::IDENTITY)
-                .local_frame2(pose_glam(&anchor2))
-                .softness(softness)
-                .build()
-                .into();
+            let data: GenericJoint = match &compliance {
+                None => FixedJointBuilder::new()
+                    .local_frame1(Pose::IDENTITY)
+                    .local_frame2(pose_glam(&anchor2))
+                    .softness(softness)
+                    .build()
+                    .into(),
+                Some(c) => {
+                    let m_c = machine.bodies[j.child].mass_kg;
+                    Bushing::screw(&c.screw, m_c)
+                        .joint(Vector::ZERO, v_glam(&anchor2.translation.vector))
+                }
+            };
             nut_joints.push(world.insert_impulse_joint(nut, body_of[j.child], data));
+            if let Some(c) = &compliance {
+                let cb = &machine.bodies[j.child];
+                let rail = Bushing::rail(&c.rail, cb.mass_kg, cb.inertia_kgm2[(0, 0)]);
+                // Rail bushing axes in the actuator frame are world x/y/z rotated about z; the
+                // bushing is isotropic in the horizontal plane, so world axes serve.
+                let anchor_base = body_home[j.parent].inverse() * origin;
+                let rj = rail.joint(
+                    v_glam(&anchor_base.translation.vector),
+                    v_glam(&anchor2.translation.vector),
+                );
+                rail_joints.push(world.insert_impulse_joint(base_handle, body_of[j.child], rj));
+            }
             nuts.push(nut);
             nut_home.push(origin.translation.vector);
         }
@@ -572,6 +699,11 @@ impl Twin {
             nuts: [nuts[0], nuts[1], nuts[2]],
             nut_joints: [nut_joints[0], nut_joints[1], nut_joints[2]],
             nut_home_m: [nut_home[0], nut_home[1], nut_home[2]],
+            motor_force_n: [0.0; 3],
+            saturated: [false; 3],
+            peak_force_n: machine
+                .drive
+                .force_from_torque_n(machine.drive.peak_torque_nm),
             home_slider_m: machine.home_slider_m,
             links: link_of_chain,
             carriage_bodies,
@@ -601,9 +733,42 @@ impl Twin {
     /// Advance one step with the slider set-points `q_m` (slider-side cardan heights, the `q`
     /// of eq 2.7, m) reached at the end of the step.
     pub fn step(&mut self, q_m: &[f64; 3]) {
-        for i in 0..3 {
-            let target = self.nut_home_m[i] + Vector3::z() * (q_m[i] - self.home_slider_m[i]);
-            self.world.bodies[self.nuts[i]].set_next_kinematic_translation(v_glam(&target));
+        self.step_with(q_m, &[0.0; 3], &[0.0; 3]);
+    }
+
+    /// Advance one step with position, velocity and acceleration set-points of the sliders
+    /// (m, m/s, m/s²). The kinematic drive uses the positions only; the servo uses all three
+    /// (velocity and acceleration feedforward).
+    pub fn step_with(&mut self, q_m: &[f64; 3], v_mps: &[f64; 3], a_mps2: &[f64; 3]) {
+        match self.config.drive {
+            DriveMode::Kinematic => {
+                for i in 0..3 {
+                    let target =
+                        self.nut_home_m[i] + Vector3::z() * (q_m[i] - self.home_slider_m[i]);
+                    self.world.bodies[self.nuts[i]].set_next_kinematic_translation(v_glam(&target));
+                }
+            }
+            DriveMode::Servo(sp) => {
+                let load = self.actuator_forces_n();
+                for i in 0..3 {
+                    let nut = &self.world.bodies[self.nuts[i]];
+                    let q = nut.translation().z - self.nut_home_m[i].z + self.home_slider_m[i];
+                    let v = nut.linvel().z;
+                    let m_r = nut.mass();
+                    // Cascade: position error → velocity command (+ velocity feedforward);
+                    // velocity error → force; acceleration and load feedforward.
+                    let v_cmd = v_mps[i] + sp.position_gain_per_s * (q_m[i] - q);
+                    let f =
+                        m_r * a_mps2[i] + load[i] + m_r * sp.velocity_gain_rad_per_s * (v_cmd - v)
+                            - sp.viscous_friction_nspm * v;
+                    let fl = f.clamp(-self.peak_force_n, self.peak_force_n);
+                    self.saturated[i] = fl != f;
+                    self.motor_force_n[i] = fl;
+                    let nut = &mut self.world.bodies[self.nuts[i]];
+                    nut.reset_forces(false);
+                    nut.add_force(Vector::new(0.0, 0.0, fl), true);
+                }
+            }
         }
         self.world.step();
         self.steps += 1;
@@ -654,7 +819,26 @@ impl Twin {
     /// Actuator forces over the last step: the vertical force of each nut on its carriage, N
     /// (positive up) = the locked z impulse / dt.
     pub fn actuator_forces_n(&self) -> [f64; 3] {
-        std::array::from_fn(|i| self.reaction(self.nut_joints[i]).force_n[2])
+        if self.config.compliant {
+            // Screw spring: the motor impulse on z / dt (same sign convention as the rows).
+            let inv_dt = self.config.solver.substeps as f64 / self.config.solver.dt_s;
+            std::array::from_fn(|i| {
+                let j = self
+                    .world
+                    .impulse_joints
+                    .get(self.nut_joints[i])
+                    .expect("nut joint");
+                -j.data.motors[2].impulse * inv_dt
+            })
+        } else {
+            std::array::from_fn(|i| self.reaction(self.nut_joints[i]).force_n[2])
+        }
+    }
+
+    /// Servo motor forces on the nuts over the last step, N (zero for the kinematic drive), and
+    /// whether each hit the torque limit.
+    pub fn motor_forces_n(&self) -> ([f64; 3], [bool; 3]) {
+        (self.motor_force_n, self.saturated)
     }
 
     /// Rail reactions (nut–carriage joint, the 5 components other than the screw force).

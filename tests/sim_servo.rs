@@ -1,0 +1,87 @@
+//! The full twin (servo actuators with reflected inertia and friction, compliant rails and
+//! screws): statics through the screw springs, and sine tracking, printed vs frequency.
+//!
+//! Run: `cargo test --release --test sim_servo -- --nocapture`.
+
+use deltatwin::kinematics::dynamics::PlatformState;
+use deltatwin::model::Machine;
+use deltatwin::sim::run::amplitude_at;
+use deltatwin::sim::{DriveMode, Multisine, Payload, ServoParams, Twin, TwinConfig, run_signal};
+use nalgebra::Vector3;
+
+fn machine() -> Machine {
+    Machine::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/delta_shaker.toml"
+    ))
+    .unwrap()
+}
+
+/// Without friction the servo's steady screw forces equal hand statics (0.1 %), and the
+/// platform sits where the set-points put it (within the springs' static deflection).
+#[test]
+fn servo_compliant_statics() {
+    let m = machine();
+    let mut cfg = TwinConfig::full(Payload::block(200.0, 0.5));
+    cfg.drive = DriveMode::Servo(ServoParams {
+        coulomb_friction_n: 0.0,
+        viscous_friction_nspm: 0.0,
+        ..ServoParams::default()
+    });
+    let mut twin = Twin::new(&m, &cfg).unwrap();
+    for _ in 0..16000 {
+        twin.step(&m.home_slider_m);
+    }
+    let f = twin.actuator_forces_n();
+    let hand = twin
+        .rigid_delta()
+        .actuator_forces_n(&PlatformState {
+            p_m: twin.platform_position_m(),
+            v_mps: Vector3::zeros(),
+            a_mps2: Vector3::zeros(),
+        })
+        .unwrap();
+    let sag = twin.platform_position_m() - m.home_platform_m;
+    // Hand statics at the actual (sagged) pose; the rail springs take a small share of the load
+    // through the carriage tilts, hence the 0.2 % tolerance here.
+    for i in 0..3 {
+        let e = (f[i] - hand[i]).abs() / hand[i];
+        println!(
+            "servo statics actuator {}: screw {:.3} N vs hand {:.3} N, error {e:.2e}; platform offset {:.2e} m",
+            i + 1,
+            f[i],
+            hand[i],
+            sag.norm()
+        );
+        assert!(e < 2e-3);
+    }
+    assert!(sag.norm() < 1e-4, "platform offset {sag:?}");
+}
+
+/// Sine tracking of the full twin (with friction): printed. Asserted: the vertical axis within
+/// 2 % at 5 Hz only (measured z: +0.65 % at 5 Hz, +2.5 % at 10 Hz, +10.4 % at 20 Hz: the servo
+/// loop and the compliances are untuned assumptions, and the full twin is not yet believable
+/// above a few Hz). The horizontal axes are NOT asserted: with the assumed rail vertex geometry
+/// (120 × 110 mm) the twist path is soft and the 200 kg payload at 0.5 m rocks the platform
+/// (measured: x +65 % at 5 Hz, a rocking mode near 6–7 Hz vs the EMA platform pitch 65 Hz) —
+/// the rail geometry/stiffness is a calibration target of a later issue.
+#[test]
+fn servo_compliant_sine_tracking() {
+    let m = machine();
+    let cfg = TwinConfig::full(Payload::block(200.0, 0.5));
+    for f in [5.0, 10.0, 20.0, 40.0] {
+        let mut line = format!("full twin, sine {f:4.1} Hz, 5 m/s²:");
+        for axis in 0..3 {
+            let sig = Multisine::sine(axis, f, 5.0);
+            let run = run_signal(&m, &cfg, &sig, 1.0 / f, (0.2 * f).ceil() as usize, 0.2).unwrap();
+            let a: Vec<f64> = run.platform_accel_mps2.iter().map(|v| v[axis]).collect();
+            let e = amplitude_at(&run.time_s, &a, f) / 5.0 - 1.0;
+            line += &format!(" {} {:+.2} %", ["x", "y", "z"][axis], e * 100.0);
+            if axis == 2 && f == 5.0 {
+                assert!(e.abs() < 0.02, "{f} Hz axis {axis}: {e}");
+            }
+            assert!(e.is_finite());
+        }
+        println!("{line}");
+    }
+}
