@@ -61,6 +61,15 @@ pub enum SimError {
         #[source]
         source: crate::kinematics::KinematicsError,
     },
+    #[error(
+        "actuator {actuator} needs {torque_nm:.1} N·m at t = {time_s:.4} s, beyond the motor's peak torque {limit_nm:.1} N·m"
+    )]
+    TorqueLimit {
+        time_s: f64,
+        actuator: usize,
+        torque_nm: f64,
+        limit_nm: f64,
+    },
     #[error("kinematics: {0}")]
     Kinematics(#[from] crate::kinematics::KinematicsError),
     #[error(

@@ -178,6 +178,88 @@ pub fn smoothstep5(tau: f64) -> f64 {
     t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
 }
 
+/// What the pre-check found: workspace warnings and the peaks (hard limits passed).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Precheck {
+    /// One line per axis that leaves the nominal ±20/±20/±30 mm box (a warning, thesis Ch. II).
+    pub warnings: Vec<String>,
+    pub peak_displacement_m: [f64; 3],
+    pub peak_stroke_m: [f64; 3],
+    pub peak_swing_deg: [f64; 3],
+    /// Largest motor torque needed (rigid inverse dynamics + reflected inertia), N·m.
+    pub peak_torque_nm: [f64; 3],
+    pub torque_limit_nm: f64,
+}
+
+/// Check a platform signal before a run, every `dt_s` over `[0, duration_s]`: reach, stroke and
+/// cardan swing (hard errors with time, actuator and value, via [`Limits::check`]), motor torque
+/// (hard error [`SimError::TorqueLimit`]): `T = (f + m_r q̈) p / 2π` with `f` the rigid inverse
+/// dynamics of `delta` and `m_r` the reflected mass of `drive`; the nominal workspace box is a
+/// warning.
+pub fn precheck(
+    signal: &Multisine,
+    delta: &crate::kinematics::dynamics::RigidDelta,
+    limits: &Limits,
+    workspace_half_m: [f64; 3],
+    drive: &crate::design::DriveTrain,
+    dt_s: f64,
+    duration_s: f64,
+) -> Result<Precheck, SimError> {
+    use crate::kinematics::dynamics::PlatformState;
+    let steps = (duration_s / dt_s).round() as usize;
+    let traj = SliderTrajectory::from_signal(signal, &delta.geometry, limits, dt_s, duration_s)?;
+    let home = Vector3::from(limits.home_m);
+    let m_r = drive.reflected_mass_kg();
+    let limit = drive.peak_torque_nm;
+    let mut peak_t = [0.0f64; 3];
+    for n in 0..=steps {
+        let t = n as f64 * dt_s;
+        let s = PlatformState {
+            p_m: home + signal.displacement_m(t),
+            v_mps: signal.velocity_mps(t),
+            a_mps2: signal.accel_mps2(t),
+        };
+        let f = delta
+            .actuator_forces_n(&s)
+            .map_err(|source| SimError::Trajectory { time_s: t, source })?;
+        // q̈ = d²/dt² IK(p(t)) by central differences of the exact displacement.
+        let h = 1e-4;
+        let q = |tt: f64| delta.geometry.inverse(&(home + signal.displacement_m(tt)));
+        let (qp, q0, qm) = (q(t + h)?, q(t)?, q(t - h)?);
+        for i in 0..3 {
+            let qdd = (qp[i] - 2.0 * q0[i] + qm[i]) / (h * h);
+            let torque = (f[i] + m_r * qdd) / drive.ratio_rad_per_m();
+            peak_t[i] = peak_t[i].max(torque.abs());
+            if torque.abs() > limit {
+                return Err(SimError::TorqueLimit {
+                    time_s: t,
+                    actuator: i + 1,
+                    torque_nm: torque,
+                    limit_nm: limit,
+                });
+            }
+        }
+    }
+    let mut warnings = Vec::new();
+    for (k, name) in ["x", "y", "z"].iter().enumerate() {
+        if traj.peak_displacement_m[k] > workspace_half_m[k] {
+            warnings.push(format!(
+                "{name}: peak displacement {:.1} mm exceeds the nominal workspace ±{:.0} mm",
+                traj.peak_displacement_m[k] * 1e3,
+                workspace_half_m[k] * 1e3
+            ));
+        }
+    }
+    Ok(Precheck {
+        warnings,
+        peak_displacement_m: traj.peak_displacement_m,
+        peak_stroke_m: traj.peak_stroke_m,
+        peak_swing_deg: traj.peak_swing_rad.map(f64::to_degrees),
+        peak_torque_nm: peak_t,
+        torque_limit_nm: limit,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
