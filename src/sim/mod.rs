@@ -30,6 +30,7 @@
 pub mod bushing;
 pub mod design_forces;
 pub mod run;
+pub mod sensors;
 pub mod trajectory;
 pub mod twin;
 

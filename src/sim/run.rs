@@ -37,6 +37,8 @@ pub struct Run {
     pub link_axial_force_n: Vec<[f64; 3]>,
     /// Reactions at the slider-side cardan outer revolute (carriage → cross), world axes.
     pub lower_cardan: Vec<[JointReaction; 3]>,
+    /// Carriage heights (slider positions), m, sampled with the platform displacement.
+    pub carriage_z_m: Vec<[f64; 3]>,
     /// Link unit vectors (slider-side cardan → link CoM), world.
     pub link_unit: Vec<[[f64; 3]; 3]>,
     /// Largest joint-anchor separation seen, m.
@@ -93,6 +95,7 @@ pub fn run_signal(
         link_axial_force_n: Vec::with_capacity(rec_steps),
         lower_cardan: Vec::with_capacity(rec_steps),
         link_unit: Vec::with_capacity(rec_steps),
+        carriage_z_m: Vec::with_capacity(rec_steps),
         max_anchor_error_m: 0.0,
         final_state_hash: 0,
         peak_displacement_m: traj.peak_displacement_m,
@@ -101,6 +104,7 @@ pub fn run_signal(
     };
     let mut x_prev2 = twin.platform_position_m();
     let mut x_prev1 = x_prev2;
+    let mut z_prev1 = twin.carriage_heights_m();
     // The twin starts at q(t0) = home (the fade is 0 there): step n drives to q(t0 + n dt).
     // Slider velocity and acceleration set-points (servo feedforward): central differences of
     // the IK samples (second order; the trajectory is smooth).
@@ -126,6 +130,7 @@ pub fn run_signal(
             run.platform_accel_mps2.push(a.into());
             let d: Vector3<f64> = x_prev1 - home;
             run.platform_displacement_m.push(d.into());
+            run.carriage_z_m.push(z_prev1);
             run.platform_rotation_rad
                 .push(twin.platform_rotation_rad().into());
             run.actuator_force_n.push(twin.actuator_forces_n());
@@ -147,6 +152,7 @@ pub fn run_signal(
         }
         x_prev2 = x_prev1;
         x_prev1 = x;
+        z_prev1 = twin.carriage_heights_m();
     }
     run.final_state_hash = twin.state_hash();
     Ok(run)

@@ -779,6 +779,11 @@ impl Twin {
         }
     }
 
+    /// Carriage CoM heights, world z, m (the vertical accelerometers on the actuators).
+    pub fn carriage_heights_m(&self) -> [f64; 3] {
+        std::array::from_fn(|i| self.world.bodies[self.carriage_bodies[i]].translation().z)
+    }
+
     /// Platform centre (TCP), world, m.
     pub fn platform_position_m(&self) -> Vector3<f64> {
         let b = &self.world.bodies[self.platform];
