@@ -1,1 +1,2 @@
 //! body (to be written)
+pub mod standing;

@@ -779,6 +779,30 @@ impl Twin {
         }
     }
 
+    /// Step with a standing payload model (e.g. [`crate::body::standing::TwoDofBody`] or a
+    /// foot-ankle model) on the platform centre: the body is advanced with the platform's
+    /// vertical motion at the start of the step (explicit coupling, one step of lag: at 1/16000 s
+    /// that is 0.4° of phase at 20 Hz) and its contact force is applied at the TCP for this step.
+    /// Its static weight is part of the returned force, so do not also add it as a rigid payload.
+    pub fn step_with_contact(
+        &mut self,
+        q_m: &[f64; 3],
+        v_mps: &[f64; 3],
+        a_mps2: &[f64; 3],
+        body: &mut dyn crate::body::standing::GroundContact,
+        home_platform_m: &Vector3<f64>,
+    ) -> f64 {
+        let z = self.platform_position_m().z - home_platform_m.z;
+        let vz = self.platform_velocity_mps().z;
+        let f = body.step(z, vz, self.config.solver.dt_s);
+        let tcp = v_glam(&self.platform_position_m());
+        let pb = &mut self.world.bodies[self.platform];
+        pb.reset_forces(false);
+        pb.add_force_at_point(Vector::new(0.0, 0.0, f), tcp, true);
+        self.step_with(q_m, v_mps, a_mps2);
+        f
+    }
+
     /// Carriage CoM heights, world z, m (the vertical accelerometers on the actuators).
     pub fn carriage_heights_m(&self) -> [f64; 3] {
         std::array::from_fn(|i| self.world.bodies[self.carriage_bodies[i]].translation().z)
