@@ -232,7 +232,7 @@ impl Geometry {
         let beta = 2.0 * (e.dot(&c) - q[0]);
         let gamma = e.norm_squared() + q[0] * q[0] - self.link_length_m * self.link_length_m;
         let disc = beta * beta - 4.0 * alpha * gamma;
-        if !(disc >= 0.0) {
+        if disc.is_nan() || disc < 0.0 {
             return Err(KinematicsError::NoForwardSolution {
                 q_m: [q.x, q.y, q.z],
             });

@@ -250,7 +250,11 @@ pub fn design_force_study(
     machine: &Machine,
     opts: &DesignForceOptions,
 ) -> Result<DesignForceReport, SimError> {
-    if opts.sets == 0 || !(opts.duration_s > 0.0) || !(opts.f_max_hz > opts.f_min_hz) {
+    if opts.sets == 0
+        || opts.duration_s.is_nan()
+        || opts.duration_s <= 0.0
+        || opts.f_max_hz.partial_cmp(&opts.f_min_hz) != Some(std::cmp::Ordering::Greater)
+    {
         return Err(SimError::InvalidConfig {
             what: format!(
                 "design-force study needs sets ≥ 1, duration > 0 and f_max > f_min (got {} sets, {} s, {}–{} Hz)",

@@ -742,9 +742,8 @@ impl Twin {
     pub fn step_with(&mut self, q_m: &[f64; 3], v_mps: &[f64; 3], a_mps2: &[f64; 3]) {
         match self.config.drive {
             DriveMode::Kinematic => {
-                for i in 0..3 {
-                    let target =
-                        self.nut_home_m[i] + Vector3::z() * (q_m[i] - self.home_slider_m[i]);
+                for (i, q) in q_m.iter().enumerate() {
+                    let target = self.nut_home_m[i] + Vector3::z() * (q - self.home_slider_m[i]);
                     self.world.bodies[self.nuts[i]].set_next_kinematic_translation(v_glam(&target));
                 }
             }
