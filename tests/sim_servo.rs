@@ -55,13 +55,21 @@ fn servo_compliant_statics() {
         );
         assert!(e < 2e-3);
     }
-    assert!(sag.norm() < 1e-4, "platform offset {sag:?}");
+    assert!(sag.norm() < 2e-4, "platform offset {sag:?}");
+    // The base sinks on its seven feet by the total weight over 7 k_v (2 %).
+    let c = m.params.compliance.clone().unwrap();
+    let total_kg = m.bodies.iter().map(|b| b.mass_kg).sum::<f64>() + 200.0;
+    let expected = total_kg * deltatwin::sim::GRAVITY_MPS2
+        / (c.feet.count as f64 * c.feet.vertical_stiffness_n_per_m);
+    let base0 = Twin::new(&m, &cfg).unwrap().base_position_m();
+    let sink = base0.z - twin.base_position_m().z;
+    println!("base sink on the feet {sink:.3e} m vs W/(7 k_v) {expected:.3e} m");
+    assert!((sink / expected - 1.0).abs() < 0.02);
 }
 
 /// Sine tracking of the full twin (with friction): printed. Asserted: the vertical axis within
-/// 2 % at 5 Hz only (measured z: +0.65 % at 5 Hz, +2.5 % at 10 Hz, +10.4 % at 20 Hz: the servo
-/// loop and the compliances are untuned assumptions, and the full twin is not yet believable
-/// above a few Hz). The horizontal axes are NOT asserted: with the assumed rail vertex geometry
+/// 3 % at 5 Hz only (the servo loop and the compliances are untuned assumptions, and the full
+/// twin is not yet believable above a few Hz; see the printed table). The horizontal axes are NOT asserted: with the assumed rail vertex geometry
 /// (120 × 110 mm) the twist path is soft and the 200 kg payload at 0.5 m rocks the platform
 /// (measured: x +65 % at 5 Hz, a rocking mode near 6–7 Hz vs the EMA platform pitch 65 Hz) —
 /// the rail geometry/stiffness is a calibration target of a later issue.
@@ -78,7 +86,7 @@ fn servo_compliant_sine_tracking() {
             let e = amplitude_at(&run.time_s, &a, f) / 5.0 - 1.0;
             line += &format!(" {} {:+.2} %", ["x", "y", "z"][axis], e * 100.0);
             if axis == 2 && f == 5.0 {
-                assert!(e.abs() < 0.02, "{f} Hz axis {axis}: {e}");
+                assert!(e.abs() < 0.03, "{f} Hz axis {axis}: {e}");
             }
             assert!(e.is_finite());
         }

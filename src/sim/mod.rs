@@ -37,7 +37,9 @@ pub mod twin;
 pub use design_forces::{DesignForceOptions, DesignForceReport, design_force_study};
 pub use run::{Run, run_signal};
 pub use trajectory::{Multisine, SliderTrajectory};
-pub use twin::{DriveMode, JointReaction, Payload, ServoParams, Topology, Twin, TwinConfig};
+pub use twin::{
+    BaseSupport, DriveMode, JointReaction, Payload, ServoParams, Topology, Twin, TwinConfig,
+};
 
 use serde::Serialize;
 use thiserror::Error;

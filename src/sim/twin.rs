@@ -88,9 +88,22 @@ pub struct TwinConfig {
     pub link_twist_inertia_kgm2: Option<f64>,
     pub topology: Topology,
     pub drive: DriveMode,
+    /// Base support when compliant: anchored (bolted to the ground) or on its rubber feet.
+    pub base: BaseSupport,
     /// Use the `[compliance]` springs of the parameter file (rail bushing carriage → base, screw
     /// spring nut → carriage). `false` is the rigid switch (design model of 2.2).
     pub compliant: bool,
+}
+
+/// How the base stands (thesis 2.3, 3.1: on seven rubber feet; the bolted what-if raised the
+/// first structure mode 25 → 34 Hz).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BaseSupport {
+    Anchored,
+    /// Only with `compliant`; with the kinematic drive the nuts move in the world frame, so the
+    /// base's motion does not reach the mechanism (use the servo drive).
+    RubberFeet,
 }
 
 /// How the sliders are driven.
@@ -161,6 +174,7 @@ impl TwinConfig {
             topology: Topology::Multibody,
             drive: DriveMode::Kinematic,
             compliant: false,
+            base: BaseSupport::Anchored,
         }
     }
 
@@ -171,6 +185,7 @@ impl TwinConfig {
             payload: Some(payload),
             drive: DriveMode::Servo(ServoParams::default()),
             compliant: true,
+            base: BaseSupport::RubberFeet,
             ..Self::rigid()
         }
     }
@@ -239,11 +254,14 @@ pub struct Twin {
     /// Rapier joint of each model joint (fixed joints: `None`, they are merged).
     joint_of: Vec<Option<ImpulseJointHandle>>,
     platform: RigidBodyHandle,
+    base: RigidBodyHandle,
     /// The TCP in the platform body's frame (the body frame is at the group CoM), m.
     tcp_in_platform_m: Vector3<f64>,
     nuts: [RigidBodyHandle; 3],
     nut_joints: [ImpulseJointHandle; 3],
     nut_home_m: [Vector3<f64>; 3],
+    /// Each nut's home point in the base body's frame, m.
+    nut_in_base_m: [Vector3<f64>; 3],
     /// Force on each nut from the servo last step, N, and whether it hit the torque limit.
     motor_force_n: [f64; 3],
     saturated: [bool; 3],
@@ -392,8 +410,9 @@ impl Twin {
             }
             let home = pose_glam(&body_home[i]);
             let m = &masses[g];
-            let builder = if g == base_group {
-                // Rigid design model: the base is the ground (anchored).
+            let on_feet = config.compliant && config.base == BaseSupport::RubberFeet;
+            let builder = if g == base_group && !on_feet {
+                // Anchored (and the rigid design model): the base is the ground.
                 RigidBodyBuilder::fixed()
             } else {
                 RigidBodyBuilder::dynamic()
@@ -535,6 +554,29 @@ impl Twin {
             None
         };
         let base_handle = handle_of_group[base_group].expect("base body");
+        if let (Some(c), BaseSupport::RubberFeet) = (&compliance, config.base) {
+            // Seven feet (parameter file): one under the base centre, the others on a circle,
+            // in the floor plane z = 0 of the base link; each a point spring-damper to ground.
+            let ground = world.insert_body(RigidBodyBuilder::fixed());
+            let foot = Bushing::foot(&c.feet);
+            let base_link_home = machine.bodies[roles.base].home;
+            let n_ring = c.feet.count - 1;
+            for k in 0..c.feet.count {
+                let local = if k == 0 {
+                    Vector3::zeros()
+                } else {
+                    let a = std::f64::consts::TAU * (k - 1) as f64 / n_ring as f64;
+                    Vector3::new(a.cos(), a.sin(), 0.0) * c.feet.circle_radius_m
+                };
+                let world_pt = base_link_home * nalgebra::Point3::from(local);
+                let in_base = body_home[roles.base].inverse() * world_pt;
+                world.insert_impulse_joint(
+                    ground,
+                    base_handle,
+                    foot.joint(v_glam(&world_pt.coords), v_glam(&in_base.coords)),
+                );
+            }
+        }
         let reflected_kg = machine.drive.reflected_mass_kg();
         let mut nuts = Vec::with_capacity(3);
         let mut nut_joints = Vec::with_capacity(3);
@@ -692,6 +734,7 @@ impl Twin {
             link_in_body,
             joint_of,
             platform: handle_of_group[platform_group].expect("platform body"),
+            base: handle_of_group[base_group].expect("base body"),
             tcp_in_platform_m: (body_home[roles.platform].inverse()
                 * machine.bodies[roles.platform].home)
                 .translation
@@ -699,6 +742,9 @@ impl Twin {
             nuts: [nuts[0], nuts[1], nuts[2]],
             nut_joints: [nut_joints[0], nut_joints[1], nut_joints[2]],
             nut_home_m: [nut_home[0], nut_home[1], nut_home[2]],
+            nut_in_base_m: std::array::from_fn(|i| {
+                (body_home[roles.base].inverse() * nalgebra::Point3::from(nut_home[i])).coords
+            }),
             motor_force_n: [0.0; 3],
             saturated: [false; 3],
             peak_force_n: machine
@@ -749,10 +795,20 @@ impl Twin {
             }
             DriveMode::Servo(sp) => {
                 let load = self.actuator_forces_n();
+                // The motor stator and the screw's support bearing sit on the base: each motor
+                // force has its reaction on the base at the nut's home point.
+                self.world.bodies[self.base].reset_forces(false);
                 for i in 0..3 {
+                    let base = &self.world.bodies[self.base];
+                    // The encoder measures the nut relative to the base (which may stand on
+                    // rubber feet): the slider position is the nut's height above its home point
+                    // on the base.
+                    let anchor = v_glam(&self.nut_in_base_m[i]);
+                    let base_pt = base.position() * anchor;
+                    let base_v = base.velocity_at_point(base_pt).z;
                     let nut = &self.world.bodies[self.nuts[i]];
-                    let q = nut.translation().z - self.nut_home_m[i].z + self.home_slider_m[i];
-                    let v = nut.linvel().z;
+                    let q = nut.translation().z - base_pt.z + self.home_slider_m[i];
+                    let v = nut.linvel().z - base_v;
                     let m_r = nut.mass();
                     // Cascade: position error → velocity command (+ velocity feedforward);
                     // velocity error → force; acceleration and load feedforward.
@@ -766,6 +822,10 @@ impl Twin {
                     let nut = &mut self.world.bodies[self.nuts[i]];
                     nut.reset_forces(false);
                     nut.add_force(Vector::new(0.0, 0.0, fl), true);
+                    let base = &mut self.world.bodies[self.base];
+                    if base.is_dynamic() {
+                        base.add_force_at_point(Vector::new(0.0, 0.0, -fl), base_pt, true);
+                    }
                 }
             }
         }
@@ -800,6 +860,11 @@ impl Twin {
         pb.add_force_at_point(Vector::new(0.0, 0.0, f), tcp, true);
         self.step_with(q_m, v_mps, a_mps2);
         f
+    }
+
+    /// Base body position (its CoM), world, m.
+    pub fn base_position_m(&self) -> Vector3<f64> {
+        v_na(self.world.bodies[self.base].translation())
     }
 
     /// Carriage CoM heights, world z, m (the vertical accelerometers on the actuators).
