@@ -1,6 +1,7 @@
 //! Payload models carried by the shaker's platform.
 //!
-//! Owns: [`foot_ankle`], the 7-DOF planar foot-ankle model of thesis Ch. IV (linearised
+//! Owns: [`standing`], the rigid and 2-DOF standing-body payloads and the `GroundContact`
+//! interface; [`foot_ankle`], the 7-DOF planar foot-ankle model of thesis Ch. IV (linearised
 //! Lagrangian, transmissibility and apparent mass, parameter identification, sensitivity,
 //! insoles, and a discrete-time stepper for coupling with the platform simulation).
 //!
@@ -9,3 +10,4 @@
 //! numbers: ground motion in, contact force out).
 
 pub mod foot_ankle;
+pub mod standing;

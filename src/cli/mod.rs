@@ -13,6 +13,7 @@ mod model;
 mod run;
 mod scenario;
 mod study;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -78,6 +79,8 @@ pub enum Command {
     Check(scenario::CheckArgs),
     /// The foot-ankle model of Ch. IV: frf, fit, sensitivity.
     Foot(foot::FootArgs),
+    /// Runs of the rapier twin (design-force study of 2.2, sines).
+    Simulate(simulate::SimulateArgs),
 }
 
 pub fn run() -> ExitCode {
@@ -89,6 +92,7 @@ pub fn run() -> ExitCode {
         Command::Run(a) => run::run(a),
         Command::Study(a) => study::run(a),
         Command::Foot(args) => foot::run(args),
+        Command::Simulate(a) => simulate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

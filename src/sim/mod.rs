@@ -27,16 +27,20 @@
 //!   that follows the slider set-point; the actuator force is that joint's vertical impulse / dt
 //!   (substeps = 1, because rapier only writes back the last substep's impulses).
 
+pub mod bushing;
 pub mod design_forces;
 pub mod plant;
 pub mod run;
+pub mod sensors;
 pub mod trajectory;
 pub mod twin;
 
 pub use design_forces::{DesignForceOptions, DesignForceReport, design_force_study};
 pub use run::{Run, run_signal};
 pub use trajectory::{Multisine, SliderTrajectory};
-pub use twin::{JointReaction, Payload, Topology, Twin, TwinConfig};
+pub use twin::{
+    BaseSupport, DriveMode, JointReaction, Payload, ServoParams, Topology, Twin, TwinConfig,
+};
 
 use serde::Serialize;
 use thiserror::Error;
@@ -60,6 +64,15 @@ pub enum SimError {
         time_s: f64,
         #[source]
         source: crate::kinematics::KinematicsError,
+    },
+    #[error(
+        "actuator {actuator} needs {torque_nm:.1} N·m at t = {time_s:.4} s, beyond the motor's peak torque {limit_nm:.1} N·m"
+    )]
+    TorqueLimit {
+        time_s: f64,
+        actuator: usize,
+        torque_nm: f64,
+        limit_nm: f64,
     },
     #[error("kinematics: {0}")]
     Kinematics(#[from] crate::kinematics::KinematicsError),

@@ -37,6 +37,10 @@ pub struct Run {
     pub link_axial_force_n: Vec<[f64; 3]>,
     /// Reactions at the slider-side cardan outer revolute (carriage → cross), world axes.
     pub lower_cardan: Vec<[JointReaction; 3]>,
+    /// Carriage heights (slider positions), m, sampled with the platform displacement.
+    pub carriage_z_m: Vec<[f64; 3]>,
+    /// Link unit vectors (slider-side cardan → link CoM), world.
+    pub link_unit: Vec<[[f64; 3]; 3]>,
     /// Largest joint-anchor separation seen, m.
     pub max_anchor_error_m: f64,
     /// Pose hash after the last step (determinism).
@@ -90,6 +94,8 @@ pub fn run_signal(
         actuator_force_n: Vec::with_capacity(rec_steps),
         link_axial_force_n: Vec::with_capacity(rec_steps),
         lower_cardan: Vec::with_capacity(rec_steps),
+        link_unit: Vec::with_capacity(rec_steps),
+        carriage_z_m: Vec::with_capacity(rec_steps),
         max_anchor_error_m: 0.0,
         final_state_hash: 0,
         peak_displacement_m: traj.peak_displacement_m,
@@ -98,9 +104,22 @@ pub fn run_signal(
     };
     let mut x_prev2 = twin.platform_position_m();
     let mut x_prev1 = x_prev2;
+    let mut z_prev1 = twin.carriage_heights_m();
     // The twin starts at q(t0) = home (the fade is 0 there): step n drives to q(t0 + n dt).
-    for (n, q) in traj.q_m.iter().enumerate().skip(1) {
-        twin.step(q);
+    // Slider velocity and acceleration set-points (servo feedforward): central differences of
+    // the IK samples (second order; the trajectory is smooth).
+    let qs = &traj.q_m;
+    let last = qs.len() - 1;
+    for (n, q) in qs.iter().enumerate().skip(1) {
+        let (np, nn) = (n.saturating_sub(1), (n + 1).min(last));
+        let v: [f64; 3] =
+            std::array::from_fn(|i| (qs[nn][i] - qs[np][i]) / ((nn - np) as f64 * dt));
+        let a: [f64; 3] = if nn > n {
+            std::array::from_fn(|i| (qs[nn][i] - 2.0 * qs[n][i] + qs[np][i]) / (dt * dt))
+        } else {
+            [0.0; 3]
+        };
+        twin.step_with(q, &v, &a);
         let x = twin.platform_position_m();
         // Samples stamped t_{n−1}; recording starts at signal time 0.
         let stamp_index = n as i64 - 1 - lead_steps as i64;
@@ -111,11 +130,13 @@ pub fn run_signal(
             run.platform_accel_mps2.push(a.into());
             let d: Vector3<f64> = x_prev1 - home;
             run.platform_displacement_m.push(d.into());
+            run.carriage_z_m.push(z_prev1);
             run.platform_rotation_rad
                 .push(twin.platform_rotation_rad().into());
             run.actuator_force_n.push(twin.actuator_forces_n());
             run.link_axial_force_n.push(twin.link_axial_forces_n());
             run.lower_cardan.push(twin.lower_cardan_reactions());
+            run.link_unit.push(twin.link_units().map(|u| u.into()));
         }
         if n % 64 == 0 {
             let (e, joint) = twin.max_anchor_error_m();
@@ -131,6 +152,7 @@ pub fn run_signal(
         }
         x_prev2 = x_prev1;
         x_prev1 = x;
+        z_prev1 = twin.carriage_heights_m();
     }
     run.final_state_hash = twin.state_hash();
     Ok(run)

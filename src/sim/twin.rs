@@ -5,14 +5,15 @@
 //! platform for the platform group, the base for the base group), so every joint anchor is the
 //! URDF joint origin expressed in the two body frames. The platform body's origin is the TCP.
 
+use super::bushing::Bushing;
 use super::{GRAVITY_MPS2, SimError, SolverSettings};
 use crate::kinematics::dynamics::{ChainParts, RigidDelta, RigidPart};
 use crate::model::{JointKind, Machine};
 use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::{
-    FixedJointBuilder, GenericJoint, ImpulseJointHandle, MassProperties, PhysicsWorld,
-    PrismaticJointBuilder, RevoluteJointBuilder, RigidBodyBuilder, RigidBodyHandle,
+    FixedJointBuilder, GenericJoint, ImpulseJointHandle, JointAxis, MassProperties, MotorModel,
+    PhysicsWorld, PrismaticJointBuilder, RevoluteJointBuilder, RigidBodyBuilder, RigidBodyHandle,
     SpringCoefficients,
 };
 use serde::Serialize;
@@ -86,6 +87,63 @@ pub struct TwinConfig {
     /// assumed here.
     pub link_twist_inertia_kgm2: Option<f64>,
     pub topology: Topology,
+    pub drive: DriveMode,
+    /// Base support when compliant: anchored (bolted to the ground) or on its rubber feet.
+    pub base: BaseSupport,
+    /// Use the `[compliance]` springs of the parameter file (rail bushing carriage → base, screw
+    /// spring nut → carriage). `false` is the rigid switch (design model of 2.2).
+    pub compliant: bool,
+}
+
+/// How the base stands (thesis 2.3, 3.1: on seven rubber feet; the bolted what-if raised the
+/// first structure mode 25 → 34 Hz).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BaseSupport {
+    Anchored,
+    /// Only with `compliant`; with the kinematic drive the nuts move in the world frame, so the
+    /// base's motion does not reach the mechanism (use the servo drive).
+    RubberFeet,
+}
+
+/// How the sliders are driven.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DriveMode {
+    /// Rigid design model of 2.2: the nuts follow the set-points exactly (kinematic bodies).
+    Kinematic,
+    /// Servo actuators: each nut carries the reflected motor + coupling + screw inertia
+    /// `J_s (2π/p)²` (eq 2.47 data) on a prismatic joint to the base, driven by a
+    /// position/velocity cascade with feedforward, torque-limited, with Coulomb + viscous friction.
+    Servo(ServoParams),
+}
+
+/// Servo loop and friction. All values are assumptions (documented guesses, calibration targets
+/// of a later issue): the thesis gives no controller data.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ServoParams {
+    /// Position loop gain, 1/s (velocity command per metre of error).
+    pub position_gain_per_s: f64,
+    /// Velocity loop bandwidth, rad/s (force = reflected mass × gain × velocity error).
+    pub velocity_gain_rad_per_s: f64,
+    /// Coulomb friction of screw + rail per actuator, N.
+    pub coulomb_friction_n: f64,
+    /// Viscous friction per actuator, N·s/m.
+    pub viscous_friction_nspm: f64,
+}
+
+impl Default for ServoParams {
+    /// Assumptions: position loop 2π·40 rad/s, velocity loop 2π·200 rad/s (a stiff industrial
+    /// servo on a direct-coupled screw); Coulomb friction 40 N (≈ 0.2 N·m at the motor through
+    /// the 32 mm lead: preloaded nut + guide seals), viscous 200 N·s/m.
+    fn default() -> Self {
+        Self {
+            position_gain_per_s: std::f64::consts::TAU * 40.0,
+            velocity_gain_rad_per_s: std::f64::consts::TAU * 200.0,
+            coulomb_friction_n: 40.0,
+            viscous_friction_nspm: 200.0,
+        }
+    }
 }
 
 /// How rapier represents the mechanism.
@@ -114,6 +172,21 @@ impl TwinConfig {
             payload: None,
             link_twist_inertia_kgm2: Some(Self::LINK_TWIST_INERTIA_KGM2),
             topology: Topology::Multibody,
+            drive: DriveMode::Kinematic,
+            compliant: false,
+            base: BaseSupport::Anchored,
+        }
+    }
+
+    /// The full twin: compliant rails and screws, servo actuators with friction, the model's
+    /// own masses, payload `payload`.
+    pub fn full(payload: Payload) -> Self {
+        Self {
+            payload: Some(payload),
+            drive: DriveMode::Servo(ServoParams::default()),
+            compliant: true,
+            base: BaseSupport::RubberFeet,
+            ..Self::rigid()
         }
     }
 
@@ -181,15 +254,19 @@ pub struct Twin {
     /// Rapier joint of each model joint (fixed joints: `None`, they are merged).
     joint_of: Vec<Option<ImpulseJointHandle>>,
     platform: RigidBodyHandle,
+    base: RigidBodyHandle,
     /// The TCP in the platform body's frame (the body frame is at the group CoM), m.
     tcp_in_platform_m: Vector3<f64>,
     nuts: [RigidBodyHandle; 3],
     nut_joints: [ImpulseJointHandle; 3],
     nut_home_m: [Vector3<f64>; 3],
+    /// Each nut's home point in the base body's frame, m.
+    nut_in_base_m: [Vector3<f64>; 3],
+    /// Force on each nut from the servo last step, N, and whether it hit the torque limit.
+    motor_force_n: [f64; 3],
+    saturated: [bool; 3],
+    peak_force_n: f64,
     home_slider_m: [f64; 3],
-    lower_a: [usize; 3],
-    lower_b: [usize; 3],
-    upper_b: [usize; 3],
     links: [usize; 3],
     carriage_bodies: [RigidBodyHandle; 3],
     lower_cross_bodies: [RigidBodyHandle; 3],
@@ -333,8 +410,9 @@ impl Twin {
             }
             let home = pose_glam(&body_home[i]);
             let m = &masses[g];
-            let builder = if g == base_group {
-                // Rigid design model: the base is the ground (anchored).
+            let on_feet = config.compliant && config.base == BaseSupport::RubberFeet;
+            let builder = if g == base_group && !on_feet {
+                // Anchored (and the rigid design model): the base is the ground.
                 RigidBodyBuilder::fixed()
             } else {
                 RigidBodyBuilder::dynamic()
@@ -463,27 +541,115 @@ impl Twin {
             }
         }
 
-        // 4. Nuts: kinematic bodies at each slider joint's origin, fixed to the carriage.
+        // 4. Nuts at each slider joint's origin. Kinematic drive: kinematic bodies following the
+        // set-points. Servo: dynamic bodies of the reflected mass on a prismatic joint to the
+        // base (no weight: the reflected mass is rotary inertia), friction as a capped velocity
+        // motor on that joint. Rigid: nut fixed to the carriage. Compliant: screw spring on z
+        // only, and the carriage guided by the rail bushing to the base.
+        let compliance = if config.compliant {
+            Some(machine.params.compliance.clone().ok_or_else(|| SimError::InvalidConfig {
+                what: "compliant twin requested but the parameter file has no [compliance] section".into(),
+            })?)
+        } else {
+            None
+        };
+        let base_handle = handle_of_group[base_group].expect("base body");
+        if let (Some(c), BaseSupport::RubberFeet) = (&compliance, config.base) {
+            // Seven feet (parameter file): one under the base centre, the others on a circle,
+            // in the floor plane z = 0 of the base link; each a point spring-damper to ground.
+            let ground = world.insert_body(RigidBodyBuilder::fixed());
+            let foot = Bushing::foot(&c.feet);
+            let base_link_home = machine.bodies[roles.base].home;
+            let n_ring = c.feet.count - 1;
+            for k in 0..c.feet.count {
+                let local = if k == 0 {
+                    Vector3::zeros()
+                } else {
+                    let a = std::f64::consts::TAU * (k - 1) as f64 / n_ring as f64;
+                    Vector3::new(a.cos(), a.sin(), 0.0) * c.feet.circle_radius_m
+                };
+                let world_pt = base_link_home * nalgebra::Point3::from(local);
+                let in_base = body_home[roles.base].inverse() * world_pt;
+                world.insert_impulse_joint(
+                    ground,
+                    base_handle,
+                    foot.joint(v_glam(&world_pt.coords), v_glam(&in_base.coords)),
+                );
+            }
+        }
+        let reflected_kg = machine.drive.reflected_mass_kg();
         let mut nuts = Vec::with_capacity(3);
         let mut nut_joints = Vec::with_capacity(3);
         let mut nut_home = Vec::with_capacity(3);
-        for &s in &roles.sliders {
-            let j = &machine.joints[s];
+        let mut rail_joints = Vec::with_capacity(3);
+        for &s_idx in &roles.sliders {
+            let j = &machine.joints[s_idx];
             let origin = machine.bodies[j.parent].home * j.frame_parent;
-            let nut = world.insert_body(
-                RigidBodyBuilder::kinematic_position_based()
-                    .pose(Pose::from_translation(v_glam(&origin.translation.vector)))
-                    .can_sleep(false),
-            );
+            let nut_pose = Pose::from_translation(v_glam(&origin.translation.vector));
+            let nut = match config.drive {
+                DriveMode::Kinematic => world.insert_body(
+                    RigidBodyBuilder::kinematic_position_based()
+                        .pose(nut_pose)
+                        .can_sleep(false),
+                ),
+                DriveMode::Servo(sp) => {
+                    let nut = world.insert_body(
+                        RigidBodyBuilder::dynamic()
+                            .pose(nut_pose)
+                            .can_sleep(false)
+                            .gravity_scale(0.0)
+                            .additional_mass_properties(MassProperties::new(
+                                Vector::ZERO,
+                                reflected_kg,
+                                Vector::splat(1.0),
+                            )),
+                    );
+                    let anchor_base = body_home[j.parent].inverse() * origin;
+                    let mut pj: GenericJoint = PrismaticJointBuilder::new(Vector::Z)
+                        .local_anchor1(v_glam(&anchor_base.translation.vector))
+                        .local_anchor2(Vector::ZERO)
+                        .softness(softness)
+                        .build()
+                        .into();
+                    if sp.coulomb_friction_n > 0.0 {
+                        // Coulomb friction (engine notes): a velocity motor towards 0 with a
+                        // large gain, capped at the friction force; it sticks and slips.
+                        pj.set_motor_velocity(JointAxis::LinX, 0.0, 1.0e7);
+                        pj.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
+                        pj.set_motor_max_force(JointAxis::LinX, sp.coulomb_friction_n);
+                    }
+                    world.insert_impulse_joint(base_handle, nut, pj);
+                    nut
+                }
+            };
             let carriage_home = body_home[j.child];
             let anchor2 = carriage_home.inverse() * origin;
-            let data: GenericJoint = FixedJointBuilder::new()
-                .local_frame1(Pose::IDENTITY)
-                .local_frame2(pose_glam(&anchor2))
-                .softness(softness)
-                .build()
-                .into();
+            let data: GenericJoint = match &compliance {
+                None => FixedJointBuilder::new()
+                    .local_frame1(Pose::IDENTITY)
+                    .local_frame2(pose_glam(&anchor2))
+                    .softness(softness)
+                    .build()
+                    .into(),
+                Some(c) => {
+                    let m_c = machine.bodies[j.child].mass_kg;
+                    Bushing::screw(&c.screw, m_c)
+                        .joint(Vector::ZERO, v_glam(&anchor2.translation.vector))
+                }
+            };
             nut_joints.push(world.insert_impulse_joint(nut, body_of[j.child], data));
+            if let Some(c) = &compliance {
+                let cb = &machine.bodies[j.child];
+                let rail = Bushing::rail(&c.rail, cb.mass_kg, cb.inertia_kgm2[(0, 0)]);
+                // Rail bushing axes in the actuator frame are world x/y/z rotated about z; the
+                // bushing is isotropic in the horizontal plane, so world axes serve.
+                let anchor_base = body_home[j.parent].inverse() * origin;
+                let rj = rail.joint(
+                    v_glam(&anchor_base.translation.vector),
+                    v_glam(&anchor2.translation.vector),
+                );
+                rail_joints.push(world.insert_impulse_joint(base_handle, body_of[j.child], rj));
+            }
             nuts.push(nut);
             nut_home.push(origin.translation.vector);
         }
@@ -568,6 +734,7 @@ impl Twin {
             link_in_body,
             joint_of,
             platform: handle_of_group[platform_group].expect("platform body"),
+            base: handle_of_group[base_group].expect("base body"),
             tcp_in_platform_m: (body_home[roles.platform].inverse()
                 * machine.bodies[roles.platform].home)
                 .translation
@@ -575,10 +742,15 @@ impl Twin {
             nuts: [nuts[0], nuts[1], nuts[2]],
             nut_joints: [nut_joints[0], nut_joints[1], nut_joints[2]],
             nut_home_m: [nut_home[0], nut_home[1], nut_home[2]],
+            nut_in_base_m: std::array::from_fn(|i| {
+                (body_home[roles.base].inverse() * nalgebra::Point3::from(nut_home[i])).coords
+            }),
+            motor_force_n: [0.0; 3],
+            saturated: [false; 3],
+            peak_force_n: machine
+                .drive
+                .force_from_torque_n(machine.drive.peak_torque_nm),
             home_slider_m: machine.home_slider_m,
-            lower_a: std::array::from_fn(|i| roles.lower_cardans[i][0]),
-            lower_b: std::array::from_fn(|i| roles.lower_cardans[i][1]),
-            upper_b: std::array::from_fn(|i| roles.upper_cardans[i][0]),
             links: link_of_chain,
             carriage_bodies,
             lower_cross_bodies,
@@ -607,9 +779,55 @@ impl Twin {
     /// Advance one step with the slider set-points `q_m` (slider-side cardan heights, the `q`
     /// of eq 2.7, m) reached at the end of the step.
     pub fn step(&mut self, q_m: &[f64; 3]) {
-        for i in 0..3 {
-            let target = self.nut_home_m[i] + Vector3::z() * (q_m[i] - self.home_slider_m[i]);
-            self.world.bodies[self.nuts[i]].set_next_kinematic_translation(v_glam(&target));
+        self.step_with(q_m, &[0.0; 3], &[0.0; 3]);
+    }
+
+    /// Advance one step with position, velocity and acceleration set-points of the sliders
+    /// (m, m/s, m/s²). The kinematic drive uses the positions only; the servo uses all three
+    /// (velocity and acceleration feedforward).
+    pub fn step_with(&mut self, q_m: &[f64; 3], v_mps: &[f64; 3], a_mps2: &[f64; 3]) {
+        match self.config.drive {
+            DriveMode::Kinematic => {
+                for (i, q) in q_m.iter().enumerate() {
+                    let target = self.nut_home_m[i] + Vector3::z() * (q - self.home_slider_m[i]);
+                    self.world.bodies[self.nuts[i]].set_next_kinematic_translation(v_glam(&target));
+                }
+            }
+            DriveMode::Servo(sp) => {
+                let load = self.actuator_forces_n();
+                // The motor stator and the screw's support bearing sit on the base: each motor
+                // force has its reaction on the base at the nut's home point.
+                self.world.bodies[self.base].reset_forces(false);
+                for i in 0..3 {
+                    let base = &self.world.bodies[self.base];
+                    // The encoder measures the nut relative to the base (which may stand on
+                    // rubber feet): the slider position is the nut's height above its home point
+                    // on the base.
+                    let anchor = v_glam(&self.nut_in_base_m[i]);
+                    let base_pt = base.position() * anchor;
+                    let base_v = base.velocity_at_point(base_pt).z;
+                    let nut = &self.world.bodies[self.nuts[i]];
+                    let q = nut.translation().z - base_pt.z + self.home_slider_m[i];
+                    let v = nut.linvel().z - base_v;
+                    let m_r = nut.mass();
+                    // Cascade: position error → velocity command (+ velocity feedforward);
+                    // velocity error → force; acceleration and load feedforward.
+                    let v_cmd = v_mps[i] + sp.position_gain_per_s * (q_m[i] - q);
+                    let f =
+                        m_r * a_mps2[i] + load[i] + m_r * sp.velocity_gain_rad_per_s * (v_cmd - v)
+                            - sp.viscous_friction_nspm * v;
+                    let fl = f.clamp(-self.peak_force_n, self.peak_force_n);
+                    self.saturated[i] = fl != f;
+                    self.motor_force_n[i] = fl;
+                    let nut = &mut self.world.bodies[self.nuts[i]];
+                    nut.reset_forces(false);
+                    nut.add_force(Vector::new(0.0, 0.0, fl), true);
+                    let base = &mut self.world.bodies[self.base];
+                    if base.is_dynamic() {
+                        base.add_force_at_point(Vector::new(0.0, 0.0, -fl), base_pt, true);
+                    }
+                }
+            }
         }
         self.world.step();
         self.steps += 1;
@@ -618,6 +836,40 @@ impl Twin {
             self.vel[0][i] = v_na(self.world.bodies[self.carriage_bodies[i]].linvel());
             self.vel[1][i] = v_na(self.world.bodies[self.lower_cross_bodies[i]].linvel());
         }
+    }
+
+    /// Step with a standing payload model (e.g. [`crate::body::standing::TwoDofBody`] or a
+    /// foot-ankle model) on the platform centre: the body is advanced with the platform's
+    /// vertical motion at the start of the step (explicit coupling, one step of lag: at 1/16000 s
+    /// that is 0.4° of phase at 20 Hz) and its contact force is applied at the TCP for this step.
+    /// Its static weight is part of the returned force, so do not also add it as a rigid payload.
+    pub fn step_with_contact(
+        &mut self,
+        q_m: &[f64; 3],
+        v_mps: &[f64; 3],
+        a_mps2: &[f64; 3],
+        body: &mut dyn crate::body::standing::GroundContact,
+        home_platform_m: &Vector3<f64>,
+    ) -> f64 {
+        let z = self.platform_position_m().z - home_platform_m.z;
+        let vz = self.platform_velocity_mps().z;
+        let f = body.step(z, vz, self.config.solver.dt_s);
+        let tcp = v_glam(&self.platform_position_m());
+        let pb = &mut self.world.bodies[self.platform];
+        pb.reset_forces(false);
+        pb.add_force_at_point(Vector::new(0.0, 0.0, f), tcp, true);
+        self.step_with(q_m, v_mps, a_mps2);
+        f
+    }
+
+    /// Base body position (its CoM), world, m.
+    pub fn base_position_m(&self) -> Vector3<f64> {
+        v_na(self.world.bodies[self.base].translation())
+    }
+
+    /// Carriage CoM heights, world z, m (the vertical accelerometers on the actuators).
+    pub fn carriage_heights_m(&self) -> [f64; 3] {
+        std::array::from_fn(|i| self.world.bodies[self.carriage_bodies[i]].translation().z)
     }
 
     /// Platform centre (TCP), world, m.
@@ -660,7 +912,26 @@ impl Twin {
     /// Actuator forces over the last step: the vertical force of each nut on its carriage, N
     /// (positive up) = the locked z impulse / dt.
     pub fn actuator_forces_n(&self) -> [f64; 3] {
-        std::array::from_fn(|i| self.reaction(self.nut_joints[i]).force_n[2])
+        if self.config.compliant {
+            // Screw spring: the motor impulse on z / dt (same sign convention as the rows).
+            let inv_dt = self.config.solver.substeps as f64 / self.config.solver.dt_s;
+            std::array::from_fn(|i| {
+                let j = self
+                    .world
+                    .impulse_joints
+                    .get(self.nut_joints[i])
+                    .expect("nut joint");
+                -j.data.motors[2].impulse * inv_dt
+            })
+        } else {
+            std::array::from_fn(|i| self.reaction(self.nut_joints[i]).force_n[2])
+        }
+    }
+
+    /// Servo motor forces on the nuts over the last step, N (zero for the kinematic drive), and
+    /// whether each hit the torque limit.
+    pub fn motor_forces_n(&self) -> ([f64; 3], [bool; 3]) {
+        (self.motor_force_n, self.saturated)
     }
 
     /// Rail reactions (nut–carriage joint, the 5 components other than the screw force).
@@ -706,6 +977,14 @@ impl Twin {
     /// World position of nut `i`'s anchor (the slider-side cardan centre), m.
     fn nut_anchor_world_m(&self, i: usize) -> Vector3<f64> {
         v_na(self.world.bodies[self.nuts[i]].translation())
+    }
+
+    /// Link directions (slider-side cardan centre → link CoM, on the link line), world, unit.
+    pub fn link_units(&self) -> [Vector3<f64>; 3] {
+        std::array::from_fn(|i| {
+            let link = &self.world.bodies[self.body_of[self.links[i]]];
+            (v_na(link.center_of_mass()) - self.nut_anchor_world_m(i)).normalize()
+        })
     }
 
     /// Link axial forces at the slider-side end, N (tension positive): Newton on the lower cross,
@@ -754,11 +1033,6 @@ impl Twin {
             )),
         );
         iso * self.link_in_body[body]
-    }
-
-    /// Mass of the rapier body carrying the platform (platform + wedges + payload), kg.
-    pub fn platform_body_mass_kg(&self) -> f64 {
-        self.world.bodies[self.platform].mass()
     }
 
     /// A 64-bit FNV-1a hash of every body's pose bits (determinism checks).
