@@ -1026,7 +1026,12 @@ fn log_channels(
             let tp: Vec<f64> = (0..poses.len())
                 .map(|k| t0_s + (k + 1) as f64 / ch.pose_rate_hz)
                 .collect();
-            rec.log_poses(&format!("machine/{body}"), &tp, poses)?;
+            let entity = if body.starts_with("payload/") {
+                body.clone()
+            } else {
+                format!("machine/{body}")
+            };
+            rec.log_poses(&entity, &tp, poses)?;
         }
     }
     Ok(())

@@ -28,12 +28,14 @@
 //!   (substeps = 1, because rapier only writes back the last substep's impulses).
 
 pub mod design_forces;
+pub mod payload;
 pub mod plant;
 pub mod run;
 pub mod trajectory;
 pub mod twin;
 
 pub use design_forces::{DesignForceOptions, DesignForceReport, design_force_study};
+pub use payload::{FeetLayout, FeetPayload, PayloadError, PointForce};
 pub use run::{Run, run_signal};
 pub use trajectory::{Multisine, SliderTrajectory};
 pub use twin::{JointReaction, Payload, Topology, Twin, TwinConfig};

@@ -15,16 +15,23 @@
 //! Tables 21–23 (`X_y+` is the X-axis accelerometer at the +y edge; every edge carries X, Y and Z
 //! channels so each table column exists); the actuator accelerometers on the carriages, at the
 //! slider-side cardan centre, vertical.
+//!
+//! Payload `two_feet`: two foot-ankle models ([`super::payload::FeetPayload`], contact geometry,
+//! mass split and coupling scheme documented there) stand on the platform. After every twin step
+//! the feet step with the platform's pose and their contact forces are applied to the platform
+//! for the next step. Their segment poses join the body poses as `payload/<foot>/<segment>`.
 
+use super::payload::{FeetLayout, FeetPayload};
 use super::twin::{Payload, Twin, TwinConfig};
 use super::{SimError, design_forces};
+use crate::body::foot_ankle::{FootAnkleFile, ModelOptions};
 use crate::kinematics::KinematicsError;
 use crate::model::Machine;
 use crate::scenario::run::{Channels, Plant, Progress, RunError};
 use crate::scenario::{LoadedScenario, Payload as ScenarioPayload};
 use crate::signal::DriveTrajectory;
 use crate::signal::resample::{Decimator, hermite5};
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use std::ops::ControlFlow;
 
 /// Simulation steps per lab sample (1024 Hz × 16 = 16384 Hz, `dt` ≈ 61 µs, the step the twin's
@@ -52,6 +59,8 @@ pub struct TwinPlant<'m> {
     /// Seed-independent name of what was built, for the report.
     description: serde_json::Value,
     sets_override: Option<usize>,
+    /// The two feet at rest (cloned for every simulation), for `payload.kind = "two_feet"`.
+    feet: Option<FeetPayload>,
 }
 
 impl<'m> TwinPlant<'m> {
@@ -76,6 +85,7 @@ impl<'m> TwinPlant<'m> {
         if o.coulomb_friction_n.is_some() {
             unsupported.push("machine.overrides.coulomb_friction_n");
         }
+        let mut feet_spec = None;
         let payload = match &s.payload {
             ScenarioPayload::None => None,
             ScenarioPayload::Rigid {
@@ -86,8 +96,12 @@ impl<'m> TwinPlant<'m> {
                 unsupported.push("payload.kind = \"standing\"");
                 None
             }
-            ScenarioPayload::TwoFeet { .. } => {
-                unsupported.push("payload.kind = \"two_feet\"");
+            ScenarioPayload::TwoFeet {
+                mass_kg,
+                params,
+                set,
+            } => {
+                feet_spec = Some((*mass_kg, scenario.resolve(params), set.clone()));
                 None
             }
         };
@@ -103,12 +117,49 @@ impl<'m> TwinPlant<'m> {
         config.payload = payload;
         config.solver.dt_s = 1.0 / (OVERSAMPLING as f64 * s.sensors.rate_hz);
         config.solver.validate().map_err(sim_err)?;
+        let feet = match feet_spec {
+            None => None,
+            Some((mass_kg, params, set)) => {
+                let file = FootAnkleFile::load(&params).map_err(|e| {
+                    RunError::Plant(format!("{}: payload.params: {e}", scenario.path.display()))
+                })?;
+                let label = params.display().to_string();
+                let elements = file.set(&set, &label).map_err(|e| {
+                    RunError::Plant(format!("{}: payload.set: {e}", scenario.path.display()))
+                })?;
+                let model = FeetPayload::foot_model(
+                    &file.config(),
+                    &elements,
+                    ModelOptions::default(),
+                    mass_kg,
+                )
+                .and_then(|m| {
+                    FeetPayload::new(m, config.solver.dt_s, FeetLayout::default_on_platform())
+                })
+                .map_err(|e| RunError::Plant(format!("{}: {e}", scenario.path.display())))?;
+                Some(model)
+            }
+        };
+        let feet_description = feet.as_ref().map(|f| {
+            let contacts: Vec<[[f64; 3]; 3]> = (0..2)
+                .map(|i| f.contacts_local_m(i).map(|c| [c.x, c.y, c.z]))
+                .collect();
+            serde_json::json!({
+                "model": "linear 7-DOF foot-ankle (thesis Ch. IV), one per foot, exact discretisation",
+                "static_mass_per_foot_kg": f.model().static_mass_kg(),
+                "options": f.model().options,
+                "layout": f.layout(),
+                "contacts_platform_frame_m": {"left_foot": contacts[0], "right_foot": contacts[1], "order": ["heel e", "forefoot f", "toe g"]},
+                "coupling": "explicit co-simulation, forces of t_n applied over [t_n, t_n+1]",
+            })
+        });
         let description = serde_json::json!({
             "twin": "rapier3d-f64 0.36, rigid machine (ideal joints, position-driven sliders)",
             "solver": config.solver,
             "oversampling": OVERSAMPLING,
             "platform_mass_kg": config.platform_mass_kg,
             "payload": config.payload,
+            "feet": feet_description,
             "sensors": {
                 "centre_height_above_tcp_m": TOP_SURFACE_M,
                 "edge_radius_m": EDGE_RADIUS_M,
@@ -120,6 +171,7 @@ impl<'m> TwinPlant<'m> {
             config,
             description,
             sets_override: None,
+            feet,
         })
     }
 
@@ -193,6 +245,11 @@ impl Plant for TwinPlant<'_> {
     ) -> Result<Channels, RunError> {
         let m = self.machine;
         let mut twin = Twin::new(m, &self.config).map_err(sim_err)?;
+        let mut feet = self.feet.clone();
+        if let Some(f) = feet.as_mut() {
+            let pose = twin.link_pose(m.roles.platform);
+            twin.apply_platform_forces(&f.forces_on_platform(&pose));
+        }
         let dt = self.config.solver.dt_s;
         let os = OVERSAMPLING;
         let h = 1.0 / drive.fs_hz;
@@ -228,6 +285,7 @@ impl Plant for TwinPlant<'_> {
         let mut force = Vec::with_capacity(steps_total + 1);
         let mut setpoint = Vec::with_capacity(steps_total + 1);
         let mut poses = vec![Vec::new(); m.bodies.len()];
+        let mut feet_poses: Vec<(String, Vec<Isometry3<f64>>)> = Vec::new();
         let pose_every = ((drive.fs_hz * os as f64 / POSE_RATE_HZ).round() as usize).max(1);
         let p0 = probe(&twin);
         centre.push(p0.centre);
@@ -256,6 +314,11 @@ impl Plant for TwinPlant<'_> {
                     RunError::Limits(format!("at t = {:.4} s: {e}", (k as f64 + tau) * h))
                 })?;
                 twin.step(&[q.x, q.y, q.z]);
+                if let Some(f) = feet.as_mut() {
+                    let pose = twin.link_pose(platform);
+                    f.step(&pose);
+                    twin.apply_platform_forces(&f.forces_on_platform(&pose));
+                }
                 let p = probe(&twin);
                 centre.push(p.centre);
                 edges.push(p.edges);
@@ -266,6 +329,15 @@ impl Plant for TwinPlant<'_> {
                 if step % pose_every == 0 {
                     for (b, v) in poses.iter_mut().enumerate() {
                         v.push(twin.link_pose(b));
+                    }
+                    if let Some(f) = feet.as_ref() {
+                        let seg = f.segment_poses(&twin.link_pose(platform));
+                        if feet_poses.is_empty() {
+                            feet_poses = seg.iter().map(|(n, _)| (n.clone(), Vec::new())).collect();
+                        }
+                        for ((_, v), (_, p)) in feet_poses.iter_mut().zip(seg) {
+                            v.push(p);
+                        }
                     }
                 }
             }
@@ -337,6 +409,7 @@ impl Plant for TwinPlant<'_> {
             .iter()
             .zip(poses)
             .map(|(b, p)| (b.name.clone(), p))
+            .chain(feet_poses)
             .collect();
         Ok(Channels {
             platform_accel_mps2,

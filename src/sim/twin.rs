@@ -783,4 +783,21 @@ impl Twin {
         }
         h
     }
+
+    /// Replace the external forces on the platform body by `forces` (world points and world
+    /// forces, N) for the coming steps: the feet's contact forces ([`super::payload`]).
+    ///
+    /// rapier keeps user forces until reset (`RigidBody::reset_forces` / `reset_torques`, 0.36.1
+    /// `dynamics/rigid_body.rs`), so both are cleared first; `add_force_at_point` adds the
+    /// force and its moment about the body's world CoM. For the multibody root the solver uses
+    /// the same `forces.force`/`torque` (user + gravity, `compute_effective_force_and_torque`)
+    /// in the reduced-coordinate dynamics (`multibody.rs`, `update_dynamics`).
+    pub fn apply_platform_forces(&mut self, forces: &[super::payload::PointForce]) {
+        let b = &mut self.world.bodies[self.platform];
+        b.reset_forces(false);
+        b.reset_torques(false);
+        for f in forces {
+            b.add_force_at_point(v_glam(&f.force_n), v_glam(&f.point_m), true);
+        }
+    }
 }
