@@ -326,7 +326,7 @@ impl Plant for TwinPlant<'_> {
                 force.push(twin.actuator_forces_n());
                 setpoint.push([q.x, q.y, q.z]);
                 let step = k * os + s;
-                if step % pose_every == 0 {
+                if step.is_multiple_of(pose_every) {
                     for (b, v) in poses.iter_mut().enumerate() {
                         v.push(twin.link_pose(b));
                     }
@@ -366,8 +366,13 @@ impl Plant for TwinPlant<'_> {
         // Second differences; the end samples copy their neighbours.
         let accel = |x: &dyn Fn(usize) -> f64| -> Vec<f64> {
             let mut a = vec![0.0; n_sim];
-            for j in 1..n_sim.saturating_sub(1) {
-                a[j] = (x(j + 1) - 2.0 * x(j) + x(j - 1)) / (dt * dt);
+            for (j, aj) in a
+                .iter_mut()
+                .enumerate()
+                .take(n_sim.saturating_sub(1))
+                .skip(1)
+            {
+                *aj = (x(j + 1) - 2.0 * x(j) + x(j - 1)) / (dt * dt);
             }
             if n_sim >= 3 {
                 a[0] = 0.0;
