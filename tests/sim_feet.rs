@@ -10,6 +10,8 @@
 //! - Transmissibilities y1..y5 over the platform displacement at the contact points (H1 from the
 //!   same run) equal the analytic T1..T5 within 2 % from 10 to 100 Hz.
 //!
+//! - `TwinPlant` runs `payload.kind = "two_feet"` and records the segments as `payload/...`.
+//!
 //! Run: `cargo test --release --test sim_feet -- --nocapture` (prints the errors).
 
 use deltatwin::analysis::{Averaging, Window, frf_h1};
@@ -247,4 +249,53 @@ fn apparent_mass_and_transmissibilities_on_the_platform_equal_the_analytic_model
         "contact-point vs centre vertical displacement: max difference {max_diff:.2e} m (peak {peak:.2e} m)"
     );
     assert!(max_diff < 1e-3 * peak, "{max_diff}");
+}
+
+#[test]
+fn twin_plant_runs_two_feet_and_records_the_moving_segments() {
+    use deltatwin::scenario::Scenario;
+    use deltatwin::scenario::run::Plant;
+    use deltatwin::signal::DriveTrajectory;
+    use deltatwin::sim::plant::TwinPlant;
+    let m = machine();
+    let sc = Scenario::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/pseudo_random_two_feet.toml"
+    ))
+    .unwrap();
+    let mut plant = TwinPlant::new(&m, &sc).unwrap();
+    let feet = &plant.settings()["feet"];
+    assert_eq!(feet["static_mass_per_foot_kg"], 31.0);
+    // 0.25 s periods of a 2 m/s² 8 Hz vertical sine, 0.25 s fade-in, two periods.
+    let fs = sc.scenario.sensors.rate_hz;
+    let n = (0.25 * fs) as usize;
+    let z: Vec<f64> = (0..n)
+        .map(|k| 2.0 * (std::f64::consts::TAU * 8.0 * k as f64 / fs).sin())
+        .collect();
+    let drive = DriveTrajectory::with_lead_in(&[vec![0.0; n], vec![0.0; n], z], fs, n, 2).unwrap();
+    let ch = plant
+        .simulate("test", &drive, &mut |_| std::ops::ControlFlow::Continue(()))
+        .unwrap();
+    let names: Vec<&str> = ch
+        .body_poses
+        .iter()
+        .filter(|(n, _)| n.starts_with("payload/"))
+        .map(|(n, _)| n.as_str())
+        .collect();
+    assert_eq!(names.len(), 12, "{names:?}");
+    for foot in ["left_foot", "right_foot"] {
+        for seg in ["S1", "S2", "S3", "S4", "M1", "M2"] {
+            assert!(names.contains(&format!("payload/{foot}/{seg}").as_str()));
+        }
+    }
+    // The heel segment moves with the platform (a 2 m/s² 8 Hz sine is ±0.8 mm).
+    let (_, s4) = ch
+        .body_poses
+        .iter()
+        .find(|(n, _)| n == "payload/left_foot/S4")
+        .unwrap();
+    let zs: Vec<f64> = s4.iter().map(|p| p.translation.vector.z).collect();
+    let range =
+        zs.iter().cloned().fold(f64::MIN, f64::max) - zs.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(range > 1e-4, "S4 vertical range {range} m");
 }

@@ -151,6 +151,7 @@ impl<'m> TwinPlant<'m> {
                 "layout": f.layout(),
                 "contacts_platform_frame_m": {"left_foot": contacts[0], "right_foot": contacts[1], "order": ["heel e", "forefoot f", "toe g"]},
                 "coupling": "explicit co-simulation, forces of t_n applied over [t_n, t_n+1]",
+                "design_forces": "the design-force study (2.2) runs without the feet",
             })
         });
         let description = serde_json::json!({
