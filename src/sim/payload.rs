@@ -34,8 +34,10 @@
 //! alike to ~1e-7 relative; the mean keeps the rigid-ground model exact for pure translation.
 //! Velocity and acceleration of `y_in` at `t_n` are second-order backward differences of its
 //! history (`(3x_n − 4x_{n−1} + x_{n−2})/(2h)`, `(2x_n − 5x_{n−1} + 4x_{n−2} − x_{n−3})/h²`):
-//! a plain backward difference lags by h/2 (≈1 % phase error in the ground damping force at
-//! 100 Hz and h = 61 µs), these are O(h²).
+//! a plain backward difference (which is also rapier's velocity under symplectic Euler) lags by
+//! h/2, and that inconsistency between `y_in` and `ẏ_in` is not small: measured by
+//! `tests/sim_feet.rs` at h = 1/16384 s, it puts T4 off by 4.3 % and T3 by 2.1 % at 100 Hz
+//! (AM 0.12 % at 30 Hz); with these O(h²) differences the errors are 0.11 % and 0.004 %.
 //!
 //! # Coupling scheme and its stability
 //! Explicit (staggered) co-simulation. After the twin's step to `t_n` the feet step to `t_n`
