@@ -29,6 +29,7 @@
 
 pub mod bushing;
 pub mod design_forces;
+pub mod payload;
 pub mod plant;
 pub mod run;
 pub mod sensors;
@@ -36,6 +37,7 @@ pub mod trajectory;
 pub mod twin;
 
 pub use design_forces::{DesignForceOptions, DesignForceReport, design_force_study};
+pub use payload::{FeetLayout, FeetPayload, PayloadError, PointForce};
 pub use run::{Run, run_signal};
 pub use trajectory::{Multisine, SliderTrajectory};
 pub use twin::{
