@@ -5,6 +5,7 @@
 //! target directory and renamed into place, so an interrupted run never leaves a half-written
 //! report. May use serde/serde_json and plotters; knows nothing of rapier or rerun.
 
+pub mod figures;
 pub mod plot;
 pub mod thesis;
 

@@ -1,5 +1,10 @@
-//! Small reusable PNG line plots (plotters, bitmap backend): a figure is a grid of panels, each
-//! with a title, axis labels, linear or log axes, several named series and a legend.
+//! Small reusable PNG plots (plotters, bitmap backend): a figure is a grid of panels, each with a
+//! title, axis labels, linear or log axes, several named series and a legend; a [`Sheet`] also
+//! takes grouped bar charts ([`BarPanel`], e.g. twin vs thesis per category).
+//!
+//! Figures are drawn into an in-memory RGB buffer and encoded to PNG bytes ([`render_png_bytes`],
+//! [`render_sheet_png`]), so that files are written atomically through
+//! [`crate::report::write_atomic`] and the same figure always gives the same bytes.
 //!
 //! Text is drawn with the DejaVu Sans font shipped in `assets/fonts/` (Bitstream Vera licence,
 //! beside it) and compiled into the binary, so no system font is needed at run time.
@@ -124,42 +129,204 @@ fn padded_range(lo: f64, hi: f64) -> (f64, f64) {
     }
 }
 
-/// Draw `figure` to a PNG file.
+/// A grouped bar chart: one cluster of bars per category, one bar per group in each cluster
+/// (e.g. categories = frequencies, groups = "twin" and "thesis"). A NaN value leaves its bar out.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BarPanel {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub categories: Vec<String>,
+    pub groups: Vec<BarGroup>,
+    /// `None` = fit the data (and zero).
+    pub y_range: Option<(f64, f64)>,
+}
+
+/// One named set of bars, one value per category.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BarGroup {
+    pub name: String,
+    pub values: Vec<f64>,
+    pub color: Option<(u8, u8, u8)>,
+}
+
+/// One cell of a [`Sheet`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    Lines(Panel),
+    Bars(BarPanel),
+}
+
+/// A grid of line and bar panels, filled row by row (a [`Figure`] that may hold bar charts).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sheet {
+    pub title: String,
+    pub rows: usize,
+    pub cols: usize,
+    pub cells: Vec<Cell>,
+    pub width_px: u32,
+    pub height_px: u32,
+}
+
+impl From<Figure> for Sheet {
+    fn from(f: Figure) -> Self {
+        Sheet {
+            title: f.title,
+            rows: f.rows,
+            cols: f.cols,
+            cells: f.panels.into_iter().map(Cell::Lines).collect(),
+            width_px: f.width_px,
+            height_px: f.height_px,
+        }
+    }
+}
+
+/// Draw `figure` to a PNG file, atomically (see [`crate::report::write_atomic`]).
 pub fn render_png(figure: &Figure, path: &Path) -> Result<(), PlotError> {
+    let bytes = render_png_bytes(figure)?;
+    crate::report::write_atomic(path, &bytes).map_err(|e| PlotError::Draw {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// Draw `figure` and encode it as PNG bytes.
+pub fn render_png_bytes(figure: &Figure) -> Result<Vec<u8>, PlotError> {
+    render_sheet_png(&Sheet::from(figure.clone()))
+}
+
+/// Draw `sheet` and encode it as PNG bytes (8-bit RGB).
+pub fn render_sheet_png(sheet: &Sheet) -> Result<Vec<u8>, PlotError> {
+    use image::ImageEncoder;
     ensure_font()?;
-    if figure.rows * figure.cols < figure.panels.len() || figure.rows == 0 || figure.cols == 0 {
+    if sheet.rows * sheet.cols < sheet.cells.len() || sheet.rows == 0 || sheet.cols == 0 {
         return Err(PlotError::Layout {
             message: format!(
                 "{} panels do not fit a {} x {} grid",
-                figure.panels.len(),
-                figure.rows,
-                figure.cols
+                sheet.cells.len(),
+                sheet.rows,
+                sheet.cols
             ),
         });
     }
+    if sheet.width_px == 0 || sheet.height_px == 0 {
+        return Err(PlotError::Layout {
+            message: format!("empty image {} x {} px", sheet.width_px, sheet.height_px),
+        });
+    }
     let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
-        path: path.display().to_string(),
+        path: format!("figure `{}`", sheet.title),
         message: e.to_string(),
     };
-    let root = BitMapBackend::new(path, (figure.width_px, figure.height_px)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| draw_err(&e))?;
-    let root = root
-        .titled(&figure.title, ("sans-serif", 22))
-        .map_err(|e| draw_err(&e))?;
-    let areas = root.split_evenly((figure.rows, figure.cols));
-    for (panel, area) in figure.panels.iter().zip(areas.iter()) {
-        draw_panel(panel, area).map_err(|e| draw_err(&e))?;
+    let (w, h) = (sheet.width_px, sheet.height_px);
+    let mut rgb = vec![255u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw_err(&e))?;
+        let root = root
+            .titled(&sheet.title, ("sans-serif", 22))
+            .map_err(|e| draw_err(&e))?;
+        let areas = root.split_evenly((sheet.rows, sheet.cols));
+        for (cell, area) in sheet.cells.iter().zip(areas.iter()) {
+            match cell {
+                Cell::Lines(p) => draw_panel(p, area),
+                Cell::Bars(b) => draw_bars(b, area),
+            }
+            .map_err(|e| draw_err(&e))?;
+        }
+        root.present().map_err(|e| draw_err(&e))?;
     }
-    root.present().map_err(|e| draw_err(&e))?;
-    Ok(())
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(&rgb, w, h, image::ColorType::Rgb8)
+        .map_err(|e| draw_err(&e))?;
+    Ok(png)
 }
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+type DrawResult =
+    Result<(), DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>>;
 
-fn draw_panel(
-    panel: &Panel,
-    area: &Area<'_>,
-) -> Result<(), DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>> {
+fn draw_bars(panel: &BarPanel, area: &Area<'_>) -> DrawResult {
+    let n = panel.categories.len().max(1);
+    let (y0, y1) = match panel.y_range {
+        Some(r) => r,
+        None => {
+            // Bars grow from zero, so zero is always in range.
+            let (lo, hi) = panel
+                .groups
+                .iter()
+                .flat_map(|g| g.values.iter().copied())
+                .filter(|v| v.is_finite())
+                .fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+            padded_range(lo, hi)
+        }
+    };
+    let (x0, x1) = (-0.5, n as f64 - 0.5);
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, ("sans-serif", 16))
+        .margin(8)
+        .x_label_area_size(36)
+        .y_label_area_size(52)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    let cats = &panel.categories;
+    // Category names at the integer positions; plotters' "nice" tick steps land on them when
+    // asked for as many labels as there are categories.
+    let cat_label = |v: &f64| {
+        let i = v.round();
+        if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < cats.len() {
+            cats[i as usize].clone()
+        } else {
+            String::new()
+        }
+    };
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(n)
+        .x_desc(panel.x_label.as_str())
+        .y_desc(panel.y_label.as_str())
+        .x_label_formatter(&cat_label)
+        .y_label_formatter(&|v| tick_label(*v, AxisScale::Linear))
+        .label_style(("sans-serif", 12))
+        .axis_desc_style(("sans-serif", 13))
+        .draw()?;
+    let groups = panel.groups.len().max(1);
+    let width = 0.8 / groups as f64;
+    for (gi, g) in panel.groups.iter().enumerate() {
+        let (r, gr, b) = g.color.unwrap_or(PALETTE[gi % PALETTE.len()]);
+        let color = RGBColor(r, gr, b);
+        let bars = g
+            .values
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.is_finite())
+            .map(|(i, &v)| {
+                let left = i as f64 - 0.4 + gi as f64 * width;
+                Rectangle::new(
+                    [(left, v.max(0.0)), (left + 0.92 * width, v.min(0.0))],
+                    color.filled(),
+                )
+            });
+        chart
+            .draw_series(bars)?
+            .label(g.name.as_str())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], color.filled()));
+    }
+    chart.draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.stroke_width(1)))?;
+    if panel.groups.iter().any(|g| !g.name.is_empty()) {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 12))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+    }
+    Ok(())
+}
+
+fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
     let data: Vec<Vec<(f64, f64)>> = panel
         .series
         .iter()
@@ -279,6 +446,12 @@ mod tests {
         render_png(&fig, &path).unwrap();
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
+        let img = image::load_from_memory(&bytes).unwrap();
+        assert_eq!((img.width(), img.height()), (400, 200));
+        // Deterministic: the same figure gives the same bytes.
+        assert_eq!(render_png_bytes(&fig).unwrap(), bytes);
+        // Atomic writing leaves nothing but the figure in the directory.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
         let bad = Figure {
             rows: 1,
             cols: 1,
@@ -286,6 +459,52 @@ mod tests {
         };
         assert!(matches!(
             render_png(&bad, &path),
+            Err(PlotError::Layout { .. })
+        ));
+    }
+
+    #[test]
+    fn bar_charts_draw_their_bars() {
+        let sheet = Sheet {
+            title: "bars".into(),
+            rows: 1,
+            cols: 1,
+            cells: vec![Cell::Bars(BarPanel {
+                title: "t".into(),
+                categories: vec!["a".into(), "b".into(), "c".into()],
+                groups: vec![
+                    BarGroup {
+                        name: "twin".into(),
+                        values: vec![1.0, -0.5, f64::NAN],
+                        color: Some((220, 50, 32)),
+                    },
+                    BarGroup {
+                        name: "thesis".into(),
+                        values: vec![0.5, 0.2, 0.3],
+                        color: None,
+                    },
+                ],
+                ..Default::default()
+            })],
+            width_px: 300,
+            height_px: 200,
+        };
+        let img = image::load_from_memory(&render_sheet_png(&sheet).unwrap())
+            .unwrap()
+            .to_rgb8();
+        // The red "twin" bars are drawn: a fair number of pure red-ish pixels.
+        let red = img
+            .pixels()
+            .filter(|p| p.0 == [220, 50, 32])
+            .count();
+        assert!(red > 500, "{red} red pixels");
+        let empty = Sheet {
+            cells: vec![],
+            width_px: 0,
+            ..sheet
+        };
+        assert!(matches!(
+            render_sheet_png(&empty),
             Err(PlotError::Layout { .. })
         ));
     }

@@ -251,6 +251,11 @@ impl Ctx<'_> {
         stage: &str,
         drive: &DriveTrajectory,
     ) -> Result<Channels, RunError> {
+        // Once the user has stopped the run, no further stage may start: hand back an empty
+        // record (each stage then ends as interrupted) instead of asking the plant again.
+        if self.interrupted {
+            return Ok(Channels::default());
+        }
         self.warnings.extend(plant.check_limits(drive)?);
         let progress = &mut *self.progress;
         let mut stopped = false;
@@ -328,11 +333,57 @@ fn multisine_period(spec: &MultisineSpec, fs: f64, seed: u64) -> Result<[Vec<f64
     Ok(out)
 }
 
+/// What the compensation update may correct: `measured` with its error against `target` kept
+/// only inside `band_hz` and on the axes in `correct`; elsewhere the target itself (zero error).
+///
+/// Why: outside the identified band the regularised inverse is the identity, so an error left
+/// there (the harmonics the machine makes above the band) would be added to the drive at every
+/// iteration and grow the error instead of lowering it; and in per-axis mode an undriven axis
+/// must keep a zero drive (the thesis's single-axis crosstalk tests), not be driven to cancel
+/// the crosstalk (that is what MIMO compensation is for).
+fn correctable(
+    target: &[Vec<f64>; 3],
+    measured: &[Vec<f64>; 3],
+    fs: f64,
+    band_hz: [f64; 2],
+    correct: [bool; 3],
+) -> [Vec<f64>; 3] {
+    use rustfft::{FftPlanner, num_complex::Complex64};
+    let n = target[0].len();
+    let mut planner = FftPlanner::new();
+    let (fwd, inv) = (planner.plan_fft_forward(n), planner.plan_fft_inverse(n));
+    std::array::from_fn(|i| {
+        if !correct[i] {
+            return target[i].clone();
+        }
+        let mut e: Vec<Complex64> = target[i]
+            .iter()
+            .zip(&measured[i])
+            .map(|(t, m)| Complex64::new(m - t, 0.0))
+            .collect();
+        fwd.process(&mut e);
+        for (k, c) in e.iter_mut().enumerate() {
+            // Bin k and its mirror n − k share the frequency min(k, n − k) · fs / n.
+            let f = k.min(n - k) as f64 * fs / n as f64;
+            if k == 0 || f < band_hz[0] - 1e-9 || f > band_hz[1] + 1e-9 {
+                *c = Complex64::new(0.0, 0.0);
+            }
+        }
+        inv.process(&mut e);
+        target[i]
+            .iter()
+            .zip(&e)
+            .map(|(t, c)| t + c.re / n as f64)
+            .collect()
+    })
+}
+
 fn compensation(
     ctx: &mut Ctx,
     plant: &mut dyn Plant,
     target: &[Vec<f64>; 3],
     band_hz: [f64; 2],
+    driven: &[SAxis],
     seed: u64,
     opts: &RunOptions,
 ) -> Result<([Vec<f64>; 3], Vec<IterationError>), RunError> {
@@ -372,6 +423,9 @@ fn compensation(
     let resp = slice3(&ch.platform_accel_mps2, drive.lead_in_len, drive.len());
     let frf = compensate::identify(&cmd, &resp, fs, &Averaging::new(n, Window::Hann), [lo, hi])?;
     let mut d = compensate::prefilter(target, fs, &frf, mode, c.regularisation)?;
+    let correct: [bool; 3] = std::array::from_fn(|i| {
+        mode == compensate::Mode::Mimo || driven.iter().any(|a| a.index() == i)
+    });
     let mut history = Vec::new();
     for it in 0..=c.iterations {
         let traj = DriveTrajectory::from_periodic(&d, fs, 1, 2)?;
@@ -388,6 +442,7 @@ fn compensation(
             rms_error_mps2: compensate::rms_error(target, &m),
         });
         if it < c.iterations {
+            let m = correctable(target, &m, fs, band_hz, correct);
             d = compensate::update(&d, target, &m, fs, &frf, mode, c.regularisation)?;
         }
     }
@@ -409,7 +464,15 @@ fn run_multisine(
     let fs = ctx.fs;
     let target = multisine_period(spec, fs, s.scenario.seed)?;
     let (drive_period, history) =
-        compensation(ctx, plant, &target, spec.band_hz, s.scenario.seed, opts)?;
+        compensation(
+            ctx,
+            plant,
+            &target,
+            spec.band_hz,
+            &spec.axes,
+            s.scenario.seed,
+            opts,
+        )?;
     let n = target[0].len();
     let period_s = n as f64 / fs;
     let repeats = periods_in(scaled(spec.duration_s, opts), period_s);
@@ -428,6 +491,18 @@ fn run_multisine(
         std::array::from_fn(|i| target[i].iter().cycle().take(steady_len).copied().collect());
     if let Some(rec) = rec {
         log_channels(rec, &ch, &traj, fs)?;
+    }
+    if steady_len < seg && ctx.interrupted {
+        // Stopped before one analysis segment was measured: an incomplete report with what
+        // there is (the compensation history), not a failure.
+        return Ok((
+            Results::Multisine {
+                axes: Vec::new(),
+                crosstalk: None,
+                compensation: history,
+            },
+            Vec::new(),
+        ));
     }
     if steady_len < seg {
         return Err(RunError::Plant(format!(
@@ -633,6 +708,19 @@ fn run_white_noise(
     let seg = (seg_s * fs).round() as usize;
     let done = ch.samples.min(traj.len());
     let steady = done.saturating_sub(traj.lead_in_len) / seg * seg;
+    if steady < seg && ctx.interrupted {
+        // Stopped before one analysis segment: an incomplete report without FRF.
+        return Ok((
+            Results::WhiteNoise {
+                freq_hz: Vec::new(),
+                h1_modulus: Default::default(),
+                h1_phase_deg: Default::default(),
+                coherence: Default::default(),
+                peak_freq_hz: [f64::NAN; 3],
+            },
+            Vec::new(),
+        ));
+    }
     if steady < seg {
         return Err(RunError::Plant(
             "less than one analysis segment was simulated".into(),
@@ -989,6 +1077,9 @@ pub fn run(
             expected: "a number in (0, 1]".into(),
         }));
     }
+    // A LoadedScenario's fields are public and may have been changed since it was loaded:
+    // validate again so that nothing (not even the recording) starts on bad input.
+    scenario.scenario.validate(&scenario.path)?;
     let s = &scenario.scenario;
     let started = std::time::Instant::now();
     let out_dir = opts
@@ -1066,6 +1157,19 @@ pub fn run(
         let name = format!("{}.csv", t.name);
         report::write_atomic(&out_dir.join(&name), t.to_csv().as_bytes())?;
         outputs.push(name);
+    }
+    if s.output.plots {
+        let settings = report::figures::FigureSettings {
+            band_hz: match &s.excitation {
+                Excitation::Multisine(m) => Some(s.analysis.band_hz.unwrap_or(m.band_hz)),
+                Excitation::WhiteNoise(w) => Some(s.analysis.band_hz.unwrap_or(w.band_hz)),
+                _ => s.analysis.band_hz,
+            },
+            tolerance_db: s.analysis.tolerance_db,
+        };
+        outputs.extend(report::figures::write_figures(
+            &report, &settings, &out_dir,
+        )?);
     }
     if let Some(r) = rec {
         r.log_markdown("report/comparison", &md)?;
