@@ -370,9 +370,17 @@ fn compensated_three_axis_multisine_writes_every_output_and_lowers_the_error() {
         );
         // Compensated: inside the ±3 dB band over the whole band; uncompensated the 47/60 Hz
         // resonances leave it.
-        assert_eq!(axes[i].bins_out_of_tolerance, 0, "{:?}", axes[i].out_of_tolerance_hz);
+        assert_eq!(
+            axes[i].bins_out_of_tolerance, 0,
+            "{:?}",
+            axes[i].out_of_tolerance_hz
+        );
         assert!(raw[i].bins_out_of_tolerance > 5);
-        assert!((axes[i].rms_mps2 - 1.0).abs() < 0.05, "{}", axes[i].rms_mps2);
+        assert!(
+            (axes[i].rms_mps2 - 1.0).abs() < 0.05,
+            "{}",
+            axes[i].rms_mps2
+        );
     }
     for c in compensation {
         eprintln!("iteration {}: {:?} m/s²", c.iteration, c.rms_error_mps2);
@@ -384,7 +392,10 @@ fn compensated_three_axis_multisine_writes_every_output_and_lowers_the_error() {
             .any(|c| c.quantity.starts_with("Table 9 MQE"))
     );
     let md = std::fs::read_to_string(dir.path().join("comparison.md")).unwrap();
-    assert!(md.contains("Complete run.") && md.contains("Table 11 RMS"), "{md}");
+    assert!(
+        md.contains("Complete run.") && md.contains("Table 11 RMS"),
+        "{md}"
+    );
 }
 
 #[test]
@@ -468,7 +479,11 @@ band_hz = [1.0, 100.0]
                 "axis {i} at {f} Hz: |H1| {} vs {want}",
                 h1_modulus[i][k]
             );
-            assert!(coherence[i][k] > 0.9, "axis {i} at {f} Hz: {}", coherence[i][k]);
+            assert!(
+                coherence[i][k] > 0.9,
+                "axis {i} at {f} Hz: {}",
+                coherence[i][k]
+            );
         }
     }
     eprintln!("H1 peak frequencies: {peak_freq_hz:?} Hz");
@@ -704,8 +719,10 @@ fn bad_input_is_refused_before_anything_is_simulated() {
     let good = scenario("bad", &MULTISINE_3.replace("MODE", "per_axis"));
     let refuse = |ls: &LoadedScenario, what: &str| {
         let mut plant = LinearPlant::default();
-        let e = go(ls, &mut plant, dir.path(), &mut |_| ControlFlow::Continue(()))
-            .expect_err(what);
+        let e = go(ls, &mut plant, dir.path(), &mut |_| {
+            ControlFlow::Continue(())
+        })
+        .expect_err(what);
         assert!(e.is_input(), "{what}: {e}");
         assert_eq!(plant.calls, 0, "{what}: simulated {:?}", plant.stages);
         e.to_string()
@@ -713,8 +730,16 @@ fn bad_input_is_refused_before_anything_is_simulated() {
     // In the file: refused by the parser already.
     let text = HEAD.replace("NAME", "bad") + &MULTISINE_3.replace("MODE", "per_axis");
     for (from, to, key) in [
-        ("band_hz = [1.0, 100.0]\nduration", "band_hz = [1.0, 600.0]\nduration", "excitation.band_hz"),
-        ("duration_s = 6.0", "duration_s = -6.0", "excitation.duration_s"),
+        (
+            "band_hz = [1.0, 100.0]\nduration",
+            "band_hz = [1.0, 600.0]\nduration",
+            "excitation.band_hz",
+        ),
+        (
+            "duration_s = 6.0",
+            "duration_s = -6.0",
+            "excitation.duration_s",
+        ),
     ] {
         let e = Scenario::parse(&text.replacen(from, to, 1), Path::new("bad.toml")).unwrap_err();
         assert!(e.to_string().contains(key), "{e}");
@@ -733,7 +758,10 @@ fn bad_input_is_refused_before_anything_is_simulated() {
     };
     m.duration_s = -6.0;
     let e = refuse(&ls, "negative duration");
-    assert!(e.contains("excitation.duration_s") && e.contains("-6"), "{e}");
+    assert!(
+        e.contains("excitation.duration_s") && e.contains("-6"),
+        "{e}"
+    );
     let e = {
         let mut plant = LinearPlant::default();
         let opts = RunOptions {
@@ -789,7 +817,11 @@ fn two_runs_give_the_same_report() {
     assert_eq!(read(d1.path()), read(d2.path()));
     assert_eq!(r1.outputs, r2.outputs);
     // CSVs, markdown and figures are byte-identical too.
-    for name in r1.outputs.iter().filter(|n| !n.ends_with(".rrd") && *n != "report.json") {
+    for name in r1
+        .outputs
+        .iter()
+        .filter(|n| !n.ends_with(".rrd") && *n != "report.json")
+    {
         assert_eq!(
             std::fs::read(d1.path().join(name)).unwrap(),
             std::fs::read(d2.path().join(name)).unwrap(),
@@ -819,7 +851,11 @@ fn the_figures_follow_the_report() {
     let reference = x.series.iter().find(|s| s.name == "reference").unwrap();
     assert!(band_up.points.iter().all(|p| p.0 >= 1.0 && p.0 <= 50.0));
     let f10 = |s: &deltatwin::report::plot::Series| {
-        s.points.iter().find(|p| (p.0 - 10.0).abs() < 1e-9).unwrap().1
+        s.points
+            .iter()
+            .find(|p| (p.0 - 10.0).abs() < 1e-9)
+            .unwrap()
+            .1
     };
     assert!((f10(band_up) / f10(reference) - 10f64.powf(0.15)).abs() < 1e-12);
     // An undriven axis gets no band (its reference is zero).

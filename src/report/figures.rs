@@ -64,11 +64,21 @@ fn upper(axis: &str) -> String {
     axis.to_uppercase()
 }
 
-/// Upper end of a frequency axis: 1.5 × the band's top (so the roll-off above it shows), else
-/// the last computed bin.
-fn freq_max(settings: &FigureSettings, freq_hz: &[f64]) -> Option<f64> {
-    let last = freq_hz.last().copied()?;
-    Some(settings.band_hz.map_or(last, |b| (1.5 * b[1]).min(last)))
+/// Upper end of a frequency axis: `factor` × the band's top, else the last computed bin.
+fn freq_max(settings: &FigureSettings, freq_hz: &[f64], factor: f64) -> f64 {
+    let last = freq_hz.last().copied().unwrap_or(1.0);
+    settings.band_hz.map_or(last, |b| (factor * b[1]).min(last))
+}
+
+/// `(f, v)` pairs up to `f_max_hz`: points beyond the drawn range are dropped so that they do
+/// not set the automatic value range (an FRF above its excited band is noise).
+fn up_to(freq_hz: &[f64], v: &[f64], f_max_hz: f64) -> Vec<(f64, f64)> {
+    freq_hz
+        .iter()
+        .copied()
+        .zip(v.iter().copied())
+        .filter(|(f, _)| *f <= f_max_hz)
+        .collect()
 }
 
 /// The figures of a report, by file name, without writing them.
@@ -169,10 +179,10 @@ pub fn figures(report: &RunReport, settings: &FigureSettings) -> Vec<(String, Sh
         } => {
             let driven: Vec<usize> = (0..3).filter(|&i| !h1_modulus[i].is_empty()).collect();
             if !driven.is_empty() {
-                let x_range = freq_max(settings, freq_hz).map(|hi| (0.0, hi));
-                let pts = |v: &[f64]| -> Vec<(f64, f64)> {
-                    freq_hz.iter().copied().zip(v.iter().copied()).collect()
-                };
+                // Fig. 46 shows the excited band only: above it H1 is noise.
+                let f_max = freq_max(settings, freq_hz, 1.0);
+                let x_range = Some((0.0, f_max));
+                let pts = |v: &[f64]| up_to(freq_hz, v, f_max);
                 let mut cells = Vec::new();
                 // Rows: modulus, phase, coherence; columns: driven axes.
                 for (row, (what, unit)) in [
@@ -231,7 +241,10 @@ pub fn figures(report: &RunReport, settings: &FigureSettings) -> Vec<(String, Sh
             }
             for a in axes {
                 let mine: Vec<&SteppedStepResult> = steps.iter().filter(|s| s.axis == a).collect();
-                out.push((format!("harmonics_{a}.png"), harmonics_sheet(report, a, &mine)));
+                out.push((
+                    format!("harmonics_{a}.png"),
+                    harmonics_sheet(report, a, &mine),
+                ));
             }
         }
         Results::DesignForces { .. } => {}
@@ -248,11 +261,13 @@ fn spectrum_sheet(report: &RunReport, settings: &FigureSettings) -> Sheet {
         .iter()
         .map(|a| {
             let f = &a.spectrum_freq_hz;
+            // Up to 1.5 × the band's top, so that the roll-off above it shows.
+            let f_max = freq_max(settings, f, 1.5);
             let in_band = |fr: f64| settings.band_hz.is_none_or(|b| fr >= b[0] && fr <= b[1]);
             let line = |v: &[f64], k: f64, only_band: bool| -> Vec<(f64, f64)> {
                 f.iter()
                     .zip(v)
-                    .filter(|(fr, _)| !only_band || in_band(**fr))
+                    .filter(|(fr, _)| **fr <= f_max && (!only_band || in_band(**fr)))
                     .map(|(fr, v)| (*fr, v * k))
                     .collect()
             };
@@ -266,6 +281,13 @@ fn spectrum_sheet(report: &RunReport, settings: &FigureSettings) -> Sheet {
                 s.push(series(&tol, line(&a.reference_mps2, up, true), BAND));
                 s.push(series("", line(&a.reference_mps2, 1.0 / up, true), BAND));
             }
+            // A linear modulus axis from zero, as the lab's plots: the ±3 dB band is then a
+            // visible corridor and the content above the band sits near zero.
+            let top = s
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.1))
+                .filter(|v| v.is_finite())
+                .fold(0.0f64, f64::max);
             Cell::Lines(Panel {
                 title: format!(
                     "{}: RMS {:.3} m/s² (target {:.3}), {} bins out of ±{} dB",
@@ -277,8 +299,8 @@ fn spectrum_sheet(report: &RunReport, settings: &FigureSettings) -> Sheet {
                 ),
                 x_label: "frequency [Hz]".into(),
                 y_label: "spectrum modulus [m/s²]".into(),
-                y_scale: AxisScale::Log,
-                x_range: freq_max(settings, f).map(|hi| (0.0, hi)),
+                x_range: Some((0.0, f_max)),
+                y_range: Some((0.0, if top > 0.0 { 1.3 * top } else { 1.0 })),
                 series: s,
                 ..Default::default()
             })
@@ -381,7 +403,11 @@ fn edges_sheet(report: &RunReport, steps: &[SineStepResult]) -> Option<Sheet> {
 fn harmonics_sheet(report: &RunReport, axis: &str, steps: &[&SteppedStepResult]) -> Sheet {
     let orders = steps
         .iter()
-        .map(|s| s.centre.len().max(s.actuators.iter().map(Vec::len).max().unwrap_or(0)))
+        .map(|s| {
+            s.centre
+                .len()
+                .max(s.actuators.iter().map(Vec::len).max().unwrap_or(0))
+        })
         .max()
         .unwrap_or(0);
     let panel = |name: String, pick: &dyn Fn(&SteppedStepResult) -> &Vec<f64>| {

@@ -259,7 +259,9 @@ fn draw_bars(panel: &BarPanel, area: &Area<'_>) -> DrawResult {
                 .flat_map(|g| g.values.iter().copied())
                 .filter(|v| v.is_finite())
                 .fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
-            padded_range(lo, hi)
+            let (lo, hi) = padded_range(lo, hi);
+            // Headroom for the legend in the upper right corner.
+            (lo, hi + 0.25 * (hi - lo))
         }
     };
     let (x0, x1) = (-0.5, n as f64 - 0.5);
@@ -308,12 +310,17 @@ fn draw_bars(panel: &BarPanel, area: &Area<'_>) -> DrawResult {
                     color.filled(),
                 )
             });
-        chart
-            .draw_series(bars)?
-            .label(g.name.as_str())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], color.filled()));
+        let drawn = chart.draw_series(bars)?;
+        if !g.name.is_empty() {
+            drawn.label(g.name.as_str()).legend(move |(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 12, y + 5)], color.filled())
+            });
+        }
     }
-    chart.draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.stroke_width(1)))?;
+    chart.draw_series(LineSeries::new(
+        [(x0, 0.0), (x1, 0.0)],
+        BLACK.stroke_width(1),
+    ))?;
     if panel.groups.iter().any(|g| !g.name.is_empty()) {
         chart
             .configure_series_labels()
@@ -377,12 +384,14 @@ fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
     for (i, (s, pts)) in panel.series.iter().zip(&data).enumerate() {
         let (r, g, b) = s.color.unwrap_or(PALETTE[i % PALETTE.len()]);
         let color = RGBColor(r, g, b);
-        chart
-            .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))?
-            .label(s.name.as_str())
-            .legend(move |(x, y)| {
+        let drawn =
+            chart.draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))?;
+        // An unnamed series (e.g. the second edge of a band) gets no legend entry.
+        if !s.name.is_empty() {
+            drawn.label(s.name.as_str()).legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
             });
+        }
     }
     if panel.series.iter().any(|s| !s.name.is_empty()) {
         chart
@@ -493,10 +502,7 @@ mod tests {
             .unwrap()
             .to_rgb8();
         // The red "twin" bars are drawn: a fair number of pure red-ish pixels.
-        let red = img
-            .pixels()
-            .filter(|p| p.0 == [220, 50, 32])
-            .count();
+        let red = img.pixels().filter(|p| p.0 == [220, 50, 32]).count();
         assert!(red > 500, "{red} red pixels");
         let empty = Sheet {
             cells: vec![],

@@ -463,16 +463,15 @@ fn run_multisine(
     let s = &ctx.scenario.scenario;
     let fs = ctx.fs;
     let target = multisine_period(spec, fs, s.scenario.seed)?;
-    let (drive_period, history) =
-        compensation(
-            ctx,
-            plant,
-            &target,
-            spec.band_hz,
-            &spec.axes,
-            s.scenario.seed,
-            opts,
-        )?;
+    let (drive_period, history) = compensation(
+        ctx,
+        plant,
+        &target,
+        spec.band_hz,
+        &spec.axes,
+        s.scenario.seed,
+        opts,
+    )?;
     let n = target[0].len();
     let period_s = n as f64 / fs;
     let repeats = periods_in(scaled(spec.duration_s, opts), period_s);
@@ -1287,10 +1286,10 @@ pub fn tables(r: &RunReport) -> Vec<Table> {
                     "z_coherence",
                 ],
             );
-            for k in 0..freq_hz.len() {
+            for (k, fr) in freq_hz.iter().enumerate() {
                 let g = |v: &Vec<f64>| v.get(k).map_or(String::new(), |x| f(*x));
                 let _ = t.push(vec![
-                    f(freq_hz[k]),
+                    f(*fr),
                     g(&h1_modulus[0]),
                     g(&h1_phase_deg[0]),
                     g(&coherence[0]),
