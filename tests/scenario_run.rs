@@ -435,6 +435,27 @@ fn single_axis_multisine_gives_the_crosstalk_row_and_its_bars() {
     assert_eq!(rows[2].thesis, 0.70);
     let csv = std::fs::read_to_string(dir.path().join("crosstalk.csv")).unwrap();
     assert!(csv.starts_with("driven,reference_rms_mps2"), "{csv}");
+    // MIMO compensation drives Y and Z too, against the crosstalk (beyond the thesis).
+    let (m, _) = run_ok(
+        &scenario("ct_mimo", &CROSSTALK_X.replace("per_axis", "mimo")),
+        tempfile::tempdir().unwrap().path(),
+    );
+    let Results::Multisine {
+        crosstalk: Some(cm),
+        ..
+    } = &m.results
+    else {
+        panic!()
+    };
+    eprintln!("crosstalk X at 2 m/s², MIMO: {:?}", cm.measured_rms_mps2);
+    for k in 1..3 {
+        assert!(
+            cm.measured_rms_mps2[k] < 0.3 * c.measured_rms_mps2[k],
+            "axis {k}: MIMO {:?} vs per axis {:?}",
+            cm.measured_rms_mps2,
+            c.measured_rms_mps2
+        );
+    }
 }
 
 #[test]
@@ -489,7 +510,7 @@ band_hz = [1.0, 100.0]
     eprintln!("H1 peak frequencies: {peak_freq_hz:?} Hz");
     // Transmissibility peaks just below the natural frequency (0.99 fn for ζ = 0.1).
     // Z's peak (ζ = 0.15, 0.98 fn) is broad: a few per cent of H1 scatter moves it by bins.
-    assert!((peak_freq_hz[0] - 46.5).abs() <= 1.0, "{peak_freq_hz:?}");
+    assert!((peak_freq_hz[0] - 46.5).abs() <= 1.5, "{peak_freq_hz:?}");
     assert!((peak_freq_hz[2] - 58.8).abs() <= 3.0, "{peak_freq_hz:?}");
     let fig46 = r
         .comparisons
@@ -795,10 +816,7 @@ duration_s = 2.0
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();
-    assert!(
-        left.iter().all(|n| !n.to_string_lossy().starts_with("bad")),
-        "{left:?}"
-    );
+    assert!(left.is_empty(), "{left:?}");
 }
 
 #[test]

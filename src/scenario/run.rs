@@ -8,7 +8,9 @@
 //!
 //! What each excitation kind runs and reports:
 //! - `multisine` (3.2.1): optional drive compensation (white-noise identification, regularised
-//!   inverse, iterations on one period), then the full record; per axis: RMS (Table 11), mean
+//!   inverse, iterations on one period; the iterations correct the error inside the band only,
+//!   per axis on the driven axes only, MIMO on all three, which cancels the crosstalk), then the
+//!   full record; per axis: RMS (Table 11), mean
 //!   quadratic error of the spectrum modulus in the band (Table 9), RMS above the band (Table 10),
 //!   ±tolerance check (Fig. 47); with one driven axis, the crosstalk row (Tables 12–20).
 //! - `white_noise` (3.1.2, Fig. 46): H1 modulus, phase and coherence per axis, the 3×3 FRF.
@@ -17,6 +19,10 @@
 //! - `stepped_sine` (3.2.2b): per step, 1X–4X at the centre (driven axis) and vertical on the
 //!   three actuators, complex-averaged over 1 s segments, normalised by the centre's 1X.
 //! - `design_sets` (2.2): delegated to [`Plant::design_forces`].
+//!
+//! With `output.plots`, the PNG figures of [`crate::report::figures`] are written too. A stopped
+//! run (progress callback returned `Break`) starts no further stage and still writes its report,
+//! marked incomplete, with the figures of what was measured.
 //!
 //! Spectra use segments of `analysis.segment_s` with a Hann window and the RMS ("power") average
 //! of the segments' linear spectra; for the twin's periodic responses this equals the modulus of
@@ -1118,7 +1124,17 @@ pub fn run(
         Ok(r) => r,
         Err(e) => {
             if let Some(r) = rec {
-                let _ = r.finish_incomplete(&format!("run failed: {e}"));
+                if e.is_input() && ctx.simulated_s == 0.0 {
+                    // Refused before anything was simulated (e.g. beyond the stroke): leave no
+                    // recording behind. Dropping the recorder leaves only its `.partial` file
+                    // (record's documented naming), which is removed.
+                    drop(r);
+                    let _ = std::fs::remove_file(
+                        out_dir.join(format!("{}.rrd.partial", s.scenario.name)),
+                    );
+                } else {
+                    let _ = r.finish_incomplete(&format!("run failed: {e}"));
+                }
             }
             return Err(e);
         }
