@@ -820,6 +820,34 @@ duration_s = 2.0
 }
 
 #[test]
+fn duration_scale_shortens_every_stage() {
+    let ls = scenario("scaled", CROSSTALK_X);
+    let mut plant = LinearPlant::default();
+    let dir = tempfile::tempdir().unwrap();
+    let opts = RunOptions {
+        out_dir: Some(dir.path().to_path_buf()),
+        duration_scale: Some(0.5),
+    };
+    let r = run(&ls, &mut plant, None, &opts, &mut |_| {
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    // Identification 2 s (+ its 2 s fade-in), two compensation runs of 3 periods (not scaled:
+    // one period is the signal), measurement 1 + 2 periods. Unscaled: 8 + 6 + 5 s.
+    assert!(
+        (r.simulated_s - (4.0 + 6.0 + 3.0)).abs() < 1e-9,
+        "{}",
+        r.simulated_s
+    );
+    let (full, _) = run_ok(&ls, tempfile::tempdir().unwrap().path());
+    assert!(
+        (full.simulated_s - 19.0).abs() < 1e-9,
+        "{}",
+        full.simulated_s
+    );
+}
+
+#[test]
 fn two_runs_give_the_same_report() {
     let ls = scenario("det", CROSSTALK_X);
     let (d1, d2) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());

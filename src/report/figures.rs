@@ -13,7 +13,7 @@
 //!   axis, the RMS measured on X/Y/Z beside Tables 12–20;
 //! - white noise: `frf.png`, H1 modulus, phase and coherence per driven axis (Fig. 46);
 //! - sine: `edges.png`, the edge accelerometers' RMS differences (%) per frequency beside
-//!   Tables 21–23;
+//!   Tables 21–23, and the phase between opposite vertical edges (rocking) beside 3.2.2a's;
 //! - stepped sine: `harmonics_<axis>.png`, 1X–4X (normalised by the centre's 1X) against
 //!   frequency at the platform centre and on the three actuators (Figs. 56–61).
 //!
@@ -336,7 +336,7 @@ fn edges_sheet(report: &RunReport, steps: &[SineStepResult]) -> Option<Sheet> {
     if channels.is_empty() {
         return None;
     }
-    let cells: Vec<Cell> = channels
+    let mut cells: Vec<Cell> = channels
         .iter()
         .map(|ch| {
             let twin: Vec<f64> = freqs
@@ -385,6 +385,7 @@ fn edges_sheet(report: &RunReport, steps: &[SineStepResult]) -> Option<Sheet> {
             })
         })
         .collect();
+    cells.extend(rocking_cells(steps, &freqs));
     let cols = cells.len().min(2);
     let rows = cells.len().div_ceil(cols);
     Some(Sheet {
@@ -398,6 +399,70 @@ fn edges_sheet(report: &RunReport, steps: &[SineStepResult]) -> Option<Sheet> {
         width_px: 600 * cols as u32,
         height_px: 380 * rows as u32,
     })
+}
+
+/// Per driven axis: |phase difference| between opposite vertical edge accelerometers per
+/// frequency (3.2.2a: > 150° on average under horizontal drive, the platform rocks; ≤ 15° under
+/// vertical drive), the thesis's figure as a bar beside the twin's.
+fn rocking_cells(steps: &[SineStepResult], freqs: &[f64]) -> Vec<Cell> {
+    let mut axes: Vec<&str> = Vec::new();
+    for s in steps {
+        if !s.vertical_edge_phase.is_empty() && !axes.contains(&s.axis.as_str()) {
+            axes.push(&s.axis);
+        }
+    }
+    axes.iter()
+        .map(|&axis| {
+            let mut pairs: Vec<&str> = Vec::new();
+            for s in steps.iter().filter(|s| s.axis == axis) {
+                for (p, _) in &s.vertical_edge_phase {
+                    if !pairs.contains(&p.as_str()) {
+                        pairs.push(p);
+                    }
+                }
+            }
+            let mut groups: Vec<BarGroup> = pairs
+                .iter()
+                .enumerate()
+                .map(|(k, pair)| BarGroup {
+                    name: format!("twin {pair}"),
+                    values: freqs
+                        .iter()
+                        .map(|f| {
+                            steps
+                                .iter()
+                                .filter(|s| s.axis == axis && s.freq_hz == *f)
+                                .flat_map(|s| &s.vertical_edge_phase)
+                                .find(|(p, _)| p == pair)
+                                .map_or(f64::NAN, |(_, d)| d.difference_deg.abs())
+                        })
+                        .collect(),
+                    color: Some(AXIS_COLORS[k % AXIS_COLORS.len()]),
+                })
+                .collect();
+            let (thesis_deg, what) = if axis == "z" {
+                (thesis::ROCKING_PHASE_VERTICAL_MAX_DEG, "thesis max")
+            } else {
+                (thesis::ROCKING_PHASE_HORIZONTAL_DEG.0, "thesis mean")
+            };
+            groups.push(BarGroup {
+                name: what.into(),
+                values: vec![thesis_deg; freqs.len()],
+                color: Some(THESIS),
+            });
+            Cell::Bars(BarPanel {
+                title: format!(
+                    "{} drive: |phase| between opposite vertical edges",
+                    upper(axis)
+                ),
+                x_label: "frequency".into(),
+                y_label: "|Δφ| [deg]".into(),
+                categories: freqs.iter().map(|f| format!("{f} Hz")).collect(),
+                groups,
+                y_range: Some((0.0, 230.0)),
+            })
+        })
+        .collect()
 }
 
 fn harmonics_sheet(report: &RunReport, axis: &str, steps: &[&SteppedStepResult]) -> Sheet {
