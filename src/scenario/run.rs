@@ -3,7 +3,8 @@
 //! and a Rerun recording.
 //!
 //! May use: [`crate::signal`] (targets, drive compensation, trajectories), [`crate::analysis`]
-//! (spectra, H1, harmonics, metrics), [`crate::record`], [`crate::report`], [`crate::model`].
+//! (spectra, H1, harmonics, metrics), [`crate::record`], [`crate::report`], [`crate::model`],
+//! rustfft (band-limiting the compensation error).
 //! It does not talk to rapier: the twin is reached through the [`Plant`] trait.
 //!
 //! What each excitation kind runs and reports:
