@@ -3,12 +3,15 @@
 //! and a Rerun recording.
 //!
 //! May use: [`crate::signal`] (targets, drive compensation, trajectories), [`crate::analysis`]
-//! (spectra, H1, harmonics, metrics), [`crate::record`], [`crate::report`], [`crate::model`].
+//! (spectra, H1, harmonics, metrics), [`crate::record`], [`crate::report`], [`crate::model`],
+//! rustfft (band-limiting the compensation error).
 //! It does not talk to rapier: the twin is reached through the [`Plant`] trait.
 //!
 //! What each excitation kind runs and reports:
 //! - `multisine` (3.2.1): optional drive compensation (white-noise identification, regularised
-//!   inverse, iterations on one period), then the full record; per axis: RMS (Table 11), mean
+//!   inverse, iterations on one period; the iterations correct the error inside the band only,
+//!   per axis on the driven axes only, MIMO on all three, which cancels the crosstalk), then the
+//!   full record; per axis: RMS (Table 11), mean
 //!   quadratic error of the spectrum modulus in the band (Table 9), RMS above the band (Table 10),
 //!   ±tolerance check (Fig. 47); with one driven axis, the crosstalk row (Tables 12–20).
 //! - `white_noise` (3.1.2, Fig. 46): H1 modulus, phase and coherence per axis, the 3×3 FRF.
@@ -17,6 +20,10 @@
 //! - `stepped_sine` (3.2.2b): per step, 1X–4X at the centre (driven axis) and vertical on the
 //!   three actuators, complex-averaged over 1 s segments, normalised by the centre's 1X.
 //! - `design_sets` (2.2): delegated to [`Plant::design_forces`].
+//!
+//! With `output.plots`, the PNG figures of [`crate::report::figures`] are written too. A stopped
+//! run (progress callback returned `Break`) starts no further stage and still writes its report,
+//! marked incomplete, with the figures of what was measured.
 //!
 //! Spectra use segments of `analysis.segment_s` with a Hann window and the RMS ("power") average
 //! of the segments' linear spectra; for the twin's periodic responses this equals the modulus of
@@ -251,6 +258,11 @@ impl Ctx<'_> {
         stage: &str,
         drive: &DriveTrajectory,
     ) -> Result<Channels, RunError> {
+        // Once the user has stopped the run, no further stage may start: hand back an empty
+        // record (each stage then ends as interrupted) instead of asking the plant again.
+        if self.interrupted {
+            return Ok(Channels::default());
+        }
         self.warnings.extend(plant.check_limits(drive)?);
         let progress = &mut *self.progress;
         let mut stopped = false;
@@ -328,11 +340,57 @@ fn multisine_period(spec: &MultisineSpec, fs: f64, seed: u64) -> Result<[Vec<f64
     Ok(out)
 }
 
+/// What the compensation update may correct: `measured` with its error against `target` kept
+/// only inside `band_hz` and on the axes in `correct`; elsewhere the target itself (zero error).
+///
+/// Why: outside the identified band the regularised inverse is the identity, so an error left
+/// there (the harmonics the machine makes above the band) would be added to the drive at every
+/// iteration and grow the error instead of lowering it; and in per-axis mode an undriven axis
+/// must keep a zero drive (the thesis's single-axis crosstalk tests), not be driven to cancel
+/// the crosstalk (that is what MIMO compensation is for).
+fn correctable(
+    target: &[Vec<f64>; 3],
+    measured: &[Vec<f64>; 3],
+    fs: f64,
+    band_hz: [f64; 2],
+    correct: [bool; 3],
+) -> [Vec<f64>; 3] {
+    use rustfft::{FftPlanner, num_complex::Complex64};
+    let n = target[0].len();
+    let mut planner = FftPlanner::new();
+    let (fwd, inv) = (planner.plan_fft_forward(n), planner.plan_fft_inverse(n));
+    std::array::from_fn(|i| {
+        if !correct[i] {
+            return target[i].clone();
+        }
+        let mut e: Vec<Complex64> = target[i]
+            .iter()
+            .zip(&measured[i])
+            .map(|(t, m)| Complex64::new(m - t, 0.0))
+            .collect();
+        fwd.process(&mut e);
+        for (k, c) in e.iter_mut().enumerate() {
+            // Bin k and its mirror n − k share the frequency min(k, n − k) · fs / n.
+            let f = k.min(n - k) as f64 * fs / n as f64;
+            if k == 0 || f < band_hz[0] - 1e-9 || f > band_hz[1] + 1e-9 {
+                *c = Complex64::new(0.0, 0.0);
+            }
+        }
+        inv.process(&mut e);
+        target[i]
+            .iter()
+            .zip(&e)
+            .map(|(t, c)| t + c.re / n as f64)
+            .collect()
+    })
+}
+
 fn compensation(
     ctx: &mut Ctx,
     plant: &mut dyn Plant,
     target: &[Vec<f64>; 3],
     band_hz: [f64; 2],
+    driven: &[SAxis],
     seed: u64,
     opts: &RunOptions,
 ) -> Result<([Vec<f64>; 3], Vec<IterationError>), RunError> {
@@ -372,6 +430,9 @@ fn compensation(
     let resp = slice3(&ch.platform_accel_mps2, drive.lead_in_len, drive.len());
     let frf = compensate::identify(&cmd, &resp, fs, &Averaging::new(n, Window::Hann), [lo, hi])?;
     let mut d = compensate::prefilter(target, fs, &frf, mode, c.regularisation)?;
+    let correct: [bool; 3] = std::array::from_fn(|i| {
+        mode == compensate::Mode::Mimo || driven.iter().any(|a| a.index() == i)
+    });
     let mut history = Vec::new();
     for it in 0..=c.iterations {
         let traj = DriveTrajectory::from_periodic(&d, fs, 1, 2)?;
@@ -388,6 +449,7 @@ fn compensation(
             rms_error_mps2: compensate::rms_error(target, &m),
         });
         if it < c.iterations {
+            let m = correctable(target, &m, fs, band_hz, correct);
             d = compensate::update(&d, target, &m, fs, &frf, mode, c.regularisation)?;
         }
     }
@@ -408,8 +470,15 @@ fn run_multisine(
     let s = &ctx.scenario.scenario;
     let fs = ctx.fs;
     let target = multisine_period(spec, fs, s.scenario.seed)?;
-    let (drive_period, history) =
-        compensation(ctx, plant, &target, spec.band_hz, s.scenario.seed, opts)?;
+    let (drive_period, history) = compensation(
+        ctx,
+        plant,
+        &target,
+        spec.band_hz,
+        &spec.axes,
+        s.scenario.seed,
+        opts,
+    )?;
     if ctx.interrupted {
         // Stopped before the measurement: report what exists (the compensation history).
         return Ok((
@@ -447,6 +516,18 @@ fn run_multisine(
         )?;
     }
     if steady_len < seg && ctx.interrupted {
+        return Ok((
+            Results::Multisine {
+                axes: Vec::new(),
+                crosstalk: None,
+                compensation: history,
+            },
+            Vec::new(),
+        ));
+    }
+    if steady_len < seg && ctx.interrupted {
+        // Stopped before one analysis segment was measured: an incomplete report with what
+        // there is (the compensation history), not a failure.
         return Ok((
             Results::Multisine {
                 axes: Vec::new(),
@@ -667,6 +748,7 @@ fn run_white_noise(
     let done = ch.samples.min(traj.len());
     let steady = done.saturating_sub(traj.lead_in_len) / seg * seg;
     if steady < seg && ctx.interrupted {
+        // Stopped before one analysis segment: an incomplete report without FRF.
         return Ok((
             Results::WhiteNoise {
                 freq_hz: Vec::new(),
@@ -1056,6 +1138,9 @@ pub fn run(
             expected: "a number in (0, 1]".into(),
         }));
     }
+    // A LoadedScenario's fields are public and may have been changed since it was loaded:
+    // validate again so that nothing (not even the recording) starts on bad input.
+    scenario.scenario.validate(&scenario.path)?;
     let s = &scenario.scenario;
     let started = std::time::Instant::now();
     let out_dir = opts
@@ -1096,7 +1181,17 @@ pub fn run(
         Ok(r) => r,
         Err(e) => {
             if let Some(r) = rec {
-                let _ = r.finish_incomplete(&format!("run failed: {e}"));
+                if e.is_input() && ctx.simulated_s == 0.0 {
+                    // Refused before anything was simulated (e.g. beyond the stroke): leave no
+                    // recording behind. Dropping the recorder leaves only its `.partial` file
+                    // (record's documented naming), which is removed.
+                    drop(r);
+                    let _ = std::fs::remove_file(
+                        out_dir.join(format!("{}.rrd.partial", s.scenario.name)),
+                    );
+                } else {
+                    let _ = r.finish_incomplete(&format!("run failed: {e}"));
+                }
             }
             return Err(e);
         }
@@ -1134,6 +1229,19 @@ pub fn run(
         let name = format!("{}.csv", t.name);
         report::write_atomic(&out_dir.join(&name), t.to_csv().as_bytes())?;
         outputs.push(name);
+    }
+    if s.output.plots {
+        let settings = report::figures::FigureSettings {
+            band_hz: match &s.excitation {
+                Excitation::Multisine(m) => Some(s.analysis.band_hz.unwrap_or(m.band_hz)),
+                Excitation::WhiteNoise(w) => Some(s.analysis.band_hz.unwrap_or(w.band_hz)),
+                _ => s.analysis.band_hz,
+            },
+            tolerance_db: s.analysis.tolerance_db,
+        };
+        outputs.extend(report::figures::write_figures(
+            &report, &settings, &out_dir,
+        )?);
     }
     if let Some(r) = rec {
         r.log_markdown("report/comparison", &md)?;
@@ -1291,10 +1399,10 @@ pub fn tables(r: &RunReport) -> Vec<Table> {
                     "z_coherence",
                 ],
             );
-            for (k, fk) in freq_hz.iter().enumerate() {
+            for (k, fr) in freq_hz.iter().enumerate() {
                 let g = |v: &Vec<f64>| v.get(k).map_or(String::new(), |x| f(*x));
                 let _ = t.push(vec![
-                    f(*fk),
+                    f(*fr),
                     g(&h1_modulus[0]),
                     g(&h1_phase_deg[0]),
                     g(&coherence[0]),
