@@ -221,8 +221,9 @@ pub struct HyperbolaFit {
     pub psi: f64,
     pub f: f64,
     pub m: f64,
-    /// The four line parameters equivalent to the fitted `(DC, LC, Ψ, m)` through eqs 2.34–2.36
-    /// (the `S_min` parameters of eqs 2.42–2.45).
+    /// The four line parameters equivalent to the fitted `(DC, LC, Ψ, m)` through eqs 2.34–2.36.
+    /// (The laws of eqs 2.42–2.45 describe the first-guess lines in `lines`, see
+    /// [`super::laws::parameter`].)
     pub m_sup: f64,
     pub q_sup: f64,
     pub m_inf: f64,

@@ -263,10 +263,14 @@ pub fn parameter(name: &str, l: &LevelFits) -> Option<f64> {
         "q_sup,max" => mx.map(|t| t.sup.intercept),
         "m_inf,max" => mx.map(|t| t.inf.slope),
         "q_inf,max" => mx.map(|t| t.inf.intercept),
-        "m_sup,min" => h.map(|t| t.m_sup),
-        "q_sup,min" => h.map(|t| t.q_sup),
-        "m_inf,min" => h.map(|t| t.m_inf),
-        "q_inf,min" => h.map(|t| t.q_inf),
+        // The S_min line parameters are those of the asymptote lines (the hyperbola's first
+        // guess): with them our per-level values match eqs 2.42–2.45 to about 0.005, whereas the
+        // lines implied by the refined (DC, LC, Ψ) do not (q off by up to 0.8). The refined values
+        // stay in `HyperbolaFit`.
+        "m_sup,min" => h.map(|t| t.lines.sup.slope),
+        "q_sup,min" => h.map(|t| t.lines.sup.intercept),
+        "m_inf,min" => h.map(|t| t.lines.inf.slope),
+        "q_inf,min" => h.map(|t| t.lines.inf.intercept),
         "f" => h.map(|t| t.f),
         _ => None,
     }
