@@ -2,6 +2,12 @@
 //! `S_max` (eqs 2.31–2.32), the rotated hyperbolas of `S_min` (eqs 2.33–2.36), the `S_min` points
 //! closest to the origin and their line (eq 2.37), and the parameter laws against the level `C`
 //! with the thesis's functional forms (eqs 2.38–2.46), each refitted to our points.
+//!
+//! Reading of the text, checked against the printed laws on the full thesis grid: the four `S_min`
+//! line parameters of eqs 2.42–2.45 are those of the two asymptote lines (the hyperbola's first
+//! guess, eqs 2.31–2.32 applied to the `S_min` contour); eq 2.37 uses MATLAB-style contour points
+//! (edge crossings) and the Euclidean distance to the origin of the `(D, L)` plane; the law of `f`
+//! is fitted on levels ≤ 0.85 (2.1.2.2).
 
 use super::contour::{Grid, Point};
 use super::fit::{self, HyperbolaFit, LineFit, TwoLines};
