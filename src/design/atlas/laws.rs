@@ -342,6 +342,14 @@ impl AtlasAnalysis {
             s += &format!("| | | | RMSE | {r} | {:.4} |\n", f.rmse);
         }
         let names = ["a", "b", "c", "d", "e", "g", "h"];
+        // Four decimals, or three significant digits for the tiny intercepts of eqs 2.39/2.41.
+        let num = |v: f64| {
+            if v != 0.0 && v.abs() < 0.01 {
+                format!("{v:.3e}")
+            } else {
+                format!("{v:.4}")
+            }
+        };
         for law in &self.laws {
             for (k, (t, o)) in law.thesis.iter().zip(&law.ours).enumerate() {
                 let head = if k == 0 {
@@ -349,7 +357,7 @@ impl AtlasAnalysis {
                 } else {
                     "| | | ".to_string()
                 };
-                s += &format!("{head}| {} | {t} | {o:.4} |\n", names[k]);
+                s += &format!("{head}| {} | {t} | {} |\n", names[k], num(*o));
             }
             s += &format!(
                 "| | | | RMSE (ours / thesis law on our points) | < 0.05 | {:.4} / {:.4} |\n",
