@@ -28,8 +28,11 @@
 //! 2. Mirror symmetry in `y`: the actuators sit at 0°, ±120°, so `y → −y` swaps rows 2 and 3 of
 //!    `J` and flips the sign of its second column, leaving the singular values unchanged. Only
 //!    positions with `y ≥ 0` are evaluated (the sample is symmetric by construction).
-//! 3. The ICN comes from the closed-form eigenvalues of `JᵀJ` ([`kernel`]) with an SVD fallback
-//!    near repeated roots.
+//! 3. The ICN comes from `JᵀJ` in closed form ([`kernel`]): the root of the trigonometric cubic
+//!    farthest from the other two, the other two by deflation to a 2 × 2 problem (exact near
+//!    repeated roots), the SVD only where `JᵀJ` is numerically a multiple of `I`.
+//!
+//! Tests (`tests/design_atlas.rs`): max |fast − exhaustive SVD| ≈ 2e-15 on the check grids.
 
 pub mod contour;
 pub mod fit;
@@ -249,7 +252,7 @@ pub struct AtlasStats {
     pub feasible_pairs: u64,
     /// ICN evaluations actually performed (padding included for the fast method).
     pub evaluations: u64,
-    /// Positions recomputed by SVD near a repeated root.
+    /// Positions recomputed by SVD (`JᵀJ` numerically isotropic).
     pub svd_fallbacks: u64,
 }
 
