@@ -2,6 +2,12 @@
 //! `S_max` (eqs 2.31–2.32), the rotated hyperbolas of `S_min` (eqs 2.33–2.36), the `S_min` points
 //! closest to the origin and their line (eq 2.37), and the parameter laws against the level `C`
 //! with the thesis's functional forms (eqs 2.38–2.46), each refitted to our points.
+//!
+//! Reading of the text, checked against the printed laws on the full thesis grid: the four `S_min`
+//! line parameters of eqs 2.42–2.45 are those of the two asymptote lines (the hyperbola's first
+//! guess, eqs 2.31–2.32 applied to the `S_min` contour); eq 2.37 uses MATLAB-style contour points
+//! (edge crossings) and the Euclidean distance to the origin of the `(D, L)` plane; the law of `f`
+//! is fitted on levels ≤ 0.85 (2.1.2.2).
 
 use super::contour::{Grid, Point};
 use super::fit::{self, HyperbolaFit, LineFit, TwoLines};
@@ -263,10 +269,14 @@ pub fn parameter(name: &str, l: &LevelFits) -> Option<f64> {
         "q_sup,max" => mx.map(|t| t.sup.intercept),
         "m_inf,max" => mx.map(|t| t.inf.slope),
         "q_inf,max" => mx.map(|t| t.inf.intercept),
-        "m_sup,min" => h.map(|t| t.m_sup),
-        "q_sup,min" => h.map(|t| t.q_sup),
-        "m_inf,min" => h.map(|t| t.m_inf),
-        "q_inf,min" => h.map(|t| t.q_inf),
+        // The S_min line parameters are those of the asymptote lines (the hyperbola's first
+        // guess): with them our per-level values match eqs 2.42–2.45 to about 0.005, whereas the
+        // lines implied by the refined (DC, LC, Ψ) do not (q off by up to 0.8). The refined values
+        // stay in `HyperbolaFit`.
+        "m_sup,min" => h.map(|t| t.lines.sup.slope),
+        "q_sup,min" => h.map(|t| t.lines.sup.intercept),
+        "m_inf,min" => h.map(|t| t.lines.inf.slope),
+        "q_inf,min" => h.map(|t| t.lines.inf.intercept),
         "f" => h.map(|t| t.f),
         _ => None,
     }
@@ -332,6 +342,14 @@ impl AtlasAnalysis {
             s += &format!("| | | | RMSE | {r} | {:.4} |\n", f.rmse);
         }
         let names = ["a", "b", "c", "d", "e", "g", "h"];
+        // Four decimals, or three significant digits for the tiny intercepts of eqs 2.39/2.41.
+        let num = |v: f64| {
+            if v != 0.0 && v.abs() < 0.01 {
+                format!("{v:.3e}")
+            } else {
+                format!("{v:.4}")
+            }
+        };
         for law in &self.laws {
             for (k, (t, o)) in law.thesis.iter().zip(&law.ours).enumerate() {
                 let head = if k == 0 {
@@ -339,7 +357,7 @@ impl AtlasAnalysis {
                 } else {
                     "| | | ".to_string()
                 };
-                s += &format!("{head}| {} | {t} | {o:.4} |\n", names[k]);
+                s += &format!("{head}| {} | {t} | {} |\n", names[k], num(*o));
             }
             s += &format!(
                 "| | | | RMSE (ours / thesis law on our points) | < 0.05 | {:.4} / {:.4} |\n",
