@@ -12,8 +12,8 @@ mod foot;
 mod model;
 mod run;
 mod scenario;
-mod study;
 mod simulate;
+mod study;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

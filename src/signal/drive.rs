@@ -187,8 +187,8 @@ mod tests {
             DriveTrajectory::with_lead_in(&[p.clone(), p.clone(), p.clone()], fs, 300, 1).unwrap();
         assert_eq!(d.len(), 300 + 4096);
         assert_eq!(d.accel_mps2[0][0], 0.0);
-        for k in 0..4096 {
-            assert!((d.accel_mps2[0][300 + k] - p[k]).abs() < 1e-12);
+        for (k, pk) in p.iter().enumerate() {
+            assert!((d.accel_mps2[0][300 + k] - pk).abs() < 1e-12);
         }
     }
 

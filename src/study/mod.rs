@@ -96,6 +96,10 @@ pub fn vary(
     })
 }
 
+/// Builds the plant for one variant of a study.
+pub type PlantFactory<'f, 'p> =
+    dyn FnMut(&LoadedScenario) -> Result<Box<dyn Plant + 'p>, RunError> + 'f;
+
 /// The outcome of a study: one report per value, and the figures side by side.
 #[derive(Debug, Clone, Serialize)]
 pub struct StudyReport {
@@ -126,7 +130,7 @@ pub fn study<'p>(
     variation: &Variation,
     out_dir: &Path,
     duration_scale: Option<f64>,
-    make_plant: &mut dyn FnMut(&LoadedScenario) -> Result<Box<dyn Plant + 'p>, RunError>,
+    make_plant: &mut PlantFactory<'_, 'p>,
     progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
 ) -> Result<StudyReport, RunError> {
     // Validate every variant before running any.
