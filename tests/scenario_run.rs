@@ -290,7 +290,7 @@ period_s = 1.0
 [compensation]
 mode = "per_axis"
 iterations = 1
-identification_s = 4.0
+identification_s = 8.0
 "#;
 
 // ---------------------------------------------------------------------------------------------
@@ -620,7 +620,8 @@ harmonics = 4
         assert_eq!(s.centre.len(), 4);
         assert!((s.centre[0] - 1.0).abs() < 1e-12);
         // Cubic term: 3X/1X = (K3 A³/4) / (A + 3 K3 A³/4) for a centre amplitude A.
-        let a = 2.0 * std::f64::consts::SQRT_2 * transmissibility(0, s.freq_hz);
+        // The stepped-sine level is a peak amplitude (thesis 3.2.2b "amplitude").
+        let a = 2.0 * transmissibility(0, s.freq_hz);
         let want = K3 * a.powi(3) / 4.0 / (a + 0.75 * K3 * a.powi(3));
         assert!(
             (s.centre[2] - want).abs() < 0.1 * want,
@@ -668,10 +669,10 @@ fn interruption_gives_an_incomplete_report_and_a_valid_recording() {
     assert!(!dir.path().join("stop.rrd.partial").exists());
     let md = std::fs::read_to_string(dir.path().join("comparison.md")).unwrap();
     assert!(md.contains("Incomplete run"), "{md}");
-    // Identification: 8 s of noise after an 8 s fade-in of the same record; four
-    // compensation runs of 1 + 2 periods; the stop is seen at the first progress call after
-    // 4 s of the measurement (every 256 samples: 4.25 s).
-    let want_s = 16.0 + 4.0 * 3.0 + 4.25;
+    // Identification: 8 s of noise after a 1 s fade-in; four compensation runs of 1 + 2
+    // periods; the stop is seen at the first progress call after 4 s of the measurement
+    // (every 256 samples: 4.25 s).
+    let want_s = 9.0 + 4.0 * 3.0 + 4.25;
     assert!((r.simulated_s - want_s).abs() < 1e-9, "{}", r.simulated_s);
     let Results::Multisine { axes, .. } = &r.results else {
         panic!()
@@ -832,10 +833,11 @@ fn duration_scale_shortens_every_stage() {
         ControlFlow::Continue(())
     })
     .unwrap();
-    // Identification 2 s (+ its 2 s fade-in), two compensation runs of 3 periods (not scaled:
-    // one period is the signal), measurement 1 + 2 periods. Unscaled: 8 + 6 + 5 s.
+    // Identification stays at its floor of 8 periods (+ a 1 s fade-in): the 3×3 H1 needs the
+    // averages; two compensation runs of 3 periods (not scaled: one period is the signal);
+    // measurement 1 + 2 periods instead of 1 + 4.
     assert!(
-        (r.simulated_s - (4.0 + 6.0 + 3.0)).abs() < 1e-9,
+        (r.simulated_s - (9.0 + 6.0 + 3.0)).abs() < 1e-9,
         "{}",
         r.simulated_s
     );

@@ -405,7 +405,10 @@ fn compensation(
     let period_s = n as f64 / fs;
     // Identification: independent white noise on the three axes over the band (+10 %), in
     // records of whole target periods so that the FRF's bins fall on the multisine's lines.
-    let ident_s = period_s * periods_in(scaled(c.identification_s, opts), period_s) as f64;
+    // Never fewer than 8 periods, even when durations are scaled down: the 3×3 H1 needs several
+    // averages (`compensate::MIN_IDENTIFICATION_SEGMENTS`).
+    let ident_periods = periods_in(scaled(c.identification_s, opts), period_s).max(8);
+    let ident_s = period_s * ident_periods as f64;
     let hi = (band_hz[1] * 1.1).min(0.45 * fs);
     let lo = (band_hz[0] * 0.5).max(1.0 / period_s);
     let mut noise: [Vec<f64>; 3] = Default::default();
