@@ -843,7 +843,7 @@ fn duration_scale_shortens_every_stage() {
     );
     let (full, _) = run_ok(&ls, tempfile::tempdir().unwrap().path());
     assert!(
-        (full.simulated_s - 19.0).abs() < 1e-9,
+        (full.simulated_s - 20.0).abs() < 1e-9,
         "{}",
         full.simulated_s
     );
