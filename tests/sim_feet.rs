@@ -260,7 +260,7 @@ fn twin_plant_runs_two_feet_and_records_the_moving_segments() {
     let m = machine();
     let sc = Scenario::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/pseudo_random_two_feet.toml"
+        "/scenarios/pseudo_random_3axis_loaded.toml"
     ))
     .unwrap();
     let mut plant = TwinPlant::new(&m, &sc).unwrap();
