@@ -1,15 +1,13 @@
 //! Eq 2.37 and the parameter laws of thesis 2.1.2 from our surfaces.
 //!
 //! The full thesis grid (991 × 991 pairs × 10201 positions, 2.5e9 ICN evaluations after the
-//! shortcuts) takes 15–40 s in release on the shared 2-core machine, not "well under a minute",
-//! so that check is `#[ignore]`d (run it with `cargo test --release -- --ignored`); CI runs the
-//! sub-grid check below.
+//! shortcuts) takes about 20 s in release on two free cores (33 s measured with other builds
+//! running): under a minute, so CI runs it, beside the faster sub-grid check below.
 
 use deltatwin::design::atlas::laws::{self, AnalysisSpec, THESIS_EQ_2_37};
 use deltatwin::design::atlas::{self, AtlasSpec, GridRange, Method};
 
 #[test]
-#[ignore = "full thesis grid: 15–40 s in release on 2 cores"]
 fn eq_2_37_on_the_full_thesis_grid() {
     let at = atlas::compute(&AtlasSpec::thesis(), Method::Fast).unwrap();
     let an = laws::analyse(&at, &AnalysisSpec::default()).unwrap();

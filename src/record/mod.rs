@@ -152,6 +152,22 @@ impl Recorder {
         Ok(())
     }
 
+    /// A small sphere (radius m) drawn at an entity's origin, static; it follows the poses of
+    /// the parent entity (payload segments, sensors).
+    pub fn log_marker(
+        &self,
+        entity: &str,
+        radius_m: f64,
+        rgba: [f64; 4],
+    ) -> Result<(), RecordError> {
+        self.rec
+            .log_static(
+                entity,
+                &rerun::Ellipsoids3D::from_radii([radius_m as f32]).with_colors([color(rgba)]),
+            )
+            .map_err(|e| log_err(entity, e))
+    }
+
     /// A static pose of an entity relative to its parent entity.
     pub fn log_pose_static(&self, entity: &str, pose: &Isometry3<f64>) -> Result<(), RecordError> {
         self.rec

@@ -1112,6 +1112,9 @@ fn log_channels(
                 .map(|k| t0_s + (k + 1) as f64 / ch.pose_rate_hz)
                 .collect();
             let entity = if body.starts_with("payload/") {
+                // Payload segments have no URDF visuals: draw each as a marker that moves with
+                // its frame (logged static once; re-logging the same static data is harmless).
+                rec.log_marker(&format!("{body}/marker"), 0.012, [0.9, 0.3, 0.3, 1.0])?;
                 body.clone()
             } else {
                 format!("machine/{body}")
