@@ -137,6 +137,10 @@ pub trait Plant {
     }
 }
 
+/// |H1| a drive FRF must exceed above 20 Hz to count as a resonance (Fig. 46: the horizontal
+/// axes peak well above 1 at 47 Hz).
+pub const RESONANCE_MIN_GAIN: f64 = 1.1;
+
 /// Per-axis figures of a multisine run.
 #[derive(Debug, Clone, Serialize)]
 pub struct AxisFigures {
@@ -797,7 +801,13 @@ fn run_white_noise(
                 best = (h1_modulus[i][k], *fr);
             }
         }
-        peak[i] = best.1;
+        // A resonance is a peak that rises clearly above the flat (ideal) response; a twin that
+        // tracks ideally has none, and its largest |H1| is then just numerical noise.
+        peak[i] = if best.0 > RESONANCE_MIN_GAIN {
+            best.1
+        } else {
+            f64::NAN
+        };
         if let Some(rec) = rec {
             rec.log_spectrum(
                 &format!("spectra/frf/h1_modulus_{}", a.name()),
