@@ -372,6 +372,19 @@ pub struct Analysis {
     /// Harmonic orders to extract for sine tests (thesis: 1X–4X).
     #[serde(default = "default_harmonics")]
     pub harmonics: usize,
+    /// Window of the averaged spectra (thesis: Hann). For a multisine whose period equals the
+    /// segment, `rectangular` reads each line exactly; Hann then mixes neighbouring lines.
+    #[serde(default)]
+    pub window: SpectrumWindow,
+}
+
+/// Window of the averaged spectra.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpectrumWindow {
+    #[default]
+    Hann,
+    Rectangular,
 }
 
 impl Default for Analysis {
@@ -381,6 +394,7 @@ impl Default for Analysis {
             band_hz: None,
             tolerance_db: default_tol(),
             harmonics: default_harmonics(),
+            window: SpectrumWindow::default(),
         }
     }
 }

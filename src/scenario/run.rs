@@ -463,8 +463,16 @@ fn compensation(
     Ok((d, history))
 }
 
-fn spectrum_avg(fs: f64, segment_s: f64) -> Result<Averaging, RunError> {
-    Ok(Averaging::from_seconds(segment_s, fs, Window::Hann)?)
+fn spectrum_avg(
+    fs: f64,
+    segment_s: f64,
+    window: super::SpectrumWindow,
+) -> Result<Averaging, RunError> {
+    let w = match window {
+        super::SpectrumWindow::Hann => Window::Hann,
+        super::SpectrumWindow::Rectangular => Window::Rectangular,
+    };
+    Ok(Averaging::from_seconds(segment_s, fs, w)?)
 }
 
 fn run_multisine(
@@ -550,7 +558,7 @@ fn run_multisine(
             steady_len as f64 / fs
         )));
     }
-    let avg = spectrum_avg(fs, s.analysis.segment_s)?;
+    let avg = spectrum_avg(fs, s.analysis.segment_s, s.analysis.window)?;
     let band = s.analysis.band_hz.unwrap_or(spec.band_hz);
     let mut axes = Vec::new();
     for a in SAxis::ALL {
