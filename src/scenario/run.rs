@@ -141,6 +141,10 @@ pub trait Plant {
 /// axes peak well above 1 at 47 Hz).
 pub const RESONANCE_MIN_GAIN: f64 = 1.1;
 
+/// Opposite vertical edges' phase is reported only where both amplitudes exceed this fraction
+/// of the drive amplitude.
+pub const ROCKING_MIN_FRACTION: f64 = 1e-3;
+
 /// Per-axis figures of a multisine run.
 #[derive(Debug, Clone, Serialize)]
 pub struct AxisFigures {
@@ -930,10 +934,13 @@ fn run_sine(
                         .map(|(_, v)| &v[from..to])
                 };
                 if let (Some(pa), Some(pb)) = (get(p), get(m)) {
-                    phases.push((
-                        format!("{p} vs {m}"),
-                        analysis::phase_difference(pa, pb, fs, f)?,
-                    ));
+                    let d = analysis::phase_difference(pa, pb, fs, f)?;
+                    // A phase is only defined for a motion that exists: below 1e-3 of the drive
+                    // amplitude (numerical noise of an ideal machine) it is not reported.
+                    let floor = ROCKING_MIN_FRACTION * spec.rms_mps2 * std::f64::consts::SQRT_2;
+                    if d.amplitude_a >= floor && d.amplitude_b >= floor {
+                        phases.push((format!("{p} vs {m}"), d));
+                    }
                 }
             }
             if let Some(row) = thesis::EDGE_FREQS_HZ
