@@ -106,11 +106,14 @@ impl<'m> TwinPlant<'m> {
             }
         };
         if !unsupported.is_empty() {
-            return Err(RunError::Plant(format!(
-                "{}: the twin does not model {} yet (the rigid machine with a rigid payload is what runs today)",
-                scenario.path.display(),
-                unsupported.join(", ")
-            )));
+            // A scenario asking for what the twin cannot yet model is refused like bad input
+            // (exit 2), naming the keys: running it on the rigid machine would mislead.
+            return Err(RunError::Scenario(crate::scenario::ScenarioError::Invalid {
+                path: scenario.path.clone(),
+                key: unsupported.join(", "),
+                found: "set".into(),
+                expected: "only the rigid machine (with no, rigid or two-feet payload): the compliant twin is not calibrated yet".into(),
+            }));
         }
         let mut config = TwinConfig::rigid();
         config.platform_mass_kg = o.platform_mass_kg;
