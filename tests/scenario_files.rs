@@ -97,3 +97,29 @@ fn regression_unknown_excitation_kind_lists_the_kinds() {
         &["excitation.kind", "chirp", "stepped_sine"],
     );
 }
+
+#[test]
+fn regression_unmodelled_variant_is_refused_as_input_naming_the_key() {
+    use deltatwin::model::Machine;
+    use deltatwin::scenario::{LoadedScenario, Scenario};
+    use deltatwin::sim::plant::TwinPlant;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("scenarios/sine_edges_x.toml"))
+        .unwrap()
+        .replace(
+            "model = \"../models/delta_shaker.toml\"\n",
+            "model = \"../models/delta_shaker.toml\"\n\n[machine.overrides]\nanchored_base = true\n",
+        );
+    let path = root.join("scenarios/anchored.toml");
+    let scenario = Scenario::parse(&text, &path).unwrap();
+    let machine = Machine::load(root.join("models/delta_shaker.toml")).unwrap();
+    let e = match TwinPlant::new(&machine, &LoadedScenario { path, scenario }) {
+        Ok(_) => panic!("an anchored base is not modelled yet and must be refused"),
+        Err(e) => e,
+    };
+    assert!(e.is_input(), "{e}");
+    assert!(
+        e.to_string().contains("machine.overrides.anchored_base"),
+        "{e}"
+    );
+}
