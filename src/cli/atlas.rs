@@ -28,24 +28,6 @@ impl From<ShapeArg> for Shape {
     }
 }
 
-fn parse_range(s: &str) -> Result<GridRange, String> {
-    let parts: Vec<&str> = s.split(':').collect();
-    if parts.len() != 3 {
-        return Err(format!("expected FROM:TO:STEP, found `{s}`"));
-    }
-    let mut v = [0.0; 3];
-    for (k, p) in parts.iter().enumerate() {
-        v[k] = p
-            .trim()
-            .parse::<f64>()
-            .map_err(|_| format!("`{p}` in `{s}` is not a number"))?;
-    }
-    if !(v.iter().all(|x| x.is_finite()) && v[2] > 0.0 && v[1] >= v[0]) {
-        return Err(format!("`{s}` is not an increasing range with a step > 0"));
-    }
-    Ok(GridRange::new(v[0], v[1], v[2]))
-}
-
 /// The normalised atlas of 2.1.2 (all lengths in units of the working-square side).
 #[derive(Args, Debug)]
 pub struct AtlasArgs {
@@ -53,10 +35,10 @@ pub struct AtlasArgs {
     #[arg(long, default_value = "out/atlas")]
     pub out: PathBuf,
     /// Normalised link lengths L, FROM:TO:STEP.
-    #[arg(long, default_value = "1:100:0.1", value_parser = parse_range)]
+    #[arg(long, default_value = "1:100:0.1", value_parser = super::parse_range)]
     pub l_range: GridRange,
     /// Normalised offsets D = s − b, FROM:TO:STEP.
-    #[arg(long, default_value = "1:100:0.1", value_parser = parse_range)]
+    #[arg(long, default_value = "1:100:0.1", value_parser = super::parse_range)]
     pub d_range: GridRange,
     /// Sampling step of the working area (side 1).
     #[arg(long, default_value_t = 0.01)]
@@ -65,7 +47,7 @@ pub struct AtlasArgs {
     #[arg(long, value_enum, default_value = "square")]
     pub shape: ShapeArg,
     /// Contour levels, FROM:TO:STEP.
-    #[arg(long, default_value = "0.30:0.95:0.01", value_parser = parse_range)]
+    #[arg(long, default_value = "0.30:0.95:0.01", value_parser = super::parse_range)]
     pub levels: GridRange,
     /// Farthest contour points per side used for the straight lines (thesis 750).
     #[arg(long, default_value_t = 750)]
@@ -201,10 +183,10 @@ pub struct ProportionsArgs {
     #[arg(long, default_value_t = 0.25)]
     pub platform: f64,
     /// Normalised L range of the exact search, FROM:TO:STEP.
-    #[arg(long, default_value = "1:30:0.1", value_parser = parse_range)]
+    #[arg(long, default_value = "1:30:0.1", value_parser = super::parse_range)]
     pub l_range: GridRange,
     /// Normalised D range of the exact search, FROM:TO:STEP.
-    #[arg(long, default_value = "1:30:0.1", value_parser = parse_range)]
+    #[arg(long, default_value = "1:30:0.1", value_parser = super::parse_range)]
     pub d_range: GridRange,
     /// Sampling step of the normalised working square.
     #[arg(long, default_value_t = 0.01)]

@@ -3,6 +3,7 @@
 use super::atlas;
 use super::{CliError, CliResult, emit};
 use clap::{Args, Subcommand};
+use deltatwin::design::atlas::GridRange;
 use deltatwin::design::{self, SynthesisSpec, bearing};
 use deltatwin::kinematics::WorkArea;
 use deltatwin::model::Machine;
@@ -33,11 +34,11 @@ pub enum DesignCommand {
 #[derive(Args, Debug)]
 pub struct SynthArgs {
     /// Link lengths to try, mm, as FROM:TO:STEP.
-    #[arg(long, default_value = "150:250:5", value_parser = parse_range)]
-    pub link_mm: (f64, f64, f64),
+    #[arg(long, default_value = "150:250:5", value_parser = super::parse_range)]
+    pub link_mm: GridRange,
     /// Base radii (actuator axis radius s) to try, mm, as FROM:TO:STEP.
-    #[arg(long, default_value = "250:500:10", value_parser = parse_range)]
-    pub base_mm: (f64, f64, f64),
+    #[arg(long, default_value = "250:500:10", value_parser = super::parse_range)]
+    pub base_mm: GridRange,
     /// Platform joint radius b, mm (fixed in the thesis).
     #[arg(long, default_value_t = 250.0)]
     pub platform_mm: f64,
@@ -91,21 +92,6 @@ pub struct BearingArgs {
     pub json: bool,
 }
 
-fn parse_range(s: &str) -> Result<(f64, f64, f64), String> {
-    let parts: Vec<&str> = s.split(':').collect();
-    if parts.len() != 3 {
-        return Err(format!("expected FROM:TO:STEP, found `{s}`"));
-    }
-    let mut v = [0.0; 3];
-    for (k, p) in parts.iter().enumerate() {
-        v[k] = p
-            .trim()
-            .parse::<f64>()
-            .map_err(|_| format!("`{p}` in `{s}` is not a number"))?;
-    }
-    Ok((v[0], v[1], v[2]))
-}
-
 pub fn run(args: DesignArgs) -> CliResult {
     match args.command {
         None => synth(args.synth),
@@ -118,12 +104,12 @@ pub fn run(args: DesignArgs) -> CliResult {
 
 fn synth(a: SynthArgs) -> CliResult {
     let spec = SynthesisSpec {
-        link_from_m: a.link_mm.0 * 1e-3,
-        link_to_m: a.link_mm.1 * 1e-3,
-        link_step_m: a.link_mm.2 * 1e-3,
-        base_from_m: a.base_mm.0 * 1e-3,
-        base_to_m: a.base_mm.1 * 1e-3,
-        base_step_m: a.base_mm.2 * 1e-3,
+        link_from_m: a.link_mm.from * 1e-3,
+        link_to_m: a.link_mm.to * 1e-3,
+        link_step_m: a.link_mm.step * 1e-3,
+        base_from_m: a.base_mm.from * 1e-3,
+        base_to_m: a.base_mm.to * 1e-3,
+        base_step_m: a.base_mm.step * 1e-3,
         platform_radius_m: a.platform_mm * 1e-3,
         area: WorkArea {
             half_x_m: a.half_side_mm * 1e-3,

@@ -38,6 +38,25 @@ impl CliError {
 
 pub type CliResult = Result<(), CliError>;
 
+/// `FROM:TO:STEP` for every range flag (increasing, finite, step > 0).
+pub fn parse_range(s: &str) -> Result<deltatwin::design::atlas::GridRange, String> {
+    let parts: Vec<&str> = s.split(':').collect();
+    if parts.len() != 3 {
+        return Err(format!("expected FROM:TO:STEP, found `{s}`"));
+    }
+    let mut v = [0.0; 3];
+    for (k, p) in parts.iter().enumerate() {
+        v[k] = p
+            .trim()
+            .parse::<f64>()
+            .map_err(|_| format!("`{p}` in `{s}` is not a number"))?;
+    }
+    if !(v.iter().all(|x| x.is_finite()) && v[2] > 0.0 && v[1] >= v[0]) {
+        return Err(format!("`{s}` is not an increasing range with a step > 0"));
+    }
+    Ok(deltatwin::design::atlas::GridRange::new(v[0], v[1], v[2]))
+}
+
 /// Print `value` as pretty JSON when `json` is set, otherwise the human text.
 pub fn emit<T: serde::Serialize>(
     json: bool,
