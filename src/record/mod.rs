@@ -62,6 +62,18 @@ fn log_err(entity: &str, e: impl std::fmt::Display) -> RecordError {
     }
 }
 
+fn check_len(entity: &str, times: usize, values: usize) -> Result<(), RecordError> {
+    if times == values {
+        Ok(())
+    } else {
+        Err(RecordError::Length {
+            entity: entity.into(),
+            times,
+            values,
+        })
+    }
+}
+
 fn vec3f(v: &nalgebra::Vector3<f64>) -> [f32; 3] {
     [v.x as f32, v.y as f32, v.z as f32]
 }
@@ -186,13 +198,7 @@ impl Recorder {
         times_s: &[f64],
         poses: &[Isometry3<f64>],
     ) -> Result<(), RecordError> {
-        if times_s.len() != poses.len() {
-            return Err(RecordError::Length {
-                entity: entity.into(),
-                times: times_s.len(),
-                values: poses.len(),
-            });
-        }
+        check_len(entity, times_s.len(), poses.len())?;
         let t: Vec<[f32; 3]> = poses.iter().map(|p| vec3f(&p.translation.vector)).collect();
         let q: Vec<rerun::Quaternion> = poses.iter().map(|p| quatf(&p.rotation)).collect();
         let cols = rerun::Transform3D::update_fields()
@@ -200,6 +206,16 @@ impl Recorder {
             .with_many_quaternion(q)
             .columns_of_unit_batches()
             .map_err(|e| log_err(entity, e))?;
+        self.send_timed(entity, times_s, cols)
+    }
+
+    /// Columns on the `sim_time` timeline.
+    fn send_timed(
+        &self,
+        entity: &str,
+        times_s: &[f64],
+        cols: impl IntoIterator<Item = rerun::SerializedComponentColumn>,
+    ) -> Result<(), RecordError> {
         self.rec
             .send_columns(
                 entity,
@@ -220,29 +236,14 @@ impl Recorder {
         times_s: &[f64],
         values: &[f64],
     ) -> Result<(), RecordError> {
-        if times_s.len() != values.len() {
-            return Err(RecordError::Length {
-                entity: entity.into(),
-                times: times_s.len(),
-                values: values.len(),
-            });
-        }
+        check_len(entity, times_s.len(), values.len())?;
         self.rec
             .log_static(entity, &rerun::SeriesLines::new().with_names([name]))
             .map_err(|e| log_err(entity, e))?;
         let cols = rerun::Scalars::new(values.iter().copied())
             .columns_of_unit_batches()
             .map_err(|e| log_err(entity, e))?;
-        self.rec
-            .send_columns(
-                entity,
-                [TimeColumn::new_duration_secs(
-                    TIMELINE,
-                    times_s.iter().copied(),
-                )],
-                cols,
-            )
-            .map_err(|e| log_err(entity, e))
+        self.send_timed(entity, times_s, cols)
     }
 
     /// A spectrum (or any function of frequency) as a static bar chart with a frequency abscissa.
@@ -252,13 +253,7 @@ impl Recorder {
         freq_hz: &[f64],
         values: &[f64],
     ) -> Result<(), RecordError> {
-        if freq_hz.len() != values.len() {
-            return Err(RecordError::Length {
-                entity: entity.into(),
-                times: freq_hz.len(),
-                values: values.len(),
-            });
-        }
+        check_len(entity, freq_hz.len(), values.len())?;
         self.rec
             .log_static(
                 entity,
