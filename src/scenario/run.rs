@@ -287,6 +287,25 @@ impl Ctx<'_> {
         }
         Ok(ch)
     }
+
+    /// [`Self::sim`], then the stage's channels into the recording (if any), placed on the
+    /// timeline after the stages before it.
+    fn sim_logged(
+        &mut self,
+        plant: &mut dyn Plant,
+        stage: &str,
+        drive: &DriveTrajectory,
+        rec: Option<&Recorder>,
+    ) -> Result<Channels, RunError> {
+        let ch = self.sim(plant, stage, drive)?;
+        if let Some(rec) = rec
+            && ch.samples > 0
+        {
+            let t0_s = self.simulated_s - ch.samples as f64 / self.fs;
+            log_channels(rec, &ch, drive, self.fs, t0_s)?;
+        }
+        Ok(ch)
+    }
 }
 
 fn scaled(d: f64, opts: &RunOptions) -> f64 {
@@ -513,7 +532,7 @@ fn run_multisine(
     let period_s = n as f64 / fs;
     let repeats = periods_in(scaled(spec.duration_s, opts), period_s);
     let traj = DriveTrajectory::from_periodic(&drive_period, fs, 1, repeats)?;
-    let ch = ctx.sim(plant, "measurement", &traj)?;
+    let ch = ctx.sim_logged(plant, "measurement", &traj, rec)?;
     let done = ch.samples.min(traj.len());
     let seg = (s.analysis.segment_s * fs).round() as usize;
     // Whole segments of the steady part.
@@ -525,15 +544,6 @@ fn run_multisine(
     );
     let reference: [Vec<f64>; 3] =
         std::array::from_fn(|i| target[i].iter().cycle().take(steady_len).copied().collect());
-    if let Some(rec) = rec {
-        log_channels(
-            rec,
-            &ch,
-            &traj,
-            fs,
-            ctx.simulated_s - ch.samples as f64 / fs,
-        )?;
-    }
     if steady_len < seg && ctx.interrupted {
         return Ok((
             Results::Multisine {
@@ -753,16 +763,7 @@ fn run_white_noise(
         };
     }
     let traj = DriveTrajectory::with_lead_in(&noise, fs, fs.round() as usize, 1)?;
-    let ch = ctx.sim(plant, "white noise", &traj)?;
-    if let Some(rec) = rec {
-        log_channels(
-            rec,
-            &ch,
-            &traj,
-            fs,
-            ctx.simulated_s - ch.samples as f64 / fs,
-        )?;
-    }
+    let ch = ctx.sim_logged(plant, "white noise", &traj, rec)?;
     let seg = (seg_s * fs).round() as usize;
     let done = ch.samples.min(traj.len());
     let steady = done.saturating_sub(traj.lead_in_len) / seg * seg;
@@ -897,18 +898,9 @@ fn run_sine(
                 1.0,
             )?;
             let traj = DriveTrajectory::from_periodic(&per, fs, 1, dur as usize)?;
-            let ch = ctx.sim(plant, &format!("sine {} {f} Hz", a.name()), &traj)?;
+            let ch = ctx.sim_logged(plant, &format!("sine {} {f} Hz", a.name()), &traj, rec)?;
             if ctx.interrupted {
                 break;
-            }
-            if let Some(rec) = rec {
-                log_channels(
-                    rec,
-                    &ch,
-                    &traj,
-                    fs,
-                    ctx.simulated_s - ch.samples as f64 / fs,
-                )?;
             }
             let from = traj.lead_in_len;
             let to = ch.samples.min(traj.len());
@@ -1002,18 +994,14 @@ fn run_stepped(
             // The thesis's stepped-sine levels are amplitudes (peak), as in `signal::sine`.
             let per = sine_period(fs, f, amp, a.index(), 1.0)?;
             let traj = DriveTrajectory::from_periodic(&per, fs, settle, measure)?;
-            let ch = ctx.sim(plant, &format!("stepped sine {} {f} Hz", a.name()), &traj)?;
+            let ch = ctx.sim_logged(
+                plant,
+                &format!("stepped sine {} {f} Hz", a.name()),
+                &traj,
+                rec,
+            )?;
             if ctx.interrupted {
                 break;
-            }
-            if let Some(rec) = rec {
-                log_channels(
-                    rec,
-                    &ch,
-                    &traj,
-                    fs,
-                    ctx.simulated_s - ch.samples as f64 / fs,
-                )?;
             }
             let from = traj.lead_in_len;
             let to = from + (ch.samples.min(traj.len()) - from) / seg * seg;
