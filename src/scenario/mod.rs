@@ -158,32 +158,8 @@ fn default_foot_set() -> String {
     "table25".into()
 }
 
-/// A machine axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
-#[serde(rename_all = "lowercase")]
-pub enum Axis {
-    X,
-    Y,
-    Z,
-}
-
-impl Axis {
-    pub const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
-    pub fn index(self) -> usize {
-        match self {
-            Axis::X => 0,
-            Axis::Y => 1,
-            Axis::Z => 2,
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            Axis::X => "x",
-            Axis::Y => "y",
-            Axis::Z => "z",
-        }
-    }
-}
+/// A machine axis (the platform axes of [`crate::signal`]).
+pub use crate::signal::Axis;
 
 /// The target platform acceleration. In the file, `excitation.kind` selects the variant; the
 /// variant's own struct is then parsed directly (not through serde's buffered internal tagging),

@@ -246,10 +246,6 @@ pub struct RunOptions {
     pub duration_scale: Option<f64>,
 }
 
-fn to_signal_axis(a: SAxis) -> signal::Axis {
-    signal::Axis::ALL[a.index()]
-}
-
 struct Ctx<'a> {
     scenario: &'a LoadedScenario,
     fs: f64,
@@ -595,18 +591,18 @@ fn run_multisine(
         )?;
         if let Some(rec) = rec {
             rec.log_spectrum(
-                &format!("spectra/platform/accel_{}", a.name()),
+                &format!("spectra/platform/accel_{}", a.lower()),
                 &ms.freq_hz,
                 &ms.rms,
             )?;
             rec.log_spectrum(
-                &format!("spectra/target/accel_{}", a.name()),
+                &format!("spectra/target/accel_{}", a.lower()),
                 &rs.freq_hz,
                 &rs.rms,
             )?;
         }
         axes.push(AxisFigures {
-            axis: a.name().into(),
+            axis: a.lower().into(),
             target_rms_mps2: signal::rms(&reference[i]),
             rms_mps2: signal::rms(&measured[i]),
             mqe_mmps2: mqe * 1e3,
@@ -628,7 +624,7 @@ fn run_multisine(
             measured[2].clone(),
         )?;
         Some(analysis::crosstalk_row(
-            to_signal_axis(spec.axes[0]),
+            spec.axes[0],
             spec.rms_mps2,
             &m,
             None,
@@ -823,12 +819,12 @@ fn run_white_noise(
         };
         if let Some(rec) = rec {
             rec.log_spectrum(
-                &format!("spectra/frf/h1_modulus_{}", a.name()),
+                &format!("spectra/frf/h1_modulus_{}", a.lower()),
                 &freq_hz,
                 &h1_modulus[i],
             )?;
             rec.log_spectrum(
-                &format!("spectra/frf/coherence_{}", a.name()),
+                &format!("spectra/frf/coherence_{}", a.lower()),
                 &freq_hz,
                 &coherence[i],
             )?;
@@ -838,7 +834,10 @@ fn run_white_noise(
     for a in [SAxis::X, SAxis::Y] {
         if spec.axes.contains(&a) {
             comparisons.push(Comparison {
-                quantity: format!("Fig. 46 horizontal resonance ({})", a.name().to_uppercase()),
+                quantity: format!(
+                    "Fig. 46 horizontal resonance ({})",
+                    a.lower().to_uppercase()
+                ),
                 unit: "Hz".into(),
                 thesis: thesis::DRIVE_FRF_HORIZONTAL_RESONANCE_HZ,
                 twin: peak[a.index()],
@@ -898,14 +897,14 @@ fn run_sine(
                 1.0,
             )?;
             let traj = DriveTrajectory::from_periodic(&per, fs, 1, dur as usize)?;
-            let ch = ctx.sim_logged(plant, &format!("sine {} {f} Hz", a.name()), &traj, rec)?;
+            let ch = ctx.sim_logged(plant, &format!("sine {} {f} Hz", a.lower()), &traj, rec)?;
             if ctx.interrupted {
                 break;
             }
             let from = traj.lead_in_len;
             let to = ch.samples.min(traj.len());
             let centre = &ch.platform_accel_mps2[a.index()][from..to];
-            let prefix = a.name().to_uppercase();
+            let prefix = a.lower().to_uppercase();
             let chans: Vec<(&str, &[f64])> = ch
                 .edge_accel_mps2
                 .iter()
@@ -952,7 +951,7 @@ fn run_sine(
                 }
             }
             steps.push(SineStepResult {
-                axis: a.name().into(),
+                axis: a.lower().into(),
                 freq_hz: f,
                 rms_differences: diffs,
                 vertical_edge_phase: phases,
@@ -996,7 +995,7 @@ fn run_stepped(
             let traj = DriveTrajectory::from_periodic(&per, fs, settle, measure)?;
             let ch = ctx.sim_logged(
                 plant,
-                &format!("stepped sine {} {f} Hz", a.name()),
+                &format!("stepped sine {} {f} Hz", a.lower()),
                 &traj,
                 rec,
             )?;
@@ -1023,7 +1022,7 @@ fn run_stepped(
                 max3 = (c[2], f);
             }
             steps.push(SteppedStepResult {
-                axis: a.name().into(),
+                axis: a.lower().into(),
                 freq_hz: f,
                 amplitude_mps2: amp,
                 centre: c,
@@ -1042,7 +1041,7 @@ fn run_stepped(
             comparisons.push(Comparison {
                 quantity: format!(
                     "3.2.2b max 3X/1X {} at {} m/s²",
-                    a.name().to_uppercase(),
+                    a.lower().to_uppercase(),
                     spec.amplitude_mps2
                 ),
                 unit: "".into(),
@@ -1053,7 +1052,7 @@ fn run_stepped(
             comparisons.push(Comparison {
                 quantity: format!(
                     "3.2.2b frequency of max 3X {} at {} m/s²",
-                    a.name().to_uppercase(),
+                    a.lower().to_uppercase(),
                     spec.amplitude_mps2
                 ),
                 unit: "Hz".into(),

@@ -1,12 +1,13 @@
 //! Three-axis signals on the platform axes X, Y (horizontal) and Z (vertical).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::error::{SignalError, check_positive};
 use super::integrate::{Integrated, integrate_periodic};
 
-/// A platform axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+/// A platform axis. Written `X`, `Y`, `Z` in results; read `x`, `y`, `z` from scenario files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all(deserialize = "lowercase"))]
 pub enum Axis {
     /// Horizontal X.
     X,
@@ -26,6 +27,15 @@ impl Axis {
             Axis::X => 0,
             Axis::Y => 1,
             Axis::Z => 2,
+        }
+    }
+
+    /// "x", "y" or "z" (scenario files, entity paths, file names).
+    pub fn lower(self) -> &'static str {
+        match self {
+            Axis::X => "x",
+            Axis::Y => "y",
+            Axis::Z => "z",
         }
     }
 
