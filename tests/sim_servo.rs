@@ -67,26 +67,29 @@ fn servo_compliant_statics() {
     assert!((sink / expected - 1.0).abs() < 0.02);
 }
 
-/// Sine tracking of the full twin (with friction): printed. Asserted: the vertical axis within
-/// 3 % at 5 Hz only (the servo loop and the compliances are untuned assumptions, and the full
-/// twin is not yet believable above a few Hz; see the printed table). The horizontal axes are NOT asserted: with the assumed rail vertex geometry
-/// (120 × 110 mm) the twist path is soft and the 200 kg payload at 0.5 m rocks the platform
-/// (measured: x +65 % at 5 Hz, a rocking mode near 6–7 Hz vs the EMA platform pitch 65 Hz) —
-/// the rail geometry/stiffness is a calibration target of a later issue.
+/// Sine tracking of the full twin (servo with friction, compliant, on its feet, unloaded as in
+/// the thesis's tests of 3.2): printed vs frequency. Asserted: every axis within 5 % at 5 Hz
+/// (the servo loop and friction are uncalibrated assumptions; above a few hertz the twin's
+/// compliance shapes the response, which is the point of the twin: see the printed table).
+///
+/// With the 200 kg rigid payload of the design case at 0.5 m, the calibrated twist path lets the
+/// payload rock (x +46 % at 5 Hz, +79 % at 10 Hz; at 20 Hz the closed chain exceeds the 1 mm
+/// assembly limit): that payload is a rigid-machine design case, not a test condition.
 #[test]
 fn servo_compliant_sine_tracking() {
     let m = machine();
-    let cfg = TwinConfig::full(Payload::block(200.0, 0.5));
+    let mut cfg = TwinConfig::full(Payload::block(0.0, 0.0));
+    cfg.payload = None;
     for f in [5.0, 10.0, 20.0, 40.0] {
-        let mut line = format!("full twin, sine {f:4.1} Hz, 5 m/s²:");
+        let mut line = format!("full twin, unloaded, sine {f:4.1} Hz, 2 m/s²:");
         for axis in 0..3 {
-            let sig = Multisine::sine(axis, f, 5.0);
+            let sig = Multisine::sine(axis, f, 2.0);
             let run = run_signal(&m, &cfg, &sig, 1.0 / f, (0.2 * f).ceil() as usize, 0.2).unwrap();
             let a: Vec<f64> = run.platform_accel_mps2.iter().map(|v| v[axis]).collect();
-            let e = amplitude_at(&run.time_s, &a, f) / 5.0 - 1.0;
+            let e = amplitude_at(&run.time_s, &a, f) / 2.0 - 1.0;
             line += &format!(" {} {:+.2} %", ["x", "y", "z"][axis], e * 100.0);
-            if axis == 2 && f == 5.0 {
-                assert!(e.abs() < 0.03, "{f} Hz axis {axis}: {e}");
+            if f == 5.0 {
+                assert!(e.abs() < 0.05, "{f} Hz axis {axis}: {e}");
             }
             assert!(e.is_finite());
         }

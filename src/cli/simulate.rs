@@ -24,6 +24,43 @@ pub enum SimulateCommand {
     DesignForces(DesignForcesArgs),
     /// One sine on one axis through the rigid twin: acceleration amplitude error and forces.
     Sine(SineArgs),
+    /// Virtual experimental modal analysis of the compliant twin (thesis 3.1): hammer hits on
+    /// the platform and the structure, H1 FRFs, modes with labels vs the thesis's EMA table.
+    Ema(EmaArgs),
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum BaseArg {
+    /// On its seven rubber feet (as tested in the thesis).
+    Feet,
+    /// Bolted to the ground (the thesis's what-if: first structure mode 25 → 34 Hz).
+    Anchored,
+}
+
+#[derive(Args, Debug)]
+pub struct EmaArgs {
+    #[arg(long, default_value = "models/delta_shaker.toml")]
+    pub model: PathBuf,
+    #[arg(long, value_enum, default_value = "feet")]
+    pub base: BaseArg,
+    /// Rigid payload on the platform, kg (thesis EMA: none).
+    #[arg(long, default_value_t = 0.0)]
+    pub payload_kg: f64,
+    #[arg(long, default_value_t = 0.5)]
+    pub com_height_m: f64,
+    #[arg(long, default_value_t = 16000.0)]
+    pub rate_hz: f64,
+    /// Record length after each hit, s (frequency resolution 1/record).
+    #[arg(long, default_value_t = 2.0)]
+    pub record_s: f64,
+    /// PGS iterations of the solver (default: the twin's default).
+    #[arg(long)]
+    pub pgs_iterations: Option<usize>,
+    /// Write the full result (FRF curve, modes) as JSON here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args, Debug)]
@@ -107,6 +144,7 @@ pub fn run(args: SimulateArgs) -> CliResult {
     match args.command {
         SimulateCommand::DesignForces(a) => design_forces(a),
         SimulateCommand::Sine(a) => sine(a),
+        SimulateCommand::Ema(a) => ema(a),
     }
 }
 
@@ -246,5 +284,114 @@ fn sine(a: SineArgs) -> CliResult {
             s.max_link_axial_force_n,
             s.final_state_hash
         )
+    })
+}
+
+#[derive(Serialize)]
+struct EmaRow {
+    mode: &'static str,
+    fem_hz: f64,
+    ema_hz: Vec<f64>,
+    /// Twin modes with the same label, Hz.
+    twin_hz: Vec<f64>,
+}
+
+#[derive(Serialize)]
+struct EmaSummary {
+    base: &'static str,
+    solver: SolverSettings,
+    link_spring: Option<deltatwin::sim::bushing::LinkSpring>,
+    modes: Vec<deltatwin::sim::modal::Mode>,
+    thesis: Vec<EmaRow>,
+}
+
+fn ema(a: EmaArgs) -> CliResult {
+    use deltatwin::report::thesis::EMA_MODES;
+    use deltatwin::sim::modal::{Hit, ModalOptions, virtual_ema};
+    use deltatwin::sim::{BaseSupport, DriveMode, ServoParams, Twin};
+    let m = Machine::load(&a.model).map_err(CliError::input)?;
+    let mut cfg = TwinConfig::full(Payload::block(a.payload_kg, a.com_height_m));
+    if a.payload_kg == 0.0 {
+        cfg.payload = None;
+    }
+    cfg.solver = solver(a.rate_hz);
+    if let Some(n) = a.pgs_iterations {
+        cfg.solver.pgs_iterations = n;
+    }
+    cfg.base = match a.base {
+        BaseArg::Feet => BaseSupport::RubberFeet,
+        BaseArg::Anchored => BaseSupport::Anchored,
+    };
+    // At rest the friction would stick the nuts: the servo holds them either way, so the EMA
+    // runs without Coulomb friction (a stuck friction joint is a rigid lock, hiding nothing).
+    if let DriveMode::Servo(sp) = &mut cfg.drive {
+        *sp = ServoParams {
+            coulomb_friction_n: 0.0,
+            ..*sp
+        };
+    }
+    let opts = ModalOptions {
+        record_s: a.record_s,
+        ..ModalOptions::default()
+    };
+    let test = virtual_ema(&m, &cfg, &Hit::default_set(&m), &opts).map_err(sim_err)?;
+    let link_spring = Twin::new(&m, &cfg).map_err(sim_err)?.link_spring().copied();
+    if let Some(path) = &a.out {
+        deltatwin::report::write_json(path, &test).map_err(CliError::internal)?;
+    }
+    let thesis = EMA_MODES
+        .iter()
+        .map(|(mode, fem, ema)| EmaRow {
+            mode,
+            fem_hz: *fem,
+            ema_hz: ema.to_vec(),
+            twin_hz: test
+                .modes
+                .iter()
+                .filter(|md| md.label == *mode)
+                .map(|md| md.freq_hz)
+                .collect(),
+        })
+        .collect();
+    let s = EmaSummary {
+        base: match a.base {
+            BaseArg::Feet => "rubber feet",
+            BaseArg::Anchored => "anchored",
+        },
+        solver: cfg.solver,
+        link_spring,
+        modes: test.modes.clone(),
+        thesis,
+    };
+    emit(a.json, &s, || {
+        let mut out = format!("virtual EMA, base on {}:\n", s.base);
+        out += "  f (Hz)  zeta    label                                   px   py   pz   prx  pry  prz | sx   sy   sz   srx  sry  srz\n";
+        for md in &s.modes {
+            out += &format!(
+                "  {:6.1}  {:.3}  {:<38}",
+                md.freq_hz, md.damping_ratio, md.label
+            );
+            for (i, p) in md.participation.iter().enumerate() {
+                out += &format!("{}{:4.2}", if i == 6 { " | " } else { " " }, p);
+            }
+            out += "\n";
+        }
+        out += "thesis (FEM / EMA) vs twin:\n";
+        for r in &s.thesis {
+            let ema: Vec<String> = r.ema_hz.iter().map(|v| format!("{v}")).collect();
+            let twin: Vec<String> = r.twin_hz.iter().map(|v| format!("{v:.1}")).collect();
+            out += &format!(
+                "  {:<38} FEM {:5.1}  EMA {:<9}  twin {}\n",
+                r.mode,
+                r.fem_hz,
+                ema.join("/"),
+                if twin.is_empty() {
+                    "—".to_string()
+                } else {
+                    twin.join(", ")
+                }
+            );
+        }
+        out
     })
 }

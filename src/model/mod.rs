@@ -639,6 +639,14 @@ impl Machine {
                     "bearings.tapered_radial_load_n",
                     c.bearings.tapered_radial_load_n,
                 ),
+                ("bearings.ball_pair_spread_m", c.bearings.ball_pair_spread_m),
+                (
+                    "bearings.tapered_pair_spread_m",
+                    c.bearings.tapered_pair_spread_m,
+                ),
+                ("link.youngs_modulus_pa", c.link.youngs_modulus_pa),
+                ("link.section_side_m", c.link.section_side_m),
+                ("link.free_length_m", c.link.free_length_m),
                 ("feet.circle_radius_m", c.feet.circle_radius_m),
                 (
                     "feet.shear_stiffness_n_per_m",
@@ -655,11 +663,20 @@ impl Machine {
             for (key, v) in [
                 ("rail.damping_ratio", c.rail.damping_ratio),
                 ("screw.damping_ratio", c.screw.damping_ratio),
+                ("link.damping_ratio", c.link.damping_ratio),
                 ("feet.loss_factor", c.feet.loss_factor),
             ] {
                 if !(v.is_finite() && v >= 0.0) {
                     return Err(cp.bad("compliance", key, v, "finite and ≥ 0"));
                 }
+            }
+            if !(c.link.poisson_ratio > -1.0 && c.link.poisson_ratio < 0.5) {
+                return Err(cp.bad(
+                    "compliance",
+                    "link.poisson_ratio",
+                    c.link.poisson_ratio,
+                    "between -1 and 0.5",
+                ));
             }
             if c.feet.count < 3 {
                 return Err(cp.bad(

@@ -88,7 +88,38 @@ pub struct ComplianceParams {
     pub rail: RailParams,
     pub screw: ScrewParams,
     pub bearings: BearingCompliance,
+    pub link: LinkParams,
     pub feet: FeetParams,
+}
+
+/// The links' own elasticity (thesis 2.4, Fig. 36: a square-section bar milled from a standard
+/// rod; Table 7: aluminium). Carries the twist path's torsion and the chain's axial load.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LinkParams {
+    pub youngs_modulus_pa: f64,
+    pub poisson_ratio: f64,
+    /// Side of the square section, m.
+    pub section_side_m: f64,
+    /// Length of the bar between the two cardan pins, m.
+    pub free_length_m: f64,
+    pub damping_ratio: f64,
+}
+
+impl LinkParams {
+    /// Shear modulus `E / 2(1 + ν)`, Pa.
+    pub fn shear_modulus_pa(&self) -> f64 {
+        self.youngs_modulus_pa / (2.0 * (1.0 + self.poisson_ratio))
+    }
+    /// Torsional stiffness of the bar `G β a⁴ / L`, N·m/rad, with β = 0.1406 the torsion
+    /// constant of a square section (Saint-Venant; Roark Table 10.1).
+    pub fn torsion_stiffness_nm_per_rad(&self) -> f64 {
+        0.1406 * self.shear_modulus_pa() * self.section_side_m.powi(4) / self.free_length_m
+    }
+    /// Axial stiffness of the bar `E a² / L`, N/m.
+    pub fn axial_stiffness_n_per_m(&self) -> f64 {
+        self.youngs_modulus_pa * self.section_side_m.powi(2) / self.free_length_m
+    }
 }
 
 /// Rail/slider bushing: linear springs at the four vertices of each slider (thesis 2.3), acting
@@ -120,6 +151,10 @@ pub struct BearingCompliance {
     pub ball_radial_load_n: f64,
     pub tapered_radial_deflection_m: f64,
     pub tapered_radial_load_n: f64,
+    /// Effective spread of the BEP 7200 pair on a link pin (between pressure centres), m.
+    pub ball_pair_spread_m: f64,
+    /// Effective spread of the 32912 pair on the cross shaft, m.
+    pub tapered_pair_spread_m: f64,
 }
 
 impl BearingCompliance {
@@ -130,6 +165,15 @@ impl BearingCompliance {
     /// Secant radial stiffness of the tapered bearing, load / deflection, N/m.
     pub fn tapered_radial_stiffness_n_per_m(&self) -> f64 {
         self.tapered_radial_load_n / self.tapered_radial_deflection_m
+    }
+    /// Tilt stiffness of a bearing pair of radial stiffness `k_r` each, spread `s`:
+    /// `k_r s² / 2`, N·m/rad (a moment `M` loads the two bearings with `±M/s`).
+    pub fn ball_pair_tilt_stiffness_nm_per_rad(&self) -> f64 {
+        0.5 * self.ball_radial_stiffness_n_per_m() * self.ball_pair_spread_m.powi(2)
+    }
+    /// Tilt stiffness of the tapered pair, N·m/rad (as [`Self::ball_pair_tilt_stiffness_nm_per_rad`]).
+    pub fn tapered_pair_tilt_stiffness_nm_per_rad(&self) -> f64 {
+        0.5 * self.tapered_radial_stiffness_n_per_m() * self.tapered_pair_spread_m.powi(2)
     }
 }
 

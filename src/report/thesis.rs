@@ -55,3 +55,18 @@ pub const STEPPED_SINE_MAX_3X: [[(f64, f64); 2]; 3] = [
 
 /// 3.1.2, Fig. 46: the horizontal axes resonate at 47 Hz.
 pub const DRIVE_FRF_HORIZONTAL_RESONANCE_HZ: f64 = 47.0;
+
+/// Thesis 3.1 (digest §3), FEM vs experimental modal analysis: (mode, FEM Hz, EMA Hz). The
+/// translation on the supports was measured at 25 and 30 Hz (two directions).
+pub const EMA_MODES: [(&str, f64, &[f64]); 7] = [
+    ("structure translation on supports", 20.0, &[25.0, 30.0]),
+    ("structure rotation on supports", 24.0, &[37.6]),
+    ("structure roto-translation", 83.0, &[85.0]),
+    ("structure bending", 132.0, &[129.0]),
+    ("platform rotation about vertical", 47.0, &[43.0]),
+    ("platform pitch", 34.0, &[65.0]),
+    ("platform bending", 107.0, &[107.5]),
+];
+
+/// Thesis 3.1: bolting the base to the ground raised the first structure mode 25 → 34 Hz.
+pub const EMA_BOLTED_FIRST_MODE_HZ: f64 = 34.0;

@@ -7,7 +7,7 @@
 //! vibration harness that measures a bushing's natural frequency (the `sqrt(k/m)` check).
 
 use super::{SimError, SolverSettings};
-use crate::model::params::{FeetParams, RailParams, ScrewParams};
+use crate::model::params::{BearingCompliance, FeetParams, LinkParams, RailParams, ScrewParams};
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::{
     GenericJoint, JointAxesMask, JointAxis, MassProperties, MotorModel, PhysicsWorld,
@@ -110,6 +110,68 @@ impl Bushing {
             }
         }
         j
+    }
+}
+
+/// One chain's link compliance (digest §3 "twist path"; thesis 2.3 bearing deflections, 2.4
+/// cardan and link design), lumped into one cylindrical spring on the link axis.
+///
+/// Why it matters: at home the three link lines meet on the platform axis, so the platform can
+/// pitch or yaw about that point without stretching a link or moving a screw. What holds those
+/// rotations is the torsion each link carries through its two cardans: a cardan passes a moment
+/// about the link axis as a *tilt* moment through both of its bearing pairs (the BEP 7200 pair
+/// of the link pin and the 32912 pair of the cross shaft; the link axis is perpendicular to both
+/// revolute axes at home), so the path is the bar's torsion in series with four pair tilts
+/// (`1/k = 1/k_bar + 2/k_ball + 2/k_tapered`), then the carriage's rotation on its rail (the rail
+/// bushing). The axial load goes through the bar and, radially, through the two bearings of
+/// each pair per cardan (`1/k = L/EA + 2 (1/2k_r,ball + 1/2k_r,tapered)`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LinkSpring {
+    pub bar_torsion_nm_per_rad: f64,
+    pub ball_pair_tilt_nm_per_rad: f64,
+    pub tapered_pair_tilt_nm_per_rad: f64,
+    /// The series twist stiffness about the link axis, N·m/rad.
+    pub twist_nm_per_rad: f64,
+    pub bar_axial_n_per_m: f64,
+    /// The series axial stiffness along the link, N/m.
+    pub axial_n_per_m: f64,
+    pub damping_ratio: f64,
+}
+
+impl LinkSpring {
+    pub fn new(link: &LinkParams, bearings: &BearingCompliance) -> Self {
+        let bar_torsion = link.torsion_stiffness_nm_per_rad();
+        let ball = bearings.ball_pair_tilt_stiffness_nm_per_rad();
+        let tapered = bearings.tapered_pair_tilt_stiffness_nm_per_rad();
+        let twist = 1.0 / (1.0 / bar_torsion + 2.0 / ball + 2.0 / tapered);
+        let bar_axial = link.axial_stiffness_n_per_m();
+        let per_cardan = 0.5 / bearings.ball_radial_stiffness_n_per_m()
+            + 0.5 / bearings.tapered_radial_stiffness_n_per_m();
+        let axial = 1.0 / (1.0 / bar_axial + 2.0 * per_cardan);
+        Self {
+            bar_torsion_nm_per_rad: bar_torsion,
+            ball_pair_tilt_nm_per_rad: ball,
+            tapered_pair_tilt_nm_per_rad: tapered,
+            twist_nm_per_rad: twist,
+            bar_axial_n_per_m: bar_axial,
+            axial_n_per_m: axial,
+            damping_ratio: link.damping_ratio,
+        }
+    }
+
+    /// The spring between the two halves of a link (joint x axis = link axis): axial on x,
+    /// twist about x; damping `2ζ sqrt(k m)` with `m`, `j` the mass and axial inertia of one half.
+    pub fn bushing(&self, half_mass_kg: f64, half_twist_inertia_kgm2: f64) -> Bushing {
+        let z = self.damping_ratio;
+        let mut b = Bushing {
+            stiffness: [0.0; 6],
+            damping: [0.0; 6],
+        };
+        b.stiffness[0] = self.axial_n_per_m;
+        b.damping[0] = 2.0 * z * (self.axial_n_per_m * half_mass_kg).sqrt();
+        b.stiffness[3] = self.twist_nm_per_rad;
+        b.damping[3] = 2.0 * z * (self.twist_nm_per_rad * half_twist_inertia_kgm2).sqrt();
+        b
     }
 }
 

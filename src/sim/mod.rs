@@ -29,6 +29,7 @@
 
 pub mod bushing;
 pub mod design_forces;
+pub mod modal;
 pub mod payload;
 pub mod plant;
 pub mod run;

@@ -5,16 +5,16 @@
 //! platform for the platform group, the base for the base group), so every joint anchor is the
 //! URDF joint origin expressed in the two body frames. The platform body's origin is the TCP.
 
-use super::bushing::Bushing;
+use super::bushing::{Bushing, LinkSpring};
 use super::{GRAVITY_MPS2, SimError, SolverSettings};
 use crate::kinematics::dynamics::{ChainParts, RigidDelta, RigidPart};
 use crate::model::{JointKind, Machine};
 use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::{
-    FixedJointBuilder, GenericJoint, ImpulseJointHandle, JointAxis, MassProperties, MotorModel,
-    PhysicsWorld, PrismaticJointBuilder, RevoluteJointBuilder, RigidBodyBuilder, RigidBodyHandle,
-    SpringCoefficients,
+    FixedJointBuilder, GenericJoint, ImpulseJointHandle, JointAxesMask, JointAxis, MassProperties,
+    MotorModel, PhysicsWorld, PrismaticJointBuilder, RevoluteJointBuilder, RigidBodyBuilder,
+    RigidBodyHandle, SpringCoefficients,
 };
 use serde::Serialize;
 
@@ -277,6 +277,9 @@ pub struct Twin {
     steps: u64,
     /// The parts as the independent inverse dynamics sees them (same masses, same variant).
     rigid_delta: RigidDelta,
+    link_spring: Option<LinkSpring>,
+    /// External forces on the base, re-applied every step (the servo resets the base's forces).
+    base_forces: Vec<super::payload::PointForce>,
 }
 
 impl Twin {
@@ -380,6 +383,32 @@ impl Twin {
             );
         }
 
+        // Compliant links (multibody only): each link is two rapier bodies, its two halves, joined
+        // by the link spring on the link axis (`LinkSpring`); both halves keep the link's CoM and
+        // take half its mass and inertia (a lumped split: the spring is at mid-link).
+        let compliance_params = if config.compliant {
+            Some(machine.params.compliance.clone().ok_or_else(|| SimError::InvalidConfig {
+                what: "compliant twin requested but the parameter file has no [compliance] section".into(),
+            })?)
+        } else {
+            None
+        };
+        let split_links = compliance_params.is_some();
+        if split_links && config.topology != Topology::Multibody {
+            return Err(SimError::InvalidConfig {
+                what: "the compliant twin (link springs) needs the multibody topology".into(),
+            });
+        }
+        let mut link_halves = [GroupMass::zero(); 3];
+        if split_links {
+            for (i, &l) in link_of_chain.iter().enumerate() {
+                let g = &mut masses[roots[l]];
+                g.mass_kg *= 0.5;
+                g.inertia_kgm2 *= 0.5;
+                link_halves[i] = *g;
+            }
+        }
+
         // Every rapier body's frame sits at its group's centre of mass (axes of the representative
         // link). Why: with the 200 kg payload's CoM 0.5 m above the TCP and the body frame at the
         // TCP, the multibody root went unstable within 0.1 s (measured); with the frame at the
@@ -429,6 +458,28 @@ impl Twin {
         let body_of: Vec<RigidBodyHandle> = (0..n)
             .map(|i| handle_of_group[roots[i]].expect("every group has a body"))
             .collect();
+        // The lower halves of the compliant links, and the link spring between the halves.
+        let link_spring = compliance_params
+            .as_ref()
+            .map(|c| LinkSpring::new(&c.link, &c.bearings));
+        let mut lower_half_of_chain: [Option<RigidBodyHandle>; 3] = [None; 3];
+        if split_links {
+            for (i, &l) in link_of_chain.iter().enumerate() {
+                let h = &link_halves[i];
+                lower_half_of_chain[i] = Some(
+                    world.insert_body(
+                        RigidBodyBuilder::dynamic()
+                            .pose(pose_glam(&body_home[l]))
+                            .can_sleep(false)
+                            .additional_mass_properties(MassProperties::with_inertia_matrix(
+                                Vector::ZERO,
+                                h.mass_kg,
+                                mat_glam(&h.inertia_kgm2),
+                            )),
+                    ),
+                );
+            }
+        }
 
         // 3. Joints (revolute and loop closures). Sliders are replaced by the nut drive below.
         let softness = SpringCoefficients::new(
@@ -520,7 +571,39 @@ impl Twin {
                         used[k] = true;
                         reached[to] = true;
                         let data = joint_data(k, reversed)?;
-                        let b1 = handle_of_group[from].expect("body");
+                        let mut b1 = handle_of_group[from].expect("body");
+                        // Compliant link: the slider-side cardan hangs from the link's lower half,
+                        // which hangs from the upper half by the link spring.
+                        if let Some(i) = roles.lower_cardans.iter().position(|c| c[1] == k)
+                            && let (Some(lower), Some(spring)) =
+                                (lower_half_of_chain[i], link_spring.as_ref())
+                            && roots[link_of_chain[i]] == from
+                        {
+                            let u = machine.geometry.link_unit(&machine.home_platform_m, i)?;
+                            let u_body = body_home[link_of_chain[i]].rotation.inverse() * u;
+                            let half = &link_halves[i];
+                            let j_axial = u_body.dot(&(half.inertia_kgm2 * u_body));
+                            let mut spring_joint = spring
+                                .bushing(half.mass_kg, j_axial)
+                                .joint(Vector::ZERO, Vector::ZERO);
+                            spring_joint.lock_axes(
+                                JointAxesMask::LIN_Y
+                                    | JointAxesMask::LIN_Z
+                                    | JointAxesMask::ANG_Y
+                                    | JointAxesMask::ANG_Z,
+                            );
+                            spring_joint.set_local_axis1(v_glam(&u_body));
+                            spring_joint.set_local_axis2(v_glam(&u_body));
+                            world
+                                .insert_multibody_joint(b1, lower, spring_joint)
+                                .ok_or_else(|| SimError::InvalidConfig {
+                                    what: format!(
+                                        "rapier refused the link spring of chain {}",
+                                        i + 1
+                                    ),
+                                })?;
+                            b1 = lower;
+                        }
                         let b2 = handle_of_group[to].expect("body");
                         world.insert_multibody_joint(b1, b2, data).ok_or_else(|| {
                             SimError::InvalidConfig {
@@ -546,18 +629,13 @@ impl Twin {
         // base (no weight: the reflected mass is rotary inertia), friction as a capped velocity
         // motor on that joint. Rigid: nut fixed to the carriage. Compliant: screw spring on z
         // only, and the carriage guided by the rail bushing to the base.
-        let compliance = if config.compliant {
-            Some(machine.params.compliance.clone().ok_or_else(|| SimError::InvalidConfig {
-                what: "compliant twin requested but the parameter file has no [compliance] section".into(),
-            })?)
-        } else {
-            None
-        };
+        let compliance = compliance_params;
         let base_handle = handle_of_group[base_group].expect("base body");
+        // The ground: the feet stand on it and the nuts' guides are fixed to it.
+        let ground = world.insert_body(RigidBodyBuilder::fixed());
         if let (Some(c), BaseSupport::RubberFeet) = (&compliance, config.base) {
             // Seven feet (parameter file): one under the base centre, the others on a circle,
             // in the floor plane z = 0 of the base link; each a point spring-damper to ground.
-            let ground = world.insert_body(RigidBodyBuilder::fixed());
             let foot = Bushing::foot(&c.feet);
             let base_link_home = machine.bodies[roles.base].home;
             let n_ring = c.feet.count - 1;
@@ -604,21 +682,32 @@ impl Twin {
                                 Vector::splat(1.0),
                             )),
                     );
-                    let anchor_base = body_home[j.parent].inverse() * origin;
-                    let mut pj: GenericJoint = PrismaticJointBuilder::new(Vector::Z)
-                        .local_anchor1(v_glam(&anchor_base.translation.vector))
+                    // The reflected mass is rotor inertia: it resists the nut's motion along
+                    // the screw only. Guiding the nut laterally by the base would load the base
+                    // with 3 × 298 kg in every horizontal direction (measured: structure modes on
+                    // the feet at 11–13 Hz instead of ≈ 26 Hz), so the nut is guided by a
+                    // prismatic joint to the ground, and only the motor force (reaction on the
+                    // base, `step_with`) and the friction act between nut and base.
+                    let guide: GenericJoint = PrismaticJointBuilder::new(Vector::Z)
+                        .local_anchor1(v_glam(&origin.translation.vector))
                         .local_anchor2(Vector::ZERO)
                         .softness(softness)
                         .build()
                         .into();
+                    world.insert_impulse_joint(ground, nut, guide);
                     if sp.coulomb_friction_n > 0.0 {
                         // Coulomb friction (engine notes): a velocity motor towards 0 with a
-                        // large gain, capped at the friction force; it sticks and slips.
-                        pj.set_motor_velocity(JointAxis::LinX, 0.0, 1.0e7);
-                        pj.set_motor_model(JointAxis::LinX, MotorModel::ForceBased);
-                        pj.set_motor_max_force(JointAxis::LinX, sp.coulomb_friction_n);
+                        // large gain, capped at the friction force; it sticks and slips. On a
+                        // joint to the base that is free on every other axis.
+                        let anchor_base = body_home[j.parent].inverse() * origin;
+                        let mut fj = GenericJoint::new(JointAxesMask::empty());
+                        fj.set_local_anchor1(v_glam(&anchor_base.translation.vector));
+                        fj.set_local_anchor2(Vector::ZERO);
+                        fj.set_motor_velocity(JointAxis::LinZ, 0.0, 1.0e7);
+                        fj.set_motor_model(JointAxis::LinZ, MotorModel::ForceBased);
+                        fj.set_motor_max_force(JointAxis::LinZ, sp.coulomb_friction_n);
+                        world.insert_impulse_joint(base_handle, nut, fj);
                     }
-                    world.insert_impulse_joint(base_handle, nut, pj);
                     nut
                 }
             };
@@ -758,7 +847,27 @@ impl Twin {
             vel: [[Vector3::zeros(); 3]; 2],
             steps: 0,
             rigid_delta,
+            link_spring,
+            base_forces: Vec::new(),
         })
+    }
+
+    /// The link spring of the compliant twin (`None` when rigid).
+    pub fn link_spring(&self) -> Option<&LinkSpring> {
+        self.link_spring.as_ref()
+    }
+
+    /// Replace the external forces on the base (world points and forces, N) for the coming
+    /// steps, e.g. a hammer hit on the structure. Only a base on rubber feet moves.
+    pub fn apply_base_forces(&mut self, forces: &[super::payload::PointForce]) {
+        self.base_forces = forces.to_vec();
+    }
+
+    /// Base rotation from home as a rotation vector, rad.
+    pub fn base_rotation_rad(&self) -> Vector3<f64> {
+        let q = *self.world.bodies[self.base].rotation();
+        let (axis, angle) = q.to_axis_angle();
+        v_na(axis) * angle
     }
 
     /// The configuration the twin was built with (solver settings included).
@@ -786,6 +895,14 @@ impl Twin {
     /// (m, m/s, m/s²). The kinematic drive uses the positions only; the servo uses all three
     /// (velocity and acceleration feedforward).
     pub fn step_with(&mut self, q_m: &[f64; 3], v_mps: &[f64; 3], a_mps2: &[f64; 3]) {
+        let base = &mut self.world.bodies[self.base];
+        if base.is_dynamic() {
+            base.reset_forces(false);
+            base.reset_torques(false);
+            for f in &self.base_forces {
+                base.add_force_at_point(v_glam(&f.force_n), v_glam(&f.point_m), true);
+            }
+        }
         match self.config.drive {
             DriveMode::Kinematic => {
                 for (i, q) in q_m.iter().enumerate() {
@@ -796,8 +913,8 @@ impl Twin {
             DriveMode::Servo(sp) => {
                 let load = self.actuator_forces_n();
                 // The motor stator and the screw's support bearing sit on the base: each motor
-                // force has its reaction on the base at the nut's home point.
-                self.world.bodies[self.base].reset_forces(false);
+                // force has its reaction on the base at the nut's home point (added to the
+                // external base forces set above).
                 for i in 0..3 {
                     let base = &self.world.bodies[self.base];
                     // The encoder measures the nut relative to the base (which may stand on
