@@ -194,3 +194,46 @@ fn missing_model_file_is_input_error() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("nope.toml"));
 }
+
+#[test]
+fn regression_link_compliance_out_of_range_is_refused_with_its_key() {
+    let (_d, p) = broken_model(
+        |u| u,
+        |t| t.replace("poisson_ratio = 0.33 ", "poisson_ratio = 0.7 "),
+    );
+    let err = refused(&p);
+    assert!(err.contains("link.poisson_ratio"), "{err}");
+    let (_d, p) = broken_model(
+        |u| u,
+        |t| t.replace("section_side_m = 0.060 ", "section_side_m = -0.06 "),
+    );
+    let err = refused(&p);
+    assert!(err.contains("link.section_side_m"), "{err}");
+}
+
+#[test]
+fn regression_missing_link_compliance_section_is_refused() {
+    let (_d, p) = broken_model(
+        |u| u,
+        |t| {
+            let start = t.find("[compliance.link]").unwrap();
+            let end = start + t[start..].find("\n[").unwrap() + 1;
+            format!("{}{}", &t[..start], &t[end..])
+        },
+    );
+    let err = refused(&p);
+    assert!(err.contains("link"), "{err}");
+}
+
+#[test]
+fn ema_with_a_bad_record_length_is_an_input_error() {
+    let out = run(&["simulate", "ema", "--record-s", "0"]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("record_s"), "{err}");
+}

@@ -101,3 +101,30 @@ fn reflected_mass_does_not_load_the_structure_laterally() {
         .fold(f64::INFINITY, f64::min);
     assert!(first > 20.0, "first structure mode {first} Hz");
 }
+
+/// Determinism: the virtual EMA's FRF curves are bit-identical with one and two threads (the
+/// hit runs are independent twins, merged in order).
+#[test]
+fn virtual_ema_is_bit_identical_across_thread_counts() {
+    let m = machine();
+    let mut cfg = TwinConfig::full(deltatwin::sim::Payload::block(0.0, 0.0));
+    cfg.payload = None;
+    let opts = ModalOptions {
+        settle_s: 0.02,
+        record_s: 0.1,
+        band_hz: [10.0, 200.0],
+        ..ModalOptions::default()
+    };
+    let hits = Hit::default_set(&m);
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| virtual_ema(&m, &cfg, &hits, &opts).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    let bits = |t: &ModalTest| t.summed_frf.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a), bits(&b));
+    assert!(a.summed_frf.iter().any(|v| *v > 0.0));
+}
