@@ -114,12 +114,21 @@ fn regression_unmodelled_variant_is_refused_as_input_naming_the_key() {
     let scenario = Scenario::parse(&text, &path).unwrap();
     let machine = Machine::load(root.join("models/delta_shaker.toml")).unwrap();
     let e = match TwinPlant::new(&machine, &LoadedScenario { path, scenario }) {
-        Ok(_) => panic!("an anchored base is not modelled yet and must be refused"),
+        Ok(_) => panic!("an anchored base on the rigid machine must be refused"),
         Err(e) => e,
     };
     assert!(e.is_input(), "{e}");
     assert!(
-        e.to_string().contains("machine.overrides.anchored_base"),
+        e.to_string().contains("machine.overrides.anchored_base")
+            && e.to_string().contains("rigid = false"),
         "{e}"
     );
+    // With `rigid = false` the same override builds the compliant twin.
+    let text = text.replace(
+        "anchored_base = true\n",
+        "anchored_base = true\nrigid = false\n",
+    );
+    let path = root.join("scenarios/anchored_compliant.toml");
+    let scenario = Scenario::parse(&text, &path).unwrap();
+    assert!(TwinPlant::new(&machine, &LoadedScenario { path, scenario }).is_ok());
 }

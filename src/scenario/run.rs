@@ -267,7 +267,12 @@ impl Ctx<'_> {
         if self.interrupted {
             return Ok(Channels::default());
         }
-        self.warnings.extend(plant.check_limits(drive)?);
+        // Each stage checks its drive; a warning met again (e.g. the plant's own caveat) is kept once.
+        for w in plant.check_limits(drive)? {
+            if !self.warnings.contains(&w) {
+                self.warnings.push(w);
+            }
+        }
         let progress = &mut *self.progress;
         let mut stopped = false;
         let ch = plant.simulate(stage, drive, &mut |p| {

@@ -54,7 +54,9 @@ fn sim_err(e: SimError) -> RunError {
 
 /// The rapier twin behind the runner.
 pub struct TwinPlant<'m> {
-    machine: &'m Machine,
+    /// The scenario's machine: borrowed, or a modified copy when the scenario scales a
+    /// compliance (`rail_stiffness_factor`, `screw_stiffness_factor`).
+    machine: std::borrow::Cow<'m, Machine>,
     config: TwinConfig,
     /// Seed-independent name of what was built, for the report.
     description: serde_json::Value,
@@ -70,20 +72,38 @@ impl<'m> TwinPlant<'m> {
         let s = &scenario.scenario;
         let o = &s.machine.overrides;
         let mut unsupported = Vec::new();
-        if o.rigid == Some(false) {
-            unsupported.push("machine.overrides.rigid = false (compliant joints)");
-        }
-        if o.rail_stiffness_factor.is_some() {
-            unsupported.push("machine.overrides.rail_stiffness_factor");
-        }
-        if o.screw_stiffness_factor.is_some() {
-            unsupported.push("machine.overrides.screw_stiffness_factor");
-        }
-        if o.anchored_base.is_some() {
-            unsupported.push("machine.overrides.anchored_base");
-        }
-        if o.coulomb_friction_n.is_some() {
-            unsupported.push("machine.overrides.coulomb_friction_n");
+        // The compliant machine (rails, screws, link springs, rubber feet, servo with friction)
+        // runs on request only: it is calibrated on one EMA mode (platform yaw 43 Hz) and its
+        // damping is not (see the README's EMA table); the rigid design model stays the default.
+        let compliant = o.rigid == Some(false);
+        if !compliant {
+            for (set, key) in [
+                (
+                    o.rail_stiffness_factor.is_some(),
+                    "machine.overrides.rail_stiffness_factor",
+                ),
+                (
+                    o.screw_stiffness_factor.is_some(),
+                    "machine.overrides.screw_stiffness_factor",
+                ),
+                (o.anchored_base.is_some(), "machine.overrides.anchored_base"),
+                (
+                    o.coulomb_friction_n.is_some(),
+                    "machine.overrides.coulomb_friction_n",
+                ),
+            ] {
+                if set {
+                    unsupported.push(key);
+                }
+            }
+            if !unsupported.is_empty() {
+                return Err(RunError::Scenario(crate::scenario::ScenarioError::Invalid {
+                    path: scenario.path.clone(),
+                    key: unsupported.join(", "),
+                    found: "set on the rigid machine".into(),
+                    expected: "machine.overrides.rigid = false (the compliances and the servo exist only in the compliant twin)".into(),
+                }));
+            }
         }
         let mut feet_spec = None;
         let payload = match &s.payload {
@@ -112,10 +132,39 @@ impl<'m> TwinPlant<'m> {
                 path: scenario.path.clone(),
                 key: unsupported.join(", "),
                 found: "set".into(),
-                expected: "only the rigid machine (with no, rigid or two-feet payload): the compliant twin is not calibrated yet".into(),
+                expected: "no, rigid or two_feet payload (the 2-DOF standing body is not coupled to the twin yet)".into(),
             }));
         }
-        let mut config = TwinConfig::rigid();
+        let mut machine = std::borrow::Cow::Borrowed(machine);
+        let mut config = if compliant {
+            if o.rail_stiffness_factor.is_some() || o.screw_stiffness_factor.is_some() {
+                let m = machine.to_mut();
+                let c = m.params.compliance.as_mut().ok_or_else(|| {
+                    RunError::Plant(format!(
+                        "{}: machine.overrides.rigid = false needs a [compliance] section in the model file",
+                        scenario.path.display()
+                    ))
+                })?;
+                if let Some(f) = o.rail_stiffness_factor {
+                    c.rail.vertex_stiffness_n_per_m *= f;
+                }
+                if let Some(f) = o.screw_stiffness_factor {
+                    c.screw.axial_stiffness_n_per_m *= f;
+                }
+            }
+            let mut c = TwinConfig::full(Payload::block(0.0, 0.0));
+            if o.anchored_base == Some(true) {
+                c.base = super::twin::BaseSupport::Anchored;
+            }
+            if let (Some(fc), super::twin::DriveMode::Servo(sp)) =
+                (o.coulomb_friction_n, &mut c.drive)
+            {
+                sp.coulomb_friction_n = fc;
+            }
+            c
+        } else {
+            TwinConfig::rigid()
+        };
         config.platform_mass_kg = o.platform_mass_kg;
         config.payload = payload;
         config.solver.dt_s = 1.0 / (OVERSAMPLING as f64 * s.sensors.rate_hz);
@@ -158,7 +207,13 @@ impl<'m> TwinPlant<'m> {
             })
         });
         let description = serde_json::json!({
-            "twin": "rapier3d-f64 0.36, rigid machine (ideal joints, position-driven sliders)",
+            "twin": if compliant {
+                "rapier3d-f64 0.36, compliant machine (rail vertex springs, ball screws, link springs, rubber feet or anchored base, servo actuators with reflected inertia and friction); calibrated on the EMA platform yaw only, damping not calibrated"
+            } else {
+                "rapier3d-f64 0.36, rigid machine (ideal joints, position-driven sliders)"
+            },
+            "compliance": if compliant { serde_json::to_value(config.drive).ok() } else { None },
+            "base": config.base,
             "solver": config.solver,
             "oversampling": OVERSAMPLING,
             "platform_mass_kg": config.platform_mass_kg,
@@ -200,7 +255,7 @@ impl Plant for TwinPlant<'_> {
     }
 
     fn check_limits(&self, drive: &DriveTrajectory) -> Result<Vec<String>, RunError> {
-        let m = self.machine;
+        let m: &Machine = &self.machine;
         let home = m.home_platform_m;
         let mut peak = [0.0f64; 3];
         for k in 0..drive.len() {
@@ -229,6 +284,11 @@ impl Plant for TwinPlant<'_> {
             }
         }
         let mut warnings = Vec::new();
+        if self.config.compliant {
+            warnings.push(
+                "compliant twin: calibrated on the EMA platform yaw (43 Hz) only; its pitch (41 vs 65 Hz), the other structure modes and all damping are not reproduced (README, EMA table)".to_string(),
+            );
+        }
         for (i, axis) in ["x", "y", "z"].iter().enumerate() {
             if peak[i] > m.workspace_half_m[i] * (1.0 + 1e-9) {
                 warnings.push(format!(
@@ -247,8 +307,9 @@ impl Plant for TwinPlant<'_> {
         drive: &DriveTrajectory,
         progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
     ) -> Result<Channels, RunError> {
-        let m = self.machine;
+        let m: &Machine = &self.machine;
         let mut twin = Twin::new(m, &self.config).map_err(sim_err)?;
+        let servo = matches!(self.config.drive, super::twin::DriveMode::Servo(_));
         let mut feet = self.feet.clone();
         if let Some(f) = feet.as_mut() {
             let pose = twin.link_pose(m.roles.platform);
@@ -298,6 +359,8 @@ impl Plant for TwinPlant<'_> {
         force.push(twin.actuator_forces_n());
         setpoint.push(q_home.into());
         let mut done_lab = 1usize;
+        let mut q_prev: [f64; 3] = q_home.into();
+        let mut v_prev = [0.0f64; 3];
         'outer: for k in 0..n_lab - 1 {
             for s in 1..=os {
                 let tau = s as f64 / os as f64;
@@ -317,7 +380,18 @@ impl Plant for TwinPlant<'_> {
                 let q = m.geometry.inverse(&(home + d)).map_err(|e| {
                     RunError::Limits(format!("at t = {:.4} s: {e}", (k as f64 + tau) * h))
                 })?;
-                twin.step(&[q.x, q.y, q.z]);
+                if servo {
+                    // Servo feedforward: slider velocity and acceleration by backward
+                    // differences of the set-points (half a step of lag, corrected by the loop).
+                    let qn = [q.x, q.y, q.z];
+                    let v: [f64; 3] = std::array::from_fn(|i| (qn[i] - q_prev[i]) / dt);
+                    let a: [f64; 3] = std::array::from_fn(|i| (v[i] - v_prev[i]) / dt);
+                    twin.step_with(&qn, &v, &a);
+                    q_prev = qn;
+                    v_prev = v;
+                } else {
+                    twin.step(&[q.x, q.y, q.z]);
+                }
                 if let Some(f) = feet.as_mut() {
                     let pose = twin.link_pose(platform);
                     f.step(&pose);
@@ -441,7 +515,7 @@ impl Plant for TwinPlant<'_> {
         if let Some(p) = self.config.payload {
             opts.twin.payload = Some(p);
         }
-        let r = design_forces::design_force_study(self.machine, &opts).map_err(sim_err)?;
+        let r = design_forces::design_force_study(&self.machine, &opts).map_err(sim_err)?;
         serde_json::to_value(&r).map_err(|e| RunError::Plant(e.to_string()))
     }
 }
