@@ -316,22 +316,30 @@ pub fn virtual_ema(
                 v(11),
             ]
         };
-    let group_sum = |range: std::ops::Range<usize>| -> Vec<f64> {
+    // |relative H| per hit, bin and coordinate, computed once.
+    let mag: Vec<Vec<[f64; 12]>> = frfs
+        .iter()
+        .map(|h| {
+            (0..bins)
+                .map(|k| {
+                    let r = relative(h, k);
+                    std::array::from_fn(|c| r[c].norm())
+                })
+                .collect()
+        })
+        .collect();
+    let curve = |cs: &[usize]| -> Vec<f64> {
         (0..bins)
             .map(|k| {
-                frfs.iter()
-                    .map(|h| {
-                        let r = relative(h, k);
-                        range.clone().map(|c| r[c].norm() * scale(c)).sum::<f64>()
-                    })
+                mag.iter()
+                    .map(|m| cs.iter().map(|&c| m[k][c] * scale(c)).sum::<f64>())
                     .sum()
             })
             .collect()
     };
-    // Peaks are picked on the platform's (relative) and the structure's curves separately: the
-    // platform's large relative motion would hide the structure modes in one sum.
-    let platform_curve = group_sum(0..6);
-    let structure_curve = group_sum(6..12);
+    // The platform's (relative) and the structure's share of the summary curve.
+    let platform_curve = curve(&[0, 1, 2, 3, 4, 5]);
+    let structure_curve = curve(&[6, 7, 8, 9, 10, 11]);
     let summed: Vec<f64> = platform_curve
         .iter()
         .zip(&structure_curve)
@@ -352,21 +360,7 @@ pub fn virtual_ema(
         ("structure roto-translation", &[9, 10]),
         ("structure rotation on supports", &[11]),
     ];
-    let curves: Vec<Vec<f64>> = kinds
-        .iter()
-        .map(|(_, cs)| {
-            (0..bins)
-                .map(|k| {
-                    frfs.iter()
-                        .map(|h| {
-                            let r = relative(h, k);
-                            cs.iter().map(|&c| r[c].norm() * scale(c)).sum::<f64>()
-                        })
-                        .sum()
-                })
-                .collect()
-        })
-        .collect();
+    let curves: Vec<Vec<f64>> = kinds.iter().map(|(_, cs)| curve(cs)).collect();
     // A peak's weight on its curve: its height over the curve's largest value in the band
     // (a mode is labelled by the kind of motion it dominates most; ripples below 5 % of a
     // curve's maximum are numerical noise of near-zero responses and dropped).
@@ -406,10 +400,9 @@ pub fn virtual_ema(
     for (peak, kind) in peaks {
         let k = peak.bin;
         let mut part = [0.0f64; 12];
-        for h in &frfs {
-            let r = relative(h, k);
+        for m in &mag {
             for c in 0..12 {
-                part[c] = part[c].max(r[c].norm() * scale(c));
+                part[c] = part[c].max(m[k][c] * scale(c));
             }
         }
         let m = part.iter().cloned().fold(0.0, f64::max);
@@ -446,11 +439,11 @@ pub fn virtual_ema(
     let band: Vec<usize> = (0..bins)
         .filter(|&k| freq_hz[k] >= options.band_hz[0] && freq_hz[k] <= options.band_hz[1])
         .collect();
-    let hit_frf = frfs
+    let hit_frf = mag
         .iter()
-        .map(|h| {
+        .map(|m| {
             (0..12)
-                .map(|c| band.iter().map(|&k| relative(h, k)[c].norm()).collect())
+                .map(|c| band.iter().map(|&k| m[k][c]).collect())
                 .collect()
         })
         .collect();
