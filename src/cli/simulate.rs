@@ -307,8 +307,9 @@ struct EmaSummary {
 
 fn ema(a: EmaArgs) -> CliResult {
     use deltatwin::report::thesis::EMA_MODES;
+    use deltatwin::sim::bushing::LinkSpring;
     use deltatwin::sim::modal::{Hit, ModalOptions, virtual_ema};
-    use deltatwin::sim::{BaseSupport, DriveMode, ServoParams, Twin};
+    use deltatwin::sim::{BaseSupport, DriveMode, ServoParams};
     let m = Machine::load(&a.model).map_err(CliError::input)?;
     let mut cfg = TwinConfig::full(Payload::block(a.payload_kg, a.com_height_m));
     if a.payload_kg == 0.0 {
@@ -335,7 +336,12 @@ fn ema(a: EmaArgs) -> CliResult {
         ..ModalOptions::default()
     };
     let test = virtual_ema(&m, &cfg, &Hit::default_set(&m), &opts).map_err(sim_err)?;
-    let link_spring = Twin::new(&m, &cfg).map_err(sim_err)?.link_spring().copied();
+    // The spring the twin was built with, from the same parameters (no second twin).
+    let link_spring = m
+        .params
+        .compliance
+        .as_ref()
+        .map(|c| LinkSpring::new(&c.link, &c.bearings));
     if let Some(path) = &a.out {
         deltatwin::report::write_json(path, &test).map_err(CliError::internal)?;
     }

@@ -212,7 +212,7 @@ impl<'m> TwinPlant<'m> {
             } else {
                 "rapier3d-f64 0.36, rigid machine (ideal joints, position-driven sliders)"
             },
-            "compliance": if compliant { serde_json::to_value(config.drive).ok() } else { None },
+            "drive": serde_json::to_value(config.drive).ok(),
             "base": config.base,
             "solver": config.solver,
             "oversampling": OVERSAMPLING,

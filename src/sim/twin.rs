@@ -386,14 +386,14 @@ impl Twin {
         // Compliant links (multibody only): each link is two rapier bodies, its two halves, joined
         // by the link spring on the link axis (`LinkSpring`); both halves keep the link's CoM and
         // take half its mass and inertia (a lumped split: the spring is at mid-link).
-        let compliance_params = if config.compliant {
+        let compliance = if config.compliant {
             Some(machine.params.compliance.clone().ok_or_else(|| SimError::InvalidConfig {
                 what: "compliant twin requested but the parameter file has no [compliance] section".into(),
             })?)
         } else {
             None
         };
-        let split_links = compliance_params.is_some();
+        let split_links = compliance.is_some();
         if split_links && config.topology != Topology::Multibody {
             return Err(SimError::InvalidConfig {
                 what: "the compliant twin (link springs) needs the multibody topology".into(),
@@ -459,7 +459,7 @@ impl Twin {
             .map(|i| handle_of_group[roots[i]].expect("every group has a body"))
             .collect();
         // The lower halves of the compliant links, and the link spring between the halves.
-        let link_spring = compliance_params
+        let link_spring = compliance
             .as_ref()
             .map(|c| LinkSpring::new(&c.link, &c.bearings));
         let mut lower_half_of_chain: [Option<RigidBodyHandle>; 3] = [None; 3];
@@ -629,7 +629,6 @@ impl Twin {
         // base (no weight: the reflected mass is rotary inertia), friction as a capped velocity
         // motor on that joint. Rigid: nut fixed to the carriage. Compliant: screw spring on z
         // only, and the carriage guided by the rail bushing to the base.
-        let compliance = compliance_params;
         let base_handle = handle_of_group[base_group].expect("base body");
         // The ground: the feet stand on it and the nuts' guides are fixed to it.
         let ground = world.insert_body(RigidBodyBuilder::fixed());
