@@ -17,7 +17,7 @@
 use deltatwin::analysis::{Averaging, Window, frf_h1};
 use deltatwin::body::foot_ankle::{FootAnkleFile, ModelOptions};
 use deltatwin::model::Machine;
-use deltatwin::sim::trajectory::{Harmonic, Multisine, SliderTrajectory, smoothstep5};
+use deltatwin::sim::trajectory::{Multisine, SliderTrajectory, smoothstep5};
 use deltatwin::sim::{FeetLayout, FeetPayload, GRAVITY_MPS2, Twin, TwinConfig};
 use nalgebra::Point3;
 use rustfft::num_complex::Complex64;
@@ -155,17 +155,7 @@ fn feet_weight_and_dynamic_force_reach_the_actuators() {
 
 /// A vertical multisine 1–100 Hz (1 Hz lines, period 1 s), 1 m/s² RMS, Schroeder phases.
 fn multisine() -> Multisine {
-    let n = 100;
-    let amp = (2.0f64 / n as f64).sqrt();
-    let mut axes: [Vec<Harmonic>; 3] = Default::default();
-    axes[2] = (1..=n)
-        .map(|k| Harmonic {
-            freq_hz: k as f64,
-            amp_mps2: amp,
-            phase_rad: -std::f64::consts::PI * (k * (k - 1)) as f64 / n as f64,
-        })
-        .collect();
-    Multisine { axes }
+    Multisine::schroeder(2, 1.0, 100, 1.0)
 }
 
 fn rel(a: Complex64, b: Complex64) -> f64 {

@@ -96,3 +96,62 @@ fn servo_compliant_sine_tracking() {
         println!("{line}");
     }
 }
+
+/// Regression guard for the compliant twin's PGS iteration count
+/// ([`SolverSettings::compliant`](deltatwin::sim::SolverSettings::compliant)): with the bench's
+/// load (200 kg at 0.5 m, three-axis 2.2 multisine) the twin at its default iterations agrees
+/// with 8× as many in platform position (relative RMS of the difference ≤ 1e-5) and actuator
+/// forces (≤ 1e-4). Measured: 3.6e-9 and 5.8e-7 (printed).
+#[test]
+fn compliant_twin_is_converged_at_its_pgs_iterations() {
+    use deltatwin::sim::trajectory::{SliderTrajectory, smoothstep5};
+    let m = machine();
+    let base = TwinConfig::full(Payload::block(200.0, 0.5));
+    let dt = base.solver.dt_s;
+    let sig = Multisine::design_2_2(22, 10.0, 0.5, 30.0);
+    let steps = (0.6 / dt).round() as usize;
+    let traj = SliderTrajectory::from_fn(
+        |t| sig.displacement_m(t) * smoothstep5(t / 0.3),
+        &m.geometry,
+        &m.limits,
+        dt,
+        0.0,
+        steps,
+    )
+    .unwrap();
+    let run = |iterations: usize| {
+        let mut cfg = base.clone();
+        cfg.solver.pgs_iterations = iterations;
+        let mut twin = Twin::new(&m, &cfg).unwrap();
+        let q = &traj.q_m;
+        let (mut pos, mut force) = (Vec::new(), Vec::new());
+        for n in 1..q.len() - 1 {
+            let v: [f64; 3] = std::array::from_fn(|i| (q[n + 1][i] - q[n - 1][i]) / (2.0 * dt));
+            let a: [f64; 3] =
+                std::array::from_fn(|i| (q[n + 1][i] - 2.0 * q[n][i] + q[n - 1][i]) / (dt * dt));
+            twin.step_with(&q[n], &v, &a);
+            pos.push(twin.platform_position_m() - m.home_platform_m);
+            force.push(Vector3::from(twin.actuator_forces_n()));
+        }
+        (pos, force)
+    };
+    let default = base.solver.pgs_iterations;
+    let (p_a, f_a) = run(default);
+    let (p_b, f_b) = run(8 * default);
+    let rel = |a: &[Vector3<f64>], b: &[Vector3<f64>], centre: bool| {
+        let mean = if centre {
+            b.iter().sum::<Vector3<f64>>() / b.len() as f64
+        } else {
+            Vector3::zeros()
+        };
+        let e: f64 = a.iter().zip(b).map(|(x, y)| (x - y).norm_squared()).sum();
+        let s: f64 = b.iter().map(|y| (y - mean).norm_squared()).sum();
+        (e / s).sqrt()
+    };
+    let (ep, ef) = (rel(&p_a, &p_b, false), rel(&f_a, &f_b, true));
+    println!(
+        "compliant twin, {default} vs {} PGS iterations: position {ep:.2e}, force {ef:.2e} (relative RMS)",
+        8 * default
+    );
+    assert!(ep < 1e-5 && ef < 1e-4, "position {ep}, force {ef}");
+}

@@ -54,6 +54,25 @@ impl TwoDofParams {
         }
     }
 
+    /// The whole standing body of mass `mass_kg` on both feet, for a payload without feet
+    /// models: two [`thesis_half_body`](Self::thesis_half_body) chains in parallel (elements ×2),
+    /// masses in the 57.4 : 39.4 ratio of model 2a scaled so that `M1 + M2 = mass_kg` (choice:
+    /// what a force plate under the person weighs; the 3.2 % the thesis leaves to the foot
+    /// segments is carried by M1 and M2 here). The element values stay the Table 25 fit of a
+    /// 35 kg half body, so for another body mass the resonances move accordingly.
+    pub fn thesis_whole_body(mass_kg: f64) -> Self {
+        let half = Self::thesis_half_body();
+        let share = mass_kg / (half.m1_kg + half.m2_kg);
+        Self {
+            m1_kg: half.m1_kg * share,
+            m2_kg: half.m2_kg * share,
+            k1_npm: 2.0 * half.k1_npm,
+            c1_nspm: 2.0 * half.c1_nspm,
+            k2_npm: 2.0 * half.k2_npm,
+            c2_nspm: 2.0 * half.c2_nspm,
+        }
+    }
+
     /// Complex apparent mass `F/a_ground` at angular frequency `w` (rad/s), as (re, im), kg.
     pub fn apparent_mass(&self, w: f64) -> (f64, f64) {
         use std::ops::{Add, Div, Mul, Sub};
@@ -97,7 +116,7 @@ impl TwoDofParams {
         // Ground force = z1 (Xg − X1) per unit Xg; apparent mass = force / (−w² Xg).
         let f = z1 * (C(1.0, 0.0) - x1);
         let am = f / w2;
-        (-am.0, -am.1)
+        (am.0, am.1)
     }
 }
 
@@ -176,6 +195,16 @@ impl GroundContact for TwoDofBody {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Regression: the apparent mass had the wrong sign (−M at low frequency) and the stepping
+    /// test compared moduli only, so it passed. The quasi-static limit is the static mass.
+    #[test]
+    fn apparent_mass_tends_to_the_static_mass_at_low_frequency() {
+        let p = TwoDofParams::thesis_whole_body(70.0);
+        let (re, im) = p.apparent_mass(std::f64::consts::TAU * 0.01);
+        assert!((re / 70.0 - 1.0).abs() < 1e-4, "{re}");
+        assert!(im.abs() < 1e-2 * 70.0, "{im}");
+    }
 
     /// Steady-state force under a sinusoidal ground motion equals the analytic apparent mass
     /// (1 % amplitude) at 2, 6 and 15 Hz with a 1/16000 s step.

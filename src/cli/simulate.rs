@@ -315,7 +315,8 @@ fn ema(a: EmaArgs) -> CliResult {
     if a.payload_kg == 0.0 {
         cfg.payload = None;
     }
-    cfg.solver = solver(a.rate_hz);
+    // Keep the compliant twin's solver settings (its PGS iterations), change the step only.
+    cfg.solver.dt_s = solver(a.rate_hz).dt_s;
     if let Some(n) = a.pgs_iterations {
         cfg.solver.pgs_iterations = n;
     }

@@ -134,6 +134,27 @@ impl Default for SolverSettings {
 }
 
 impl SolverSettings {
+    /// PGS iterations of the compliant twin ([`SolverSettings::compliant`]).
+    pub const COMPLIANT_PGS_ITERATIONS: usize = 4;
+
+    /// The compliant twin's settings: the default with
+    /// [`COMPLIANT_PGS_ITERATIONS`](Self::COMPLIANT_PGS_ITERATIONS) PGS iterations.
+    ///
+    /// Why fewer than the rigid twin's 64: on the compliant machine the PGS rows (nut guides,
+    /// rail and screw springs, feet, friction) are springs or light guides, not the rigid
+    /// nut-to-carriage locks whose slow convergence sets the rigid twin's count. Measured on the
+    /// full twin (200 kg payload at 0.5 m, the bench's three-axis multisine, 1 s at 1/16000 s),
+    /// relative RMS difference from 64 iterations in platform position and actuator force:
+    /// 4 it. ≤ 1e-8 and ≤ 5e-7, 2 it. ≤ 7e-6 and ≤ 2.5e-4, 1 it. ≤ 4.8e-3 and ≤ 9.8e-3; the step
+    /// cost falls from ≈ 410 to ≈ 220 µs (the rest is rapier's dense multibody mass matrix).
+    /// Guarded by `tests/sim_servo.rs::compliant_twin_is_converged_at_its_pgs_iterations`.
+    pub fn compliant() -> Self {
+        Self {
+            pgs_iterations: Self::COMPLIANT_PGS_ITERATIONS,
+            ..Self::default()
+        }
+    }
+
     /// Check the settings: a positive finite step, at least one substep and iteration.
     pub fn validate(&self) -> Result<(), SimError> {
         if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 1e-2) {

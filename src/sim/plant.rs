@@ -25,6 +25,7 @@ use super::payload::{FeetLayout, FeetPayload};
 use super::twin::{Payload, Twin, TwinConfig};
 use super::{SimError, design_forces};
 use crate::body::foot_ankle::{FootAnkleFile, ModelOptions};
+use crate::body::standing::TwoDofParams;
 use crate::kinematics::KinematicsError;
 use crate::model::Machine;
 use crate::scenario::run::{Channels, Plant, Progress, RunError};
@@ -37,9 +38,7 @@ use std::ops::ControlFlow;
 /// Simulation steps per lab sample (1024 Hz × 16 = 16384 Hz, `dt` ≈ 61 µs, the step the twin's
 /// checks were made at).
 pub const OVERSAMPLING: usize = 16;
-/// Height of the platform's top surface above the TCP, m (the URDF plate: 25 mm thick, 45 mm
-/// above the joint plane).
-pub const TOP_SURFACE_M: f64 = 0.070;
+pub use super::twin::TOP_SURFACE_M;
 /// Distance of the edge accelerometers from the centre, m (assumption, see the module doc).
 pub const EDGE_RADIUS_M: f64 = 0.28;
 /// Body poses are recorded at this rate, Hz.
@@ -106,14 +105,15 @@ impl<'m> TwinPlant<'m> {
             }
         }
         let mut feet_spec = None;
+        let mut standing_params = None;
         let payload = match &s.payload {
             ScenarioPayload::None => None,
             ScenarioPayload::Rigid {
                 mass_kg,
                 com_height_m,
             } => Some(Payload::block(*mass_kg, *com_height_m)),
-            ScenarioPayload::Standing { .. } => {
-                unsupported.push("payload.kind = \"standing\"");
+            ScenarioPayload::Standing { mass_kg } => {
+                standing_params = Some(TwoDofParams::thesis_whole_body(*mass_kg));
                 None
             }
             ScenarioPayload::TwoFeet {
@@ -125,16 +125,6 @@ impl<'m> TwinPlant<'m> {
                 None
             }
         };
-        if !unsupported.is_empty() {
-            // A scenario asking for what the twin cannot yet model is refused like bad input
-            // (exit 2), naming the keys: running it on the rigid machine would mislead.
-            return Err(RunError::Scenario(crate::scenario::ScenarioError::Invalid {
-                path: scenario.path.clone(),
-                key: unsupported.join(", "),
-                found: "set".into(),
-                expected: "no, rigid or two_feet payload (the 2-DOF standing body is not coupled to the twin yet)".into(),
-            }));
-        }
         let mut machine = std::borrow::Cow::Borrowed(machine);
         let mut config = if compliant {
             if o.rail_stiffness_factor.is_some() || o.screw_stiffness_factor.is_some() {
@@ -167,6 +157,7 @@ impl<'m> TwinPlant<'m> {
         };
         config.platform_mass_kg = o.platform_mass_kg;
         config.payload = payload;
+        config.standing_body = standing_params;
         config.solver.dt_s = 1.0 / (OVERSAMPLING as f64 * s.sensors.rate_hz);
         config.solver.validate().map_err(sim_err)?;
         let feet = match feet_spec {
@@ -219,6 +210,14 @@ impl<'m> TwinPlant<'m> {
             "platform_mass_kg": config.platform_mass_kg,
             "payload": config.payload,
             "feet": feet_description,
+            "standing_body": standing_params.map(|p| serde_json::json!({
+                "model": "Matsumoto–Griffin model 2a (2-DOF, vertical only): two Table 25 half bodies in parallel, ankle taken as the ground",
+                "params": p,
+                "contact": "platform top-surface centre, vertical force only (M1 free horizontally)",
+                "coupling": "M1 and M2 are rapier bodies on implicit force-based motor springs",
+                "recorded_as": "payload/standing/M1, payload/standing/M2",
+                "design_forces": "the design-force study (2.2) runs without the body",
+            })),
             "sensors": {
                 "centre_height_above_tcp_m": TOP_SURFACE_M,
                 "edge_radius_m": EDGE_RADIUS_M,
@@ -311,11 +310,11 @@ impl Plant for TwinPlant<'_> {
         let mut twin = Twin::new(m, &self.config).map_err(sim_err)?;
         let servo = matches!(self.config.drive, super::twin::DriveMode::Servo(_));
         let mut feet = self.feet.clone();
+        let dt = self.config.solver.dt_s;
         if let Some(f) = feet.as_mut() {
             let pose = twin.link_pose(m.roles.platform);
             twin.apply_platform_forces(&f.forces_on_platform(&pose));
         }
-        let dt = self.config.solver.dt_s;
         let os = OVERSAMPLING;
         let h = 1.0 / drive.fs_hz;
         let n_lab = drive.len();
@@ -351,6 +350,7 @@ impl Plant for TwinPlant<'_> {
         let mut setpoint = Vec::with_capacity(steps_total + 1);
         let mut poses = vec![Vec::new(); m.bodies.len()];
         let mut feet_poses: Vec<(String, Vec<Isometry3<f64>>)> = Vec::new();
+        let mut standing_poses: Vec<(String, Vec<Isometry3<f64>>)> = Vec::new();
         let pose_every = ((drive.fs_hz * os as f64 / POSE_RATE_HZ).round() as usize).max(1);
         let p0 = probe(&twin);
         centre.push(p0.centre);
@@ -407,6 +407,17 @@ impl Plant for TwinPlant<'_> {
                 if step.is_multiple_of(pose_every) {
                     for (b, v) in poses.iter_mut().enumerate() {
                         v.push(twin.link_pose(b));
+                    }
+                    if let Some(sp) = twin.standing_poses() {
+                        if standing_poses.is_empty() {
+                            standing_poses = ["M1", "M2"]
+                                .iter()
+                                .map(|n| (format!("payload/standing/{n}"), Vec::new()))
+                                .collect();
+                        }
+                        for ((_, v), p) in standing_poses.iter_mut().zip(sp) {
+                            v.push(p);
+                        }
                     }
                     if let Some(f) = feet.as_ref() {
                         let seg = f.segment_poses(&twin.link_pose(platform));
@@ -493,6 +504,7 @@ impl Plant for TwinPlant<'_> {
             .zip(poses)
             .map(|(b, p)| (b.name.clone(), p))
             .chain(feet_poses)
+            .chain(standing_poses)
             .collect();
         Ok(Channels {
             platform_accel_mps2,

@@ -64,6 +64,23 @@ impl Multisine {
         Self { axes }
     }
 
+    /// A Schroeder-phased multisine on one axis (0 = x, 1 = y, 2 = z): `lines` equal harmonics
+    /// `k · f1_hz` (k = 1..=lines) with phases `−π k (k − 1) / lines` (low crest factor) and a
+    /// total RMS of `rms_mps2` (each amplitude `rms · sqrt(2 / lines)`); period `1 / f1_hz`.
+    pub fn schroeder(axis: usize, f1_hz: f64, lines: usize, rms_mps2: f64) -> Self {
+        let n = lines.max(1);
+        let amp = rms_mps2 * (2.0 / n as f64).sqrt();
+        let mut axes: [Vec<Harmonic>; 3] = Default::default();
+        axes[axis.min(2)] = (1..=n)
+            .map(|k| Harmonic {
+                freq_hz: k as f64 * f1_hz,
+                amp_mps2: amp,
+                phase_rad: -std::f64::consts::PI * (k * (k - 1)) as f64 / n as f64,
+            })
+            .collect();
+        Self { axes }
+    }
+
     fn eval(&self, t: f64, order: i32) -> Vector3<f64> {
         let mut out = Vector3::zeros();
         for (axis, hs) in self.axes.iter().enumerate() {
@@ -263,6 +280,23 @@ pub fn precheck(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The Schroeder multisine has the stated RMS over its period and repeats with it.
+    #[test]
+    fn schroeder_multisine_rms_and_period() {
+        let m = Multisine::schroeder(1, 2.0, 25, 1.5);
+        let n = 20_000;
+        let period = 0.5;
+        let rms = ((0..n)
+            .map(|k| m.accel_mps2(k as f64 * period / n as f64).y.powi(2))
+            .sum::<f64>()
+            / n as f64)
+            .sqrt();
+        assert!((rms - 1.5).abs() < 1e-9, "{rms}");
+        let a = m.accel_mps2(0.123);
+        let b = m.accel_mps2(0.123 + period);
+        assert!((a - b).norm() < 1e-9 && a.x == 0.0 && a.z == 0.0);
+    }
 
     #[test]
     fn design_signal_has_the_thesis_harmonics() {

@@ -93,7 +93,20 @@ pub struct TwinConfig {
     /// Use the `[compliance]` springs of the parameter file (rail bushing carriage → base, screw
     /// spring nut → carriage). `false` is the rigid switch (design model of 2.2).
     pub compliant: bool,
+    /// The Matsumoto–Griffin 2-DOF standing body (model 2a) on the platform's top-surface
+    /// centre, as two rapier bodies on implicit spring-dampers (see [`Twin::new`]); its weight
+    /// is carried by the platform. Multibody topology only.
+    pub standing_body: Option<crate::body::standing::TwoDofParams>,
 }
+
+/// Height of the platform's top surface above the TCP, m (the URDF plate: 25 mm thick, 45 mm
+/// above the joint plane). The standing body and the centre accelerometer sit on it.
+pub const TOP_SURFACE_M: f64 = 0.070;
+
+/// Radius of gyration given to each mass of the standing body, m (assumption: model 2a has no
+/// rotational inertia; the masses turn with the platform, and a 0.05 m radius keeps their
+/// contribution to the platform's rocking inertia small, as a point-like body would).
+pub const STANDING_GYRATION_M: f64 = 0.05;
 
 /// How the base stands (thesis 2.3, 3.1: on seven rubber feet; the bolted what-if raised the
 /// first structure mode 25 → 34 Hz).
@@ -175,6 +188,7 @@ impl TwinConfig {
             drive: DriveMode::Kinematic,
             compliant: false,
             base: BaseSupport::Anchored,
+            standing_body: None,
         }
     }
 
@@ -182,6 +196,7 @@ impl TwinConfig {
     /// own masses, payload `payload`.
     pub fn full(payload: Payload) -> Self {
         Self {
+            solver: SolverSettings::compliant(),
             payload: Some(payload),
             drive: DriveMode::Servo(ServoParams::default()),
             compliant: true,
@@ -280,6 +295,18 @@ pub struct Twin {
     link_spring: Option<LinkSpring>,
     /// External forces on the base, re-applied every step (the servo resets the base's forces).
     base_forces: Vec<super::payload::PointForce>,
+    standing: Option<StandingState>,
+}
+
+/// The standing body's rapier bodies and the contact force of the last step.
+struct StandingState {
+    /// M1, M2.
+    bodies: [RigidBodyHandle; 2],
+    masses_kg: [f64; 2],
+    /// Vertical velocities before the last step, m/s.
+    prev_vz_mps: [f64; 2],
+    /// Upward force of the platform on the body over the last step, N.
+    contact_force_n: f64,
 }
 
 impl Twin {
@@ -624,6 +651,67 @@ impl Twin {
             }
         }
 
+        // 3b. The standing body: M1 on the platform's top-surface centre through (k1, c1), M2 on
+        // M1 through (k2, c2), both vertical force-based motor springs (implicit, so the
+        // 1.3e6 N·s/m ankle damper is stable at any step; an explicit co-simulation of this
+        // body on the compliant twin diverged within the first step, measured). M1 is free
+        // horizontally: model 2a is vertical only, so the body loads the platform with its
+        // vertical force alone (choice; a rigid lateral mass would invent a moment load the
+        // thesis does not give). The targets carry the static preload, so home is equilibrium.
+        let mut standing_bodies = None;
+        if let Some(p) = &config.standing_body {
+            if config.topology != Topology::Multibody {
+                return Err(SimError::InvalidConfig {
+                    what: "the standing body needs the multibody topology".into(),
+                });
+            }
+            let surface = machine.bodies[roles.platform].home
+                * nalgebra::Point3::new(0.0, 0.0, TOP_SURFACE_M);
+            let platform_h = handle_of_group[platform_group].expect("platform body");
+            let in_platform = body_home[roles.platform].inverse() * surface;
+            let mut body = |m: f64| {
+                let i = m * STANDING_GYRATION_M * STANDING_GYRATION_M;
+                world.insert_body(
+                    RigidBodyBuilder::dynamic()
+                        .pose(Pose::from_translation(v_glam(&surface.coords)))
+                        .can_sleep(false)
+                        .additional_mass_properties(MassProperties::new(
+                            Vector::ZERO,
+                            m,
+                            Vector::splat(i),
+                        )),
+                )
+            };
+            let (m1, m2) = (body(p.m1_kg), body(p.m2_kg));
+            let spring = |k: f64, c: f64, load_kg: f64, anchor1: Vector, free_xy: bool| {
+                let mut j = GenericJoint::new(if free_xy {
+                    JointAxesMask::ANG_AXES
+                } else {
+                    JointAxesMask::LIN_X | JointAxesMask::LIN_Y | JointAxesMask::ANG_AXES
+                });
+                j.set_local_anchor1(anchor1);
+                j.set_local_anchor2(Vector::ZERO);
+                j.set_motor(JointAxis::LinZ, load_kg * GRAVITY_MPS2 / k, 0.0, k, c);
+                j.set_motor_model(JointAxis::LinZ, MotorModel::ForceBased);
+                j
+            };
+            let j1 = spring(
+                p.k1_npm,
+                p.c1_nspm,
+                p.m1_kg + p.m2_kg,
+                v_glam(&in_platform.coords),
+                true,
+            );
+            let j2 = spring(p.k2_npm, p.c2_nspm, p.m2_kg, Vector::ZERO, false);
+            world
+                .insert_multibody_joint(platform_h, m1, j1)
+                .and_then(|_| world.insert_multibody_joint(m1, m2, j2))
+                .ok_or_else(|| SimError::InvalidConfig {
+                    what: "rapier refused the standing body's joints".into(),
+                })?;
+            standing_bodies = Some([m1, m2]);
+        }
+
         // 4. Nuts at each slider joint's origin. Kinematic drive: kinematic bodies following the
         // set-points. Servo: dynamic bodies of the reflected mass on a prismatic joint to the
         // base (no weight: the reflected mass is rotary inertia), friction as a capped velocity
@@ -848,6 +936,18 @@ impl Twin {
             rigid_delta,
             link_spring,
             base_forces: Vec::new(),
+            standing: standing_bodies.map(|b| StandingState {
+                bodies: b,
+                masses_kg: config
+                    .standing_body
+                    .map(|p| [p.m1_kg, p.m2_kg])
+                    .unwrap_or_default(),
+                prev_vz_mps: [0.0; 2],
+                contact_force_n: config
+                    .standing_body
+                    .map(|p| (p.m1_kg + p.m2_kg) * GRAVITY_MPS2)
+                    .unwrap_or_default(),
+            }),
         })
     }
 
@@ -945,8 +1045,22 @@ impl Twin {
                 }
             }
         }
+        if let Some(s) = self.standing.as_mut() {
+            s.prev_vz_mps = s.bodies.map(|b| self.world.bodies[b].linvel().z);
+        }
         self.world.step();
         self.steps += 1;
+        if let Some(s) = self.standing.as_mut() {
+            // Newton on the body: the contact force is what changed its momentum besides gravity
+            // (symplectic Euler: exactly the impulse of this step over dt).
+            let dt = self.config.solver.dt_s;
+            s.contact_force_n = (0..2)
+                .map(|i| {
+                    let vz = self.world.bodies[s.bodies[i]].linvel().z;
+                    s.masses_kg[i] * ((vz - s.prev_vz_mps[i]) / dt + GRAVITY_MPS2)
+                })
+                .sum();
+        }
         self.prev_vel = self.vel;
         for i in 0..3 {
             self.vel[0][i] = v_na(self.world.bodies[self.carriage_bodies[i]].linvel());
@@ -976,6 +1090,30 @@ impl Twin {
         pb.add_force_at_point(Vector::new(0.0, 0.0, f), tcp, true);
         self.step_with(q_m, v_mps, a_mps2);
         f
+    }
+
+    /// Upward force of the platform on the standing body during the last step (its weight
+    /// included), N; `None` without a standing body.
+    pub fn standing_contact_force_n(&self) -> Option<f64> {
+        self.standing.as_ref().map(|s| s.contact_force_n)
+    }
+
+    /// World poses of the standing body's M1 and M2 (their centres of mass).
+    pub fn standing_poses(&self) -> Option<[Isometry3<f64>; 2]> {
+        self.standing.as_ref().map(|s| {
+            s.bodies.map(|b| {
+                let p = self.world.bodies[b].position();
+                Isometry3::from_parts(
+                    nalgebra::Translation3::from(v_na(p.translation)),
+                    UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                        p.rotation.w,
+                        p.rotation.x,
+                        p.rotation.y,
+                        p.rotation.z,
+                    )),
+                )
+            })
+        })
     }
 
     /// Base body position (its CoM), world, m.
