@@ -1,8 +1,9 @@
 //! Benchmark of the full twin (issue 3): compliant rails and screws, servo actuators with
 //! reflected inertia and friction, 200 kg payload (CoM 0.5 m), a 10 s three-axis multisine
-//! (2.2 recipe with T = 10 s), one thread, at the default step (1/16000 s).
+//! (2.2 recipe with T = 10 s), one thread, at the compliant twin's default step (1/32000 s,
+//! chosen for its stiffest spring) and PGS iterations (4).
 //!
-//! Criterion times chunks of 1600 steps (0.1 s of simulated time) taken from the 10 s
+//! Criterion times chunks of 1600 steps (0.05 s of simulated time) taken from the 10 s
 //! trajectory; after the criterion group one full 10 s run is timed once and its µs/step and
 //! real-time factor are printed. Run: `cargo bench --bench twin`.
 
@@ -55,7 +56,7 @@ fn bench(c: &mut Criterion) {
     let dt = cfg.solver.dt_s;
     let mut twin = Twin::new(&m, &cfg).unwrap();
     let mut at = 1usize;
-    c.bench_function("full twin, 1600 steps (0.1 s) of a 10 s multisine", |b| {
+    c.bench_function("full twin, 1600 steps of a 10 s multisine", |b| {
         b.iter(|| {
             if at + CHUNK >= traj.q_m.len() {
                 twin = Twin::new(&m, &cfg).unwrap();

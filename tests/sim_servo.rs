@@ -29,7 +29,8 @@ fn servo_compliant_statics() {
         ..ServoParams::default()
     });
     let mut twin = Twin::new(&m, &cfg).unwrap();
-    for _ in 0..16000 {
+    // 1 s to settle.
+    for _ in 0..(1.0 / cfg.solver.dt_s).round() as usize {
         twin.step(&m.home_slider_m);
     }
     let f = twin.actuator_forces_n();
@@ -56,6 +57,44 @@ fn servo_compliant_statics() {
         assert!(e < 2e-3);
     }
     assert!(sag.norm() < 2e-4, "platform offset {sag:?}");
+    // The force sensors at rest equal the rigid twin's (same masses, same pose within the
+    // 0.13 mm sag): link axial forces and slider-side cardan reactions within 0.5 %. Regression:
+    // on the compliant machine the reactions ignored the rail bushing and read the springs'
+    // motor impulses as zero.
+    let mut rigid_cfg = TwinConfig::rigid();
+    rigid_cfg.payload = cfg.payload;
+    let mut rigid = Twin::new(&m, &rigid_cfg).unwrap();
+    for _ in 0..200 {
+        rigid.step(&m.home_slider_m);
+    }
+    let (lc, lr) = (twin.link_axial_forces_n(), rigid.link_axial_forces_n());
+    let (cc, cr) = (
+        twin.lower_cardan_reactions(),
+        rigid.lower_cardan_reactions(),
+    );
+    for i in 0..3 {
+        let fc = Vector3::from(cc[i].force_n);
+        let fr = Vector3::from(cr[i].force_n);
+        println!(
+            "chain {}: link axial force {:.2} N (rigid twin {:.2} N); cardan reaction |F| {:.2} N (rigid {:.2} N), difference {:.2e} N",
+            i + 1,
+            lc[i],
+            lr[i],
+            fc.norm(),
+            fr.norm(),
+            (fc - fr).norm()
+        );
+        assert!(
+            (lc[i] / lr[i] - 1.0).abs() < 5e-3,
+            "link {i}: {} vs {}",
+            lc[i],
+            lr[i]
+        );
+        assert!(
+            (fc - fr).norm() < 5e-3 * fr.norm(),
+            "cardan {i}: {fc:?} vs {fr:?}"
+        );
+    }
     // The base sinks on its seven feet by the total weight over 7 k_v (2 %).
     let c = m.params.compliance.clone().unwrap();
     let total_kg = m.bodies.iter().map(|b| b.mass_kg).sum::<f64>() + 200.0;

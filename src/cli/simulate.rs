@@ -48,7 +48,8 @@ pub struct EmaArgs {
     pub payload_kg: f64,
     #[arg(long, default_value_t = 0.5)]
     pub com_height_m: f64,
-    #[arg(long, default_value_t = 16000.0)]
+    /// Simulation rate, Hz (default: the compliant twin's, 32000 Hz).
+    #[arg(long, default_value_t = 32000.0)]
     pub rate_hz: f64,
     /// Record length after each hit, s (frequency resolution 1/record).
     #[arg(long, default_value_t = 2.0)]

@@ -9,7 +9,9 @@
 //!   shapes under `machine/<body>/visual_<k>`;
 //! - `payload/...`: payload bodies (humanoid, foot segments), same scheme;
 //! - `signals/<group>/<channel>`: time series (`Scalars`) on the `sim_time` timeline, e.g.
-//!   `signals/platform/accel_x`, `signals/target/accel_x`, `signals/slider/1/force`;
+//!   `signals/platform/accel_x`, `signals/target/accel_x`, `signals/slider/1/force`,
+//!   `signals/edge/Z_xp`, `signals/link/1/axial_force`, `signals/cardan/1/fx` (slider-side
+//!   cardan reaction in the actuator frame: `fx fy fz` N, `mx my mz` N·m);
 //! - `spectra/<name>`: spectra as static bar charts with a frequency abscissa (Hz);
 //! - `report/<name>`: markdown documents (thesis comparison tables).
 //!

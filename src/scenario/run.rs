@@ -92,6 +92,12 @@ pub struct Channels {
     pub actuator_accel_mps2: [Vec<f64>; 3],
     /// Actuator (slider) forces, N.
     pub actuator_force_n: [Vec<f64>; 3],
+    /// Link axial forces (tension positive), N; empty when the plant has none.
+    pub link_axial_force_n: [Vec<f64>; 3],
+    /// Reaction at each slider-side cardan (on the cross, at the cardan centre) in the actuator
+    /// frame (x radial, y tangential, z vertical): Fx, Fy, Fz in N, Mx, My, Mz in N·m; empty
+    /// when the plant has none.
+    pub cardan_reaction: [[Vec<f64>; 6]; 3],
     /// Slider set-points and measured positions, m.
     pub slider_setpoint_m: [Vec<f64>; 3],
     pub slider_position_m: [Vec<f64>; 3],
@@ -1110,6 +1116,28 @@ fn log_channels(
                 rec.log_series(
                     &format!("signals/slider/{k}/{name}"),
                     &format!("slider {k} {name}"),
+                    &t,
+                    &v[..n],
+                )?;
+            }
+        }
+    }
+    for i in 0..3 {
+        let k = i + 1;
+        if ch.link_axial_force_n[i].len() >= n {
+            rec.log_series(
+                &format!("signals/link/{k}/axial_force"),
+                &format!("link {k} axial force"),
+                &t,
+                &ch.link_axial_force_n[i][..n],
+            )?;
+        }
+        for (c, name) in ["fx", "fy", "fz", "mx", "my", "mz"].iter().enumerate() {
+            let v = &ch.cardan_reaction[i][c];
+            if v.len() >= n {
+                rec.log_series(
+                    &format!("signals/cardan/{k}/{name}"),
+                    &format!("cardan {k} {name}"),
                     &t,
                     &v[..n],
                 )?;

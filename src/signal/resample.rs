@@ -129,9 +129,133 @@ impl Decimator {
     }
 }
 
+/// [`Decimator::apply`] fed one sample at a time: the same output, bit for bit, holding only the
+/// filter's span of input (a long simulation need not keep its sim-rate channels).
+#[derive(Debug, Clone)]
+pub struct StreamingDecimator {
+    taps: Vec<f64>,
+    factor: usize,
+    /// Input samples `[start, start + buf.len())`.
+    buf: std::collections::VecDeque<f64>,
+    start: usize,
+    /// Input samples pushed so far.
+    pushed: usize,
+    /// The first and the last input sample (the extensions before the start and past the end).
+    first: f64,
+    last: f64,
+    out: Vec<f64>,
+}
+
+impl StreamingDecimator {
+    pub fn new(d: &Decimator) -> Self {
+        Self {
+            taps: d.taps.clone(),
+            factor: d.factor,
+            buf: std::collections::VecDeque::with_capacity(d.taps.len() + 1),
+            start: 0,
+            pushed: 0,
+            first: 0.0,
+            last: 0.0,
+            out: Vec::new(),
+        }
+    }
+
+    fn half(&self) -> usize {
+        self.taps.len() / 2
+    }
+
+    /// Input `i` (edge-extended before the start; `i` must not be past the last pushed).
+    fn at(&self, i: isize) -> f64 {
+        if i < 0 {
+            self.first
+        } else {
+            self.buf[i as usize - self.start]
+        }
+    }
+
+    fn emit(&mut self, last: Option<f64>) {
+        let k = self.out.len();
+        let c = (k * self.factor) as isize;
+        let half = self.half() as isize;
+        let n = self.pushed as isize;
+        let y = self
+            .taps
+            .iter()
+            .enumerate()
+            .map(|(j, t)| {
+                let i = c + j as isize - half;
+                let v = match last {
+                    Some(l) if i >= n => l,
+                    _ => self.at(i.min(n - 1)),
+                };
+                t * v
+            })
+            .sum();
+        self.out.push(y);
+        // Inputs before the next output's window are no longer needed.
+        let keep_from = ((k + 1) * self.factor).saturating_sub(self.half());
+        while self.start < keep_from && !self.buf.is_empty() {
+            self.buf.pop_front();
+            self.start += 1;
+        }
+    }
+
+    pub fn push(&mut self, x: f64) {
+        if self.pushed == 0 {
+            self.first = x;
+        }
+        self.buf.push_back(x);
+        self.last = x;
+        self.pushed += 1;
+        // Output k needs inputs up to k · factor + half.
+        while self.out.len() * self.factor + self.half() < self.pushed {
+            self.emit(None);
+        }
+    }
+
+    /// The decimated signal (the input extended by its last value beyond the end).
+    pub fn finish(mut self) -> Vec<f64> {
+        if self.pushed == 0 {
+            return Vec::new();
+        }
+        let last = self.last;
+        let out_len = self.pushed.div_ceil(self.factor);
+        while self.out.len() < out_len {
+            self.emit(Some(last));
+        }
+        self.out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The streaming decimator equals the batch one bit for bit, for lengths shorter and longer
+    /// than the filter and not multiples of the factor.
+    #[test]
+    fn streaming_decimator_equals_batch() {
+        for factor in [1usize, 3, 16] {
+            let d = Decimator::new(factor).unwrap();
+            for len in [1usize, 7, 50, 48 * factor + 1, 1000, 2049] {
+                let x: Vec<f64> = (0..len)
+                    .map(|i| (i as f64 * 0.37).sin() + 0.01 * (i % 7) as f64)
+                    .collect();
+                let mut s = StreamingDecimator::new(&d);
+                x.iter().for_each(|&v| s.push(v));
+                let a = d.apply(&x);
+                let b = s.finish();
+                assert_eq!(a.len(), b.len(), "factor {factor} len {len}");
+                for (k, (u, v)) in a.iter().zip(&b).enumerate() {
+                    assert_eq!(
+                        u.to_bits(),
+                        v.to_bits(),
+                        "factor {factor} len {len} sample {k}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn hermite_reproduces_a_quintic_exactly() {

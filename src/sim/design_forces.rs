@@ -136,7 +136,8 @@ pub struct DesignForceReport {
     pub max_id_relative_rms_error: f64,
 }
 
-fn actuator_frame(machine: &Machine, i: usize) -> [Vector3<f64>; 3] {
+/// The actuator frame of chain `i`: x radial (outwards), y tangential, z vertical (world).
+pub(crate) fn actuator_frame(machine: &Machine, i: usize) -> [Vector3<f64>; 3] {
     let r = machine.geometry.radial(i);
     [
         Vector3::new(r.x, r.y, 0.0),

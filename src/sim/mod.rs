@@ -33,7 +33,6 @@ pub mod modal;
 pub mod payload;
 pub mod plant;
 pub mod run;
-pub mod sensors;
 pub mod trajectory;
 pub mod twin;
 
@@ -137,8 +136,18 @@ impl SolverSettings {
     /// PGS iterations of the compliant twin ([`SolverSettings::compliant`]).
     pub const COMPLIANT_PGS_ITERATIONS: usize = 4;
 
-    /// The compliant twin's settings: the default with
+    /// Step of the compliant twin, s.
+    pub const COMPLIANT_DT_S: f64 = 1.0 / 32000.0;
+
+    /// The compliant twin's settings: step [`COMPLIANT_DT_S`](Self::COMPLIANT_DT_S),
     /// [`COMPLIANT_PGS_ITERATIONS`](Self::COMPLIANT_PGS_ITERATIONS) PGS iterations.
+    ///
+    /// Why 1/32000 s: the rule, pick the step for the stiffest spring. The carriage's
+    /// tilt on its rail (929 Hz) is within 1 % of `sqrt(k/m)` at 1/32000 (−0.02 %) and not at
+    /// 1/16000 (−3.2 %; `tests/sim_bushing.rs`). In band it halves the step error as well: the
+    /// implicit springs' numerical damping ζ ≈ π f dt is 0.4 % at 40 Hz instead of 0.8 %, and
+    /// the actuator forces of the bench's run differ from dt = 1/64000 by 1.0 % RMS instead of
+    /// 3.0 % (README, step convergence).
     ///
     /// Why fewer than the rigid twin's 64: on the compliant machine the PGS rows (nut guides,
     /// rail and screw springs, feet, friction) are springs or light guides, not the rigid
@@ -150,6 +159,7 @@ impl SolverSettings {
     /// Guarded by `tests/sim_servo.rs::compliant_twin_is_converged_at_its_pgs_iterations`.
     pub fn compliant() -> Self {
         Self {
+            dt_s: Self::COMPLIANT_DT_S,
             pgs_iterations: Self::COMPLIANT_PGS_ITERATIONS,
             ..Self::default()
         }

@@ -31,13 +31,17 @@ use crate::model::Machine;
 use crate::scenario::run::{Channels, Plant, Progress, RunError};
 use crate::scenario::{LoadedScenario, Payload as ScenarioPayload};
 use crate::signal::DriveTrajectory;
-use crate::signal::resample::{Decimator, hermite5};
+use crate::signal::resample::{Decimator, StreamingDecimator, hermite5};
 use nalgebra::{Isometry3, Point3, Vector3};
 use std::ops::ControlFlow;
 
-/// Simulation steps per lab sample (1024 Hz × 16 = 16384 Hz, `dt` ≈ 61 µs, the step the twin's
-/// checks were made at).
+/// Simulation steps per lab sample on the rigid machine (1024 Hz × 16 = 16384 Hz, `dt` ≈ 61 µs,
+/// the step the rigid twin's checks were made at).
 pub const OVERSAMPLING: usize = 16;
+/// Simulation steps per lab sample on the compliant machine (1024 Hz × 32 = 32768 Hz, at least
+/// the compliant twin's rate: its stiffest spring needs it, see
+/// [`SolverSettings::compliant`](super::SolverSettings::compliant)).
+pub const COMPLIANT_OVERSAMPLING: usize = 32;
 pub use super::twin::TOP_SURFACE_M;
 /// Distance of the edge accelerometers from the centre, m (assumption, see the module doc).
 pub const EDGE_RADIUS_M: f64 = 0.28;
@@ -62,6 +66,8 @@ pub struct TwinPlant<'m> {
     sets_override: Option<usize>,
     /// The two feet at rest (cloned for every simulation), for `payload.kind = "two_feet"`.
     feet: Option<FeetPayload>,
+    /// Simulation steps per lab sample.
+    oversampling: usize,
 }
 
 impl<'m> TwinPlant<'m> {
@@ -158,7 +164,12 @@ impl<'m> TwinPlant<'m> {
         config.platform_mass_kg = o.platform_mass_kg;
         config.payload = payload;
         config.standing_body = standing_params;
-        config.solver.dt_s = 1.0 / (OVERSAMPLING as f64 * s.sensors.rate_hz);
+        let oversampling = if compliant {
+            COMPLIANT_OVERSAMPLING
+        } else {
+            OVERSAMPLING
+        };
+        config.solver.dt_s = 1.0 / (oversampling as f64 * s.sensors.rate_hz);
         config.solver.validate().map_err(sim_err)?;
         let feet = match feet_spec {
             None => None,
@@ -206,7 +217,7 @@ impl<'m> TwinPlant<'m> {
             "drive": serde_json::to_value(config.drive).ok(),
             "base": config.base,
             "solver": config.solver,
-            "oversampling": OVERSAMPLING,
+            "oversampling": oversampling,
             "platform_mass_kg": config.platform_mass_kg,
             "payload": config.payload,
             "feet": feet_description,
@@ -230,6 +241,7 @@ impl<'m> TwinPlant<'m> {
             description,
             sets_override: None,
             feet,
+            oversampling,
         })
     }
 
@@ -237,6 +249,51 @@ impl<'m> TwinPlant<'m> {
     pub fn with_design_sets(mut self, sets: usize) -> Self {
         self.sets_override = Some(sets);
         self
+    }
+}
+
+/// An accelerometer channel: second differences of a position sampled every step, streamed
+/// into the anti-alias decimator. As in a batch second difference, the first sample is 0 and
+/// the last copies its neighbour.
+struct AccelChannel {
+    dt: f64,
+    /// The two previous positions (older first) and how many were pushed.
+    prev: [f64; 2],
+    n: usize,
+    last_accel: f64,
+    out: StreamingDecimator,
+}
+
+impl AccelChannel {
+    fn new(dec: &Decimator, dt: f64) -> Self {
+        Self {
+            dt,
+            prev: [0.0; 2],
+            n: 0,
+            last_accel: 0.0,
+            out: StreamingDecimator::new(dec),
+        }
+    }
+
+    fn push(&mut self, x: f64) {
+        if self.n == 0 {
+            self.out.push(0.0);
+        } else if self.n >= 2 {
+            let a = (x - 2.0 * self.prev[1] + self.prev[0]) / (self.dt * self.dt);
+            self.out.push(a);
+            self.last_accel = a;
+        }
+        self.prev = [self.prev[1], x];
+        self.n += 1;
+    }
+
+    fn finish(mut self) -> StreamingDecimator {
+        if self.n >= 2 {
+            // Sample n − 1 copies n − 2 (0 when only two samples exist).
+            self.out
+                .push(if self.n >= 3 { self.last_accel } else { 0.0 });
+        }
+        self.out
     }
 }
 
@@ -315,7 +372,7 @@ impl Plant for TwinPlant<'_> {
             let pose = twin.link_pose(m.roles.platform);
             twin.apply_platform_forces(&f.forces_on_platform(&pose));
         }
-        let os = OVERSAMPLING;
+        let os = self.oversampling;
         let h = 1.0 / drive.fs_hz;
         let n_lab = drive.len();
         let home = m.home_platform_m;
@@ -341,23 +398,59 @@ impl Plant for TwinPlant<'_> {
                 }),
             }
         };
-        // Sim-rate records (one sample per step, the first at t = 0).
-        let steps_total = (n_lab - 1) * os;
-        let mut centre = Vec::with_capacity(steps_total + 1);
-        let mut edges: Vec<[Vector3<f64>; 4]> = Vec::with_capacity(steps_total + 1);
-        let mut carr: Vec<[f64; 3]> = Vec::with_capacity(steps_total + 1);
-        let mut force = Vec::with_capacity(steps_total + 1);
-        let mut setpoint = Vec::with_capacity(steps_total + 1);
+        // Every channel streams through its anti-alias decimator as the twin steps, so a long
+        // run holds lab-rate data only. Accelerometers: second differences of the world
+        // positions of their mounting points (the end samples copy their neighbours).
+        let dec = Decimator::new(os).map_err(|e| RunError::Plant(e.to_string()))?;
+        let mut centre_acc: [AccelChannel; 3] =
+            std::array::from_fn(|_| AccelChannel::new(&dec, dt));
+        let mut edge_acc: [[AccelChannel; 3]; 4] =
+            std::array::from_fn(|_| std::array::from_fn(|_| AccelChannel::new(&dec, dt)));
+        let mut carriage_acc: [AccelChannel; 3] =
+            std::array::from_fn(|_| AccelChannel::new(&dec, dt));
+        // Forces are averaged over each lab interval by the same anti-alias filter.
+        let mut force = std::array::from_fn::<_, 3, _>(|_| StreamingDecimator::new(&dec));
+        let mut link_force = std::array::from_fn::<_, 3, _>(|_| StreamingDecimator::new(&dec));
+        let mut cardan: [[StreamingDecimator; 6]; 3] =
+            std::array::from_fn(|_| std::array::from_fn(|_| StreamingDecimator::new(&dec)));
+        let frames: [[Vector3<f64>; 3]; 3] =
+            std::array::from_fn(|i| design_forces::actuator_frame(m, i));
+        // Slider positions and set-points at the lab instants (every `os`-th step).
+        let mut slider_position_m: [Vec<f64>; 3] = Default::default();
+        let mut slider_setpoint_m: [Vec<f64>; 3] = Default::default();
         let mut poses = vec![Vec::new(); m.bodies.len()];
         let mut feet_poses: Vec<(String, Vec<Isometry3<f64>>)> = Vec::new();
         let mut standing_poses: Vec<(String, Vec<Isometry3<f64>>)> = Vec::new();
         let pose_every = ((drive.fs_hz * os as f64 / POSE_RATE_HZ).round() as usize).max(1);
-        let p0 = probe(&twin);
-        centre.push(p0.centre);
-        edges.push(p0.edges);
-        carr.push(p0.carriages);
-        force.push(twin.actuator_forces_n());
-        setpoint.push(q_home.into());
+        let mut record = |twin: &Twin, q: [f64; 3], step: usize| {
+            let p = probe(twin);
+            for i in 0..3 {
+                centre_acc[i].push(p.centre[i]);
+                carriage_acc[i].push(p.carriages[i]);
+                for (e, ch) in edge_acc.iter_mut().enumerate() {
+                    ch[i].push(p.edges[e][i]);
+                }
+            }
+            let f = twin.actuator_forces_n();
+            let fl = twin.link_axial_forces_n();
+            let rc = twin.lower_cardan_reactions();
+            for i in 0..3 {
+                force[i].push(f[i]);
+                link_force[i].push(fl[i]);
+                let (fv, tv) = (Vector3::from(rc[i].force_n), Vector3::from(rc[i].torque_nm));
+                for (a, axis) in frames[i].iter().enumerate() {
+                    cardan[i][a].push(fv.dot(axis));
+                    cardan[i][3 + a].push(tv.dot(axis));
+                }
+            }
+            if step.is_multiple_of(os) {
+                for i in 0..3 {
+                    slider_position_m[i].push(p.carriages[i] - m.home_slider_m[i]);
+                    slider_setpoint_m[i].push(q[i] - q_home[i]);
+                }
+            }
+        };
+        record(&twin, q_home.into(), 0);
         let mut done_lab = 1usize;
         let mut q_prev: [f64; 3] = q_home.into();
         let mut v_prev = [0.0f64; 3];
@@ -397,13 +490,8 @@ impl Plant for TwinPlant<'_> {
                     f.step(&pose);
                     twin.apply_platform_forces(&f.forces_on_platform(&pose));
                 }
-                let p = probe(&twin);
-                centre.push(p.centre);
-                edges.push(p.edges);
-                carr.push(p.carriages);
-                force.push(twin.actuator_forces_n());
-                setpoint.push([q.x, q.y, q.z]);
                 let step = k * os + s;
+                record(&twin, [q.x, q.y, q.z], step);
                 if step.is_multiple_of(pose_every) {
                     for (b, v) in poses.iter_mut().enumerate() {
                         v.push(twin.link_pose(b));
@@ -451,53 +539,29 @@ impl Plant for TwinPlant<'_> {
                 }
             }
         }
-        let n_sim = centre.len();
-        // Second differences; the end samples copy their neighbours.
-        let accel = |x: &dyn Fn(usize) -> f64| -> Vec<f64> {
-            let mut a = vec![0.0; n_sim];
-            for (j, aj) in a
-                .iter_mut()
-                .enumerate()
-                .take(n_sim.saturating_sub(1))
-                .skip(1)
-            {
-                *aj = (x(j + 1) - 2.0 * x(j) + x(j - 1)) / (dt * dt);
-            }
-            if n_sim >= 3 {
-                a[0] = 0.0;
-                a[n_sim - 1] = a[n_sim - 2];
-            }
-            a
-        };
-        let dec = Decimator::new(os).map_err(|e| RunError::Plant(e.to_string()))?;
-        let lab = |v: Vec<f64>| -> Vec<f64> {
-            let mut y = dec.apply(&v);
+        let lab = |d: StreamingDecimator| -> Vec<f64> {
+            let mut y = d.finish();
             y.truncate(done_lab);
             y
         };
-        let platform_accel_mps2: [Vec<f64>; 3] =
-            std::array::from_fn(|i| lab(accel(&|j| centre[j][i])));
-        let names = [("x+", 0usize), ("x-", 1), ("y+", 2), ("y-", 3)];
+        let platform_accel_mps2: [Vec<f64>; 3] = centre_acc.map(|c| lab(c.finish()));
+        let names = ["x+", "x-", "y+", "y-"];
         let mut edge_accel_mps2 = Vec::new();
-        for (edge, e) in names {
-            for (axis, i) in [("X", 0usize), ("Y", 1), ("Z", 2)] {
-                edge_accel_mps2.push((format!("{axis}_{edge}"), lab(accel(&|j| edges[j][e][i]))));
+        for (edge, chans) in names.iter().zip(edge_acc) {
+            for (axis, c) in ["X", "Y", "Z"].iter().zip(chans) {
+                edge_accel_mps2.push((format!("{axis}_{edge}"), lab(c.finish())));
             }
         }
-        let actuator_accel_mps2: [Vec<f64>; 3] =
-            std::array::from_fn(|i| lab(accel(&|j| carr[j][i])));
-        let pick = |v: &Vec<[f64; 3]>, i: usize, offset: f64| -> Vec<f64> {
-            (0..done_lab)
-                .map(|k| v[(k * os).min(v.len() - 1)][i] - offset)
-                .collect()
-        };
-        let slider_position_m: [Vec<f64>; 3] =
-            std::array::from_fn(|i| pick(&carr, i, m.home_slider_m[i]));
-        let slider_setpoint_m: [Vec<f64>; 3] =
-            std::array::from_fn(|i| pick(&setpoint, i, q_home[i]));
-        // Forces are averaged over each lab interval by the same anti-alias filter.
-        let actuator_force_n: [Vec<f64>; 3] =
-            std::array::from_fn(|i| lab(force.iter().map(|f| f[i]).collect()));
+        let actuator_accel_mps2: [Vec<f64>; 3] = carriage_acc.map(|c| lab(c.finish()));
+        let actuator_force_n: [Vec<f64>; 3] = force.map(lab);
+        let link_axial_force_n: [Vec<f64>; 3] = link_force.map(lab);
+        let cardan_reaction: [[Vec<f64>; 6]; 3] = cardan.map(|c| c.map(lab));
+        for v in slider_position_m
+            .iter_mut()
+            .chain(slider_setpoint_m.iter_mut())
+        {
+            v.truncate(done_lab);
+        }
         let body_poses = m
             .bodies
             .iter()
@@ -511,6 +575,8 @@ impl Plant for TwinPlant<'_> {
             edge_accel_mps2,
             actuator_accel_mps2,
             actuator_force_n,
+            link_axial_force_n,
+            cardan_reaction,
             slider_setpoint_m,
             slider_position_m,
             body_poses,
@@ -529,5 +595,38 @@ impl Plant for TwinPlant<'_> {
         }
         let r = design_forces::design_force_study(&self.machine, &opts).map_err(sim_err)?;
         serde_json::to_value(&r).map_err(|e| RunError::Plant(e.to_string()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The streamed accelerometer equals the batch computation (second differences of the whole
+    /// record, end samples copied, then decimated) bit for bit.
+    #[test]
+    fn accel_channel_equals_batch_second_difference() {
+        let dt = 1.0 / 16384.0;
+        let dec = Decimator::new(16).unwrap();
+        for n in [1usize, 2, 3, 17, 1000, 4097] {
+            let x: Vec<f64> = (0..n)
+                .map(|i| (i as f64 * dt * 37.0).sin() * 1e-3 + 1e-9 * (i % 5) as f64)
+                .collect();
+            let mut a = vec![0.0; n];
+            for j in 1..n.saturating_sub(1) {
+                a[j] = (x[j + 1] - 2.0 * x[j] + x[j - 1]) / (dt * dt);
+            }
+            if n >= 3 {
+                a[n - 1] = a[n - 2];
+            }
+            let batch = dec.apply(&a);
+            let mut ch = AccelChannel::new(&dec, dt);
+            x.iter().for_each(|&v| ch.push(v));
+            let streamed = ch.finish().finish();
+            assert_eq!(batch.len(), streamed.len(), "n = {n}");
+            for (u, v) in batch.iter().zip(&streamed) {
+                assert_eq!(u.to_bits(), v.to_bits(), "n = {n}");
+            }
+        }
     }
 }

@@ -274,6 +274,8 @@ pub struct Twin {
     tcp_in_platform_m: Vector3<f64>,
     nuts: [RigidBodyHandle; 3],
     nut_joints: [ImpulseJointHandle; 3],
+    /// Rail bushings base → carriage (compliant machine only; empty when rigid).
+    rail_joints: Vec<ImpulseJointHandle>,
     nut_home_m: [Vector3<f64>; 3],
     /// Each nut's home point in the base body's frame, m.
     nut_in_base_m: [Vector3<f64>; 3],
@@ -917,6 +919,7 @@ impl Twin {
                 .vector,
             nuts: [nuts[0], nuts[1], nuts[2]],
             nut_joints: [nut_joints[0], nut_joints[1], nut_joints[2]],
+            rail_joints,
             nut_home_m: [nut_home[0], nut_home[1], nut_home[2]],
             nut_in_base_m: std::array::from_fn(|i| {
                 (body_home[roles.base].inverse() * nalgebra::Point3::from(nut_home[i])).coords
@@ -1152,7 +1155,10 @@ impl Twin {
         let basis = *b1.rotation() * j.data.local_frame1.rotation;
         // Only the last substep's impulses are written back: divide by the substep length.
         let inv_dt = self.config.solver.substeps as f64 / self.config.solver.dt_s;
-        let imp = j.impulses;
+        // Locked axes carry their impulse in `impulses`, free axes driven by a motor (the
+        // compliant twin's springs) in their motor; an axis is one or the other, so the sum is
+        // the joint's whole impulse.
+        let imp: [f64; 6] = std::array::from_fn(|k| j.impulses[k] + j.data.motors[k].impulse);
         // rapier's rows push body 1 along +impulse (measured: the home statics test reads
         // −weight/3 otherwise), so the force on body 2 is the negated impulse.
         let f = basis * Vector::new(imp[0], imp[1], imp[2]) * -inv_dt;
@@ -1213,7 +1219,17 @@ impl Twin {
         let g = Vector3::new(0.0, 0.0, -GRAVITY_MPS2);
         let dt = self.config.solver.dt_s;
         std::array::from_fn(|i| {
-            let nut = self.reaction(self.nut_joints[i]);
+            // Newton on the carriage: what the nut (screw) and, on the compliant machine, the
+            // rail bushing do not carry of its weight and inertia goes through the cardan. Both
+            // joints have their anchor at the slider joint origin `o`.
+            let mut nut = self.reaction(self.nut_joints[i]);
+            if let Some(&rail) = self.rail_joints.get(i) {
+                let r = self.reaction(rail);
+                for k in 0..3 {
+                    nut.force_n[k] += r.force_n[k];
+                    nut.torque_nm[k] += r.torque_nm[k];
+                }
+            }
             let c = &self.world.bodies[self.carriage_bodies[i]];
             let a = (self.vel[0][i] - self.prev_vel[0][i]) / dt;
             let inertial = (g - a) * c.mass();
