@@ -364,7 +364,39 @@ fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
         padded_range(lo, hi)
     };
     let (x0, x1) = bounds(|p| p.0, panel.x_range, panel.x_scale);
+    // Plotters does not clip line series to the plotting area: points outside the x range
+    // (e.g. an FRF above its analysis band, where H1 is noise) are dropped, the y range is taken
+    // from what remains, and values beyond a fixed y range are drawn on its edge.
+    let data: Vec<Vec<(f64, f64)>> = data
+        .into_iter()
+        .map(|pts| pts.into_iter().filter(|p| p.0 >= x0 && p.0 <= x1).collect())
+        .collect();
+    let all = data.iter().flatten();
+    let bounds = |pick: fn(&(f64, f64)) -> f64, range: Option<(f64, f64)>, scale| {
+        if let Some((lo, hi)) = range {
+            let lo = transform(lo, scale).unwrap_or(0.0);
+            let hi = transform(hi, scale).unwrap_or(1.0);
+            return (lo, hi);
+        }
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in all.clone() {
+            lo = lo.min(pick(p));
+            hi = hi.max(pick(p));
+        }
+        if !lo.is_finite() {
+            return (0.0, 1.0);
+        }
+        padded_range(lo, hi)
+    };
     let (y0, y1) = bounds(|p| p.1, panel.y_range, panel.y_scale);
+    let data: Vec<Vec<(f64, f64)>> = data
+        .into_iter()
+        .map(|pts| {
+            pts.into_iter()
+                .map(|(x, y)| (x, y.max(y0.min(y1)).min(y1.max(y0))))
+                .collect()
+        })
+        .collect();
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 16))
         .margin(8)
@@ -384,8 +416,14 @@ fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
     for (i, (s, pts)) in panel.series.iter().zip(&data).enumerate() {
         let (r, g, b) = s.color.unwrap_or(PALETTE[i % PALETTE.len()]);
         let color = RGBColor(r, g, b);
-        let drawn =
-            chart.draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))?;
+        // plotters draws wide polylines with miter joins: on dense, jagged data (an FRF above
+        // 40 Hz) the joins spike out of the panel (plotters issue #549). Dense series are drawn
+        // one pixel wide.
+        let width = if pts.len() > 400 { 1 } else { 2 };
+        let drawn = chart.draw_series(LineSeries::new(
+            pts.iter().copied(),
+            color.stroke_width(width),
+        ))?;
         // An unnamed series (e.g. the second edge of a band) gets no legend entry.
         if !s.name.is_empty() {
             drawn.label(s.name.as_str()).legend(move |(x, y)| {

@@ -25,7 +25,13 @@
 //!   iterations (measured; see `tests/sim_tracking.rs`);
 //! - rigid design model (2.2): each carriage is held by a fixed joint to a kinematic "nut" body
 //!   that follows the slider set-point; the actuator force is that joint's vertical impulse / dt
-//!   (substeps = 1, because rapier only writes back the last substep's impulses).
+//!   (substeps = 1, because rapier only writes back the last substep's impulses);
+//! - compliant machine ([`SolverSettings::compliant`]: dt 1/32000 s, 4 PGS iterations): rail
+//!   bushings and screw springs between base, nuts and carriages, seven rubber feet, servo nuts
+//!   with the reflected rotor inertia, each link split in two halves joined by a link spring
+//!   (see [`twin`] and [`bushing`]);
+//! - standing body (model 2a): M1 and M2 as multibody children of the platform on implicit
+//!   force-based motor springs (an explicit co-simulation diverged on the compliant machine).
 
 pub mod bushing;
 pub mod design_forces;

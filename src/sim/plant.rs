@@ -7,7 +7,11 @@
 //! kinematics (eq 2.7), and the twin steps. Accelerometers are second differences of the
 //! world positions of their mounting points on the simulated bodies (exact kinematics of the
 //! rapier bodies; rounding contributes ~1e-8 m/s² at this step), low-passed and decimated to the
-//! lab rate by [`Decimator`] — the acquisition's anti-alias filter.
+//! lab rate by [`Decimator`] — the acquisition's anti-alias filter — streamed as the twin steps
+//! ([`StreamingDecimator`], bit-identical to the batch filter), so a run holds lab-rate data
+//! only. Force channels go through the same filter: actuator forces, link axial forces and the
+//! slider-side cardan reactions in the actuator frame (x radial, y tangential, z vertical).
+//! Oversampling: 16 on the rigid machine, 32 on the compliant one (its stiffest spring).
 //!
 //! Sensor positions (Fig. 48 is not in the text — **assumption**): the centre triaxial
 //! accelerometer on the platform's top surface above the TCP; single-axis edge accelerometers
@@ -20,6 +24,10 @@
 //! mass split and coupling scheme documented there) stand on the platform. After every twin step
 //! the feet step with the platform's pose and their contact forces are applied to the platform
 //! for the next step. Their segment poses join the body poses as `payload/<foot>/<segment>`.
+//!
+//! Payload `standing`: the 2-DOF model 2a ([`crate::body::standing::TwoDofParams::thesis_whole_body`])
+//! as two rapier bodies on implicit springs, built by the twin (`TwinConfig::standing_body`);
+//! recorded as `payload/standing/M1`, `payload/standing/M2`.
 
 use super::payload::{FeetLayout, FeetPayload};
 use super::twin::{Payload, Twin, TwinConfig};
