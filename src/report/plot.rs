@@ -333,6 +333,30 @@ fn draw_bars(panel: &BarPanel, area: &Area<'_>) -> DrawResult {
     Ok(())
 }
 
+/// Axis range: the fixed `range` (in data units, transformed by `scale`), or the padded extent
+/// of the (transformed) points.
+fn axis_bounds(
+    data: &[Vec<(f64, f64)>],
+    pick: fn(&(f64, f64)) -> f64,
+    range: Option<(f64, f64)>,
+    scale: AxisScale,
+) -> (f64, f64) {
+    if let Some((lo, hi)) = range {
+        let lo = transform(lo, scale).unwrap_or(0.0);
+        let hi = transform(hi, scale).unwrap_or(1.0);
+        return (lo, hi);
+    }
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in data.iter().flatten() {
+        lo = lo.min(pick(p));
+        hi = hi.max(pick(p));
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    padded_range(lo, hi)
+}
+
 fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
     let data: Vec<Vec<(f64, f64)>> = panel
         .series
@@ -346,24 +370,7 @@ fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
                 .collect()
         })
         .collect();
-    let all = data.iter().flatten();
-    let bounds = |pick: fn(&(f64, f64)) -> f64, range: Option<(f64, f64)>, scale| {
-        if let Some((lo, hi)) = range {
-            let lo = transform(lo, scale).unwrap_or(0.0);
-            let hi = transform(hi, scale).unwrap_or(1.0);
-            return (lo, hi);
-        }
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for p in all.clone() {
-            lo = lo.min(pick(p));
-            hi = hi.max(pick(p));
-        }
-        if !lo.is_finite() {
-            return (0.0, 1.0);
-        }
-        padded_range(lo, hi)
-    };
-    let (x0, x1) = bounds(|p| p.0, panel.x_range, panel.x_scale);
+    let (x0, x1) = axis_bounds(&data, |p| p.0, panel.x_range, panel.x_scale);
     // Plotters does not clip line series to the plotting area: points outside the x range
     // (e.g. an FRF above its analysis band, where H1 is noise) are dropped, the y range is taken
     // from what remains, and values beyond a fixed y range are drawn on its edge.
@@ -371,24 +378,7 @@ fn draw_panel(panel: &Panel, area: &Area<'_>) -> DrawResult {
         .into_iter()
         .map(|pts| pts.into_iter().filter(|p| p.0 >= x0 && p.0 <= x1).collect())
         .collect();
-    let all = data.iter().flatten();
-    let bounds = |pick: fn(&(f64, f64)) -> f64, range: Option<(f64, f64)>, scale| {
-        if let Some((lo, hi)) = range {
-            let lo = transform(lo, scale).unwrap_or(0.0);
-            let hi = transform(hi, scale).unwrap_or(1.0);
-            return (lo, hi);
-        }
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for p in all.clone() {
-            lo = lo.min(pick(p));
-            hi = hi.max(pick(p));
-        }
-        if !lo.is_finite() {
-            return (0.0, 1.0);
-        }
-        padded_range(lo, hi)
-    };
-    let (y0, y1) = bounds(|p| p.1, panel.y_range, panel.y_scale);
+    let (y0, y1) = axis_bounds(&data, |p| p.1, panel.y_range, panel.y_scale);
     let data: Vec<Vec<(f64, f64)>> = data
         .into_iter()
         .map(|pts| {
