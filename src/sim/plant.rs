@@ -440,8 +440,8 @@ impl Plant for TwinPlant<'_> {
                 }
             }
             let f = twin.actuator_forces_n();
-            let fl = twin.link_axial_forces_n();
             let rc = twin.lower_cardan_reactions();
+            let fl = twin.link_axial_forces_from(&rc);
             for i in 0..3 {
                 force[i].push(f[i]);
                 link_force[i].push(fl[i]);

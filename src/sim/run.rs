@@ -134,8 +134,10 @@ pub fn run_signal(
             run.platform_rotation_rad
                 .push(twin.platform_rotation_rad().into());
             run.actuator_force_n.push(twin.actuator_forces_n());
-            run.link_axial_force_n.push(twin.link_axial_forces_n());
-            run.lower_cardan.push(twin.lower_cardan_reactions());
+            let lower = twin.lower_cardan_reactions();
+            run.link_axial_force_n
+                .push(twin.link_axial_forces_from(&lower));
+            run.lower_cardan.push(lower);
             run.link_unit.push(twin.link_units().map(|u| u.into()));
         }
         if n % 64 == 0 {

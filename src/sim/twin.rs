@@ -1260,9 +1260,14 @@ impl Twin {
     /// Link axial forces at the slider-side end, N (tension positive): Newton on the lower cross,
     /// `F_link→cross = m_x (a_x − g) − F_carriage→cross`, projected on the link direction.
     pub fn link_axial_forces_n(&self) -> [f64; 3] {
+        self.link_axial_forces_from(&self.lower_cardan_reactions())
+    }
+
+    /// [`Self::link_axial_forces_n`] from this step's [`Self::lower_cardan_reactions`] (for a
+    /// caller that records both).
+    pub fn link_axial_forces_from(&self, lower: &[JointReaction; 3]) -> [f64; 3] {
         let g = Vector3::new(0.0, 0.0, -GRAVITY_MPS2);
         let dt = self.config.solver.dt_s;
-        let lower = self.lower_cardan_reactions();
         std::array::from_fn(|i| {
             let x = &self.world.bodies[self.lower_cross_bodies[i]];
             let a = (self.vel[1][i] - self.prev_vel[1][i]) / dt;
