@@ -1104,40 +1104,31 @@ fn log_channels(
             )?;
         }
     }
+    const CARDAN: [&str; 6] = ["fx", "fy", "fz", "mx", "my", "mz"];
     for i in 0..3 {
         let k = i + 1;
-        for (name, v) in [
-            ("setpoint", &ch.slider_setpoint_m[i]),
-            ("position", &ch.slider_position_m[i]),
-            ("force", &ch.actuator_force_n[i]),
-            ("accel", &ch.actuator_accel_mps2[i]),
-        ] {
+        // Per chain: (group, channel, label channel, samples); a channel the plant does not
+        // provide (shorter than the run) is skipped.
+        let mut chain: Vec<(&str, &str, &str, &Vec<f64>)> = vec![
+            ("slider", "setpoint", "setpoint", &ch.slider_setpoint_m[i]),
+            ("slider", "position", "position", &ch.slider_position_m[i]),
+            ("slider", "force", "force", &ch.actuator_force_n[i]),
+            ("slider", "accel", "accel", &ch.actuator_accel_mps2[i]),
+            (
+                "link",
+                "axial_force",
+                "axial force",
+                &ch.link_axial_force_n[i],
+            ),
+        ];
+        for (c, name) in CARDAN.iter().enumerate() {
+            chain.push(("cardan", name, name, &ch.cardan_reaction[i][c]));
+        }
+        for (group, name, label, v) in chain {
             if v.len() >= n {
                 rec.log_series(
-                    &format!("signals/slider/{k}/{name}"),
-                    &format!("slider {k} {name}"),
-                    &t,
-                    &v[..n],
-                )?;
-            }
-        }
-    }
-    for i in 0..3 {
-        let k = i + 1;
-        if ch.link_axial_force_n[i].len() >= n {
-            rec.log_series(
-                &format!("signals/link/{k}/axial_force"),
-                &format!("link {k} axial force"),
-                &t,
-                &ch.link_axial_force_n[i][..n],
-            )?;
-        }
-        for (c, name) in ["fx", "fy", "fz", "mx", "my", "mz"].iter().enumerate() {
-            let v = &ch.cardan_reaction[i][c];
-            if v.len() >= n {
-                rec.log_series(
-                    &format!("signals/cardan/{k}/{name}"),
-                    &format!("cardan {k} {name}"),
+                    &format!("signals/{group}/{k}/{name}"),
+                    &format!("{group} {k} {label}"),
                     &t,
                     &v[..n],
                 )?;
