@@ -178,7 +178,7 @@ impl Plant for LinearPlant {
     fn check_limits(&self, drive: &DriveTrajectory) -> Result<Vec<String>, RunError> {
         let peak = drive.peak_position_m();
         if let Some(i) = (0..3).find(|&i| peak[i] > STROKE_M) {
-            return Err(RunError::Limits(format!(
+            return Err(RunError::limits(format!(
                 "axis {i}: peak displacement {:.3} m beyond the {STROKE_M} m stroke",
                 peak[i]
             )));

@@ -61,10 +61,33 @@ pub enum RunError {
     Analysis(#[from] crate::analysis::AnalysisError),
     #[error("drive compensation: {0}")]
     Compensation(#[from] compensate::CompensationError),
-    #[error("the scenario leaves the machine's limits: {0}")]
-    Limits(String),
-    #[error("simulation failed: {0}")]
-    Plant(String),
+    /// The trajectory leaves the machine's stroke, swing or workspace (bad input, exit 2).
+    #[error("the scenario leaves the machine's limits: {source}")]
+    Limits {
+        #[source]
+        source: BoxError,
+    },
+    /// The plant refused its configuration (a missing payload file, a compliant machine without
+    /// `[compliance]`): bad input, exit 2. The plant's own typed error is kept as the source.
+    #[error("{source}")]
+    PlantInput {
+        #[source]
+        source: BoxError,
+    },
+    /// The plant failed while simulating (a defect or a diverged model, exit 1).
+    #[error("simulation failed: {source}")]
+    PlantFailed {
+        #[source]
+        source: BoxError,
+    },
+    /// The protocol has too little data to analyse (the run was stopped before one segment).
+    #[error(
+        "only {simulated_s:.2} s simulated after the lead-in: less than one {segment_s} s analysis segment"
+    )]
+    TooShort { simulated_s: f64, segment_s: f64 },
+    /// The plant does not implement the 2.2 design-force study.
+    #[error("this plant does not implement the 2.2 design-force study")]
+    NoDesignForces,
     #[error(transparent)]
     Record(#[from] crate::record::RecordError),
     #[error(transparent)]
@@ -76,10 +99,38 @@ impl RunError {
     pub fn is_input(&self) -> bool {
         matches!(
             self,
-            RunError::Scenario(_) | RunError::Model(_) | RunError::Limits(_)
+            RunError::Scenario(_)
+                | RunError::Model(_)
+                | RunError::Limits { .. }
+                | RunError::PlantInput { .. }
         )
     }
+
+    /// The trajectory leaves the machine's limits (exit 2).
+    pub fn limits(source: impl Into<BoxError>) -> Self {
+        RunError::Limits {
+            source: source.into(),
+        }
+    }
+
+    /// The plant refused its configuration (exit 2).
+    pub fn plant_input(source: impl Into<BoxError>) -> Self {
+        RunError::PlantInput {
+            source: source.into(),
+        }
+    }
+
+    /// The plant failed while simulating (exit 1).
+    pub fn plant_failed(source: impl Into<BoxError>) -> Self {
+        RunError::PlantFailed {
+            source: source.into(),
+        }
+    }
 }
+
+/// A plant's own error type, boxed: the runner does not know the plant's types (the plant
+/// depends on the runner, not the reverse).
+pub type BoxError = Box<dyn std::error::Error + Send + Sync + 'static>;
 
 /// What a plant measures, at the trajectory's sampling rate.
 #[derive(Debug, Clone, Default)]
@@ -132,9 +183,7 @@ pub trait Plant {
 
     /// The design-force study of 2.2 (`design_sets` excitation).
     fn design_forces(&mut self, _sets: usize, _seed: u64) -> Result<serde_json::Value, RunError> {
-        Err(RunError::Plant(
-            "this plant does not implement the 2.2 design-force study".into(),
-        ))
+        Err(RunError::NoDesignForces)
     }
 
     /// Check a trajectory against the machine's hard limits before simulating it.
@@ -574,10 +623,10 @@ fn run_multisine(
         ));
     }
     if steady_len < seg {
-        return Err(RunError::Plant(format!(
-            "only {:.2} s simulated after the lead-in: less than one analysis segment",
-            steady_len as f64 / fs
-        )));
+        return Err(RunError::TooShort {
+            simulated_s: steady_len as f64 / fs,
+            segment_s: s.analysis.segment_s,
+        });
     }
     let avg = spectrum_avg(fs, s.analysis.segment_s, s.analysis.window)?;
     let band = s.analysis.band_hz.unwrap_or(spec.band_hz);
@@ -788,9 +837,10 @@ fn run_white_noise(
         ));
     }
     if steady < seg {
-        return Err(RunError::Plant(
-            "less than one analysis segment was simulated".into(),
-        ));
+        return Err(RunError::TooShort {
+            simulated_s: steady as f64 / fs,
+            segment_s: s.analysis.segment_s,
+        });
     }
     let cmd = slice3(
         &traj.accel_mps2,

@@ -58,8 +58,8 @@ pub const POSE_RATE_HZ: f64 = 64.0;
 
 fn sim_err(e: SimError) -> RunError {
     match e {
-        SimError::Trajectory { .. } | SimError::Kinematics(_) => RunError::Limits(e.to_string()),
-        other => RunError::Plant(other.to_string()),
+        SimError::Trajectory { .. } | SimError::Kinematics(_) => RunError::limits(e),
+        other => RunError::plant_failed(other),
     }
 }
 
@@ -144,7 +144,7 @@ impl<'m> TwinPlant<'m> {
             if o.rail_stiffness_factor.is_some() || o.screw_stiffness_factor.is_some() {
                 let m = machine.to_mut();
                 let c = m.params.compliance.as_mut().ok_or_else(|| {
-                    RunError::Plant(format!(
+                    RunError::plant_input(format!(
                         "{}: machine.overrides.rigid = false needs a [compliance] section in the model file",
                         scenario.path.display()
                     ))
@@ -183,11 +183,14 @@ impl<'m> TwinPlant<'m> {
             None => None,
             Some((mass_kg, params, set)) => {
                 let file = FootAnkleFile::load(&params).map_err(|e| {
-                    RunError::Plant(format!("{}: payload.params: {e}", scenario.path.display()))
+                    RunError::plant_input(format!(
+                        "{}: payload.params: {e}",
+                        scenario.path.display()
+                    ))
                 })?;
                 let label = params.display().to_string();
                 let elements = file.set(&set, &label).map_err(|e| {
-                    RunError::Plant(format!("{}: payload.set: {e}", scenario.path.display()))
+                    RunError::plant_input(format!("{}: payload.set: {e}", scenario.path.display()))
                 })?;
                 let model = FeetPayload::foot_model(
                     &file.config(),
@@ -198,7 +201,7 @@ impl<'m> TwinPlant<'m> {
                 .and_then(|m| {
                     FeetPayload::new(m, config.solver.dt_s, FeetLayout::default_on_platform())
                 })
-                .map_err(|e| RunError::Plant(format!("{}: {e}", scenario.path.display())))?;
+                .map_err(|e| RunError::plant_input(format!("{}: {e}", scenario.path.display())))?;
                 Some(model)
             }
         };
@@ -339,7 +342,7 @@ impl Plant for TwinPlant<'_> {
                     }
                     other => other.to_string(),
                 };
-                return Err(RunError::Limits(format!(
+                return Err(RunError::limits(format!(
                     "at t = {t:.4} s (platform displacement x {:.2} mm, y {:.2} mm, z {:.2} mm): {what}",
                     d.x * 1e3,
                     d.y * 1e3,
@@ -387,7 +390,7 @@ impl Plant for TwinPlant<'_> {
         let q_home = m
             .geometry
             .inverse(&home)
-            .map_err(|e| RunError::Limits(e.to_string()))?;
+            .map_err(|e| RunError::limits(e.to_string()))?;
         let platform = m.roles.platform;
         let carriages: Vec<usize> = m.roles.sliders.iter().map(|&j| m.joints[j].child).collect();
         let probe = |twin: &Twin| -> Probe {
@@ -409,7 +412,7 @@ impl Plant for TwinPlant<'_> {
         // Every channel streams through its anti-alias decimator as the twin steps, so a long
         // run holds lab-rate data only. Accelerometers: second differences of the world
         // positions of their mounting points (the end samples copy their neighbours).
-        let dec = Decimator::new(os).map_err(|e| RunError::Plant(e.to_string()))?;
+        let dec = Decimator::new(os).map_err(|e| RunError::plant_failed(e.to_string()))?;
         let mut centre_acc: [AccelChannel; 3] =
             std::array::from_fn(|_| AccelChannel::new(&dec, dt));
         let mut edge_acc: [[AccelChannel; 3]; 4] =
@@ -479,7 +482,7 @@ impl Plant for TwinPlant<'_> {
                     .0
                 });
                 let q = m.geometry.inverse(&(home + d)).map_err(|e| {
-                    RunError::Limits(format!("at t = {:.4} s: {e}", (k as f64 + tau) * h))
+                    RunError::limits(format!("at t = {:.4} s: {e}", (k as f64 + tau) * h))
                 })?;
                 if servo {
                     // Servo feedforward: slider velocity and acceleration by backward
@@ -602,7 +605,7 @@ impl Plant for TwinPlant<'_> {
             opts.twin.payload = Some(p);
         }
         let r = design_forces::design_force_study(&self.machine, &opts).map_err(sim_err)?;
-        serde_json::to_value(&r).map_err(|e| RunError::Plant(e.to_string()))
+        serde_json::to_value(&r).map_err(|e| RunError::plant_failed(e.to_string()))
     }
 }
 
