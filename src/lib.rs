@@ -13,12 +13,20 @@
 //! | [`model`] | URDF + parameter-file loading and validation (2.2, 2.3) |
 //! | [`sim`] | the rapier3d-f64 world, actuators, trajectory, sensors (2.2, 3.x) |
 //! | [`body`] | payload models: rigid, 2-DOF body, 7-DOF foot-ankle (Ch. IV) |
-//! | [`signal`] | excitation signals and drive compensation (2.2, 3.1, 3.2) |
+//! | [`signal`] | excitation signals, integration, resampling (2.2, 3.1, 3.2) |
+//! | [`compensate`] | drive compensation from a measured FRF, as the lab controller (3.1.2, 3.2.1) |
 //! | [`analysis`] | spectra, H1, coherence, harmonics, RMS, crosstalk (3.1, 3.2) |
-//! | [`scenario`] | scenario file schema and validation |
+//! | [`thesis`] | the dissertation's reported figures and the thesis-vs-twin row |
+//! | [`scenario`] | scenario file schema and validation; the runner, one file per protocol |
+//! | [`job`] | one scenario run end to end: recording, runner, report directory |
 //! | [`record`] | Rerun `.rrd` logging |
 //! | [`report`] | JSON / CSV / PNG results |
 //! | [`study`] | what-if sweeps over variants (3.1.3, 4.5) |
+//!
+//! Layers, lowest first (a module imports only from layers below it; `ARCHITECTURE.md` draws
+//! them): `thesis`, `kinematics`, `signal` → `analysis` → `compensate`, `body`, `design`,
+//! `model` → `record` → `scenario` (with the runner) → `sim` (implements the runner's `Plant`)
+//! → `report` → `job` → `study` → the CLI.
 //!
 //! Rules: `kinematics`, `signal`, `analysis` and `body` are pure math (nalgebra) and know nothing
 //! of rapier or rerun; `sim` is the only module that talks to rapier; `record` the only one that
@@ -26,7 +34,9 @@
 
 pub mod analysis;
 pub mod body;
+pub mod compensate;
 pub mod design;
+pub mod job;
 pub mod kinematics;
 pub mod model;
 pub mod record;
@@ -35,3 +45,4 @@ pub mod scenario;
 pub mod signal;
 pub mod sim;
 pub mod study;
+pub mod thesis;

@@ -12,9 +12,10 @@
 //! The runner is called as a library (not through the CLI binary), so a concurrently built
 //! binary of another branch cannot be the one under test.
 
+use deltatwin::job::{JobError, run_to_dir as run};
 use deltatwin::report::plot::Cell;
 use deltatwin::scenario::run::{
-    Channels, Plant, Progress, Results, RunError, RunOptions, RunReport, run,
+    Channels, Plant, Progress, Results, RunError, RunOptions, RunReport,
 };
 use deltatwin::scenario::{Excitation, LoadedScenario, Scenario};
 use deltatwin::signal::DriveTrajectory;
@@ -212,7 +213,7 @@ fn go(
     plant: &mut LinearPlant,
     dir: &Path,
     progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
-) -> Result<RunReport, RunError> {
+) -> Result<RunReport, JobError> {
     let opts = RunOptions {
         out_dir: Some(dir.to_path_buf()),
         duration_scale: None,

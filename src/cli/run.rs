@@ -4,9 +4,10 @@
 
 use super::{CliError, CliResult, emit};
 use clap::Args;
+use deltatwin::job;
 use deltatwin::model::Machine;
 use deltatwin::scenario::Scenario;
-use deltatwin::scenario::run::{self, Progress, RunOptions};
+use deltatwin::scenario::run::{Progress, RunOptions};
 use deltatwin::sim::plant::TwinPlant;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::ops::ControlFlow;
@@ -87,8 +88,8 @@ pub fn run(a: RunArgs) -> CliResult {
         out_dir: a.out.clone(),
         duration_scale: a.duration_scale,
     };
-    let report =
-        run::run(&loaded, &mut plant, Some(&machine), &opts, &mut progress).map_err(|e| {
+    let report = job::run_to_dir(&loaded, &mut plant, Some(&machine), &opts, &mut progress)
+        .map_err(|e| {
             if e.is_input() {
                 CliError::input(e)
             } else {

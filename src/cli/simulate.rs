@@ -307,10 +307,10 @@ struct EmaSummary {
 }
 
 fn ema(a: EmaArgs) -> CliResult {
-    use deltatwin::report::thesis::EMA_MODES;
     use deltatwin::sim::bushing::LinkSpring;
     use deltatwin::sim::modal::{Hit, ModalOptions, virtual_ema};
     use deltatwin::sim::{BaseSupport, DriveMode, ServoParams};
+    use deltatwin::thesis::EMA_MODES;
     let m = Machine::load(&a.model).map_err(CliError::input)?;
     let mut cfg = TwinConfig::full(Payload::block(a.payload_kg, a.com_height_m));
     if a.payload_kg == 0.0 {

@@ -7,28 +7,8 @@
 //! force acts on one only.
 
 use super::{DesignError, positive};
-use serde::{Deserialize, Serialize};
-
-/// Catalogue data of one bearing (SI units).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Bearing {
-    /// Designation, e.g. "BEP 7200".
-    pub designation: String,
-    pub bore_m: f64,
-    pub outer_diameter_m: f64,
-    pub width_m: f64,
-    /// Basic dynamic load rating, N.
-    pub dynamic_rating_n: f64,
-    /// Basic static load rating, N.
-    pub static_rating_n: f64,
-    /// Limit of Fa/Fr below which `P = Fr`.
-    pub e: f64,
-    pub y0: f64,
-    pub y1: f64,
-    /// Radial factor X of `P = X Fr + Y1 Fa` when `Fa/Fr > e` (catalogue; see the model file).
-    pub x: f64,
-}
+pub use crate::model::components::Bearing;
+use serde::Serialize;
 
 /// Forces on one bearing, N.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -7,34 +7,11 @@
 //! mass / 3 and `J_s` = motor + screw (a solid steel cylinder) + coupling.
 
 use super::{DesignError, positive};
-use serde::{Deserialize, Serialize};
+pub use crate::model::components::DriveTrain;
+use serde::Serialize;
 
 /// Standard gravity, m/s².
 pub const G_MPS2: f64 = 9.806_65;
-
-/// One actuator's drive train (catalogue data; see `models/delta_shaker.toml` for sources).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DriveTrain {
-    /// Motor rotor inertia (with brake), kg·m².
-    pub motor_inertia_kgm2: f64,
-    /// Coupling inertia, kg·m².
-    pub coupling_inertia_kgm2: f64,
-    /// Screw nominal diameter, m.
-    pub screw_diameter_m: f64,
-    /// Screw shaft length taken as a solid cylinder, m.
-    pub screw_length_m: f64,
-    /// Screw material density, kg/m³.
-    pub screw_density_kgpm3: f64,
-    /// Screw lead (advance per revolution), m.
-    pub lead_m: f64,
-    /// Motor nominal (continuous) torque, N·m.
-    pub nominal_torque_nm: f64,
-    /// Motor peak (momentary) torque, N·m.
-    pub peak_torque_nm: f64,
-    /// Motor nominal speed, rpm.
-    pub nominal_speed_rpm: f64,
-}
 
 /// What eq 2.47 gives for a drive train and a translating mass.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

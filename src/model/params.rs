@@ -4,7 +4,7 @@
 //! and column, not a silently ignored value. Numbers are checked for finiteness and physical
 //! range by [`super::Machine::load`].
 
-use crate::design::{Bearing, DriveTrain};
+use crate::model::components::{Bearing, DriveTrain};
 use serde::Deserialize;
 
 /// Top level of the parameter file.

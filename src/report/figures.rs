@@ -2,7 +2,7 @@
 //! twin's and the lab's can be laid side by side.
 //!
 //! Owns which figures a report gets and how they look. May use [`super::plot`] (drawing),
-//! [`super::thesis`] (the reported values drawn beside the twin's) and the report types of
+//! [`crate::thesis`] (the reported values drawn beside the twin's) and the report types of
 //! [`crate::scenario::run`]; it never simulates or analyses anything itself: every number drawn is
 //! already in the report.
 //!
@@ -22,8 +22,9 @@
 use super::plot::{
     AxisScale, BarGroup, BarPanel, Cell, Panel, PlotError, Series, Sheet, render_sheet_png,
 };
-use super::{ReportError, thesis, write_atomic};
+use super::{ReportError, write_atomic};
 use crate::scenario::run::{Results, RunReport, SineStepResult, SteppedStepResult};
+use crate::thesis;
 use std::path::Path;
 
 /// What the figures need from the scenario that the report does not carry.
@@ -524,9 +525,9 @@ fn harmonics_sheet(report: &RunReport, axis: &str, steps: &[&SteppedStepResult])
 }
 
 fn plot_err(dir: &Path, name: &str, e: PlotError) -> ReportError {
-    ReportError::Write {
+    ReportError::Plot {
         path: dir.join(name),
-        message: e.to_string(),
+        source: e,
     }
 }
 

@@ -1,13 +1,21 @@
-//! Results a person or a program reads: JSON documents, CSV tables, thesis-comparison tables
-//! (markdown), PNG plots ([`plot`] when present).
+//! Results a person or a program reads: JSON documents, CSV tables ([`tables`]),
+//! thesis-comparison tables (markdown), PNG figures ([`figures`], drawn with [`plot`]), and a
+//! run's whole report directory ([`output`]).
 //!
 //! Owns the output formats and atomic writing: every file is written to a temporary file in the
 //! target directory and renamed into place, so an interrupted run never leaves a half-written
-//! report. May use serde/serde_json and plotters; knows nothing of rapier or rerun.
+//! file. May use serde/serde_json, plotters, [`crate::thesis`] and the runner's result types
+//! ([`crate::scenario::run::results`], [`crate::scenario`] for the settings a figure needs); the
+//! runner never imports this module. Knows nothing of rapier or rerun.
 
 pub mod figures;
+pub mod output;
 pub mod plot;
-pub mod thesis;
+pub mod tables;
+
+pub use crate::thesis::Comparison;
+pub use output::write_run_outputs;
+pub use tables::tables;
 
 use serde::Serialize;
 use std::io::Write;
@@ -17,8 +25,24 @@ use thiserror::Error;
 /// Errors of report writing. Each names the file.
 #[derive(Debug, Error)]
 pub enum ReportError {
-    #[error("cannot write {path}: {message}")]
-    Write { path: PathBuf, message: String },
+    #[error("cannot write {path}: {source}")]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot draw {path}: {source}")]
+    Plot {
+        path: PathBuf,
+        #[source]
+        source: plot::PlotError,
+    },
+    #[error("cannot serialise {path} as JSON: {source}")]
+    Json {
+        path: PathBuf,
+        #[source]
+        source: serde_json::Error,
+    },
     #[error("table `{table}`: row {row} has {found} cells, the header has {expected}")]
     Ragged {
         table: String,
@@ -28,10 +52,10 @@ pub enum ReportError {
     },
 }
 
-fn werr(path: &Path, e: impl std::fmt::Display) -> ReportError {
+fn werr(path: &Path, source: std::io::Error) -> ReportError {
     ReportError::Write {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        source,
     }
 }
 
@@ -58,7 +82,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
 
 /// Write a value as pretty JSON, atomically.
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), ReportError> {
-    let s = serde_json::to_string_pretty(value).map_err(|e| werr(path, e))?;
+    let s = serde_json::to_string_pretty(value).map_err(|source| ReportError::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
     write_atomic(path, s.as_bytes())
 }
 
@@ -141,26 +168,8 @@ pub fn columns_csv(header: &[&str], columns: &[&[f64]]) -> String {
     s
 }
 
-/// One row of a thesis comparison: what the thesis says, what the twin gives, and whether it
-/// is inside the stated tolerance.
-#[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct Comparison {
-    pub quantity: String,
-    pub unit: String,
-    pub thesis: f64,
-    pub twin: f64,
-    /// Absolute tolerance in `unit`; `None` means "reported, not claimed".
-    pub tolerance: Option<f64>,
-}
-
-impl Comparison {
-    pub fn within(&self) -> Option<bool> {
-        self.tolerance.map(|t| (self.twin - self.thesis).abs() <= t)
-    }
-}
-
 /// A markdown table of comparisons.
-pub fn comparisons_markdown(title: &str, rows: &[Comparison]) -> String {
+pub fn comparisons_markdown(title: &str, rows: &[Comparison]) -> Result<String, ReportError> {
     let mut t = Table::new(
         title,
         &["quantity", "thesis", "twin", "tolerance", "status"],
@@ -174,16 +183,15 @@ pub fn comparisons_markdown(title: &str, rows: &[Comparison]) -> String {
         let tol = c
             .tolerance
             .map_or("—".into(), |t| format!("±{t} {}", c.unit));
-        // Cannot fail: five cells for five columns.
-        let _ = t.push(vec![
+        t.push(vec![
             c.quantity.clone(),
             format!("{} {}", c.thesis, c.unit),
             format!("{:.4} {}", c.twin, c.unit),
             tol,
             status.into(),
-        ]);
+        ])?;
     }
-    format!("## {title}\n\n{}", t.to_markdown())
+    Ok(format!("## {title}\n\n{}", t.to_markdown()))
 }
 
 #[cfg(test)]
@@ -220,6 +228,6 @@ mod tests {
             tolerance: Some(10.0),
         };
         assert_eq!(c.within(), Some(true));
-        assert!(comparisons_markdown("T", &[c]).contains("within"));
+        assert!(comparisons_markdown("T", &[c]).unwrap().contains("within"));
     }
 }

@@ -187,6 +187,9 @@ pub const EXCITATION_KINDS: [&str; 5] = [
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MultisineSpec {
+    /// The `excitation.kind` tag as written. [`Scenario::parse`] picks this struct by the tag
+    /// and then parses the whole text into it (for line and column in errors), so the struct
+    /// must accept the key under `deny_unknown_fields`; its value is not read again.
     #[serde(skip_serializing, default)]
     pub kind: String,
     pub axes: Vec<Axis>,
@@ -205,6 +208,9 @@ pub struct MultisineSpec {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct DesignSetsSpec {
+    /// The `excitation.kind` tag as written. [`Scenario::parse`] picks this struct by the tag
+    /// and then parses the whole text into it (for line and column in errors), so the struct
+    /// must accept the key under `deny_unknown_fields`; its value is not read again.
     #[serde(skip_serializing, default)]
     pub kind: String,
     #[serde(default = "default_sets")]
@@ -215,6 +221,9 @@ pub struct DesignSetsSpec {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct WhiteNoiseSpec {
+    /// The `excitation.kind` tag as written. [`Scenario::parse`] picks this struct by the tag
+    /// and then parses the whole text into it (for line and column in errors), so the struct
+    /// must accept the key under `deny_unknown_fields`; its value is not read again.
     #[serde(skip_serializing, default)]
     pub kind: String,
     pub axes: Vec<Axis>,
@@ -227,6 +236,9 @@ pub struct WhiteNoiseSpec {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SineSpec {
+    /// The `excitation.kind` tag as written. [`Scenario::parse`] picks this struct by the tag
+    /// and then parses the whole text into it (for line and column in errors), so the struct
+    /// must accept the key under `deny_unknown_fields`; its value is not read again.
     #[serde(skip_serializing, default)]
     pub kind: String,
     pub axes: Vec<Axis>,
@@ -239,6 +251,9 @@ pub struct SineSpec {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SteppedSineSpec {
+    /// The `excitation.kind` tag as written. [`Scenario::parse`] picks this struct by the tag
+    /// and then parses the whole text into it (for line and column in errors), so the struct
+    /// must accept the key under `deny_unknown_fields`; its value is not read again.
     #[serde(skip_serializing, default)]
     pub kind: String,
     pub axes: Vec<Axis>,
@@ -525,11 +540,8 @@ impl Scenario {
             message: e.to_string().trim_end().to_string(),
         };
         let table: toml::Table = toml::from_str(text).map_err(perr)?;
-        let kind = table
-            .get("excitation")
-            .and_then(|e| e.get("kind"))
-            .and_then(|k| k.as_str())
-            .map(str::to_owned);
+        let kind_value = table.get("excitation").and_then(|e| e.get("kind"));
+        let kind = kind_value.and_then(|k| k.as_str()).map(str::to_owned);
         let s = match kind.as_deref() {
             Some("multisine") => toml::from_str::<RawScenario<MultisineSpec>>(text)
                 .map_err(perr)?
@@ -550,7 +562,12 @@ impl Scenario {
                 return Err(ScenarioError::Invalid {
                     path: path.to_path_buf(),
                     key: "excitation.kind".into(),
-                    found: other.map_or("nothing".into(), |k| format!("{k:?}")),
+                    found: match (other, kind_value) {
+                        (Some(k), _) => format!("{k:?}"),
+                        // Not a string (e.g. `kind = 3`): show what was written.
+                        (None, Some(v)) => v.to_string(),
+                        (None, None) => "nothing".into(),
+                    },
                     expected: format!("one of {}", EXCITATION_KINDS.join(", ")),
                 });
             }

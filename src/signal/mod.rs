@@ -15,8 +15,8 @@
 //! - [`rng`]: the seeded, portable random source (ChaCha8).
 //!
 //! It may use: `rustfft`, `rand_chacha`/`rand_core`, `serde`, `thiserror`. It is pure math: it
-//! knows nothing of rapier or rerun. [`compensate`] (drive compensation from a measured FRF) also
-//! uses [`crate::analysis`] for the cross spectra.
+//! knows nothing of rapier or rerun, and imports no other module of the crate (drive
+//! compensation, which needs cross spectra, is [`crate::compensate`]).
 //!
 //! Conventions: SI units (s, Hz, m/s², m/s, m); samples are taken at `t_n = n / fs_hz`,
 //! `n = 0..len`; a record of duration `T` has `len = T · fs_hz` samples (must be an integer)
@@ -31,7 +31,6 @@
 //! a signal. Transcendental functions (`cos`, `ln`) come from the platform's libm through `std`;
 //! on the usual targets they agree to the last bit in practice, but Rust does not guarantee it.
 
-pub mod compensate;
 pub mod drive;
 pub mod error;
 pub mod integrate;

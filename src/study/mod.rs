@@ -3,15 +3,52 @@
 //!
 //! Owns the variation of a scenario (a dotted key of the scenario file set to each value, the
 //! result re-validated as a whole scenario) and the comparison table. May use
-//! [`crate::scenario`] (parsing, validation, the runner) and [`crate::report`]; the plant is
+//! [`crate::scenario`] (parsing, validation), [`crate::job`] (each variant's run) and
+//! [`crate::report`]; the plant is
 //! supplied by the caller, so this module does not talk to rapier.
 
-use crate::report::{self, Table};
-use crate::scenario::run::{Plant, Progress, RunError, RunOptions, RunReport, run};
+use crate::job::{self, JobError};
+use crate::report::{self, ReportError, Table};
+use crate::scenario::run::{Plant, Progress, RunError, RunOptions, RunReport};
 use crate::scenario::{LoadedScenario, Scenario, ScenarioError};
 use serde::Serialize;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Errors of a study.
+#[derive(Debug, Error)]
+pub enum StudyError {
+    /// A `--vary` argument that is not `KEY=V1,V2,...`.
+    #[error("--vary: expected KEY=V1,V2,..., found `{spec}`")]
+    VariationSpec { spec: String },
+    /// A variant's scenario is invalid (names the key and value).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A variant's run failed.
+    #[error(transparent)]
+    Job(#[from] JobError),
+    /// Writing the study's own tables failed.
+    #[error(transparent)]
+    Report(#[from] ReportError),
+}
+
+impl StudyError {
+    /// True when the user's input is at fault (exit code 2 in the CLI).
+    pub fn is_input(&self) -> bool {
+        match self {
+            StudyError::VariationSpec { .. } | StudyError::Scenario(_) => true,
+            StudyError::Job(e) => e.is_input(),
+            StudyError::Report(_) => false,
+        }
+    }
+}
+
+impl From<RunError> for StudyError {
+    fn from(e: RunError) -> Self {
+        StudyError::Job(JobError::Run(e))
+    }
+}
 
 /// One key of the scenario file and the values it takes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -24,17 +61,18 @@ pub struct Variation {
 
 impl Variation {
     /// Parse `KEY=V1,V2,...`.
-    pub fn parse(spec: &str) -> Result<Self, String> {
-        let (key, vals) = spec
-            .split_once('=')
-            .ok_or_else(|| format!("expected KEY=V1,V2,..., found `{spec}`"))?;
+    pub fn parse(spec: &str) -> Result<Self, StudyError> {
+        let bad = || StudyError::VariationSpec {
+            spec: spec.to_string(),
+        };
+        let (key, vals) = spec.split_once('=').ok_or_else(bad)?;
         let values: Vec<String> = vals
             .split(',')
             .map(|v| v.trim().to_string())
             .filter(|v| !v.is_empty())
             .collect();
         if key.trim().is_empty() || values.is_empty() {
-            return Err(format!("expected KEY=V1,V2,..., found `{spec}`"));
+            return Err(bad());
         }
         Ok(Self {
             key: key.trim().to_string(),
@@ -132,7 +170,7 @@ pub fn study<'p>(
     duration_scale: Option<f64>,
     make_plant: &mut PlantFactory<'_, 'p>,
     progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
-) -> Result<StudyReport, RunError> {
+) -> Result<StudyReport, StudyError> {
     // Validate every variant before running any.
     let variants: Vec<LoadedScenario> = variation
         .values
@@ -146,7 +184,7 @@ pub fn study<'p>(
             out_dir: Some(out_dir.join(dir_name(&variation.key, v))),
             duration_scale,
         };
-        let r = run(sc, plant.as_mut(), None, &opts, progress)?;
+        let r = job::run_to_dir(sc, plant.as_mut(), None, &opts, progress)?;
         let stop = !r.complete;
         runs.push(r);
         if stop {

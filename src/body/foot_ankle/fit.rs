@@ -64,10 +64,14 @@ pub const T_BAND_HZ: (f64, f64) = (10.0, 100.0);
 pub const LOG_FLOOR: f64 = 1e-3;
 
 /// Errors of reading a measured-data file.
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Debug, thiserror::Error)]
 pub enum DataError {
-    #[error("cannot read {file}: {message}")]
-    Io { file: String, message: String },
+    #[error("cannot read {file}: {source}")]
+    Io {
+        file: String,
+        #[source]
+        source: std::io::Error,
+    },
     #[error("{file}: header: {message}")]
     Header { file: String, message: String },
     #[error("{file}:{line}: {message}")]
@@ -114,9 +118,9 @@ impl MeasuredData {
     /// Read a CSV file (format in the module doc).
     pub fn load(path: &Path) -> Result<Self, DataError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| DataError::Io {
+        let text = std::fs::read_to_string(path).map_err(|source| DataError::Io {
             file: file.clone(),
-            message: e.to_string(),
+            source,
         })?;
         Self::parse(&text, &file)
     }

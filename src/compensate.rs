@@ -18,7 +18,7 @@
 //! integer periods), so the filtering is an exact per-bin operation on the record's DFT.
 //!
 //! May use: [`crate::analysis`] (cross spectra), rustfft, nalgebra. Pure math: the plant (the
-//! twin) is run by the caller.
+//! twin) is run by the caller ([`crate::scenario::run::compensation`] runs the stages).
 
 use crate::analysis::{Averaging, csd, frf_h1};
 use nalgebra::Matrix3;

@@ -1,5 +1,35 @@
-//! The dissertation's reported figures that scenario runs are compared against, in one place,
-//! each with its table or section (digest §2 and §4). Units as the thesis prints them.
+//! The dissertation's reported figures that the twin is compared against, in one place, each
+//! with its table or section (the digest's §2 and §4), and the [`Comparison`] row that holds one
+//! against the twin. Units as the thesis prints them. Pure data: imports nothing of the crate.
+//!
+//! These figures are validation unless a model file names one as its calibration target: no
+//! objective or tuning loop reads them.
+
+use serde::Serialize;
+
+/// One row of a thesis comparison: what the thesis says, what the twin gives, and whether it
+/// is inside the stated tolerance.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Comparison {
+    pub quantity: String,
+    pub unit: String,
+    pub thesis: f64,
+    pub twin: f64,
+    /// Absolute tolerance in `unit`; `None` means "reported, not claimed".
+    pub tolerance: Option<f64>,
+}
+
+impl Comparison {
+    /// Inside the tolerance; `None` where the row is only reported.
+    pub fn within(&self) -> Option<bool> {
+        self.tolerance.map(|t| (self.twin - self.thesis).abs() <= t)
+    }
+}
+
+/// 2.2: the largest RMS actuator force over the random design signal sets, N.
+pub const DESIGN_MAX_RMS_ACTUATOR_N: f64 = 955.0;
+/// 2.2 (multibody model): the largest axial link force, N (3.70 kN).
+pub const DESIGN_MAX_LINK_AXIAL_N: f64 = 3700.0;
 
 /// Table 9: mean quadratic error of the spectrum modulus, 1–100 Hz, mm/s², X/Y/Z.
 pub const MQE_1_100_UNLOADED_MMPS2: [f64; 3] = [7.0, 11.4, 10.8];

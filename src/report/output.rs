@@ -1,0 +1,75 @@
+//! A run's report directory: `comparison.md`, one CSV per table, the PNG figures (with
+//! `output.plots`) and `report.json`, each written atomically.
+//!
+//! May use the runner's result types and the scenario (its description and the settings the
+//! figures need); the recording is [`crate::record`]'s and is finished by [`crate::job`].
+
+use super::figures::{FigureSettings, write_figures};
+use super::{ReportError, comparisons_markdown, tables, write_atomic, write_json};
+use crate::scenario::run::RunReport;
+use crate::scenario::{Excitation, LoadedScenario};
+use std::path::Path;
+
+/// What [`write_run_outputs`] wrote: the comparison as markdown (also logged into the
+/// recording) and the file names, in the order written.
+#[derive(Debug, Clone)]
+pub struct RunFiles {
+    pub markdown: String,
+    pub outputs: Vec<String>,
+}
+
+/// The comparison page of a run: scenario, description, thesis section, completeness and the
+/// thesis-vs-twin table.
+pub fn comparison_markdown(
+    report: &RunReport,
+    scenario: &LoadedScenario,
+) -> Result<String, ReportError> {
+    Ok(format!(
+        "# {}\n\n{}\n\nThesis: {}. {}\n\n{}",
+        report.scenario,
+        scenario.scenario.scenario.description,
+        report.thesis,
+        if report.complete {
+            "Complete run."
+        } else {
+            "**Incomplete run (interrupted).**"
+        },
+        comparisons_markdown("Thesis vs twin", &report.comparisons)?
+    ))
+}
+
+/// Write `comparison.md`, the CSV tables and (with `output.plots`) the figures of `report`
+/// into `out_dir`. `report.json` is written last by [`write_report_json`], once the outputs
+/// are complete.
+pub fn write_run_outputs(
+    report: &RunReport,
+    scenario: &LoadedScenario,
+    out_dir: &Path,
+) -> Result<RunFiles, ReportError> {
+    let s = &scenario.scenario;
+    let markdown = comparison_markdown(report, scenario)?;
+    write_atomic(&out_dir.join("comparison.md"), markdown.as_bytes())?;
+    let mut outputs = vec!["comparison.md".to_string()];
+    for t in tables(report)? {
+        let name = format!("{}.csv", t.name);
+        write_atomic(&out_dir.join(&name), t.to_csv().as_bytes())?;
+        outputs.push(name);
+    }
+    if s.output.plots {
+        let settings = FigureSettings {
+            band_hz: match &s.excitation {
+                Excitation::Multisine(m) => Some(s.analysis.band_hz.unwrap_or(m.band_hz)),
+                Excitation::WhiteNoise(w) => Some(s.analysis.band_hz.unwrap_or(w.band_hz)),
+                _ => s.analysis.band_hz,
+            },
+            tolerance_db: s.analysis.tolerance_db,
+        };
+        outputs.extend(write_figures(report, &settings, out_dir)?);
+    }
+    Ok(RunFiles { markdown, outputs })
+}
+
+/// Write `report.json` (the report with its final list of outputs).
+pub fn write_report_json(report: &RunReport, out_dir: &Path) -> Result<(), ReportError> {
+    write_json(&out_dir.join("report.json"), report)
+}

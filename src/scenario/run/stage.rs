@@ -1,0 +1,138 @@
+//! One stage of a run on the plant (identification, a compensation iteration, the measurement,
+//! one sine frequency): the run's state from stage to stage ([`Ctx`]: simulated time, the
+//! interruption, warnings) and the small helpers every protocol uses on records.
+//!
+//! May use the runner's [`Plant`] and [`crate::record`]; no protocol logic lives here.
+
+use super::{Channels, Plant, Progress, RunError, RunOptions};
+use crate::analysis::{Averaging, Window};
+use crate::record::Recorder;
+use crate::scenario::LoadedScenario;
+use crate::signal::DriveTrajectory;
+use std::ops::ControlFlow;
+
+/// The state a run carries from stage to stage.
+pub(crate) struct Ctx<'a> {
+    pub(crate) scenario: &'a LoadedScenario,
+    pub(crate) fs: f64,
+    pub(crate) progress: &'a mut dyn FnMut(Progress) -> ControlFlow<()>,
+    pub(crate) interrupted: bool,
+    pub(crate) simulated_s: f64,
+    pub(crate) warnings: Vec<String>,
+}
+
+impl<'a> Ctx<'a> {
+    pub(crate) fn new(
+        scenario: &'a LoadedScenario,
+        progress: &'a mut dyn FnMut(Progress) -> ControlFlow<()>,
+    ) -> Self {
+        Self {
+            scenario,
+            fs: scenario.scenario.sensors.rate_hz,
+            progress,
+            interrupted: false,
+            simulated_s: 0.0,
+            warnings: Vec::new(),
+        }
+    }
+
+    /// Simulate one stage on the plant (its limits checked first), counting the simulated time
+    /// and noting an interruption.
+    pub(crate) fn sim(
+        &mut self,
+        plant: &mut dyn Plant,
+        stage: &str,
+        drive: &DriveTrajectory,
+    ) -> Result<Channels, RunError> {
+        // Once the user has stopped the run, no further stage may start: hand back an empty
+        // record (each stage then ends as interrupted) instead of asking the plant again.
+        if self.interrupted {
+            return Ok(Channels::default());
+        }
+        // Each stage checks its drive; a warning met again (e.g. the plant's own caveat) is kept once.
+        for w in plant.check_limits(drive)? {
+            if !self.warnings.contains(&w) {
+                self.warnings.push(w);
+            }
+        }
+        let progress = &mut *self.progress;
+        let mut stopped = false;
+        let ch = plant.simulate(stage, drive, &mut |p| {
+            let r = progress(p);
+            if r.is_break() {
+                stopped = true;
+            }
+            r
+        })?;
+        self.simulated_s += ch.samples as f64 / self.fs;
+        if stopped || ch.samples < drive.len() {
+            self.interrupted = true;
+        }
+        Ok(ch)
+    }
+
+    /// [`Self::sim`], then the stage's channels into the recording (if any), placed on the
+    /// timeline after the stages before it.
+    pub(crate) fn sim_logged(
+        &mut self,
+        plant: &mut dyn Plant,
+        stage: &str,
+        drive: &DriveTrajectory,
+        rec: Option<&Recorder>,
+    ) -> Result<Channels, RunError> {
+        let ch = self.sim(plant, stage, drive)?;
+        if let Some(rec) = rec
+            && ch.samples > 0
+        {
+            let t0_s = self.simulated_s - ch.samples as f64 / self.fs;
+            super::record::log_channels(rec, &ch, drive, self.fs, t0_s)?;
+        }
+        Ok(ch)
+    }
+}
+
+pub(crate) fn scaled(d: f64, opts: &RunOptions) -> f64 {
+    d * opts.duration_scale.unwrap_or(1.0)
+}
+
+/// Whole periods of `period_s` in `duration_s` (at least 1).
+pub(crate) fn periods_in(duration_s: f64, period_s: f64) -> usize {
+    ((duration_s / period_s).round() as usize).max(1)
+}
+
+pub(crate) fn slice3(x: &[Vec<f64>; 3], from: usize, to: usize) -> [Vec<f64>; 3] {
+    std::array::from_fn(|i| x[i][from.min(x[i].len())..to.min(x[i].len())].to_vec())
+}
+
+/// Average the whole periods of a steady record into one period.
+pub(crate) fn period_average(x: &[Vec<f64>; 3], period_len: usize) -> [Vec<f64>; 3] {
+    std::array::from_fn(|i| {
+        let n = x[i].len() / period_len;
+        let mut out = vec![0.0; period_len];
+        for p in 0..n {
+            for (o, v) in out
+                .iter_mut()
+                .zip(&x[i][p * period_len..(p + 1) * period_len])
+            {
+                *o += v;
+            }
+        }
+        if n > 0 {
+            out.iter_mut().for_each(|o| *o /= n as f64);
+        }
+        out
+    })
+}
+
+/// The spectrum averaging of the scenario's `[analysis]`: segments of `segment_s`, its window.
+pub(crate) fn spectrum_avg(
+    fs: f64,
+    segment_s: f64,
+    window: crate::scenario::SpectrumWindow,
+) -> Result<Averaging, RunError> {
+    let w = match window {
+        crate::scenario::SpectrumWindow::Hann => Window::Hann,
+        crate::scenario::SpectrumWindow::Rectangular => Window::Rectangular,
+    };
+    Ok(Averaging::from_seconds(segment_s, fs, w)?)
+}
