@@ -1,0 +1,349 @@
+//! Semantic checks of a parsed scenario: every number in range, bands and frequencies under the
+//! output Nyquist frequency, durations in whole samples and periods. Each error names the key,
+//! the value found and what was expected.
+
+use super::run::compensation::MIN_IDENTIFICATION_PERIODS;
+use super::*;
+
+/// Builds the validation errors for one file.
+struct V<'a> {
+    path: &'a Path,
+}
+
+impl V<'_> {
+    fn err(&self, key: &str, found: impl std::fmt::Display, expected: &str) -> ScenarioError {
+        ScenarioError::Invalid {
+            path: self.path.to_path_buf(),
+            key: key.to_string(),
+            found: found.to_string(),
+            expected: expected.to_string(),
+        }
+    }
+    fn positive(&self, key: &str, v: f64) -> Result<(), ScenarioError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(self.err(key, v, "a finite number > 0"))
+        }
+    }
+    fn non_negative(&self, key: &str, v: f64) -> Result<(), ScenarioError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.err(key, v, "a finite number ≥ 0"))
+        }
+    }
+    fn band(&self, key: &str, b: [f64; 2], nyquist_hz: f64) -> Result<(), ScenarioError> {
+        let shown = format!("[{}, {}]", b[0], b[1]);
+        if !(b[0].is_finite() && b[1].is_finite()) || b[0] < 0.0 || b[1] <= b[0] {
+            return Err(self.err(key, shown, "[low, high] with 0 ≤ low < high, in Hz"));
+        }
+        if b[1] >= nyquist_hz {
+            return Err(self.err(
+                key,
+                shown,
+                &format!("a band below the output Nyquist frequency {nyquist_hz} Hz (sensors.rate_hz / 2)"),
+            ));
+        }
+        Ok(())
+    }
+    /// `duration_s · rate_hz` must be a whole number of at least `min` samples.
+    fn whole_samples(
+        &self,
+        key: &str,
+        duration_s: f64,
+        rate_hz: f64,
+        min: f64,
+    ) -> Result<(), ScenarioError> {
+        let n = duration_s * rate_hz;
+        if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < min {
+            return Err(self.err(
+                key,
+                duration_s,
+                &format!("a whole number (≥ {min}) of samples at sensors.rate_hz = {rate_hz} Hz"),
+            ));
+        }
+        Ok(())
+    }
+    fn whole_hz(&self, key: &str, f: f64) -> Result<(), ScenarioError> {
+        if (f - f.round()).abs() > 1e-9 {
+            return Err(self.err(
+                key,
+                f,
+                "a whole number of Hz (sine tests run in 1 s periods)",
+            ));
+        }
+        Ok(())
+    }
+    fn axes(&self, key: &str, a: &[Axis]) -> Result<(), ScenarioError> {
+        if a.is_empty() {
+            return Err(self.err(key, "[]", "at least one of \"x\", \"y\", \"z\""));
+        }
+        let mut s = a.to_vec();
+        s.sort();
+        s.dedup();
+        if s.len() != a.len() {
+            return Err(self.err(key, format!("{a:?}"), "each axis at most once"));
+        }
+        Ok(())
+    }
+}
+
+impl Scenario {
+    /// Semantic checks: every number in range, bands under the Nyquist frequency.
+    pub fn validate(&self, path: &Path) -> Result<(), ScenarioError> {
+        let v = V { path };
+        self.validate_meta(&v)?;
+        self.validate_overrides(&v)?;
+        self.validate_payload(&v)?;
+        self.validate_excitation(&v)?;
+        self.validate_compensation(&v)?;
+        self.validate_analysis(&v)
+    }
+
+    fn validate_meta(&self, v: &V) -> Result<(), ScenarioError> {
+        if self.scenario.name.trim().is_empty()
+            || !self
+                .scenario
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            return Err(v.err(
+                "scenario.name",
+                format!("{:?}", self.scenario.name),
+                "a non-empty name of letters, digits, '_' or '-'",
+            ));
+        }
+        v.positive("sensors.rate_hz", self.sensors.rate_hz)
+    }
+
+    fn validate_overrides(&self, v: &V) -> Result<(), ScenarioError> {
+        let o = &self.machine.overrides;
+        if let Some(m) = o.platform_mass_kg {
+            v.positive("machine.overrides.platform_mass_kg", m)?;
+        }
+        if let Some(f) = o.rail_stiffness_factor {
+            v.positive("machine.overrides.rail_stiffness_factor", f)?;
+        }
+        if let Some(f) = o.screw_stiffness_factor {
+            v.positive("machine.overrides.screw_stiffness_factor", f)?;
+        }
+        if let Some(f) = o.coulomb_friction_n {
+            v.non_negative("machine.overrides.coulomb_friction_n", f)?;
+        }
+        Ok(())
+    }
+
+    fn validate_payload(&self, v: &V) -> Result<(), ScenarioError> {
+        match &self.payload {
+            Payload::None => {}
+            Payload::Rigid {
+                mass_kg,
+                com_height_m,
+            } => {
+                v.positive("payload.mass_kg", *mass_kg)?;
+                v.non_negative("payload.com_height_m", *com_height_m)?;
+            }
+            Payload::Standing { mass_kg } | Payload::TwoFeet { mass_kg, .. } => {
+                v.positive("payload.mass_kg", *mass_kg)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_excitation(&self, v: &V) -> Result<(), ScenarioError> {
+        match &self.excitation {
+            Excitation::Multisine(spec) => self.validate_multisine(v, spec),
+            Excitation::DesignSets(spec) => self.validate_design_sets(v, spec),
+            Excitation::WhiteNoise(spec) => self.validate_white_noise(v, spec),
+            Excitation::Sine(spec) => self.validate_sine(v, spec),
+            Excitation::SteppedSine(spec) => self.validate_stepped_sine(v, spec),
+        }
+    }
+
+    fn validate_multisine(&self, v: &V, spec: &MultisineSpec) -> Result<(), ScenarioError> {
+        let MultisineSpec {
+            axes,
+            band_hz,
+            duration_s,
+            rms_mps2,
+            period_s,
+            ..
+        } = spec;
+        let nyq = 0.5 * self.sensors.rate_hz;
+        v.axes("excitation.axes", axes)?;
+        v.positive("excitation.duration_s", *duration_s)?;
+        v.positive("excitation.rms_mps2", *rms_mps2)?;
+        v.band("excitation.band_hz", *band_hz, nyq)?;
+        if let Some(p) = period_s {
+            v.positive("excitation.period_s", *p)?;
+            v.whole_samples("excitation.period_s", *p, self.sensors.rate_hz, 2.0)?;
+            let n = duration_s / p;
+            if (n - n.round()).abs() > 1e-9 || n.round() < 1.0 {
+                return Err(v.err(
+                    "excitation.period_s",
+                    p,
+                    "a period that divides excitation.duration_s into whole periods",
+                ));
+            }
+            if band_hz[0] > 0.0 && band_hz[0] * p < 1.0 - 1e-9 {
+                return Err(v.err(
+                    "excitation.band_hz",
+                    format!("[{}, {}]", band_hz[0], band_hz[1]),
+                    &format!("a lower edge ≥ 1/period = {} Hz", 1.0 / p),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_design_sets(&self, v: &V, spec: &DesignSetsSpec) -> Result<(), ScenarioError> {
+        let DesignSetsSpec { sets, .. } = spec;
+        if *sets == 0 {
+            return Err(v.err("excitation.sets", sets, "at least 1"));
+        }
+        Ok(())
+    }
+
+    fn validate_white_noise(&self, v: &V, spec: &WhiteNoiseSpec) -> Result<(), ScenarioError> {
+        let WhiteNoiseSpec {
+            axes,
+            band_hz,
+            duration_s,
+            rms_mps2,
+            ..
+        } = spec;
+        let nyq = 0.5 * self.sensors.rate_hz;
+        v.axes("excitation.axes", axes)?;
+        v.positive("excitation.duration_s", *duration_s)?;
+        v.positive("excitation.rms_mps2", *rms_mps2)?;
+        v.band("excitation.band_hz", *band_hz, nyq)?;
+        Ok(())
+    }
+
+    fn validate_sine(&self, v: &V, spec: &SineSpec) -> Result<(), ScenarioError> {
+        let SineSpec {
+            axes,
+            freq_hz,
+            rms_mps2,
+            duration_s,
+            ..
+        } = spec;
+        let nyq = 0.5 * self.sensors.rate_hz;
+        v.axes("excitation.axes", axes)?;
+        if freq_hz.is_empty() {
+            return Err(v.err("excitation.freq_hz", "[]", "at least one frequency"));
+        }
+        v.whole_samples("sensors.rate_hz", 1.0, self.sensors.rate_hz, 2.0)?;
+        for (k, f) in freq_hz.iter().enumerate() {
+            let key = format!("excitation.freq_hz[{k}]");
+            v.positive(&key, *f)?;
+            v.whole_hz(&key, *f)?;
+            if *f >= nyq {
+                return Err(v.err(
+                    &key,
+                    f,
+                    &format!("below the output Nyquist frequency {nyq} Hz"),
+                ));
+            }
+        }
+        v.positive("excitation.rms_mps2", *rms_mps2)?;
+        v.positive("excitation.duration_s", *duration_s)?;
+        Ok(())
+    }
+
+    fn validate_stepped_sine(&self, v: &V, spec: &SteppedSineSpec) -> Result<(), ScenarioError> {
+        let SteppedSineSpec {
+            axes,
+            freq_from_hz,
+            freq_to_hz,
+            freq_step_hz,
+            amplitude_mps2,
+            reductions,
+            settle_s,
+            measure_s,
+            ..
+        } = spec;
+        let nyq = 0.5 * self.sensors.rate_hz;
+        v.axes("excitation.axes", axes)?;
+        v.positive("excitation.freq_from_hz", *freq_from_hz)?;
+        v.positive("excitation.freq_step_hz", *freq_step_hz)?;
+        v.whole_hz("excitation.freq_from_hz", *freq_from_hz)?;
+        v.whole_hz("excitation.freq_step_hz", *freq_step_hz)?;
+        v.whole_samples("sensors.rate_hz", 1.0, self.sensors.rate_hz, 2.0)?;
+        v.positive("excitation.amplitude_mps2", *amplitude_mps2)?;
+        v.non_negative("excitation.settle_s", *settle_s)?;
+        v.positive("excitation.measure_s", *measure_s)?;
+        if !(freq_to_hz.is_finite() && freq_to_hz >= freq_from_hz) {
+            return Err(v.err(
+                "excitation.freq_to_hz",
+                freq_to_hz,
+                "≥ excitation.freq_from_hz",
+            ));
+        }
+        if freq_to_hz * (1.0 + self.analysis.harmonics as f64) >= nyq {
+            // The highest harmonic analysed must stay below Nyquist.
+            return Err(v.err(
+                "excitation.freq_to_hz",
+                freq_to_hz,
+                &format!(
+                    "a top frequency whose {}th harmonic stays below the output Nyquist frequency {nyq} Hz",
+                    self.analysis.harmonics
+                ),
+            ));
+        }
+        for (k, r) in reductions.iter().enumerate() {
+            v.positive(&format!("excitation.reductions[{k}][0]"), r[0])?;
+            v.positive(&format!("excitation.reductions[{k}][1]"), r[1])?;
+        }
+        Ok(())
+    }
+
+    fn validate_compensation(&self, v: &V) -> Result<(), ScenarioError> {
+        if self.compensation.mode != CompensationMode::None {
+            v.positive(
+                "compensation.regularisation",
+                self.compensation.regularisation,
+            )?;
+            v.positive(
+                "compensation.identification_s",
+                self.compensation.identification_s,
+            )?;
+            if let Excitation::Multisine(m) = &self.excitation {
+                // The 3×3 H1 averages one multisine period per segment: it needs several.
+                let period = m.period_s.unwrap_or(m.duration_s);
+                if self.compensation.identification_s < MIN_IDENTIFICATION_PERIODS as f64 * period {
+                    return Err(v.err(
+                        "compensation.identification_s",
+                        self.compensation.identification_s,
+                        &format!(
+                            "≥ {MIN_IDENTIFICATION_PERIODS} multisine periods ({} s): identification averages one period per segment",
+                            MIN_IDENTIFICATION_PERIODS as f64 * period
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_analysis(&self, v: &V) -> Result<(), ScenarioError> {
+        let nyq = 0.5 * self.sensors.rate_hz;
+        v.positive("analysis.segment_s", self.analysis.segment_s)?;
+        v.whole_samples(
+            "analysis.segment_s",
+            self.analysis.segment_s,
+            self.sensors.rate_hz,
+            2.0,
+        )?;
+        v.positive("analysis.tolerance_db", self.analysis.tolerance_db)?;
+        if let Some(b) = self.analysis.band_hz {
+            v.band("analysis.band_hz", b, nyq)?;
+        }
+        if self.analysis.harmonics == 0 {
+            return Err(v.err("analysis.harmonics", 0, "at least 1"));
+        }
+        Ok(())
+    }
+}
