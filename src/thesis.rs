@@ -20,6 +20,17 @@ pub struct Comparison {
 }
 
 impl Comparison {
+    /// A row that is reported, not claimed: no tolerance.
+    pub fn reported(quantity: impl Into<String>, unit: &str, thesis: f64, twin: f64) -> Self {
+        Self {
+            quantity: quantity.into(),
+            unit: unit.into(),
+            thesis,
+            twin,
+            tolerance: None,
+        }
+    }
+
     /// Inside the tolerance; `None` where the row is only reported.
     pub fn within(&self) -> Option<bool> {
         self.tolerance.map(|t| (self.twin - self.thesis).abs() <= t)

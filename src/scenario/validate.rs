@@ -171,11 +171,7 @@ impl Scenario {
             period_s,
             ..
         } = spec;
-        let nyq = 0.5 * self.sensors.rate_hz;
-        v.axes("excitation.axes", axes)?;
-        v.positive("excitation.duration_s", *duration_s)?;
-        v.positive("excitation.rms_mps2", *rms_mps2)?;
-        v.band("excitation.band_hz", *band_hz, nyq)?;
+        self.validate_band_limited(v, axes, *band_hz, *duration_s, *rms_mps2)?;
         if let Some(p) = period_s {
             v.positive("excitation.period_s", *p)?;
             v.whole_samples("excitation.period_s", *p, self.sensors.rate_hz, 2.0)?;
@@ -214,12 +210,23 @@ impl Scenario {
             rms_mps2,
             ..
         } = spec;
-        let nyq = 0.5 * self.sensors.rate_hz;
+        self.validate_band_limited(v, axes, *band_hz, *duration_s, *rms_mps2)
+    }
+
+    /// What every band-limited random excitation needs: axes, a duration, an RMS level and a
+    /// band under the output Nyquist frequency.
+    fn validate_band_limited(
+        &self,
+        v: &V,
+        axes: &[Axis],
+        band_hz: [f64; 2],
+        duration_s: f64,
+        rms_mps2: f64,
+    ) -> Result<(), ScenarioError> {
         v.axes("excitation.axes", axes)?;
-        v.positive("excitation.duration_s", *duration_s)?;
-        v.positive("excitation.rms_mps2", *rms_mps2)?;
-        v.band("excitation.band_hz", *band_hz, nyq)?;
-        Ok(())
+        v.positive("excitation.duration_s", duration_s)?;
+        v.positive("excitation.rms_mps2", rms_mps2)?;
+        v.band("excitation.band_hz", band_hz, 0.5 * self.sensors.rate_hz)
     }
 
     fn validate_sine(&self, v: &V, spec: &SineSpec) -> Result<(), ScenarioError> {

@@ -22,22 +22,20 @@ fn design_force_comparisons(study: &serde_json::Value) -> Vec<Comparison> {
     let mut out = Vec::new();
     let num = |k: &str| study.get(k).and_then(|v| v.as_f64());
     if let Some(v) = num("max_rms_actuator_force_n") {
-        out.push(Comparison {
-            quantity: "2.2 max RMS actuator force".into(),
-            unit: "N".into(),
-            thesis: thesis::DESIGN_MAX_RMS_ACTUATOR_N,
-            twin: v,
-            tolerance: None,
-        });
+        out.push(Comparison::reported(
+            "2.2 max RMS actuator force",
+            "N",
+            thesis::DESIGN_MAX_RMS_ACTUATOR_N,
+            v,
+        ));
     }
     if let Some(v) = num("max_link_axial_force_n") {
-        out.push(Comparison {
-            quantity: "2.2 max link axial force".into(),
-            unit: "N".into(),
-            thesis: thesis::DESIGN_MAX_LINK_AXIAL_N,
-            twin: v,
-            tolerance: None,
-        });
+        out.push(Comparison::reported(
+            "2.2 max link axial force",
+            "N",
+            thesis::DESIGN_MAX_LINK_AXIAL_N,
+            v,
+        ));
     }
     if let Some(t) = study.get("table3_twin").and_then(|v| v.as_array()) {
         let names = ["Fx", "Fy", "Fz", "Mx", "My", "Mz"];

@@ -187,27 +187,24 @@ fn multisine_comparisons(
             )
         };
         for i in 0..3 {
-            out.push(Comparison {
-                quantity: format!("Table 9 MQE 1–100 Hz {}", names[i]),
-                unit: "mm/s²".into(),
-                thesis: mqe[i],
-                twin: axes[i].mqe_mmps2,
-                tolerance: None,
-            });
-            out.push(Comparison {
-                quantity: format!("Table 10 RMS > 100 Hz {}", names[i]),
-                unit: "mm/s²".into(),
-                thesis: above[i],
-                twin: axes[i].rms_above_band_mmps2,
-                tolerance: None,
-            });
-            out.push(Comparison {
-                quantity: format!("Table 11 RMS {}", names[i]),
-                unit: "m/s²".into(),
-                thesis: rms[i],
-                twin: axes[i].rms_mps2,
-                tolerance: None,
-            });
+            out.push(Comparison::reported(
+                format!("Table 9 MQE 1–100 Hz {}", names[i]),
+                "mm/s²",
+                mqe[i],
+                axes[i].mqe_mmps2,
+            ));
+            out.push(Comparison::reported(
+                format!("Table 10 RMS > 100 Hz {}", names[i]),
+                "mm/s²",
+                above[i],
+                axes[i].rms_above_band_mmps2,
+            ));
+            out.push(Comparison::reported(
+                format!("Table 11 RMS {}", names[i]),
+                "m/s²",
+                rms[i],
+                axes[i].rms_mps2,
+            ));
         }
     }
     if all3 && (band[1] - 80.0).abs() < 1e-9 {
@@ -229,16 +226,15 @@ fn multisine_comparisons(
         if (1..=3).contains(&level) && (spec.rms_mps2 - level as f64).abs() < 1e-12 {
             let d = spec.axes[0].index();
             for i in 0..3 {
-                out.push(Comparison {
-                    quantity: format!(
+                out.push(Comparison::reported(
+                    format!(
                         "Tables 12–20: {} driven at {level} m/s², RMS {}",
                         names[d], names[i]
                     ),
-                    unit: "m/s²".into(),
-                    thesis: thesis::CROSSTALK_MPS2[d][level - 1][i],
-                    twin: c.measured_rms_mps2[i],
-                    tolerance: None,
-                });
+                    "m/s²",
+                    thesis::CROSSTALK_MPS2[d][level - 1][i],
+                    c.measured_rms_mps2[i],
+                ));
             }
         }
     }

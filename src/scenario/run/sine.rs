@@ -94,13 +94,12 @@ pub(crate) fn run(
             {
                 for d in &diffs {
                     if let Some(col) = thesis::EDGE_CHANNELS.iter().position(|c| *c == d.channel) {
-                        comparisons.push(Comparison {
-                            quantity: format!("Tables 21–23 {} at {f} Hz", d.channel),
-                            unit: "%".into(),
-                            thesis: thesis::EDGE_DIFF_PCT[row][col],
-                            twin: d.difference_pct,
-                            tolerance: None,
-                        });
+                        comparisons.push(Comparison::reported(
+                            format!("Tables 21–23 {} at {f} Hz", d.channel),
+                            "%",
+                            thesis::EDGE_DIFF_PCT[row][col],
+                            d.difference_pct,
+                        ));
                     }
                 }
             }

@@ -89,28 +89,26 @@ pub(crate) fn run(
         };
         if let Some(l) = level {
             let (r, fr) = thesis::STEPPED_SINE_MAX_3X[a.index()][l];
-            comparisons.push(Comparison {
-                quantity: format!(
+            comparisons.push(Comparison::reported(
+                format!(
                     "3.2.2b max 3X/1X {} at {} m/s²",
                     a.lower().to_uppercase(),
                     spec.amplitude_mps2
                 ),
-                unit: "".into(),
-                thesis: r,
-                twin: max3.0,
-                tolerance: None,
-            });
-            comparisons.push(Comparison {
-                quantity: format!(
+                "",
+                r,
+                max3.0,
+            ));
+            comparisons.push(Comparison::reported(
+                format!(
                     "3.2.2b frequency of max 3X {} at {} m/s²",
                     a.lower().to_uppercase(),
                     spec.amplitude_mps2
                 ),
-                unit: "Hz".into(),
-                thesis: fr,
-                twin: max3.1,
-                tolerance: None,
-            });
+                "Hz",
+                fr,
+                max3.1,
+            ));
         }
     }
     Ok((Results::SteppedSine { steps }, comparisons))

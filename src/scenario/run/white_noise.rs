@@ -122,16 +122,15 @@ pub(crate) fn run(
     let mut comparisons = Vec::new();
     for a in [SAxis::X, SAxis::Y] {
         if spec.axes.contains(&a) {
-            comparisons.push(Comparison {
-                quantity: format!(
+            comparisons.push(Comparison::reported(
+                format!(
                     "Fig. 46 horizontal resonance ({})",
                     a.lower().to_uppercase()
                 ),
-                unit: "Hz".into(),
-                thesis: thesis::DRIVE_FRF_HORIZONTAL_RESONANCE_HZ,
-                twin: peak[a.index()],
-                tolerance: None,
-            });
+                "Hz",
+                thesis::DRIVE_FRF_HORIZONTAL_RESONANCE_HZ,
+                peak[a.index()],
+            ));
         }
     }
     Ok((
