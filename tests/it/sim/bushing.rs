@@ -74,21 +74,3 @@ fn bushing_frequencies_match_sqrt_k_over_m() {
         }
     }
 }
-
-#[test]
-fn bearing_stiffness_from_stated_deflections() {
-    let m = Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap();
-    let b = m.params.compliance.expect("compliance section").bearings;
-    // 1850 N / 6.5 µm and 1890 N (3.78 kN shared by two) / 2 µm.
-    assert!((b.ball_radial_stiffness_n_per_m() - 1850.0 / 6.5e-6).abs() < 1.0);
-    assert!((b.tapered_radial_stiffness_n_per_m() - 1890.0 / 2.0e-6).abs() < 1.0);
-    println!(
-        "bearing radial stiffness: BEP 7200 {:.3e} N/m, 32912 {:.3e} N/m",
-        b.ball_radial_stiffness_n_per_m(),
-        b.tapered_radial_stiffness_n_per_m()
-    );
-}

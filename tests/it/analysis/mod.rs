@@ -1,0 +1,4 @@
+//! Tests of `deltatwin::analysis`.
+
+mod oracles;
+mod scipy;

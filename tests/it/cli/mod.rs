@@ -1,0 +1,4 @@
+//! The `deltatwin` binary end to end.
+
+mod foot;
+mod foundation;

@@ -1,0 +1,4 @@
+//! Tests of `deltatwin::design` (the atlas of 2.1.2).
+
+mod atlas;
+mod atlas_laws;

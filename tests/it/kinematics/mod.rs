@@ -1,0 +1,3 @@
+//! Tests of `deltatwin::kinematics`.
+
+mod geometry;

@@ -1,0 +1,3 @@
+//! Tests of `deltatwin::model`.
+
+mod params;

@@ -1,0 +1,4 @@
+//! Tests of `deltatwin::scenario`: the shipped files and the runner.
+
+mod files;
+mod run;

@@ -1,0 +1,16 @@
+//! Tests of `deltatwin::sim`, the rapier twin.
+
+mod bushing;
+mod compliant_runner;
+mod design_forces;
+mod feet;
+mod friction;
+mod inverse_dynamics;
+mod modal;
+mod payload;
+mod precheck;
+mod sensors;
+mod servo;
+mod standing;
+mod statics;
+mod tracking;
