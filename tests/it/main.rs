@@ -20,6 +20,8 @@
 //! Run all: `cargo test --release --test it`; one module: `cargo test --release --test it sim::`;
 //! with the printed tables: append `-- --nocapture`.
 
+mod common;
+
 mod analysis;
 mod body;
 mod cli;

@@ -451,42 +451,4 @@ mod tests {
         }
         assert!(worst_far < 2e-15, "worst far {worst_far}");
     }
-
-    #[test]
-    #[ignore = "diagnostic: prints the closed-form error against the SVD by root separation"]
-    fn closed_form_error_by_root_separation() {
-        let radial = crate::design::atlas::actuator_directions();
-        let mut worst = [0.0f64; 12];
-        let mut count = [0u64; 12];
-        for il in 0..60 {
-            for jd in 0..60 {
-                let l = 1.0 + il as f64 * 1.65;
-                let d = 1.0 + jd as f64 * 1.63;
-                let g = PairGeometry::new(l, d, &radial);
-                for kx in -50..=50 {
-                    for ky in 0..=50 {
-                        let (x, y) = (kx as f64 * 0.01, ky as f64 * 0.01);
-                        if (0..3).any(|i| g.reach_sq(x, y, i) >= g.link_sq) {
-                            continue;
-                        }
-                        let (r, sep) = closed_form_ratio(&g, x, y);
-                        let icn = inverse_condition_number(&g.jacobian(x, y));
-                        let err = (r.sqrt() - icn).abs();
-                        let b = ((-sep.log10()).floor().max(0.0) as usize).min(11);
-                        worst[b] = worst[b].max(err);
-                        count[b] += 1;
-                    }
-                }
-            }
-        }
-        for b in 0..12 {
-            eprintln!(
-                "1 − |c| in [1e-{}, 1e-{}): n = {:10}, worst |ICN − SVD| = {:.2e}",
-                b + 1,
-                b,
-                count[b],
-                worst[b]
-            );
-        }
-    }
 }

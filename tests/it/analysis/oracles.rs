@@ -394,7 +394,7 @@ fn mean_quadratic_error_and_tolerance_check_on_a_perturbed_reference() {
 }
 
 #[test]
-fn crosstalk_edges_and_rocking_phase() {
+fn crosstalk_row_edge_differences_and_rocking_phase_read_known_signals() {
     let fs = 1024.0;
     let n = 10 * 1024;
     let sine = |f: f64, a: f64, p: f64| -> Vec<f64> {

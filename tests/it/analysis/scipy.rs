@@ -6,6 +6,7 @@
 //! results, and this test compares. Without python3 + numpy + scipy the test is skipped with a
 //! notice, unless the environment variable `CI` is set, where it fails with a clear message.
 
+use crate::common::{python_or_skip, repo_path};
 use deltatwin::analysis::{Averaging, Detrend, Window, coherence, csd, frf_h1, psd_welch};
 use deltatwin::signal::{seeded_rng, standard_normal};
 use std::path::Path;
@@ -76,21 +77,6 @@ fn write_column(path: &Path, v: &[f64]) {
     std::fs::write(path, s).expect("write data column");
 }
 
-fn python_available() -> Result<(), String> {
-    let out = Command::new("python3")
-        .args(["-c", "import numpy, scipy.signal"])
-        .output()
-        .map_err(|e| format!("python3 not runnable: {e}"))?;
-    if out.status.success() {
-        Ok(())
-    } else {
-        Err(format!(
-            "numpy/scipy not importable: {}",
-            String::from_utf8_lossy(&out.stderr).trim()
-        ))
-    }
-}
-
 /// Keeps the bins where both auto-spectra hold power: with `detrend='constant'` and a
 /// rectangular window the DC bin is exactly zero, so coherence and H1 are 0/0 there (rounding
 /// noise in both programs) and not comparable.
@@ -124,20 +110,11 @@ fn max_rel(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn spectra_h1_and_coherence_match_scipy_signal() {
-    if let Err(why) = python_available() {
-        if std::env::var_os("CI").is_some() {
-            panic!(
-                "CI is set but the scipy cross-check cannot run: {why}. \
-                 Install with: python3 -m pip install numpy scipy"
-            );
-        }
-        // Written to the stderr handle directly: libtest captures `eprintln!` of passing tests,
-        // and a skip must be visible.
-        use std::io::Write;
-        let _ = writeln!(
-            std::io::stderr(),
-            "NOTICE: skipping the scipy cross-check ({why}); set CI to make this a failure"
-        );
+    if !python_or_skip(
+        "import numpy, scipy.signal",
+        "the scipy cross-check",
+        "python3 -m pip install numpy scipy",
+    ) {
         return;
     }
     let dir = tempfile::tempdir().expect("temp dir");
@@ -162,7 +139,7 @@ fn spectra_h1_and_coherence_match_scipy_signal() {
         serde_json::to_string(&cases).unwrap(),
     )
     .unwrap();
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/scipy_crosscheck.py");
+    let script = repo_path("tests/py/scipy_crosscheck.py");
     let out = Command::new("python3")
         .arg(&script)
         .arg(dir.path())

@@ -2,18 +2,13 @@
 //! seeded noise added, then the two-stage fit must find parameters that reproduce the curves to
 //! the noise level and recover the parameters the curves are sensitive to.
 
+use crate::common::table25_foot;
 use deltatwin::body::foot_ankle::fit::*;
 use deltatwin::body::foot_ankle::params::ELEMENT_PARAM_NAMES;
 use deltatwin::body::foot_ankle::*;
 
 fn truth_model() -> FootAnkleModel {
-    let f = FootAnkleFile::builtin();
-    FootAnkleModel::new(
-        &f.config(),
-        &f.set("table25", "t").unwrap(),
-        ModelOptions::default(),
-    )
-    .unwrap()
+    table25_foot(ModelOptions::default())
 }
 
 /// Normalised sensitivity of e² to each parameter at the truth: |∂r/∂ln p| (column norms).
@@ -108,7 +103,7 @@ fn two_stage_fit_recovers_table25_from_noisy_synthetic_curves() {
 }
 
 #[test]
-fn fit_is_deterministic_for_a_seed() {
+fn fit_is_deterministic_for_a_seed_and_refuses_a_two_member_population() {
     let truth = truth_model();
     let data = add_noise(&MeasuredData::synthetic(&truth).unwrap(), 0.02, 5);
     let obj = Objective::new(&data, Weighting::TransmissibilityOnly, "synthetic").unwrap();

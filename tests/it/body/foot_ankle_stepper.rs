@@ -2,17 +2,9 @@
 //! ground displacement's steady-state response must equal T(Ω) and the ground force must equal
 //! the analytic force within 1 % (complex relative error, so modulus and phase together).
 
+use crate::common::table25_foot;
 use deltatwin::body::foot_ankle::*;
 use std::f64::consts::PI;
-
-fn model(conv: RelativeAngleConvention, set: &str) -> FootAnkleModel {
-    let f = FootAnkleFile::builtin();
-    let opts = ModelOptions {
-        convention: conv,
-        ..Default::default()
-    };
-    FootAnkleModel::new(&f.config(), &f.set(set, "t").unwrap(), opts).unwrap()
-}
 
 /// Steady-state complex amplitudes (per metre of ground displacement) of y1..y5 and of the
 /// contact force, from a time run: settle, then project on sin/cos over whole periods.
@@ -59,7 +51,10 @@ fn stepper_steady_state_equals_frf_within_1_percent() {
         RelativeAngleConvention::SubtractedAnkle,
         RelativeAngleConvention::Geometric,
     ] {
-        let m = model(conv, "table25");
+        let m = table25_foot(ModelOptions {
+            convention: conv,
+            ..Default::default()
+        });
         for freq_hz in [2.0, 5.0, 20.0, 50.0, 100.0] {
             let (t, force) = stepped_response(&m, freq_hz, 1e-4);
             let frf = m.frf(freq_hz).unwrap();

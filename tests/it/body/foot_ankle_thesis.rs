@@ -3,6 +3,7 @@
 //! what the twin reproduces; what it does not reproduce is pinned by regression tests so that it
 //! cannot change silently.
 
+use crate::common::table25_foot;
 use deltatwin::body::foot_ankle::sensitivity::*;
 use deltatwin::body::foot_ankle::*;
 
@@ -28,26 +29,15 @@ fn report(conv: RelativeAngleConvention, seed: u64) -> SensitivityReport {
 
 #[test]
 fn default_reading_reproduces_the_thesis_am_resonance_at_about_5_hz() {
-    let f = FootAnkleFile::builtin();
-    let m = FootAnkleModel::new(
-        &f.config(),
-        &f.set("table25", "t").unwrap(),
-        ModelOptions::default(),
-    )
-    .unwrap();
+    let m = table25_foot(ModelOptions::default());
     let (freq_hz, modulus) = apparent_mass_peak(&m, 0.5, 30.0).unwrap();
     assert!((4.5..=5.5).contains(&freq_hz), "{freq_hz} Hz");
     assert!(modulus > 1.1, "a resonance, not a plateau: {modulus}");
     // The faithful geometric reading does not: its peak is above 6 Hz.
-    let g = FootAnkleModel::new(
-        &f.config(),
-        &f.set("table25", "t").unwrap(),
-        ModelOptions {
-            convention: RelativeAngleConvention::Geometric,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let g = table25_foot(ModelOptions {
+        convention: RelativeAngleConvention::Geometric,
+        ..Default::default()
+    });
     assert!(apparent_mass_peak(&g, 0.5, 30.0).unwrap().0 > 6.0);
 }
 
@@ -92,7 +82,7 @@ fn monte_carlo_cov_reproduces_thesis_modulus_and_am_phase_for_several_seeds() {
 }
 
 #[test]
-fn regression_transmissibility_phase_cov_exceeds_thesis() {
+fn regression_transmissibility_phase_cov_stays_pinned_above_the_thesis() {
     // Not reproduced: the thesis gives 22.8 ± 14; the twin gives ~33 ± 33 because the toe phase
     // at 20 and 100 Hz is within a few degrees of zero, so σ/|phase| is large (eq 4.19 divides
     // by the nominal value). Pinned for seed 1 so any change is seen.
@@ -107,7 +97,7 @@ fn regression_transmissibility_phase_cov_exceeds_thesis() {
 }
 
 #[test]
-fn regression_other_readings_match_the_thesis_covs_worse() {
+fn regression_other_angle_readings_stay_pinned_further_from_the_thesis_covs() {
     // Seed 1: geometric T phase 61.6 ± 180, subtracted T modulus 6.3 — both further from the
     // thesis than the default reading, which is one of the reasons it is the default.
     let g = report(RelativeAngleConvention::Geometric, 1);

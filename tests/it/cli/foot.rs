@@ -1,24 +1,7 @@
 //! `deltatwin foot …` end to end: output forms, files, exit codes and error messages.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_deltatwin"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("binary runs")
-}
-
-fn json(out: &Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
-}
+use crate::common::{repo_path, run_deltatwin as run, stdout_json as json};
+use std::process::Output;
 
 #[test]
 fn frf_json_has_all_functions_and_the_thesis_peak() {
@@ -119,7 +102,7 @@ fn insole_changes_are_reported_per_function() {
 }
 
 #[test]
-fn sensitivity_json_is_seeded() {
+fn sensitivity_json_repeats_for_a_seed_and_changes_with_it() {
     let a = json(&run(&[
         "foot",
         "sensitivity",
@@ -166,14 +149,12 @@ fn assert_input_error(out: &Output, needles: &[&str]) {
 }
 
 #[test]
-fn bad_input_exits_2_with_a_message() {
+fn bad_foot_input_exits_2_naming_the_file_key_or_value() {
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.toml");
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/foot_ankle.toml"),
-    )
-    .unwrap()
-    .replace("k_e = 2.78e5", "k_e = -5.0");
+    let text = std::fs::read_to_string(repo_path("models/foot_ankle.toml"))
+        .unwrap()
+        .replace("k_e = 2.78e5", "k_e = -5.0");
     std::fs::write(&bad, text).unwrap();
     assert_input_error(
         &run(&["foot", "frf", "--params", bad.to_str().unwrap()]),

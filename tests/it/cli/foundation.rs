@@ -1,27 +1,7 @@
 //! The foundation's CLI: design figures, model check, and precise refusals of bad model files.
 
+use crate::common::{repo_path, run_deltatwin as run, stdout_json as json};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_deltatwin"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("run deltatwin")
-}
-
-fn json(out: &Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "exit {:?}, stderr: {}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON on stdout")
-}
 
 /// A copy of the shipped model in a temporary folder, with `edit` applied to the URDF and
 /// `edit_toml` to the parameter file.
@@ -30,7 +10,7 @@ fn broken_model(
     edit_toml: impl Fn(String) -> String,
 ) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
-    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    let models = repo_path("models");
     let urdf = std::fs::read_to_string(models.join("delta_shaker.urdf")).unwrap();
     let toml = std::fs::read_to_string(models.join("delta_shaker.toml")).unwrap();
     std::fs::write(dir.path().join("delta_shaker.urdf"), edit(urdf)).unwrap();
@@ -65,7 +45,7 @@ fn design_json_gives_the_thesis_choice() {
 }
 
 #[test]
-fn design_flags_change_the_search() {
+fn design_cmin_flag_moves_the_choice_and_a_bad_link_range_exits_2() {
     let v = json(&run(&["design", "--cmin", "0.59", "--json"]));
     let c = &v["choice"];
     assert!(
@@ -189,7 +169,7 @@ fn regression_inertia_violating_triangle_inequality_is_refused() {
 }
 
 #[test]
-fn missing_model_file_is_input_error() {
+fn missing_model_file_exits_2_naming_it() {
     let out = run(&["model", "check", "models/nope.toml"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("nope.toml"));
@@ -226,7 +206,7 @@ fn regression_missing_link_compliance_section_is_refused() {
 }
 
 #[test]
-fn ema_with_a_bad_record_length_is_an_input_error() {
+fn ema_with_a_zero_record_length_exits_2_naming_record_s() {
     let out = run(&["simulate", "ema", "--record-s", "0"]);
     assert_eq!(
         out.status.code(),

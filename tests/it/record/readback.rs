@@ -1,32 +1,17 @@
 //! The `.rrd` a run writes opens with the Python `rerun-sdk` of the crate's version (0.36.3),
 //! with the documented entity paths and the values that were logged.
 
-use deltatwin::model::Machine;
+use crate::common::{machine, python_or_skip, repo_path};
 use deltatwin::record::Recorder;
-use std::path::Path;
 use std::process::Command;
-
-fn python_rerun_available() -> bool {
-    Command::new("python3")
-        .args([
-            "-c",
-            "import rerun, sys; sys.exit(0 if rerun.__version__ == '0.36.3' else 1)",
-        ])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false)
-}
 
 /// Skip locally without the SDK; in CI (`CI` set) its absence is a failure.
 fn require_python_rerun() -> bool {
-    if python_rerun_available() {
-        return true;
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!("python3 with rerun-sdk==0.36.3 is required in CI (installed by .ci/run)");
-    }
-    eprintln!("skipping: python3 with rerun-sdk==0.36.3 not found");
-    false
+    python_or_skip(
+        "import rerun, sys; sys.exit(0 if rerun.__version__ == '0.36.3' else 1)",
+        "the .rrd read-back (python3 with rerun-sdk==0.36.3)",
+        "python3 -m pip install 'rerun-sdk[datafusion]==0.36.3' (as .ci/run does)",
+    )
 }
 
 #[test]
@@ -36,9 +21,7 @@ fn rrd_opens_in_python_rerun_with_entity_paths_and_values() {
     }
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("readback.rrd");
-    let machine =
-        Machine::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("models/delta_shaker.toml"))
-            .unwrap();
+    let machine = machine();
     let rec = Recorder::create(&path, "readback").unwrap();
     rec.log_machine(&machine).unwrap();
     let t: Vec<f64> = (0..1000).map(|k| k as f64 / 1024.0).collect();
@@ -58,7 +41,7 @@ fn rrd_opens_in_python_rerun_with_entity_paths_and_values() {
     rec.finish().unwrap();
 
     let out = Command::new("python3")
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/rrd_readback.py"))
+        .arg(repo_path("tests/py/rrd_readback.py"))
         .arg(&path)
         .arg("/signals/platform/accel_z")
         .output()

@@ -1,19 +1,10 @@
 //! Every shipped scenario is valid, and bad scenarios are refused before anything runs.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_deltatwin"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use crate::common::{machine, repo_path, run_deltatwin as run, sine_edges_x_with_overrides};
 
 #[test]
-fn every_shipped_scenario_checks() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+fn every_shipped_scenario_passes_check() {
+    let dir = repo_path("scenarios");
     let mut n = 0;
     for e in std::fs::read_dir(&dir).unwrap() {
         let p = e.unwrap().path();
@@ -32,14 +23,12 @@ fn every_shipped_scenario_checks() {
 }
 
 fn refused_with(edit: impl Fn(String) -> String, needles: &[&str]) {
-    let src = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pseudo_random_3axis_unloaded.toml"),
-    )
-    .unwrap();
+    let src =
+        std::fs::read_to_string(repo_path("scenarios/pseudo_random_3axis_unloaded.toml")).unwrap();
     let dir = tempfile::tempdir().unwrap();
     // Keep the relative model path valid.
     let p = dir.path().join("s.toml");
-    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/delta_shaker.toml");
+    let model = repo_path("models/delta_shaker.toml");
     let text = edit(src).replace(
         "\"../models/delta_shaker.toml\"",
         &format!("{:?}", model.to_str().unwrap()),
@@ -100,20 +89,10 @@ fn regression_unknown_excitation_kind_lists_the_kinds() {
 
 #[test]
 fn regression_unmodelled_variant_is_refused_as_input_naming_the_key() {
-    use deltatwin::model::Machine;
-    use deltatwin::scenario::{LoadedScenario, Scenario};
     use deltatwin::sim::plant::TwinPlant;
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(root.join("scenarios/sine_edges_x.toml"))
-        .unwrap()
-        .replace(
-            "model = \"../models/delta_shaker.toml\"\n",
-            "model = \"../models/delta_shaker.toml\"\n\n[machine.overrides]\nanchored_base = true\n",
-        );
-    let path = root.join("scenarios/anchored.toml");
-    let scenario = Scenario::parse(&text, &path).unwrap();
-    let machine = Machine::load(root.join("models/delta_shaker.toml")).unwrap();
-    let e = match TwinPlant::new(&machine, &LoadedScenario { path, scenario }) {
+    let anchored = sine_edges_x_with_overrides("anchored_base = true\n", "anchored.toml");
+    let machine = machine();
+    let e = match TwinPlant::new(&machine, &anchored) {
         Ok(_) => panic!("an anchored base on the rigid machine must be refused"),
         Err(e) => e,
     };
@@ -124,11 +103,9 @@ fn regression_unmodelled_variant_is_refused_as_input_naming_the_key() {
         "{e}"
     );
     // With `rigid = false` the same override builds the compliant twin.
-    let text = text.replace(
-        "anchored_base = true\n",
+    let compliant = sine_edges_x_with_overrides(
         "anchored_base = true\nrigid = false\n",
+        "anchored_compliant.toml",
     );
-    let path = root.join("scenarios/anchored_compliant.toml");
-    let scenario = Scenario::parse(&text, &path).unwrap();
-    assert!(TwinPlant::new(&machine, &LoadedScenario { path, scenario }).is_ok());
+    assert!(TwinPlant::new(&machine, &compliant).is_ok());
 }

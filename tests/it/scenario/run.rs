@@ -850,7 +850,7 @@ fn duration_scale_shortens_every_stage() {
 }
 
 #[test]
-fn two_runs_give_the_same_report() {
+fn two_runs_give_the_same_report_and_byte_identical_files() {
     let ls = scenario("det", CROSSTALK_X);
     let (d1, d2) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     let (r1, _) = run_ok(&ls, d1.path());
@@ -879,7 +879,7 @@ fn two_runs_give_the_same_report() {
 }
 
 #[test]
-fn the_figures_follow_the_report() {
+fn figures_from_the_report_draw_the_tolerance_band_inside_the_analysis_band() {
     // Figures are built from the report alone: a spectrum panel per axis, its tolerance band
     // ±3 dB around the reference inside the band only.
     use deltatwin::report::figures::{FigureSettings, figures};

@@ -157,7 +157,7 @@ fn design_signal_peaks_are_in_the_range_the_digest_reports() {
 }
 
 #[test]
-fn chacha8_stream_is_stable_regression() {
+fn regression_chacha8_first_uniform_of_seed_0_never_changes() {
     // Guards portability and version drift of the random source: if rand_chacha or our
     // deviate formula changes, every stored scenario result would silently change.
     // This is a snapshot, not an independent oracle: the first uniform of seed 0, stream 0,
@@ -215,7 +215,7 @@ proptest! {
     /// integration consistent with differentiation (a = −ω² x line by line, checked by
     /// re-integrating), and bit-identical regeneration from the same seed.
     #[test]
-    fn multisine_invariants(
+    fn multisine_invariants_hold_for_any_band_seed_and_phase_kind(
         duration_s in prop::sample::select(vec![1.0, 2.0, 2.5, 4.0]),
         f_lo_hz in 0.0f64..20.0,
         width_hz in 1.0f64..40.0,

@@ -3,19 +3,15 @@
 //! (lateral and tilt) and a rubber foot under the base's share of mass; the frequency loss of
 //! the implicit spring vs step size is printed.
 //!
-//! Run: `cargo test --release --test sim_bushing -- --nocapture`.
+//! Run: `cargo test --release --test it sim::bushing -- --nocapture`.
 
-use deltatwin::model::Machine;
+use crate::common::machine;
 use deltatwin::sim::SolverSettings;
 use deltatwin::sim::bushing::{Bushing, free_vibration};
 
 #[test]
 fn bushing_frequencies_match_sqrt_k_over_m() {
-    let m = Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap();
+    let m = machine();
     let c = m.params.compliance.clone().expect("compliance section");
     let carriage = m.bodies[m.body("carriage_1").unwrap()].clone();
     let j = carriage.inertia_kgm2[(0, 0)];

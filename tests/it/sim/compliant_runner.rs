@@ -1,13 +1,12 @@
 //! The compliant twin behind the scenario runner (`machine.overrides.rigid = false`): the
 //! thesis's sine test with edge accelerometers (3.2.2a) shows the rocking the rigid machine
-//! cannot have. Run: `cargo test --release --test sim_compliant_runner -- --nocapture`.
+//! cannot have. Run: `cargo test --release --test it sim::compliant_runner -- --nocapture`.
 
+use crate::common::deltatwin;
 use std::path::Path;
-use std::process::Command;
 
 fn run(scenario: &str, out: &Path) {
-    let o = Command::new(env!("CARGO_BIN_EXE_deltatwin"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+    let o = deltatwin()
         .args([
             "run",
             scenario,

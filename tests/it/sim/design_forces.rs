@@ -2,19 +2,10 @@
 //! The full study: `deltatwin simulate design-forces --sets 25` (see the report in the README /
 //! the helper's note).
 //!
-//! Run: `cargo test --release --test sim_design_forces -- --nocapture`.
+//! Run: `cargo test --release --test it sim::design_forces -- --nocapture`.
 
-use deltatwin::model::Machine;
+use crate::common::{machine, run_deltatwin};
 use deltatwin::sim::{DesignForceOptions, Payload, design_force_study};
-use std::process::Command;
-
-fn machine() -> Machine {
-    Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap()
-}
 
 fn subset(h: f64) -> DesignForceOptions {
     let mut o = DesignForceOptions::thesis();
@@ -60,7 +51,7 @@ fn subset_agrees_with_inverse_dynamics_and_ignores_com_height() {
 
 /// Same inputs, different thread counts and a second run: bit-identical reports.
 #[test]
-fn deterministic_in_process_and_thread_count() {
+fn design_force_study_is_bit_identical_with_one_and_two_threads() {
     let m = machine();
     let o = subset(0.5);
     let one = rayon::ThreadPoolBuilder::new()
@@ -80,21 +71,17 @@ fn deterministic_in_process_and_thread_count() {
 
 /// Across processes: the CLI twice, byte-identical JSON.
 #[test]
-fn deterministic_across_processes() {
+fn simulate_sine_json_is_byte_identical_across_processes() {
     let run = || {
-        let out = Command::new(env!("CARGO_BIN_EXE_deltatwin"))
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .args([
-                "simulate",
-                "sine",
-                "--axis",
-                "y",
-                "--freq-hz",
-                "20",
-                "--json",
-            ])
-            .output()
-            .unwrap();
+        let out = run_deltatwin(&[
+            "simulate",
+            "sine",
+            "--axis",
+            "y",
+            "--freq-hz",
+            "20",
+            "--json",
+        ]);
         assert!(
             out.status.success(),
             "{}",

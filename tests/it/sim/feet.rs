@@ -12,28 +12,22 @@
 //!
 //! - `TwinPlant` runs `payload.kind = "two_feet"` and records the segments as `payload/...`.
 //!
-//! Run: `cargo test --release --test sim_feet -- --nocapture` (prints the errors).
+//! Run: `cargo test --release --test it sim::feet -- --nocapture` (prints the errors).
 
+use crate::common::{
+    faded_in_trajectory, machine, platform_top_centre_z_m, simulate_to_end, vertical_schroeder,
+};
 use deltatwin::analysis::{Averaging, Window, frf_h1};
 use deltatwin::body::foot_ankle::{FootAnkleFile, ModelOptions};
 use deltatwin::model::Machine;
-use deltatwin::sim::trajectory::{Multisine, SliderTrajectory, smoothstep5};
+use deltatwin::sim::trajectory::{Multisine, SliderTrajectory};
 use deltatwin::sim::{FeetLayout, FeetPayload, GRAVITY_MPS2, Twin, TwinConfig};
-use nalgebra::Point3;
 use rustfft::num_complex::Complex64;
 
 /// The plant's step: 1024 Hz × 16.
 const DT_S: f64 = 1.0 / 16384.0;
 const BODY_KG: f64 = 62.0;
 const TOL: f64 = 0.02;
-
-fn machine() -> Machine {
-    Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap()
-}
 
 fn config() -> TwinConfig {
     let mut c = TwinConfig::rigid();
@@ -50,15 +44,7 @@ fn feet() -> FeetPayload {
 
 /// Set-points for `displacement` from t = 0 (fade-in of `lead_s` by a quintic smoothstep).
 fn trajectory(m: &Machine, signal: &Multisine, lead_s: f64, total_s: f64) -> SliderTrajectory {
-    SliderTrajectory::from_fn(
-        |t| signal.displacement_m(t) * smoothstep5(t / lead_s),
-        &m.geometry,
-        &m.limits,
-        DT_S,
-        0.0,
-        (total_s / DT_S).round() as usize,
-    )
-    .unwrap()
+    faded_in_trajectory(m, signal, lead_s, DT_S, total_s)
 }
 
 /// Samples after each step `n` (time `t_n`).
@@ -91,8 +77,7 @@ fn run(m: &Machine, traj: &SliderTrajectory, with_feet: bool) -> Record {
     for q in traj.q_m.iter().skip(1) {
         twin.step(q);
         let pose = twin.link_pose(platform);
-        r.centre_z_m
-            .push((pose * Point3::new(0.0, 0.0, deltatwin::sim::plant::TOP_SURFACE_M)).z);
+        r.centre_z_m.push(platform_top_centre_z_m(&twin, m));
         r.actuator_sum_n.push(twin.actuator_forces_n().iter().sum());
         if let Some(f) = feet.as_mut() {
             f.step(&pose);
@@ -153,11 +138,6 @@ fn feet_weight_and_dynamic_force_reach_the_actuators() {
     assert!(dyn_err < 0.01, "{dyn_err}");
 }
 
-/// A vertical multisine 1–100 Hz (1 Hz lines, period 1 s), 1 m/s² RMS, Schroeder phases.
-fn multisine() -> Multisine {
-    Multisine::schroeder(2, 1.0, 100, 1.0)
-}
-
 fn rel(a: Complex64, b: Complex64) -> f64 {
     (a - b).norm() / b.norm()
 }
@@ -165,7 +145,8 @@ fn rel(a: Complex64, b: Complex64) -> f64 {
 #[test]
 fn apparent_mass_and_transmissibilities_on_the_platform_equal_the_analytic_model() {
     let m = machine();
-    let signal = multisine();
+    // 1–100 Hz.
+    let signal = vertical_schroeder(100);
     // 1 s fade-in, 1 s for the feet's transient (slowest mode ~5 Hz, well damped), 3 periods.
     let (lead_s, settle_s, periods) = (1.0, 1.0, 3usize);
     let total_s = lead_s + settle_s + periods as f64 + 0.01;
@@ -248,9 +229,8 @@ fn twin_plant_runs_two_feet_and_records_the_moving_segments() {
     use deltatwin::signal::DriveTrajectory;
     use deltatwin::sim::plant::TwinPlant;
     let m = machine();
-    let sc = Scenario::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/pseudo_random_3axis_loaded.toml"
+    let sc = Scenario::load(crate::common::repo_path(
+        "scenarios/pseudo_random_3axis_loaded.toml",
     ))
     .unwrap();
     let mut plant = TwinPlant::new(&m, &sc).unwrap();
@@ -263,9 +243,7 @@ fn twin_plant_runs_two_feet_and_records_the_moving_segments() {
         .map(|k| 2.0 * (std::f64::consts::TAU * 8.0 * k as f64 / fs).sin())
         .collect();
     let drive = DriveTrajectory::with_lead_in(&[vec![0.0; n], vec![0.0; n], z], fs, n, 2).unwrap();
-    let ch = plant
-        .simulate("test", &drive, &mut |_| std::ops::ControlFlow::Continue(()))
-        .unwrap();
+    let ch = simulate_to_end(&mut plant, "test", &drive);
     let names: Vec<&str> = ch
         .body_poses
         .iter()

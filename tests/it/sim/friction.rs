@@ -7,33 +7,20 @@
 //! 0 to 160 N) and 3X must exceed 2X at 160 N (odd over even). The values are printed: they are
 //! calibration targets for a later issue (thesis: max 3X/1X 0.76 at 27 Hz on X at 1 m/s²).
 //!
-//! Run: `cargo test --release --test sim_friction -- --nocapture`.
+//! Run: `cargo test --release --test it sim::friction -- --nocapture`.
 
+use crate::common::{machine, simulate_to_end, sine_edges_x_with_overrides};
 use deltatwin::model::Machine;
-use deltatwin::scenario::run::Plant;
-use deltatwin::scenario::{LoadedScenario, Scenario};
 use deltatwin::signal::DriveTrajectory;
 use deltatwin::sim::plant::TwinPlant;
 use deltatwin::sim::run::amplitude_at;
 
 /// (1X, 2X, 3X) of the centre X accelerometer, m/s².
 fn harmonics(m: &Machine, coulomb_n: f64, f: f64) -> [f64; 3] {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/sine_edges_x.toml"
-    ))
-    .unwrap()
-    .replace(
-        "model = \"../models/delta_shaker.toml\"\n",
-        &format!(
-            "model = \"../models/delta_shaker.toml\"\n\n[machine.overrides]\nrigid = false\ncoulomb_friction_n = {coulomb_n:?}\n"
-        ),
+    let sc = sine_edges_x_with_overrides(
+        &format!("rigid = false\ncoulomb_friction_n = {coulomb_n:?}\n"),
+        "friction.toml",
     );
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/friction.toml");
-    let sc = LoadedScenario {
-        scenario: Scenario::parse(&text, &path).unwrap(),
-        path,
-    };
     let mut plant = TwinPlant::new(m, &sc).unwrap();
     let fs = sc.scenario.sensors.rate_hz;
     // Periods of 0.5 s (five cycles of 10 Hz); one period of fade-in, two periods.
@@ -43,11 +30,7 @@ fn harmonics(m: &Machine, coulomb_n: f64, f: f64) -> [f64; 3] {
         .map(|k| amp * (std::f64::consts::TAU * f * k as f64 / fs).sin())
         .collect();
     let drive = DriveTrajectory::with_lead_in(&[x, vec![0.0; n], vec![0.0; n]], fs, n, 2).unwrap();
-    let ch = plant
-        .simulate("friction", &drive, &mut |_| {
-            std::ops::ControlFlow::Continue(())
-        })
-        .unwrap();
+    let ch = simulate_to_end(&mut plant, "friction", &drive);
     // The last period.
     let k1 = ch.samples - 1;
     let k0 = k1 - n;
@@ -58,11 +41,7 @@ fn harmonics(m: &Machine, coulomb_n: f64, f: f64) -> [f64; 3] {
 
 #[test]
 fn coulomb_friction_makes_odd_harmonics_growing_with_it() {
-    let m = Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap();
+    let m = machine();
     let f = 10.0;
     let mut ratios = Vec::new();
     for fc in [0.0, 40.0, 160.0] {

@@ -2,22 +2,15 @@
 //! `kinematics::dynamics` (no rapier) agrees with the rigid twin's actuator forces within 1 % RMS
 //! for a three-axis sine and for a 2.2 design multisine (200 kg payload, CoM 0.5 m).
 //!
-//! Run: `cargo test --release --test sim_inverse_dynamics -- --nocapture`.
+//! Run: `cargo test --release --test it sim::inverse_dynamics -- --nocapture`.
 
+use crate::common::machine;
 use deltatwin::kinematics::dynamics::PlatformState;
 use deltatwin::model::Machine;
 use deltatwin::sim::trajectory::Harmonic;
 use deltatwin::sim::{Multisine, Payload, TwinConfig, run_signal};
 
 const TOL: f64 = 0.01;
-
-fn machine() -> Machine {
-    Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap()
-}
 
 /// Relative RMS error per actuator between twin and inverse dynamics on every `stride`-th sample.
 fn compare(m: &Machine, cfg: &TwinConfig, sig: &Multisine, period: f64, label: &str) -> [f64; 3] {
@@ -72,7 +65,7 @@ fn compare(m: &Machine, cfg: &TwinConfig, sig: &Multisine, period: f64, label: &
 }
 
 #[test]
-fn sine_three_axes() {
+fn rigid_twin_forces_equal_inverse_dynamics_for_a_three_axis_sine() {
     let m = machine();
     let cfg = TwinConfig::design(Payload::block(200.0, 0.5));
     // 10 Hz on x, 20 Hz on y, 15 Hz on z (5 m/s² each; common period 0.2 s).
@@ -91,7 +84,7 @@ fn sine_three_axes() {
 }
 
 #[test]
-fn design_multisine() {
+fn rigid_twin_forces_equal_inverse_dynamics_for_a_2_2_design_multisine() {
     let m = machine();
     let cfg = TwinConfig::design(Payload::block(200.0, 0.5));
     let sig = Multisine::design_2_2(22, 2.0, 0.5, 30.0);

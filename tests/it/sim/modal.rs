@@ -1,5 +1,5 @@
 //! Virtual EMA of the compliant twin vs the thesis's experimental modal analysis (thesis 3.1,
-//! digest §3 table). Run: `cargo test --release --test sim_modal -- --nocapture`.
+//! digest §3 table). Run: `cargo test --release --test it sim::modal -- --nocapture`.
 //!
 //! Calibration: the link section side (`models/delta_shaker.toml`, `[compliance.link]`) was
 //! tuned to the EMA platform rotation about vertical, 43 Hz. Checks on other rows of the table:
@@ -7,17 +7,9 @@
 //! uncalibrated assumption) is asserted; the platform pitch is printed and bounded loosely
 //! (twin ≈ 41 Hz vs EMA 65 Hz at the magnitude peak, 48 Hz at the −90° phase, FEM 34 Hz).
 
-use deltatwin::model::Machine;
+use crate::common::machine;
 use deltatwin::sim::modal::{Hit, ModalOptions, ModalTest, virtual_ema};
 use deltatwin::sim::{BaseSupport, DriveMode, ServoParams, TwinConfig};
-
-fn machine() -> Machine {
-    Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap()
-}
 
 /// The virtual EMA on the feet, run once for all tests of this file.
 fn on_feet() -> &'static ModalTest {

@@ -1,17 +1,13 @@
 //! Standing-body payload on the rigid twin: statics with the 2-DOF body (its weight through the
 //! contact force) match hand statics (0.1 %).
 
+use crate::common::machine;
 use deltatwin::body::standing::{GroundContact, TwoDofBody, TwoDofParams};
-use deltatwin::model::Machine;
 use deltatwin::sim::{GRAVITY_MPS2, Twin, TwinConfig};
 
 #[test]
-fn two_dof_body_statics_on_the_twin() {
-    let m = Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap();
+fn two_dof_body_weight_reaches_the_actuators_through_its_contact() {
+    let m = machine();
     let mut twin = Twin::new(&m, &TwinConfig::rigid()).unwrap();
     let mut body = TwoDofBody::new(TwoDofParams::thesis_half_body());
     let q = m.home_slider_m;

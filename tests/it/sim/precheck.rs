@@ -1,16 +1,13 @@
 //! Trajectory pre-check (issue 3): workspace box a warning; stroke, swing and motor torque hard
 //! errors naming time, actuator and value.
 
+use crate::common::machine;
 use deltatwin::model::Machine;
 use deltatwin::sim::trajectory::precheck;
 use deltatwin::sim::{Multisine, Payload, SimError, Twin, TwinConfig};
 
 fn setup() -> (Machine, deltatwin::kinematics::dynamics::RigidDelta) {
-    let m = Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap();
+    let m = machine();
     let d = Twin::new(&m, &TwinConfig::design(Payload::block(200.0, 0.0)))
         .unwrap()
         .rigid_delta()
@@ -73,7 +70,7 @@ fn torque_limit_is_a_hard_error_naming_time_and_actuator() {
 }
 
 #[test]
-fn stroke_is_a_hard_error() {
+fn stroke_overrun_is_a_hard_trajectory_error() {
     let (m, d) = setup();
     // 1 m/s² at 0.5 Hz vertical: ±101 mm displacement, beyond the ±100 mm stroke.
     let sig = Multisine::sine(2, 0.5, 1.0);

@@ -7,22 +7,14 @@
 //!   twin's own read-back, and the cardan's vertical reaction is the actuator force less the
 //!   carriage's weight (Newton on the carriage), on the rigid and on the compliant machine.
 //!
-//! Run: `cargo test --release --test sim_sensors -- --nocapture`.
+//! Run: `cargo test --release --test it sim::sensors -- --nocapture`.
 
+use crate::common::{machine, simulate_to_end, sine_edges_x_with_overrides};
 use deltatwin::model::Machine;
-use deltatwin::scenario::Scenario;
-use deltatwin::scenario::run::{Channels, Plant};
+use deltatwin::scenario::run::Channels;
 use deltatwin::signal::DriveTrajectory;
 use deltatwin::sim::plant::TwinPlant;
 use deltatwin::sim::run::amplitude_at;
-
-fn machine() -> Machine {
-    Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap()
-}
 
 /// Run `x_accel` (periodic in `period_s`, whole cycles) after a one-period fade-in, `periods` times.
 fn run(
@@ -32,31 +24,15 @@ fn run(
     period_s: f64,
     periods: usize,
 ) -> Channels {
-    let mut text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/sine_edges_x.toml"
-    ))
-    .unwrap();
-    if compliant {
-        text = text.replace(
-            "model = \"../models/delta_shaker.toml\"\n",
-            "model = \"../models/delta_shaker.toml\"\n\n[machine.overrides]\nrigid = false\n",
-        );
-    }
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/sensors.toml");
-    let sc = deltatwin::scenario::LoadedScenario {
-        scenario: Scenario::parse(&text, &path).unwrap(),
-        path,
-    };
+    let overrides = if compliant { "rigid = false\n" } else { "" };
+    let sc = sine_edges_x_with_overrides(overrides, "sensors.toml");
     let mut plant = TwinPlant::new(m, &sc).unwrap();
     let fs = sc.scenario.sensors.rate_hz;
     let n = (period_s * fs).round() as usize;
     let x: Vec<f64> = (0..n).map(|k| x_accel(k as f64 / fs)).collect();
     let drive =
         DriveTrajectory::with_lead_in(&[x, vec![0.0; n], vec![0.0; n]], fs, n, periods).unwrap();
-    plant
-        .simulate("test", &drive, &mut |_| std::ops::ControlFlow::Continue(()))
-        .unwrap()
+    simulate_to_end(&mut plant, "test", &drive)
 }
 
 #[test]

@@ -1,26 +1,18 @@
 //! The full twin (servo actuators with reflected inertia and friction, compliant rails and
 //! screws): statics through the screw springs, and sine tracking, printed vs frequency.
 //!
-//! Run: `cargo test --release --test sim_servo -- --nocapture`.
+//! Run: `cargo test --release --test it sim::servo -- --nocapture`.
 
+use crate::common::{faded_in_trajectory, feed_forward, machine};
 use deltatwin::kinematics::dynamics::PlatformState;
-use deltatwin::model::Machine;
 use deltatwin::sim::run::amplitude_at;
 use deltatwin::sim::{DriveMode, Multisine, Payload, ServoParams, Twin, TwinConfig, run_signal};
 use nalgebra::Vector3;
 
-fn machine() -> Machine {
-    Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap()
-}
-
 /// Without friction the servo's steady screw forces equal hand statics (0.1 %), and the
 /// platform sits where the set-points put it (within the springs' static deflection).
 #[test]
-fn servo_compliant_statics() {
+fn servo_twin_at_rest_equals_hand_statics_and_the_rigid_twin_sensors() {
     let m = machine();
     let mut cfg = TwinConfig::full(Payload::block(200.0, 0.5));
     cfg.drive = DriveMode::Servo(ServoParams {
@@ -115,7 +107,7 @@ fn servo_compliant_statics() {
 /// payload rock (x +46 % at 5 Hz, +79 % at 10 Hz; at 20 Hz the closed chain exceeds the 1 mm
 /// assembly limit): that payload is a rigid-machine design case, not a test condition.
 #[test]
-fn servo_compliant_sine_tracking() {
+fn full_twin_tracks_a_5_hz_sine_within_5_percent_on_every_axis() {
     let m = machine();
     let mut cfg = TwinConfig::full(Payload::block(0.0, 0.0));
     cfg.payload = None;
@@ -143,21 +135,11 @@ fn servo_compliant_sine_tracking() {
 /// forces (≤ 1e-4). Measured: 3.6e-9 and 5.8e-7 (printed).
 #[test]
 fn compliant_twin_is_converged_at_its_pgs_iterations() {
-    use deltatwin::sim::trajectory::{SliderTrajectory, smoothstep5};
     let m = machine();
     let base = TwinConfig::full(Payload::block(200.0, 0.5));
     let dt = base.solver.dt_s;
     let sig = Multisine::design_2_2(22, 10.0, 0.5, 30.0);
-    let steps = (0.6 / dt).round() as usize;
-    let traj = SliderTrajectory::from_fn(
-        |t| sig.displacement_m(t) * smoothstep5(t / 0.3),
-        &m.geometry,
-        &m.limits,
-        dt,
-        0.0,
-        steps,
-    )
-    .unwrap();
+    let traj = faded_in_trajectory(&m, &sig, 0.3, dt, 0.6);
     let run = |iterations: usize| {
         let mut cfg = base.clone();
         cfg.solver.pgs_iterations = iterations;
@@ -165,9 +147,7 @@ fn compliant_twin_is_converged_at_its_pgs_iterations() {
         let q = &traj.q_m;
         let (mut pos, mut force) = (Vec::new(), Vec::new());
         for n in 1..q.len() - 1 {
-            let v: [f64; 3] = std::array::from_fn(|i| (q[n + 1][i] - q[n - 1][i]) / (2.0 * dt));
-            let a: [f64; 3] =
-                std::array::from_fn(|i| (q[n + 1][i] - 2.0 * q[n][i] + q[n - 1][i]) / (dt * dt));
+            let (v, a) = feed_forward(q, n, dt);
             twin.step_with(&q[n], &v, &a);
             pos.push(twin.platform_position_m() - m.home_platform_m);
             force.push(Vector3::from(twin.actuator_forces_n()));

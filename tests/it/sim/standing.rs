@@ -11,70 +11,45 @@
 //!   shorter than the step and its backward-Euler discretisation lags.
 //! - `TwinPlant` runs `payload.kind = "standing"`: the body's weight reaches the actuators.
 //!
-//! Run: `cargo test --release --test sim_standing -- --nocapture` (prints the errors).
+//! Run: `cargo test --release --test it sim::standing -- --nocapture` (prints the errors).
 
+use crate::common::{
+    faded_in_trajectory, feed_forward, machine, platform_top_centre_z_m, simulate_to_end,
+    vertical_schroeder,
+};
 use deltatwin::analysis::{Averaging, Window, frf_h1};
 use deltatwin::body::standing::TwoDofParams;
-use deltatwin::model::Machine;
-use deltatwin::sim::plant::TOP_SURFACE_M;
-use deltatwin::sim::trajectory::{Multisine, SliderTrajectory, smoothstep5};
 use deltatwin::sim::{Payload, Twin, TwinConfig};
-use nalgebra::Point3;
 use rustfft::num_complex::Complex64;
 
 const DT_S: f64 = 1.0 / 16384.0;
 const BODY_KG: f64 = 70.0;
 const TOL: f64 = 0.02;
 
-fn machine() -> Machine {
-    Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap()
-}
-
-/// A vertical multisine 1–40 Hz (1 Hz lines, period 1 s), 1 m/s² RMS, Schroeder phases.
-fn multisine() -> Multisine {
-    Multisine::schroeder(2, 1.0, 40, 1.0)
-}
-
 /// Worst complex relative error of the measured apparent mass 1–30 Hz, and where.
 fn apparent_mass_error(config: &TwinConfig) -> (f64, f64) {
     let m = machine();
-    let signal = multisine();
+    // 1–40 Hz.
+    let signal = vertical_schroeder(40);
     // 0.5 s fade-in, 0.5 s for the body's transient (slowest mode ~12 Hz, ζ ≈ 0.3), 2 periods.
     let (lead_s, settle_s, periods) = (0.5, 0.5, 2usize);
     let total_s = lead_s + settle_s + periods as f64 + 0.01;
-    let traj = SliderTrajectory::from_fn(
-        |t| signal.displacement_m(t) * smoothstep5(t / lead_s),
-        &m.geometry,
-        &m.limits,
-        DT_S,
-        0.0,
-        (total_s / DT_S).round() as usize,
-    )
-    .unwrap();
+    let traj = faded_in_trajectory(&m, &signal, lead_s, DT_S, total_s);
     let params = TwoDofParams::thesis_whole_body(BODY_KG);
     let mut config = config.clone();
     config.standing_body = Some(params);
     let mut twin = Twin::new(&m, &config).unwrap();
-    let platform = m.roles.platform;
     let servo = !matches!(config.drive, deltatwin::sim::DriveMode::Kinematic);
     let (mut z, mut force) = (Vec::new(), Vec::new());
     let q = &traj.q_m;
     for n in 1..q.len() - 1 {
         if servo {
-            let v: [f64; 3] = std::array::from_fn(|i| (q[n + 1][i] - q[n - 1][i]) / (2.0 * DT_S));
-            let a: [f64; 3] = std::array::from_fn(|i| {
-                (q[n + 1][i] - 2.0 * q[n][i] + q[n - 1][i]) / (DT_S * DT_S)
-            });
+            let (v, a) = feed_forward(q, n, DT_S);
             twin.step_with(&q[n], &v, &a);
         } else {
             twin.step(&q[n]);
         }
-        let pose = twin.link_pose(platform);
-        z.push((pose * Point3::new(0.0, 0.0, TOP_SURFACE_M)).z);
+        z.push(platform_top_centre_z_m(&twin, &m));
         // Upward force of the platform on the body (its weight included: H1 ignores the mean).
         force.push(twin.standing_contact_force_n().unwrap());
     }
@@ -153,9 +128,7 @@ fn twin_plant_runs_the_standing_body_and_its_weight_reaches_the_actuators() {
     let zero = vec![0.0; n];
     let drive =
         DriveTrajectory::with_lead_in(&[zero.clone(), zero.clone(), zero], fs, n, 1).unwrap();
-    let ch = with_body
-        .simulate("test", &drive, &mut |_| std::ops::ControlFlow::Continue(()))
-        .unwrap();
+    let ch = simulate_to_end(&mut with_body, "test", &drive);
     for name in ["payload/standing/M1", "payload/standing/M2"] {
         assert!(
             ch.body_poses

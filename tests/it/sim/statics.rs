@@ -3,23 +3,15 @@
 //! actuator carries one third of the moving weight. Off home, hand statics is `f = J⁻ᵀ Q_g` with
 //! `Q_g` the gravity generalised force (the inverse dynamics at rest).
 //!
-//! Run: `cargo test --release --test sim_statics -- --nocapture` (prints every error).
+//! Run: `cargo test --release --test it sim::statics -- --nocapture` (prints every error).
 
+use crate::common::machine;
 use deltatwin::kinematics::dynamics::PlatformState;
-use deltatwin::model::Machine;
 use deltatwin::sim::trajectory::smoothstep5;
 use deltatwin::sim::{GRAVITY_MPS2, Payload, Twin, TwinConfig};
 use nalgebra::Vector3;
 
 const TOL: f64 = 1e-3;
-
-fn machine() -> Machine {
-    Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap()
-}
 
 /// Hold the set-points for `steps` and return the mean actuator forces of the last 100 steps.
 fn hold(twin: &mut Twin, q: [f64; 3], steps: usize) -> [f64; 3] {
@@ -37,7 +29,7 @@ fn hold(twin: &mut Twin, q: [f64; 3], steps: usize) -> [f64; 3] {
 }
 
 #[test]
-fn home_statics_one_third_of_moving_weight() {
+fn each_actuator_carries_a_third_of_the_moving_weight_at_home() {
     let m = machine();
     for cfg in [
         TwinConfig::rigid(),
@@ -69,7 +61,7 @@ fn home_statics_one_third_of_moving_weight() {
 }
 
 #[test]
-fn off_home_statics_virtual_work() {
+fn off_home_actuator_forces_equal_the_virtual_work_statics() {
     let m = machine();
     let p = m.home_platform_m + Vector3::new(0.015, -0.012, 0.02);
     let q = m.geometry.inverse(&p).unwrap();

@@ -6,21 +6,14 @@
 //! URDF's bare-rod axial inertia (5.6e-5 kg·m²) must give the same x amplitude as the assumed
 //! yoke-included one (8e-4 kg·m²); the all-impulse topology is printed for comparison.
 //!
-//! Run: `cargo test --release --test sim_tracking -- --nocapture`.
+//! Run: `cargo test --release --test it sim::tracking -- --nocapture`.
 
+use crate::common::machine;
 use deltatwin::model::Machine;
 use deltatwin::sim::run::amplitude_at;
 use deltatwin::sim::{Multisine, Payload, Topology, TwinConfig, run_signal};
 
 const AMP_MPS2: f64 = 5.0;
-
-fn machine() -> Machine {
-    Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap()
-}
 
 /// Relative amplitude error of the platform acceleration on `axis` for a sine at `f`.
 fn amp_error(m: &Machine, cfg: &TwinConfig, axis: usize, f: f64) -> f64 {
@@ -32,7 +25,7 @@ fn amp_error(m: &Machine, cfg: &TwinConfig, axis: usize, f: f64) -> f64 {
 }
 
 #[test]
-fn sines_5_to_100_hz_each_axis() {
+fn rigid_twin_tracks_sines_5_to_100_hz_within_1_percent_on_every_axis() {
     let m = machine();
     let freqs = [5.0, 10.0, 20.0, 50.0, 100.0];
     for rate in [8000.0, 16000.0] {
@@ -54,7 +47,7 @@ fn sines_5_to_100_hz_each_axis() {
 }
 
 #[test]
-fn light_link_axial_inertia_trap() {
+fn bare_link_axial_inertia_tracks_like_the_yoke_inertia_on_the_multibody_chain() {
     let m = machine();
     let f = 50.0;
     let mut cfg = TwinConfig::design(Payload::block(200.0, 0.5));

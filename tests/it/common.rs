@@ -1,0 +1,193 @@
+//! Helpers that several test modules share, so that each exists once: the shipped machine, the
+//! `deltatwin` binary, a shipped scenario with machine overrides, a plant run to the end,
+//! faded-in slider trajectories with their servo feed-forward, the platform accelerometer's
+//! height, the Table 25 foot-ankle model, and the skip rule of the tests that need Python.
+//!
+//! Uses the library's public API only; the paths it names (`sim::plant::TOP_SURFACE_M`,
+//! `scenario::run::Plant`, …) are here once, so a module move in `src/` is fixed in one place.
+
+use deltatwin::body::foot_ankle::{FootAnkleFile, FootAnkleModel, ModelOptions};
+use deltatwin::model::Machine;
+use deltatwin::scenario::run::{Channels, Plant};
+use deltatwin::scenario::{LoadedScenario, Scenario};
+use deltatwin::signal::DriveTrajectory;
+use deltatwin::sim::Twin;
+use deltatwin::sim::trajectory::{Multisine, SliderTrajectory, smoothstep5};
+use deltatwin::sim::twin::TOP_SURFACE_M;
+use nalgebra::Point3;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The repository root (the package's manifest directory).
+pub fn repo_root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `rel` inside the repository.
+pub fn repo_path(rel: &str) -> PathBuf {
+    repo_root().join(rel)
+}
+
+/// The shipped machine, `models/delta_shaker.toml` (URDF + parameter file).
+pub fn machine() -> Machine {
+    Machine::load(repo_path("models/delta_shaker.toml")).unwrap()
+}
+
+// ---------------------------------------------------------------------------------------------
+// The binary
+// ---------------------------------------------------------------------------------------------
+
+/// The `deltatwin` binary of this package, run from the repository root (so the shipped
+/// `models/` and `scenarios/` resolve).
+pub fn deltatwin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_deltatwin"));
+    c.current_dir(repo_root());
+    c
+}
+
+/// `deltatwin <args>`, waited for.
+pub fn run_deltatwin(args: &[&str]) -> Output {
+    deltatwin().args(args).output().expect("run deltatwin")
+}
+
+/// The JSON on stdout of a run that must have succeeded (else its exit code and stderr).
+pub fn stdout_json(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "exit {:?}, stderr: {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("valid JSON on stdout")
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scenarios and the runner's plant
+// ---------------------------------------------------------------------------------------------
+
+/// The model line of the shipped scenarios, after which a `[machine.overrides]` table goes.
+const MODEL_LINE: &str = "model = \"../models/delta_shaker.toml\"\n";
+
+/// `scenarios/sine_edges_x.toml` (the thesis's x sine test with edge accelerometers, 3.2.2a)
+/// with `overrides` (TOML lines, e.g. `"rigid = false\n"`) as its `[machine.overrides]` table,
+/// none if empty; parsed as if it were `scenarios/<file_name>`, so its relative model path
+/// stays valid. Nothing is written.
+pub fn sine_edges_x_with_overrides(overrides: &str, file_name: &str) -> LoadedScenario {
+    let mut text = std::fs::read_to_string(repo_path("scenarios/sine_edges_x.toml")).unwrap();
+    if !overrides.is_empty() {
+        assert!(
+            text.contains(MODEL_LINE),
+            "sine_edges_x.toml lacks {MODEL_LINE:?}"
+        );
+        text = text.replace(
+            MODEL_LINE,
+            &format!("{MODEL_LINE}\n[machine.overrides]\n{overrides}"),
+        );
+    }
+    let path = repo_path("scenarios").join(file_name);
+    LoadedScenario {
+        scenario: Scenario::parse(&text, &path).unwrap(),
+        path,
+    }
+}
+
+/// `plant` driven along `drive` to the end (never interrupted).
+pub fn simulate_to_end(plant: &mut impl Plant, stage: &str, drive: &DriveTrajectory) -> Channels {
+    plant
+        .simulate(stage, drive, &mut |_| ControlFlow::Continue(()))
+        .unwrap()
+}
+
+// ---------------------------------------------------------------------------------------------
+// Driving the twin directly
+// ---------------------------------------------------------------------------------------------
+
+/// A vertical multisine of `lines` lines at 1, 2, … Hz (period 1 s), 1 m/s² RMS, Schroeder
+/// phases: the apparent-mass excitation of the payload tests.
+pub fn vertical_schroeder(lines: usize) -> Multisine {
+    Multisine::schroeder(2, 1.0, lines, 1.0)
+}
+
+/// Slider set-points at step `dt_s` for `total_s` from t = 0 along `signal`'s displacement,
+/// faded in over `lead_s` by a quintic smoothstep (starts at rest).
+pub fn faded_in_trajectory(
+    m: &Machine,
+    signal: &Multisine,
+    lead_s: f64,
+    dt_s: f64,
+    total_s: f64,
+) -> SliderTrajectory {
+    SliderTrajectory::from_fn(
+        |t| signal.displacement_m(t) * smoothstep5(t / lead_s),
+        &m.geometry,
+        &m.limits,
+        dt_s,
+        0.0,
+        (total_s / dt_s).round() as usize,
+    )
+    .unwrap()
+}
+
+/// The servo feed-forward at set-point `n` of `q` (step `dt_s`): slider velocity and
+/// acceleration by central differences, for [`Twin::step_with`]. Needs `0 < n < q.len() − 1`.
+pub fn feed_forward(q: &[[f64; 3]], n: usize, dt_s: f64) -> ([f64; 3], [f64; 3]) {
+    let v = std::array::from_fn(|i| (q[n + 1][i] - q[n - 1][i]) / (2.0 * dt_s));
+    let a = std::array::from_fn(|i| (q[n + 1][i] - 2.0 * q[n][i] + q[n - 1][i]) / (dt_s * dt_s));
+    (v, a)
+}
+
+/// Height of the platform centre's top surface, where the plant's accelerometer sits, m.
+pub fn platform_top_centre_z_m(twin: &Twin, m: &Machine) -> f64 {
+    (twin.link_pose(m.roles.platform) * Point3::new(0.0, 0.0, TOP_SURFACE_M)).z
+}
+
+// ---------------------------------------------------------------------------------------------
+// The foot-ankle model
+// ---------------------------------------------------------------------------------------------
+
+/// The built-in foot-ankle model with the Table 25 parameters (thesis 4.3.2).
+pub fn table25_foot(options: ModelOptions) -> FootAnkleModel {
+    let f = FootAnkleFile::builtin();
+    FootAnkleModel::new(&f.config(), &f.set("table25", "t").unwrap(), options).unwrap()
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tests that need Python
+// ---------------------------------------------------------------------------------------------
+
+/// Whether `python3 -c <check>` succeeds; if not, why.
+fn python_check(check: &str) -> Result<(), String> {
+    let out = Command::new("python3")
+        .args(["-c", check])
+        .output()
+        .map_err(|e| format!("python3 not runnable: {e}"))?;
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "`python3 -c {check:?}` failed: {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        ))
+    }
+}
+
+/// The rule for a test that needs Python (`check` tells whether the packages are there): true
+/// runs it; without them the test is skipped with a notice, unless the environment variable
+/// `CI` is set, where their absence is a failure that says how to install them.
+pub fn python_or_skip(check: &str, what: &str, install: &str) -> bool {
+    let Err(why) = python_check(check) else {
+        return true;
+    };
+    if std::env::var_os("CI").is_some() {
+        panic!("CI is set but {what} cannot run: {why}. Install with: {install}");
+    }
+    // Written to the stderr handle directly: libtest captures `eprintln!` of passing tests,
+    // and a skip must be visible.
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "NOTICE: skipping {what} ({why}); set CI to make this a failure"
+    );
+    false
+}
