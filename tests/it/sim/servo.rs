@@ -1,0 +1,176 @@
+//! The full twin (servo actuators with reflected inertia and friction, compliant rails and
+//! screws): statics through the screw springs, and sine tracking, printed vs frequency.
+//!
+//! Run: `cargo test --release --test it sim::servo -- --nocapture`.
+
+use crate::common::{faded_in_trajectory, feed_forward, machine};
+use deltatwin::kinematics::dynamics::PlatformState;
+use deltatwin::sim::run::amplitude_at;
+use deltatwin::sim::{DriveMode, Multisine, Payload, ServoParams, Twin, TwinConfig, run_signal};
+use nalgebra::Vector3;
+
+/// Without friction the servo's steady screw forces equal hand statics (0.1 %), and the
+/// platform sits where the set-points put it (within the springs' static deflection).
+#[test]
+fn servo_twin_at_rest_equals_hand_statics_and_the_rigid_twin_sensors() {
+    let m = machine();
+    let mut cfg = TwinConfig::full(Payload::block(200.0, 0.5));
+    cfg.drive = DriveMode::Servo(ServoParams {
+        coulomb_friction_n: 0.0,
+        viscous_friction_nspm: 0.0,
+        ..ServoParams::default()
+    });
+    let mut twin = Twin::new(&m, &cfg).unwrap();
+    // 1 s to settle.
+    for _ in 0..(1.0 / cfg.solver.dt_s).round() as usize {
+        twin.step(&m.home_slider_m);
+    }
+    let f = twin.actuator_forces_n();
+    let hand = twin
+        .rigid_delta()
+        .actuator_forces_n(&PlatformState {
+            p_m: twin.platform_position_m(),
+            v_mps: Vector3::zeros(),
+            a_mps2: Vector3::zeros(),
+        })
+        .unwrap();
+    let sag = twin.platform_position_m() - m.home_platform_m;
+    // Hand statics at the actual (sagged) pose; the rail springs take a small share of the load
+    // through the carriage tilts, hence the 0.2 % tolerance here.
+    for i in 0..3 {
+        let e = (f[i] - hand[i]).abs() / hand[i];
+        println!(
+            "servo statics actuator {}: screw {:.3} N vs hand {:.3} N, error {e:.2e}; platform offset {:.2e} m",
+            i + 1,
+            f[i],
+            hand[i],
+            sag.norm()
+        );
+        assert!(e < 2e-3);
+    }
+    assert!(sag.norm() < 2e-4, "platform offset {sag:?}");
+    // The force sensors at rest equal the rigid twin's (same masses, same pose within the
+    // 0.13 mm sag): link axial forces and slider-side cardan reactions within 0.5 %. Regression:
+    // on the compliant machine the reactions ignored the rail bushing and read the springs'
+    // motor impulses as zero.
+    let mut rigid_cfg = TwinConfig::rigid();
+    rigid_cfg.payload = cfg.payload;
+    let mut rigid = Twin::new(&m, &rigid_cfg).unwrap();
+    for _ in 0..200 {
+        rigid.step(&m.home_slider_m);
+    }
+    let (lc, lr) = (twin.link_axial_forces_n(), rigid.link_axial_forces_n());
+    let (cc, cr) = (
+        twin.lower_cardan_reactions(),
+        rigid.lower_cardan_reactions(),
+    );
+    for i in 0..3 {
+        let fc = Vector3::from(cc[i].force_n);
+        let fr = Vector3::from(cr[i].force_n);
+        println!(
+            "chain {}: link axial force {:.2} N (rigid twin {:.2} N); cardan reaction |F| {:.2} N (rigid {:.2} N), difference {:.2e} N",
+            i + 1,
+            lc[i],
+            lr[i],
+            fc.norm(),
+            fr.norm(),
+            (fc - fr).norm()
+        );
+        assert!(
+            (lc[i] / lr[i] - 1.0).abs() < 5e-3,
+            "link {i}: {} vs {}",
+            lc[i],
+            lr[i]
+        );
+        assert!(
+            (fc - fr).norm() < 5e-3 * fr.norm(),
+            "cardan {i}: {fc:?} vs {fr:?}"
+        );
+    }
+    // The base sinks on its seven feet by the total weight over 7 k_v (2 %).
+    let c = m.params.compliance.clone().unwrap();
+    let total_kg = m.bodies.iter().map(|b| b.mass_kg).sum::<f64>() + 200.0;
+    let expected = total_kg * deltatwin::sim::GRAVITY_MPS2
+        / (c.feet.count as f64 * c.feet.vertical_stiffness_n_per_m);
+    let base0 = Twin::new(&m, &cfg).unwrap().base_position_m();
+    let sink = base0.z - twin.base_position_m().z;
+    println!("base sink on the feet {sink:.3e} m vs W/(7 k_v) {expected:.3e} m");
+    assert!((sink / expected - 1.0).abs() < 0.02);
+}
+
+/// Sine tracking of the full twin (servo with friction, compliant, on its feet, unloaded as in
+/// the thesis's tests of 3.2): printed vs frequency. Asserted: every axis within 5 % at 5 Hz
+/// (the servo loop and friction are uncalibrated assumptions; above a few hertz the twin's
+/// compliance shapes the response, which is the point of the twin: see the printed table).
+///
+/// With the 200 kg rigid payload of the design case at 0.5 m, the calibrated twist path lets the
+/// payload rock (x +46 % at 5 Hz, +79 % at 10 Hz; at 20 Hz the closed chain exceeds the 1 mm
+/// assembly limit): that payload is a rigid-machine design case, not a test condition.
+#[test]
+fn full_twin_tracks_a_5_hz_sine_within_5_percent_on_every_axis() {
+    let m = machine();
+    let mut cfg = TwinConfig::full(Payload::block(0.0, 0.0));
+    cfg.payload = None;
+    for f in [5.0, 10.0, 20.0, 40.0] {
+        let mut line = format!("full twin, unloaded, sine {f:4.1} Hz, 2 m/s²:");
+        for axis in 0..3 {
+            let sig = Multisine::sine(axis, f, 2.0);
+            let run = run_signal(&m, &cfg, &sig, 1.0 / f, (0.2 * f).ceil() as usize, 0.2).unwrap();
+            let a: Vec<f64> = run.platform_accel_mps2.iter().map(|v| v[axis]).collect();
+            let e = amplitude_at(&run.time_s, &a, f) / 2.0 - 1.0;
+            line += &format!(" {} {:+.2} %", ["x", "y", "z"][axis], e * 100.0);
+            if f == 5.0 {
+                assert!(e.abs() < 0.05, "{f} Hz axis {axis}: {e}");
+            }
+            assert!(e.is_finite());
+        }
+        println!("{line}");
+    }
+}
+
+/// Regression guard for the compliant twin's PGS iteration count
+/// ([`SolverSettings::compliant`](deltatwin::sim::SolverSettings::compliant)): with the bench's
+/// load (200 kg at 0.5 m, three-axis 2.2 multisine) the twin at its default iterations agrees
+/// with 8× as many in platform position (relative RMS of the difference ≤ 1e-5) and actuator
+/// forces (≤ 1e-4). Measured: 3.6e-9 and 5.8e-7 (printed).
+#[test]
+fn compliant_twin_is_converged_at_its_pgs_iterations() {
+    let m = machine();
+    let base = TwinConfig::full(Payload::block(200.0, 0.5));
+    let dt = base.solver.dt_s;
+    let sig = Multisine::design_2_2(22, 10.0, 0.5, 30.0);
+    let traj = faded_in_trajectory(&m, &sig, 0.3, dt, 0.6);
+    let run = |iterations: usize| {
+        let mut cfg = base.clone();
+        cfg.solver.pgs_iterations = iterations;
+        let mut twin = Twin::new(&m, &cfg).unwrap();
+        let q = &traj.q_m;
+        let (mut pos, mut force) = (Vec::new(), Vec::new());
+        for n in 1..q.len() - 1 {
+            let (v, a) = feed_forward(q, n, dt);
+            twin.step_with(&q[n], &v, &a);
+            pos.push(twin.platform_position_m() - m.home_platform_m);
+            force.push(Vector3::from(twin.actuator_forces_n()));
+        }
+        (pos, force)
+    };
+    let default = base.solver.pgs_iterations;
+    let (p_a, f_a) = run(default);
+    let (p_b, f_b) = run(8 * default);
+    let rel = |a: &[Vector3<f64>], b: &[Vector3<f64>], centre: bool| {
+        let mean = if centre {
+            b.iter().sum::<Vector3<f64>>() / b.len() as f64
+        } else {
+            Vector3::zeros()
+        };
+        let e: f64 = a.iter().zip(b).map(|(x, y)| (x - y).norm_squared()).sum();
+        let s: f64 = b.iter().map(|y| (y - mean).norm_squared()).sum();
+        (e / s).sqrt()
+    };
+    let (ep, ef) = (rel(&p_a, &p_b, false), rel(&f_a, &f_b, true));
+    println!(
+        "compliant twin, {default} vs {} PGS iterations: position {ep:.2e}, force {ef:.2e} (relative RMS)",
+        8 * default
+    );
+    assert!(ep < 1e-5 && ef < 1e-4, "position {ep}, force {ef}");
+}
