@@ -14,12 +14,15 @@
 //! | [`record`] | the `.rrd` read back by the Python Rerun SDK |
 //! | [`cli`] | the `deltatwin` binary end to end: outputs, exit codes, refusals |
 //!
+//! [`architecture`] checks the layers of `ARCHITECTURE.md` on the source's imports.
+//!
 //! [`common`] holds the helpers several modules share (the shipped model, the binary, scenario
 //! edits, trajectories, the Python skip rule).
 //!
 //! Run all: `cargo test --release --test it`; one module: `cargo test --release --test it sim::`;
 //! with the printed tables: append `-- --nocapture`.
 
+mod architecture;
 mod common;
 
 mod analysis;
