@@ -10,6 +10,7 @@ mod atlas;
 mod design;
 mod foot;
 mod model;
+mod progress;
 mod run;
 mod scenario;
 mod simulate;

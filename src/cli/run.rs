@@ -2,6 +2,7 @@
 //! directory and the `.rrd`. Ctrl-C stops the simulation cleanly: what was simulated is analysed,
 //! the report is marked incomplete, the recording is valid, and the exit code is 130.
 
+use super::progress::StageProgress;
 use super::{CliError, CliResult, emit};
 use clap::Args;
 use deltatwin::job;
@@ -9,11 +10,7 @@ use deltatwin::model::Machine;
 use deltatwin::scenario::Scenario;
 use deltatwin::scenario::run::{Progress, RunOptions};
 use deltatwin::sim::plant::TwinPlant;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::ops::ControlFlow;
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
@@ -45,45 +42,9 @@ pub fn run(a: RunArgs) -> CliResult {
             CliError::internal(e)
         }
     })?;
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // A second Ctrl-C while stopping falls through to the default handler (kill).
-        let _ = ctrlc::set_handler(move || {
-            if stop.swap(true, Ordering::SeqCst) {
-                std::process::exit(130);
-            }
-        });
-    }
-    let bar = if a.quiet || a.json {
-        ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden())
-    } else {
-        ProgressBar::new(1)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{msg:32} [{bar:30}] {pos:>7}/{len:7} ms sim  ETA {eta}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
     let started = std::time::Instant::now();
-    let mut stage_started = std::time::Instant::now();
-    let mut last_stage = String::new();
-    let mut progress = |p: Progress| {
-        if p.stage != last_stage {
-            last_stage = p.stage.to_string();
-            stage_started = std::time::Instant::now();
-            bar.reset();
-            bar.set_length((p.total_s * 1e3).ceil() as u64);
-        }
-        bar.set_position((p.sim_time_s * 1e3) as u64);
-        let wall = stage_started.elapsed().as_secs_f64().max(1e-9);
-        bar.set_message(format!("{} ×{:.1} real time", p.stage, p.sim_time_s / wall));
-        if stop.load(Ordering::SeqCst) {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
-    };
+    let mut shown = StageProgress::new(a.quiet || a.json);
+    let mut progress = |p: Progress| shown.report(p);
     let opts = RunOptions {
         out_dir: a.out.clone(),
         duration_scale: a.duration_scale,
@@ -96,7 +57,7 @@ pub fn run(a: RunArgs) -> CliResult {
                 CliError::internal(e)
             }
         })?;
-    bar.finish_and_clear();
+    shown.finish();
     let dir = opts.out_dir.unwrap_or_else(|| loaded.output_dir());
     emit(a.json, &report, || {
         let mut s = format!(

@@ -1,6 +1,7 @@
 //! `deltatwin study FILE --vary KEY=V1,V2,…`: a what-if study — the scenario once per value,
 //! the thesis comparisons side by side (`study.md`, `study.csv`, `study.json`).
 
+use super::progress::StageProgress;
 use super::{CliError, CliResult, emit};
 use clap::Args;
 use deltatwin::model::Machine;
@@ -8,7 +9,6 @@ use deltatwin::scenario::Scenario;
 use deltatwin::scenario::run::{Plant, Progress};
 use deltatwin::sim::plant::TwinPlant;
 use deltatwin::study::{self, Variation};
-use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
@@ -44,13 +44,8 @@ pub fn run(a: StudyArgs) -> CliResult {
     let mut make = |sc: &deltatwin::scenario::LoadedScenario| {
         TwinPlant::new(&machine, sc).map(|p| Box::new(p) as Box<dyn Plant + '_>)
     };
-    let mut progress = |p: Progress| {
-        eprint!(
-            "\r{:<40} {:>8.2} / {:.2} s",
-            p.stage, p.sim_time_s, p.total_s
-        );
-        ControlFlow::Continue(())
-    };
+    let mut shown = StageProgress::new(a.json);
+    let mut progress = |p: Progress| shown.report(p);
     let r = study::study(
         &base,
         &a.vary,
@@ -66,7 +61,7 @@ pub fn run(a: StudyArgs) -> CliResult {
             CliError::internal(e)
         }
     })?;
-    eprintln!();
+    shown.finish();
     emit(a.json, &r, || {
         format!(
             "study of `{}` over {} ({} runs) in {}\n\n{}",
