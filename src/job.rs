@@ -51,6 +51,7 @@ pub fn run_to_dir(
         .unwrap_or_else(|| scenario.output_dir());
     let rec = if s.output.rrd {
         let r = Recorder::create(rrd_path(&out_dir, &s.scenario.name), &s.scenario.name)?;
+        r.send_blueprint(run::blueprint_protocol(&s.excitation))?;
         if let Some(m) = machine {
             r.log_machine(m)?;
         }

@@ -8,21 +8,28 @@
 //! - `machine/<body>`: a body's world pose over time (`Transform3D`), its URDF visuals as static
 //!   shapes under `machine/<body>/visual_<k>`;
 //! - `payload/...`: payload bodies (humanoid, foot segments), same scheme;
-//! - `signals/<group>/<channel>`: time series (`Scalars`) on the `sim_time` timeline, e.g.
-//!   `signals/platform/accel_x`, `signals/target/accel_x`, `signals/slider/1/force`,
-//!   `signals/edge/Z_xp`, `signals/link/1/axial_force`, `signals/cardan/1/fx` (slider-side
-//!   cardan reaction in the actuator frame: `fx fy fz` N, `mx my mz` N·m);
-//! - `spectra/<name>`: spectra as static bar charts with a frequency abscissa (Hz);
+//! - `signals/<group>/<quantity>_<unit>`: time series (`Scalars`) on the `sim_time` timeline;
+//!   series sharing a time base are one entity with one line each ([`Recorder::log_series_group`]:
+//!   one time column for the group): `signals/accel/x_mps2` (target, platform; likewise y, z),
+//!   `signals/slider/{setpoint_m, position_m, force_n, accel_mps2}` and
+//!   `signals/link/axial_force_n` (chains 1, 2, 3), `signals/cardan/<k>/force_n` and
+//!   `moment_nm` (slider-side cardan reaction in the actuator frame, x y z),
+//!   `signals/edge/accel_mps2` (every edge accelerometer, named `X_y+` …);
+//! - `spectra/<name>_<unit>`: spectra as static bar charts with a frequency abscissa (Hz);
 //! - `report/<name>`: markdown documents (thesis comparison tables).
 //!
 //! Time: one duration timeline `sim_time` (seconds of simulated time); the wall-clock column is
 //! disabled so that the same run gives the same recording content.
+//!
+//! The layout the viewer opens on is [`blueprint`]'s, sent with every recording.
 //!
 //! ## Atomicity
 //! The stream is written to `<name>.rrd.partial` beside the target and renamed on
 //! [`Recorder::finish`]. [`Recorder::finish_incomplete`] flushes and renames to the target too
 //! (an interrupted run leaves a valid, shorter `.rrd`); a recorder dropped without either leaves
 //! only the `.partial` file, never a half-written target.
+
+pub mod blueprint;
 
 use crate::model::{Machine, Shape};
 use nalgebra::Isometry3;
@@ -246,6 +253,44 @@ impl Recorder {
             .columns_of_unit_batches()
             .map_err(|e| log_err(entity, e))?;
         self.send_timed(entity, times_s, cols)
+    }
+
+    /// Several time series sharing one time base as one entity: one row per time holding all
+    /// the series' values, so the recording stores one time column (and one row id) for the
+    /// group instead of one per series. `names` label the lines in the viewer.
+    pub fn log_series_group(
+        &self,
+        entity: &str,
+        names: &[&str],
+        times_s: &[f64],
+        series: &[&[f64]],
+    ) -> Result<(), RecordError> {
+        if names.len() != series.len() || series.is_empty() {
+            return Err(RecordError::Log {
+                entity: entity.to_string(),
+                message: format!("{} names for {} series", names.len(), series.len()),
+            });
+        }
+        for v in series {
+            check_len(entity, times_s.len(), v.len())?;
+        }
+        self.rec
+            .log_static(
+                entity,
+                &rerun::SeriesLines::new().with_names(names.iter().copied()),
+            )
+            .map_err(|e| log_err(entity, e))?;
+        let width = series.len();
+        let rows = (0..times_s.len()).flat_map(|k| series.iter().map(move |v| v[k]));
+        let cols = rerun::Scalars::new(rows)
+            .columns(std::iter::repeat_n(width, times_s.len()))
+            .map_err(|e| log_err(entity, e))?;
+        self.send_timed(entity, times_s, cols)
+    }
+
+    /// Send the layout the viewer opens on (see [`blueprint`]).
+    pub fn send_blueprint(&self, protocol: blueprint::Protocol) -> Result<(), RecordError> {
+        blueprint::send(&self.rec, protocol).map_err(|e| log_err("blueprint", e))
     }
 
     /// A spectrum (or any function of frequency) as a static bar chart with a frequency abscissa.

@@ -79,6 +79,18 @@ pub fn validate(scenario: &LoadedScenario, opts: &RunOptions) -> Result<(), RunE
     Ok(())
 }
 
+/// The recording layout of a scenario's protocol.
+pub fn blueprint_protocol(excitation: &Excitation) -> crate::record::blueprint::Protocol {
+    use crate::record::blueprint::Protocol;
+    match excitation {
+        Excitation::Multisine(_) => Protocol::Multisine,
+        Excitation::WhiteNoise(_) => Protocol::WhiteNoise,
+        Excitation::Sine(_) => Protocol::Sine,
+        Excitation::SteppedSine(_) => Protocol::SteppedSine,
+        Excitation::DesignSets(_) => Protocol::DesignSets,
+    }
+}
+
 /// Run a loaded scenario on a plant: validate, dispatch on the excitation, return the report
 /// (its `outputs` empty: the files are [`crate::report`]'s). The stages' channels go into `rec`
 /// when given. Input errors are raised before anything is simulated.

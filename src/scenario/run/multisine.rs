@@ -106,12 +106,12 @@ pub(crate) fn run(
         )?;
         if let Some(rec) = rec {
             rec.log_spectrum(
-                &format!("spectra/platform/accel_{}", a.lower()),
+                &format!("spectra/platform/accel_{}_mps2", a.lower()),
                 &ms.freq_hz,
                 &ms.rms,
             )?;
             rec.log_spectrum(
-                &format!("spectra/target/accel_{}", a.lower()),
+                &format!("spectra/target/accel_{}_mps2", a.lower()),
                 &rs.freq_hz,
                 &rs.rms,
             )?;

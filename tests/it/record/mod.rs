@@ -1,3 +1,4 @@
 //! Tests of `deltatwin::record`.
 
+mod layout;
 mod readback;

@@ -1,0 +1,105 @@
+//! The layout a recording opens on (a Rerun blueprint sent with every `.rrd`): what a vibration
+//! engineer looks at first — the machine in 3D, the target against the measured platform
+//! acceleration per axis, the protocol's own result, the thesis comparison — with the per-chain
+//! channels one click away in tabs (sliders, links, cardans, edges, payload).
+//!
+//! Owns the view layout only; the entity paths it names are those the runner logs
+//! (`crate::scenario::run::record` and the protocols). Talks to rerun's blueprint API.
+
+use rerun::blueprint::{
+    BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs,
+    TextDocumentView, TimeSeriesView, Vertical,
+};
+
+/// Which protocol's result views the layout shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Protocol {
+    /// Pseudo-random multisine (3.2.1): the averaged spectra per axis.
+    Multisine,
+    /// Drive FRF (3.1.2): |H1| and coherence per axis.
+    WhiteNoise,
+    /// Sine with edge accelerometers (3.2.2a): the edge channels.
+    Sine,
+    /// Stepped sine (3.2.2b): the actuator accelerations beside the platform's.
+    SteppedSine,
+    /// The 2.2 design-force study: the slider forces.
+    DesignSets,
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// The layout for `protocol`.
+pub fn layout(protocol: Protocol) -> Blueprint {
+    let machine = Spatial3DView::new("Machine")
+        .with_origin("/")
+        .with_contents(["/machine/**", "/payload/**"]);
+    let accel = Vertical::new(AXES.map(|a| {
+        ContainerLike::from(
+            TimeSeriesView::new(format!("Platform {a}: target vs measured, m/s²"))
+                .with_contents([format!("/signals/accel/{a}_mps2")]),
+        )
+    }));
+    let top = Horizontal::new([machine.into(), accel.into()]);
+    let report = TextDocumentView::new("Thesis vs twin").with_contents(["/report/comparison"]);
+    let middle = Horizontal::new([result_views(protocol), report.into()]);
+    let channels = Tabs::new([
+        series_tab("Sliders", "/signals/slider/**"),
+        series_tab("Links", "/signals/link/**"),
+        series_tab("Cardans", "/signals/cardan/**"),
+        series_tab("Edges", "/signals/edge/**"),
+        Spatial3DView::new("Payload")
+            .with_origin("/")
+            .with_contents(["/payload/**"])
+            .into(),
+    ]);
+    Blueprint::new(Vertical::new([top.into(), middle.into(), channels.into()]))
+        .with_auto_views(false)
+}
+
+fn series_tab(name: &str, contents: &str) -> ContainerLike {
+    TimeSeriesView::new(name).with_contents([contents]).into()
+}
+
+/// The protocol's own result, as views.
+fn result_views(protocol: Protocol) -> ContainerLike {
+    let bars = |title: String, entity: String| -> ContainerLike {
+        BarChartView::new(title).with_contents([entity]).into()
+    };
+    match protocol {
+        Protocol::Multisine => Tabs::new(AXES.iter().flat_map(|a| {
+            [
+                bars(
+                    format!("Spectrum {a}, m/s² per line"),
+                    format!("/spectra/platform/accel_{a}_mps2"),
+                ),
+                bars(
+                    format!("Target {a}, m/s² per line"),
+                    format!("/spectra/target/accel_{a}_mps2"),
+                ),
+            ]
+        }))
+        .with_name("Spectra")
+        .into(),
+        Protocol::WhiteNoise => Tabs::new(AXES.iter().flat_map(|a| {
+            [
+                bars(format!("|H1| {a}"), format!("/spectra/frf/h1_modulus_{a}")),
+                bars(
+                    format!("Coherence {a}"),
+                    format!("/spectra/frf/coherence_{a}"),
+                ),
+            ]
+        }))
+        .with_name("Drive FRF")
+        .into(),
+        Protocol::Sine => series_tab("Edge accelerometers, m/s²", "/signals/edge/**"),
+        Protocol::SteppedSine => {
+            series_tab("Actuator accelerations, m/s²", "/signals/slider/accel_mps2")
+        }
+        Protocol::DesignSets => series_tab("Slider forces, N", "/signals/slider/force_n"),
+    }
+}
+
+/// Send the layout with the recording (active and default when the file is opened).
+pub fn send(rec: &rerun::RecordingStream, protocol: Protocol) -> rerun::RecordingStreamResult<()> {
+    layout(protocol).send(rec, BlueprintActivation::default())
+}
