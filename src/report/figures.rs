@@ -91,6 +91,7 @@ pub fn figures(report: &RunReport, settings: &FigureSettings) -> Vec<(String, Sh
             axes,
             crosstalk,
             compensation,
+            ..
         } => {
             if !axes.is_empty() {
                 out.push(("spectrum.png".into(), spectrum_sheet(report, settings)));

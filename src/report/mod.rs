@@ -9,11 +9,13 @@
 //! runner never imports this module. Knows nothing of rapier or rerun.
 
 pub mod figures;
+pub mod key_figures;
 pub mod output;
 pub mod plot;
 pub mod tables;
 
 pub use crate::thesis::Comparison;
+pub use key_figures::{KeyFigure, key_figures};
 pub use output::write_run_outputs;
 pub use tables::tables;
 

@@ -14,6 +14,7 @@ pub fn tables(r: &RunReport) -> Result<Vec<Table>, ReportError> {
             axes,
             crosstalk,
             compensation,
+            ..
         } => {
             let mut t = Table::new(
                 "axes",

@@ -217,6 +217,20 @@ pub fn study<'p>(
             }
             table.push(row)?;
         }
+        // The physical results beside the thesis rows: a what-if changes them even where the
+        // thesis has nothing to compare.
+        let figures: Vec<Vec<report::KeyFigure>> = runs.iter().map(report::key_figures).collect();
+        for (k, f) in figures[0].iter().enumerate() {
+            let mut row = vec![f.quantity.clone(), f.unit.clone(), String::new()];
+            for r in &figures {
+                row.push(
+                    r.get(k)
+                        .filter(|x| x.quantity == f.quantity)
+                        .map_or(String::new(), |x| format!("{:.4}", x.value)),
+                );
+            }
+            table.push(row)?;
+        }
     }
     let md = format!(
         "# Study: {} over {}\n\n{}",

@@ -51,8 +51,8 @@ pub mod white_noise;
 
 pub use plant::{BoxError, Channels, Plant, Progress, RunError};
 pub use results::{
-    AxisFigures, IterationError, RESONANCE_MIN_GAIN, ROCKING_MIN_FRACTION, Results, RunOptions,
-    RunReport, SineStepResult, SteppedStepResult,
+    AxisFigures, ChainForces, IterationError, RESONANCE_MIN_GAIN, ROCKING_MIN_FRACTION, Results,
+    RunOptions, RunReport, SineStepResult, SteppedStepResult,
 };
 
 use super::{Excitation, LoadedScenario, ScenarioError};

@@ -8,7 +8,7 @@
 //! equals the modulus of the complex average the thesis names.
 
 use super::compensation::compensation;
-use super::stage::{Ctx, periods_in, scaled, slice3, spectrum_avg};
+use super::stage::{Ctx, chain_forces, periods_in, scaled, slice3, spectrum_avg};
 use super::{AxisFigures, Plant, Results, RunError, RunOptions};
 use crate::analysis::{
     self, SpectrumAverage, band_rms, linear_spectrum, mean_quadratic_error, tolerance_check,
@@ -45,6 +45,7 @@ pub(crate) fn run(
                 axes: Vec::new(),
                 crosstalk: None,
                 compensation: history,
+                forces: Default::default(),
             },
             Vec::new(),
         ));
@@ -73,6 +74,7 @@ pub(crate) fn run(
                 axes: Vec::new(),
                 crosstalk: None,
                 compensation: history,
+                forces: Default::default(),
             },
             Vec::new(),
         ));
@@ -153,6 +155,7 @@ pub(crate) fn run(
             axes,
             crosstalk,
             compensation: history,
+            forces: chain_forces(&ch, traj.lead_in_len, traj.lead_in_len + steady_len),
         },
         comparisons,
     ))

@@ -47,6 +47,8 @@ pub enum Results {
         axes: Vec<AxisFigures>,
         crosstalk: Option<analysis::CrosstalkRow>,
         compensation: Vec<IterationError>,
+        /// The chain forces over the measured record.
+        forces: ChainForces,
     },
     WhiteNoise {
         freq_hz: Vec<f64>,
@@ -55,6 +57,8 @@ pub enum Results {
         coherence: [Vec<f64>; 3],
         /// Frequency of the largest |H1| above 20 Hz per axis.
         peak_freq_hz: [f64; 3],
+        /// The chain forces over the analysed record.
+        forces: ChainForces,
     },
     Sine {
         steps: Vec<SineStepResult>,
@@ -67,13 +71,28 @@ pub enum Results {
     },
 }
 
+/// RMS of the chain forces over a protocol's steady record, N; `None` where the plant has no
+/// such channel.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct ChainForces {
+    /// Actuator (slider) forces, chains 1–3.
+    pub actuator_rms_n: Option<[f64; 3]>,
+    /// Link axial forces (tension positive), chains 1–3.
+    pub link_axial_rms_n: Option<[f64; 3]>,
+}
+
 /// One frequency of a sine test.
 #[derive(Debug, Clone, Serialize)]
 pub struct SineStepResult {
     pub axis: String,
     pub freq_hz: f64,
+    /// RMS of the platform-centre acceleration on the driven axis, m/s² (the gain is this over
+    /// the target RMS).
+    pub platform_rms_mps2: f64,
     pub rms_differences: Vec<analysis::RmsDifference>,
     pub vertical_edge_phase: Vec<(String, analysis::PhaseDifference)>,
+    /// The chain forces over the frequency's measured record.
+    pub forces: ChainForces,
 }
 
 /// One step of a stepped sine.
@@ -86,6 +105,8 @@ pub struct SteppedStepResult {
     pub centre: Vec<f64>,
     /// Actuators 1–3, vertical: 1X..nX divided by the centre's 1X.
     pub actuators: [Vec<f64>; 3],
+    /// The chain forces over the step's measured record.
+    pub forces: ChainForces,
 }
 
 /// The report of one run (written as `report.json`).

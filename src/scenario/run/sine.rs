@@ -2,7 +2,7 @@
 //! edge accelerometer's RMS difference from the centre reference and the phase between opposite
 //! vertical edges (rocking).
 
-use super::stage::{Ctx, scaled};
+use super::stage::{Ctx, chain_forces, scaled};
 use super::{Plant, ROCKING_MIN_FRACTION, Results, RunError, RunOptions, SineStepResult};
 use crate::analysis;
 use crate::record::Recorder;
@@ -106,8 +106,10 @@ pub(crate) fn run(
             steps.push(SineStepResult {
                 axis: a.lower().into(),
                 freq_hz: f,
+                platform_rms_mps2: signal::rms(centre),
                 rms_differences: diffs,
                 vertical_edge_phase: phases,
+                forces: chain_forces(&ch, from, to),
             });
         }
     }

@@ -136,3 +136,18 @@ pub(crate) fn spectrum_avg(
     };
     Ok(Averaging::from_seconds(segment_s, fs, w)?)
 }
+
+/// RMS of the chain forces over samples `from..to` of a stage's channels.
+pub(crate) fn chain_forces(ch: &Channels, from: usize, to: usize) -> super::ChainForces {
+    let rms3 = |v: &[Vec<f64>; 3]| -> Option<[f64; 3]> {
+        let mut out = [0.0; 3];
+        for (o, x) in out.iter_mut().zip(v) {
+            *o = crate::signal::rms(x.get(from..to).filter(|s| !s.is_empty())?);
+        }
+        Some(out)
+    };
+    super::ChainForces {
+        actuator_rms_n: rms3(&ch.actuator_force_n),
+        link_axial_rms_n: rms3(&ch.link_axial_force_n),
+    }
+}

@@ -3,7 +3,7 @@
 //! centre's 1X; the maximum 3X/1X and its frequency against the thesis.
 
 use super::sine::sine_period;
-use super::stage::{Ctx, scaled};
+use super::stage::{Ctx, chain_forces, scaled};
 use super::{Plant, Results, RunError, RunOptions, SteppedStepResult};
 use crate::analysis;
 use crate::record::Recorder;
@@ -78,6 +78,7 @@ pub(crate) fn run(
                 amplitude_mps2: amp,
                 centre: c,
                 actuators: act,
+                forces: chain_forces(&ch, from, to),
             });
         }
         let level = if (spec.amplitude_mps2 - 1.0).abs() < 1e-9 {

@@ -3,7 +3,7 @@
 //! platform acceleration, and the frequency of the largest |H1| above the resonance search's
 //! lower edge (the horizontal axes' 47 Hz resonance).
 
-use super::stage::{Ctx, periods_in, scaled, slice3};
+use super::stage::{Ctx, chain_forces, periods_in, scaled, slice3};
 use super::{Plant, RESONANCE_MIN_GAIN, Results, RunError, RunOptions};
 use crate::analysis::{self, Averaging, Window};
 use crate::record::Recorder;
@@ -59,6 +59,7 @@ pub(crate) fn run(
                 h1_phase_deg: Default::default(),
                 coherence: Default::default(),
                 peak_freq_hz: [f64::NAN; 3],
+                forces: Default::default(),
             },
             Vec::new(),
         ));
@@ -140,6 +141,7 @@ pub(crate) fn run(
             h1_phase_deg,
             coherence,
             peak_freq_hz: peak,
+            forces: chain_forces(&ch, traj.lead_in_len, traj.lead_in_len + steady),
         },
         comparisons,
     ))

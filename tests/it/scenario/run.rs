@@ -919,3 +919,31 @@ fn figures_from_the_report_draw_the_tolerance_band_inside_the_analysis_band() {
     assert_eq!(b.groups.len(), 2);
     assert_eq!(b.groups[1].values, vec![1.96, 0.23, 0.70]);
 }
+
+/// Regression (a platform-mass study of the edge test printed a table of zeros): a study's rows
+/// carry the physical results of each protocol, not only the thesis comparisons.
+#[test]
+fn key_figures_carry_the_physical_results_a_study_compares() {
+    let ls = scenario("figures", CROSSTALK_X);
+    let dir = tempfile::tempdir().unwrap();
+    let (r, _) = run_ok(&ls, dir.path());
+    let figures = deltatwin::report::key_figures(&r);
+    let Results::Multisine {
+        axes, crosstalk, ..
+    } = &r.results
+    else {
+        panic!("a multisine result");
+    };
+    let get = |q: &str| {
+        figures
+            .iter()
+            .find(|f| f.quantity == q)
+            .unwrap_or_else(|| panic!("{q} missing from {figures:?}"))
+            .value
+    };
+    assert_eq!(get("RMS x"), axes[0].rms_mps2);
+    assert_eq!(get("MQE x"), axes[0].mqe_mmps2);
+    let c = crosstalk.as_ref().unwrap();
+    assert_eq!(get("crosstalk RMS on z"), c.measured_rms_mps2[2]);
+    assert!(get("crosstalk RMS on z") > 0.0);
+}
