@@ -6,9 +6,10 @@
 //! Owns the view layout only; the entity paths it names are those the runner logs
 //! (`crate::scenario::run::record` and the protocols). Talks to rerun's blueprint API.
 
+use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
-    BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs,
-    TextDocumentView, TimeSeriesView, Vertical,
+    BarChartView, Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Horizontal,
+    SelectionPanel, Spatial3DView, Tabs, TextDocumentView, TimeSeriesView, Vertical,
 };
 
 /// Which protocol's result views the layout shows.
@@ -52,8 +53,11 @@ pub fn layout(protocol: Protocol) -> Blueprint {
             .with_contents(["/payload/**"])
             .into(),
     ]);
+    // The side panels collapsed: the views get the room; the time panel stays for scrubbing.
     Blueprint::new(Vertical::new([top.into(), middle.into(), channels.into()]))
         .with_auto_views(false)
+        .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
 }
 
 fn series_tab(name: &str, contents: &str) -> ContainerLike {
