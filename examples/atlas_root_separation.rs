@@ -1,13 +1,15 @@
 //! Diagnostic of the atlas kernel's closed form (thesis 2.1.2, eqs 2.24–2.30): the error of the
 //! closed-form ICN against the SVD, binned by how close the two nearer roots of the cubic are
-//! (`1 − |c|`, the separation [`closed_form_ratio`] returns). It shows why the kernel deflates
-//! the two near roots instead of taking both extremes from the cubic: the error grows as the
-//! roots merge (see the module doc of `deltatwin::design::atlas::kernel`).
+//! (`1 − |c|`, the separation [`closed_form_ratio`] returns). Taking both extremes from the cubic
+//! would err by ~1e-14/s near a repeated root (see the module doc of
+//! `deltatwin::design::atlas::kernel`); the kernel deflates the two near roots instead, and this
+//! table shows the error staying at a few ulp however close they are (measured: worst
+//! 6.5e-15, in the closest bin).
 //!
 //! Prints a table, asserts nothing (the kernel's tolerance is pinned by the atlas tests, fast
 //! against exhaustive SVD, in `tests/it/design/atlas.rs`). Sweeps 60 × 60 (L, D) pairs over
 //! 1..~100 and the half square y ≥ 0 (by mirror symmetry) of the thesis's unit working square,
-//! step 0.01: about a minute in release.
+//! step 0.01: 9.3 million positions, about 20 s of CPU in release.
 //!
 //! Run: `cargo run --release --example atlas_root_separation`.
 
