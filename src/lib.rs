@@ -36,6 +36,7 @@ pub mod analysis;
 pub mod body;
 pub mod compensate;
 pub mod design;
+pub mod exact_arrays;
 pub mod job;
 pub mod kinematics;
 pub mod model;

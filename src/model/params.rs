@@ -57,10 +57,13 @@ pub struct LoopClosure {
     pub parent: String,
     pub child: String,
     /// Joint centre in the parent link frame, m.
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     pub anchor_parent_m: [f64; 3],
     /// Joint centre in the child link frame, m.
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     pub anchor_child_m: [f64; 3],
     /// Joint axis in the parent link frame (revolute), unit vector.
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     pub axis: [f64; 3],
 }
 
@@ -70,6 +73,7 @@ pub struct LoopClosure {
 pub struct LimitsParams {
     pub stroke_m: f64,
     pub swing_max_deg: f64,
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     pub workspace_half_m: [f64; 3],
 }
 

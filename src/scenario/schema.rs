@@ -159,6 +159,7 @@ pub struct MultisineSpec {
     #[serde(skip_serializing, default)]
     pub kind: String,
     pub axes: Vec<Axis>,
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     pub band_hz: [f64; 2],
     pub duration_s: f64,
     /// RMS per driven axis, m/s² (the thesis scales each signal to its target RMS).
@@ -193,6 +194,7 @@ pub struct WhiteNoiseSpec {
     #[serde(skip_serializing, default)]
     pub kind: String,
     pub axes: Vec<Axis>,
+    #[serde(deserialize_with = "crate::exact_arrays::array")]
     pub band_hz: [f64; 2],
     pub duration_s: f64,
     pub rms_mps2: f64,
@@ -229,7 +231,7 @@ pub struct SteppedSineSpec {
     /// Amplitude (peak; the thesis's "amplitude" of 3.2.2b), m/s².
     pub amplitude_mps2: f64,
     /// `[freq_hz, amplitude_mps2]` pairs that cap the amplitude at low frequency.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::exact_arrays::vec_of_arrays")]
     pub reductions: Vec<[f64; 2]>,
     /// Settling time before measuring, s.
     pub settle_s: f64,
@@ -322,6 +324,7 @@ pub struct Analysis {
     #[serde(default = "default_segment")]
     pub segment_s: f64,
     /// Band in which the spectrum is compared with the reference, Hz.
+    #[serde(default, deserialize_with = "crate::exact_arrays::option_array")]
     pub band_hz: Option<[f64; 2]>,
     /// ±tolerance of the spectrum modulus, dB (thesis: 3 dB).
     #[serde(default = "default_tol")]

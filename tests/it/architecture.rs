@@ -5,8 +5,9 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-const MODULES: [&str; 14] = [
+const MODULES: [&str; 15] = [
     "thesis",
+    "exact_arrays",
     "kinematics",
     "signal",
     "analysis",
@@ -25,11 +26,11 @@ const MODULES: [&str; 14] = [
 /// What each top-level module may import (ARCHITECTURE.md, "Layers").
 fn allowed(module: &str) -> &'static [&'static str] {
     match module {
-        "thesis" | "kinematics" | "signal" => &[],
+        "thesis" | "exact_arrays" | "kinematics" | "signal" => &[],
         "analysis" => &["signal"],
         "compensate" => &["analysis", "signal"],
         "body" => &["signal", "analysis"],
-        "model" => &["kinematics"],
+        "model" => &["kinematics", "exact_arrays"],
         "design" => &["model", "kinematics"],
         "record" => &["model", "kinematics"],
         "scenario" => &[

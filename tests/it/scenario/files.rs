@@ -109,3 +109,26 @@ fn regression_unmodelled_variant_is_refused_as_input_naming_the_key() {
     );
     assert!(TwinPlant::new(&machine, &compliant).is_ok());
 }
+
+/// Regression: serde's fixed-size arrays dropped extra elements (`band_hz = [0.5, 50, 70]` ran as
+/// `[0.5, 50]`); a wrong length is refused with its line and the length found.
+#[test]
+fn regression_extra_array_elements_are_refused_not_dropped() {
+    refused_with(
+        |s| s.replace("band_hz = [1.0, 100.0]", "band_hz = [1.0, 100.0, 120.0]"),
+        &["line", "invalid length 3", "exactly 2 numbers"],
+    );
+    refused_with(
+        |s| s.replace("band_hz = [1.0, 100.0]", "band_hz = [1.0]"),
+        &["invalid length 1", "exactly 2 numbers"],
+    );
+}
+
+/// Regression: `kind = 3` was reported as "`excitation.kind` = nothing".
+#[test]
+fn regression_a_non_string_excitation_kind_is_shown_as_written() {
+    refused_with(
+        |s| s.replace("kind = \"multisine\"", "kind = 3"),
+        &["excitation.kind", "= 3", "one of multisine"],
+    );
+}
