@@ -35,6 +35,7 @@ fn allowed(module: &str) -> &'static [&'static str] {
         "record" => &["model", "kinematics"],
         "scenario" => &[
             "thesis",
+            "exact_arrays",
             "kinematics",
             "signal",
             "analysis",
@@ -46,6 +47,7 @@ fn allowed(module: &str) -> &'static [&'static str] {
         ],
         "sim" => &[
             "thesis",
+            "exact_arrays",
             "kinematics",
             "signal",
             "analysis",
