@@ -65,6 +65,17 @@ impl V<'_> {
         }
         Ok(())
     }
+    /// The sine protocols cut records into 1 s segments: the rate must be a whole number of Hz.
+    fn whole_rate_hz(&self, rate_hz: f64) -> Result<(), ScenarioError> {
+        if (rate_hz - rate_hz.round()).abs() > 1e-9 * rate_hz.max(1.0) || rate_hz.round() < 2.0 {
+            return Err(self.err(
+                "sensors.rate_hz",
+                rate_hz,
+                "a whole number of Hz (≥ 2): sine tests analyse 1 s segments",
+            ));
+        }
+        Ok(())
+    }
     fn whole_hz(&self, key: &str, f: f64) -> Result<(), ScenarioError> {
         if (f - f.round()).abs() > 1e-9 {
             return Err(self.err(
@@ -242,7 +253,7 @@ impl Scenario {
         if freq_hz.is_empty() {
             return Err(v.err("excitation.freq_hz", "[]", "at least one frequency"));
         }
-        v.whole_samples("sensors.rate_hz", 1.0, self.sensors.rate_hz, 2.0)?;
+        v.whole_rate_hz(self.sensors.rate_hz)?;
         for (k, f) in freq_hz.iter().enumerate() {
             let key = format!("excitation.freq_hz[{k}]");
             v.positive(&key, *f)?;
@@ -278,7 +289,7 @@ impl Scenario {
         v.positive("excitation.freq_step_hz", *freq_step_hz)?;
         v.whole_hz("excitation.freq_from_hz", *freq_from_hz)?;
         v.whole_hz("excitation.freq_step_hz", *freq_step_hz)?;
-        v.whole_samples("sensors.rate_hz", 1.0, self.sensors.rate_hz, 2.0)?;
+        v.whole_rate_hz(self.sensors.rate_hz)?;
         v.positive("excitation.amplitude_mps2", *amplitude_mps2)?;
         v.non_negative("excitation.settle_s", *settle_s)?;
         v.positive("excitation.measure_s", *measure_s)?;

@@ -132,3 +132,21 @@ fn regression_a_non_string_excitation_kind_is_shown_as_written() {
         &["excitation.kind", "= 3", "one of multisine"],
     );
 }
+
+/// Regression: `rate_hz = 1000.5` in a sine test was reported as "`sensors.rate_hz` = 1".
+#[test]
+fn regression_a_fractional_sensor_rate_is_reported_with_its_value() {
+    let src = std::fs::read_to_string(repo_path("scenarios/sine_edges_x.toml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("s.toml");
+    let model = repo_path("models/delta_shaker.toml");
+    let text = src.replace("rate_hz = 1024.0", "rate_hz = 1000.5").replace(
+        "\"../models/delta_shaker.toml\"",
+        &format!("{:?}", model.to_str().unwrap()),
+    );
+    std::fs::write(&p, text).unwrap();
+    let out = run(&["check", p.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("`sensors.rate_hz` = 1000.5"), "{e}");
+}
