@@ -7,7 +7,7 @@
 
 use deltatwin::model::Machine;
 use deltatwin::sim::SolverSettings;
-use deltatwin::sim::bushing::{Bushing, free_vibration};
+use deltatwin::sim::bushing::{Bushing, Mount, Oscillator, free_vibration, free_vibration_of};
 
 #[test]
 fn bushing_frequencies_match_sqrt_k_over_m() {
@@ -91,4 +91,67 @@ fn bearing_stiffness_from_stated_deflections() {
         b.ball_radial_stiffness_n_per_m(),
         b.tapered_radial_stiffness_n_per_m()
     );
+}
+
+/// Regression (rapier3d-f64 0.36.1 generic solver path, docs/engine.md "Generic path"): the
+/// twin's carriage is a link of the platform's multibody and the rail bushing and screw spring
+/// join it to the base and nut by impulse joints, which rapier solves on its generic path, whose
+/// angular motor springs act at k/2. Here the carriage is a multibody link on the compliant
+/// bushing to the fixed ground, as in the twin; each of the three angular axes must ring at
+/// `sqrt(k/J)` and each linear one at `sqrt(k/m)` within 1 %, with the damping of rapier's
+/// implicit scheme for the stated `k` and `c` (`c + k h`, so neither the stiffness nor the
+/// damping is off). Without the compensation in `Bushing::motor_coefficients` the angular axes
+/// ring 29 % low (`1/sqrt 2`).
+#[test]
+fn angular_springs_on_a_multibody_joint_act_at_full_stiffness() {
+    let m = Machine::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/delta_shaker.toml"
+    ))
+    .unwrap();
+    let c = m.params.compliance.clone().expect("compliance section");
+    let carriage = m.bodies[m.body("carriage_1").unwrap()].clone();
+    let j = carriage.inertia_kgm2[(0, 0)];
+    let rail = Bushing::rail(&c.rail, carriage.mass_kg, j);
+    let screw = Bushing::screw(&c.screw, carriage.mass_kg);
+    // The compliant twin's solver at half its step (1/64000 s): there the implicit scheme's own
+    // frequency loss, ≈ (ωh)²/3, stays under 1 % for the stiffest case (the carriage alone on
+    // the screw, 1.1 kHz: −1.9 % at 1/32000), so the test sees only the solver path.
+    let solver = SolverSettings {
+        dt_s: SolverSettings::COMPLIANT_DT_S / 2.0,
+        ..SolverSettings::compliant()
+    };
+    let cases = [
+        ("rail lateral (x)", rail, 0usize, 1e-5),
+        ("rail lateral (y)", rail, 1, 1e-5),
+        ("screw axial (z)", screw, 2, 1e-5),
+        ("rail tilt (about x)", rail, 3, 1e-4),
+        ("rail tilt (about y)", rail, 4, 1e-4),
+        ("rail rotation about the rail (z)", rail, 5, 1e-4),
+    ];
+    for (name, bushing, axis, x0) in cases {
+        for mount in [Mount::RigidBody, Mount::MultibodyLink] {
+            let osc = Oscillator {
+                bushing,
+                axis,
+                mass_kg: carriage.mass_kg,
+                inertia_kgm2: j,
+                x0,
+                mount,
+            };
+            let r = free_vibration_of(&osc, &solver, 20).unwrap();
+            println!(
+                "{name}, {mount:?}: measured {:.3} Hz, sqrt(k/m) {:.3} Hz, error {:+.3} %; \
+                 damping ratio {:.5} (scheme {:.5})",
+                r.measured_hz,
+                r.analytic_hz,
+                r.relative_error * 100.0,
+                r.measured_damping_ratio,
+                r.scheme_damping_ratio
+            );
+            assert!(r.relative_error.abs() < 0.01, "{name}, {mount:?}: {r:?}");
+            let zeta_error = r.measured_damping_ratio / r.scheme_damping_ratio - 1.0;
+            assert!(zeta_error.abs() < 0.03, "{name}, {mount:?} damping: {r:?}");
+        }
+    }
 }

@@ -1,17 +1,21 @@
 //! Physical spring-dampers (thesis 2.3): a 6-DOF bushing is a rapier joint whose axes are free
-//! and carry force-based motors `F = −k (x − 0) − c ẋ` (engine notes: implicit, exact
-//! statically; frequency error like backward Euler, numerical damping ζ ≈ ωh/2). rapier's
-//! joint `softness` is a regularisation, not a stiffness, and is never used for compliance.
+//! and carry force-based motors, `f = −k x − (c + k h) v⁺` (docs/engine.md "Force-based motor
+//! springs": implicit, exact statically; frequency error like backward Euler, numerical damping
+//! ζ ≈ ωh/2). rapier's joint `softness` is a regularisation, not a stiffness, and is never used
+//! for compliance. A bushing on an impulse joint that touches a multibody link is built for
+//! rapier's generic solver path ([`SolverPath`]), whose angular springs would otherwise act at
+//! half stiffness (docs/engine.md "Generic path").
 //!
 //! Also owns the derivation of the bushings from the parameter file (`[compliance]`) and a free-
-//! vibration harness that measures a bushing's natural frequency (the `sqrt(k/m)` check).
+//! vibration harness that measures a bushing's natural frequency and damping (the `sqrt(k/m)`
+//! check), on a plain rigid body or on a multibody link ([`Mount`]).
 
 use super::{SimError, SolverSettings};
 use crate::model::params::{BearingCompliance, FeetParams, LinkParams, RailParams, ScrewParams};
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::{
-    GenericJoint, JointAxesMask, JointAxis, MassProperties, MotorModel, PhysicsWorld,
-    RigidBodyBuilder,
+    FixedJointBuilder, GenericJoint, JointAxesMask, JointAxis, MassProperties, MotorModel,
+    PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
 };
 use serde::Serialize;
 
@@ -97,19 +101,74 @@ impl Bushing {
         }
     }
 
-    /// The rapier joint: no locked axis; a force-based motor towards 0 on every axis with a
-    /// stiffness or damping.
+    /// The rapier joint between two plain rigid bodies (rapier's rigid–rigid solver path): no
+    /// locked axis; a force-based motor towards 0 on every axis with a stiffness or damping.
     pub fn joint(&self, anchor1_m: Vector, anchor2_m: Vector) -> GenericJoint {
+        self.joint_on(anchor1_m, anchor2_m, SolverPath::RigidBodies)
+    }
+
+    /// The rapier joint for the solver path it will take (see [`SolverPath`]): the motor
+    /// coefficients of [`Bushing::motor_coefficients`], so that every axis acts as
+    /// `f = −k x − (c + k h) v` with the stated `k` and `c` whichever path solves it.
+    pub fn joint_on(&self, anchor1_m: Vector, anchor2_m: Vector, path: SolverPath) -> GenericJoint {
+        let (stiffness, damping) = self.motor_coefficients(path);
         let mut j = GenericJoint::new(JointAxesMask::empty());
         j.set_local_anchor1(anchor1_m);
         j.set_local_anchor2(anchor2_m);
         for (k, axis) in AXES.iter().enumerate() {
             if self.stiffness[k] > 0.0 || self.damping[k] > 0.0 {
-                j.set_motor(*axis, 0.0, 0.0, self.stiffness[k], self.damping[k]);
+                j.set_motor(*axis, 0.0, 0.0, stiffness[k], damping[k]);
                 j.set_motor_model(*axis, MotorModel::ForceBased);
             }
         }
         j
+    }
+
+    /// The (stiffness, damping) per axis given to rapier's motors on `path`.
+    ///
+    /// Rigid–rigid path: the stated values. Generic path (the joint touches a multibody link):
+    /// rapier 0.36.1 measures an angular motor's error as the relative quaternion's imaginary
+    /// part, `sin(θ/2)` (`dynamics/solver/joint_constraint/generic_joint_constraint_builder.rs`
+    /// lines 767–771, `s_ang_dist`), where the rigid–rigid path uses `2 asin` of it
+    /// (`joint_constraint_helper.rs` lines 590–597): the angular stiffness acts at `k/2` for
+    /// small angles. The velocity error is the full relative angular velocity on both paths
+    /// (the row's Jacobian is the joint axis), and the force-based motor turns `(k, c)` into
+    /// `erp_inv_dt = k/(h k + c)`, `cfm_gain = 1/(h (h k + c))` (`dynamics/joint/motor_model.rs`
+    /// lines 49–53), i.e. `f = −k e − (c + k h) v`. With `k' = 2k` and `c' = c − k h` the generic
+    /// row gives `−2k sin(θ/2) − (c + k h) v = −k θ − (c + k h) v` (to `θ²/24`, µrad here): the
+    /// rigid path's law exactly, numerical damping `k h` included. `c'` may be negative; only
+    /// `h k' + c' = h k + c > 0` enters rapier. Linear axes are right on both paths.
+    pub fn motor_coefficients(&self, path: SolverPath) -> ([f64; 6], [f64; 6]) {
+        let (mut k, mut c) = (self.stiffness, self.damping);
+        if let SolverPath::TouchesMultibody { substep_s } = path {
+            for a in 3..6 {
+                k[a] = 2.0 * self.stiffness[a];
+                c[a] = self.damping[a] - self.stiffness[a] * substep_s;
+            }
+        }
+        (k, c)
+    }
+}
+
+/// Which of rapier's joint solvers takes an impulse joint: an impulse joint with a multibody
+/// link on either side goes to the generic (reduced-coordinate) builder, any other to the
+/// rigid–rigid one (`dynamics/solver/categorization.rs` lines 14–19). The two measure angular
+/// motor errors differently (see [`Bushing::motor_coefficients`]); multibody joints themselves
+/// use their joint coordinate and need nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum SolverPath {
+    /// Both bodies are plain rigid bodies (or the fixed ground).
+    RigidBodies,
+    /// One body is a multibody link; `substep_s` is rapier's substep `dt / substeps`.
+    TouchesMultibody { substep_s: f64 },
+}
+
+impl SolverPath {
+    /// The generic path at the substep of `solver`.
+    pub fn touching_multibody(solver: &SolverSettings) -> Self {
+        Self::TouchesMultibody {
+            substep_s: solver.dt_s / solver.substeps as f64,
+        }
     }
 }
 
@@ -184,6 +243,34 @@ pub struct FreeVibration {
     /// Damped analytic frequency `sqrt(k/m − (c/2m)²)/2π`, Hz.
     pub analytic_hz: f64,
     pub relative_error: f64,
+    /// Measured damping ratio (logarithmic decrement of the first positive peaks).
+    pub measured_damping_ratio: f64,
+    /// Damping ratio of rapier's scheme for the stated `k`, `c`: the pole of the implicit
+    /// (backward Euler) step `f = −k x − (c + k h) v⁺`, `x⁺ = x + h v⁺`, `ζ ≈ c/2√(km) + ωh/2`.
+    pub scheme_damping_ratio: f64,
+}
+
+/// How the vibrating body is held in a free-vibration run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Mount {
+    /// A plain rigid body on the bushing to the fixed ground (rapier's rigid–rigid path).
+    RigidBody,
+    /// The body is a multibody link (the free root of a multibody, as the twin's carriages are
+    /// links of the platform's tree) on the bushing to the fixed ground: rapier's generic path,
+    /// the bushing built with [`SolverPath::TouchesMultibody`].
+    MultibodyLink,
+}
+
+/// One single-DOF free-vibration case: a body of mass `mass_kg` and isotropic inertia
+/// `inertia_kgm2` on `bushing`, released from `x0` (m or rad) on `axis` (0..6, joint axes).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Oscillator {
+    pub bushing: Bushing,
+    pub axis: usize,
+    pub mass_kg: f64,
+    pub inertia_kgm2: f64,
+    pub x0: f64,
+    pub mount: Mount,
 }
 
 /// Free vibration of one rigid body (mass `mass_kg`, isotropic inertia `inertia_kgm2`) on
@@ -198,15 +285,38 @@ pub fn free_vibration(
     solver: &SolverSettings,
     periods: usize,
 ) -> Result<FreeVibration, SimError> {
+    let osc = Oscillator {
+        bushing: *bushing,
+        axis,
+        mass_kg,
+        inertia_kgm2,
+        x0,
+        mount: Mount::RigidBody,
+    };
+    free_vibration_of(&osc, solver, periods)
+}
+
+/// Free vibration of `osc` (see [`free_vibration`]) held as `osc.mount` says.
+pub fn free_vibration_of(
+    osc: &Oscillator,
+    solver: &SolverSettings,
+    periods: usize,
+) -> Result<FreeVibration, SimError> {
     solver.validate()?;
-    if axis >= 6 || bushing.stiffness[axis] <= 0.0 || !(mass_kg > 0.0 && inertia_kgm2 > 0.0) {
+    let (axis, bushing) = (osc.axis, &osc.bushing);
+    if axis >= 6 || bushing.stiffness[axis] <= 0.0 || !(osc.mass_kg > 0.0 && osc.inertia_kgm2 > 0.0)
+    {
         return Err(SimError::InvalidConfig {
             what: format!(
                 "free vibration needs an axis 0..6 with stiffness > 0 and positive mass/inertia (axis {axis})"
             ),
         });
     }
-    let m = if axis < 3 { mass_kg } else { inertia_kgm2 };
+    let m = if axis < 3 {
+        osc.mass_kg
+    } else {
+        osc.inertia_kgm2
+    };
     let (k, c) = (bushing.stiffness[axis], bushing.damping[axis]);
     let wn2 = k / m - (c / (2.0 * m)).powi(2);
     if wn2 <= 0.0 {
@@ -215,44 +325,9 @@ pub fn free_vibration(
         });
     }
     let analytic_hz = wn2.sqrt() / std::f64::consts::TAU;
-    let mut world = PhysicsWorld::new();
-    world.gravity = Vector::ZERO;
-    let ip = &mut world.integration_parameters;
-    ip.dt = solver.dt_s;
-    ip.num_solver_iterations = solver.substeps;
-    ip.num_internal_pgs_iterations = solver.pgs_iterations;
-    ip.num_internal_stabilization_iterations = solver.stabilization_iterations;
-    let ground = world.insert_body(RigidBodyBuilder::fixed());
-    let mut start = Vector::ZERO;
-    let mut ang = Vector::ZERO;
-    if axis < 3 {
-        start[axis] = x0;
-    } else {
-        ang[axis - 3] = x0;
-    }
-    let body = world.insert_body(
-        RigidBodyBuilder::dynamic()
-            .translation(start)
-            .rotation(ang)
-            .can_sleep(false)
-            .additional_mass_properties(MassProperties::new(
-                Vector::ZERO,
-                mass_kg,
-                Vector::splat(inertia_kgm2),
-            )),
-    );
-    let mut single = *bushing;
-    for a in 0..6 {
-        if a != axis {
-            single.stiffness[a] = 0.0;
-            single.damping[a] = 0.0;
-        }
-    }
-    let mut joint = single.joint(Vector::ZERO, Vector::ZERO);
-    let mut lock = JointAxesMask::all();
-    lock.remove(JointAxesMask::from_bits_truncate(1 << axis));
-    joint.lock_axes(lock);
-    world.insert_impulse_joint(ground, body, joint);
+    let h = solver.dt_s / solver.substeps as f64;
+    let scheme_damping_ratio = backward_euler_damping_ratio(k, c, m, h);
+    let (mut world, body) = oscillator_world(osc, solver);
     let steps = ((periods as f64 + 0.5) / analytic_hz / solver.dt_s).ceil() as usize;
     let read = |w: &PhysicsWorld| -> f64 {
         let b = &w.bodies[body];
@@ -263,18 +338,13 @@ pub fn free_vibration(
             a[axis - 3] * angle
         }
     };
-    let mut prev = read(&world);
-    let mut crossings = Vec::new();
-    for n in 1..=steps {
+    let mut history = Vec::with_capacity(steps + 1);
+    history.push(read(&world));
+    for _ in 0..steps {
         world.step();
-        let x = read(&world);
-        if prev < 0.0 && x >= 0.0 {
-            // Linear interpolation of the crossing time.
-            let t = (n as f64 - 1.0 + prev / (prev - x)) * solver.dt_s;
-            crossings.push(t);
-        }
-        prev = x;
+        history.push(read(&world));
     }
+    let crossings = upward_zero_crossings(&history, solver.dt_s);
     if crossings.len() < 2 {
         return Err(SimError::InvalidConfig {
             what: "free vibration: fewer than two zero crossings".into(),
@@ -287,5 +357,123 @@ pub fn free_vibration(
         measured_hz,
         analytic_hz,
         relative_error: measured_hz / analytic_hz - 1.0,
+        measured_damping_ratio: log_decrement_damping_ratio(&history),
+        scheme_damping_ratio,
     })
+}
+
+/// The world of a free-vibration run: the body released from `x0`, every axis but `axis`
+/// locked, no gravity. Returns the world and the vibrating body.
+fn oscillator_world(osc: &Oscillator, solver: &SolverSettings) -> (PhysicsWorld, RigidBodyHandle) {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::ZERO;
+    let ip = &mut world.integration_parameters;
+    ip.dt = solver.dt_s;
+    ip.num_solver_iterations = solver.substeps;
+    ip.num_internal_pgs_iterations = solver.pgs_iterations;
+    ip.num_internal_stabilization_iterations = solver.stabilization_iterations;
+    let ground = world.insert_body(RigidBodyBuilder::fixed());
+    let mut start = Vector::ZERO;
+    let mut ang = Vector::ZERO;
+    if osc.axis < 3 {
+        start[osc.axis] = osc.x0;
+    } else {
+        ang[osc.axis - 3] = osc.x0;
+    }
+    let body = world.insert_body(
+        RigidBodyBuilder::dynamic()
+            .translation(start)
+            .rotation(ang)
+            .can_sleep(false)
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                osc.mass_kg,
+                Vector::splat(osc.inertia_kgm2),
+            )),
+    );
+    let path = match osc.mount {
+        Mount::RigidBody => SolverPath::RigidBodies,
+        Mount::MultibodyLink => {
+            // The body becomes a multibody's free root by carrying a welded child; the child
+            // is 1e-6 of its mass and inertia (a 5e-7 frequency shift).
+            let child = world.insert_body(
+                RigidBodyBuilder::dynamic()
+                    .translation(start)
+                    .rotation(ang)
+                    .can_sleep(false)
+                    .additional_mass_properties(MassProperties::new(
+                        Vector::ZERO,
+                        1e-6 * osc.mass_kg,
+                        Vector::splat(1e-6 * osc.inertia_kgm2),
+                    )),
+            );
+            world
+                .insert_multibody_joint(body, child, FixedJointBuilder::new().build())
+                .expect("a weld to a new body is a valid multibody");
+            SolverPath::touching_multibody(solver)
+        }
+    };
+    let mut single = osc.bushing;
+    for a in 0..6 {
+        if a != osc.axis {
+            single.stiffness[a] = 0.0;
+            single.damping[a] = 0.0;
+        }
+    }
+    let mut joint = single.joint_on(Vector::ZERO, Vector::ZERO, path);
+    let mut lock = JointAxesMask::all();
+    lock.remove(JointAxesMask::from_bits_truncate(1 << osc.axis));
+    joint.lock_axes(lock);
+    world.insert_impulse_joint(ground, body, joint);
+    (world, body)
+}
+
+/// Times of the upward zero crossings of a sampled history (step `dt_s`), linearly
+/// interpolated.
+fn upward_zero_crossings(history: &[f64], dt_s: f64) -> Vec<f64> {
+    history
+        .windows(2)
+        .enumerate()
+        .filter(|(_, w)| w[0] < 0.0 && w[1] >= 0.0)
+        .map(|(n, w)| (n as f64 + w[0] / (w[0] - w[1])) * dt_s)
+        .collect()
+}
+
+/// Damping ratio from the logarithmic decrement of the first (up to five) positive peaks, each
+/// refined by a parabola through its three samples; peaks below 1e-6 of the first are noise.
+fn log_decrement_damping_ratio(history: &[f64]) -> f64 {
+    let mut peaks = Vec::new();
+    for w in history.windows(3) {
+        if w[1] > 0.0 && w[1] >= w[0] && w[1] > w[2] {
+            let curvature = w[0] - 2.0 * w[1] + w[2];
+            let offset = 0.5 * (w[0] - w[2]) / curvature;
+            let peak = w[1] - 0.25 * (w[0] - w[2]) * offset;
+            if peaks.first().is_some_and(|&p0: &f64| peak < 1e-6 * p0) {
+                break;
+            }
+            peaks.push(peak);
+            if peaks.len() == 6 {
+                break;
+            }
+        }
+    }
+    if peaks.len() < 2 {
+        return f64::NAN;
+    }
+    let delta = (peaks[0] / peaks[peaks.len() - 1]).ln() / (peaks.len() - 1) as f64;
+    delta / (std::f64::consts::TAU.powi(2) + delta * delta).sqrt()
+}
+
+/// Damping ratio of the discrete pole of rapier's implicit spring step for one DOF of mass `m`:
+/// `v⁺ = (v − h k x / m) / D`, `x⁺ = x + h v⁺`, `D = 1 + h c/m + h² k/m`. The step matrix has
+/// determinant `1/D` and trace `1 − h² k/(m D) + 1/D`; its pole `z` gives `s = ln z / h` and
+/// `ζ = −Re s / |s|` (`≈ c/2√(km) + ωh/2` for small `ωh`).
+pub fn backward_euler_damping_ratio(k: f64, c: f64, m: f64, h: f64) -> f64 {
+    let d = 1.0 + h * c / m + h * h * k / m;
+    let trace = 1.0 - h * h * k / (m * d) + 1.0 / d;
+    let det = 1.0 / d;
+    let im = (det - 0.25 * trace * trace).max(0.0).sqrt();
+    let phi = im.atan2(0.5 * trace);
+    let re = 0.5 * det.ln();
+    -re / (re * re + phi * phi).sqrt()
 }

@@ -5,7 +5,7 @@
 //! platform for the platform group, the base for the base group), so every joint anchor is the
 //! URDF joint origin expressed in the two body frames. The platform body's origin is the TCP.
 
-use super::bushing::{Bushing, LinkSpring};
+use super::bushing::{Bushing, LinkSpring, SolverPath};
 use super::{GRAVITY_MPS2, SimError, SolverSettings};
 use crate::kinematics::dynamics::{ChainParts, RigidDelta, RigidPart};
 use crate::model::{JointKind, Machine};
@@ -811,8 +811,11 @@ impl Twin {
                     .into(),
                 Some(c) => {
                     let m_c = machine.bodies[j.child].mass_kg;
-                    Bushing::screw(&c.screw, m_c)
-                        .joint(Vector::ZERO, v_glam(&anchor2.translation.vector))
+                    Bushing::screw(&c.screw, m_c).joint_on(
+                        Vector::ZERO,
+                        v_glam(&anchor2.translation.vector),
+                        SolverPath::touching_multibody(&config.solver),
+                    )
                 }
             };
             nut_joints.push(world.insert_impulse_joint(nut, body_of[j.child], data));
@@ -822,9 +825,11 @@ impl Twin {
                 // Rail bushing axes in the actuator frame are world x/y/z rotated about z; the
                 // bushing is isotropic in the horizontal plane, so world axes serve.
                 let anchor_base = body_home[j.parent].inverse() * origin;
-                let rj = rail.joint(
+                // The carriage is a link of the platform's multibody: rapier's generic path.
+                let rj = rail.joint_on(
                     v_glam(&anchor_base.translation.vector),
                     v_glam(&anchor2.translation.vector),
+                    SolverPath::touching_multibody(&config.solver),
                 );
                 rail_joints.push(world.insert_impulse_joint(base_handle, body_of[j.child], rj));
             }

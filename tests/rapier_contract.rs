@@ -1,0 +1,566 @@
+//! The rapier3d-f64 behaviours the twin relies on, one test per fact of `docs/engine.md` (each
+//! test names its section). They test rapier directly, on the smallest world that shows the
+//! fact, and assert numbers: an engine upgrade that changes a fact fails here, loudly, before it
+//! silently changes the twin. When one fails, read the section, check the new engine's source,
+//! and change the twin's code that relies on the fact (the section says where) with the test.
+//!
+//! Run: `cargo test --release --test rapier_contract -- --nocapture`.
+
+use deltatwin::sim::SolverSettings;
+use deltatwin::sim::bushing::{Bushing, SolverPath, free_vibration};
+use rapier3d_f64::math::{Pose, Rotation, Vector};
+use rapier3d_f64::prelude::{
+    FixedJointBuilder, GenericJoint, JointAxesMask, JointAxis, MassProperties, MotorModel,
+    MultibodyJointHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
+};
+
+/// A world without gravity (unless asked), one substep, stepping `dt_s`.
+fn world(dt_s: f64, substeps: usize, gravity_mps2: f64) -> PhysicsWorld {
+    let mut w = PhysicsWorld::new();
+    w.gravity = Vector::new(0.0, 0.0, -gravity_mps2);
+    let ip = &mut w.integration_parameters;
+    ip.dt = dt_s;
+    ip.num_solver_iterations = substeps;
+    ip.num_internal_pgs_iterations = 4;
+    w
+}
+
+/// A dynamic body at `pose` with mass `m_kg` and isotropic inertia `j_kgm2` at its origin.
+fn body(w: &mut PhysicsWorld, pose: Pose, m_kg: f64, j_kgm2: f64) -> RigidBodyHandle {
+    w.insert_body(
+        RigidBodyBuilder::dynamic()
+            .pose(pose)
+            .can_sleep(false)
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                m_kg,
+                Vector::splat(j_kgm2),
+            )),
+    )
+}
+
+/// Make `b` the free root of a multibody by welding a negligible body to it.
+fn make_multibody_root(w: &mut PhysicsWorld, b: RigidBodyHandle) {
+    let pose = *w.bodies[b].position();
+    let child = body(w, pose, 1e-9, 1e-9);
+    w.insert_multibody_joint(b, child, FixedJointBuilder::new().build())
+        .expect("weld");
+}
+
+/// A joint free on `axis` only (0..6), with a force-based motor spring `(k, c)` towards 0.
+fn single_axis_spring(axis: usize, k: f64, c: f64) -> GenericJoint {
+    let axes = [
+        JointAxis::LinX,
+        JointAxis::LinY,
+        JointAxis::LinZ,
+        JointAxis::AngX,
+        JointAxis::AngY,
+        JointAxis::AngZ,
+    ];
+    let mut lock = JointAxesMask::all();
+    lock.remove(JointAxesMask::from_bits_truncate(1 << axis));
+    let mut j = GenericJoint::new(lock);
+    j.set_motor(axes[axis], 0.0, 0.0, k, c);
+    j.set_motor_model(axes[axis], MotorModel::ForceBased);
+    j
+}
+
+/// The pose displaced by `x0` (m or rad) on `axis`.
+fn displaced(axis: usize, x0: f64) -> Pose {
+    let mut v = Vector::ZERO;
+    if axis < 3 {
+        v[axis] = x0;
+        Pose::from_translation(v)
+    } else {
+        v[axis - 3] = x0;
+        Pose::from_parts(Vector::ZERO, Rotation::from_scaled_axis(v))
+    }
+}
+
+/// One step of a unit body (1 kg, 1 kg·m²) released at rest from `x0` on `axis`, on a
+/// single-axis joint to the ground built by `joint`; `multibody`: the body is a multibody link.
+/// Returns (force or torque on the body = −motor impulse / h, the body's velocity on `axis`
+/// after the step, `(x⁺ − x0) / h`).
+fn one_step(axis: usize, x0: f64, multibody: bool, h: f64, joint: GenericJoint) -> (f64, f64) {
+    let mut w = world(h, 1, 0.0);
+    let ground = w.insert_body(RigidBodyBuilder::fixed());
+    let b = body(&mut w, displaced(axis, x0), 1.0, 1.0);
+    if multibody {
+        make_multibody_root(&mut w, b);
+    }
+    let jh = w.insert_impulse_joint(ground, b, joint);
+    w.step();
+    let j = w.impulse_joints.get(jh).unwrap();
+    let f = -j.data.motors[axis].impulse / h;
+    // v⁺ from the positions (current for multibody links too; their rigid-body velocities
+    // are a substep late, see `multibody_link_velocities_are_one_substep_late`).
+    let rb = &w.bodies[b];
+    let x1 = if axis < 3 {
+        rb.translation()[axis]
+    } else {
+        let (a, angle) = rb.rotation().to_axis_angle();
+        a[axis - 3] * angle
+    };
+    (f, (x1 - x0) / h)
+}
+
+const K: f64 = 1000.0;
+const C: f64 = 500.0;
+const H: f64 = 1e-3;
+
+/// docs/engine.md "Force-based motor springs": on the rigid–rigid path a force-based motor
+/// gives `f = −k x − (c + k h) v⁺` (x at the start of the step, v⁺ the velocity after it), on
+/// linear and angular axes alike; the angular error is the angle.
+#[test]
+fn force_based_motor_spring_law_on_the_rigid_path() {
+    for axis in [0, 3] {
+        let x0 = 0.01;
+        let (f, v) = one_step(axis, x0, false, H, single_axis_spring(axis, K, C));
+        let law = -K * x0 - (C + K * H) * v;
+        println!("rigid path, axis {axis}: f {f:.9}, law {law:.9}, v⁺ {v:.6}");
+        assert!((f / law - 1.0).abs() < 1e-9, "axis {axis}: {f} vs {law}");
+    }
+}
+
+/// docs/engine.md "Generic path: angular springs at half stiffness": an impulse joint touching
+/// a multibody link measures an angular motor's error as `sin(θ/2)`, so `f = −k sin(θ/2) −
+/// (c + k h) v⁺` (half the stiffness, the full damping); the linear axes keep the rigid law.
+/// If this fails because rapier now uses the angle, drop the compensation in
+/// `Bushing::motor_coefficients` (and this test's twin, `sim_bushing.rs`, will tell).
+#[test]
+fn generic_path_halves_angular_motor_stiffness_only() {
+    let x0 = 0.01;
+    let (f, v) = one_step(3, x0, true, H, single_axis_spring(3, K, C));
+    let half = -K * (0.5 * x0).sin() - (C + K * H) * v;
+    let full = -K * x0 - (C + K * H) * v;
+    println!("generic path, angular: f {f:.9}, half-stiffness law {half:.9}, rigid law {full:.9}");
+    assert!((f / half - 1.0).abs() < 1e-9, "{f} vs {half}");
+    let (f, v) = one_step(0, x0, true, H, single_axis_spring(0, K, C));
+    let law = -K * x0 - (C + K * H) * v;
+    println!("generic path, linear: f {f:.9}, law {law:.9}");
+    assert!((f / law - 1.0).abs() < 1e-9, "{f} vs {law}");
+}
+
+/// docs/engine.md "Generic path: angular springs at half stiffness", the twin's compensation:
+/// a bushing built with `SolverPath::TouchesMultibody` gives, on the generic path, the rigid
+/// path's law `−k θ − (c + k h) v⁺` on every axis.
+#[test]
+fn compensated_bushing_gives_the_rigid_law_on_the_generic_path() {
+    let path = SolverPath::TouchesMultibody { substep_s: H };
+    for axis in 0..6 {
+        let x0 = 1e-4;
+        let mut b = Bushing {
+            stiffness: [0.0; 6],
+            damping: [0.0; 6],
+        };
+        b.stiffness[axis] = K;
+        b.damping[axis] = C;
+        let mut joint = b.joint_on(Vector::ZERO, Vector::ZERO, path);
+        let mut lock = JointAxesMask::all();
+        lock.remove(JointAxesMask::from_bits_truncate(1 << axis));
+        joint.lock_axes(lock);
+        let (f, v) = one_step(axis, x0, true, H, joint);
+        let law = -K * x0 - (C + K * H) * v;
+        println!("compensated, generic path, axis {axis}: f {f:.9}, rigid law {law:.9}");
+        // 2 sin(θ/2) vs θ: θ²/24 = 4e-10 at 1e-4 rad.
+        assert!((f / law - 1.0).abs() < 1e-8, "axis {axis}: {f} vs {law}");
+    }
+}
+
+/// docs/engine.md "Force-based motor springs": the `k h` part of the damping is numerical
+/// damping, `ζ ≈ ω h / 2 = π f h`; measured on an undamped spring (ζ_phys = 0) within 5 %.
+#[test]
+fn motor_spring_numerical_damping_is_pi_f_h() {
+    // 50 Hz on 1 kg at h = 1/4000 s: π f h = 3.9 %.
+    let m = 1.0;
+    let f_hz = 50.0;
+    let k = m * (std::f64::consts::TAU * f_hz).powi(2);
+    let b = Bushing {
+        stiffness: [k, 0.0, 0.0, 0.0, 0.0, 0.0],
+        damping: [0.0; 6],
+    };
+    let solver = SolverSettings {
+        dt_s: 1.0 / 4000.0,
+        pgs_iterations: 4,
+        ..SolverSettings::default()
+    };
+    let r = free_vibration(&b, 0, m, 1.0, 1e-3, &solver, 6).unwrap();
+    let expected = std::f64::consts::PI * f_hz * solver.dt_s;
+    println!(
+        "numerical damping: measured ζ {:.5}, π f h {expected:.5}, scheme {:.5}",
+        r.measured_damping_ratio, r.scheme_damping_ratio
+    );
+    assert!(
+        (r.measured_damping_ratio / expected - 1.0).abs() < 0.05,
+        "{r:?}"
+    );
+}
+
+/// A 10 kg body hanging from the fixed ground on a vertical force-based spring (`k`, heavily
+/// damped), stepped `steps` times at 1/1000 s. Returns the world, the body and the joint.
+fn hanging_on_spring(k: f64, steps: usize) -> (PhysicsWorld, RigidBodyHandle, f64) {
+    let m = 10.0;
+    let mut w = world(1e-3, 1, 9.81);
+    let ground = w.insert_body(RigidBodyBuilder::fixed());
+    let b = body(&mut w, Pose::IDENTITY, m, 1.0);
+    let c = 2.0 * (k * m).sqrt();
+    let jh = w.insert_impulse_joint(ground, b, single_axis_spring(2, k, c));
+    for _ in 0..steps {
+        w.step();
+    }
+    let j = w.impulse_joints.get(jh).unwrap();
+    // Motor impulse on z / h; `impulses` holds the locked axes only.
+    assert_eq!(j.impulses[2], 0.0, "a motor axis has no `impulses` entry");
+    let motor_force = -j.data.motors[2].impulse / 1e-3;
+    (w, b, motor_force)
+}
+
+/// docs/engine.md "Force-based motor springs" (static exactness) and "Actuator and spring
+/// forces": at rest a force-based spring sits exactly at `x = −m g / k`, and its motor impulse
+/// / h is exactly the weight it carries, `m g` up.
+#[test]
+fn force_based_spring_is_exact_statically() {
+    let k = 1.0e6;
+    let (w, b, f) = hanging_on_spring(k, 4000);
+    let z = w.bodies[b].translation().z;
+    let weight = 10.0 * 9.81;
+    println!(
+        "static spring: z {z:.6e} m (−mg/k {:.6e}), force {f:.9} N",
+        -weight / k
+    );
+    assert!((z / (-weight / k) - 1.0).abs() < 1e-9, "z {z}");
+    assert!((f / weight - 1.0).abs() < 1e-9, "force {f}");
+}
+
+/// A 10 kg body welded (all axes locked) 0.2 m off the anchor to a rotated fixed body, settled
+/// under gravity; `multibody`: the body is a multibody link (generic path). Returns the force
+/// and torque read on body 2, `−R₁ · frame1.rotation · impulses / h`, the expected torque about
+/// the anchor `m g (r × ẑ)`, and the sum of the motors' impulses.
+fn welded_reaction(multibody: bool) -> (Vector, Vector, Vector, f64) {
+    let (m, g, h) = (10.0, 9.81, 1e-3);
+    let mut w = world(h, 1, g);
+    // The ground body turned 30° about x, the joint frame a further 45° about z.
+    let r_ground = Rotation::from_scaled_axis(Vector::new(0.5236, 0.0, 0.0));
+    let r_frame = Rotation::from_scaled_axis(Vector::new(0.0, 0.0, 0.7854));
+    let ground =
+        w.insert_body(RigidBodyBuilder::fixed().pose(Pose::from_parts(Vector::ZERO, r_ground)));
+    // Body 2's frame = the joint frame, its CoM 0.2 m from the anchor along its x axis.
+    let lever = Vector::new(0.2, 0.0, 0.0);
+    let r_body = r_ground * r_frame;
+    let b = body(&mut w, Pose::from_parts(r_body * lever, r_body), m, 0.5);
+    if multibody {
+        make_multibody_root(&mut w, b);
+    }
+    let joint = FixedJointBuilder::new()
+        .local_frame1(Pose::from_parts(Vector::ZERO, r_frame))
+        .local_frame2(Pose::from_translation(-lever))
+        .build();
+    let jh = w.insert_impulse_joint(ground, b, joint);
+    for _ in 0..200 {
+        w.step();
+    }
+    let j = w.impulse_joints.get(jh).unwrap();
+    let basis = *w.bodies[ground].rotation() * j.data.local_frame1.rotation;
+    let imp = j.impulses;
+    let force = basis * Vector::new(imp[0], imp[1], imp[2]) * (-1.0 / h);
+    let torque = basis * Vector::new(imp[3], imp[4], imp[5]) * (-1.0 / h);
+    let r = w.bodies[b].translation();
+    let motors: f64 = (0..6).map(|k| j.data.motors[k].impulse.abs()).sum();
+    (force, torque, r.cross(Vector::Z) * (m * g), motors)
+}
+
+/// docs/engine.md "Joint reactions: signs and frames" and "Locked axes and motors": the force
+/// on body 2 is `−R₁ · frame1.rotation · impulses[0..3] / h` on both paths (here its weight,
+/// up, to 1e-6). Locked angular rows have the Jacobian `½ axis`, so the torque is
+/// `−½ R₁ · frame1.rotation · impulses[3..6] / h`: on the generic path (the twin's nut and rail
+/// joints) the torque about the anchor, `m g (r × ẑ)` (the impulses read twice it); on the
+/// rigid–rigid path the linear rows are orthogonalised against the angular ones, so on a body
+/// welded to the ground the angular impulses hold the torque about body 2's CoM (0 here). A
+/// weld's motors carry nothing.
+#[test]
+fn joint_reaction_is_minus_frame1_rotation_times_impulses_over_h() {
+    let weight = Vector::new(0.0, 0.0, 10.0 * 9.81);
+    for multibody in [true, false] {
+        let (force, torque, about_anchor, motors) = welded_reaction(multibody);
+        println!(
+            "weld, multibody {multibody}: force {force:?} N, torque {torque:?} N·m \
+             (about the anchor {about_anchor:?})"
+        );
+        assert!((force - weight).length() < 1e-6 * weight.z, "{force:?}");
+        // Locked angular rows have the Jacobian ½ · axis (the derivative of the relative
+        // quaternion's imaginary part), so their impulse / h is twice the torque.
+        let expected = if multibody {
+            about_anchor * 2.0
+        } else {
+            Vector::ZERO
+        };
+        assert!(
+            (torque - expected).length() < 1e-6 * weight.z * 0.2,
+            "{torque:?}"
+        );
+        assert_eq!(motors, 0.0, "no motor on a weld");
+    }
+}
+
+/// docs/engine.md "Substeps: only the last substep's impulses are written back": with 4
+/// substeps, a spring's motor impulse is the last substep's, `h_sub (k x + c v)` at the end
+/// state (backward Euler: the last substep's force is the end state's), not the step's sum.
+#[test]
+fn only_the_last_substep_impulse_is_written_back() {
+    let (k, c, dt, n) = (4.0e4, 20.0, 1e-3, 4usize);
+    let h_sub = dt / n as f64;
+    let mut w = world(dt, n, 0.0);
+    let ground = w.insert_body(RigidBodyBuilder::fixed());
+    let b = body(&mut w, displaced(0, 0.01), 1.0, 1.0);
+    let jh = w.insert_impulse_joint(ground, b, single_axis_spring(0, k, c));
+    for _ in 0..3 {
+        w.step();
+    }
+    let j = w.impulse_joints.get(jh).unwrap();
+    let (x, v) = (w.bodies[b].translation().x, w.bodies[b].linvel().x);
+    let last = h_sub * (k * x + c * v);
+    let imp = j.data.motors[0].impulse;
+    println!("substeps: impulse {imp:.9e}, last substep's {last:.9e} (x {x:.6e}, v {v:.6e})");
+    assert!((imp / last - 1.0).abs() < 1e-9, "{imp} vs {last}");
+}
+
+/// A fixed root and a child on a multibody joint free about x with a force-based spring
+/// `k` (unit inertia), released from `theta0`; returns the world, the child and the joint.
+fn multibody_torsion(
+    k: f64,
+    h: f64,
+    theta0: f64,
+) -> (PhysicsWorld, RigidBodyHandle, MultibodyJointHandle) {
+    let mut w = world(h, 1, 0.0);
+    let root = w.insert_body(RigidBodyBuilder::fixed());
+    let child = body(&mut w, Pose::IDENTITY, 1.0, 1.0);
+    let mut j = single_axis_spring(3, k, 0.0);
+    // Target −θ0 at coordinate 0 = released θ0 from the spring's rest.
+    j.set_motor(JointAxis::AngX, -theta0, 0.0, k, 0.0);
+    let jh = w.insert_multibody_joint(root, child, j).expect("revolute");
+    (w, child, jh)
+}
+
+/// docs/engine.md "Multibody joints": a multibody joint's motor spring acts on the joint
+/// coordinate (the angle) at full stiffness, `sqrt(k/J)` within 1 % (the twin's link springs),
+/// and its motor impulse is not written back (0).
+#[test]
+fn multibody_joint_spring_acts_at_full_stiffness_and_writes_no_impulse() {
+    let (k, h) = (1.0e4, 1.0 / 20000.0);
+    let (mut w, child, jh) = multibody_torsion(k, h, 0.01);
+    let f_hz = k.sqrt() / std::f64::consts::TAU;
+    // The spring's extension from its rest (target −θ0): y = angle + θ0, released at +θ0.
+    let theta0 = 0.01;
+    let mut prev = theta0;
+    let mut crossings = Vec::new();
+    for n in 1..=((10.5 / f_hz / h) as usize) {
+        w.step();
+        let (axis, angle) = w.bodies[child].rotation().to_axis_angle();
+        let y = axis.x * angle + theta0;
+        if prev < 0.0 && y >= 0.0 {
+            crossings.push((n as f64 - 1.0 + prev / (prev - y)) * h);
+        }
+        prev = y;
+    }
+    let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    println!(
+        "multibody torsion spring: {:.4} Hz, sqrt(k/J) {f_hz:.4} Hz",
+        1.0 / period
+    );
+    assert!(((1.0 / period) / f_hz - 1.0).abs() < 0.01);
+    let (mb, link) = w.multibody_joints.get(jh).unwrap();
+    let imp = mb.link(link).unwrap().joint.data.motors[3].impulse;
+    assert_eq!(
+        imp, 0.0,
+        "multibody motor impulses are now written back: use them"
+    );
+}
+
+/// docs/engine.md "Multibody joints": a multibody joint with two free angular DOFs panics
+/// (`todo!()` in `multibody_joint.rs`), which is why each cardan is two revolutes through a
+/// cross body. If this fails, rapier supports it: the crosses could become one joint.
+#[test]
+fn multibody_joint_with_two_free_angular_dofs_panics() {
+    let result = std::panic::catch_unwind(|| {
+        let mut w = world(1e-3, 1, 9.81);
+        let root = w.insert_body(RigidBodyBuilder::fixed());
+        let child = body(
+            &mut w,
+            Pose::from_translation(Vector::new(0.0, 0.0, -0.1)),
+            1.0,
+            0.01,
+        );
+        let mut j = GenericJoint::new(JointAxesMask::LIN_AXES | JointAxesMask::ANG_Z);
+        j.set_local_anchor2(Vector::new(0.0, 0.0, 0.1));
+        w.insert_multibody_joint(root, child, j).expect("cardan");
+        for _ in 0..10 {
+            w.step();
+        }
+    });
+    assert!(
+        result.is_err(),
+        "a two-DOF angular multibody joint now works"
+    );
+}
+
+/// A multibody double pendulum (revolutes about y, 0.3 m links) released from 0.5 rad, stepped
+/// `steps` steps of `dt_s` with `substeps`; returns both links' positions.
+fn double_pendulum(dt_s: f64, substeps: usize, steps: usize) -> [Vector; 2] {
+    let mut w = world(dt_s, substeps, 9.81);
+    let root = w.insert_body(RigidBodyBuilder::fixed());
+    let l = 0.3;
+    let a = body(
+        &mut w,
+        Pose::from_translation(Vector::new(l, 0.0, 0.0)),
+        1.0,
+        0.01,
+    );
+    let b = body(
+        &mut w,
+        Pose::from_translation(Vector::new(2.0 * l, 0.0, 0.0)),
+        0.5,
+        0.01,
+    );
+    let revolute = |anchor1: Vector, anchor2: Vector| {
+        let mut j = GenericJoint::new(JointAxesMask::LOCKED_REVOLUTE_AXES);
+        j.set_local_axis1(Vector::Y);
+        j.set_local_axis2(Vector::Y);
+        j.set_local_anchor1(anchor1);
+        j.set_local_anchor2(anchor2);
+        j
+    };
+    w.insert_multibody_joint(root, a, revolute(Vector::ZERO, Vector::new(-l, 0.0, 0.0)))
+        .expect("joint");
+    w.insert_multibody_joint(a, b, revolute(Vector::ZERO, Vector::new(-l, 0.0, 0.0)))
+        .expect("joint");
+    for _ in 0..steps {
+        w.step();
+    }
+    [w.bodies[a].translation(), w.bodies[b].translation()]
+}
+
+/// docs/engine.md "Multibody mass matrix": the multibody's mass matrix (and its dynamics) is
+/// rebuilt in every substep, so 4 substeps of one step are 4 steps of a quarter: a swinging
+/// double pendulum agrees to 1e-9 m after 0.2 s (a once-per-step matrix would be off by O(h)).
+#[test]
+fn multibody_mass_matrix_is_rebuilt_every_substep() {
+    let substepped = double_pendulum(1e-3, 4, 200);
+    let stepped = double_pendulum(2.5e-4, 1, 800);
+    let d = (substepped[1] - stepped[1]).length();
+    println!("double pendulum, 4 substeps vs 4 steps: tip differs by {d:.3e} m");
+    assert!(d < 1e-9, "{substepped:?} vs {stepped:?}");
+}
+
+/// docs/engine.md "Determinism": two identical worlds (a multibody with an impulse-joint spring
+/// to the ground) stepped 2000 times give bit-identical poses.
+#[test]
+fn identical_worlds_step_bit_identically() {
+    let run = || {
+        let mut w = world(1.0 / 16000.0, 1, 9.81);
+        let ground = w.insert_body(RigidBodyBuilder::fixed());
+        let b = body(&mut w, displaced(3, 0.02), 2.0, 0.1);
+        make_multibody_root(&mut w, b);
+        let spring = Bushing {
+            stiffness: [1e5, 1e5, 1e5, 1e3, 1e3, 1e3],
+            damping: [10.0, 10.0, 10.0, 0.1, 0.1, 0.1],
+        };
+        w.insert_impulse_joint(ground, b, spring.joint(Vector::ZERO, Vector::ZERO));
+        for _ in 0..2000 {
+            w.step();
+        }
+        let p = *w.bodies[b].position();
+        [
+            p.translation.x,
+            p.translation.y,
+            p.translation.z,
+            p.rotation.x,
+            p.rotation.y,
+            p.rotation.z,
+            p.rotation.w,
+        ]
+        .map(f64::to_bits)
+    };
+    assert_eq!(run(), run());
+}
+
+/// docs/engine.md "Multibody joints": a multibody joint is inserted at coordinate 0, the child
+/// moved to `parent · frame1 · frame2⁻¹` whatever pose it had (the twin chooses the frames so
+/// that coordinate 0 is home).
+#[test]
+fn multibody_joints_are_inserted_at_coordinate_zero() {
+    let mut w = world(1e-3, 1, 0.0);
+    let root = w.insert_body(RigidBodyBuilder::fixed());
+    let wrong = Pose::from_parts(
+        Vector::new(0.3, -0.2, 0.1),
+        Rotation::from_scaled_axis(Vector::new(0.0, 0.4, 0.0)),
+    );
+    let child = body(&mut w, wrong, 1.0, 0.01);
+    let mut j = GenericJoint::new(JointAxesMask::LOCKED_REVOLUTE_AXES);
+    j.set_local_axis1(Vector::Y);
+    j.set_local_axis2(Vector::Y);
+    j.set_local_anchor1(Vector::new(0.0, 0.0, -0.5));
+    w.insert_multibody_joint(root, child, j).expect("joint");
+    w.step();
+    let p = w.bodies[child].translation();
+    println!("child after insertion: {p:?}");
+    assert!((p - Vector::new(0.0, 0.0, -0.5)).length() < 1e-12, "{p:?}");
+}
+
+/// docs/engine.md "Multibody joints": after a step, a multibody link's rigid-body velocity is
+/// the one at the start of the last substep (rapier copies the multibody's velocities into its
+/// bodies before each substep's solve, not after the last): one step late. A free-falling
+/// multibody root reads `−g (n − 1) h` after `n` steps, a plain body `−g n h`.
+#[test]
+fn multibody_link_velocities_are_one_substep_late() {
+    let (g, h, n) = (9.81, 1e-3, 10);
+    let mut w = world(h, 1, g);
+    let plain = body(&mut w, Pose::IDENTITY, 1.0, 1.0);
+    let link = body(
+        &mut w,
+        Pose::from_translation(Vector::new(1.0, 0.0, 0.0)),
+        1.0,
+        1.0,
+    );
+    make_multibody_root(&mut w, link);
+    for _ in 0..n {
+        w.step();
+    }
+    let v_plain = w.bodies[plain].linvel().z;
+    let v_link = w.bodies[link].linvel().z;
+    let z_link = w.bodies[link].translation().z;
+    let z_plain = w.bodies[plain].translation().z;
+    println!(
+        "after {n} steps: plain v {v_plain:.6} z {z_plain:.9}, link v {v_link:.6} z {z_link:.9}"
+    );
+    assert!(
+        (v_plain + g * n as f64 * h).abs() < 1e-12,
+        "plain {v_plain}"
+    );
+    assert!(
+        (v_link + g * (n - 1) as f64 * h).abs() < 1e-12,
+        "link {v_link}"
+    );
+    assert!((z_link - z_plain).abs() < 1e-12, "positions agree");
+}
+
+/// docs/engine.md "Locked axes and motors": on the generic path a motor on a locked axis is
+/// not dropped (as the rigid path does) but emitted as a second row, which overruns the rows
+/// rapier allocated and panics ("Matrix slicing out of bounds"). The twin never sets one.
+#[test]
+fn generic_path_motor_on_a_locked_axis_panics() {
+    let result = std::panic::catch_unwind(|| {
+        let mut w = world(H, 1, 0.0);
+        let ground = w.insert_body(RigidBodyBuilder::fixed());
+        let b = body(&mut w, displaced(0, 0.01), 1.0, 1.0);
+        make_multibody_root(&mut w, b);
+        let mut j = single_axis_spring(0, K, C);
+        j.set_motor(JointAxis::LinY, 0.0, 0.0, K, C);
+        j.set_motor_model(JointAxis::LinY, MotorModel::ForceBased);
+        w.insert_impulse_joint(ground, b, j);
+        w.step();
+    });
+    assert!(
+        result.is_err(),
+        "rapier now accepts a motor on a locked generic axis"
+    );
+}
