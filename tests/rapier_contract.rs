@@ -240,8 +240,8 @@ fn welded_reaction(multibody: bool) -> (Vector, Vector, Vector, f64) {
     let (m, g, h) = (10.0, 9.81, 1e-3);
     let mut w = world(h, 1, g);
     // The ground body turned 30° about x, the joint frame a further 45° about z.
-    let r_ground = Rotation::from_scaled_axis(Vector::new(0.5236, 0.0, 0.0));
-    let r_frame = Rotation::from_scaled_axis(Vector::new(0.0, 0.0, 0.7854));
+    let r_ground = Rotation::from_scaled_axis(Vector::new(std::f64::consts::FRAC_PI_6, 0.0, 0.0));
+    let r_frame = Rotation::from_scaled_axis(Vector::new(0.0, 0.0, std::f64::consts::FRAC_PI_4));
     let ground =
         w.insert_body(RigidBodyBuilder::fixed().pose(Pose::from_parts(Vector::ZERO, r_ground)));
     // Body 2's frame = the joint frame, its CoM 0.2 m from the anchor along its x axis.
