@@ -9,6 +9,7 @@ mod inverse_dynamics;
 mod modal;
 mod payload;
 mod precheck;
+mod rapier_contract;
 mod sensors;
 mod servo;
 mod standing;
