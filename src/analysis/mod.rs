@@ -61,6 +61,7 @@
 //! ```
 
 pub mod error;
+pub mod exposure;
 pub mod harmonics;
 pub mod impact;
 pub mod metrics;

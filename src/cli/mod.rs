@@ -8,6 +8,7 @@
 
 mod atlas;
 mod design;
+mod exposure;
 mod foot;
 mod model;
 mod run;
@@ -100,6 +101,8 @@ pub enum Command {
     Foot(foot::FootArgs),
     /// Runs of the rapier twin (design-force study of 2.2, sines).
     Simulate(simulate::SimulateArgs),
+    /// ISO 2631-1 exposure of a standing person from an acceleration CSV (A(8), VDV, MTVV).
+    Exposure(exposure::ExposureArgs),
 }
 
 pub fn run() -> ExitCode {
@@ -112,6 +115,7 @@ pub fn run() -> ExitCode {
         Command::Study(a) => study::run(a),
         Command::Foot(args) => foot::run(args),
         Command::Simulate(a) => simulate::run(a),
+        Command::Exposure(a) => exposure::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
