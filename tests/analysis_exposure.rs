@@ -96,20 +96,23 @@ fn digital_weightings_stay_within_the_stated_tolerance_beyond_the_nominal_range(
 
 #[test]
 fn lower_and_higher_sampling_rates_keep_the_design_close() {
-    // (rate, bound in dB over 0.5–80 Hz): the lowest accepted rate (2.5 × 100 Hz) and above.
+    // (rate, bound in dB over each weighting's nominal range): the lowest accepted rate
+    // (2.5 × 100 Hz) and above, up to rates where the poles crowd z = 1.
     let cases = [
         (250.0, 0.5),
         (256.0, 0.5),
         (400.0, 0.05),
         (500.0, 0.05),
         (2000.0, 0.001),
+        (10_000.0, 0.001),
         (48_000.0, 0.001),
+        (96_000.0, 0.001),
     ];
-    let freqs = log_grid(0.5, 80.0, 400);
     for (fs, bound) in cases {
-        for w in BAND_LIMITED {
-            let (e, f) = worst_db(w, fs, &freqs);
-            eprintln!("{w:?} at {fs} Hz: worst {e:+.4} dB at {f:.1} Hz");
+        for w in Weighting::ALL {
+            let (lo, hi) = w.nominal_range_hz();
+            let (e, f) = worst_db(w, fs, &log_grid(lo, hi, 400));
+            eprintln!("{w:?} at {fs} Hz: worst {e:+.4} dB at {f:.2} Hz");
             assert!(e.abs() <= bound, "{w:?} at {fs} Hz: {e} dB at {f} Hz");
         }
     }

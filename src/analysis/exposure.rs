@@ -44,9 +44,10 @@
 //! - **zeros at infinity** (low-pass: two; transition: one, or two with `f3 = ∞`) have no image
 //!   under `z = e^{sT}`. Their numerator `b0 + b1 z⁻¹ + b2 z⁻²` is chosen so that
 //!   `|Hd|² = |Ha|²` exactly at three frequencies: DC, the section's pole frequency `f0`
-//!   (clipped to 0.4 fs) and a third `fm` — the top of the weighting's nominal range `0.8 f2`
+//!   (clipped to 0.002–0.4 fs) and a third `fm` — the top of the weighting's nominal range `0.8 f2`
 //!   (80 Hz; 0.5 Hz for Wf) for sections below it, `0.45 fs` for the band-limiting low-pass
-//!   itself. This is the magnitude-matching of M. Vicanek, "Matched second order digital
+//!   itself, Nyquist when the top lies below 0.01 fs (the conditions would become singular to
+//!   `(2π fm/fs)²` there). This is the magnitude-matching of M. Vicanek, "Matched second order digital
 //!   filters" (2016), with the match points chosen for the nominal band. Writing
 //!   `|B(e^{jω})|² = B0 cos²(ω/2) + B1 sin²(ω/2) + B2 sin²ω`, the three conditions are linear
 //!   in `B0, B1, B2`, and `b0 = (S + √(S² + B2))/2`, `b1 = (√B0 − √B1)/2`, `b2 = −B2/(4 b0)` with
@@ -471,12 +472,23 @@ fn design_section(
             })
         }
         SectionKind::LowPass | SectionKind::Transition => {
-            let f0 = s.pole_freq_hz().min(0.4 * fs_hz);
-            let fm = if s.pole_freq_hz() < 0.75 * top_hz {
-                top_hz
-            } else {
+            // Match points far below Nyquist (ω ≪ 1) carry no information on B1, B2: |B|²
+            // differs from B0 there by O(ω²) only, lost in rounding (the 2×2 system below is
+            // singular to ω², since sin²ω → 4 sin²(ω/2)). Hence the pole frequency is raised to
+            // at least 0.002 fs (ω ≥ 0.0126), and when the top of the nominal range lies under
+            // 0.01 fs Nyquist itself is the third point (Vicanek's original choice; at such
+            // rates the error left between the points is negligible anyway).
+            let f0 = s.pole_freq_hz().clamp(0.002 * fs_hz, 0.4 * fs_hz);
+            let mut fm = if s.pole_freq_hz() >= 0.75 * top_hz {
                 0.45 * fs_hz
+            } else if top_hz < 0.01 * fs_hz {
+                0.5 * fs_hz
+            } else {
+                top_hz
             };
+            if fm < 1.1 * f0 {
+                fm = 0.5 * fs_hz;
+            }
             // |B|² targets: |Ha|² |A|² at DC, f0 and fm.
             let target = |f: f64| s.response(f).norm_sqr() * poly_gain2(a, omega(f));
             let b0_sq = target(0.0);
@@ -502,7 +514,12 @@ fn design_section(
             let b2_coef = (p1a * rb - ra * p1b) / det;
             let (w0, v0) = (b0_sq.sqrt(), b1_sq.max(0.0).sqrt());
             let sum = 0.5 * (w0 + v0);
-            let disc = sum * sum + b2_coef;
+            // A double zero (the low-pass at high rates tends to (1 + z⁻¹)²) has disc = 0 exactly;
+            // rounding may take it a hair below, which is the same double zero.
+            let mut disc = sum * sum + b2_coef;
+            if disc < 0.0 && disc > -1e-9 * sum * sum {
+                disc = 0.0;
+            }
             if !(disc >= 0.0 && sum > 0.0) {
                 return Err(fail);
             }

@@ -366,10 +366,10 @@ fn human(o: &ExposureOutput) -> String {
     );
     let _ = writeln!(
         s,
-        "A({}) = {:.4} m/s² (axis {}: k·a_w = {:.4} m/s²) — action value {} m/s², limit value \
-         {} m/s²: {}",
-        d.exposure_h,
+        "A(8) = {:.4} m/s² for {} h of exposure (axis {}: k·a_w = {:.4} m/s²) — action value {} \
+         m/s², limit value {} m/s²: {}",
         d.a8_mps2,
+        d.exposure_h,
         d.governing_axis,
         d.governing_weighted_rms_mps2,
         d.action_value_a8_mps2,
