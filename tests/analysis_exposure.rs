@@ -565,6 +565,10 @@ fn the_directive_takes_the_highest_of_1_4_awx_1_4_awy_awz() {
     let h = DailyExposure::from_axes(&axes, 3600.0, 4.0).unwrap();
     assert!((h.a8_mps2 - 0.56 * 0.5f64.sqrt()).abs() < 1e-12);
     assert!(!h.a8_above_action);
+    assert!(matches!(
+        DailyExposure::from_axes(&axes, 0.0, 8.0),
+        Err(ExposureError::BadMeasuredDuration { .. })
+    ));
 }
 
 #[test]

@@ -4,9 +4,11 @@
 //! realisation at a signal's sampling rate, the exposure metrics computed from weighted
 //! accelerations (weighted RMS, crest factor, running RMS and MTVV, VDV, vector sum) and the
 //! daily exposure A(8) compared with Directive 2002/44/EC's action and limit values. The thesis
-//! frames the machine with exactly these quantities (Ch. I: "acceleration signals are filtered
-//! through proper frequency weighting curves … RMS of the filtered signals … worst axis or the
-//! vector sum … compared to the Exposure Action Value and Exposure Limit Value"; digest §6).
+//! frames the machine with exactly these quantities (Ch. I: "Acceleration signals are then
+//! filtered through proper frequency weighting curves … The acceleration level is obtained by
+//! computing the RMS of the filtered signals and choosing the worst axis or the vector sum",
+//! then "compared to the thresholds, commonly referred to as Exposure Action Value and Exposure
+//! Limit Value"; digest §6).
 //!
 //! It may use `nalgebra` (its complex type), `serde` and `thiserror`; nothing of sim,
 //! scenario, record or report. Pure math on slices of samples.
@@ -150,6 +152,8 @@ pub enum ExposureError {
     LengthMismatch { x: usize, y: usize, z: usize },
     #[error("exposure time {hours} h is not a finite positive number")]
     BadExposureTime { hours: f64 },
+    #[error("measured duration {seconds} s is not a finite positive number")]
+    BadMeasuredDuration { seconds: f64 },
     #[error(
         "the {section} section of {weighting:?} has no real magnitude-matched numerator at \
          {fs_hz} Hz"
@@ -699,6 +703,11 @@ impl DailyExposure {
         exposure_h: f64,
     ) -> Result<Self, ExposureError> {
         check_hours(exposure_h)?;
+        if !(measured_s.is_finite() && measured_s > 0.0) {
+            return Err(ExposureError::BadMeasuredDuration {
+                seconds: measured_s,
+            });
+        }
         let (governing_axis, aw) = governing(axes, |a| a.weighted_rms_mps2);
         let (vdv_governing_axis, vdv_m) = governing(axes, |a| a.vdv_mps1_75);
         let a8 = a8_mps2(aw, exposure_h)?;
