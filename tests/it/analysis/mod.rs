@@ -1,4 +1,5 @@
 //! Tests of `deltatwin::analysis`.
 
+mod exposure;
 mod oracles;
 mod scipy;
