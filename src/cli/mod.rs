@@ -9,6 +9,7 @@
 mod atlas;
 mod design;
 mod foot;
+mod modal;
 mod model;
 mod run;
 mod scenario;
@@ -98,6 +99,8 @@ pub enum Command {
     Check(scenario::CheckArgs),
     /// The foot-ankle model of Ch. IV: frf, fit, sensitivity.
     Foot(foot::FootArgs),
+    /// Linear model of the compliant twin: modes, damping, strain energy, MAC labels, drive FRF.
+    Modal(modal::ModalArgs),
     /// Runs of the rapier twin (design-force study of 2.2, sines).
     Simulate(simulate::SimulateArgs),
 }
@@ -112,6 +115,7 @@ pub fn run() -> ExitCode {
         Command::Study(a) => study::run(a),
         Command::Foot(args) => foot::run(args),
         Command::Simulate(a) => simulate::run(a),
+        Command::Modal(a) => modal::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -35,6 +35,7 @@
 
 pub mod bushing;
 pub mod design_forces;
+pub mod linear;
 pub mod modal;
 pub mod payload;
 pub mod plant;

@@ -1119,6 +1119,16 @@ impl Twin {
         })
     }
 
+    /// The rapier world, read-only (the linear model reads its bodies and joints).
+    pub fn world(&self) -> &PhysicsWorld {
+        &self.world
+    }
+
+    /// Rapier handles of the platform, the base and the three nuts.
+    pub fn body_handles(&self) -> (RigidBodyHandle, RigidBodyHandle, [RigidBodyHandle; 3]) {
+        (self.platform, self.base, self.nuts)
+    }
+
     /// Base body position (its CoM), world, m.
     pub fn base_position_m(&self) -> Vector3<f64> {
         v_na(self.world.bodies[self.base].translation())

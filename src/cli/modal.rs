@@ -1,0 +1,306 @@
+//! `deltatwin modal`: the compliant twin's linear model (issue 12 items 2, 3, 5): mode table
+//! with damping, strain-energy holder and MAC labels, the thesis table twin vs FEM vs EMA, and
+//! `modal frf` (set-points → platform-centre acceleration, CSV).
+
+use super::simulate::BaseArg;
+use super::{CliError, CliResult, emit};
+use anyhow::Context;
+use clap::{Args, Subcommand};
+use deltatwin::linear::{LinearModel, LinearOptions, Mode, assemble, frf, modes};
+use deltatwin::model::Machine;
+use deltatwin::sim::linear::{RapierEmulation, twin_structure};
+use deltatwin::sim::{BaseSupport, Payload, SolverSettings, TwinConfig};
+use serde::Serialize;
+use std::io::Write;
+use std::path::PathBuf;
+
+#[derive(Args, Debug)]
+pub struct ModalArgs {
+    #[command(subcommand)]
+    pub command: Option<ModalCommand>,
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum ModalCommand {
+    /// Drive FRF: slider set-points → platform-centre (TCP) acceleration, CSV in --out.
+    Frf(FrfArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct CommonArgs {
+    #[arg(long, default_value = "models/delta_shaker.toml")]
+    pub model: PathBuf,
+    #[arg(long, value_enum, default_value = "feet")]
+    pub base: BaseArg,
+    /// Rigid payload on the platform, kg, CoM 0.5 m above the TCP (thesis EMA: none).
+    #[arg(long, default_value_t = 0.0)]
+    pub payload_kg: f64,
+    /// Step whose numerical damping k·h of rapier's force-based springs is added, s (0: none;
+    /// default: the compliant twin's step).
+    #[arg(long, default_value_t = SolverSettings::COMPLIANT_DT_S)]
+    pub step_s: f64,
+    /// Reproduce rapier 0.36.1: angular springs of impulse joints touching a multibody link at
+    /// half stiffness (the rail bushings).
+    #[arg(long)]
+    pub rapier_halved: bool,
+    /// Highest mode listed, Hz.
+    #[arg(long, default_value_t = 200.0)]
+    pub max_freq_hz: f64,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct FrfArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, default_value_t = 1.0)]
+    pub from_hz: f64,
+    #[arg(long, default_value_t = 100.0)]
+    pub to_hz: f64,
+    #[arg(long, default_value_t = 1000)]
+    pub lines: usize,
+}
+
+pub fn run(a: ModalArgs) -> CliResult {
+    match a.command {
+        None => table(&a.common),
+        Some(ModalCommand::Frf(f)) => drive_frf(&f),
+    }
+}
+
+fn build(c: &CommonArgs) -> Result<LinearModel, CliError> {
+    if !(c.payload_kg.is_finite() && c.payload_kg >= 0.0) {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--payload-kg {} must be finite and ≥ 0",
+            c.payload_kg
+        )));
+    }
+    if !(c.step_s.is_finite() && c.step_s >= 0.0) {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--step-s {} must be finite and ≥ 0",
+            c.step_s
+        )));
+    }
+    let m = Machine::load(&c.model)
+        .with_context(|| format!("model {}", c.model.display()))
+        .map_err(CliError::input)?;
+    let mut cfg = TwinConfig::full(Payload::block(c.payload_kg, 0.5));
+    if c.payload_kg == 0.0 {
+        cfg.payload = None;
+    }
+    cfg.base = match c.base {
+        BaseArg::Feet => BaseSupport::RubberFeet,
+        BaseArg::Anchored => BaseSupport::Anchored,
+    };
+    let emulation = if c.rapier_halved {
+        RapierEmulation::HalvedGenericAngular
+    } else {
+        RapierEmulation::Stated
+    };
+    let s = twin_structure(&m, &cfg, emulation).map_err(CliError::input)?;
+    let opts = LinearOptions {
+        numerical_damping_step_s: (c.step_s > 0.0).then_some(c.step_s),
+    };
+    assemble(&s, opts).map_err(CliError::internal)
+}
+
+#[derive(Serialize)]
+struct ModeRow {
+    freq_hz: f64,
+    pole_freq_hz: f64,
+    damping_ratio: f64,
+    label: &'static str,
+    mac: f64,
+    holder: String,
+    holder_share: f64,
+    dominant: Vec<&'static str>,
+    shape: [f64; 12],
+}
+
+#[derive(Serialize)]
+struct ThesisRow {
+    mode: &'static str,
+    fem_hz: f64,
+    ema_hz: Vec<f64>,
+    twin_hz: Vec<f64>,
+}
+
+#[derive(Serialize)]
+struct ModalSummary {
+    base: &'static str,
+    numerical_damping_step_s: Option<f64>,
+    rapier_halved: bool,
+    dof: usize,
+    modes: Vec<ModeRow>,
+    thesis: Vec<ThesisRow>,
+}
+
+fn row(model: &LinearModel, md: &Mode) -> ModeRow {
+    use deltatwin::sim::modal::COORDINATES;
+    let (hi, share) = md
+        .energy_share
+        .iter()
+        .enumerate()
+        .fold((0, 0.0), |b, (i, &e)| if e > b.1 { (i, e) } else { b });
+    let mut idx: Vec<usize> = (0..12).collect();
+    idx.sort_by(|&i, &j| md.shape[j].abs().total_cmp(&md.shape[i].abs()));
+    ModeRow {
+        freq_hz: md.freq_hz,
+        pole_freq_hz: md.pole_freq_hz,
+        damping_ratio: md.damping_ratio,
+        label: md.label.label,
+        mac: md.label.mac,
+        holder: model
+            .structure
+            .springs
+            .get(hi)
+            .map(|s| s.name.clone())
+            .unwrap_or_default(),
+        holder_share: share,
+        dominant: idx
+            .iter()
+            .take(2)
+            .filter(|&&i| md.shape[i].abs() > 0.3)
+            .map(|&i| COORDINATES[i])
+            .collect(),
+        shape: md.shape,
+    }
+}
+
+fn table(c: &CommonArgs) -> CliResult {
+    use deltatwin::thesis::EMA_MODES;
+    let model = build(c)?;
+    let ms = modes(&model, Some(c.max_freq_hz)).map_err(CliError::internal)?;
+    let rows: Vec<ModeRow> = ms.iter().map(|m| row(&model, m)).collect();
+    let thesis = EMA_MODES
+        .iter()
+        .map(|(mode, fem, ema)| ThesisRow {
+            mode,
+            fem_hz: *fem,
+            ema_hz: ema.to_vec(),
+            twin_hz: rows
+                .iter()
+                .filter(|r| r.label == *mode)
+                .map(|r| r.freq_hz)
+                .collect(),
+        })
+        .collect();
+    let s = ModalSummary {
+        base: match c.base {
+            BaseArg::Feet => "rubber feet",
+            BaseArg::Anchored => "anchored",
+        },
+        numerical_damping_step_s: model.options.numerical_damping_step_s,
+        rapier_halved: c.rapier_halved,
+        dof: model.dof_r(),
+        modes: rows,
+        thesis,
+    };
+    emit(c.json, &s, || {
+        let mut out = format!(
+            "linear model of the compliant twin, base {}, {} DOF{}:\n",
+            s.base,
+            s.dof,
+            if s.rapier_halved {
+                " (rapier 0.36.1 halved angular springs)"
+            } else {
+                ""
+            }
+        );
+        out += "  f (Hz)  pole   zeta    label                               MAC   holder (share)     dominant\n";
+        for r in &s.modes {
+            out += &format!(
+                "  {:6.2} {:6.2}  {:.4}  {:<34} {:.2}  {:<9} {:4.2}   {}\n",
+                r.freq_hz,
+                r.pole_freq_hz,
+                r.damping_ratio,
+                r.label,
+                r.mac,
+                r.holder,
+                r.holder_share,
+                r.dominant.join(", ")
+            );
+        }
+        out += "thesis (FEM / EMA) vs linear twin:\n";
+        for r in &s.thesis {
+            let ema: Vec<String> = r.ema_hz.iter().map(|v| format!("{v}")).collect();
+            let twin: Vec<String> = r.twin_hz.iter().map(|v| format!("{v:.1}")).collect();
+            out += &format!(
+                "  {:<38} FEM {:5.1}  EMA {:<9}  twin {}\n",
+                r.mode,
+                r.fem_hz,
+                ema.join("/"),
+                if twin.is_empty() {
+                    "—".to_string()
+                } else {
+                    twin.join(", ")
+                }
+            );
+        }
+        out
+    })
+}
+
+fn drive_frf(a: &FrfArgs) -> CliResult {
+    if !(a.from_hz.is_finite() && a.to_hz.is_finite() && a.from_hz >= 0.0 && a.to_hz > a.from_hz)
+        || a.lines < 2
+    {
+        return Err(CliError::input(anyhow::anyhow!(
+            "frequency grid --from-hz {} --to-hz {} --lines {}: need 0 ≤ from < to and ≥ 2 lines",
+            a.from_hz,
+            a.to_hz,
+            a.lines
+        )));
+    }
+    let model = build(&a.common)?;
+    let df = (a.to_hz - a.from_hz) / (a.lines - 1) as f64;
+    let f: Vec<f64> = (0..a.lines).map(|i| a.from_hz + df * i as f64).collect();
+    let h = frf(&model, &f).map_err(CliError::input)?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("creating {}", a.out.display()))
+        .map_err(CliError::internal)?;
+    let path = a.out.join("drive_frf.csv");
+    let mut w = std::io::BufWriter::new(
+        std::fs::File::create(&path)
+            .with_context(|| format!("creating {}", path.display()))
+            .map_err(CliError::internal)?,
+    );
+    let axes = ["x", "y", "z"];
+    let mut head = String::from("freq_hz");
+    for o in axes {
+        for i in 1..=3 {
+            head += &format!(",a{o}_per_q{i}_re,a{o}_per_q{i}_im");
+        }
+    }
+    let write = |w: &mut std::io::BufWriter<std::fs::File>, line: &str| {
+        writeln!(w, "{line}")
+            .with_context(|| format!("writing {}", path.display()))
+            .map_err(CliError::internal)
+    };
+    write(&mut w, &head)?;
+    for (fk, hk) in f.iter().zip(&h) {
+        let mut line = format!("{fk}");
+        for o in 0..3 {
+            for i in 0..3 {
+                let v = hk[(o, i)];
+                line += &format!(",{},{}", v.re, v.im);
+            }
+        }
+        write(&mut w, &line)?;
+    }
+    if a.common.json {
+        println!("{{\"csv\": {:?}, \"lines\": {}}}", path.display().to_string(), f.len());
+    } else {
+        println!(
+            "drive FRF (set-points → TCP acceleration, (m/s²)/m) on {} lines: {}",
+            f.len(),
+            path.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,407 @@
+//! Linear structural model of a set of rigid bodies joined by 6-DOF spring-dampers and ideal
+//! joints (issue 12 item 2): assembly of M, C, K in the bodies' small-motion coordinates,
+//! elimination of the ideal joints, undamped modes, damped poles, strain-energy shares and FRFs.
+//!
+//! Owns: the small-motion kinematics of a joint between two bodies, the assembly, the
+//! null-space reduction, the eigen-analysis and the frequency-response solve. Pure: takes plain
+//! data ([`Structure`]) and uses nalgebra only; [`crate::sim::linear`] builds that data from the
+//! rapier twin.
+//!
+//! Coordinates: for each body, the translation of its centre of mass and a small rotation
+//! vector, both in world axes (6 per body). A joint frame (anchor point and axes, world) relates
+//! the two bodies: the relative displacement in the joint frame is `d = T q` with
+//! `T = T₂ − T₁`, `Tᵢ = [Fᵀ, −Fᵀ[rᵢ]×; 0, Fᵀ]`, `rᵢ` the anchor relative to body i's CoM and `F`
+//! the joint axes. A spring adds `Tᵀ k T` to K and `Tᵀ c T` to C; an ideal joint's locked axes
+//! are rows of the constraint matrix `G q = 0`, eliminated by an orthonormal basis N of its null
+//! space (`q = N z`, from the SVD of `GᵀG`). Gravity's geometric stiffness (preload of the
+//! springs at the static sag) is neglected: the sag is micrometres to a millimetre, the loads a
+//! few kN, so its terms are orders below the springs' (an assumption, not measured).
+//!
+//! Damping: the springs' physical damping, plus optionally the force-based motor's numerical
+//! part `k h` (rapier: f = −k x − (c + k h) v, so ζ_num = π f h) to compare with a simulation
+//! at step h.
+
+mod modes;
+pub use modes::{Mode, ModeLabel, TEMPLATES, frf, modes};
+
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use serde::Serialize;
+use thiserror::Error;
+
+/// Errors of the linear model.
+#[derive(Debug, Error)]
+pub enum LinearError {
+    #[error("body `{name}`: mass {mass_kg} kg and inertia must be finite and > 0")]
+    BadBody { name: String, mass_kg: f64 },
+    #[error("element `{name}` refers to body {index}, but there are {count} bodies")]
+    BadIndex {
+        name: String,
+        index: usize,
+        count: usize,
+    },
+    #[error("the constrained mass matrix is not positive definite (a body without mass moves)")]
+    MassNotDefinite,
+    #[error("the structure has no degree of freedom left after the constraints")]
+    NoFreedom,
+    #[error("frequency grid value {freq_hz} Hz at line {line} must be finite, ≥ 0 and increasing")]
+    BadFrequency { freq_hz: f64, line: usize },
+    #[error("the dynamic stiffness is singular at {freq_hz} Hz")]
+    Singular { freq_hz: f64 },
+}
+
+/// A rigid body: mass, CoM and inertia about the CoM, world axes, at the reference pose.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Body {
+    pub name: String,
+    pub mass_kg: f64,
+    pub com_m: Vector3<f64>,
+    pub inertia_kgm2: Matrix3<f64>,
+}
+
+/// A joint frame at the reference pose: anchor point and axes (columns: joint x, y, z), world.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct JointFrame {
+    pub anchor_m: Vector3<f64>,
+    pub axes: Matrix3<f64>,
+}
+
+/// A prescribed displacement of a spring's body-1 end: that end moves by `u · direction`
+/// (world) on top of body 1's motion. The drive set-points enter this way.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SpringInput {
+    pub index: usize,
+    pub direction: Vector3<f64>,
+}
+
+/// A 6-DOF spring-damper between two bodies (`None` = the ground).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Spring {
+    pub name: String,
+    pub body1: Option<usize>,
+    pub body2: Option<usize>,
+    pub frame: JointFrame,
+    /// Per joint axis (x, y, z linear, N/m; rotations N·m/rad).
+    pub stiffness: [f64; 6],
+    /// Per joint axis, N·s/m and N·m·s/rad.
+    pub damping: [f64; 6],
+    /// The stiffness that sets the integrator's numerical damping `k h` (rapier's stated motor
+    /// stiffness, which may differ from the acting one: see `sim::linear`).
+    pub numerical_stiffness: [f64; 6],
+    pub input: Option<SpringInput>,
+}
+
+/// An ideal joint: its locked axes (x, y, z linear, then rotations) hold the relative motion
+/// at zero.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Constraint {
+    pub name: String,
+    pub body1: Option<usize>,
+    pub body2: Option<usize>,
+    pub frame: JointFrame,
+    pub locked: [bool; 6],
+}
+
+/// A point whose motion is read (or where a force is applied): `body`, point, world.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Point {
+    pub name: String,
+    pub body: Option<usize>,
+    pub point_m: Vector3<f64>,
+}
+
+/// The plain description the model is assembled from.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Structure {
+    pub bodies: Vec<Body>,
+    pub springs: Vec<Spring>,
+    pub constraints: Vec<Constraint>,
+    /// Number of displacement inputs (the largest `SpringInput::index` + 1 at most).
+    pub input_count: usize,
+    /// The platform's reference point (TCP) and the structure's (base CoM) for the 12 rigid-body
+    /// coordinates; `None` body = the ground (the coordinates read 0).
+    pub platform: Point,
+    pub structure: Point,
+}
+
+/// Assembly options.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct LinearOptions {
+    /// Add the force-based motor's numerical damping `k h` for this step h, s.
+    pub numerical_damping_step_s: Option<f64>,
+}
+
+/// The assembled model: full matrices on the 6·bodies coordinates, the null-space basis and
+/// the reduced matrices.
+#[derive(Debug, Clone)]
+pub struct LinearModel {
+    pub structure: Structure,
+    pub options: LinearOptions,
+    pub mass: DMatrix<f64>,
+    pub stiffness: DMatrix<f64>,
+    pub damping: DMatrix<f64>,
+    /// Null-space basis of the constraints, columns orthonormal (full × reduced).
+    pub basis: DMatrix<f64>,
+    pub mass_r: DMatrix<f64>,
+    pub stiffness_r: DMatrix<f64>,
+    pub damping_r: DMatrix<f64>,
+    /// Generalised force per unit input displacement (full coordinates × inputs) and per unit
+    /// input velocity.
+    pub input_stiffness: DMatrix<f64>,
+    pub input_damping: DMatrix<f64>,
+    /// The 12 rigid-body coordinates (platform TCP translation and rotation, structure
+    /// translation and rotation) as rows on the full coordinates.
+    pub coordinates: DMatrix<f64>,
+}
+
+/// Skew matrix `[v]×`.
+fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+impl Structure {
+    fn check(&self) -> Result<(), LinearError> {
+        for b in &self.bodies {
+            let ok = b.mass_kg.is_finite()
+                && b.mass_kg > 0.0
+                && b.inertia_kgm2.iter().all(|v| v.is_finite())
+                && b.inertia_kgm2.symmetric_eigenvalues().min() > 0.0;
+            if !ok {
+                return Err(LinearError::BadBody {
+                    name: b.name.clone(),
+                    mass_kg: b.mass_kg,
+                });
+            }
+        }
+        let n = self.bodies.len();
+        let ends = self
+            .springs
+            .iter()
+            .map(|s| (&s.name, [s.body1, s.body2]))
+            .chain(self.constraints.iter().map(|c| (&c.name, [c.body1, c.body2])))
+            .chain([&self.platform, &self.structure].map(|p| (&p.name, [p.body, None])));
+        for (name, e) in ends {
+            if let Some(&index) = e.iter().flatten().find(|&&i| i >= n) {
+                return Err(LinearError::BadIndex {
+                    name: name.clone(),
+                    index,
+                    count: n,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Full coordinate count.
+    pub fn dof(&self) -> usize {
+        6 * self.bodies.len()
+    }
+
+    /// Rows mapping the full coordinates to the motion (translation, rotation) of the frame
+    /// attached to `body` at `frame`, in the frame's axes: `Tᵢ` of the module doc.
+    pub fn frame_rows(&self, body: Option<usize>, frame: &JointFrame) -> DMatrix<f64> {
+        let mut t = DMatrix::zeros(6, self.dof());
+        if let Some(b) = body {
+            let ft = frame.axes.transpose();
+            let r = frame.anchor_m - self.bodies[b].com_m;
+            let lin_rot = -ft * skew(&r);
+            for i in 0..3 {
+                for j in 0..3 {
+                    t[(i, 6 * b + j)] = ft[(i, j)];
+                    t[(i, 6 * b + 3 + j)] = lin_rot[(i, j)];
+                    t[(3 + i, 6 * b + 3 + j)] = ft[(i, j)];
+                }
+            }
+        }
+        t
+    }
+
+    /// The relative displacement map `T = T₂ − T₁` of a joint.
+    pub fn relative_rows(
+        &self,
+        body1: Option<usize>,
+        body2: Option<usize>,
+        frame: &JointFrame,
+    ) -> DMatrix<f64> {
+        self.frame_rows(body2, frame) - self.frame_rows(body1, frame)
+    }
+
+    /// Rows of a point's translation (world axes) on the full coordinates.
+    pub fn point_rows(&self, body: Option<usize>, point_m: &Vector3<f64>) -> DMatrix<f64> {
+        let f = JointFrame {
+            anchor_m: *point_m,
+            axes: Matrix3::identity(),
+        };
+        self.frame_rows(body, &f).rows(0, 3).into_owned()
+    }
+
+    /// Generalised force of a force `force_n` (world) applied at `point_m` on `body`.
+    pub fn point_force(
+        &self,
+        body: Option<usize>,
+        point_m: &Vector3<f64>,
+        force_n: &Vector3<f64>,
+    ) -> DVector<f64> {
+        self.point_rows(body, point_m).transpose() * force_n
+    }
+}
+
+/// The 12 rigid-body coordinates as rows: platform TCP translation and rotation, structure
+/// reference translation and rotation.
+fn coordinate_rows(s: &Structure) -> DMatrix<f64> {
+    let mut c = DMatrix::zeros(12, s.dof());
+    for (k, p) in [&s.platform, &s.structure].iter().enumerate() {
+        let f = JointFrame {
+            anchor_m: p.point_m,
+            axes: Matrix3::identity(),
+        };
+        c.rows_mut(6 * k, 6).copy_from(&s.frame_rows(p.body, &f));
+    }
+    c
+}
+
+/// Orthonormal basis of the null space of `g` (columns), from the SVD of `gᵀg`.
+fn null_space(g: &DMatrix<f64>, n: usize) -> DMatrix<f64> {
+    if g.nrows() == 0 {
+        return DMatrix::identity(n, n);
+    }
+    let gtg = g.transpose() * g;
+    let svd = gtg.svd(false, true);
+    let vt = svd.v_t.expect("v_t requested");
+    let smax = svd.singular_values.max().max(1e-300);
+    let keep: Vec<usize> = (0..n)
+        .filter(|&i| svd.singular_values[i] <= 1e-12 * smax)
+        .collect();
+    let mut basis = DMatrix::zeros(n, keep.len());
+    for (c, &i) in keep.iter().enumerate() {
+        basis.set_column(c, &vt.row(i).transpose());
+    }
+    basis
+}
+
+/// Assemble M, C, K, the constraint null space and the reduced matrices.
+pub fn assemble(structure: &Structure, options: LinearOptions) -> Result<LinearModel, LinearError> {
+    structure.check()?;
+    let n = structure.dof();
+    let mut mass = DMatrix::zeros(n, n);
+    for (b, body) in structure.bodies.iter().enumerate() {
+        for i in 0..3 {
+            mass[(6 * b + i, 6 * b + i)] = body.mass_kg;
+            for j in 0..3 {
+                mass[(6 * b + 3 + i, 6 * b + 3 + j)] = body.inertia_kgm2[(i, j)];
+            }
+        }
+    }
+    let h = options.numerical_damping_step_s.unwrap_or(0.0);
+    let nu = structure.input_count;
+    let mut stiffness = DMatrix::zeros(n, n);
+    let mut damping = DMatrix::zeros(n, n);
+    let mut input_stiffness = DMatrix::zeros(n, nu);
+    let mut input_damping = DMatrix::zeros(n, nu);
+    for s in &structure.springs {
+        let t = structure.relative_rows(s.body1, s.body2, &s.frame);
+        let k = DMatrix::from_diagonal(&DVector::from_row_slice(&s.stiffness));
+        let c_axes: Vec<f64> = (0..6)
+            .map(|a| s.damping[a] + s.numerical_stiffness[a] * h)
+            .collect();
+        let c = DMatrix::from_diagonal(&DVector::from_vec(c_axes));
+        stiffness += t.transpose() * &k * &t;
+        damping += t.transpose() * &c * &t;
+        if let Some(inp) = s.input
+            && inp.index < nu
+        {
+            // Body 1's end moves by u·dir: d = T q − D u, D = [Fᵀ dir; 0].
+            let mut d = DVector::zeros(6);
+            d.rows_mut(0, 3)
+                .copy_from(&(s.frame.axes.transpose() * inp.direction));
+            let ku = t.transpose() * (&k * &d);
+            let cu = t.transpose() * (&c * &d);
+            let mut col = input_stiffness.column_mut(inp.index);
+            col += ku;
+            let mut col = input_damping.column_mut(inp.index);
+            col += cu;
+        }
+    }
+    let rows: Vec<DMatrix<f64>> = structure
+        .constraints
+        .iter()
+        .flat_map(|c| {
+            let t = structure.relative_rows(c.body1, c.body2, &c.frame);
+            (0..6)
+                .filter(|&a| c.locked[a])
+                .map(|a| t.rows(a, 1).into_owned())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let mut g = DMatrix::zeros(rows.len(), n);
+    for (i, r) in rows.iter().enumerate() {
+        g.set_row(i, &r.row(0));
+    }
+    let basis = null_space(&g, n);
+    if basis.ncols() == 0 {
+        return Err(LinearError::NoFreedom);
+    }
+    let bt = basis.transpose();
+    let mass_r = &bt * &mass * &basis;
+    let stiffness_r = &bt * &stiffness * &basis;
+    let damping_r = &bt * &damping * &basis;
+    let coordinates = coordinate_rows(structure);
+    Ok(LinearModel {
+        structure: structure.clone(),
+        options,
+        mass,
+        stiffness,
+        damping,
+        basis,
+        mass_r,
+        stiffness_r,
+        damping_r,
+        input_stiffness,
+        input_damping,
+        coordinates,
+    })
+}
+
+impl LinearModel {
+    /// Reduced coordinate count.
+    pub fn dof_r(&self) -> usize {
+        self.basis.ncols()
+    }
+
+    /// Static response (full coordinates) to a generalised force `f` (full) and input
+    /// displacements `u`.
+    pub fn static_response(&self, f: &DVector<f64>, u: &[f64]) -> Result<DVector<f64>, LinearError> {
+        let mut rhs = f.clone();
+        for (i, ui) in u.iter().enumerate().take(self.input_stiffness.ncols()) {
+            rhs += self.input_stiffness.column(i) * *ui;
+        }
+        let z = self
+            .stiffness_r
+            .clone()
+            .cholesky()
+            .ok_or(LinearError::Singular { freq_hz: 0.0 })?
+            .solve(&(self.basis.transpose() * rhs));
+        Ok(&self.basis * z)
+    }
+
+    /// Force in each spring per axis for the full displacement `q` and inputs `u` (joint frame;
+    /// the force of body 1 on body 2 is `−k d`), N or N·m.
+    pub fn spring_forces(&self, q: &DVector<f64>, u: &[f64]) -> Vec<[f64; 6]> {
+        self.structure
+            .springs
+            .iter()
+            .map(|s| {
+                let t = self.structure.relative_rows(s.body1, s.body2, &s.frame);
+                let mut d = t * q;
+                if let Some(inp) = s.input
+                    && let Some(ui) = u.get(inp.index)
+                {
+                    let dl = s.frame.axes.transpose() * inp.direction * *ui;
+                    for a in 0..3 {
+                        d[a] -= dl[a];
+                    }
+                }
+                std::array::from_fn(|a| -s.stiffness[a] * d[a])
+            })
+            .collect()
+    }
+}

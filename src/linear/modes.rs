@@ -1,0 +1,214 @@
+//! Eigen-analysis and frequency responses of a [`LinearModel`]: undamped modes by the
+//! generalised symmetric eigenproblem (Cholesky of M, symmetric eigen of L⁻¹KL⁻ᵀ), damped poles
+//! by the eigenvalues of the first-order state matrix, strain-energy shares, labels by MAC
+//! against template shapes on the 12 rigid-body coordinates, and the drive FRF.
+
+use super::{LinearError, LinearModel};
+use nalgebra::{Complex, DMatrix, DVector};
+use serde::Serialize;
+
+/// Radius converting rotations to displacements in shapes and labels, m (the platform-edge
+/// accelerometers sit at 0.30 m; the same radius as the virtual EMA's).
+pub const SHAPE_RADIUS_M: f64 = 0.30;
+
+/// Template shapes: a label (thesis EMA-table words where the table has the motion) and the
+/// coordinates (of the 12, platform relative to the structure) spanning it.
+pub const TEMPLATES: [(&str, &[usize]); 9] = [
+    ("platform translation x/y", &[0, 1]),
+    ("platform translation z", &[2]),
+    ("platform pitch", &[3, 4]),
+    ("platform rotation about vertical", &[5]),
+    ("structure translation on supports", &[6, 7]),
+    ("structure bounce", &[8]),
+    ("structure roto-translation", &[9, 10]),
+    ("structure rotation on supports", &[11]),
+    ("other", &[]),
+];
+
+/// A mode's label and how well it fits.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModeLabel {
+    pub label: &'static str,
+    /// MAC of the shape with the template subspace (share of the shape's norm in it).
+    pub mac: f64,
+}
+
+/// One mode.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Mode {
+    /// Undamped natural frequency, Hz.
+    pub freq_hz: f64,
+    /// The damped pole nearest to it: |λ|/2π, Hz, and −Re λ/|λ|.
+    pub pole_freq_hz: f64,
+    pub damping_ratio: f64,
+    /// Shape on the 12 rigid-body coordinates (platform relative to the structure; rotations
+    /// × [`SHAPE_RADIUS_M`]), largest |value| = 1.
+    pub shape: [f64; 12],
+    /// The raw shape on the 12 coordinates (absolute platform coordinates, rad for rotations),
+    /// mass-normalised mode.
+    pub coordinates: [f64; 12],
+    /// Strain-energy share of each spring (order of `Structure::springs`).
+    pub energy_share: Vec<f64>,
+    pub label: ModeLabel,
+}
+
+/// The platform's coordinates relative to the structure's (rigid transport of the structure's
+/// motion to the TCP), rotations scaled by the radius.
+fn relative_shape(model: &LinearModel, full: &DVector<f64>) -> [f64; 12] {
+    let c = &model.coordinates * full;
+    let s = &model.structure;
+    let r = s.platform.point_m - s.structure.point_m;
+    let th_s = nalgebra::Vector3::new(c[9], c[10], c[11]);
+    let carried = nalgebra::Vector3::new(c[6], c[7], c[8]) + th_s.cross(&r);
+    let mut out = [0.0; 12];
+    for i in 0..3 {
+        out[i] = c[i] - carried[i];
+        out[3 + i] = (c[3 + i] - th_s[i]) * SHAPE_RADIUS_M;
+        out[6 + i] = c[6 + i];
+        out[9 + i] = c[9 + i] * SHAPE_RADIUS_M;
+    }
+    out
+}
+
+fn label(shape: &[f64; 12]) -> ModeLabel {
+    let norm2: f64 = shape.iter().map(|v| v * v).sum::<f64>().max(1e-300);
+    let mut best = ModeLabel {
+        label: "other",
+        mac: 0.0,
+    };
+    for (name, coords) in TEMPLATES.iter() {
+        let mac = coords.iter().map(|&i| shape[i] * shape[i]).sum::<f64>() / norm2;
+        if mac > best.mac {
+            best = ModeLabel { label: name, mac };
+        }
+    }
+    best
+}
+
+/// Modes below `max_freq_hz` (all if `None`), ascending.
+pub fn modes(model: &LinearModel, max_freq_hz: Option<f64>) -> Result<Vec<Mode>, LinearError> {
+    let n = model.dof_r();
+    let chol = model
+        .mass_r
+        .clone()
+        .cholesky()
+        .ok_or(LinearError::MassNotDefinite)?;
+    let l = chol.l();
+    let l_inv = l
+        .clone()
+        .try_inverse()
+        .ok_or(LinearError::MassNotDefinite)?;
+    let a = &l_inv * &model.stiffness_r * l_inv.transpose();
+    let a = (&a + a.transpose()) * 0.5;
+    let eig = a.symmetric_eigen();
+    let poles = damped_poles(model, &chol)?;
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let springs = &model.structure.springs;
+    let t_springs: Vec<DMatrix<f64>> = springs
+        .iter()
+        .map(|s| model.structure.relative_rows(s.body1, s.body2, &s.frame))
+        .collect();
+    let mut out = Vec::new();
+    for i in order {
+        let w = eig.eigenvalues[i].max(0.0).sqrt();
+        let freq_hz = w / std::f64::consts::TAU;
+        if max_freq_hz.is_some_and(|f| freq_hz > f) {
+            continue;
+        }
+        let phi_r = l_inv.transpose() * eig.eigenvectors.column(i);
+        let full = &model.basis * &phi_r;
+        let energies: Vec<f64> = springs
+            .iter()
+            .zip(&t_springs)
+            .map(|(s, t)| {
+                let d = t * &full;
+                (0..6).map(|a| s.stiffness[a] * d[a] * d[a]).sum::<f64>()
+            })
+            .collect();
+        let total: f64 = energies.iter().sum::<f64>().max(1e-300);
+        let pole = poles
+            .iter()
+            .min_by(|p, q| (p.im - w).abs().total_cmp(&(q.im - w).abs()))
+            .copied()
+            .unwrap_or(Complex::new(0.0, w));
+        let shape_raw = relative_shape(model, &full);
+        let peak = shape_raw
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+            .max(1e-300);
+        let c = &model.coordinates * &full;
+        out.push(Mode {
+            freq_hz,
+            pole_freq_hz: pole.norm() / std::f64::consts::TAU,
+            damping_ratio: -pole.re / pole.norm().max(1e-300),
+            shape: shape_raw.map(|v| v / peak),
+            coordinates: std::array::from_fn(|k| c[k]),
+            energy_share: energies.iter().map(|e| e / total).collect(),
+            label: label(&shape_raw),
+        });
+    }
+    Ok(out)
+}
+
+/// Eigenvalues with Im > 0 of the state matrix [[0, I], [−M⁻¹K, −M⁻¹C]].
+fn damped_poles(
+    model: &LinearModel,
+    chol: &nalgebra::Cholesky<f64, nalgebra::Dyn>,
+) -> Result<Vec<Complex<f64>>, LinearError> {
+    let n = model.dof_r();
+    let mk = chol.solve(&model.stiffness_r);
+    let mc = chol.solve(&model.damping_r);
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    a.view_mut((0, n), (n, n)).fill_with_identity();
+    a.view_mut((n, 0), (n, n)).copy_from(&(-mk));
+    a.view_mut((n, n), (n, n)).copy_from(&(-mc));
+    Ok(a.complex_eigenvalues()
+        .iter()
+        .filter(|l| l.im > 0.0)
+        .copied()
+        .collect())
+}
+
+/// The FRF from the inputs (set-point displacements) to the 12 rigid-body coordinates'
+/// accelerations (absolute; m/s² and rad/s² per m) at each frequency: `[freq][coordinate][input]`.
+pub fn frf(
+    model: &LinearModel,
+    freq_hz: &[f64],
+) -> Result<Vec<DMatrix<Complex<f64>>>, LinearError> {
+    for (line, w) in freq_hz.windows(2).enumerate() {
+        if !(w[1] > w[0]) {
+            return Err(LinearError::BadFrequency {
+                freq_hz: w[1],
+                line: line + 1,
+            });
+        }
+    }
+    if let Some((line, &f)) = freq_hz
+        .iter()
+        .enumerate()
+        .find(|(_, f)| !(f.is_finite() && **f >= 0.0))
+    {
+        return Err(LinearError::BadFrequency { freq_hz: f, line });
+    }
+    let c = |m: &DMatrix<f64>| m.map(|v| Complex::new(v, 0.0));
+    let bt = model.basis.transpose();
+    let (m, k, d) = (c(&model.mass_r), c(&model.stiffness_r), c(&model.damping_r));
+    let bk = c(&(&bt * &model.input_stiffness));
+    let bc = c(&(&bt * &model.input_damping));
+    let out_rows = c(&(&model.coordinates * &model.basis));
+    freq_hz
+        .iter()
+        .map(|&f| {
+            let w = std::f64::consts::TAU * f;
+            let iw = Complex::new(0.0, w);
+            let z = &k + &d * iw - &m * Complex::new(w * w, 0.0);
+            let rhs = &bk + &bc * iw;
+            let x = z
+                .lu()
+                .solve(&rhs)
+                .ok_or(LinearError::Singular { freq_hz: f })?;
+            Ok(&out_rows * x * Complex::new(-w * w, 0.0))
+        })
+        .collect()
+}

@@ -1,0 +1,283 @@
+//! The compliant twin's linear model (issue 12 item 2): the plain [`Structure`] of
+//! [`crate::linear`] read from the rapier world that [`Twin::new`] builds from a [`Machine`].
+//!
+//! Why read the built world instead of re-deriving the bodies from the model: the twin's mass
+//! grouping (fixed-joint merges, link halves, payload, the link twist inertia), its body frames
+//! and every joint frame and spring ([`super::bushing`]: rail, screw, link spring, feet) are
+//! made in one place, `Twin::new`; reading them back gives the same model file, the same spring
+//! formulas and the same frames by construction, with nothing duplicated. What is read:
+//! - every dynamic body except the nuts (its additional mass properties, pose, CoM);
+//! - every joint, impulse or multibody: locked axes → ideal constraints; force-based motors
+//!   with a stiffness or damping → springs (stiffness, damping on that joint axis); the
+//!   multibody root's free joint is not a joint;
+//! - the nuts: the servo (position loop on the nut's height above its home point on the base,
+//!   load feedforward) makes each nut a displacement source relative to the base, so the screw
+//!   spring nut → carriage becomes a spring base → carriage whose base end moves by the
+//!   set-point `u_i` along world z; the nut's guide to the ground and its friction joint are
+//!   dropped (friction off, as in the virtual EMA). The servo's own dynamics (a 40 Hz position
+//!   loop on the nut's reflected mass) are not modelled: with the load feedforward the nut does
+//!   not feel the screw force, so for hammer modes it is an exact position source; for the
+//!   drive FRF the set-point is the nut's displacement (the servo's transfer is left out).
+//!
+//! rapier 0.36.1 defect (engine notes, issue 12): an impulse joint that touches a multibody link
+//! gets its angular motor error as sin(θ/2), i.e. its angular springs act at k/2 while the
+//! numerical damping `k h` keeps the stated k. [`RapierEmulation::HalvedGenericAngular`]
+//! reproduces that to compare with today's binary; the default is the stated stiffness.
+
+use super::{SimError, Twin, TwinConfig};
+use crate::linear::{Body, Constraint, JointFrame, Point, Spring, SpringInput, Structure};
+use crate::model::Machine;
+use nalgebra::{Matrix3, Vector3};
+use rapier3d_f64::dynamics::RigidBodyAdditionalMassProps;
+use rapier3d_f64::math::{Pose, Vector};
+use rapier3d_f64::prelude::{GenericJoint, MotorModel, PhysicsWorld, RigidBodyHandle};
+use serde::Serialize;
+
+/// Whether to reproduce rapier's behaviour where it departs from the stated springs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RapierEmulation {
+    /// Every spring at its stated stiffness (the physics).
+    #[default]
+    Stated,
+    /// Angular springs of impulse joints touching a multibody link at k/2 (rapier 0.36.1).
+    HalvedGenericAngular,
+}
+
+fn v_na(v: Vector) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
+/// World rotation matrix of a pose (columns = the pose's axes).
+fn axes_of(p: &Pose) -> Matrix3<f64> {
+    let c = |v: Vector| Vector3::new(v.x, v.y, v.z);
+    let r = p.rotation;
+    Matrix3::from_columns(&[c(r * Vector::X), c(r * Vector::Y), c(r * Vector::Z)])
+}
+
+/// The bodies of the linear model: every dynamic rapier body but the nuts.
+struct BodyMap {
+    handles: Vec<RigidBodyHandle>,
+    bodies: Vec<Body>,
+}
+
+impl BodyMap {
+    fn index(&self, h: RigidBodyHandle) -> Option<usize> {
+        self.handles.iter().position(|&x| x == h)
+    }
+}
+
+fn read_bodies(
+    world: &PhysicsWorld,
+    nuts: &[RigidBodyHandle; 3],
+    platform: RigidBodyHandle,
+    base: RigidBodyHandle,
+) -> Result<BodyMap, SimError> {
+    let mut map = BodyMap {
+        handles: Vec::new(),
+        bodies: Vec::new(),
+    };
+    for (h, rb) in world.bodies.iter() {
+        if !rb.is_dynamic() || nuts.contains(&h) {
+            continue;
+        }
+        let mp = match rb.mass_properties().additional_local_mprops.as_deref() {
+            Some(RigidBodyAdditionalMassProps::MassProps(mp)) => *mp,
+            _ => {
+                return Err(SimError::InvalidConfig {
+                    what: "linear model: a twin body has no explicit mass properties".into(),
+                });
+            }
+        };
+        let pose = rb.position();
+        let r = axes_of(pose);
+        let i_local = mp.reconstruct_inertia_matrix();
+        let i_local = Matrix3::from_columns(&[
+            v_na(i_local.x_axis),
+            v_na(i_local.y_axis),
+            v_na(i_local.z_axis),
+        ]);
+        let name = if h == platform {
+            "platform".to_string()
+        } else if h == base {
+            "base".to_string()
+        } else {
+            format!("body {}", map.bodies.len())
+        };
+        map.handles.push(h);
+        map.bodies.push(Body {
+            name,
+            mass_kg: mp.mass(),
+            com_m: v_na(*pose * mp.local_com),
+            inertia_kgm2: r * i_local * r.transpose(),
+        });
+    }
+    Ok(map)
+}
+
+/// Split a rapier joint into its constraint (locked axes) and its spring (motors).
+#[allow(clippy::too_many_arguments)]
+fn add_joint(
+    out: &mut Structure,
+    name: String,
+    data: &GenericJoint,
+    pose1: &Pose,
+    b1: Option<usize>,
+    b2: Option<usize>,
+    halve_angular: bool,
+    input: Option<SpringInput>,
+) {
+    let f1 = *pose1 * data.local_frame1;
+    let frame = JointFrame {
+        anchor_m: v_na(f1.translation),
+        axes: axes_of(&f1),
+    };
+    let bits = data.locked_axes.bits();
+    let locked: [bool; 6] = std::array::from_fn(|a| bits & (1 << a) != 0);
+    if locked.iter().any(|&l| l) {
+        out.constraints.push(Constraint {
+            name: name.clone(),
+            body1: b1,
+            body2: b2,
+            frame,
+            locked,
+        });
+    }
+    let motor_bits = data.motor_axes.bits();
+    let mut stiffness = [0.0; 6];
+    let mut damping = [0.0; 6];
+    let mut numerical = [0.0; 6];
+    for a in 0..6 {
+        let m = &data.motors[a];
+        if locked[a] || motor_bits & (1 << a) == 0 || m.model != MotorModel::ForceBased {
+            continue;
+        }
+        // A pure velocity motor with a force cap is friction, not a spring: skipped.
+        if m.stiffness == 0.0 && m.max_force < 1.0e30 {
+            continue;
+        }
+        let scale = if halve_angular && a >= 3 { 0.5 } else { 1.0 };
+        stiffness[a] = m.stiffness * scale;
+        damping[a] = m.damping;
+        numerical[a] = m.stiffness;
+    }
+    if stiffness.iter().chain(&damping).any(|&v| v != 0.0) {
+        out.springs.push(Spring {
+            name,
+            body1: b1,
+            body2: b2,
+            frame,
+            stiffness,
+            damping,
+            numerical_stiffness: numerical,
+            input,
+        });
+    }
+}
+
+/// The linear structure of the twin built from `machine` with `config` (compliant, servo drive:
+/// the nuts become set-point inputs 0..3).
+pub fn twin_structure(
+    machine: &Machine,
+    config: &TwinConfig,
+    emulation: RapierEmulation,
+) -> Result<Structure, SimError> {
+    let twin = Twin::new(machine, config)?;
+    let world = twin.world();
+    let (platform, base, nuts) = twin.body_handles();
+    let map = read_bodies(world, &nuts, platform, base)?;
+    let tcp = twin.platform_position_m();
+    let base_com = v_na(world.bodies[base].translation());
+    let mut s = Structure {
+        bodies: map.bodies.clone(),
+        springs: Vec::new(),
+        constraints: Vec::new(),
+        input_count: 3,
+        platform: Point {
+            name: "platform TCP".into(),
+            body: map.index(platform),
+            point_m: tcp,
+        },
+        structure: Point {
+            name: "base CoM".into(),
+            body: map.index(base),
+            point_m: base_com,
+        },
+    };
+    let halve = emulation == RapierEmulation::HalvedGenericAngular;
+    let on_multibody = |h: RigidBodyHandle| world.multibody_joints.rigid_body_link(h).is_some();
+    let (mut rails, mut feet, mut links, mut other) = (0, 0, 0, 0);
+    for (_, j) in world.impulse_joints.iter() {
+        let (h1, h2) = (j.body1(), j.body2());
+        let touches_mb = on_multibody(h1) || on_multibody(h2);
+        let nut1 = nuts.iter().position(|&n| n == h1);
+        if nuts.contains(&h2) || (nut1.is_some() && !on_multibody(h2)) {
+            // The nut's guide and friction joints: the nut is a displacement source.
+            continue;
+        }
+        if let Some(i) = nut1 {
+            // Screw spring: the nut's end rides on the base at the nut's home point.
+            let pose_nut = world.bodies[h1].position();
+            add_joint(
+                &mut s,
+                format!("screw {}", i + 1),
+                &j.data,
+                pose_nut,
+                map.index(base),
+                map.index(h2),
+                halve && touches_mb,
+                Some(SpringInput {
+                    index: i,
+                    direction: Vector3::z(),
+                }),
+            );
+            continue;
+        }
+        let name = if h1 == base && touches_mb {
+            rails += 1;
+            format!("rail {rails}")
+        } else if h2 == base && !world.bodies[h1].is_dynamic() {
+            feet += 1;
+            format!("foot {feet}")
+        } else {
+            other += 1;
+            format!("joint {other}")
+        };
+        add_joint(
+            &mut s,
+            name,
+            &j.data,
+            world.bodies[h1].position(),
+            map.index(h1),
+            map.index(h2),
+            halve && touches_mb,
+            None,
+        );
+    }
+    for (_, _, mb, link) in world.multibody_joints.iter() {
+        let Some(parent) = link.parent_id().and_then(|p| mb.link(p)) else {
+            continue;
+        };
+        let (h1, h2) = (parent.rigid_body_handle(), link.rigid_body_handle());
+        let data = &link.joint().data;
+        let has_spring = data.motors.iter().any(|m| m.stiffness > 0.0);
+        let name = if has_spring {
+            links += 1;
+            format!("link {links}")
+        } else {
+            other += 1;
+            format!("joint {other}")
+        };
+        add_joint(
+            &mut s,
+            name,
+            data,
+            world.bodies[h1].position(),
+            map.index(h1),
+            map.index(h2),
+            false,
+            None,
+        );
+    }
+    Ok(s)
+}
