@@ -8,7 +8,7 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use deltatwin::linear::{LinearModel, LinearOptions, Mode, assemble, frf, modes};
 use deltatwin::model::Machine;
-use deltatwin::sim::linear::{RapierEmulation, twin_structure};
+use deltatwin::sim::linear::{DriveModel, LinearBuild, RapierEmulation, twin_structure};
 use deltatwin::sim::{BaseSupport, Payload, SolverSettings, TwinConfig};
 use serde::Serialize;
 use std::io::Write;
@@ -45,11 +45,21 @@ pub struct CommonArgs {
     /// half stiffness (the rail bushings).
     #[arg(long)]
     pub rapier_halved: bool,
+    /// The nuts: the twin's servo (reflected mass, loop, load feedforward) or exact
+    /// displacement sources on the base.
+    #[arg(long, value_enum, default_value = "servo")]
+    pub drive: DriveArg,
     /// Highest mode listed, Hz.
     #[arg(long, default_value_t = 200.0)]
     pub max_freq_hz: f64,
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum DriveArg {
+    Servo,
+    Source,
 }
 
 #[derive(Args, Debug)]
@@ -102,7 +112,12 @@ fn build(c: &CommonArgs) -> Result<LinearModel, CliError> {
     } else {
         RapierEmulation::Stated
     };
-    let s = twin_structure(&m, &cfg, emulation).map_err(CliError::input)?;
+    let drive = match c.drive {
+        DriveArg::Servo => DriveModel::Servo,
+        DriveArg::Source => DriveModel::DisplacementSource,
+    };
+    let build = LinearBuild { emulation, drive };
+    let s = twin_structure(&m, &cfg, build).map_err(CliError::input)?;
     let opts = LinearOptions {
         numerical_damping_step_s: (c.step_s > 0.0).then_some(c.step_s),
     };
@@ -112,7 +127,8 @@ fn build(c: &CommonArgs) -> Result<LinearModel, CliError> {
 #[derive(Serialize)]
 struct ModeRow {
     freq_hz: f64,
-    pole_freq_hz: f64,
+    damped_freq_hz: f64,
+    undamped_freq_hz: Option<f64>,
     damping_ratio: f64,
     label: &'static str,
     mac: f64,
@@ -151,7 +167,8 @@ fn row(model: &LinearModel, md: &Mode) -> ModeRow {
     idx.sort_by(|&i, &j| md.shape[j].abs().total_cmp(&md.shape[i].abs()));
     ModeRow {
         freq_hz: md.freq_hz,
-        pole_freq_hz: md.pole_freq_hz,
+        damped_freq_hz: md.damped_freq_hz,
+        undamped_freq_hz: md.undamped_freq_hz,
         damping_ratio: md.damping_ratio,
         label: md.label.label,
         mac: md.label.mac,
@@ -212,12 +229,12 @@ fn table(c: &CommonArgs) -> CliResult {
                 ""
             }
         );
-        out += "  f (Hz)  pole   zeta    label                               MAC   holder (share)     dominant\n";
+        out += "  f (Hz)  fd (Hz) zeta    label                               MAC   holder (share)     dominant\n";
         for r in &s.modes {
             out += &format!(
-                "  {:6.2} {:6.2}  {:.4}  {:<34} {:.2}  {:<9} {:4.2}   {}\n",
+                "  {:6.2}  {:6.2}  {:.4}  {:<34} {:.2}  {:<9} {:4.2}   {}\n",
                 r.freq_hz,
-                r.pole_freq_hz,
+                r.damped_freq_hz,
                 r.damping_ratio,
                 r.label,
                 r.mac,

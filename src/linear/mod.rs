@@ -22,7 +22,7 @@
 //! at step h.
 
 mod modes;
-pub use modes::{Mode, ModeLabel, TEMPLATES, frf, modes};
+pub use modes::{Mode, ModeLabel, SHAPE_RADIUS_M, TEMPLATES, frf, modes};
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use serde::Serialize;
@@ -88,6 +88,20 @@ pub struct Spring {
     /// stiffness, which may differ from the acting one: see `sim::linear`).
     pub numerical_stiffness: [f64; 6],
     pub input: Option<SpringInput>,
+    /// Feedforward inertia of the input, kg: the input's acceleration ü adds a force `m ü`
+    /// along the input direction on body 2 and `−m ü` on body 1 (a servo's acceleration
+    /// feedforward acting between its stator and its mover).
+    pub input_inertia_kg: f64,
+    /// When set, the force of this spring on body 1 is carried by this body instead (at the
+    /// same anchor): a servo with load feedforward cancels the spring's force on its mover and
+    /// passes it to its stator. This makes K and C non-symmetric.
+    pub reroute_body1: Option<Reroute>,
+}
+
+/// The body that carries a spring's body-1 force (`None` = the ground).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Reroute {
+    pub body: Option<usize>,
 }
 
 /// An ideal joint: its locked axes (x, y, z linear, then rotations) hold the relative motion
@@ -144,10 +158,13 @@ pub struct LinearModel {
     pub mass_r: DMatrix<f64>,
     pub stiffness_r: DMatrix<f64>,
     pub damping_r: DMatrix<f64>,
-    /// Generalised force per unit input displacement (full coordinates × inputs) and per unit
-    /// input velocity.
+    /// Generalised force per unit input displacement (full coordinates × inputs), per unit
+    /// input velocity and per unit input acceleration.
     pub input_stiffness: DMatrix<f64>,
     pub input_damping: DMatrix<f64>,
+    pub input_mass: DMatrix<f64>,
+    /// Whether K and C are symmetric (no rerouted spring).
+    pub symmetric: bool,
     /// The 12 rigid-body coordinates (platform TCP translation and rotation, structure
     /// translation and rotation) as rows on the full coordinates.
     pub coordinates: DMatrix<f64>,
@@ -297,15 +314,21 @@ pub fn assemble(structure: &Structure, options: LinearOptions) -> Result<LinearM
     let mut damping = DMatrix::zeros(n, n);
     let mut input_stiffness = DMatrix::zeros(n, nu);
     let mut input_damping = DMatrix::zeros(n, nu);
+    let mut input_mass = DMatrix::zeros(n, nu);
     for s in &structure.springs {
         let t = structure.relative_rows(s.body1, s.body2, &s.frame);
+        // The rows that take the spring's force: body 1's end on the reroute body if any.
+        let tf = match s.reroute_body1 {
+            Some(r) => structure.relative_rows(r.body, s.body2, &s.frame),
+            None => t.clone(),
+        };
         let k = DMatrix::from_diagonal(&DVector::from_row_slice(&s.stiffness));
         let c_axes: Vec<f64> = (0..6)
             .map(|a| s.damping[a] + s.numerical_stiffness[a] * h)
             .collect();
         let c = DMatrix::from_diagonal(&DVector::from_vec(c_axes));
-        stiffness += t.transpose() * &k * &t;
-        damping += t.transpose() * &c * &t;
+        stiffness += tf.transpose() * &k * &t;
+        damping += tf.transpose() * &c * &t;
         if let Some(inp) = s.input
             && inp.index < nu
         {
@@ -313,12 +336,15 @@ pub fn assemble(structure: &Structure, options: LinearOptions) -> Result<LinearM
             let mut d = DVector::zeros(6);
             d.rows_mut(0, 3)
                 .copy_from(&(s.frame.axes.transpose() * inp.direction));
-            let ku = t.transpose() * (&k * &d);
-            let cu = t.transpose() * (&c * &d);
+            let ku = tf.transpose() * (&k * &d);
+            let cu = tf.transpose() * (&c * &d);
+            let mu = t.transpose() * (&d * s.input_inertia_kg);
             let mut col = input_stiffness.column_mut(inp.index);
             col += ku;
             let mut col = input_damping.column_mut(inp.index);
             col += cu;
+            let mut col = input_mass.column_mut(inp.index);
+            col += mu;
         }
     }
     let rows: Vec<DMatrix<f64>> = structure
@@ -357,6 +383,8 @@ pub fn assemble(structure: &Structure, options: LinearOptions) -> Result<LinearM
         damping_r,
         input_stiffness,
         input_damping,
+        input_mass,
+        symmetric: structure.springs.iter().all(|s| s.reroute_body1.is_none()),
         coordinates,
     })
 }
@@ -377,9 +405,9 @@ impl LinearModel {
         let z = self
             .stiffness_r
             .clone()
-            .cholesky()
-            .ok_or(LinearError::Singular { freq_hz: 0.0 })?
-            .solve(&(self.basis.transpose() * rhs));
+            .lu()
+            .solve(&(self.basis.transpose() * rhs))
+            .ok_or(LinearError::Singular { freq_hz: 0.0 })?;
         Ok(&self.basis * z)
     }
 

@@ -33,19 +33,22 @@ pub struct ModeLabel {
     pub mac: f64,
 }
 
-/// One mode.
+/// One mode: a damped pole of the state matrix with its shape.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mode {
-    /// Undamped natural frequency, Hz.
+    /// Natural frequency of the pole, |λ|/2π, Hz.
     pub freq_hz: f64,
-    /// The damped pole nearest to it: |λ|/2π, Hz, and −Re λ/|λ|.
-    pub pole_freq_hz: f64,
+    /// Damped frequency, Im λ/2π, Hz.
+    pub damped_freq_hz: f64,
+    /// −Re λ/|λ|.
     pub damping_ratio: f64,
+    /// The nearest undamped natural frequency of (M, K) when K is symmetric, Hz.
+    pub undamped_freq_hz: Option<f64>,
     /// Shape on the 12 rigid-body coordinates (platform relative to the structure; rotations
-    /// × [`SHAPE_RADIUS_M`]), largest |value| = 1.
+    /// × [`SHAPE_RADIUS_M`]), real part after turning the largest component real, largest
+    /// |value| = 1.
     pub shape: [f64; 12],
-    /// The raw shape on the 12 coordinates (absolute platform coordinates, rad for rotations),
-    /// mass-normalised mode.
+    /// The same shape on the absolute coordinates (TCP m, rad; structure m, rad), unscaled.
     pub coordinates: [f64; 12],
     /// Strain-energy share of each spring (order of `Structure::springs`).
     pub energy_share: Vec<f64>,
@@ -85,7 +88,7 @@ fn label(shape: &[f64; 12]) -> ModeLabel {
     best
 }
 
-/// Modes below `max_freq_hz` (all if `None`), ascending.
+/// Modes with a natural frequency below `max_freq_hz` (all if `None`), ascending.
 pub fn modes(model: &LinearModel, max_freq_hz: Option<f64>) -> Result<Vec<Mode>, LinearError> {
     let n = model.dof_r();
     let chol = model
@@ -93,31 +96,44 @@ pub fn modes(model: &LinearModel, max_freq_hz: Option<f64>) -> Result<Vec<Mode>,
         .clone()
         .cholesky()
         .ok_or(LinearError::MassNotDefinite)?;
-    let l = chol.l();
-    let l_inv = l
-        .clone()
-        .try_inverse()
-        .ok_or(LinearError::MassNotDefinite)?;
-    let a = &l_inv * &model.stiffness_r * l_inv.transpose();
-    let a = (&a + a.transpose()) * 0.5;
-    let eig = a.symmetric_eigen();
-    let poles = damped_poles(model, &chol)?;
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let undamped = if model.symmetric {
+        undamped_hz(model, &chol)?
+    } else {
+        Vec::new()
+    };
+    let a = state_matrix(model, &chol);
+    let mut poles: Vec<Complex<f64>> = a
+        .complex_eigenvalues()
+        .iter()
+        .filter(|l| l.im > 1e-9 * l.norm())
+        .copied()
+        .collect();
+    poles.sort_by(|p, q| p.norm().total_cmp(&q.norm()));
+    let ac = a.map(|v| Complex::new(v, 0.0));
     let springs = &model.structure.springs;
     let t_springs: Vec<DMatrix<f64>> = springs
         .iter()
         .map(|s| model.structure.relative_rows(s.body1, s.body2, &s.frame))
         .collect();
     let mut out = Vec::new();
-    for i in order {
-        let w = eig.eigenvalues[i].max(0.0).sqrt();
+    for pole in poles {
+        let w = pole.norm();
         let freq_hz = w / std::f64::consts::TAU;
         if max_freq_hz.is_some_and(|f| freq_hz > f) {
             continue;
         }
-        let phi_r = l_inv.transpose() * eig.eigenvectors.column(i);
-        let full = &model.basis * &phi_r;
+        let x = eigenvector(&ac, pole, n).ok_or(LinearError::Singular { freq_hz })?;
+        let full_c = model.basis.map(|v| Complex::new(v, 0.0)) * x;
+        // Turn the largest 12-coordinate component real, keep the real part.
+        let c12 = model.coordinates.map(|v| Complex::new(v, 0.0)) * &full_c;
+        let big = c12
+            .iter()
+            .chain(full_c.iter())
+            .copied()
+            .max_by(|p, q| p.norm().total_cmp(&q.norm()))
+            .unwrap_or(Complex::new(1.0, 0.0));
+        let turn = big.conj() / big.norm().max(1e-300);
+        let full: DVector<f64> = full_c.map(|v| (v * turn).re);
         let energies: Vec<f64> = springs
             .iter()
             .zip(&t_springs)
@@ -127,11 +143,6 @@ pub fn modes(model: &LinearModel, max_freq_hz: Option<f64>) -> Result<Vec<Mode>,
             })
             .collect();
         let total: f64 = energies.iter().sum::<f64>().max(1e-300);
-        let pole = poles
-            .iter()
-            .min_by(|p, q| (p.im - w).abs().total_cmp(&(q.im - w).abs()))
-            .copied()
-            .unwrap_or(Complex::new(0.0, w));
         let shape_raw = relative_shape(model, &full);
         let peak = shape_raw
             .iter()
@@ -140,8 +151,12 @@ pub fn modes(model: &LinearModel, max_freq_hz: Option<f64>) -> Result<Vec<Mode>,
         let c = &model.coordinates * &full;
         out.push(Mode {
             freq_hz,
-            pole_freq_hz: pole.norm() / std::f64::consts::TAU,
-            damping_ratio: -pole.re / pole.norm().max(1e-300),
+            damped_freq_hz: pole.im / std::f64::consts::TAU,
+            damping_ratio: -pole.re / w.max(1e-300),
+            undamped_freq_hz: undamped
+                .iter()
+                .copied()
+                .min_by(|p, q| (p - freq_hz).abs().total_cmp(&(q - freq_hz).abs())),
             shape: shape_raw.map(|v| v / peak),
             coordinates: std::array::from_fn(|k| c[k]),
             energy_share: energies.iter().map(|e| e / total).collect(),
@@ -151,11 +166,29 @@ pub fn modes(model: &LinearModel, max_freq_hz: Option<f64>) -> Result<Vec<Mode>,
     Ok(out)
 }
 
-/// Eigenvalues with Im > 0 of the state matrix [[0, I], [−M⁻¹K, −M⁻¹C]].
-fn damped_poles(
+/// Undamped natural frequencies of (M, K) by Cholesky of M and the symmetric eigen of
+/// L⁻¹ K L⁻ᵀ, Hz, ascending.
+fn undamped_hz(
     model: &LinearModel,
     chol: &nalgebra::Cholesky<f64, nalgebra::Dyn>,
-) -> Result<Vec<Complex<f64>>, LinearError> {
+) -> Result<Vec<f64>, LinearError> {
+    let l_inv = chol
+        .l()
+        .try_inverse()
+        .ok_or(LinearError::MassNotDefinite)?;
+    let a = &l_inv * &model.stiffness_r * l_inv.transpose();
+    let a = (&a + a.transpose()) * 0.5;
+    let mut f: Vec<f64> = a
+        .symmetric_eigenvalues()
+        .iter()
+        .map(|l| l.max(0.0).sqrt() / std::f64::consts::TAU)
+        .collect();
+    f.sort_by(f64::total_cmp);
+    Ok(f)
+}
+
+/// The state matrix [[0, I], [−M⁻¹K, −M⁻¹C]] on the reduced coordinates.
+fn state_matrix(model: &LinearModel, chol: &nalgebra::Cholesky<f64, nalgebra::Dyn>) -> DMatrix<f64> {
     let n = model.dof_r();
     let mk = chol.solve(&model.stiffness_r);
     let mc = chol.solve(&model.damping_r);
@@ -163,11 +196,29 @@ fn damped_poles(
     a.view_mut((0, n), (n, n)).fill_with_identity();
     a.view_mut((n, 0), (n, n)).copy_from(&(-mk));
     a.view_mut((n, n), (n, n)).copy_from(&(-mc));
-    Ok(a.complex_eigenvalues()
-        .iter()
-        .filter(|l| l.im > 0.0)
-        .copied()
-        .collect())
+    a
+}
+
+/// Right eigenvector of `a` for the eigenvalue `pole` by inverse iteration (two solves with a
+/// shift a hair off the pole); returns its displacement part (first `n` entries).
+fn eigenvector(a: &DMatrix<Complex<f64>>, pole: Complex<f64>, n: usize) -> Option<DVector<Complex<f64>>> {
+    let m = a.nrows();
+    let shift = pole * Complex::new(1.0 + 1e-10, 1e-10);
+    let mut shifted = a.clone();
+    for i in 0..m {
+        shifted[(i, i)] -= shift;
+    }
+    let lu = shifted.lu();
+    let mut v = DVector::from_fn(m, |i, _| Complex::new(1.0 + 0.37 * i as f64, 0.11 * i as f64));
+    for _ in 0..3 {
+        v = lu.solve(&v)?;
+        let norm = v.norm();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        v /= Complex::new(norm, 0.0);
+    }
+    Some(v.rows(0, n).into_owned())
 }
 
 /// The FRF from the inputs (set-point displacements) to the 12 rigid-body coordinates'
@@ -196,6 +247,7 @@ pub fn frf(
     let (m, k, d) = (c(&model.mass_r), c(&model.stiffness_r), c(&model.damping_r));
     let bk = c(&(&bt * &model.input_stiffness));
     let bc = c(&(&bt * &model.input_damping));
+    let bm = c(&(&bt * &model.input_mass));
     let out_rows = c(&(&model.coordinates * &model.basis));
     freq_hz
         .iter()
@@ -203,7 +255,7 @@ pub fn frf(
             let w = std::f64::consts::TAU * f;
             let iw = Complex::new(0.0, w);
             let z = &k + &d * iw - &m * Complex::new(w * w, 0.0);
-            let rhs = &bk + &bc * iw;
+            let rhs = &bk + &bc * iw - &bm * Complex::new(w * w, 0.0);
             let x = z
                 .lu()
                 .solve(&rhs)

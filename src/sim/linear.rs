@@ -25,7 +25,10 @@
 //! reproduces that to compare with today's binary; the default is the stated stiffness.
 
 use super::{SimError, Twin, TwinConfig};
-use crate::linear::{Body, Constraint, JointFrame, Point, Spring, SpringInput, Structure};
+use super::DriveMode;
+use crate::linear::{
+    Body, Constraint, JointFrame, Point, Reroute, Spring, SpringInput, Structure,
+};
 use crate::model::Machine;
 use nalgebra::{Matrix3, Vector3};
 use rapier3d_f64::dynamics::RigidBodyAdditionalMassProps;
@@ -42,6 +45,27 @@ pub enum RapierEmulation {
     Stated,
     /// Angular springs of impulse joints touching a multibody link at k/2 (rapier 0.36.1).
     HalvedGenericAngular,
+}
+
+/// How the servo-driven nuts enter the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DriveModel {
+    /// Each nut an exact displacement source on the base (the set-point): no servo dynamics.
+    DisplacementSource,
+    /// The twin's servo: the nut's reflected mass on its guide, the position/velocity cascade
+    /// as a spring-damper to the base (`m Kv Kp`, `m Kv + c_visc`), the load feedforward (the
+    /// screw's force on the nut passed to the base: non-symmetric K, C) and the acceleration
+    /// and velocity feedforward of the set-point.
+    #[default]
+    Servo,
+}
+
+/// What the builder reproduces of the twin.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct LinearBuild {
+    pub emulation: RapierEmulation,
+    pub drive: DriveModel,
 }
 
 fn v_na(v: Vector) -> Vector3<f64> {
@@ -69,7 +93,7 @@ impl BodyMap {
 
 fn read_bodies(
     world: &PhysicsWorld,
-    nuts: &[RigidBodyHandle; 3],
+    skip: &[RigidBodyHandle],
     platform: RigidBodyHandle,
     base: RigidBodyHandle,
 ) -> Result<BodyMap, SimError> {
@@ -78,7 +102,7 @@ fn read_bodies(
         bodies: Vec::new(),
     };
     for (h, rb) in world.bodies.iter() {
-        if !rb.is_dynamic() || nuts.contains(&h) {
+        if !rb.is_dynamic() || skip.contains(&h) {
             continue;
         }
         let mp = match rb.mass_properties().additional_local_mprops.as_deref() {
@@ -126,6 +150,7 @@ fn add_joint(
     b2: Option<usize>,
     halve_angular: bool,
     input: Option<SpringInput>,
+    reroute_body1: Option<Reroute>,
 ) {
     let f1 = *pose1 * data.local_frame1;
     let frame = JointFrame {
@@ -171,21 +196,28 @@ fn add_joint(
             damping,
             numerical_stiffness: numerical,
             input,
+            input_inertia_kg: 0.0,
+            reroute_body1,
         });
     }
 }
 
-/// The linear structure of the twin built from `machine` with `config` (compliant, servo drive:
-/// the nuts become set-point inputs 0..3).
+/// The linear structure of the twin built from `machine` with `config` (compliant): the
+/// slider set-points are inputs 0..3.
 pub fn twin_structure(
     machine: &Machine,
     config: &TwinConfig,
-    emulation: RapierEmulation,
+    build: LinearBuild,
 ) -> Result<Structure, SimError> {
     let twin = Twin::new(machine, config)?;
     let world = twin.world();
     let (platform, base, nuts) = twin.body_handles();
-    let map = read_bodies(world, &nuts, platform, base)?;
+    let servo = match config.drive {
+        DriveMode::Servo(sp) if build.drive == DriveModel::Servo => Some(sp),
+        _ => None,
+    };
+    let skip: &[RigidBodyHandle] = if servo.is_some() { &[] } else { &nuts };
+    let map = read_bodies(world, skip, platform, base)?;
     let tcp = twin.platform_position_m();
     let base_com = v_na(world.bodies[base].translation());
     let mut s = Structure {
@@ -204,33 +236,47 @@ pub fn twin_structure(
             point_m: base_com,
         },
     };
-    let halve = emulation == RapierEmulation::HalvedGenericAngular;
+    for (i, &n) in nuts.iter().enumerate() {
+        if let Some(k) = map.index(n) {
+            s.bodies[k].name = format!("nut {}", i + 1);
+        }
+    }
+    let halve = build.emulation == RapierEmulation::HalvedGenericAngular;
     let on_multibody = |h: RigidBodyHandle| world.multibody_joints.rigid_body_link(h).is_some();
     let (mut rails, mut feet, mut links, mut other) = (0, 0, 0, 0);
+    let base_i = map.index(base);
     for (_, j) in world.impulse_joints.iter() {
         let (h1, h2) = (j.body1(), j.body2());
         let touches_mb = on_multibody(h1) || on_multibody(h2);
-        let nut1 = nuts.iter().position(|&n| n == h1);
-        if nuts.contains(&h2) || (nut1.is_some() && !on_multibody(h2)) {
-            // The nut's guide and friction joints: the nut is a displacement source.
+        let pose1 = world.bodies[h1].position();
+        if let Some(i) = nuts.iter().position(|&n| n == h2) {
+            // The nut's guide to the ground (kept with the servo model) or its friction joint.
+            if servo.is_some() && !world.bodies[h1].is_dynamic() {
+                let name = format!("nut guide {}", i + 1);
+                add_joint(&mut s, name, &j.data, pose1, None, map.index(h2), false, None, None);
+            }
             continue;
         }
-        if let Some(i) = nut1 {
-            // Screw spring: the nut's end rides on the base at the nut's home point.
-            let pose_nut = world.bodies[h1].position();
-            add_joint(
-                &mut s,
-                format!("screw {}", i + 1),
-                &j.data,
-                pose_nut,
-                map.index(base),
-                map.index(h2),
-                halve && touches_mb,
-                Some(SpringInput {
-                    index: i,
-                    direction: Vector3::z(),
-                }),
-            );
+        if let Some(i) = nuts.iter().position(|&n| n == h1) {
+            let name = format!("screw {}", i + 1);
+            let (b1, input, reroute) = match (servo, config.drive) {
+                (Some(_), _) => (map.index(h1), None, Some(Reroute { body: base_i })),
+                // Kinematic nuts follow the set-point in the world; servo nuts on the base.
+                (None, DriveMode::Kinematic) => (None, Some(i), None),
+                (None, DriveMode::Servo(_)) => (base_i, Some(i), None),
+            };
+            let input = input.map(|index| SpringInput {
+                index,
+                direction: Vector3::z(),
+            });
+            let b2 = map.index(h2);
+            add_joint(&mut s, name, &j.data, pose1, b1, b2, halve && touches_mb, input, reroute);
+            if let Some(sp) = servo {
+                let nut_i = map.index(h1);
+                let m = nut_i.map_or(0.0, |k| s.bodies[k].mass_kg);
+                let anchor = v_na(world.bodies[h1].translation());
+                s.springs.push(servo_spring(i, anchor, m, base_i, nut_i, &sp));
+            }
             continue;
         }
         let name = if h1 == base && touches_mb {
@@ -243,16 +289,8 @@ pub fn twin_structure(
             other += 1;
             format!("joint {other}")
         };
-        add_joint(
-            &mut s,
-            name,
-            &j.data,
-            world.bodies[h1].position(),
-            map.index(h1),
-            map.index(h2),
-            halve && touches_mb,
-            None,
-        );
+        let (b1, b2) = (map.index(h1), map.index(h2));
+        add_joint(&mut s, name, &j.data, pose1, b1, b2, halve && touches_mb, None, None);
     }
     for (_, _, mb, link) in world.multibody_joints.iter() {
         let Some(parent) = link.parent_id().and_then(|p| mb.link(p)) else {
@@ -268,16 +306,47 @@ pub fn twin_structure(
             other += 1;
             format!("joint {other}")
         };
-        add_joint(
-            &mut s,
-            name,
-            data,
-            world.bodies[h1].position(),
-            map.index(h1),
-            map.index(h2),
-            false,
-            None,
-        );
+        let pose1 = world.bodies[h1].position();
+        let (b1, b2) = (map.index(h1), map.index(h2));
+        add_joint(&mut s, name, data, pose1, b1, b2, false, None, None);
     }
     Ok(s)
+}
+
+/// The servo of nut `i` as a spring-damper base → nut along z with the set-point as input
+/// (see [`DriveModel::Servo`]). The viscous friction is on the nut's velocity relative to the
+/// base like the loop's damping, so it is lumped with it (the twin does not feed it forward:
+/// the input's damping is high by `c_visc / (m Kv)` ≈ 5e-4).
+fn servo_spring(
+    i: usize,
+    anchor_m: Vector3<f64>,
+    m: f64,
+    base: Option<usize>,
+    nut_index: Option<usize>,
+    sp: &super::ServoParams,
+) -> Spring {
+    let kv = sp.velocity_gain_rad_per_s;
+    let mut stiffness = [0.0; 6];
+    let mut damping = [0.0; 6];
+    stiffness[2] = m * kv * sp.position_gain_per_s;
+    damping[2] = m * kv + sp.viscous_friction_nspm;
+    Spring {
+        name: format!("servo {}", i + 1),
+        body1: base,
+        body2: nut_index,
+        frame: JointFrame {
+            anchor_m,
+            axes: Matrix3::identity(),
+        },
+        stiffness,
+        damping,
+        // An explicit force in the twin: no implicit-integration damping.
+        numerical_stiffness: [0.0; 6],
+        input: Some(SpringInput {
+            index: i,
+            direction: Vector3::z(),
+        }),
+        input_inertia_kg: m,
+        reroute_body1: None,
+    }
 }
