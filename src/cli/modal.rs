@@ -311,7 +311,11 @@ fn drive_frf(a: &FrfArgs) -> CliResult {
         write(&mut w, &line)?;
     }
     if a.common.json {
-        println!("{{\"csv\": {:?}, \"lines\": {}}}", path.display().to_string(), f.len());
+        println!(
+            "{{\"csv\": {:?}, \"lines\": {}}}",
+            path.display().to_string(),
+            f.len()
+        );
     } else {
         println!(
             "drive FRF (set-points → TCP acceleration, (m/s²)/m) on {} lines: {}",

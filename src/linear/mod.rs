@@ -194,7 +194,11 @@ impl Structure {
             .springs
             .iter()
             .map(|s| (&s.name, [s.body1, s.body2]))
-            .chain(self.constraints.iter().map(|c| (&c.name, [c.body1, c.body2])))
+            .chain(
+                self.constraints
+                    .iter()
+                    .map(|c| (&c.name, [c.body1, c.body2])),
+            )
             .chain([&self.platform, &self.structure].map(|p| (&p.name, [p.body, None])));
         for (name, e) in ends {
             if let Some(&index) = e.iter().flatten().find(|&&i| i >= n) {
@@ -397,7 +401,11 @@ impl LinearModel {
 
     /// Static response (full coordinates) to a generalised force `f` (full) and input
     /// displacements `u`.
-    pub fn static_response(&self, f: &DVector<f64>, u: &[f64]) -> Result<DVector<f64>, LinearError> {
+    pub fn static_response(
+        &self,
+        f: &DVector<f64>,
+        u: &[f64],
+    ) -> Result<DVector<f64>, LinearError> {
         let mut rhs = f.clone();
         for (i, ui) in u.iter().enumerate().take(self.input_stiffness.ncols()) {
             rhs += self.input_stiffness.column(i) * *ui;

@@ -172,10 +172,7 @@ fn undamped_hz(
     model: &LinearModel,
     chol: &nalgebra::Cholesky<f64, nalgebra::Dyn>,
 ) -> Result<Vec<f64>, LinearError> {
-    let l_inv = chol
-        .l()
-        .try_inverse()
-        .ok_or(LinearError::MassNotDefinite)?;
+    let l_inv = chol.l().try_inverse().ok_or(LinearError::MassNotDefinite)?;
     let a = &l_inv * &model.stiffness_r * l_inv.transpose();
     let a = (&a + a.transpose()) * 0.5;
     let mut f: Vec<f64> = a
@@ -188,7 +185,10 @@ fn undamped_hz(
 }
 
 /// The state matrix [[0, I], [−M⁻¹K, −M⁻¹C]] on the reduced coordinates.
-fn state_matrix(model: &LinearModel, chol: &nalgebra::Cholesky<f64, nalgebra::Dyn>) -> DMatrix<f64> {
+fn state_matrix(
+    model: &LinearModel,
+    chol: &nalgebra::Cholesky<f64, nalgebra::Dyn>,
+) -> DMatrix<f64> {
     let n = model.dof_r();
     let mk = chol.solve(&model.stiffness_r);
     let mc = chol.solve(&model.damping_r);
@@ -201,7 +201,11 @@ fn state_matrix(model: &LinearModel, chol: &nalgebra::Cholesky<f64, nalgebra::Dy
 
 /// Right eigenvector of `a` for the eigenvalue `pole` by inverse iteration (two solves with a
 /// shift a hair off the pole); returns its displacement part (first `n` entries).
-fn eigenvector(a: &DMatrix<Complex<f64>>, pole: Complex<f64>, n: usize) -> Option<DVector<Complex<f64>>> {
+fn eigenvector(
+    a: &DMatrix<Complex<f64>>,
+    pole: Complex<f64>,
+    n: usize,
+) -> Option<DVector<Complex<f64>>> {
     let m = a.nrows();
     let shift = pole * Complex::new(1.0 + 1e-10, 1e-10);
     let mut shifted = a.clone();
@@ -209,7 +213,9 @@ fn eigenvector(a: &DMatrix<Complex<f64>>, pole: Complex<f64>, n: usize) -> Optio
         shifted[(i, i)] -= shift;
     }
     let lu = shifted.lu();
-    let mut v = DVector::from_fn(m, |i, _| Complex::new(1.0 + 0.37 * i as f64, 0.11 * i as f64));
+    let mut v = DVector::from_fn(m, |i, _| {
+        Complex::new(1.0 + 0.37 * i as f64, 0.11 * i as f64)
+    });
     for _ in 0..3 {
         v = lu.solve(&v)?;
         let norm = v.norm();

@@ -24,11 +24,9 @@
 //! numerical damping `k h` keeps the stated k. [`RapierEmulation::HalvedGenericAngular`]
 //! reproduces that to compare with today's binary; the default is the stated stiffness.
 
-use super::{SimError, Twin, TwinConfig};
 use super::DriveMode;
-use crate::linear::{
-    Body, Constraint, JointFrame, Point, Reroute, Spring, SpringInput, Structure,
-};
+use super::{SimError, Twin, TwinConfig};
+use crate::linear::{Body, Constraint, JointFrame, Point, Reroute, Spring, SpringInput, Structure};
 use crate::model::Machine;
 use nalgebra::{Matrix3, Vector3};
 use rapier3d_f64::dynamics::RigidBodyAdditionalMassProps;
@@ -253,7 +251,17 @@ pub fn twin_structure(
             // The nut's guide to the ground (kept with the servo model) or its friction joint.
             if servo.is_some() && !world.bodies[h1].is_dynamic() {
                 let name = format!("nut guide {}", i + 1);
-                add_joint(&mut s, name, &j.data, pose1, None, map.index(h2), false, None, None);
+                add_joint(
+                    &mut s,
+                    name,
+                    &j.data,
+                    pose1,
+                    None,
+                    map.index(h2),
+                    false,
+                    None,
+                    None,
+                );
             }
             continue;
         }
@@ -270,12 +278,23 @@ pub fn twin_structure(
                 direction: Vector3::z(),
             });
             let b2 = map.index(h2);
-            add_joint(&mut s, name, &j.data, pose1, b1, b2, halve && touches_mb, input, reroute);
+            add_joint(
+                &mut s,
+                name,
+                &j.data,
+                pose1,
+                b1,
+                b2,
+                halve && touches_mb,
+                input,
+                reroute,
+            );
             if let Some(sp) = servo {
                 let nut_i = map.index(h1);
                 let m = nut_i.map_or(0.0, |k| s.bodies[k].mass_kg);
                 let anchor = v_na(world.bodies[h1].translation());
-                s.springs.push(servo_spring(i, anchor, m, base_i, nut_i, &sp));
+                s.springs
+                    .push(servo_spring(i, anchor, m, base_i, nut_i, &sp));
             }
             continue;
         }
@@ -290,7 +309,17 @@ pub fn twin_structure(
             format!("joint {other}")
         };
         let (b1, b2) = (map.index(h1), map.index(h2));
-        add_joint(&mut s, name, &j.data, pose1, b1, b2, halve && touches_mb, None, None);
+        add_joint(
+            &mut s,
+            name,
+            &j.data,
+            pose1,
+            b1,
+            b2,
+            halve && touches_mb,
+            None,
+            None,
+        );
     }
     for (_, _, mb, link) in world.multibody_joints.iter() {
         let Some(parent) = link.parent_id().and_then(|p| mb.link(p)) else {
