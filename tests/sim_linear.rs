@@ -301,3 +301,30 @@ fn single_spring_closed_form() {
     assert!((md.damping_ratio / zeta - 1.0).abs() < 1e-9);
     assert_eq!(md.label.label, "platform translation z");
 }
+
+/// The drive FRF at low frequency is the delta's kinematics: at home each slider lifts the
+/// platform by 1/3 of its own travel, and equal travel of the three translates it vertically
+/// only (accelerance / ω² → displacement gain; the servo's feedforward makes the nut follow).
+#[test]
+fn drive_frf_low_frequency_is_the_kinematics() {
+    let m = machine();
+    for base in [BaseSupport::Anchored, BaseSupport::RubberFeet] {
+        let model = linear(&m, base, RapierEmulation::Stated);
+        let f_hz = [0.5, 1.0];
+        let h = deltatwin::linear::frf(&model, &f_hz).unwrap();
+        let w2 = (std::f64::consts::TAU * f_hz[0]).powi(2);
+        let hz = &h[0];
+        for i in 0..3 {
+            let gain = -hz[(2, i)].re / w2;
+            println!("{base:?}: z per slider {} = {gain:.6}", i + 1);
+            assert!((gain - 1.0 / 3.0).abs() < 1e-3, "z gain {gain}");
+        }
+        for o in 0..2 {
+            let sum: nalgebra::Complex<f64> = (0..3).map(|i| hz[(o, i)]).sum();
+            assert!(
+                sum.norm() / w2 < 1e-6,
+                "lateral response to equal travel {sum}"
+            );
+        }
+    }
+}

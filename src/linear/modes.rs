@@ -234,7 +234,7 @@ pub fn frf(
     freq_hz: &[f64],
 ) -> Result<Vec<DMatrix<Complex<f64>>>, LinearError> {
     for (line, w) in freq_hz.windows(2).enumerate() {
-        if !(w[1] > w[0]) {
+        if w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) {
             return Err(LinearError::BadFrequency {
                 freq_hz: w[1],
                 line: line + 1,

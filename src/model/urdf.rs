@@ -46,7 +46,7 @@ pub(super) fn read_bodies(
         let local = Matrix3::new(
             n.ixx, n.ixy, n.ixz, n.ixy, n.iyy, n.iyz, n.ixz, n.iyz, n.izz,
         );
-        check_inertia(&cu, &el, &local)?;
+        check_inertia(cu, &el, &local)?;
         let r = *iso(xyz, rpy).rotation.to_rotation_matrix().matrix();
         let visuals = l
             .visual
