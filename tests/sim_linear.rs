@@ -17,6 +17,14 @@
 //!   tolerance is 2 %. MAC: the EMA keeps only |H| per coordinate (no phase), so the check is
 //!   the label (the same motion), not a MAC ≥ 0.98; a pole-fitting EMA (issue 12 item 4) is
 //!   needed for the real MAC.
+//! - drive FRF: a 0.1 m/s² multisine on the rapier twin (anchored) vs the linear FRF applied to
+//!   the run's set-points, after removing a 1.5-step time-stamp offset of the run: z within
+//!   1 % on every line 1–100 Hz (measured 0.28 %, RMS 0.19 %); x within 3 % away from the
+//!   40 Hz platform modes and the 60–65 Hz antiresonance (measured 2.0 %). At those
+//!   modes rapier damps ≈ 2× more than the model (the EMA's half-power ζ 0.014 vs 0.0065 for
+//!   the pitch pair; the multisine's 40 Hz line 0.37 vs 0.59 (m/s²)); the source of the extra
+//!   damping in rapier is not identified (candidates: the regularisation of the impulse
+//!   joints' locked axes, the PGS iteration count).
 
 use deltatwin::linear::{LinearModel, LinearOptions, Mode, assemble, modes};
 use deltatwin::model::Machine;
@@ -326,5 +334,111 @@ fn drive_frf_low_frequency_is_the_kinematics() {
                 "lateral response to equal travel {sum}"
             );
         }
+    }
+}
+
+/// DFT of `x` sampled at `t_s` at `freq_hz` (one whole period recorded: exact at the lines).
+fn dft(t_s: &[f64], x: &[f64], freq_hz: f64) -> nalgebra::Complex<f64> {
+    let w = std::f64::consts::TAU * freq_hz;
+    let n = x.len() as f64;
+    t_s.iter()
+        .zip(x)
+        .map(|(t, v)| nalgebra::Complex::from_polar(*v, -w * t))
+        .sum::<nalgebra::Complex<f64>>()
+        * (2.0 / n)
+}
+
+/// Drive FRF vs a rapier run (anchored, friction off): a 0.1 m/s² RMS Schroeder multisine,
+/// 1–100 Hz on 1 Hz lines, one axis at a time; at each line the linear prediction
+/// `Σᵢ H_i(f) Q_i(f)` (H from [`deltatwin::linear::frf`], Q the DFT of the set-points the run
+/// used) against the DFT of rapier's TCP acceleration on the driven axis. The model is built
+/// as rapier 0.36.1 runs (rail angular springs at k/2, k·h at the twin's step).
+#[test]
+fn drive_frf_matches_a_rapier_multisine() {
+    use deltatwin::sim::{Multisine, run_signal, trajectory::SliderTrajectory};
+    let m = machine();
+    let cfg = config(BaseSupport::Anchored);
+    let model = linear(
+        &m,
+        BaseSupport::Anchored,
+        RapierEmulation::HalvedGenericAngular,
+    );
+    let lines: Vec<f64> = (1..=100).map(|k| k as f64).collect();
+    let h = deltatwin::linear::frf(&model, &lines).unwrap();
+    for axis in [2usize, 0] {
+        let sig = Multisine::schroeder(axis, 1.0, 100, 0.1);
+        // Lead-in 4 s: the 40 Hz platform modes (ζ ≈ 0.007) excited by the fade-in decay to
+        // 1.5e-3 (with 0.5 s their free vibration leaked into every line: 10 % at 5 Hz on x).
+        let run = run_signal(&m, &cfg, &sig, 1.0, 1, 4.0).unwrap();
+        let t = &run.time_s;
+        let dt = cfg.solver.dt_s;
+        let traj = SliderTrajectory::from_fn(
+            |tt| sig.displacement_m(tt),
+            &m.geometry,
+            &m.limits,
+            dt,
+            t[0],
+            t.len() - 1,
+        )
+        .unwrap();
+        let a: Vec<f64> = run.platform_accel_mps2.iter().map(|v| v[axis]).collect();
+        let q: Vec<Vec<f64>> = (0..3)
+            .map(|i| {
+                traj.q_m[..t.len()]
+                    .iter()
+                    .map(|qq| qq[i] - m.home_slider_m[i])
+                    .collect()
+            })
+            .collect();
+        let (mut worst, mut worst_f, mut sum2, mut ref2) = (0.0f64, 0.0, 0.0, 0.0);
+        // Lines away from the 40 Hz platform modes and the 60–65 Hz antiresonance of x.
+        let mut worst_away = 0.0f64;
+        for (k, f) in lines.iter().enumerate() {
+            let ar = dft(t, &a, *f);
+            let pred: nalgebra::Complex<f64> =
+                (0..3).map(|i| h[k][(axis, i)] * dft(t, &q[i], *f)).sum();
+            // The run's recorded acceleration leads the set-points' time stamps by 1.5 steps
+            // (the step convention of the set-points vs the second difference's stamp): a
+            // pure phase slope on z, measured (0.029 rad at 100 Hz), removed here.
+            let delay = nalgebra::Complex::from_polar(1.0, std::f64::consts::TAU * f * 1.5 * dt);
+            let pred = pred * delay;
+            let e = (ar - pred).norm() / pred.norm();
+            if k % 10 == 9 || (37..44).contains(&k) {
+                println!(
+                    "  axis {axis} {f:5.1} Hz |rapier| {:.4e} |linear| {:.4e} phase diff {:+.3} rad err {:.3}",
+                    ar.norm(),
+                    pred.norm(),
+                    (ar / pred).arg(),
+                    e
+                );
+            }
+            if axis == 2 || !(33.0..=72.0).contains(f) {
+                worst_away = worst_away.max(e);
+            }
+            sum2 += (ar - pred).norm_sqr();
+            ref2 += pred.norm_sqr();
+            if e > worst {
+                (worst, worst_f) = (e, *f);
+            }
+        }
+        let rms = (sum2 / ref2).sqrt();
+        println!(
+            "axis {axis}: drive FRF linear vs rapier, 1–100 Hz: worst line {:.2} % at {worst_f} Hz, RMS over lines {:.3} %",
+            100.0 * worst,
+            100.0 * rms
+        );
+        println!(
+            "axis {axis}: worst line away from 33–72 Hz (x) {:.2} %",
+            100.0 * worst_away
+        );
+        // z: every line within 1 % (measured 0.28 %). x: 3 % away from the platform modes
+        // (measured 2.0 %, on the modes' flanks); at the 40 Hz modes
+        // rapier's damping is ≈ 2× the model's (EMA half-power ζ 0.014 vs 0.0065), so the
+        // peak lines differ by up to ≈ 40 % (not explained yet: see the module doc).
+        let tol = if axis == 2 { 0.01 } else { 0.03 };
+        assert!(
+            worst_away < tol,
+            "axis {axis}: complex error {worst_away} > {tol}"
+        );
     }
 }

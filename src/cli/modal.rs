@@ -35,11 +35,11 @@ pub struct CommonArgs {
     #[arg(long, value_enum, default_value = "feet")]
     pub base: BaseArg,
     /// Rigid payload on the platform, kg, CoM 0.5 m above the TCP (thesis EMA: none).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub payload_kg: f64,
     /// Step whose numerical damping k·h of rapier's force-based springs is added, s (0: none;
     /// default: the compliant twin's step).
-    #[arg(long, default_value_t = SolverSettings::COMPLIANT_DT_S)]
+    #[arg(long, default_value_t = SolverSettings::COMPLIANT_DT_S, allow_negative_numbers = true)]
     pub step_s: f64,
     /// Reproduce rapier 0.36.1: angular springs of impulse joints touching a multibody link at
     /// half stiffness (the rail bushings).
