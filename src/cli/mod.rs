@@ -10,6 +10,7 @@ mod atlas;
 mod design;
 mod exposure;
 mod foot;
+mod modal;
 mod model;
 mod progress;
 mod run;
@@ -100,6 +101,8 @@ pub enum Command {
     Check(scenario::CheckArgs),
     /// The foot-ankle model of Ch. IV: frf, fit, sensitivity.
     Foot(foot::FootArgs),
+    /// Linear model of the compliant twin: modes, damping, strain energy, MAC labels, drive FRF.
+    Modal(modal::ModalArgs),
     /// Runs of the rapier twin (design-force study of 2.2, sines).
     Simulate(simulate::SimulateArgs),
     /// ISO 2631-1 exposure of a standing person from an acceleration CSV (A(8), VDV, MTVV).
@@ -117,6 +120,7 @@ pub fn run() -> ExitCode {
         Command::Foot(args) => foot::run(args),
         Command::Simulate(a) => simulate::run(a),
         Command::Exposure(a) => exposure::run(a),
+        Command::Modal(a) => modal::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

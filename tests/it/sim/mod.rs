@@ -6,6 +6,7 @@ mod design_forces;
 mod feet;
 mod friction;
 mod inverse_dynamics;
+mod linear;
 mod modal;
 mod payload;
 mod precheck;

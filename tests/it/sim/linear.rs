@@ -1,0 +1,413 @@
+//! The compliant twin's linear model (`deltatwin::linear`, `deltatwin::sim::linear`) against
+//! the rapier twin it is read from (issue 12 item 2). Run:
+//! `cargo test --release --test it sim::linear -- --nocapture` (≈ 2–4 min: two virtual EMAs).
+//!
+//! What is compared and why the tolerances are what they are:
+//! - statics: a platform force ramped in slowly on the rapier twin vs the linear static solve:
+//!   vertical within 1e-3 (measured 2.1e-4), lateral within 3e-3 (measured 2.2e-3): rapier
+//!   keeps the gravity preload's geometric stiffness (the links in compression under the
+//!   platform's weight soften the lateral stiffness by ≈ P/L), which the linear model neglects.
+//! - modes: the rapier virtual EMA (`sim::modal`, 2 s records, log-parabolic peak
+//!   interpolation) vs the linear model built as rapier 0.36.1 runs (angular springs of the
+//!   rail bushings at k/2, numerical damping k·h at the twin's step, the servo with its load
+//!   feedforward). The EMA's peaks are receptance peaks, at `f_n √(1 − 2ζ²)`, and are compared
+//!   with that frequency of the linear pole. Tolerance 0.5 % (the issue's) below 150 Hz for the
+//!   lightly damped modes; for the heavily damped structure/servo modes on the feet
+//!   (ζ > 0.05) the EMA peak of a summed |H| over close modes is not a pole estimate, and the
+//!   tolerance is 2 %. MAC: the EMA keeps only |H| per coordinate (no phase), so the check is
+//!   the label (the same motion), not a MAC ≥ 0.98; a pole-fitting EMA (issue 12 item 4) is
+//!   needed for the real MAC.
+//! - drive FRF: a 0.1 m/s² multisine on the rapier twin (anchored) vs the linear FRF applied to
+//!   the run's set-points, after removing a 1.5-step time-stamp offset of the run: z within
+//!   1 % on every line 1–100 Hz (measured 0.28 %, RMS 0.19 %); x within 3 % away from the
+//!   40 Hz platform modes and the 60–65 Hz antiresonance (measured 2.0 %). At those
+//!   modes rapier damps ≈ 2× more than the model (the EMA's half-power ζ 0.014 vs 0.0065 for
+//!   the pitch pair; the multisine's 40 Hz line 0.37 vs 0.59 (m/s²)); the source of the extra
+//!   damping in rapier is not identified (candidates: the regularisation of the impulse
+//!   joints' locked axes, the PGS iteration count).
+
+use deltatwin::linear::{LinearModel, LinearOptions, Mode, assemble, modes};
+use deltatwin::model::Machine;
+use deltatwin::sim::linear::{DriveModel, LinearBuild, twin_structure};
+use deltatwin::sim::modal::{Hit, ModalOptions, virtual_ema};
+use deltatwin::sim::{
+    BaseSupport, DriveMode, PointForce, ServoParams, SolverSettings, Twin, TwinConfig,
+};
+use nalgebra::{DVector, Vector3};
+
+fn machine() -> Machine {
+    Machine::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/delta_shaker.toml"
+    ))
+    .unwrap()
+}
+
+/// The EMA's twin: compliant, servo without Coulomb friction, no payload.
+fn config(base: BaseSupport) -> TwinConfig {
+    let mut cfg = TwinConfig::full(deltatwin::sim::Payload::block(0.0, 0.0));
+    cfg.payload = None;
+    cfg.base = base;
+    cfg.drive = DriveMode::Servo(ServoParams {
+        coulomb_friction_n: 0.0,
+        ..ServoParams::default()
+    });
+    cfg
+}
+
+fn linear(m: &Machine, base: BaseSupport) -> LinearModel {
+    let build = LinearBuild {
+        drive: DriveModel::Servo,
+    };
+    let s = twin_structure(m, &config(base), build).unwrap();
+    let opts = LinearOptions {
+        numerical_damping_step_s: Some(SolverSettings::COMPLIANT_DT_S),
+    };
+    assemble(&s, opts).unwrap()
+}
+
+/// TCP translation and platform rotation of the twin now.
+fn platform_pose(t: &Twin) -> [f64; 6] {
+    let p = t.platform_position_m();
+    let r = t.platform_rotation_rad();
+    [p.x, p.y, p.z, r.x, r.y, r.z]
+}
+
+/// Rapier's static response to `force_n` at the TCP: ramped in over 0.3 s (half cosine),
+/// held 0.2 s and averaged over the hold (the ramp leaves a residual vibration of the 40 Hz
+/// modes of ≈ 2e-3 of the static deflection: 1/(2 f T)²), minus the same run without the
+/// force (the gravity sag).
+fn rapier_static(m: &Machine, cfg: &TwinConfig, force_n: Vector3<f64>) -> [f64; 6] {
+    let run = |f: Vector3<f64>| {
+        let mut t = Twin::new(m, cfg).unwrap();
+        let dt = cfg.solver.dt_s;
+        let (ramp, hold) = ((0.3 / dt) as usize, (0.2 / dt) as usize);
+        let q = m.home_slider_m;
+        let mut mean = [0.0; 6];
+        for n in 0..ramp + hold {
+            let s = (n as f64 / ramp as f64).min(1.0);
+            let w = 0.5 - 0.5 * (std::f64::consts::PI * s).cos();
+            let pf = [PointForce {
+                point_m: t.platform_position_m(),
+                force_n: f * w,
+            }];
+            t.apply_platform_forces(&pf);
+            t.step_with(&q, &[0.0; 3], &[0.0; 3]);
+            if n >= ramp {
+                let p = platform_pose(&t);
+                for i in 0..6 {
+                    mean[i] += p[i] / hold as f64;
+                }
+            }
+        }
+        mean
+    };
+    let (a, b) = (run(force_n), run(Vector3::zeros()));
+    std::array::from_fn(|i| a[i] - b[i])
+}
+
+#[test]
+fn static_platform_compliance_matches_rapier() {
+    let m = machine();
+    let cfg = config(BaseSupport::Anchored);
+    let model = linear(&m, BaseSupport::Anchored);
+    let s = &model.structure;
+    // 100 N: small enough that the second-order kinematic coupling (a lateral translation
+    // lowers the platform by ∝ δx², 1.1 % of δx at 2000 N, measured) stays below 1e-3.
+    let mut worst = 0.0f64;
+    for force in [
+        Vector3::new(100.0, 0.0, 0.0),
+        Vector3::new(0.0, 100.0, 0.0),
+        Vector3::new(0.0, 0.0, -100.0),
+    ] {
+        let f = s.point_force(s.platform.body, &s.platform.point_m, &force);
+        let q = model.static_response(&f, &[0.0; 3]).unwrap();
+        let c: DVector<f64> = &model.coordinates * &q;
+        let lin: [f64; 6] = std::array::from_fn(|i| c[i]);
+        let rap = rapier_static(&m, &cfg, force);
+        let norm = lin[..3].iter().map(|v| v * v).sum::<f64>().sqrt();
+        let err = (0..3)
+            .map(|i| (lin[i] - rap[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        println!(
+            "F {force:?} N: linear {:?} m, rapier {:?} m, relative error {:.2e}",
+            &lin[..3],
+            &rap[..3],
+            err / norm
+        );
+        // Vertical: no preload coupling, 1e-3. Lateral: the links carry the platform's weight
+        // in compression, whose geometric stiffness (≈ −Σ P/L per link, neglected by the linear
+        // model) softens rapier by ≈ 2e-3 (measured 2.2e-3), so 3e-3.
+        let tol = if force.z != 0.0 { 1e-3 } else { 3e-3 };
+        assert!(
+            err / norm < tol,
+            "static compliance off by {:.2e} (tolerance {tol:.0e})",
+            err / norm
+        );
+        worst = worst.max(err / norm);
+    }
+    println!("worst relative error {worst:.2e}");
+}
+
+/// The EMA peak frequency of a linear pole: the receptance peak `f_n √(1 − 2ζ²)`.
+fn peak_hz(md: &Mode) -> f64 {
+    md.freq_hz
+        * (1.0 - 2.0 * md.damping_ratio * md.damping_ratio)
+            .max(0.0)
+            .sqrt()
+}
+
+fn compare_with_ema(base: BaseSupport) {
+    let m = machine();
+    let model = linear(&m, base);
+    let lin = modes(&model, Some(250.0)).unwrap();
+    let cfg = config(base);
+    let ema = virtual_ema(&m, &cfg, &Hit::default_set(&m), &ModalOptions::default()).unwrap();
+    println!("{base:?}: rapier EMA vs linear (as rapier integrates it, servo, k·h at 1/32000 s)");
+    for e in ema
+        .modes
+        .iter()
+        .filter(|e| e.freq_hz < 150.0 || e.freq_hz < 250.0)
+    {
+        let best = lin
+            .iter()
+            .min_by(|a, b| {
+                (peak_hz(a) - e.freq_hz)
+                    .abs()
+                    .total_cmp(&(peak_hz(b) - e.freq_hz).abs())
+            })
+            .unwrap();
+        let rel = peak_hz(best) / e.freq_hz - 1.0;
+        println!(
+            "  EMA {:7.2} Hz ζ {:.3} {:<36} | linear peak {:7.2} Hz (f_n {:7.2}) ζ {:.4} {:<34} {:+.3} %",
+            e.freq_hz,
+            e.damping_ratio,
+            e.label,
+            peak_hz(best),
+            best.freq_hz,
+            best.damping_ratio,
+            best.label.label,
+            100.0 * rel
+        );
+        if e.freq_hz < 150.0 {
+            let tol = if best.damping_ratio > 0.05 {
+                0.02
+            } else {
+                0.005
+            };
+            assert!(
+                rel.abs() < tol,
+                "{base:?}: EMA mode {:.2} Hz vs linear {:.2} Hz ({:+.3} %, tolerance {} %)",
+                e.freq_hz,
+                peak_hz(best),
+                100.0 * rel,
+                100.0 * tol
+            );
+        }
+    }
+}
+
+#[test]
+fn modes_match_rapier_ema_anchored() {
+    compare_with_ema(BaseSupport::Anchored);
+}
+
+#[test]
+fn modes_match_rapier_ema_on_feet() {
+    compare_with_ema(BaseSupport::RubberFeet);
+}
+
+/// The pure assembly on a case with a closed form: one body on a spring to the ground, the
+/// other five axes locked by an ideal joint.
+#[test]
+fn single_spring_closed_form() {
+    use deltatwin::linear::{Body, Constraint, JointFrame, Point, Spring, Structure};
+    use nalgebra::Matrix3;
+    let frame = JointFrame {
+        anchor_m: Vector3::new(0.1, 0.2, 0.3),
+        axes: Matrix3::identity(),
+    };
+    let s = Structure {
+        bodies: vec![Body {
+            name: "mass".into(),
+            mass_kg: 4.0,
+            com_m: Vector3::new(0.1, 0.2, 0.3),
+            inertia_kgm2: Matrix3::identity() * 0.1,
+        }],
+        springs: vec![Spring {
+            name: "k".into(),
+            body1: None,
+            body2: Some(0),
+            frame,
+            stiffness: [0.0, 0.0, 4.0e4, 0.0, 0.0, 0.0],
+            damping: [0.0, 0.0, 8.0, 0.0, 0.0, 0.0],
+            numerical_stiffness: [0.0, 0.0, 4.0e4, 0.0, 0.0, 0.0],
+            input: None,
+            input_inertia_kg: 0.0,
+            reroute_body1: None,
+        }],
+        constraints: vec![Constraint {
+            name: "guide".into(),
+            body1: None,
+            body2: Some(0),
+            frame,
+            locked: [true, true, false, true, true, true],
+        }],
+        input_count: 0,
+        platform: Point {
+            name: "p".into(),
+            body: Some(0),
+            point_m: frame.anchor_m,
+        },
+        structure: Point {
+            name: "s".into(),
+            body: None,
+            point_m: Vector3::zeros(),
+        },
+    };
+    let h = 1.0e-4;
+    let model = assemble(
+        &s,
+        LinearOptions {
+            numerical_damping_step_s: Some(h),
+        },
+    )
+    .unwrap();
+    assert_eq!(model.dof_r(), 1);
+    let md = &modes(&model, None).unwrap()[0];
+    let wn = (4.0e4f64 / 4.0).sqrt();
+    let zeta = (8.0 + 4.0e4 * h) / (2.0 * (4.0e4f64 * 4.0).sqrt());
+    assert!((md.freq_hz / (wn / std::f64::consts::TAU) - 1.0).abs() < 1e-9);
+    assert!((md.damping_ratio / zeta - 1.0).abs() < 1e-9);
+    assert_eq!(md.label.label, "platform translation z");
+}
+
+/// The drive FRF at low frequency is the delta's kinematics: at home each slider lifts the
+/// platform by 1/3 of its own travel, and equal travel of the three translates it vertically
+/// only (accelerance / ω² → displacement gain; the servo's feedforward makes the nut follow).
+#[test]
+fn drive_frf_low_frequency_is_the_kinematics() {
+    let m = machine();
+    for base in [BaseSupport::Anchored, BaseSupport::RubberFeet] {
+        let model = linear(&m, base);
+        let f_hz = [0.5, 1.0];
+        let h = deltatwin::linear::frf(&model, &f_hz).unwrap();
+        let w2 = (std::f64::consts::TAU * f_hz[0]).powi(2);
+        let hz = &h[0];
+        for i in 0..3 {
+            let gain = -hz[(2, i)].re / w2;
+            println!("{base:?}: z per slider {} = {gain:.6}", i + 1);
+            assert!((gain - 1.0 / 3.0).abs() < 1e-3, "z gain {gain}");
+        }
+        for o in 0..2 {
+            let sum: nalgebra::Complex<f64> = (0..3).map(|i| hz[(o, i)]).sum();
+            assert!(
+                sum.norm() / w2 < 1e-6,
+                "lateral response to equal travel {sum}"
+            );
+        }
+    }
+}
+
+/// DFT of `x` sampled at `t_s` at `freq_hz` (one whole period recorded: exact at the lines).
+fn dft(t_s: &[f64], x: &[f64], freq_hz: f64) -> nalgebra::Complex<f64> {
+    let w = std::f64::consts::TAU * freq_hz;
+    let n = x.len() as f64;
+    t_s.iter()
+        .zip(x)
+        .map(|(t, v)| nalgebra::Complex::from_polar(*v, -w * t))
+        .sum::<nalgebra::Complex<f64>>()
+        * (2.0 / n)
+}
+
+/// Drive FRF vs a rapier run (anchored, friction off): a 0.1 m/s² RMS Schroeder multisine,
+/// 1–100 Hz on 1 Hz lines, one axis at a time; at each line the linear prediction
+/// `Σᵢ H_i(f) Q_i(f)` (H from [`deltatwin::linear::frf`], Q the DFT of the set-points the run
+/// used) against the DFT of rapier's TCP acceleration on the driven axis. The model is built
+/// as rapier integrates the twin (k·h at the twin's step).
+#[test]
+fn drive_frf_matches_a_rapier_multisine() {
+    use deltatwin::sim::{Multisine, run_signal, trajectory::SliderTrajectory};
+    let m = machine();
+    let cfg = config(BaseSupport::Anchored);
+    let model = linear(&m, BaseSupport::Anchored);
+    let lines: Vec<f64> = (1..=100).map(|k| k as f64).collect();
+    let h = deltatwin::linear::frf(&model, &lines).unwrap();
+    for axis in [2usize, 0] {
+        let sig = Multisine::schroeder(axis, 1.0, 100, 0.1);
+        // Lead-in 4 s: the 40 Hz platform modes (ζ ≈ 0.007) excited by the fade-in decay to
+        // 1.5e-3 (with 0.5 s their free vibration leaked into every line: 10 % at 5 Hz on x).
+        let run = run_signal(&m, &cfg, &sig, 1.0, 1, 4.0).unwrap();
+        let t = &run.time_s;
+        let dt = cfg.solver.dt_s;
+        let traj = SliderTrajectory::from_fn(
+            |tt| sig.displacement_m(tt),
+            &m.geometry,
+            &m.limits,
+            dt,
+            t[0],
+            t.len() - 1,
+        )
+        .unwrap();
+        let a: Vec<f64> = run.platform_accel_mps2.iter().map(|v| v[axis]).collect();
+        let q: Vec<Vec<f64>> = (0..3)
+            .map(|i| {
+                traj.q_m[..t.len()]
+                    .iter()
+                    .map(|qq| qq[i] - m.home_slider_m[i])
+                    .collect()
+            })
+            .collect();
+        let (mut worst, mut worst_f, mut sum2, mut ref2) = (0.0f64, 0.0, 0.0, 0.0);
+        // Lines away from the 40 Hz platform modes and the 60–65 Hz antiresonance of x.
+        let mut worst_away = 0.0f64;
+        for (k, f) in lines.iter().enumerate() {
+            let ar = dft(t, &a, *f);
+            let pred: nalgebra::Complex<f64> =
+                (0..3).map(|i| h[k][(axis, i)] * dft(t, &q[i], *f)).sum();
+            // The run's recorded acceleration leads the set-points' time stamps by 1.5 steps
+            // (the step convention of the set-points vs the second difference's stamp): a
+            // pure phase slope on z, measured (0.029 rad at 100 Hz), removed here.
+            let delay = nalgebra::Complex::from_polar(1.0, std::f64::consts::TAU * f * 1.5 * dt);
+            let pred = pred * delay;
+            let e = (ar - pred).norm() / pred.norm();
+            if k % 10 == 9 || (37..44).contains(&k) {
+                println!(
+                    "  axis {axis} {f:5.1} Hz |rapier| {:.4e} |linear| {:.4e} phase diff {:+.3} rad err {:.3}",
+                    ar.norm(),
+                    pred.norm(),
+                    (ar / pred).arg(),
+                    e
+                );
+            }
+            if axis == 2 || !(33.0..=72.0).contains(f) {
+                worst_away = worst_away.max(e);
+            }
+            sum2 += (ar - pred).norm_sqr();
+            ref2 += pred.norm_sqr();
+            if e > worst {
+                (worst, worst_f) = (e, *f);
+            }
+        }
+        let rms = (sum2 / ref2).sqrt();
+        println!(
+            "axis {axis}: drive FRF linear vs rapier, 1–100 Hz: worst line {:.2} % at {worst_f} Hz, RMS over lines {:.3} %",
+            100.0 * worst,
+            100.0 * rms
+        );
+        println!(
+            "axis {axis}: worst line away from 33–72 Hz (x) {:.2} %",
+            100.0 * worst_away
+        );
+        // z: every line within 1 % (measured 0.28 %). x: 3 % away from the platform modes
+        // (measured 2.0 %, on the modes' flanks); at the 40 Hz modes
+        // rapier's damping is ≈ 2× the model's (EMA half-power ζ 0.014 vs 0.0065), so the
+        // peak lines differ by up to ≈ 40 % (not explained yet: see the module doc).
+        let tol = if axis == 2 { 0.01 } else { 0.03 };
+        assert!(
+            worst_away < tol,
+            "axis {axis}: complex error {worst_away} > {tol}"
+        );
+    }
+}
