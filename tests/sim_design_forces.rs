@@ -5,7 +5,7 @@
 //! Run: `cargo test --release --test sim_design_forces -- --nocapture`.
 
 use deltatwin::model::Machine;
-use deltatwin::sim::{DesignForceOptions, Payload, design_force_study};
+use deltatwin::sim::{DesignForceOptions, RigidPayload as Payload, design_force_study};
 use std::process::Command;
 
 fn machine() -> Machine {

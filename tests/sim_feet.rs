@@ -92,7 +92,7 @@ fn run(m: &Machine, traj: &SliderTrajectory, with_feet: bool) -> Record {
         twin.step(q);
         let pose = twin.link_pose(platform);
         r.centre_z_m
-            .push((pose * Point3::new(0.0, 0.0, deltatwin::sim::plant::TOP_SURFACE_M)).z);
+            .push((pose * Point3::new(0.0, 0.0, deltatwin::sim::TOP_SURFACE_M)).z);
         r.actuator_sum_n.push(twin.actuator_forces_n().iter().sum());
         if let Some(f) = feet.as_mut() {
             f.step(&pose);

@@ -13,8 +13,8 @@ use deltatwin::model::Machine;
 use deltatwin::scenario::run::Plant;
 use deltatwin::scenario::{LoadedScenario, Scenario};
 use deltatwin::signal::DriveTrajectory;
+use deltatwin::sim::periodic::amplitude_at;
 use deltatwin::sim::plant::TwinPlant;
-use deltatwin::sim::run::amplitude_at;
 
 /// (1X, 2X, 3X) of the centre X accelerometer, m/s².
 fn harmonics(m: &Machine, coulomb_n: f64, f: f64) -> [f64; 3] {

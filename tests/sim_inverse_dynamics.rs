@@ -7,7 +7,9 @@
 use deltatwin::kinematics::dynamics::PlatformState;
 use deltatwin::model::Machine;
 use deltatwin::sim::trajectory::Harmonic;
-use deltatwin::sim::{Multisine, Payload, TwinConfig, run_signal};
+use deltatwin::sim::{
+    Multisine, RigidPayload as Payload, TwinConfig, record_periodic as run_signal,
+};
 
 const TOL: f64 = 0.01;
 

@@ -27,7 +27,7 @@ fn on_feet() -> &'static ModalTest {
 
 fn ema(base: BaseSupport) -> ModalTest {
     let m = machine();
-    let mut cfg = TwinConfig::full(deltatwin::sim::Payload::block(0.0, 0.0));
+    let mut cfg = TwinConfig::full(deltatwin::sim::RigidPayload::block(0.0, 0.0));
     cfg.payload = None;
     cfg.base = base;
     cfg.drive = DriveMode::Servo(ServoParams {
@@ -107,7 +107,7 @@ fn reflected_mass_does_not_load_the_structure_laterally() {
 #[test]
 fn virtual_ema_is_bit_identical_across_thread_counts() {
     let m = machine();
-    let mut cfg = TwinConfig::full(deltatwin::sim::Payload::block(0.0, 0.0));
+    let mut cfg = TwinConfig::full(deltatwin::sim::RigidPayload::block(0.0, 0.0));
     cfg.payload = None;
     let opts = ModalOptions {
         settle_s: 0.02,

@@ -3,7 +3,7 @@
 
 use deltatwin::model::Machine;
 use deltatwin::sim::trajectory::precheck;
-use deltatwin::sim::{Multisine, Payload, SimError, Twin, TwinConfig};
+use deltatwin::sim::{Multisine, RigidPayload as Payload, SimError, Twin, TwinConfig};
 
 fn setup() -> (Machine, deltatwin::kinematics::dynamics::RigidDelta) {
     let m = Machine::load(concat!(

@@ -13,8 +13,8 @@ use deltatwin::model::Machine;
 use deltatwin::scenario::Scenario;
 use deltatwin::scenario::run::{Channels, Plant};
 use deltatwin::signal::DriveTrajectory;
+use deltatwin::sim::periodic::amplitude_at;
 use deltatwin::sim::plant::TwinPlant;
-use deltatwin::sim::run::amplitude_at;
 
 fn machine() -> Machine {
     Machine::load(concat!(

@@ -5,8 +5,11 @@
 
 use deltatwin::kinematics::dynamics::PlatformState;
 use deltatwin::model::Machine;
-use deltatwin::sim::run::amplitude_at;
-use deltatwin::sim::{DriveMode, Multisine, Payload, ServoParams, Twin, TwinConfig, run_signal};
+use deltatwin::sim::periodic::amplitude_at;
+use deltatwin::sim::{
+    DriveMode, Multisine, RigidPayload as Payload, ServoParams, Twin, TwinConfig,
+    record_periodic as run_signal,
+};
 use nalgebra::Vector3;
 
 fn machine() -> Machine {

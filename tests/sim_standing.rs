@@ -16,9 +16,8 @@
 use deltatwin::analysis::{Averaging, Window, frf_h1};
 use deltatwin::body::standing::TwoDofParams;
 use deltatwin::model::Machine;
-use deltatwin::sim::plant::TOP_SURFACE_M;
 use deltatwin::sim::trajectory::{Multisine, SliderTrajectory, smoothstep5};
-use deltatwin::sim::{Payload, Twin, TwinConfig};
+use deltatwin::sim::{RigidPayload as Payload, TOP_SURFACE_M, Twin, TwinConfig};
 use nalgebra::Point3;
 use rustfft::num_complex::Complex64;
 

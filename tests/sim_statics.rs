@@ -8,7 +8,7 @@
 use deltatwin::kinematics::dynamics::PlatformState;
 use deltatwin::model::Machine;
 use deltatwin::sim::trajectory::smoothstep5;
-use deltatwin::sim::{GRAVITY_MPS2, Payload, Twin, TwinConfig};
+use deltatwin::sim::{GRAVITY_MPS2, RigidPayload as Payload, Twin, TwinConfig};
 use nalgebra::Vector3;
 
 const TOL: f64 = 1e-3;

@@ -9,8 +9,10 @@
 //! Run: `cargo test --release --test sim_tracking -- --nocapture`.
 
 use deltatwin::model::Machine;
-use deltatwin::sim::run::amplitude_at;
-use deltatwin::sim::{Multisine, Payload, Topology, TwinConfig, run_signal};
+use deltatwin::sim::periodic::amplitude_at;
+use deltatwin::sim::{
+    Multisine, RigidPayload as Payload, Topology, TwinConfig, record_periodic as run_signal,
+};
 
 const AMP_MPS2: f64 = 5.0;
 

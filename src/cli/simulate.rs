@@ -3,10 +3,10 @@
 use super::{CliError, CliResult, emit};
 use clap::{Args, Subcommand, ValueEnum};
 use deltatwin::model::Machine;
-use deltatwin::sim::run::{amplitude_at, rms};
+use deltatwin::sim::periodic::{amplitude_at, rms};
 use deltatwin::sim::{
-    DesignForceOptions, Multisine, Payload, SimError, SolverSettings, TwinConfig,
-    design_force_study, run_signal,
+    DesignForceOptions, Multisine, RigidPayload, SimError, SolverSettings, TwinConfig,
+    design_force_study, record_periodic,
 };
 use serde::Serialize;
 use std::path::PathBuf;
@@ -129,6 +129,18 @@ fn sim_err(e: SimError) -> CliError {
     match e {
         SimError::InvalidSetting { .. }
         | SimError::InvalidConfig { .. }
+        | SimError::InvalidPlatformMass { .. }
+        | SimError::InvalidPayload { .. }
+        | SimError::InvalidStudy { .. }
+        | SimError::InvalidModalOptions { .. }
+        | SimError::InvalidLinkTwistInertia { .. }
+        | SimError::MissingCompliance
+        | SimError::NeedsMultibody { .. }
+        | SimError::UnsupportedJoint { .. }
+        | SimError::MultibodyJointRefused { .. }
+        | SimError::LoopNotThroughBase { .. }
+        | SimError::JointUnreachable { .. }
+        | SimError::ImpactFrf { .. }
         | SimError::Trajectory { .. } => CliError::input(e),
         _ => CliError::internal(e),
     }
@@ -154,7 +166,7 @@ fn design_forces(a: DesignForcesArgs) -> CliResult {
     let mut opts = DesignForceOptions::thesis();
     opts.sets = a.sets;
     opts.seed = a.seed;
-    opts.twin.payload = Some(Payload::block(a.payload_kg, a.com_height_m));
+    opts.twin.payload = Some(RigidPayload::block(a.payload_kg, a.com_height_m));
     opts.twin.platform_mass_kg = if a.model_masses {
         None
     } else {
@@ -247,11 +259,11 @@ fn sine(a: SineArgs) -> CliResult {
         )));
     }
     let axis = a.axis as usize;
-    let mut cfg = TwinConfig::design(Payload::block(a.payload_kg, a.com_height_m));
+    let mut cfg = TwinConfig::design(RigidPayload::block(a.payload_kg, a.com_height_m));
     cfg.solver = solver(a.rate_hz);
     let sig = Multisine::sine(axis, a.freq_hz, a.amp_mps2);
     let periods = (0.2 * a.freq_hz).ceil().max(1.0) as usize;
-    let run = run_signal(&m, &cfg, &sig, 1.0 / a.freq_hz, periods, 0.1).map_err(sim_err)?;
+    let run = record_periodic(&m, &cfg, &sig, 1.0 / a.freq_hz, periods, 0.1).map_err(sim_err)?;
     let acc: Vec<f64> = run.platform_accel_mps2.iter().map(|v| v[axis]).collect();
     let amp = amplitude_at(&run.time_s, &acc, a.freq_hz);
     let s = SineSummary {
@@ -312,7 +324,7 @@ fn ema(a: EmaArgs) -> CliResult {
     use deltatwin::sim::modal::{Hit, ModalOptions, virtual_ema};
     use deltatwin::sim::{BaseSupport, DriveMode, ServoParams};
     let m = Machine::load(&a.model).map_err(CliError::input)?;
-    let mut cfg = TwinConfig::full(Payload::block(a.payload_kg, a.com_height_m));
+    let mut cfg = TwinConfig::full(RigidPayload::block(a.payload_kg, a.com_height_m));
     if a.payload_kg == 0.0 {
         cfg.payload = None;
     }

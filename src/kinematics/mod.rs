@@ -160,6 +160,17 @@ impl Geometry {
         Vector2::new(t.cos(), t.sin())
     }
 
+    /// The actuator frame of chain `i` (0-based): x radial (outwards), y tangential (the
+    /// slider-side cardan's outer pin axis), z vertical; unit vectors in the fixed frame.
+    pub fn actuator_frame(&self, i: usize) -> [Vector3<f64>; 3] {
+        let r = self.radial(i);
+        [
+            Vector3::new(r.x, r.y, 0.0),
+            Vector3::new(-r.y, r.x, 0.0),
+            Vector3::z(),
+        ]
+    }
+
     /// `s_i`, the actuator axis position in the horizontal plane (m).
     pub fn actuator_axis_xy(&self, i: usize) -> Vector2<f64> {
         self.radial(i) * self.base_radius_m

@@ -5,7 +5,10 @@
 //! - [`multisine`]: the pseudo-random multisine of 2.2 (equal amplitudes `A / N_harmonics`,
 //!   random or Schroeder phases, frequency step `Δf = 1/T` so every component has an integer
 //!   number of periods in the record, optional RMS scaling "divide by own RMS, multiply by the
-//!   target"), and the 25-set design recipe of 2.2 ([`design_signal_sets`]);
+//!   target"), sampled;
+//! - [`analytic`]: the same signals as analytic three-axis line sums with exact integrals, and
+//!   the one 25-set design recipe of 2.2 ([`analytic::Multisine::design_set`], sampled by
+//!   [`design_signal_sets`]) the twin's design-force study runs;
 //! - [`noise`]: band-limited Gaussian white noise (drive FRF, 3.1.2);
 //! - [`sine`]: sine, stepped sine with the thesis's low-frequency amplitude reductions (3.2.2b),
 //!   half-sine hammer pulse (EMA, 3.1.3);
@@ -14,7 +17,7 @@
 //! - [`triaxial`]: a three-axis signal (X, Y, Z platform axes) sharing one sampling rate;
 //! - [`rng`]: the seeded, portable random source (ChaCha8).
 //!
-//! It may use: `rustfft`, `rand_chacha`/`rand_core`, `serde`, `thiserror`. It is pure math: it
+//! It may use: `rustfft`, `rand_chacha`/`rand_core`, `nalgebra`, `serde`, `thiserror`. It is pure math: it
 //! knows nothing of rapier or rerun. [`compensate`] (drive compensation from a measured FRF) also
 //! uses [`crate::analysis`] for the cross spectra.
 //!
@@ -31,6 +34,7 @@
 //! a signal. Transcendental functions (`cos`, `ln`) come from the platform's libm through `std`;
 //! on the usual targets they agree to the last bit in practice, but Rust does not guarantee it.
 
+pub mod analytic;
 pub mod compensate;
 pub mod drive;
 pub mod error;
@@ -42,12 +46,11 @@ pub mod rng;
 pub mod sine;
 pub mod triaxial;
 
+pub use analytic::DesignSignalSpec;
 pub use drive::DriveTrajectory;
 pub use error::SignalError;
 pub use integrate::{Integrated, integrate_detrended, integrate_periodic};
-pub use multisine::{
-    DesignSignalSpec, Harmonic, Multisine, MultisineSpec, PhaseKind, design_signal_sets, multisine,
-};
+pub use multisine::{Harmonic, Multisine, MultisineSpec, PhaseKind, design_signal_sets, multisine};
 pub use noise::{WhiteNoiseSpec, band_limited_white_noise};
 pub use rng::{seeded_rng, standard_normal, uniform01};
 pub use sine::{

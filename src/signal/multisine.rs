@@ -1,4 +1,5 @@
-//! The thesis pseudo-random multisine (2.2) and the 25-set design recipe.
+//! The thesis pseudo-random multisine (2.2) as sampled records, and the 25-set design recipe of
+//! [`super::analytic`] sampled ([`design_signal_sets`]).
 //!
 //! A multisine of duration `T` holds every harmonic `f_k = k / T` inside `[f_lo, f_hi]`, all with
 //! the same amplitude `A / N` (N = number of harmonics) and random phases. Because every
@@ -14,10 +15,11 @@ use rand_chacha::ChaCha8Rng;
 use rustfft::{FftPlanner, num_complex::Complex64};
 use serde::Serialize;
 
+use super::analytic::{self, DesignSignalSpec};
 use super::error::{SignalError, check_band, check_positive};
-use super::rng::{seeded_rng, uniform01};
+use super::rng::uniform01;
 use super::sample_count;
-use super::triaxial::{Axis, ThreeAxisSignal};
+use super::triaxial::ThreeAxisSignal;
 
 /// How the harmonic phases are chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -207,73 +209,48 @@ pub(crate) fn synthesize_lines(n: usize, lines: &[(usize, Complex64)]) -> Vec<f6
     buf.into_iter().map(|c| c.re).collect()
 }
 
-/// The 25-set design-force recipe of thesis 2.2.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct DesignSignalSpec {
-    /// Number of independent sets (thesis: 25).
-    pub sets: usize,
-    /// Duration of each record, s (thesis: 2).
-    pub duration_s: f64,
-    /// Band, Hz (thesis: 0.5–30).
-    pub f_lo_hz: f64,
-    /// Band, Hz (thesis: 0.5–30).
-    pub f_hi_hz: f64,
-    /// Total amplitude `A`, each harmonic `A / N`, m/s² (thesis: 10).
-    pub amplitude_mps2: f64,
-    /// Extra factor on the vertical (Z) axis (thesis: 1.5, "+50 %").
-    pub vertical_factor: f64,
-    /// Sampling rate, Hz (not in the thesis; choose the twin's output rate).
-    pub fs_hz: f64,
-    /// Seed: set `i`, axis `j` uses stream `3 i + j` of this seed.
-    pub seed: u64,
-}
-
-impl DesignSignalSpec {
-    /// The thesis values at the given sampling rate and seed.
-    pub fn thesis(fs_hz: f64, seed: u64) -> Self {
-        Self {
-            sets: 25,
-            duration_s: 2.0,
-            f_lo_hz: 0.5,
-            f_hi_hz: 30.0,
-            amplitude_mps2: 10.0,
-            vertical_factor: 1.5,
-            fs_hz,
-            seed,
-        }
-    }
-}
-
-/// The design signal sets of 2.2: `sets` × (X, Y, Z) random-phase multisines, not RMS-scaled,
-/// Z multiplied by `vertical_factor`. Element `[i][j]` is set `i`, axis `j` (X, Y, Z).
+/// The design signal sets of 2.2 ([`analytic::Multisine::design_set`], the one recipe),
+/// sampled at `spec.fs_hz`: `sets` × (X, Y, Z) records, not RMS-scaled, Z multiplied by
+/// `vertical_factor`. Element `[i][j]` is set `i`, axis `j` (X, Y, Z).
 pub fn design_signal_sets(spec: &DesignSignalSpec) -> Result<Vec<[Multisine; 3]>, SignalError> {
     check_positive("vertical_factor", spec.vertical_factor)?;
     if spec.sets == 0 {
         return Err(SignalError::Empty { name: "sets" });
     }
-    let one = |set: usize, axis: Axis| -> Result<Multisine, SignalError> {
-        let mut rng = seeded_rng(spec.seed, (3 * set + axis.index()) as u64);
-        let ms = multisine(
-            &MultisineSpec {
-                f_lo_hz: spec.f_lo_hz,
-                f_hi_hz: spec.f_hi_hz,
-                duration_s: spec.duration_s,
-                fs_hz: spec.fs_hz,
-                amplitude_mps2: spec.amplitude_mps2,
-                phases: PhaseKind::Random,
-                target_rms_mps2: None,
-            },
-            &mut rng,
-        )?;
-        Ok(if axis == Axis::Z {
-            ms.scaled(spec.vertical_factor)
-        } else {
-            ms
-        })
-    };
+    let n = sample_count(spec.duration_s, spec.fs_hz)?;
+    check_positive("amplitude_mps2", spec.amplitude_mps2)?;
+    check_band(spec.f_lo_hz, spec.f_hi_hz, spec.fs_hz)?;
     (0..spec.sets)
-        .map(|set| Ok([one(set, Axis::X)?, one(set, Axis::Y)?, one(set, Axis::Z)?]))
+        .map(|set| {
+            let three = analytic::Multisine::design_set(spec, set);
+            Ok(std::array::from_fn(|axis| {
+                sampled(&three.axes[axis], n, spec.duration_s, spec.fs_hz)
+            }))
+        })
         .collect()
+}
+
+/// One axis of an analytic multisine with integer-period lines, sampled by one inverse FFT.
+fn sampled(lines: &[analytic::Harmonic], n: usize, duration_s: f64, fs_hz: f64) -> Multisine {
+    let harmonics: Vec<Harmonic> = lines
+        .iter()
+        .map(|h| Harmonic {
+            freq_hz: h.freq_hz,
+            bin: (h.freq_hz * duration_s).round() as usize,
+            amplitude_mps2: h.amp_mps2,
+            phase_rad: h.phase_rad,
+        })
+        .collect();
+    let spectrum: Vec<(usize, Complex64)> = harmonics
+        .iter()
+        .map(|h| (h.bin, Complex64::from_polar(h.amplitude_mps2, h.phase_rad)))
+        .collect();
+    Multisine {
+        fs_hz,
+        duration_s,
+        accel_mps2: synthesize_lines(n, &spectrum),
+        harmonics,
+    }
 }
 
 impl ThreeAxisSignal {
@@ -291,6 +268,7 @@ impl ThreeAxisSignal {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::signal::rng::seeded_rng;
 
     fn spec() -> MultisineSpec {
         MultisineSpec {
@@ -389,21 +367,12 @@ mod tests {
             sets[0][0].harmonics[0].phase_rad,
             sets[1][0].harmonics[0].phase_rad
         );
-        // A set can be regenerated alone from its stream.
-        let mut rng = seeded_rng(11, 3 * 4 + 1);
-        let alone = multisine(
-            &MultisineSpec {
-                f_lo_hz: 0.5,
-                f_hi_hz: 30.0,
-                duration_s: 2.0,
-                fs_hz: 256.0,
-                amplitude_mps2: 10.0,
-                phases: PhaseKind::Random,
-                target_rms_mps2: None,
-            },
-            &mut rng,
-        )
-        .unwrap();
-        assert_eq!(alone, sets[4][1]);
+        // A set is the analytic recipe's set, sampled.
+        let alone = analytic::Multisine::design_set(&DesignSignalSpec::thesis(256.0, 11), 4);
+        for (h, line) in sets[4][1].harmonics.iter().zip(&alone.axes[1]) {
+            assert_eq!(h.phase_rad, line.phase_rad);
+        }
+        let t = 17.0 / 256.0;
+        assert!((sets[4][1].accel_mps2[17] - alone.accel_mps2(t).y).abs() < 1e-12);
     }
 }

@@ -12,12 +12,12 @@
 //! Every set is independent: they run in parallel (rayon) and are collected in set order, so
 //! the report is bit-identical whatever the thread count.
 
-use super::run::{Run, rms, run_signal};
-use super::trajectory::Multisine;
-use super::twin::{Payload, TwinConfig};
+use super::config::{RigidPayload, TwinConfig};
+use super::periodic::{PeriodicRecord, record_periodic, rms};
 use super::{SimError, SolverSettings};
 use crate::kinematics::dynamics::PlatformState;
 use crate::model::Machine;
+use crate::signal::analytic::Multisine;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -57,7 +57,7 @@ impl DesignForceOptions {
             f_min_hz: 0.5,
             f_max_hz: 30.0,
             lead_in_s: 0.5,
-            twin: TwinConfig::design(Payload::block(200.0, 0.0)),
+            twin: TwinConfig::design(RigidPayload::block(200.0, 0.0)),
             check_stride: 16,
         }
     }
@@ -136,23 +136,13 @@ pub struct DesignForceReport {
     pub max_id_relative_rms_error: f64,
 }
 
-/// The actuator frame of chain `i`: x radial (outwards), y tangential, z vertical (world).
-pub(crate) fn actuator_frame(machine: &Machine, i: usize) -> [Vector3<f64>; 3] {
-    let r = machine.geometry.radial(i);
-    [
-        Vector3::new(r.x, r.y, 0.0),
-        Vector3::new(-r.y, r.x, 0.0),
-        Vector3::z(),
-    ]
-}
-
 /// Evaluate one set from its recorded run.
 fn evaluate(
     machine: &Machine,
     set: usize,
     seed: u64,
     sig: &Multisine,
-    run: &Run,
+    run: &PeriodicRecord,
     opts: &DesignForceOptions,
     twin_delta: &crate::kinematics::dynamics::RigidDelta,
 ) -> Result<SetResult, SimError> {
@@ -160,7 +150,7 @@ fn evaluate(
     let mut pin = ReactionMaxima::default();
     for (k, sample) in run.lower_cardan.iter().enumerate() {
         for (i, r) in sample.iter().enumerate() {
-            let [ex, ey, ez] = actuator_frame(machine, i);
+            let [ex, ey, ez] = machine.geometry.actuator_frame(i);
             let f = Vector3::from(r.force_n);
             let t = Vector3::from(r.torque_nm);
             let u = Vector3::from(run.link_unit[k][i]);
@@ -256,14 +246,14 @@ pub fn design_force_study(
         || opts.duration_s <= 0.0
         || opts.f_max_hz.partial_cmp(&opts.f_min_hz) != Some(std::cmp::Ordering::Greater)
     {
-        return Err(SimError::InvalidConfig {
-            what: format!(
-                "design-force study needs sets ≥ 1, duration > 0 and f_max > f_min (got {} sets, {} s, {}–{} Hz)",
-                opts.sets, opts.duration_s, opts.f_min_hz, opts.f_max_hz
-            ),
+        return Err(SimError::InvalidStudy {
+            sets: opts.sets,
+            duration_s: opts.duration_s,
+            f_min_hz: opts.f_min_hz,
+            f_max_hz: opts.f_max_hz,
         });
     }
-    let probe = super::twin::Twin::new(machine, &opts.twin)?;
+    let probe = super::Twin::new(machine, &opts.twin)?;
     let delta = probe.rigid_delta().clone();
     let platform_mass = probe.rigid_delta().platform.mass_kg;
     drop(probe);
@@ -272,7 +262,7 @@ pub fn design_force_study(
         .map(|k| {
             let seed = opts.seed + k as u64;
             let sig = Multisine::design_2_2(seed, opts.duration_s, opts.f_min_hz, opts.f_max_hz);
-            let run = run_signal(
+            let run = record_periodic(
                 machine,
                 &opts.twin,
                 &sig,

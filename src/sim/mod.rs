@@ -9,46 +9,58 @@
 //! May use: rapier3d-f64, nalgebra, [`crate::model`], [`crate::kinematics`] (IK and the
 //! independent rigid inverse dynamics [`crate::kinematics::dynamics`], used as a check only).
 //!
-//! Structure of the world (see [`twin`]):
+//! Structure of the world (built by [`build`], stepped and read back by [`twin`]):
 //! - URDF links joined by `fixed` joints are merged into one rigid body (platform + wedges;
 //!   base + actuator axes); mass, CoM and inertia come from the model (parallel-axis sums);
-//! - every cardan is two revolute `ImpulseJoint`s through its cross body, as in the URDF; the two
-//!   loop closures of the parameter file are revolute `ImpulseJoint`s too. All joints are impulse
-//!   joints: rapier's multibody joint with two free angular DOFs panics (engine notes), and the
-//!   all-impulse closed chain stays assembled at `dt ≤ 1/4000 s`;
 //! - default topology [`Topology::Multibody`]: the platform is a free multibody root and the
-//!   three chains (crosses, links, carriages) hang from it in reduced coordinates; only the
-//!   carriage–nut joints are impulse joints. The all-impulse alternative
-//!   ([`Topology::ImpulseJoints`]) is kept for comparison: with the 220 kg design platform on
-//!   0.25 kg crosses its PGS converges so slowly that the horizontal tracking error reaches
-//!   +450 % at 100 Hz (a spurious mode near 130 Hz) and its statics under-read by 26 % at 4
-//!   iterations (measured; see `tests/sim_tracking.rs`);
+//!   three chains (crosses, links, carriages; every cardan is two revolutes through its cross
+//!   body, as in the URDF) hang from it in reduced coordinates; the model's two loop closures
+//!   become tree joints. Only the carriage–nut joints (and, on the compliant machine, the
+//!   springs to the base and ground) are impulse joints, solved by PGS. The all-impulse
+//!   alternative ([`Topology::ImpulseJoints`]: every revolute and loop closure an
+//!   `ImpulseJoint`) is kept for comparison: with the 220 kg design platform on 0.25 kg crosses
+//!   its PGS converges so slowly that the horizontal tracking error reaches +450 % at 100 Hz (a
+//!   spurious mode near 130 Hz) and its statics under-read by 26 % at 4 iterations (measured;
+//!   see `tests/sim_tracking.rs`). A multibody joint with two free angular DOFs panics in
+//!   rapier 0.36 (`docs/engine.md`), which is why each cardan is two single-DOF revolutes;
 //! - rigid design model (2.2): each carriage is held by a fixed joint to a kinematic "nut" body
 //!   that follows the slider set-point; the actuator force is that joint's vertical impulse / dt
 //!   (substeps = 1, because rapier only writes back the last substep's impulses);
 //! - compliant machine ([`SolverSettings::compliant`]: dt 1/32000 s, 4 PGS iterations): rail
 //!   bushings and screw springs between base, nuts and carriages, seven rubber feet, servo nuts
 //!   with the reflected rotor inertia, each link split in two halves joined by a link spring
-//!   (see [`twin`] and [`bushing`]);
+//!   (see [`build`] and [`bushing`]);
 //! - standing body (model 2a): M1 and M2 as multibody children of the platform on implicit
 //!   force-based motor springs (an explicit co-simulation diverged on the compliant machine).
+//!
+//! Files: [`config`] (what is built), [`build`] (the world builder in parts), [`twin`] (stepping
+//! and read-backs), [`stepping`] (the one stepping loop, shared by the runner's [`plant`] and
+//! the design-force study's [`periodic`] runs), [`convert`] (nalgebra ↔ rapier, the only place),
+//! [`trajectory`] (set-points and the pre-check), [`design_forces`] (2.2), [`modal`] (3.1.3),
+//! [`payload`] (the feet's co-simulation), [`bushing`] (spring-dampers).
 
+mod build;
 pub mod bushing;
+pub mod config;
+mod convert;
 pub mod design_forces;
 pub mod modal;
 pub mod payload;
+pub mod periodic;
 pub mod plant;
-pub mod run;
+pub mod stepping;
 pub mod trajectory;
 pub mod twin;
 
+pub use config::{
+    BaseSupport, DriveMode, RigidPayload, ServoParams, TOP_SURFACE_M, Topology, TwinConfig,
+};
 pub use design_forces::{DesignForceOptions, DesignForceReport, design_force_study};
 pub use payload::{FeetLayout, FeetPayload, PayloadError, PointForce};
-pub use run::{Run, run_signal};
+pub use periodic::{PeriodicRecord, record_periodic};
+pub use plant::PlantError;
 pub use trajectory::{Multisine, SliderTrajectory};
-pub use twin::{
-    BaseSupport, DriveMode, JointReaction, Payload, ServoParams, Topology, Twin, TwinConfig,
-};
+pub use twin::{JointReaction, Twin};
 
 use serde::Serialize;
 use thiserror::Error;
@@ -65,8 +77,56 @@ pub enum SimError {
         value: f64,
         expected: &'static str,
     },
+    /// Only the free-vibration helper of [`bushing`] still uses it (that file is changed
+    /// elsewhere); every other invalid input has its own variant below.
     #[error("invalid twin configuration: {what}")]
     InvalidConfig { what: String },
+    #[error("invalid platform mass {mass_kg} kg: must be finite and > 0")]
+    InvalidPlatformMass { mass_kg: f64 },
+    #[error(
+        "invalid rigid payload (mass {mass_kg} kg, CoM height {com_height_m} m, inertia {inertia_kgm2:?} kg·m²): mass and inertia must be finite and ≥ 0"
+    )]
+    InvalidPayload {
+        mass_kg: f64,
+        com_height_m: f64,
+        inertia_kgm2: [f64; 3],
+    },
+    #[error("invalid link twist inertia {inertia_kgm2} kg·m²: must be finite and > 0")]
+    InvalidLinkTwistInertia { inertia_kgm2: f64 },
+    #[error("compliant twin requested but the parameter file has no [compliance] section")]
+    MissingCompliance,
+    #[error("{feature} needs the multibody topology")]
+    NeedsMultibody { feature: &'static str },
+    #[error("joint `{joint}`: kind {kind:?} is not supported")]
+    UnsupportedJoint {
+        joint: String,
+        kind: crate::model::JointKind,
+    },
+    #[error("rapier refused the multibody joint {joint}")]
+    MultibodyJointRefused { joint: String },
+    #[error("joint `{joint}` closes a loop that does not pass through the base")]
+    LoopNotThroughBase { joint: String },
+    #[error("joint `{joint}` is not reachable from the platform")]
+    JointUnreachable { joint: String },
+    #[error(
+        "design-force study needs sets ≥ 1, duration > 0 and f_max > f_min (got {sets} sets, {duration_s} s, {f_min_hz}–{f_max_hz} Hz)"
+    )]
+    InvalidStudy {
+        sets: usize,
+        duration_s: f64,
+        f_min_hz: f64,
+        f_max_hz: f64,
+    },
+    #[error("virtual EMA needs {hits} > 0 hits and positive, ordered options ({options:?})")]
+    InvalidModalOptions {
+        hits: usize,
+        options: Box<modal::ModalOptions>,
+    },
+    #[error("impact FRF: {source}")]
+    ImpactFrf {
+        #[source]
+        source: crate::analysis::AnalysisError,
+    },
     #[error("trajectory leaves the machine at t = {time_s:.4} s: {source}")]
     Trajectory {
         time_s: f64,

@@ -1,5 +1,6 @@
-//! Virtual experimental modal analysis of the twin (thesis 3.1.3, digest §3 table): hammer hits
-//! on the machine at rest, H1 impact FRFs of the platform's and the structure's rigid-body
+//! Virtual experimental modal analysis of the twin (thesis 3.1.3; the EMA of 2.3/3.1: platform
+//! yaw 43 Hz, pitch 65 Hz, structure modes 25–129 Hz on the feet): hammer hits on the machine
+//! at rest, H1 impact FRFs of the platform's and the structure's rigid-body
 //! coordinates, peak picking, and a label for each mode in the words of the thesis's EMA table
 //! (platform rotation about vertical, platform pitch, structure translation / rotation /
 //! roto-translation on the supports).
@@ -241,8 +242,9 @@ pub fn virtual_ema(
             && options.band_hz[1] > options.band_hz[0]
             && options.radius_m > 0.0)
     {
-        return Err(SimError::InvalidConfig {
-            what: format!("virtual EMA needs hits and positive, ordered options ({options:?})"),
+        return Err(SimError::InvalidModalOptions {
+            hits: hits.len(),
+            options: Box::new(options.clone()),
         });
     }
     let jobs: Vec<Option<&Hit>> = std::iter::once(None).chain(hits.iter().map(Some)).collect();
@@ -268,10 +270,8 @@ pub fn virtual_ema(
                 .zip(reference)
                 .map(|(a, r)| a[c] - r[c])
                 .collect();
-            let frf =
-                frf_impact(&[(force, &y)], fs, &windows).map_err(|e| SimError::InvalidConfig {
-                    what: format!("impact FRF: {e}"),
-                })?;
+            let frf = frf_impact(&[(force, &y)], fs, &windows)
+                .map_err(|source| SimError::ImpactFrf { source })?;
             freq_hz = frf.freq_hz.clone();
             per_coord.push(
                 frf.h1

@@ -1,4 +1,4 @@
-//! Two feet standing on the twin's platform (issue 5 item 6): the linear 7-DOF foot-ankle model
+//! Two feet standing on the twin's platform (the `two_feet` payload of a scenario): the linear 7-DOF foot-ankle model
 //! of thesis Ch. IV, one per foot, coupled to the rapier platform by explicit co-simulation.
 //!
 //! Owns: the contact geometry of the feet on the platform, the mass split, the coupling scheme
@@ -20,7 +20,7 @@
 //!
 //! # Contact geometry (assumption; Fig. 64 is not in the text)
 //! Platform frame = the platform link frame (origin at the TCP, z up); the soles stand on the
-//! top surface, `z = surface_z_m` (0.070 m, see [`super::plant::TOP_SURFACE_M`]). The feet are
+//! top surface, `z = surface_z_m` (0.070 m, see [`super::TOP_SURFACE_M`]). The feet are
 //! parallel, toes toward −x (the model's own sagittal plane is its x–y plane with toes at −x,
 //! so model x = platform x, model y = platform z), left foot at y = +0.1 m, right at −0.1 m.
 //! Along x each foot is centred on the platform: the ankle sits at `x = ankle_x_m`, chosen so
@@ -90,7 +90,7 @@ impl FeetLayout {
     /// The layout of the module doc: soles on the 0.070 m top surface, feet at ±0.1 m.
     pub fn default_on_platform() -> Self {
         Self {
-            surface_z_m: super::plant::TOP_SURFACE_M,
+            surface_z_m: super::config::TOP_SURFACE_M,
             foot_y_m: [0.1, -0.1],
             ankle_x_m: None,
         }
@@ -427,7 +427,7 @@ mod tests {
         for i in 0..2 {
             for c in p.contacts_local_m(i) {
                 assert!(c.xy().norm() < 0.3, "{c}");
-                assert_eq!(c.z, super::super::plant::TOP_SURFACE_M);
+                assert_eq!(c.z, crate::sim::TOP_SURFACE_M);
             }
         }
         let poses = p.segment_poses(&pose);

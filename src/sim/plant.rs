@@ -29,19 +29,27 @@
 //! as two rapier bodies on implicit springs, built by the twin (`TwinConfig::standing_body`);
 //! recorded as `payload/standing/M1`, `payload/standing/M2`.
 
-use super::payload::{FeetLayout, FeetPayload};
-use super::twin::{Payload, Twin, TwinConfig};
-use super::{SimError, design_forces};
-use crate::body::foot_ankle::{FootAnkleFile, ModelOptions};
+use super::SimError;
+use super::config::{BaseSupport, DriveMode, RigidPayload, TOP_SURFACE_M, TwinConfig};
+use super::design_forces::{DesignForceOptions, design_force_study};
+use super::payload::{FeetLayout, FeetPayload, PayloadError};
+use super::stepping::{ChainCheck, FeetCoupling, SliderSetpoint, step_loop};
+use super::twin::Twin;
+use crate::body::foot_ankle::{FootAnkleFile, ModelOptions, ParamsError};
 use crate::body::standing::TwoDofParams;
 use crate::kinematics::KinematicsError;
 use crate::model::Machine;
 use crate::scenario::run::{Channels, Plant, Progress, RunError};
-use crate::scenario::{LoadedScenario, Payload as ScenarioPayload};
+use crate::scenario::{
+    Excitation, LoadedScenario, Overrides, Payload as ScenarioPayload, ScenarioError,
+};
 use crate::signal::DriveTrajectory;
 use crate::signal::resample::{Decimator, StreamingDecimator, hermite5};
 use nalgebra::{Isometry3, Point3, Vector3};
+use std::borrow::Cow;
 use std::ops::ControlFlow;
+use std::path::PathBuf;
+use thiserror::Error;
 
 /// Simulation steps per lab sample on the rigid machine (1024 Hz × 16 = 16384 Hz, `dt` ≈ 61 µs,
 /// the step the rigid twin's checks were made at).
@@ -50,15 +58,59 @@ pub const OVERSAMPLING: usize = 16;
 /// the compliant twin's rate: its stiffest spring needs it, see
 /// [`SolverSettings::compliant`](super::SolverSettings::compliant)).
 pub const COMPLIANT_OVERSAMPLING: usize = 32;
-pub use super::twin::TOP_SURFACE_M;
 /// Distance of the edge accelerometers from the centre, m (assumption, see the module doc).
 pub const EDGE_RADIUS_M: f64 = 0.28;
 /// Body poses are recorded at this rate, Hz.
 pub const POSE_RATE_HZ: f64 = 64.0;
+/// Lab samples between two chain checks and progress reports (a quarter second at 1024 Hz:
+/// often enough for a responsive progress bar and Ctrl-C, rare enough to cost nothing).
+const CHECK_EVERY_LAB_SAMPLES: usize = 256;
 
+/// What the plant refuses or fails on, with the scenario file, key and value at fault.
+#[derive(Debug, Error)]
+pub enum PlantError {
+    #[error("{}: {key} = {value} needs a [compliance] section in the model file", file.display())]
+    MissingCompliance {
+        file: PathBuf,
+        key: &'static str,
+        value: String,
+    },
+    #[error("{}: {key} = {value:?}: {source}", file.display())]
+    FeetParams {
+        file: PathBuf,
+        key: &'static str,
+        value: String,
+        #[source]
+        source: ParamsError,
+    },
+    #[error("{}: {key}: {source}", file.display())]
+    FeetModel {
+        file: PathBuf,
+        key: &'static str,
+        #[source]
+        source: PayloadError,
+    },
+    #[error(
+        "at t = {time_s:.4} s (platform displacement x {:.2} mm, y {:.2} mm, z {:.2} mm): {source}",
+        .displacement_m[0] * 1e3, .displacement_m[1] * 1e3, .displacement_m[2] * 1e3
+    )]
+    OutsideLimits {
+        time_s: f64,
+        displacement_m: [f64; 3],
+        #[source]
+        source: KinematicsError,
+    },
+}
+
+/// A twin error as the runner's: leaving the machine is a limits error, an invalid twin
+/// configuration (from the scenario's values) bad input, anything else a failure.
 fn sim_err(e: SimError) -> RunError {
     match e {
         SimError::Trajectory { .. } | SimError::Kinematics(_) => RunError::limits(e),
+        SimError::MissingCompliance
+        | SimError::InvalidSetting { .. }
+        | SimError::InvalidPlatformMass { .. }
+        | SimError::InvalidPayload { .. } => RunError::plant_input(e),
         other => RunError::plant_failed(other),
     }
 }
@@ -67,7 +119,7 @@ fn sim_err(e: SimError) -> RunError {
 pub struct TwinPlant<'m> {
     /// The scenario's machine: borrowed, or a modified copy when the scenario scales a
     /// compliance (`rail_stiffness_factor`, `screw_stiffness_factor`).
-    machine: std::borrow::Cow<'m, Machine>,
+    machine: Cow<'m, Machine>,
     config: TwinConfig,
     /// Seed-independent name of what was built, for the report.
     description: serde_json::Value,
@@ -78,100 +130,186 @@ pub struct TwinPlant<'m> {
     oversampling: usize,
 }
 
-impl<'m> TwinPlant<'m> {
-    /// Build the twin configuration a scenario asks for. Variants the twin does not model yet
-    /// are refused here, before anything runs.
-    pub fn new(machine: &'m Machine, scenario: &LoadedScenario) -> Result<Self, RunError> {
-        let s = &scenario.scenario;
-        let o = &s.machine.overrides;
-        let mut unsupported = Vec::new();
-        // The compliant machine (rails, screws, link springs, rubber feet, servo with friction)
-        // runs on request only: it is calibrated on one EMA mode (platform yaw 43 Hz) and its
-        // damping is not (see the README's EMA table); the rigid design model stays the default.
-        let compliant = o.rigid == Some(false);
-        if !compliant {
-            for (set, key) in [
-                (
-                    o.rail_stiffness_factor.is_some(),
-                    "machine.overrides.rail_stiffness_factor",
-                ),
-                (
-                    o.screw_stiffness_factor.is_some(),
-                    "machine.overrides.screw_stiffness_factor",
-                ),
-                (o.anchored_base.is_some(), "machine.overrides.anchored_base"),
-                (
-                    o.coulomb_friction_n.is_some(),
-                    "machine.overrides.coulomb_friction_n",
-                ),
-            ] {
-                if set {
-                    unsupported.push(key);
-                }
-            }
-            if !unsupported.is_empty() {
-                return Err(RunError::Scenario(crate::scenario::ScenarioError::Invalid {
-                    path: scenario.path.clone(),
-                    key: unsupported.join(", "),
-                    found: "set on the rigid machine".into(),
-                    expected: "machine.overrides.rigid = false (the compliances and the servo exist only in the compliant twin)".into(),
-                }));
-            }
+/// A scenario-file error naming the key (exit 2).
+fn invalid(scenario: &LoadedScenario, key: String, found: &str, expected: &str) -> RunError {
+    RunError::Scenario(ScenarioError::Invalid {
+        path: scenario.path.clone(),
+        key,
+        found: found.into(),
+        expected: expected.into(),
+    })
+}
+
+/// Refuse the overrides the chosen machine cannot honour: the compliances and the servo exist
+/// only in the compliant twin, and the design-force study (2.2) is the rigid design model.
+fn refuse_unsupported(scenario: &LoadedScenario, compliant: bool) -> Result<(), RunError> {
+    let s = &scenario.scenario;
+    let o = &s.machine.overrides;
+    if compliant {
+        if matches!(s.excitation, Excitation::DesignSets(_)) {
+            return Err(invalid(
+                scenario,
+                "machine.overrides.rigid".into(),
+                "false with excitation.kind = \"design_sets\"",
+                "true: the design-force study of 2.2 runs on the rigid design model",
+            ));
         }
-        let mut feet_spec = None;
-        let mut standing_params = None;
-        let payload = match &s.payload {
-            ScenarioPayload::None => None,
+        return Ok(());
+    }
+    let unsupported: Vec<&str> = [
+        (
+            o.rail_stiffness_factor.is_some(),
+            "machine.overrides.rail_stiffness_factor",
+        ),
+        (
+            o.screw_stiffness_factor.is_some(),
+            "machine.overrides.screw_stiffness_factor",
+        ),
+        (o.anchored_base.is_some(), "machine.overrides.anchored_base"),
+        (
+            o.coulomb_friction_n.is_some(),
+            "machine.overrides.coulomb_friction_n",
+        ),
+    ]
+    .into_iter()
+    .filter_map(|(set, key)| set.then_some(key))
+    .collect();
+    if unsupported.is_empty() {
+        return Ok(());
+    }
+    Err(invalid(
+        scenario,
+        unsupported.join(", "),
+        "set on the rigid machine",
+        "machine.overrides.rigid = false (the compliances and the servo exist only in the compliant twin)",
+    ))
+}
+
+/// The scenario's payload as the twin's runtime parts: a rigid block in the platform's mass
+/// group, the standing body built into the world, or the feet (mass, parameter file, set)
+/// co-simulated by the plant.
+struct PayloadParts {
+    rigid: Option<RigidPayload>,
+    standing: Option<TwoDofParams>,
+    feet: Option<(f64, PathBuf, String)>,
+}
+
+impl PayloadParts {
+    fn new(scenario: &LoadedScenario) -> Self {
+        let mut parts = Self {
+            rigid: None,
+            standing: None,
+            feet: None,
+        };
+        match &scenario.scenario.payload {
+            ScenarioPayload::None => {}
             ScenarioPayload::Rigid {
                 mass_kg,
                 com_height_m,
-            } => Some(Payload::block(*mass_kg, *com_height_m)),
+            } => parts.rigid = Some(RigidPayload::block(*mass_kg, *com_height_m)),
             ScenarioPayload::Standing { mass_kg } => {
-                standing_params = Some(TwoDofParams::thesis_whole_body(*mass_kg));
-                None
+                parts.standing = Some(TwoDofParams::thesis_whole_body(*mass_kg));
             }
             ScenarioPayload::TwoFeet {
                 mass_kg,
                 params,
                 set,
-            } => {
-                feet_spec = Some((*mass_kg, scenario.resolve(params), set.clone()));
-                None
-            }
-        };
-        let mut machine = std::borrow::Cow::Borrowed(machine);
+            } => parts.feet = Some((*mass_kg, scenario.resolve(params), set.clone())),
+        }
+        parts
+    }
+}
+
+/// The compliant machine with the scenario's overrides: scaled compliances (on a copy of the
+/// machine), anchored base, Coulomb friction.
+fn compliant_config(
+    machine: &mut Cow<'_, Machine>,
+    scenario: &LoadedScenario,
+) -> Result<TwinConfig, RunError> {
+    let o: &Overrides = &scenario.scenario.machine.overrides;
+    if machine.params.compliance.is_none() {
+        return Err(RunError::plant_input(PlantError::MissingCompliance {
+            file: scenario.path.clone(),
+            key: "machine.overrides.rigid",
+            value: "false".into(),
+        }));
+    }
+    if o.rail_stiffness_factor.is_some() || o.screw_stiffness_factor.is_some() {
+        let c = machine.to_mut().params.compliance.as_mut();
+        let c = c.expect("checked above");
+        if let Some(f) = o.rail_stiffness_factor {
+            c.rail.vertex_stiffness_n_per_m *= f;
+        }
+        if let Some(f) = o.screw_stiffness_factor {
+            c.screw.axial_stiffness_n_per_m *= f;
+        }
+    }
+    let mut c = TwinConfig::full(RigidPayload::block(0.0, 0.0));
+    if o.anchored_base == Some(true) {
+        c.base = BaseSupport::Anchored;
+    }
+    if let (Some(fc), DriveMode::Servo(sp)) = (o.coulomb_friction_n, &mut c.drive) {
+        sp.coulomb_friction_n = fc;
+    }
+    Ok(c)
+}
+
+/// The feet at rest from their parameter file (`payload.params`, `payload.set`).
+fn load_feet(
+    scenario: &LoadedScenario,
+    (mass_kg, params, set): (f64, PathBuf, String),
+    dt_s: f64,
+) -> Result<FeetPayload, PlantError> {
+    let file = scenario.path.clone();
+    let label = params.display().to_string();
+    let loaded = FootAnkleFile::load(&params).map_err(|source| PlantError::FeetParams {
+        file: file.clone(),
+        key: "payload.params",
+        value: label.clone(),
+        source,
+    })?;
+    let elements = loaded
+        .set(&set, &label)
+        .map_err(|source| PlantError::FeetParams {
+            file: file.clone(),
+            key: "payload.set",
+            value: set.clone(),
+            source,
+        })?;
+    FeetPayload::foot_model(
+        &loaded.config(),
+        &elements,
+        ModelOptions::default(),
+        mass_kg,
+    )
+    .and_then(|m| FeetPayload::new(m, dt_s, FeetLayout::default_on_platform()))
+    .map_err(|source| PlantError::FeetModel {
+        file,
+        key: "payload",
+        source,
+    })
+}
+
+impl<'m> TwinPlant<'m> {
+    /// Build the twin configuration a scenario asks for. Variants the twin does not model yet
+    /// are refused here, before anything runs.
+    pub fn new(machine: &'m Machine, scenario: &LoadedScenario) -> Result<Self, RunError> {
+        let s = &scenario.scenario;
+        // The compliant machine (rails, screws, link springs, rubber feet, servo with friction)
+        // runs on request only: it is calibrated on one EMA mode (platform yaw 43 Hz) and its
+        // damping is not (see the README's EMA table); the rigid design model stays the default.
+        let compliant = s.machine.overrides.rigid == Some(false);
+        refuse_unsupported(scenario, compliant)?;
+        let payload = PayloadParts::new(scenario);
+        let mut machine = Cow::Borrowed(machine);
         let mut config = if compliant {
-            if o.rail_stiffness_factor.is_some() || o.screw_stiffness_factor.is_some() {
-                let m = machine.to_mut();
-                let c = m.params.compliance.as_mut().ok_or_else(|| {
-                    RunError::plant_input(format!(
-                        "{}: machine.overrides.rigid = false needs a [compliance] section in the model file",
-                        scenario.path.display()
-                    ))
-                })?;
-                if let Some(f) = o.rail_stiffness_factor {
-                    c.rail.vertex_stiffness_n_per_m *= f;
-                }
-                if let Some(f) = o.screw_stiffness_factor {
-                    c.screw.axial_stiffness_n_per_m *= f;
-                }
-            }
-            let mut c = TwinConfig::full(Payload::block(0.0, 0.0));
-            if o.anchored_base == Some(true) {
-                c.base = super::twin::BaseSupport::Anchored;
-            }
-            if let (Some(fc), super::twin::DriveMode::Servo(sp)) =
-                (o.coulomb_friction_n, &mut c.drive)
-            {
-                sp.coulomb_friction_n = fc;
-            }
-            c
+            compliant_config(&mut machine, scenario)?
         } else {
             TwinConfig::rigid()
         };
-        config.platform_mass_kg = o.platform_mass_kg;
-        config.payload = payload;
-        config.standing_body = standing_params;
+        config.platform_mass_kg = s.machine.overrides.platform_mass_kg;
+        config.payload = payload.rigid;
+        config.standing_body = payload.standing;
         let oversampling = if compliant {
             COMPLIANT_OVERSAMPLING
         } else {
@@ -179,73 +317,12 @@ impl<'m> TwinPlant<'m> {
         };
         config.solver.dt_s = 1.0 / (oversampling as f64 * s.sensors.rate_hz);
         config.solver.validate().map_err(sim_err)?;
-        let feet = match feet_spec {
-            None => None,
-            Some((mass_kg, params, set)) => {
-                let file = FootAnkleFile::load(&params).map_err(|e| {
-                    RunError::plant_input(format!(
-                        "{}: payload.params: {e}",
-                        scenario.path.display()
-                    ))
-                })?;
-                let label = params.display().to_string();
-                let elements = file.set(&set, &label).map_err(|e| {
-                    RunError::plant_input(format!("{}: payload.set: {e}", scenario.path.display()))
-                })?;
-                let model = FeetPayload::foot_model(
-                    &file.config(),
-                    &elements,
-                    ModelOptions::default(),
-                    mass_kg,
-                )
-                .and_then(|m| {
-                    FeetPayload::new(m, config.solver.dt_s, FeetLayout::default_on_platform())
-                })
-                .map_err(|e| RunError::plant_input(format!("{}: {e}", scenario.path.display())))?;
-                Some(model)
-            }
-        };
-        let feet_description = feet.as_ref().map(|f| {
-            let contacts: Vec<[[f64; 3]; 3]> = (0..2)
-                .map(|i| f.contacts_local_m(i).map(|c| [c.x, c.y, c.z]))
-                .collect();
-            serde_json::json!({
-                "model": "linear 7-DOF foot-ankle (thesis Ch. IV), one per foot, exact discretisation",
-                "static_mass_per_foot_kg": f.model().static_mass_kg(),
-                "options": f.model().options,
-                "layout": f.layout(),
-                "contacts_platform_frame_m": {"left_foot": contacts[0], "right_foot": contacts[1], "order": ["heel e", "forefoot f", "toe g"]},
-                "coupling": "explicit co-simulation, forces of t_n applied over [t_n, t_n+1]",
-                "design_forces": "the design-force study (2.2) runs without the feet",
-            })
-        });
-        let description = serde_json::json!({
-            "twin": if compliant {
-                "rapier3d-f64 0.36, compliant machine (rail vertex springs, ball screws, link springs, rubber feet or anchored base, servo actuators with reflected inertia and friction); calibrated on the EMA platform yaw only, damping not calibrated"
-            } else {
-                "rapier3d-f64 0.36, rigid machine (ideal joints, position-driven sliders)"
-            },
-            "drive": serde_json::to_value(config.drive).ok(),
-            "base": config.base,
-            "solver": config.solver,
-            "oversampling": oversampling,
-            "platform_mass_kg": config.platform_mass_kg,
-            "payload": config.payload,
-            "feet": feet_description,
-            "standing_body": standing_params.map(|p| serde_json::json!({
-                "model": "Matsumoto–Griffin model 2a (2-DOF, vertical only): two Table 25 half bodies in parallel, ankle taken as the ground",
-                "params": p,
-                "contact": "platform top-surface centre, vertical force only (M1 free horizontally)",
-                "coupling": "M1 and M2 are rapier bodies on implicit force-based motor springs",
-                "recorded_as": "payload/standing/M1, payload/standing/M2",
-                "design_forces": "the design-force study (2.2) runs without the body",
-            })),
-            "sensors": {
-                "centre_height_above_tcp_m": TOP_SURFACE_M,
-                "edge_radius_m": EDGE_RADIUS_M,
-                "anti_alias": "windowed-sinc (Blackman) FIR, cut-off 0.5 fs_lab, zero phase",
-            },
-        });
+        let feet = payload
+            .feet
+            .map(|spec| load_feet(scenario, spec, config.solver.dt_s))
+            .transpose()
+            .map_err(RunError::plant_input)?;
+        let description = describe(&config, compliant, oversampling, feet.as_ref());
         Ok(Self {
             machine,
             config,
@@ -263,6 +340,55 @@ impl<'m> TwinPlant<'m> {
     }
 }
 
+/// The seed-independent description of the plant for the report.
+fn describe(
+    config: &TwinConfig,
+    compliant: bool,
+    oversampling: usize,
+    feet: Option<&FeetPayload>,
+) -> serde_json::Value {
+    let feet_description = feet.map(|f| {
+        let contacts: Vec<[[f64; 3]; 3]> = (0..2)
+            .map(|i| f.contacts_local_m(i).map(|c| [c.x, c.y, c.z]))
+            .collect();
+        serde_json::json!({
+            "model": "linear 7-DOF foot-ankle (thesis Ch. IV), one per foot, exact discretisation",
+            "static_mass_per_foot_kg": f.model().static_mass_kg(),
+            "options": f.model().options,
+            "layout": f.layout(),
+            "contacts_platform_frame_m": {"left_foot": contacts[0], "right_foot": contacts[1], "order": ["heel e", "forefoot f", "toe g"]},
+            "coupling": "explicit co-simulation, forces of t_n applied over [t_n, t_n+1]",
+            "design_forces": "the design-force study (2.2) runs without the feet",
+        })
+    });
+    serde_json::json!({
+        "twin": if compliant {
+            "rapier3d-f64 0.36, compliant machine (rail vertex springs, ball screws, link springs, rubber feet or anchored base, servo actuators with reflected inertia and friction); calibrated on the EMA platform yaw only, damping not calibrated"
+        } else {
+            "rapier3d-f64 0.36, rigid machine (ideal joints, position-driven sliders)"
+        },
+        "drive": serde_json::to_value(config.drive).ok(),
+        "base": config.base,
+        "solver": config.solver,
+        "oversampling": oversampling,
+        "platform_mass_kg": config.platform_mass_kg,
+        "payload": config.payload,
+        "feet": feet_description,
+        "standing_body": config.standing_body.map(|p| serde_json::json!({
+            "model": "Matsumoto–Griffin model 2a (2-DOF, vertical only): two Table 25 half bodies in parallel, ankle taken as the ground",
+            "params": p,
+            "contact": "platform top-surface centre, vertical force only (M1 free horizontally)",
+            "coupling": "M1 and M2 are rapier bodies on implicit force-based motor springs",
+            "recorded_as": "payload/standing/M1, payload/standing/M2",
+            "design_forces": "the design-force study (2.2) runs without the body",
+        })),
+        "sensors": {
+            "centre_height_above_tcp_m": TOP_SURFACE_M,
+            "edge_radius_m": EDGE_RADIUS_M,
+            "anti_alias": "windowed-sinc (Blackman) FIR, cut-off 0.5 fs_lab, zero phase",
+        },
+    })
+}
 /// An accelerometer channel: second differences of a position sampled every step, streamed
 /// into the anti-alias decimator. As in a batch second difference, the first sample is 0 and
 /// the last copies its neighbour.
@@ -316,6 +442,183 @@ struct Probe {
     carriages: [f64; 3],
 }
 
+impl Probe {
+    /// Read the mounting points: centre and edges on the platform's top surface, carriages at
+    /// their link frames.
+    fn read(twin: &Twin, platform: usize, carriages: &[usize; 3]) -> Self {
+        let pose = twin.link_pose(platform);
+        let at = |x: f64, y: f64| (pose * Point3::new(x, y, TOP_SURFACE_M)).coords;
+        Self {
+            centre: at(0.0, 0.0),
+            edges: [
+                at(EDGE_RADIUS_M, 0.0),
+                at(-EDGE_RADIUS_M, 0.0),
+                at(0.0, EDGE_RADIUS_M),
+                at(0.0, -EDGE_RADIUS_M),
+            ],
+            carriages: std::array::from_fn(|i| twin.link_pose(carriages[i]).translation.vector.z),
+        }
+    }
+}
+
+/// The lab-rate channels, streamed through the anti-alias decimator as the twin steps, so a
+/// long run holds lab-rate data only. Accelerometers: second differences of the world positions
+/// of their mounting points (the end samples copy their neighbours); forces are averaged over
+/// each lab interval by the same filter.
+struct ChannelRecorder {
+    centre_acc: [AccelChannel; 3],
+    edge_acc: [[AccelChannel; 3]; 4],
+    carriage_acc: [AccelChannel; 3],
+    force: [StreamingDecimator; 3],
+    link_force: [StreamingDecimator; 3],
+    cardan: [[StreamingDecimator; 6]; 3],
+    /// Actuator frame of each chain (x radial, y tangential, z vertical).
+    frames: [[Vector3<f64>; 3]; 3],
+    /// Slider positions and set-points at the lab instants (every `os`-th step).
+    slider_position_m: [Vec<f64>; 3],
+    slider_setpoint_m: [Vec<f64>; 3],
+    os: usize,
+    q_home: [f64; 3],
+    home_slider_m: [f64; 3],
+    platform: usize,
+    carriages: [usize; 3],
+}
+
+impl ChannelRecorder {
+    fn new(m: &Machine, dec: &Decimator, dt: f64, os: usize, q_home: [f64; 3]) -> Self {
+        let acc = || AccelChannel::new(dec, dt);
+        let dec3 = || std::array::from_fn::<_, 3, _>(|_| StreamingDecimator::new(dec));
+        Self {
+            centre_acc: std::array::from_fn(|_| acc()),
+            edge_acc: std::array::from_fn(|_| std::array::from_fn(|_| acc())),
+            carriage_acc: std::array::from_fn(|_| acc()),
+            force: dec3(),
+            link_force: dec3(),
+            cardan: std::array::from_fn(|_| std::array::from_fn(|_| StreamingDecimator::new(dec))),
+            frames: std::array::from_fn(|i| m.geometry.actuator_frame(i)),
+            slider_position_m: Default::default(),
+            slider_setpoint_m: Default::default(),
+            os,
+            q_home,
+            home_slider_m: m.home_slider_m,
+            platform: m.roles.platform,
+            carriages: std::array::from_fn(|i| m.joints[m.roles.sliders[i]].child),
+        }
+    }
+
+    /// Record step `step` (set-points `q`).
+    fn record(&mut self, twin: &Twin, q: [f64; 3], step: usize) {
+        let p = Probe::read(twin, self.platform, &self.carriages);
+        for i in 0..3 {
+            self.centre_acc[i].push(p.centre[i]);
+            self.carriage_acc[i].push(p.carriages[i]);
+            for (e, ch) in self.edge_acc.iter_mut().enumerate() {
+                ch[i].push(p.edges[e][i]);
+            }
+        }
+        let f = twin.actuator_forces_n();
+        let rc = twin.lower_cardan_reactions();
+        let fl = twin.link_axial_forces_from(&rc);
+        for i in 0..3 {
+            self.force[i].push(f[i]);
+            self.link_force[i].push(fl[i]);
+            let (fv, tv) = (Vector3::from(rc[i].force_n), Vector3::from(rc[i].torque_nm));
+            for (a, axis) in self.frames[i].iter().enumerate() {
+                self.cardan[i][a].push(fv.dot(axis));
+                self.cardan[i][3 + a].push(tv.dot(axis));
+            }
+        }
+        if step.is_multiple_of(self.os) {
+            for i in 0..3 {
+                self.slider_position_m[i].push(p.carriages[i] - self.home_slider_m[i]);
+                self.slider_setpoint_m[i].push(q[i] - self.q_home[i]);
+            }
+        }
+    }
+}
+
+/// Body poses (model links, the feet's segments, the standing body) every `every` steps.
+struct PoseRecorder {
+    every: usize,
+    platform: usize,
+    links: Vec<Vec<Isometry3<f64>>>,
+    feet: Vec<(String, Vec<Isometry3<f64>>)>,
+    standing: Vec<(String, Vec<Isometry3<f64>>)>,
+}
+
+impl PoseRecorder {
+    fn record(&mut self, twin: &Twin, feet: Option<&FeetPayload>, step: usize) {
+        if !step.is_multiple_of(self.every) {
+            return;
+        }
+        for (b, v) in self.links.iter_mut().enumerate() {
+            v.push(twin.link_pose(b));
+        }
+        if let Some(sp) = twin.standing_poses() {
+            if self.standing.is_empty() {
+                self.standing = ["M1", "M2"]
+                    .iter()
+                    .map(|n| (format!("payload/standing/{n}"), Vec::new()))
+                    .collect();
+            }
+            for ((_, v), p) in self.standing.iter_mut().zip(sp) {
+                v.push(p);
+            }
+        }
+        if let Some(f) = feet {
+            let seg = f.segment_poses(&twin.link_pose(self.platform));
+            if self.feet.is_empty() {
+                self.feet = seg.iter().map(|(n, _)| (n.clone(), Vec::new())).collect();
+            }
+            for ((_, v), (_, p)) in self.feet.iter_mut().zip(seg) {
+                v.push(p);
+            }
+        }
+    }
+}
+
+impl TwinPlant<'_> {
+    /// Set-point of step `n` (1-based, `os` steps per lab interval): the commanded displacement
+    /// by quintic Hermite between the lab samples, the IK, and the servo feedforward (slider
+    /// velocity and acceleration by backward differences of the set-points: half a step of
+    /// lag, corrected by the loop; the kinematic drive ignores them).
+    fn setpoint(
+        &self,
+        drive: &DriveTrajectory,
+        n: usize,
+        prev: &mut ([f64; 3], [f64; 3]),
+    ) -> Result<SliderSetpoint, SimError> {
+        let (os, h, dt) = (
+            self.oversampling,
+            1.0 / drive.fs_hz,
+            self.config.solver.dt_s,
+        );
+        let (k, s) = ((n - 1) / os, (n - 1) % os + 1);
+        let tau = s as f64 / os as f64;
+        let d = Vector3::from_fn(|i, _| {
+            let (p, v, a) = (
+                &drive.position_m[i],
+                &drive.velocity_mps[i],
+                &drive.accel_mps2[i],
+            );
+            hermite5(p[k], v[k], a[k], p[k + 1], v[k + 1], a[k + 1], h, tau).0
+        });
+        let m: &Machine = &self.machine;
+        let q = m
+            .geometry
+            .inverse(&(m.home_platform_m + d))
+            .map_err(|source| SimError::Trajectory {
+                time_s: (k as f64 + tau) * h,
+                source,
+            })?;
+        let q_m = [q.x, q.y, q.z];
+        let v_mps: [f64; 3] = std::array::from_fn(|i| (q_m[i] - prev.0[i]) / dt);
+        let a_mps2: [f64; 3] = std::array::from_fn(|i| (v_mps[i] - prev.1[i]) / dt);
+        *prev = (q_m, v_mps);
+        Ok(SliderSetpoint { q_m, v_mps, a_mps2 })
+    }
+}
+
 impl Plant for TwinPlant<'_> {
     fn settings(&self) -> serde_json::Value {
         self.description.clone()
@@ -334,20 +637,12 @@ impl Plant for TwinPlant<'_> {
             for i in 0..3 {
                 peak[i] = peak[i].max(d[i].abs());
             }
-            if let Err(e) = m.limits.check(&m.geometry, &(home + d)) {
-                let t = k as f64 / drive.fs_hz;
-                let what = match e {
-                    KinematicsError::OutOfStroke { .. } | KinematicsError::SwingLimit { .. } => {
-                        e.to_string()
-                    }
-                    other => other.to_string(),
-                };
-                return Err(RunError::limits(format!(
-                    "at t = {t:.4} s (platform displacement x {:.2} mm, y {:.2} mm, z {:.2} mm): {what}",
-                    d.x * 1e3,
-                    d.y * 1e3,
-                    d.z * 1e3
-                )));
+            if let Err(source) = m.limits.check(&m.geometry, &(home + d)) {
+                return Err(RunError::limits(PlantError::OutsideLimits {
+                    time_s: k as f64 / drive.fs_hz,
+                    displacement_m: d.into(),
+                    source,
+                }));
             }
         }
         let mut warnings = Vec::new();
@@ -376,236 +671,140 @@ impl Plant for TwinPlant<'_> {
     ) -> Result<Channels, RunError> {
         let m: &Machine = &self.machine;
         let mut twin = Twin::new(m, &self.config).map_err(sim_err)?;
-        let servo = matches!(self.config.drive, super::twin::DriveMode::Servo(_));
         let mut feet = self.feet.clone();
-        let dt = self.config.solver.dt_s;
-        if let Some(f) = feet.as_mut() {
-            let pose = twin.link_pose(m.roles.platform);
-            twin.apply_platform_forces(&f.forces_on_platform(&pose));
-        }
         let os = self.oversampling;
         let h = 1.0 / drive.fs_hz;
         let n_lab = drive.len();
-        let home = m.home_platform_m;
-        let q_home = m
+        let q_home: [f64; 3] = m
             .geometry
-            .inverse(&home)
-            .map_err(|e| RunError::limits(e.to_string()))?;
-        let platform = m.roles.platform;
-        let carriages: Vec<usize> = m.roles.sliders.iter().map(|&j| m.joints[j].child).collect();
-        let probe = |twin: &Twin| -> Probe {
-            let pose = twin.link_pose(platform);
-            let at = |x: f64, y: f64| (pose * Point3::new(x, y, TOP_SURFACE_M)).coords;
-            Probe {
-                centre: at(0.0, 0.0),
-                edges: [
-                    at(EDGE_RADIUS_M, 0.0),
-                    at(-EDGE_RADIUS_M, 0.0),
-                    at(0.0, EDGE_RADIUS_M),
-                    at(0.0, -EDGE_RADIUS_M),
-                ],
-                carriages: std::array::from_fn(|i| {
-                    twin.link_pose(carriages[i]).translation.vector.z
-                }),
-            }
-        };
-        // Every channel streams through its anti-alias decimator as the twin steps, so a long
-        // run holds lab-rate data only. Accelerometers: second differences of the world
-        // positions of their mounting points (the end samples copy their neighbours).
-        let dec = Decimator::new(os).map_err(|e| RunError::plant_failed(e.to_string()))?;
-        let mut centre_acc: [AccelChannel; 3] =
-            std::array::from_fn(|_| AccelChannel::new(&dec, dt));
-        let mut edge_acc: [[AccelChannel; 3]; 4] =
-            std::array::from_fn(|_| std::array::from_fn(|_| AccelChannel::new(&dec, dt)));
-        let mut carriage_acc: [AccelChannel; 3] =
-            std::array::from_fn(|_| AccelChannel::new(&dec, dt));
-        // Forces are averaged over each lab interval by the same anti-alias filter.
-        let mut force = std::array::from_fn::<_, 3, _>(|_| StreamingDecimator::new(&dec));
-        let mut link_force = std::array::from_fn::<_, 3, _>(|_| StreamingDecimator::new(&dec));
-        let mut cardan: [[StreamingDecimator; 6]; 3] =
-            std::array::from_fn(|_| std::array::from_fn(|_| StreamingDecimator::new(&dec)));
-        let frames: [[Vector3<f64>; 3]; 3] =
-            std::array::from_fn(|i| design_forces::actuator_frame(m, i));
-        // Slider positions and set-points at the lab instants (every `os`-th step).
-        let mut slider_position_m: [Vec<f64>; 3] = Default::default();
-        let mut slider_setpoint_m: [Vec<f64>; 3] = Default::default();
-        let mut poses = vec![Vec::new(); m.bodies.len()];
-        let mut feet_poses: Vec<(String, Vec<Isometry3<f64>>)> = Vec::new();
-        let mut standing_poses: Vec<(String, Vec<Isometry3<f64>>)> = Vec::new();
+            .inverse(&m.home_platform_m)
+            .map_err(|source| {
+                sim_err(SimError::Trajectory {
+                    time_s: 0.0,
+                    source,
+                })
+            })?
+            .into();
+        let dec = Decimator::new(os).map_err(RunError::plant_failed)?;
+        let mut channels = ChannelRecorder::new(m, &dec, self.config.solver.dt_s, os, q_home);
         let pose_every = ((drive.fs_hz * os as f64 / POSE_RATE_HZ).round() as usize).max(1);
-        let mut record = |twin: &Twin, q: [f64; 3], step: usize| {
-            let p = probe(twin);
-            for i in 0..3 {
-                centre_acc[i].push(p.centre[i]);
-                carriage_acc[i].push(p.carriages[i]);
-                for (e, ch) in edge_acc.iter_mut().enumerate() {
-                    ch[i].push(p.edges[e][i]);
-                }
-            }
-            let f = twin.actuator_forces_n();
-            let rc = twin.lower_cardan_reactions();
-            let fl = twin.link_axial_forces_from(&rc);
-            for i in 0..3 {
-                force[i].push(f[i]);
-                link_force[i].push(fl[i]);
-                let (fv, tv) = (Vector3::from(rc[i].force_n), Vector3::from(rc[i].torque_nm));
-                for (a, axis) in frames[i].iter().enumerate() {
-                    cardan[i][a].push(fv.dot(axis));
-                    cardan[i][3 + a].push(tv.dot(axis));
-                }
-            }
-            if step.is_multiple_of(os) {
-                for i in 0..3 {
-                    slider_position_m[i].push(p.carriages[i] - m.home_slider_m[i]);
-                    slider_setpoint_m[i].push(q[i] - q_home[i]);
-                }
-            }
+        let mut poses = PoseRecorder {
+            every: pose_every,
+            platform: m.roles.platform,
+            links: vec![Vec::new(); m.bodies.len()],
+            feet: Vec::new(),
+            standing: Vec::new(),
         };
-        record(&twin, q_home.into(), 0);
+        channels.record(&twin, q_home, 0);
         let mut done_lab = 1usize;
-        let mut q_prev: [f64; 3] = q_home.into();
-        let mut v_prev = [0.0f64; 3];
-        'outer: for k in 0..n_lab - 1 {
-            for s in 1..=os {
-                let tau = s as f64 / os as f64;
-                let d = Vector3::from_fn(|i, _| {
-                    hermite5(
-                        drive.position_m[i][k],
-                        drive.velocity_mps[i][k],
-                        drive.accel_mps2[i][k],
-                        drive.position_m[i][k + 1],
-                        drive.velocity_mps[i][k + 1],
-                        drive.accel_mps2[i][k + 1],
-                        h,
-                        tau,
-                    )
-                    .0
-                });
-                let q = m.geometry.inverse(&(home + d)).map_err(|e| {
-                    RunError::limits(format!("at t = {:.4} s: {e}", (k as f64 + tau) * h))
-                })?;
-                if servo {
-                    // Servo feedforward: slider velocity and acceleration by backward
-                    // differences of the set-points (half a step of lag, corrected by the loop).
-                    let qn = [q.x, q.y, q.z];
-                    let v: [f64; 3] = std::array::from_fn(|i| (qn[i] - q_prev[i]) / dt);
-                    let a: [f64; 3] = std::array::from_fn(|i| (v[i] - v_prev[i]) / dt);
-                    twin.step_with(&qn, &v, &a);
-                    q_prev = qn;
-                    v_prev = v;
-                } else {
-                    twin.step(&[q.x, q.y, q.z]);
-                }
-                if let Some(f) = feet.as_mut() {
-                    let pose = twin.link_pose(platform);
-                    f.step(&pose);
-                    twin.apply_platform_forces(&f.forces_on_platform(&pose));
-                }
-                let step = k * os + s;
-                record(&twin, [q.x, q.y, q.z], step);
-                if step.is_multiple_of(pose_every) {
-                    for (b, v) in poses.iter_mut().enumerate() {
-                        v.push(twin.link_pose(b));
-                    }
-                    if let Some(sp) = twin.standing_poses() {
-                        if standing_poses.is_empty() {
-                            standing_poses = ["M1", "M2"]
-                                .iter()
-                                .map(|n| (format!("payload/standing/{n}"), Vec::new()))
-                                .collect();
-                        }
-                        for ((_, v), p) in standing_poses.iter_mut().zip(sp) {
-                            v.push(p);
-                        }
-                    }
-                    if let Some(f) = feet.as_ref() {
-                        let seg = f.segment_poses(&twin.link_pose(platform));
-                        if feet_poses.is_empty() {
-                            feet_poses = seg.iter().map(|(n, _)| (n.clone(), Vec::new())).collect();
-                        }
-                        for ((_, v), (_, p)) in feet_poses.iter_mut().zip(seg) {
-                            v.push(p);
-                        }
-                    }
-                }
-            }
-            done_lab = k + 2;
-            if k % 256 == 0 {
-                let (err, joint) = twin.max_anchor_error_m();
-                if err > super::run::CHAIN_BROKEN_M {
-                    return Err(sim_err(SimError::ChainBroken {
-                        joint,
-                        error_m: err,
-                        limit_m: super::run::CHAIN_BROKEN_M,
-                        step: twin.steps(),
-                    }));
-                }
-                let flow = progress(Progress {
-                    stage,
-                    sim_time_s: (k + 1) as f64 * h,
-                    total_s: (n_lab - 1) as f64 * h,
-                });
-                if flow.is_break() {
-                    break 'outer;
-                }
-            }
-        }
-        let lab = |d: StreamingDecimator| -> Vec<f64> {
-            let mut y = d.finish();
-            y.truncate(done_lab);
-            y
+        let last_q = std::cell::Cell::new(q_home);
+        let mut prev = (q_home, [0.0f64; 3]);
+        let check = ChainCheck {
+            every_steps: CHECK_EVERY_LAB_SAMPLES * os,
+            phase_steps: os,
         };
-        let platform_accel_mps2: [Vec<f64>; 3] = centre_acc.map(|c| lab(c.finish()));
-        let names = ["x+", "x-", "y+", "y-"];
-        let mut edge_accel_mps2 = Vec::new();
-        for (edge, chans) in names.iter().zip(edge_acc) {
-            for (axis, c) in ["X", "Y", "Z"].iter().zip(chans) {
-                edge_accel_mps2.push((format!("{axis}_{edge}"), lab(c.finish())));
-            }
-        }
-        let actuator_accel_mps2: [Vec<f64>; 3] = carriage_acc.map(|c| lab(c.finish()));
-        let actuator_force_n: [Vec<f64>; 3] = force.map(lab);
-        let link_axial_force_n: [Vec<f64>; 3] = link_force.map(lab);
-        let cardan_reaction: [[Vec<f64>; 6]; 3] = cardan.map(|c| c.map(lab));
-        for v in slider_position_m
-            .iter_mut()
-            .chain(slider_setpoint_m.iter_mut())
-        {
-            v.truncate(done_lab);
-        }
-        let body_poses = m
-            .bodies
-            .iter()
-            .zip(poses)
-            .map(|(b, p)| (b.name.clone(), p))
-            .chain(feet_poses)
-            .chain(standing_poses)
-            .collect();
-        Ok(Channels {
-            platform_accel_mps2,
-            edge_accel_mps2,
-            actuator_accel_mps2,
-            actuator_force_n,
-            link_axial_force_n,
-            cardan_reaction,
-            slider_setpoint_m,
-            slider_position_m,
-            body_poses,
-            pose_rate_hz: drive.fs_hz * os as f64 / pose_every as f64,
-            samples: done_lab,
-        })
+        let coupling = feet.as_mut().map(|f| FeetCoupling {
+            feet: f,
+            platform_link: m.roles.platform,
+        });
+        let this = &*self;
+        step_loop(
+            &mut twin,
+            coupling,
+            n_lab.saturating_sub(1) * os,
+            check,
+            |n| {
+                let sp = this.setpoint(drive, n, &mut prev)?;
+                last_q.set(sp.q_m);
+                Ok(sp)
+            },
+            |twin, feet, n| {
+                channels.record(twin, last_q.get(), n);
+                poses.record(twin, feet, n);
+                if !n.is_multiple_of(os) {
+                    return ControlFlow::Continue(());
+                }
+                done_lab = n / os + 1;
+                if n % check.every_steps != check.phase_steps {
+                    return ControlFlow::Continue(());
+                }
+                progress(Progress {
+                    stage,
+                    sim_time_s: (n / os) as f64 * h,
+                    total_s: (n_lab - 1) as f64 * h,
+                })
+            },
+        )
+        .map_err(sim_err)?;
+        Ok(finish(m, channels, poses, done_lab, drive.fs_hz, os))
     }
 
     fn design_forces(&mut self, sets: usize, seed: u64) -> Result<serde_json::Value, RunError> {
-        let mut opts = design_forces::DesignForceOptions::thesis();
+        // The thesis study with the scenario's design variant: its platform mass, its rigid
+        // payload (else the thesis's 200 kg) and its step, `1 / (OVERSAMPLING · sensors.rate_hz)`
+        // (the compliant machine is refused in `new`).
+        let mut opts = DesignForceOptions::thesis();
         opts.sets = self.sets_override.unwrap_or(sets);
         opts.seed = seed;
         opts.twin.platform_mass_kg = self.config.platform_mass_kg.or(opts.twin.platform_mass_kg);
         if let Some(p) = self.config.payload {
             opts.twin.payload = Some(p);
         }
-        let r = design_forces::design_force_study(&self.machine, &opts).map_err(sim_err)?;
-        serde_json::to_value(&r).map_err(|e| RunError::plant_failed(e.to_string()))
+        opts.twin.solver = self.config.solver;
+        let r = design_force_study(&self.machine, &opts).map_err(sim_err)?;
+        serde_json::to_value(&r).map_err(RunError::plant_failed)
+    }
+}
+
+/// The lab-rate channels of a finished (or stopped) simulation, `done_lab` samples.
+fn finish(
+    m: &Machine,
+    channels: ChannelRecorder,
+    poses: PoseRecorder,
+    done_lab: usize,
+    fs_hz: f64,
+    os: usize,
+) -> Channels {
+    let lab = |d: StreamingDecimator| -> Vec<f64> {
+        let mut y = d.finish();
+        y.truncate(done_lab);
+        y
+    };
+    let c = channels;
+    let names = ["x+", "x-", "y+", "y-"];
+    let mut edge_accel_mps2 = Vec::new();
+    for (edge, chans) in names.iter().zip(c.edge_acc) {
+        for (axis, ch) in ["X", "Y", "Z"].iter().zip(chans) {
+            edge_accel_mps2.push((format!("{axis}_{edge}"), lab(ch.finish())));
+        }
+    }
+    let (mut slider_position_m, mut slider_setpoint_m) = (c.slider_position_m, c.slider_setpoint_m);
+    for v in slider_position_m
+        .iter_mut()
+        .chain(slider_setpoint_m.iter_mut())
+    {
+        v.truncate(done_lab);
+    }
+    let body_poses = m
+        .bodies
+        .iter()
+        .zip(poses.links)
+        .map(|(b, p)| (b.name.clone(), p))
+        .chain(poses.feet)
+        .chain(poses.standing)
+        .collect();
+    Channels {
+        platform_accel_mps2: c.centre_acc.map(|ch| lab(ch.finish())),
+        edge_accel_mps2,
+        actuator_accel_mps2: c.carriage_acc.map(|ch| lab(ch.finish())),
+        actuator_force_n: c.force.map(lab),
+        link_axial_force_n: c.link_force.map(lab),
+        cardan_reaction: c.cardan.map(|x| x.map(lab)),
+        slider_setpoint_m,
+        slider_position_m,
+        body_poses,
+        pose_rate_hz: fs_hz * os as f64 / poses.every as f64,
+        samples: done_lab,
     }
 }
 

@@ -1,117 +1,15 @@
 //! Platform trajectories for the twin (thesis 2.2): target platform acceleration (3 axes) →
 //! exact double integration → IK (eq 2.7) → slider set-points.
 //!
-//! The multisine here is the 2.2 recipe, kept local on purpose: `crate::signal` (written on
-//! another branch) will own excitation signals; [`Multisine`] only needs `accel/velocity/
-//! displacement` and can be swapped for it.
-//!
-//! Double integration is exact for sums of harmonics: each harmonic `A cos(ωt + φ)` integrates
-//! to `(A/ω) sin(ωt + φ)` and `−(A/ω²) cos(ωt + φ)`. For integer-period multisines (frequencies
-//! multiples of `1/T`) this is the drift-free double integral of the thesis.
+//! The signals are [`crate::signal::analytic`]'s line sums ([`Multisine`], re-exported here):
+//! their displacement is the exact double integral of the acceleration.
 
 use super::SimError;
 use crate::kinematics::{Geometry, Limits};
 use nalgebra::Vector3;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-/// One harmonic of an acceleration signal: `amp cos(2π f t + phase)`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Harmonic {
-    pub freq_hz: f64,
-    pub amp_mps2: f64,
-    pub phase_rad: f64,
-}
-
-/// A three-axis sum of harmonics (platform acceleration, m/s², x/y/z).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Multisine {
-    pub axes: [Vec<Harmonic>; 3],
-}
-
-impl Multisine {
-    /// The 2.2 design signal: harmonics `k/T` for `f_min ≤ k/T ≤ f_max`, each of amplitude
-    /// `10 m/s² / N_harmonics` (vertical × 1.5), phases uniform in `[0, 2π)` from a
-    /// `ChaCha8Rng` seeded with `seed` (axes drawn in the order x, y, z).
-    pub fn design_2_2(seed: u64, duration_s: f64, f_min_hz: f64, f_max_hz: f64) -> Self {
-        let k_min = (f_min_hz * duration_s).ceil().max(1.0) as u64;
-        let k_max = (f_max_hz * duration_s + 1e-9).floor() as u64;
-        let n = (k_max + 1).saturating_sub(k_min) as f64;
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let axes = std::array::from_fn(|axis| {
-            let scale = if axis == 2 { 1.5 } else { 1.0 };
-            (k_min..=k_max)
-                .map(|k| Harmonic {
-                    freq_hz: k as f64 / duration_s,
-                    amp_mps2: scale * 10.0 / n,
-                    phase_rad: rng.random::<f64>() * std::f64::consts::TAU,
-                })
-                .collect()
-        });
-        Self { axes }
-    }
-
-    /// A single sine `amp sin(2π f t)` on one axis (0 = x, 1 = y, 2 = z): starts at zero
-    /// acceleration; its displacement `−amp/ω² sin` and velocity `−amp/ω cos` are exact.
-    pub fn sine(axis: usize, freq_hz: f64, amp_mps2: f64) -> Self {
-        let mut axes: [Vec<Harmonic>; 3] = Default::default();
-        axes[axis.min(2)].push(Harmonic {
-            freq_hz,
-            amp_mps2,
-            phase_rad: -std::f64::consts::FRAC_PI_2,
-        });
-        Self { axes }
-    }
-
-    /// A Schroeder-phased multisine on one axis (0 = x, 1 = y, 2 = z): `lines` equal harmonics
-    /// `k · f1_hz` (k = 1..=lines) with phases `−π k (k − 1) / lines` (low crest factor) and a
-    /// total RMS of `rms_mps2` (each amplitude `rms · sqrt(2 / lines)`); period `1 / f1_hz`.
-    pub fn schroeder(axis: usize, f1_hz: f64, lines: usize, rms_mps2: f64) -> Self {
-        let n = lines.max(1);
-        let amp = rms_mps2 * (2.0 / n as f64).sqrt();
-        let mut axes: [Vec<Harmonic>; 3] = Default::default();
-        axes[axis.min(2)] = (1..=n)
-            .map(|k| Harmonic {
-                freq_hz: k as f64 * f1_hz,
-                amp_mps2: amp,
-                phase_rad: -std::f64::consts::PI * (k * (k - 1)) as f64 / n as f64,
-            })
-            .collect();
-        Self { axes }
-    }
-
-    fn eval(&self, t: f64, order: i32) -> Vector3<f64> {
-        let mut out = Vector3::zeros();
-        for (axis, hs) in self.axes.iter().enumerate() {
-            let mut s = 0.0;
-            for h in hs {
-                let w = std::f64::consts::TAU * h.freq_hz;
-                let arg = w * t + h.phase_rad;
-                s += match order {
-                    0 => h.amp_mps2 * arg.cos(),
-                    -1 => h.amp_mps2 / w * arg.sin(),
-                    _ => -h.amp_mps2 / (w * w) * arg.cos(),
-                };
-            }
-            out[axis] = s;
-        }
-        out
-    }
-
-    /// Acceleration at `t`, m/s².
-    pub fn accel_mps2(&self, t: f64) -> Vector3<f64> {
-        self.eval(t, 0)
-    }
-    /// Velocity at `t` (exact integral, zero mean), m/s.
-    pub fn velocity_mps(&self, t: f64) -> Vector3<f64> {
-        self.eval(t, -1)
-    }
-    /// Displacement from the mean pose at `t` (exact double integral, zero mean), m.
-    pub fn displacement_m(&self, t: f64) -> Vector3<f64> {
-        self.eval(t, -2)
-    }
-}
+pub use crate::signal::analytic::{Harmonic, Multisine};
 
 /// Slider set-points sampled at the twin's step, checked against the hard limits.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -275,46 +173,4 @@ pub fn precheck(
         peak_torque_nm: peak_t,
         torque_limit_nm: limit,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The Schroeder multisine has the stated RMS over its period and repeats with it.
-    #[test]
-    fn schroeder_multisine_rms_and_period() {
-        let m = Multisine::schroeder(1, 2.0, 25, 1.5);
-        let n = 20_000;
-        let period = 0.5;
-        let rms = ((0..n)
-            .map(|k| m.accel_mps2(k as f64 * period / n as f64).y.powi(2))
-            .sum::<f64>()
-            / n as f64)
-            .sqrt();
-        assert!((rms - 1.5).abs() < 1e-9, "{rms}");
-        let a = m.accel_mps2(0.123);
-        let b = m.accel_mps2(0.123 + period);
-        assert!((a - b).norm() < 1e-9 && a.x == 0.0 && a.z == 0.0);
-    }
-
-    #[test]
-    fn design_signal_has_the_thesis_harmonics() {
-        let s = Multisine::design_2_2(7, 2.0, 0.5, 30.0);
-        assert_eq!(s.axes[0].len(), 60);
-        assert!((s.axes[0][0].freq_hz - 0.5).abs() < 1e-12);
-        assert!((s.axes[0][59].freq_hz - 30.0).abs() < 1e-12);
-        assert!((s.axes[0][0].amp_mps2 - 10.0 / 60.0).abs() < 1e-12);
-        assert!((s.axes[2][0].amp_mps2 - 1.5 * 10.0 / 60.0).abs() < 1e-12);
-        // Integer periods: displacement and velocity return to their start after T.
-        let d0 = s.displacement_m(0.0);
-        let d1 = s.displacement_m(2.0);
-        assert!((d0 - d1).norm() < 1e-12);
-        // The double integral's second derivative is the acceleration (central differences).
-        let h = 1e-4;
-        let t = 0.37;
-        let dd = (s.displacement_m(t + h) - s.displacement_m(t) * 2.0 + s.displacement_m(t - h))
-            / (h * h);
-        assert!((dd - s.accel_mps2(t)).norm() < 1e-4);
-    }
 }

@@ -1,5 +1,5 @@
-//! Running a periodic platform signal through the twin and recording its channels at the
-//! simulation rate.
+//! Recording a periodic platform signal through the twin at the simulation rate (the
+//! design-force study of 2.2 and the twin's checks): [`record_periodic`] → [`PeriodicRecord`].
 //!
 //! The twin starts at home at rest. The signal is faded in over a lead-in (quintic smoothstep of
 //! the displacement, so no velocity or acceleration jump), then exactly `periods` periods are
@@ -9,19 +9,27 @@
 //! Timing convention (symplectic Euler, as rapier integrates): the impulses of step `n` change
 //! the velocities from `v_{n−1}` to `v_n`, i.e. they realise the acceleration
 //! `(x_n − 2 x_{n−1} + x_{n−2})/dt²` ≈ `ẍ(t_{n−1})`. Forces read after step `n` are therefore
-//! stamped `t_{n−1}` ([`Run::time_s`]); the platform acceleration is the same second difference,
+//! stamped `t_{n−1}` ([`PeriodicRecord::time_s`]); the platform acceleration is the same second difference,
 //! stamped the same way.
 
+use super::payload::FeetPayload;
+use super::stepping::{ChainCheck, SliderSetpoint, step_loop};
 use super::trajectory::{Multisine, SliderTrajectory, smoothstep5};
 use super::twin::{JointReaction, Twin, TwinConfig};
 use super::{SimError, SolverSettings};
+use std::ops::ControlFlow;
+
+pub use super::stepping::CHAIN_BROKEN_M;
+
+/// Steps between two chain checks (cheap enough every 4 ms of simulated time at 1/16000 s).
+const CHAIN_CHECK_EVERY_STEPS: usize = 64;
 use crate::model::Machine;
 use nalgebra::Vector3;
 use serde::Serialize;
 
-/// Recorded channels of one run, at the simulation rate.
+/// Recorded channels of one periodic run, at the simulation rate.
 #[derive(Debug, Clone, Serialize)]
-pub struct Run {
+pub struct PeriodicRecord {
     pub solver: SolverSettings,
     /// Sample times (signal time, 0 = start of the recorded periods), s.
     pub time_s: Vec<f64>,
@@ -51,18 +59,15 @@ pub struct Run {
     pub peak_swing_rad: [f64; 3],
 }
 
-/// Anchor separation beyond which the chain counts as broken, m.
-pub const CHAIN_BROKEN_M: f64 = 1e-3;
-
-/// Run `signal` (period `period_s`) for `periods` periods after a `lead_in_s` fade-in.
-pub fn run_signal(
+/// Record `signal` (period `period_s`) for `periods` periods after a `lead_in_s` fade-in.
+pub fn record_periodic(
     machine: &Machine,
     config: &TwinConfig,
     signal: &Multisine,
     period_s: f64,
     periods: usize,
     lead_in_s: f64,
-) -> Result<Run, SimError> {
+) -> Result<PeriodicRecord, SimError> {
     let dt = config.solver.dt_s;
     let lead_steps = (lead_in_s / dt).round() as usize;
     let rec_steps = (period_s * periods as f64 / dt).round() as usize;
@@ -84,80 +89,107 @@ pub fn run_signal(
         lead_steps + rec_steps + 1,
     )?;
     let mut twin = Twin::new(machine, config)?;
+    let mut rec = PeriodicRecord::new(config.solver, &traj, rec_steps);
     let home = machine.home_platform_m;
-    let mut run = Run {
-        solver: config.solver,
-        time_s: Vec::with_capacity(rec_steps),
-        platform_accel_mps2: Vec::with_capacity(rec_steps),
-        platform_displacement_m: Vec::with_capacity(rec_steps),
-        platform_rotation_rad: Vec::with_capacity(rec_steps),
-        actuator_force_n: Vec::with_capacity(rec_steps),
-        link_axial_force_n: Vec::with_capacity(rec_steps),
-        lower_cardan: Vec::with_capacity(rec_steps),
-        link_unit: Vec::with_capacity(rec_steps),
-        carriage_z_m: Vec::with_capacity(rec_steps),
-        max_anchor_error_m: 0.0,
-        final_state_hash: 0,
-        peak_displacement_m: traj.peak_displacement_m,
-        peak_stroke_m: traj.peak_stroke_m,
-        peak_swing_rad: traj.peak_swing_rad,
-    };
     let mut x_prev2 = twin.platform_position_m();
     let mut x_prev1 = x_prev2;
     let mut z_prev1 = twin.carriage_heights_m();
     // The twin starts at q(t0) = home (the fade is 0 there): step n drives to q(t0 + n dt).
-    // Slider velocity and acceleration set-points (servo feedforward): central differences of
-    // the IK samples (second order; the trajectory is smooth).
     let qs = &traj.q_m;
-    let last = qs.len() - 1;
-    for (n, q) in qs.iter().enumerate().skip(1) {
-        let (np, nn) = (n.saturating_sub(1), (n + 1).min(last));
-        let v: [f64; 3] =
-            std::array::from_fn(|i| (qs[nn][i] - qs[np][i]) / ((nn - np) as f64 * dt));
-        let a: [f64; 3] = if nn > n {
-            std::array::from_fn(|i| (qs[nn][i] - 2.0 * qs[n][i] + qs[np][i]) / (dt * dt))
-        } else {
-            [0.0; 3]
-        };
-        twin.step_with(q, &v, &a);
+    let observe = |twin: &Twin, _: Option<&FeetPayload>, n: usize| {
         let x = twin.platform_position_m();
         // Samples stamped t_{n−1}; recording starts at signal time 0.
         let stamp_index = n as i64 - 1 - lead_steps as i64;
         if stamp_index >= 0 && (stamp_index as usize) < rec_steps {
             let t = stamp_index as f64 * dt;
             let a = (x - x_prev1 * 2.0 + x_prev2) / (dt * dt);
-            run.time_s.push(t);
-            run.platform_accel_mps2.push(a.into());
-            let d: Vector3<f64> = x_prev1 - home;
-            run.platform_displacement_m.push(d.into());
-            run.carriage_z_m.push(z_prev1);
-            run.platform_rotation_rad
-                .push(twin.platform_rotation_rad().into());
-            run.actuator_force_n.push(twin.actuator_forces_n());
-            let lower = twin.lower_cardan_reactions();
-            run.link_axial_force_n
-                .push(twin.link_axial_forces_from(&lower));
-            run.lower_cardan.push(lower);
-            run.link_unit.push(twin.link_units().map(|u| u.into()));
-        }
-        if n % 64 == 0 {
-            let (e, joint) = twin.max_anchor_error_m();
-            run.max_anchor_error_m = run.max_anchor_error_m.max(e);
-            if e > CHAIN_BROKEN_M {
-                return Err(SimError::ChainBroken {
-                    joint,
-                    error_m: e,
-                    limit_m: CHAIN_BROKEN_M,
-                    step: twin.steps(),
-                });
-            }
+            rec.push(twin, t, a, x_prev1 - home, z_prev1);
         }
         x_prev2 = x_prev1;
         x_prev1 = x;
         z_prev1 = twin.carriage_heights_m();
+        ControlFlow::Continue(())
+    };
+    let check = ChainCheck {
+        every_steps: CHAIN_CHECK_EVERY_STEPS,
+        phase_steps: 0,
+    };
+    let out = step_loop(
+        &mut twin,
+        None,
+        qs.len() - 1,
+        check,
+        |n| Ok(central_difference_setpoint(qs, n, dt)),
+        observe,
+    )?;
+    rec.max_anchor_error_m = out.max_anchor_error_m;
+    rec.final_state_hash = twin.state_hash();
+    Ok(rec)
+}
+
+/// Set-point of step `n` from the IK samples `qs`: velocity and acceleration (servo
+/// feedforward) by central differences (second order; the trajectory is smooth), one-sided at
+/// the last sample.
+fn central_difference_setpoint(qs: &[[f64; 3]], n: usize, dt: f64) -> SliderSetpoint {
+    let last = qs.len() - 1;
+    let (np, nn) = (n.saturating_sub(1), (n + 1).min(last));
+    let v_mps = std::array::from_fn(|i| (qs[nn][i] - qs[np][i]) / ((nn - np) as f64 * dt));
+    let a_mps2 = if nn > n {
+        std::array::from_fn(|i| (qs[nn][i] - 2.0 * qs[n][i] + qs[np][i]) / (dt * dt))
+    } else {
+        [0.0; 3]
+    };
+    SliderSetpoint {
+        q_m: qs[n],
+        v_mps,
+        a_mps2,
     }
-    run.final_state_hash = twin.state_hash();
-    Ok(run)
+}
+
+impl PeriodicRecord {
+    fn new(solver: SolverSettings, traj: &SliderTrajectory, rec_steps: usize) -> Self {
+        Self {
+            solver,
+            time_s: Vec::with_capacity(rec_steps),
+            platform_accel_mps2: Vec::with_capacity(rec_steps),
+            platform_displacement_m: Vec::with_capacity(rec_steps),
+            platform_rotation_rad: Vec::with_capacity(rec_steps),
+            actuator_force_n: Vec::with_capacity(rec_steps),
+            link_axial_force_n: Vec::with_capacity(rec_steps),
+            lower_cardan: Vec::with_capacity(rec_steps),
+            link_unit: Vec::with_capacity(rec_steps),
+            carriage_z_m: Vec::with_capacity(rec_steps),
+            max_anchor_error_m: 0.0,
+            final_state_hash: 0,
+            peak_displacement_m: traj.peak_displacement_m,
+            peak_stroke_m: traj.peak_stroke_m,
+            peak_swing_rad: traj.peak_swing_rad,
+        }
+    }
+
+    /// One sample stamped `t`: the platform acceleration and displacement of `t`, the carriage
+    /// heights of `t`, and the twin's read-backs after the step.
+    fn push(
+        &mut self,
+        twin: &Twin,
+        t: f64,
+        accel_mps2: Vector3<f64>,
+        displacement_m: Vector3<f64>,
+        carriage_z_m: [f64; 3],
+    ) {
+        self.time_s.push(t);
+        self.platform_accel_mps2.push(accel_mps2.into());
+        self.platform_displacement_m.push(displacement_m.into());
+        self.carriage_z_m.push(carriage_z_m);
+        self.platform_rotation_rad
+            .push(twin.platform_rotation_rad().into());
+        self.actuator_force_n.push(twin.actuator_forces_n());
+        let lower = twin.lower_cardan_reactions();
+        self.link_axial_force_n
+            .push(twin.link_axial_forces_from(&lower));
+        self.lower_cardan.push(lower);
+        self.link_unit.push(twin.link_units().map(|u| u.into()));
+    }
 }
 
 /// RMS of a sequence.

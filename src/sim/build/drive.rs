@@ -1,0 +1,169 @@
+//! The slider drive (thesis 2.2, 2.4: ball screws driven by servo motors): one nut per slider
+//! at the slider joint's origin, joined to its carriage rigidly (design model) or by the screw
+//! spring (compliant machine, [`super::compliance`]).
+//!
+//! Owns: the nut bodies and their joints. Kinematic drive: kinematic nuts that follow the
+//! set-points exactly. Servo drive: dynamic nuts of the reflected mass `J_s (2π/p)²` (eq 2.47
+//! data) on a prismatic guide to the ground, with Coulomb friction as a capped velocity motor
+//! to the base. The servo loop itself runs in [`crate::sim::Twin::step_with`].
+//!
+//! May use: rapier, [`crate::model`], [`crate::sim::config`], [`crate::sim::convert`].
+
+use super::compliance::{insert_rail, screw_joint};
+use super::mass_groups::{Bodies, MassGroups};
+use crate::model::Machine;
+use crate::model::params::ComplianceParams;
+use crate::sim::config::{DriveMode, ServoParams, TwinConfig};
+use crate::sim::convert::{to_rapier_pose, to_rapier_vec};
+use nalgebra::{Isometry3, Vector3};
+use rapier3d_f64::math::{Pose, Vector};
+use rapier3d_f64::prelude::{
+    FixedJointBuilder, GenericJoint, ImpulseJointHandle, JointAxesMask, JointAxis, MassProperties,
+    MotorModel, PhysicsWorld, PrismaticJointBuilder, RigidBodyBuilder, RigidBodyHandle,
+    SpringCoefficients,
+};
+
+/// Gain of the friction joint's velocity motor towards 0, N·s/m. Why this value: the motor's
+/// force is capped at the Coulomb friction, so the gain only has to make the cap bind at any
+/// slip speed the twin sees (1 µm/s gives 10 N); being force-based and implicit, a large gain
+/// stays stable. It makes the joint stick below the cap and slip at the cap.
+const FRICTION_MOTOR_GAIN_NSPM: f64 = 1.0e7;
+
+/// The slider joint's origin (world) and its pose in the base and carriage bodies' frames.
+pub(super) struct SliderFrame {
+    pub(super) origin: Isometry3<f64>,
+    pub(super) in_base: Isometry3<f64>,
+    pub(super) in_carriage: Isometry3<f64>,
+}
+
+impl SliderFrame {
+    fn new(machine: &Machine, groups: &MassGroups, slider_joint: usize) -> Self {
+        let j = &machine.joints[slider_joint];
+        let origin = machine.bodies[j.parent].home * j.frame_parent;
+        Self {
+            origin,
+            in_base: groups.body_home[j.parent].inverse() * origin,
+            in_carriage: groups.body_home[j.child].inverse() * origin,
+        }
+    }
+}
+
+/// The drive as built: nuts, nut joints, rail joints (compliant only) and the nuts' homes.
+pub(super) struct Drive {
+    pub(super) nuts: [RigidBodyHandle; 3],
+    pub(super) nut_joints: [ImpulseJointHandle; 3],
+    pub(super) rail_joints: Vec<ImpulseJointHandle>,
+    /// Each nut's home point, world, m.
+    pub(super) nut_home_m: [Vector3<f64>; 3],
+}
+
+/// The environment of the drive: the machine's bodies and the ground.
+pub(super) struct DriveInputs<'a> {
+    pub(super) machine: &'a Machine,
+    pub(super) config: &'a TwinConfig,
+    pub(super) groups: &'a MassGroups,
+    pub(super) bodies: &'a Bodies,
+    pub(super) compliance: Option<&'a ComplianceParams>,
+    pub(super) ground: RigidBodyHandle,
+    pub(super) base: RigidBodyHandle,
+    pub(super) softness: SpringCoefficients<f64>,
+}
+
+/// Insert the three nuts and their joints, slider by slider.
+pub(super) fn insert_drive(world: &mut PhysicsWorld, d: &DriveInputs) -> Drive {
+    let m = d.machine;
+    let mut nuts = Vec::with_capacity(3);
+    let mut nut_joints = Vec::with_capacity(3);
+    let mut nut_home = Vec::with_capacity(3);
+    let mut rail_joints = Vec::with_capacity(3);
+    for &s_idx in &m.roles.sliders {
+        let j = &m.joints[s_idx];
+        let frame = SliderFrame::new(m, d.groups, s_idx);
+        let nut = insert_nut(world, d, &frame);
+        let carriage = d.bodies.of_link[j.child];
+        let data: GenericJoint = match d.compliance {
+            None => FixedJointBuilder::new()
+                .local_frame1(Pose::IDENTITY)
+                .local_frame2(to_rapier_pose(&frame.in_carriage))
+                .softness(d.softness)
+                .build()
+                .into(),
+            Some(c) => screw_joint(c, m.bodies[j.child].mass_kg, &frame),
+        };
+        nut_joints.push(world.insert_impulse_joint(nut, carriage, data));
+        if let Some(c) = d.compliance {
+            let cb = &m.bodies[j.child];
+            rail_joints.push(insert_rail(world, c, cb, (d.base, carriage), &frame));
+        }
+        nuts.push(nut);
+        nut_home.push(frame.origin.translation.vector);
+    }
+    Drive {
+        nuts: [nuts[0], nuts[1], nuts[2]],
+        nut_joints: [nut_joints[0], nut_joints[1], nut_joints[2]],
+        rail_joints,
+        nut_home_m: [nut_home[0], nut_home[1], nut_home[2]],
+    }
+}
+
+/// One nut at the slider origin: kinematic (design model) or servo-driven.
+fn insert_nut(world: &mut PhysicsWorld, d: &DriveInputs, frame: &SliderFrame) -> RigidBodyHandle {
+    let nut_pose = Pose::from_translation(to_rapier_vec(&frame.origin.translation.vector));
+    match d.config.drive {
+        DriveMode::Kinematic => world.insert_body(
+            RigidBodyBuilder::kinematic_position_based()
+                .pose(nut_pose)
+                .can_sleep(false),
+        ),
+        DriveMode::Servo(sp) => insert_servo_nut(world, d, frame, nut_pose, &sp),
+    }
+}
+
+/// A servo nut: a dynamic body of the reflected mass (no weight: the reflected mass is rotary
+/// inertia), guided along z, with the Coulomb friction to the base.
+///
+/// The reflected mass resists the nut's motion along the screw only. Guiding the nut laterally
+/// by the base would load the base with 3 × 298 kg in every horizontal direction (measured:
+/// structure modes on the feet at 11–13 Hz instead of ≈ 26 Hz), so the nut is guided by a
+/// prismatic joint to the ground, and only the motor force (reaction on the base, `step_with`)
+/// and the friction act between nut and base.
+fn insert_servo_nut(
+    world: &mut PhysicsWorld,
+    d: &DriveInputs,
+    frame: &SliderFrame,
+    nut_pose: Pose,
+    sp: &ServoParams,
+) -> RigidBodyHandle {
+    let reflected_kg = d.machine.drive.reflected_mass_kg();
+    let nut = world.insert_body(
+        RigidBodyBuilder::dynamic()
+            .pose(nut_pose)
+            .can_sleep(false)
+            .gravity_scale(0.0)
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                reflected_kg,
+                Vector::splat(1.0),
+            )),
+    );
+    let guide: GenericJoint = PrismaticJointBuilder::new(Vector::Z)
+        .local_anchor1(to_rapier_vec(&frame.origin.translation.vector))
+        .local_anchor2(Vector::ZERO)
+        .softness(d.softness)
+        .build()
+        .into();
+    world.insert_impulse_joint(d.ground, nut, guide);
+    if sp.coulomb_friction_n > 0.0 {
+        // Coulomb friction (`docs/engine.md`): a velocity motor towards 0, capped at the
+        // friction force; it sticks and slips. On a joint to the base that is free on every
+        // other axis.
+        let mut fj = GenericJoint::new(JointAxesMask::empty());
+        fj.set_local_anchor1(to_rapier_vec(&frame.in_base.translation.vector));
+        fj.set_local_anchor2(Vector::ZERO);
+        fj.set_motor_velocity(JointAxis::LinZ, 0.0, FRICTION_MOTOR_GAIN_NSPM);
+        fj.set_motor_model(JointAxis::LinZ, MotorModel::ForceBased);
+        fj.set_motor_max_force(JointAxis::LinZ, sp.coulomb_friction_n);
+        world.insert_impulse_joint(d.base, nut, fj);
+    }
+    nut
+}

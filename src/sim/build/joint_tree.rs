@@ -1,0 +1,188 @@
+//! The mechanism's joints in rapier (thesis 2.1: three chains slider – cardan – link – cardan –
+//! platform): every revolute and loop closure of the model except the sliders (replaced by the
+//! nut drive, [`super::drive`]) and the fixed joints (merged, [`super::mass_groups`]).
+//!
+//! Owns: the joint frames and axes from the URDF (body 1 = the `from` side of an edge), and the
+//! two topologies ([`Topology`]): all `ImpulseJoint`s, or the multibody tree rooted at the
+//! platform (the chains hang from the platform in reduced coordinates; on the compliant twin
+//! each link is two halves joined by the link spring of [`super::compliance`]).
+//!
+//! May use: rapier joints, [`crate::model`], [`crate::sim::convert`].
+
+use super::compliance::{LinkHalves, link_spring_joint};
+use super::mass_groups::{Bodies, MassGroups};
+use crate::model::{JointKind, Machine};
+use crate::sim::SimError;
+use crate::sim::config::{Topology, TwinConfig};
+use crate::sim::convert::to_rapier_vec;
+use nalgebra::Isometry3;
+use rapier3d_f64::prelude::{
+    GenericJoint, ImpulseJointHandle, PhysicsWorld, PrismaticJointBuilder, RevoluteJointBuilder,
+    SpringCoefficients,
+};
+
+/// Rapier data of model joint `k` between the bodies at `body_home`; `reversed`: body 1 is the
+/// model joint's child (the frames swap).
+fn joint_data(
+    machine: &Machine,
+    body_home: &[Isometry3<f64>],
+    softness: SpringCoefficients<f64>,
+    k: usize,
+    reversed: bool,
+) -> Result<GenericJoint, SimError> {
+    let j = &machine.joints[k];
+    let world_frame = machine.bodies[j.parent].home * j.frame_parent;
+    let home1 = body_home[j.parent];
+    let home2 = body_home[j.child];
+    let f1 = home1.inverse() * world_frame;
+    // The child anchor: the loop closure's own child frame (checked to coincide at home by the
+    // loader), or the parent's joint frame for URDF joints.
+    let f2 = home2.inverse() * machine.bodies[j.child].home * j.frame_child;
+    let axis_world = world_frame.rotation * j.axis.into_inner();
+    let mut a1 = home1.rotation.inverse() * axis_world;
+    let mut a2 = home2.rotation.inverse() * axis_world;
+    let (mut p1, mut p2) = (f1.translation.vector, f2.translation.vector);
+    if reversed {
+        std::mem::swap(&mut a1, &mut a2);
+        std::mem::swap(&mut p1, &mut p2);
+    }
+    let mut data: GenericJoint = match j.kind {
+        JointKind::Revolute => RevoluteJointBuilder::new(to_rapier_vec(&a1))
+            .local_anchor1(to_rapier_vec(&p1))
+            .local_anchor2(to_rapier_vec(&p2))
+            .softness(softness)
+            .build()
+            .into(),
+        JointKind::Prismatic => PrismaticJointBuilder::new(to_rapier_vec(&a1))
+            .local_anchor1(to_rapier_vec(&p1))
+            .local_anchor2(to_rapier_vec(&p2))
+            .softness(softness)
+            .build()
+            .into(),
+        JointKind::Spherical | JointKind::Fixed => {
+            return Err(SimError::UnsupportedJoint {
+                joint: j.name.clone(),
+                kind: j.kind,
+            });
+        }
+    };
+    data.set_local_axis2(to_rapier_vec(&a2));
+    Ok(data)
+}
+
+/// Everything the joint tree needs from the bodies built before it.
+pub(super) struct TreeInputs<'a> {
+    pub(super) machine: &'a Machine,
+    pub(super) config: &'a TwinConfig,
+    pub(super) groups: &'a MassGroups,
+    pub(super) bodies: &'a Bodies,
+    pub(super) halves: &'a LinkHalves,
+    pub(super) softness: SpringCoefficients<f64>,
+}
+
+/// Insert the joints; returns the rapier impulse joint of each model joint (`None` for merged,
+/// slider and multibody joints).
+pub(super) fn insert_joints(
+    world: &mut PhysicsWorld,
+    t: &TreeInputs,
+) -> Result<Vec<Option<ImpulseJointHandle>>, SimError> {
+    let m = t.machine;
+    let mut joint_of = vec![None; m.joints.len()];
+    let movable: Vec<usize> = (0..m.joints.len())
+        .filter(|&k| m.joints[k].kind != JointKind::Fixed && !m.roles.sliders.contains(&k))
+        .collect();
+    match t.config.topology {
+        Topology::ImpulseJoints => {
+            for &k in &movable {
+                let j = &m.joints[k];
+                let data = joint_data(m, &t.groups.body_home, t.softness, k, false)?;
+                let (b1, b2) = (t.bodies.of_link[j.parent], t.bodies.of_link[j.child]);
+                joint_of[k] = Some(world.insert_impulse_joint(b1, b2, data));
+            }
+        }
+        Topology::Multibody => insert_multibody_tree(world, t, &movable)?,
+    }
+    Ok(joint_of)
+}
+
+/// Without the base and the sliders the joint graph is a tree rooted at the platform: insert it
+/// breadth-first so every multibody joint goes parent → child.
+fn insert_multibody_tree(
+    world: &mut PhysicsWorld,
+    t: &TreeInputs,
+    movable: &[usize],
+) -> Result<(), SimError> {
+    let m = t.machine;
+    let roots = &t.groups.roots;
+    let mut reached = vec![false; roots.len()];
+    let mut frontier = vec![t.groups.platform_group];
+    reached[t.groups.platform_group] = true;
+    let mut used = vec![false; m.joints.len()];
+    while let Some(g) = frontier.pop() {
+        for &k in movable {
+            if used[k] {
+                continue;
+            }
+            let j = &m.joints[k];
+            let (pg, cg) = (roots[j.parent], roots[j.child]);
+            let (from, to, reversed) = if pg == g {
+                (pg, cg, false)
+            } else if cg == g {
+                (cg, pg, true)
+            } else {
+                continue;
+            };
+            if reached[to] {
+                return Err(SimError::LoopNotThroughBase {
+                    joint: j.name.clone(),
+                });
+            }
+            used[k] = true;
+            reached[to] = true;
+            insert_tree_edge(world, t, k, from, to, reversed)?;
+            frontier.push(to);
+        }
+    }
+    if let Some(k) = movable.iter().find(|&&k| !used[k]) {
+        return Err(SimError::JointUnreachable {
+            joint: m.joints[*k].name.clone(),
+        });
+    }
+    Ok(())
+}
+
+/// One multibody joint, model joint `k` from group `from` to group `to`. Compliant link: the
+/// slider-side cardan hangs from the link's lower half, which hangs from the upper half by the
+/// link spring.
+fn insert_tree_edge(
+    world: &mut PhysicsWorld,
+    t: &TreeInputs,
+    k: usize,
+    from: usize,
+    to: usize,
+    reversed: bool,
+) -> Result<(), SimError> {
+    let m = t.machine;
+    let j = &m.joints[k];
+    let data = joint_data(m, &t.groups.body_home, t.softness, k, reversed)?;
+    let mut b1 = t.bodies.group(from);
+    if let Some(i) = m.roles.lower_cardans.iter().position(|c| c[1] == k)
+        && let (Some(lower), Some(spring)) = (t.halves.lower[i], t.halves.spring.as_ref())
+        && t.groups.roots[t.groups.link_of_chain[i]] == from
+    {
+        let spring_joint = link_spring_joint(m, t.groups, i, spring)?;
+        world
+            .insert_multibody_joint(b1, lower, spring_joint)
+            .ok_or_else(|| SimError::MultibodyJointRefused {
+                joint: format!("the link spring of chain {}", i + 1),
+            })?;
+        b1 = lower;
+    }
+    let b2 = t.bodies.group(to);
+    world
+        .insert_multibody_joint(b1, b2, data)
+        .ok_or_else(|| SimError::MultibodyJointRefused {
+            joint: format!("`{}`", j.name),
+        })?;
+    Ok(())
+}
