@@ -4,10 +4,14 @@
 //!
 //! Owns: everything that talks to rapier (this is the only module that does); the solver
 //! settings ([`SolverSettings`]: one place for `dt`, substeps and iterations, copied into every
-//! result); the conversion between rapier's glam types and nalgebra (done here, at the boundary).
+//! result); the conversion between rapier's glam types and nalgebra (`convert.rs`, the only
+//! place, at the boundary).
 //!
-//! May use: rapier3d-f64, nalgebra, [`crate::model`], [`crate::kinematics`] (IK and the
-//! independent rigid inverse dynamics [`crate::kinematics::dynamics`], used as a check only).
+//! May use: rapier3d-f64, nalgebra, [`crate::model`], [`crate::kinematics`] (IK, the actuator
+//! frames and the independent rigid inverse dynamics [`crate::kinematics::dynamics`], used as a
+//! check only), [`crate::signal`] (the excitation signals, resampling), [`crate::body`] (the
+//! payload models), [`crate::analysis`] (impact FRFs of the EMA) and, in [`plant`] only, the
+//! runner's `Plant` interface ([`crate::scenario::run`]) and the scenario schema.
 //!
 //! Structure of the world (built by [`build`], stepped and read back by [`twin`]):
 //! - URDF links joined by `fixed` joints are merged into one rigid body (platform + wedges;

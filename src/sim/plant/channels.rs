@@ -1,0 +1,284 @@
+//! The lab-rate channels of a simulation, streamed as the twin steps: accelerometers (second
+//! differences of mounting-point positions), forces in the actuator frames, slider positions and
+//! set-points, and the body poses for the recording (see the module doc of [`super`]).
+
+use super::{EDGE_RADIUS_M, TOP_SURFACE_M};
+use crate::model::Machine;
+use crate::scenario::run::Channels;
+use crate::signal::resample::{Decimator, StreamingDecimator};
+use crate::sim::payload::FeetPayload;
+use crate::sim::twin::Twin;
+use nalgebra::{Isometry3, Point3, Vector3};
+
+/// An accelerometer channel: second differences of a position sampled every step, streamed
+/// into the anti-alias decimator. As in a batch second difference, the first sample is 0 and
+/// the last copies its neighbour.
+struct AccelChannel {
+    dt: f64,
+    /// The two previous positions (older first) and how many were pushed.
+    prev: [f64; 2],
+    n: usize,
+    last_accel: f64,
+    out: StreamingDecimator,
+}
+
+impl AccelChannel {
+    fn new(dec: &Decimator, dt: f64) -> Self {
+        Self {
+            dt,
+            prev: [0.0; 2],
+            n: 0,
+            last_accel: 0.0,
+            out: StreamingDecimator::new(dec),
+        }
+    }
+
+    fn push(&mut self, x: f64) {
+        if self.n == 0 {
+            self.out.push(0.0);
+        } else if self.n >= 2 {
+            let a = (x - 2.0 * self.prev[1] + self.prev[0]) / (self.dt * self.dt);
+            self.out.push(a);
+            self.last_accel = a;
+        }
+        self.prev = [self.prev[1], x];
+        self.n += 1;
+    }
+
+    fn finish(mut self) -> StreamingDecimator {
+        if self.n >= 2 {
+            // Sample n − 1 copies n − 2 (0 when only two samples exist).
+            self.out
+                .push(if self.n >= 3 { self.last_accel } else { 0.0 });
+        }
+        self.out
+    }
+}
+
+/// World positions of the accelerometer mounting points at one step.
+struct Probe {
+    centre: Vector3<f64>,
+    /// (+x, −x, +y, −y) edges.
+    edges: [Vector3<f64>; 4],
+    carriages: [f64; 3],
+}
+
+impl Probe {
+    /// Read the mounting points: centre and edges on the platform's top surface, carriages at
+    /// their link frames.
+    fn read(twin: &Twin, platform: usize, carriages: &[usize; 3]) -> Self {
+        let pose = twin.link_pose(platform);
+        let at = |x: f64, y: f64| (pose * Point3::new(x, y, TOP_SURFACE_M)).coords;
+        Self {
+            centre: at(0.0, 0.0),
+            edges: [
+                at(EDGE_RADIUS_M, 0.0),
+                at(-EDGE_RADIUS_M, 0.0),
+                at(0.0, EDGE_RADIUS_M),
+                at(0.0, -EDGE_RADIUS_M),
+            ],
+            carriages: std::array::from_fn(|i| twin.link_pose(carriages[i]).translation.vector.z),
+        }
+    }
+}
+
+/// The lab-rate channels, streamed through the anti-alias decimator as the twin steps, so a
+/// long run holds lab-rate data only. Accelerometers: second differences of the world positions
+/// of their mounting points (the end samples copy their neighbours); forces are averaged over
+/// each lab interval by the same filter.
+pub(super) struct ChannelRecorder {
+    centre_acc: [AccelChannel; 3],
+    edge_acc: [[AccelChannel; 3]; 4],
+    carriage_acc: [AccelChannel; 3],
+    force: [StreamingDecimator; 3],
+    link_force: [StreamingDecimator; 3],
+    cardan: [[StreamingDecimator; 6]; 3],
+    /// Actuator frame of each chain (x radial, y tangential, z vertical).
+    frames: [[Vector3<f64>; 3]; 3],
+    /// Slider positions and set-points at the lab instants (every `os`-th step).
+    slider_position_m: [Vec<f64>; 3],
+    slider_setpoint_m: [Vec<f64>; 3],
+    os: usize,
+    q_home: [f64; 3],
+    home_slider_m: [f64; 3],
+    platform: usize,
+    carriages: [usize; 3],
+}
+
+impl ChannelRecorder {
+    pub(super) fn new(m: &Machine, dec: &Decimator, dt: f64, os: usize, q_home: [f64; 3]) -> Self {
+        let acc = || AccelChannel::new(dec, dt);
+        let dec3 = || std::array::from_fn::<_, 3, _>(|_| StreamingDecimator::new(dec));
+        Self {
+            centre_acc: std::array::from_fn(|_| acc()),
+            edge_acc: std::array::from_fn(|_| std::array::from_fn(|_| acc())),
+            carriage_acc: std::array::from_fn(|_| acc()),
+            force: dec3(),
+            link_force: dec3(),
+            cardan: std::array::from_fn(|_| std::array::from_fn(|_| StreamingDecimator::new(dec))),
+            frames: std::array::from_fn(|i| m.geometry.actuator_frame(i)),
+            slider_position_m: Default::default(),
+            slider_setpoint_m: Default::default(),
+            os,
+            q_home,
+            home_slider_m: m.home_slider_m,
+            platform: m.roles.platform,
+            carriages: std::array::from_fn(|i| m.joints[m.roles.sliders[i]].child),
+        }
+    }
+
+    /// Record step `step` (set-points `q`).
+    pub(super) fn record(&mut self, twin: &Twin, q: [f64; 3], step: usize) {
+        let p = Probe::read(twin, self.platform, &self.carriages);
+        for i in 0..3 {
+            self.centre_acc[i].push(p.centre[i]);
+            self.carriage_acc[i].push(p.carriages[i]);
+            for (e, ch) in self.edge_acc.iter_mut().enumerate() {
+                ch[i].push(p.edges[e][i]);
+            }
+        }
+        let f = twin.actuator_forces_n();
+        let rc = twin.lower_cardan_reactions();
+        let fl = twin.link_axial_forces_from(&rc);
+        for i in 0..3 {
+            self.force[i].push(f[i]);
+            self.link_force[i].push(fl[i]);
+            let (fv, tv) = (Vector3::from(rc[i].force_n), Vector3::from(rc[i].torque_nm));
+            for (a, axis) in self.frames[i].iter().enumerate() {
+                self.cardan[i][a].push(fv.dot(axis));
+                self.cardan[i][3 + a].push(tv.dot(axis));
+            }
+        }
+        if step.is_multiple_of(self.os) {
+            for i in 0..3 {
+                self.slider_position_m[i].push(p.carriages[i] - self.home_slider_m[i]);
+                self.slider_setpoint_m[i].push(q[i] - self.q_home[i]);
+            }
+        }
+    }
+}
+
+/// Body poses (model links, the feet's segments, the standing body) every `every` steps.
+pub(super) struct PoseRecorder {
+    pub(super) every: usize,
+    pub(super) platform: usize,
+    pub(super) links: Vec<Vec<Isometry3<f64>>>,
+    pub(super) feet: Vec<(String, Vec<Isometry3<f64>>)>,
+    pub(super) standing: Vec<(String, Vec<Isometry3<f64>>)>,
+}
+
+impl PoseRecorder {
+    pub(super) fn record(&mut self, twin: &Twin, feet: Option<&FeetPayload>, step: usize) {
+        if !step.is_multiple_of(self.every) {
+            return;
+        }
+        for (b, v) in self.links.iter_mut().enumerate() {
+            v.push(twin.link_pose(b));
+        }
+        if let Some(sp) = twin.standing_poses() {
+            if self.standing.is_empty() {
+                self.standing = ["M1", "M2"]
+                    .iter()
+                    .map(|n| (format!("payload/standing/{n}"), Vec::new()))
+                    .collect();
+            }
+            for ((_, v), p) in self.standing.iter_mut().zip(sp) {
+                v.push(p);
+            }
+        }
+        if let Some(f) = feet {
+            let seg = f.segment_poses(&twin.link_pose(self.platform));
+            if self.feet.is_empty() {
+                self.feet = seg.iter().map(|(n, _)| (n.clone(), Vec::new())).collect();
+            }
+            for ((_, v), (_, p)) in self.feet.iter_mut().zip(seg) {
+                v.push(p);
+            }
+        }
+    }
+}
+
+/// The lab-rate channels of a finished (or stopped) simulation, `done_lab` samples.
+pub(super) fn finish(
+    m: &Machine,
+    channels: ChannelRecorder,
+    poses: PoseRecorder,
+    done_lab: usize,
+    fs_hz: f64,
+    os: usize,
+) -> Channels {
+    let lab = |d: StreamingDecimator| -> Vec<f64> {
+        let mut y = d.finish();
+        y.truncate(done_lab);
+        y
+    };
+    let c = channels;
+    let names = ["x+", "x-", "y+", "y-"];
+    let mut edge_accel_mps2 = Vec::new();
+    for (edge, chans) in names.iter().zip(c.edge_acc) {
+        for (axis, ch) in ["X", "Y", "Z"].iter().zip(chans) {
+            edge_accel_mps2.push((format!("{axis}_{edge}"), lab(ch.finish())));
+        }
+    }
+    let (mut slider_position_m, mut slider_setpoint_m) = (c.slider_position_m, c.slider_setpoint_m);
+    for v in slider_position_m
+        .iter_mut()
+        .chain(slider_setpoint_m.iter_mut())
+    {
+        v.truncate(done_lab);
+    }
+    let body_poses = m
+        .bodies
+        .iter()
+        .zip(poses.links)
+        .map(|(b, p)| (b.name.clone(), p))
+        .chain(poses.feet)
+        .chain(poses.standing)
+        .collect();
+    Channels {
+        platform_accel_mps2: c.centre_acc.map(|ch| lab(ch.finish())),
+        edge_accel_mps2,
+        actuator_accel_mps2: c.carriage_acc.map(|ch| lab(ch.finish())),
+        actuator_force_n: c.force.map(lab),
+        link_axial_force_n: c.link_force.map(lab),
+        cardan_reaction: c.cardan.map(|x| x.map(lab)),
+        slider_setpoint_m,
+        slider_position_m,
+        body_poses,
+        pose_rate_hz: fs_hz * os as f64 / poses.every as f64,
+        samples: done_lab,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The streamed accelerometer equals the batch computation (second differences of the whole
+    /// record, end samples copied, then decimated) bit for bit.
+    #[test]
+    fn accel_channel_equals_batch_second_difference() {
+        let dt = 1.0 / 16384.0;
+        let dec = Decimator::new(16).unwrap();
+        for n in [1usize, 2, 3, 17, 1000, 4097] {
+            let x: Vec<f64> = (0..n)
+                .map(|i| (i as f64 * dt * 37.0).sin() * 1e-3 + 1e-9 * (i % 5) as f64)
+                .collect();
+            let mut a = vec![0.0; n];
+            for j in 1..n.saturating_sub(1) {
+                a[j] = (x[j + 1] - 2.0 * x[j] + x[j - 1]) / (dt * dt);
+            }
+            if n >= 3 {
+                a[n - 1] = a[n - 2];
+            }
+            let batch = dec.apply(&a);
+            let mut ch = AccelChannel::new(&dec, dt);
+            x.iter().for_each(|&v| ch.push(v));
+            let streamed = ch.finish().finish();
+            assert_eq!(batch.len(), streamed.len(), "n = {n}");
+            for (u, v) in batch.iter().zip(&streamed) {
+                assert_eq!(u.to_bits(), v.to_bits(), "n = {n}");
+            }
+        }
+    }
+}

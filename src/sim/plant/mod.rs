@@ -1,0 +1,313 @@
+//! The twin as a [`Plant`] for the scenario runner: commanded platform motion in (lab rate),
+//! measured channels out (lab rate).
+//!
+//! Per simulation step (`dt = 1 / (oversampling · fs_lab)`): the commanded platform displacement
+//! is interpolated between lab samples with a quintic Hermite (position, velocity and
+//! acceleration match at every lab sample), the slider set-points follow from the inverse
+//! kinematics (eq 2.7), and the twin steps. Accelerometers are second differences of the
+//! world positions of their mounting points on the simulated bodies (exact kinematics of the
+//! rapier bodies; rounding contributes ~1e-8 m/s² at this step), low-passed and decimated to the
+//! lab rate by [`Decimator`] — the acquisition's anti-alias filter — streamed as the twin steps
+//! ([`StreamingDecimator`], bit-identical to the batch filter), so a run holds lab-rate data
+//! only. Force channels go through the same filter: actuator forces, link axial forces and the
+//! slider-side cardan reactions in the actuator frame (x radial, y tangential, z vertical).
+//! Oversampling: 16 on the rigid machine, 32 on the compliant one (its stiffest spring).
+//!
+//! Sensor positions (Fig. 48 is not in the text — **assumption**): the centre triaxial
+//! accelerometer on the platform's top surface above the TCP; single-axis edge accelerometers
+//! 0.28 m from the centre on the ±x and ±y axes (the platform radius is 0.30 m), named as in
+//! Tables 21–23 (`X_y+` is the X-axis accelerometer at the +y edge; every edge carries X, Y and Z
+//! channels so each table column exists); the actuator accelerometers on the carriages, at the
+//! slider-side cardan centre, vertical.
+//!
+//! Payload `two_feet`: two foot-ankle models ([`super::payload::FeetPayload`], contact geometry,
+//! mass split and coupling scheme documented there) stand on the platform. After every twin step
+//! the feet step with the platform's pose and their contact forces are applied to the platform
+//! for the next step. Their segment poses join the body poses as `payload/<foot>/<segment>`.
+//!
+//! Payload `standing`: the 2-DOF model 2a ([`crate::body::standing::TwoDofParams::thesis_whole_body`])
+//! as two rapier bodies on implicit springs, built by the twin (`TwinConfig::standing_body`);
+//! recorded as `payload/standing/M1`, `payload/standing/M2`.
+
+mod channels;
+mod error;
+mod setup;
+
+pub use error::PlantError;
+
+use super::SimError;
+use super::config::{TOP_SURFACE_M, TwinConfig};
+use super::design_forces::{DesignForceOptions, design_force_study};
+use super::payload::FeetPayload;
+use super::stepping::{ChainCheck, FeetCoupling, SliderSetpoint, step_loop};
+use super::twin::Twin;
+use crate::model::Machine;
+use crate::scenario::LoadedScenario;
+use crate::scenario::run::{Channels, Plant, Progress, RunError};
+use crate::signal::DriveTrajectory;
+use crate::signal::resample::{Decimator, hermite5};
+use channels::{ChannelRecorder, PoseRecorder, finish};
+use error::sim_err;
+use nalgebra::Vector3;
+use setup::{PayloadParts, compliant_config, describe, load_feet, refuse_unsupported};
+use std::borrow::Cow;
+use std::ops::ControlFlow;
+
+/// Simulation steps per lab sample on the rigid machine (1024 Hz × 16 = 16384 Hz, `dt` ≈ 61 µs,
+/// the step the rigid twin's checks were made at).
+pub const OVERSAMPLING: usize = 16;
+/// Simulation steps per lab sample on the compliant machine (1024 Hz × 32 = 32768 Hz, at least
+/// the compliant twin's rate: its stiffest spring needs it, see
+/// [`SolverSettings::compliant`](super::SolverSettings::compliant)).
+pub const COMPLIANT_OVERSAMPLING: usize = 32;
+/// Distance of the edge accelerometers from the centre, m (assumption, see the module doc).
+pub const EDGE_RADIUS_M: f64 = 0.28;
+/// Body poses are recorded at this rate, Hz.
+pub const POSE_RATE_HZ: f64 = 64.0;
+/// Lab samples between two chain checks and progress reports (a quarter second at 1024 Hz:
+/// often enough for a responsive progress bar and Ctrl-C, rare enough to cost nothing).
+const CHECK_EVERY_LAB_SAMPLES: usize = 256;
+
+/// The rapier twin behind the runner.
+pub struct TwinPlant<'m> {
+    /// The scenario's machine: borrowed, or a modified copy when the scenario scales a
+    /// compliance (`rail_stiffness_factor`, `screw_stiffness_factor`).
+    machine: Cow<'m, Machine>,
+    config: TwinConfig,
+    /// Seed-independent name of what was built, for the report.
+    description: serde_json::Value,
+    sets_override: Option<usize>,
+    /// The two feet at rest (cloned for every simulation), for `payload.kind = "two_feet"`.
+    feet: Option<FeetPayload>,
+    /// Simulation steps per lab sample.
+    oversampling: usize,
+}
+
+impl<'m> TwinPlant<'m> {
+    /// Build the twin configuration a scenario asks for. Variants the twin does not model yet
+    /// are refused here, before anything runs.
+    pub fn new(machine: &'m Machine, scenario: &LoadedScenario) -> Result<Self, RunError> {
+        let s = &scenario.scenario;
+        // The compliant machine (rails, screws, link springs, rubber feet, servo with friction)
+        // runs on request only: it is calibrated on one EMA mode (platform yaw 43 Hz) and its
+        // damping is not (see the README's EMA table); the rigid design model stays the default.
+        let compliant = s.machine.overrides.rigid == Some(false);
+        refuse_unsupported(scenario, compliant)?;
+        let payload = PayloadParts::new(scenario);
+        let mut machine = Cow::Borrowed(machine);
+        let mut config = if compliant {
+            compliant_config(&mut machine, scenario)?
+        } else {
+            TwinConfig::rigid()
+        };
+        config.platform_mass_kg = s.machine.overrides.platform_mass_kg;
+        config.payload = payload.rigid;
+        config.standing_body = payload.standing;
+        let oversampling = if compliant {
+            COMPLIANT_OVERSAMPLING
+        } else {
+            OVERSAMPLING
+        };
+        config.solver.dt_s = 1.0 / (oversampling as f64 * s.sensors.rate_hz);
+        config.solver.validate().map_err(sim_err)?;
+        let feet = payload
+            .feet
+            .map(|spec| load_feet(scenario, spec, config.solver.dt_s))
+            .transpose()
+            .map_err(RunError::plant_input)?;
+        let description = describe(&config, compliant, oversampling, feet.as_ref());
+        Ok(Self {
+            machine,
+            config,
+            description,
+            sets_override: None,
+            feet,
+            oversampling,
+        })
+    }
+
+    /// Limit the design-force study to fewer sets (tests).
+    pub fn with_design_sets(mut self, sets: usize) -> Self {
+        self.sets_override = Some(sets);
+        self
+    }
+}
+
+impl TwinPlant<'_> {
+    /// Set-point of step `n` (1-based, `os` steps per lab interval): the commanded displacement
+    /// by quintic Hermite between the lab samples, the IK, and the servo feedforward (slider
+    /// velocity and acceleration by backward differences of the set-points: half a step of
+    /// lag, corrected by the loop; the kinematic drive ignores them).
+    fn setpoint(
+        &self,
+        drive: &DriveTrajectory,
+        n: usize,
+        prev: &mut ([f64; 3], [f64; 3]),
+    ) -> Result<SliderSetpoint, SimError> {
+        let (os, h, dt) = (
+            self.oversampling,
+            1.0 / drive.fs_hz,
+            self.config.solver.dt_s,
+        );
+        let (k, s) = ((n - 1) / os, (n - 1) % os + 1);
+        let tau = s as f64 / os as f64;
+        let d = Vector3::from_fn(|i, _| {
+            let (p, v, a) = (
+                &drive.position_m[i],
+                &drive.velocity_mps[i],
+                &drive.accel_mps2[i],
+            );
+            hermite5(p[k], v[k], a[k], p[k + 1], v[k + 1], a[k + 1], h, tau).0
+        });
+        let m: &Machine = &self.machine;
+        let q = m
+            .geometry
+            .inverse(&(m.home_platform_m + d))
+            .map_err(|source| SimError::Trajectory {
+                time_s: (k as f64 + tau) * h,
+                source,
+            })?;
+        let q_m = [q.x, q.y, q.z];
+        let v_mps: [f64; 3] = std::array::from_fn(|i| (q_m[i] - prev.0[i]) / dt);
+        let a_mps2: [f64; 3] = std::array::from_fn(|i| (v_mps[i] - prev.1[i]) / dt);
+        *prev = (q_m, v_mps);
+        Ok(SliderSetpoint { q_m, v_mps, a_mps2 })
+    }
+}
+
+impl Plant for TwinPlant<'_> {
+    fn settings(&self) -> serde_json::Value {
+        self.description.clone()
+    }
+
+    fn check_limits(&self, drive: &DriveTrajectory) -> Result<Vec<String>, RunError> {
+        let m: &Machine = &self.machine;
+        let home = m.home_platform_m;
+        let mut peak = [0.0f64; 3];
+        for k in 0..drive.len() {
+            let d = Vector3::new(
+                drive.position_m[0][k],
+                drive.position_m[1][k],
+                drive.position_m[2][k],
+            );
+            for i in 0..3 {
+                peak[i] = peak[i].max(d[i].abs());
+            }
+            if let Err(source) = m.limits.check(&m.geometry, &(home + d)) {
+                return Err(RunError::limits(PlantError::OutsideLimits {
+                    time_s: k as f64 / drive.fs_hz,
+                    displacement_m: d.into(),
+                    source,
+                }));
+            }
+        }
+        let mut warnings = Vec::new();
+        if self.config.compliant {
+            warnings.push(
+                "compliant twin: calibrated on the EMA platform yaw (43 Hz) only; its pitch (41 vs 65 Hz), the other structure modes and all damping are not reproduced (README, EMA table)".to_string(),
+            );
+        }
+        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+            if peak[i] > m.workspace_half_m[i] * (1.0 + 1e-9) {
+                warnings.push(format!(
+                    "platform {axis} peak {:.1} mm exceeds the nominal workspace ±{:.0} mm (a requirement, not a hard limit)",
+                    peak[i] * 1e3,
+                    m.workspace_half_m[i] * 1e3
+                ));
+            }
+        }
+        Ok(warnings)
+    }
+
+    fn simulate(
+        &mut self,
+        stage: &str,
+        drive: &DriveTrajectory,
+        progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+    ) -> Result<Channels, RunError> {
+        let m: &Machine = &self.machine;
+        let mut twin = Twin::new(m, &self.config).map_err(sim_err)?;
+        let mut feet = self.feet.clone();
+        let os = self.oversampling;
+        let h = 1.0 / drive.fs_hz;
+        let n_lab = drive.len();
+        let q_home: [f64; 3] = m
+            .geometry
+            .inverse(&m.home_platform_m)
+            .map_err(|source| {
+                sim_err(SimError::Trajectory {
+                    time_s: 0.0,
+                    source,
+                })
+            })?
+            .into();
+        let dec = Decimator::new(os).map_err(RunError::plant_failed)?;
+        let mut channels = ChannelRecorder::new(m, &dec, self.config.solver.dt_s, os, q_home);
+        let pose_every = ((drive.fs_hz * os as f64 / POSE_RATE_HZ).round() as usize).max(1);
+        let mut poses = PoseRecorder {
+            every: pose_every,
+            platform: m.roles.platform,
+            links: vec![Vec::new(); m.bodies.len()],
+            feet: Vec::new(),
+            standing: Vec::new(),
+        };
+        channels.record(&twin, q_home, 0);
+        let mut done_lab = 1usize;
+        let last_q = std::cell::Cell::new(q_home);
+        let mut prev = (q_home, [0.0f64; 3]);
+        let check = ChainCheck {
+            every_steps: CHECK_EVERY_LAB_SAMPLES * os,
+            phase_steps: os,
+        };
+        let coupling = feet.as_mut().map(|f| FeetCoupling {
+            feet: f,
+            platform_link: m.roles.platform,
+        });
+        let this = &*self;
+        step_loop(
+            &mut twin,
+            coupling,
+            n_lab.saturating_sub(1) * os,
+            check,
+            |n| {
+                let sp = this.setpoint(drive, n, &mut prev)?;
+                last_q.set(sp.q_m);
+                Ok(sp)
+            },
+            |twin, feet, n| {
+                channels.record(twin, last_q.get(), n);
+                poses.record(twin, feet, n);
+                if !n.is_multiple_of(os) {
+                    return ControlFlow::Continue(());
+                }
+                done_lab = n / os + 1;
+                if n % check.every_steps != check.phase_steps {
+                    return ControlFlow::Continue(());
+                }
+                progress(Progress {
+                    stage,
+                    sim_time_s: (n / os) as f64 * h,
+                    total_s: (n_lab - 1) as f64 * h,
+                })
+            },
+        )
+        .map_err(sim_err)?;
+        Ok(finish(m, channels, poses, done_lab, drive.fs_hz, os))
+    }
+
+    fn design_forces(&mut self, sets: usize, seed: u64) -> Result<serde_json::Value, RunError> {
+        // The thesis study with the scenario's design variant: its platform mass, its rigid
+        // payload (else the thesis's 200 kg) and its step, `1 / (OVERSAMPLING · sensors.rate_hz)`
+        // (the compliant machine is refused in `new`).
+        let mut opts = DesignForceOptions::thesis();
+        opts.sets = self.sets_override.unwrap_or(sets);
+        opts.seed = seed;
+        opts.twin.platform_mass_kg = self.config.platform_mass_kg.or(opts.twin.platform_mass_kg);
+        if let Some(p) = self.config.payload {
+            opts.twin.payload = Some(p);
+        }
+        opts.twin.solver = self.config.solver;
+        let r = design_force_study(&self.machine, &opts).map_err(sim_err)?;
+        serde_json::to_value(&r).map_err(RunError::plant_failed)
+    }
+}
