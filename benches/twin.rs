@@ -10,7 +10,7 @@
 use criterion::{Criterion, criterion_group};
 use deltatwin::model::Machine;
 use deltatwin::sim::trajectory::{SliderTrajectory, smoothstep5};
-use deltatwin::sim::{Multisine, Payload, Twin, TwinConfig};
+use deltatwin::sim::{Multisine, RigidPayload as Payload, Twin, TwinConfig};
 use std::hint::black_box;
 use std::time::Instant;
 

@@ -150,9 +150,9 @@ impl ChannelRecorder {
             }
         }
         if step.is_multiple_of(self.os) {
-            for i in 0..3 {
+            for (i, q_m) in q.iter().enumerate() {
                 self.slider_position_m[i].push(p.carriages[i] - self.home_slider_m[i]);
-                self.slider_setpoint_m[i].push(q[i] - self.q_home[i]);
+                self.slider_setpoint_m[i].push(q_m - self.q_home[i]);
             }
         }
     }

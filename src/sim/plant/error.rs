@@ -23,8 +23,9 @@ pub enum PlantError {
         file: PathBuf,
         key: &'static str,
         value: String,
+        /// Boxed: the parameter file's error is large.
         #[source]
-        source: ParamsError,
+        source: Box<ParamsError>,
     },
     #[error("{}: {key}: {source}", file.display())]
     FeetModel {

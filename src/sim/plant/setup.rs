@@ -160,7 +160,7 @@ pub(super) fn load_feet(
         file: file.clone(),
         key: "payload.params",
         value: label.clone(),
-        source,
+        source: Box::new(source),
     })?;
     let elements = loaded
         .set(&set, &label)
@@ -168,7 +168,7 @@ pub(super) fn load_feet(
             file: file.clone(),
             key: "payload.set",
             value: set.clone(),
-            source,
+            source: Box::new(source),
         })?;
     FeetPayload::foot_model(
         &loaded.config(),
