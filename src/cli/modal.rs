@@ -9,7 +9,7 @@ use clap::{Args, Subcommand};
 use deltatwin::linear::{LinearModel, LinearOptions, Mode, assemble, frf, modes};
 use deltatwin::model::Machine;
 use deltatwin::sim::linear::{DriveModel, LinearBuild, twin_structure};
-use deltatwin::sim::{BaseSupport, Payload, SolverSettings, TwinConfig};
+use deltatwin::sim::{BaseSupport, RigidPayload as Payload, SolverSettings, TwinConfig};
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;

@@ -3,7 +3,7 @@
 //! faded-in slider trajectories with their servo feed-forward, the platform accelerometer's
 //! height, the Table 25 foot-ankle model, and the skip rule of the tests that need Python.
 //!
-//! Uses the library's public API only; the paths it names (`sim::plant::TOP_SURFACE_M`,
+//! Uses the library's public API only; the paths it names (`sim::TOP_SURFACE_M`,
 //! `scenario::run::Plant`, …) are here once, so a module move in `src/` is fixed in one place.
 
 use deltatwin::body::foot_ankle::{FootAnkleFile, FootAnkleModel, ModelOptions};
@@ -11,9 +11,9 @@ use deltatwin::model::Machine;
 use deltatwin::scenario::run::{Channels, Plant};
 use deltatwin::scenario::{LoadedScenario, Scenario};
 use deltatwin::signal::DriveTrajectory;
+use deltatwin::sim::TOP_SURFACE_M;
 use deltatwin::sim::Twin;
 use deltatwin::sim::trajectory::{Multisine, SliderTrajectory, smoothstep5};
-use deltatwin::sim::twin::TOP_SURFACE_M;
 use nalgebra::Point3;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};

@@ -5,7 +5,7 @@
 //! Run: `cargo test --release --test it sim::design_forces -- --nocapture`.
 
 use crate::common::{machine, run_deltatwin};
-use deltatwin::sim::{DesignForceOptions, Payload, design_force_study};
+use deltatwin::sim::{DesignForceOptions, RigidPayload as Payload, design_force_study};
 
 fn subset(h: f64) -> DesignForceOptions {
     let mut o = DesignForceOptions::thesis();

@@ -45,7 +45,7 @@ fn machine() -> Machine {
 
 /// The EMA's twin: compliant, servo without Coulomb friction, no payload.
 fn config(base: BaseSupport) -> TwinConfig {
-    let mut cfg = TwinConfig::full(deltatwin::sim::Payload::block(0.0, 0.0));
+    let mut cfg = TwinConfig::full(deltatwin::sim::RigidPayload::block(0.0, 0.0));
     cfg.payload = None;
     cfg.base = base;
     cfg.drive = DriveMode::Servo(ServoParams {
@@ -328,7 +328,7 @@ fn dft(t_s: &[f64], x: &[f64], freq_hz: f64) -> nalgebra::Complex<f64> {
 /// as rapier integrates the twin (k·h at the twin's step).
 #[test]
 fn drive_frf_matches_a_rapier_multisine() {
-    use deltatwin::sim::{Multisine, run_signal, trajectory::SliderTrajectory};
+    use deltatwin::sim::{Multisine, record_periodic as run_signal, trajectory::SliderTrajectory};
     let m = machine();
     let cfg = config(BaseSupport::Anchored);
     let model = linear(&m, BaseSupport::Anchored);

@@ -13,8 +13,8 @@ use crate::common::{machine, simulate_to_end, sine_edges_x_with_overrides};
 use deltatwin::model::Machine;
 use deltatwin::scenario::run::Channels;
 use deltatwin::signal::DriveTrajectory;
+use deltatwin::sim::periodic::amplitude_at;
 use deltatwin::sim::plant::TwinPlant;
-use deltatwin::sim::run::amplitude_at;
 
 /// Run `x_accel` (periodic in `period_s`, whole cycles) after a one-period fade-in, `periods` times.
 fn run(

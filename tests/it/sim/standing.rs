@@ -19,7 +19,7 @@ use crate::common::{
 };
 use deltatwin::analysis::{Averaging, Window, frf_h1};
 use deltatwin::body::standing::TwoDofParams;
-use deltatwin::sim::{Payload, Twin, TwinConfig};
+use deltatwin::sim::{RigidPayload as Payload, Twin, TwinConfig};
 use rustfft::num_complex::Complex64;
 
 const DT_S: f64 = 1.0 / 16384.0;
