@@ -5,7 +5,7 @@
 //! figures need); the recording is [`crate::record`]'s and is finished by [`crate::job`].
 
 use super::figures::{FigureSettings, write_figures};
-use super::{ReportError, comparisons_markdown, tables, write_atomic, write_json};
+use super::{ReportError, Table, comparisons_markdown, tables, write_atomic, write_json};
 use crate::scenario::run::RunReport;
 use crate::scenario::{Excitation, LoadedScenario};
 use std::path::Path;
@@ -35,6 +35,60 @@ pub fn comparison_markdown(
             "**Incomplete run (interrupted).**"
         },
         comparisons_markdown("Thesis vs twin", &report.comparisons)?
+    ) + &exposure_markdown(report)?)
+}
+
+/// The exposure of a person standing through each recorded stage (ISO 2631-1 weighted RMS per
+/// axis, VDV, the governing A(8) against the directive's values); empty when none was assessed.
+pub fn exposure_markdown(report: &RunReport) -> Result<String, ReportError> {
+    let Some(first) = report.exposure.first() else {
+        return Ok(String::new());
+    };
+    let d = &first.platform.daily;
+    let mut t = Table::new(
+        "exposure",
+        &[
+            "stage",
+            "a_wx (Wd)",
+            "a_wy (Wd)",
+            "a_wz (Wk)",
+            "crest max",
+            "VDV max",
+            "A(8)",
+            "vs action / limit",
+        ],
+    );
+    for e in &report.exposure {
+        let p = &e.platform;
+        let aw = |k: usize| format!("{:.3} m/s²", p.axes[k].weighted_rms_mps2);
+        let crest = p.axes.iter().map(|a| a.crest_factor).fold(0.0, f64::max);
+        let vdv = p.axes.iter().map(|a| a.vdv_mps1_75).fold(0.0, f64::max);
+        let status = if p.daily.a8_above_limit {
+            "above the limit"
+        } else if p.daily.a8_above_action {
+            "above the action value"
+        } else {
+            "below the action value"
+        };
+        t.push(vec![
+            e.stage.clone(),
+            aw(0),
+            aw(1),
+            aw(2),
+            format!("{crest:.2}"),
+            format!("{vdv:.3} m/s^1.75"),
+            format!("{:.3} m/s² ({})", p.daily.a8_mps2, p.daily.governing_axis),
+            status.into(),
+        ])?;
+    }
+    Ok(format!(
+        "\n\n## Exposure of a person standing on the platform (ISO 2631-1, Directive 2002/44/EC)\n\n\
+         At the platform centre, each stage taken as {} h a day; A(8) = max(1.4 a_wx, 1.4 a_wy, \
+         a_wz) · √(T / 8 h) against the action / limit values {} / {} m/s².\n\n{}",
+        d.exposure_h,
+        d.action_value_a8_mps2,
+        d.limit_value_a8_mps2,
+        t.to_markdown()
     ))
 }
 

@@ -11,7 +11,8 @@
 //! Layout: one file per thesis protocol ([`multisine`], [`white_noise`], [`sine`],
 //! [`stepped_sine`], [`design_sets`]); [`plant`] (the [`Plant`] trait, [`Channels`], [`RunError`]),
 //! [`results`] (what a run returns), [`stage`] (running one stage on the plant), [`compensation`]
-//! (the lab controller's iterations), [`record`] (a stage's channels into the recording). Adding a
+//! (the lab controller's iterations), [`record`] (a stage's channels into the recording),
+//! [`exposure`] (ISO 2631-1 exposure of a person standing through each recorded stage). Adding a
 //! protocol = one file and one arm of the dispatch in [`run`].
 //! It does not talk to rapier: the twin is reached through the [`Plant`] trait.
 //!
@@ -40,6 +41,7 @@
 
 pub mod compensation;
 pub mod design_sets;
+pub mod exposure;
 pub mod multisine;
 pub mod plant;
 pub mod record;
@@ -49,6 +51,7 @@ pub mod stage;
 pub mod stepped_sine;
 pub mod white_noise;
 
+pub use exposure::StageExposure;
 pub use plant::{BoxError, Channels, Plant, Progress, RunError};
 pub use results::{
     AxisFigures, ChainForces, IterationError, RESONANCE_MIN_GAIN, ROCKING_MIN_FRACTION, Results,
@@ -122,6 +125,7 @@ pub fn run(
         simulated_s: ctx.simulated_s,
         wall_time_s: started.elapsed().as_secs_f64(),
         warnings: ctx.warnings,
+        exposure: ctx.exposure,
         results,
         comparisons,
         outputs: Vec::new(),

@@ -58,7 +58,7 @@ pub(crate) fn log_channels(
 
 /// The first `n` samples of each channel, or `None` when the plant does not provide one of them
 /// (shorter than the run).
-fn whole<'a>(channels: &'a [Vec<f64>], n: usize) -> Option<Vec<&'a [f64]>> {
+fn whole(channels: &[Vec<f64>], n: usize) -> Option<Vec<&[f64]>> {
     channels
         .iter()
         .map(|v| v.get(..n))

@@ -122,6 +122,8 @@ pub struct RunReport {
     pub simulated_s: f64,
     pub wall_time_s: f64,
     pub warnings: Vec<String>,
+    /// ISO 2631-1 exposure of a person standing on the platform through each recorded stage.
+    pub exposure: Vec<super::StageExposure>,
     pub results: Results,
     pub comparisons: Vec<Comparison>,
     pub outputs: Vec<String>,

@@ -19,6 +19,8 @@ pub(crate) struct Ctx<'a> {
     pub(crate) interrupted: bool,
     pub(crate) simulated_s: f64,
     pub(crate) warnings: Vec<String>,
+    /// The exposure through each recorded stage.
+    pub(crate) exposure: Vec<super::StageExposure>,
 }
 
 impl<'a> Ctx<'a> {
@@ -33,6 +35,14 @@ impl<'a> Ctx<'a> {
             interrupted: false,
             simulated_s: 0.0,
             warnings: Vec::new(),
+            exposure: Vec::new(),
+        }
+    }
+
+    /// Note a warning once (a warning met again, e.g. the plant's own caveat, is kept once).
+    pub(crate) fn warn(&mut self, w: String) {
+        if !self.warnings.contains(&w) {
+            self.warnings.push(w);
         }
     }
 
@@ -51,9 +61,7 @@ impl<'a> Ctx<'a> {
         }
         // Each stage checks its drive; a warning met again (e.g. the plant's own caveat) is kept once.
         for w in plant.check_limits(drive)? {
-            if !self.warnings.contains(&w) {
-                self.warnings.push(w);
-            }
+            self.warn(w);
         }
         let progress = &mut *self.progress;
         let mut stopped = false;
@@ -81,11 +89,20 @@ impl<'a> Ctx<'a> {
         rec: Option<&Recorder>,
     ) -> Result<Channels, RunError> {
         let ch = self.sim(plant, stage, drive)?;
-        if let Some(rec) = rec
-            && ch.samples > 0
-        {
-            let t0_s = self.simulated_s - ch.samples as f64 / self.fs;
+        let n = ch.samples.min(drive.len());
+        if n == 0 {
+            return Ok(ch);
+        }
+        let t0_s = self.simulated_s - ch.samples as f64 / self.fs;
+        if let Some(rec) = rec {
             super::record::log_channels(rec, &ch, drive, self.fs, t0_s)?;
+        }
+        // A person standing on the platform stands through every recorded stage.
+        if let [Some(x), Some(y), Some(z)] = ch.platform_accel_mps2.each_ref().map(|v| v.get(..n)) {
+            match super::exposure::assess_stage(stage, [x, y, z], self.fs, t0_s, rec)? {
+                Ok(e) => self.exposure.push(e),
+                Err(why) => self.warn(why),
+            }
         }
         Ok(ch)
     }

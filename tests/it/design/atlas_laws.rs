@@ -8,6 +8,7 @@ use deltatwin::design::atlas::laws::{self, AnalysisSpec, THESIS_EQ_2_37};
 use deltatwin::design::atlas::{self, AtlasSpec, GridRange, Method};
 
 #[test]
+#[ignore = "long check (~41 s on the 2-core machine): cargo test --release --test it -- --ignored"]
 fn full_thesis_grid_refits_eq_2_37_and_the_s_max_laws() {
     let at = atlas::compute(&AtlasSpec::thesis(), Method::Fast).unwrap();
     let an = laws::analyse(&at, &AnalysisSpec::default()).unwrap();

@@ -947,3 +947,49 @@ fn key_figures_carry_the_physical_results_a_study_compares() {
     assert_eq!(get("crosstalk RMS on z"), c.measured_rms_mps2[2]);
     assert!(get("crosstalk RMS on z") > 0.0);
 }
+
+/// Issue 15: every recorded stage carries the ISO 2631-1 exposure of a person standing on the
+/// platform, and the weighting reads what the standard's analogue definition gives: on a sine
+/// the weighted RMS over the plain RMS is |W(f)| (the lead-in's fade changes both alike). The
+/// A(8) follows the directive's rule for a standing worker.
+#[test]
+fn every_recorded_stage_carries_the_standing_exposure() {
+    use deltatwin::analysis::exposure::Weighting;
+    let ls = scenario(
+        "exposure",
+        r#"
+[excitation]
+kind = "sine"
+axes = ["z"]
+freq_hz = [8.0, 16.0]
+rms_mps2 = 1.0
+duration_s = 4.0
+"#,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let (r, _) = run_ok(&ls, dir.path());
+    assert_eq!(r.exposure.len(), 2, "{:?}", r.warnings);
+    for (e, f) in r.exposure.iter().zip([8.0, 16.0]) {
+        let z = &e.platform.axes[2];
+        let ratio = z.weighted_rms_mps2 / z.unweighted_rms_mps2;
+        let wk = Weighting::Wk.analogue_gain(f);
+        assert!(
+            (ratio / wk - 1.0).abs() < 0.02,
+            "{} Hz: {ratio} vs |Wk| {wk}",
+            f
+        );
+        let d = &e.platform.daily;
+        let governing = e
+            .platform
+            .axes
+            .iter()
+            .map(|a| a.k_health * a.weighted_rms_mps2)
+            .fold(0.0, f64::max);
+        assert!(
+            (d.a8_mps2 - governing).abs() < 1e-12,
+            "8 h: A(8) = the governing a_w"
+        );
+    }
+    let md = std::fs::read_to_string(dir.path().join("comparison.md")).unwrap();
+    assert!(md.contains("Exposure of a person standing"), "{md}");
+}

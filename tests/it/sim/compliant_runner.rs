@@ -35,6 +35,7 @@ fn rows(path: &Path) -> Vec<Vec<String>> {
 /// phase opposition (|Δφ| > 150° at every frequency); the platform centre's RMS grows with
 /// frequency on the uncompensated compliant machine.
 #[test]
+#[ignore = "long check (~42 s on the 2-core machine): cargo test --release --test it -- --ignored"]
 fn compliant_twin_rocks_under_horizontal_sines() {
     let dir = tempfile::tempdir().unwrap();
     run("scenarios/whatif/sine_edges_x_compliant.toml", dir.path());

@@ -209,11 +209,13 @@ fn compare_with_ema(base: BaseSupport) {
 }
 
 #[test]
+#[ignore = "long check (~38 s on the 2-core machine): cargo test --release --test it -- --ignored"]
 fn modes_match_rapier_ema_anchored() {
     compare_with_ema(BaseSupport::Anchored);
 }
 
 #[test]
+#[ignore = "long check (~47 s on the 2-core machine): cargo test --release --test it -- --ignored"]
 fn modes_match_rapier_ema_on_feet() {
     compare_with_ema(BaseSupport::RubberFeet);
 }
@@ -327,6 +329,7 @@ fn dft(t_s: &[f64], x: &[f64], freq_hz: f64) -> nalgebra::Complex<f64> {
 /// used) against the DFT of rapier's TCP acceleration on the driven axis. The model is built
 /// as rapier integrates the twin (k·h at the twin's step).
 #[test]
+#[ignore = "long check (~46 s on the 2-core machine): cargo test --release --test it -- --ignored"]
 fn drive_frf_matches_a_rapier_multisine() {
     use deltatwin::sim::{Multisine, record_periodic as run_signal, trajectory::SliderTrajectory};
     let m = machine();

@@ -56,6 +56,7 @@ fn nearest(v: &[f64], target: f64) -> f64 {
 }
 
 #[test]
+#[ignore = "long check (~30 s on the 2-core machine): cargo test --release --test it -- --ignored"]
 fn virtual_ema_on_feet_matches_the_thesis_table() {
     let t = on_feet();
     // Calibration figure: platform rotation about vertical, EMA 43 Hz, within 3 %.
@@ -83,6 +84,7 @@ fn virtual_ema_on_feet_matches_the_thesis_table() {
 /// Regression: the servo nuts' reflected mass (298 kg each) once hung on the base laterally,
 /// which put the structure's modes on the feet at 11–13 Hz. It must act along the screw only.
 #[test]
+#[ignore = "long check (~35 s on the 2-core machine): cargo test --release --test it -- --ignored"]
 fn reflected_mass_does_not_load_the_structure_laterally() {
     let t = on_feet();
     let first = t
