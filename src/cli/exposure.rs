@@ -29,7 +29,8 @@ const CREST_FACTOR_BASIC_MAX: f64 = 9.0;
 #[derive(Args, Debug)]
 pub struct ExposureArgs {
     /// Acceleration history, CSV with the header `time_s,x_mps2,y_mps2,z_mps2` (x, y
-    /// horizontal, z vertical at the feet).
+    /// horizontal, z vertical at the feet); or a run's output directory (its report.json's
+    /// exposure per stage, the daily values recomputed for `--hours`).
     pub file: PathBuf,
     /// Daily exposure time for A(8) and the daily VDV, hours.
     #[arg(long, default_value_t = 8.0)]
@@ -290,6 +291,9 @@ struct ExposureOutput {
 }
 
 pub fn run(a: ExposureArgs) -> CliResult {
+    if a.file.is_dir() {
+        return super::exposure_run::run(&a.file, a.hours, a.json);
+    }
     let data = read_accel_csv(&a.file, a.units).map_err(CliError::input)?;
     let (exposure, _) = assess_standing(
         &data.x_mps2,

@@ -9,6 +9,7 @@
 mod atlas;
 mod design;
 mod exposure;
+mod exposure_run;
 mod foot;
 mod modal;
 mod model;

@@ -5,8 +5,9 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-const MODULES: [&str; 15] = [
+const MODULES: [&str; 16] = [
     "thesis",
+    "linear",
     "exact_arrays",
     "kinematics",
     "signal",
@@ -26,7 +27,7 @@ const MODULES: [&str; 15] = [
 /// What each top-level module may import (ARCHITECTURE.md, "Layers").
 fn allowed(module: &str) -> &'static [&'static str] {
     match module {
-        "thesis" | "exact_arrays" | "kinematics" | "signal" => &[],
+        "thesis" | "exact_arrays" | "kinematics" | "signal" | "linear" => &[],
         "analysis" => &["signal"],
         "compensate" => &["analysis", "signal"],
         "body" => &["signal", "analysis"],
@@ -46,6 +47,7 @@ fn allowed(module: &str) -> &'static [&'static str] {
             "record",
         ],
         "sim" => &[
+            "linear",
             "thesis",
             "exact_arrays",
             "kinematics",

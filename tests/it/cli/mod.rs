@@ -1,4 +1,5 @@
 //! The `deltatwin` binary end to end.
 
+mod exposure_run;
 mod foot;
 mod foundation;
