@@ -228,19 +228,7 @@ fn table(c: &CommonArgs) -> CliResult {
         }
         out += "thesis (FEM / EMA) vs linear twin:\n";
         for r in &s.thesis {
-            let ema: Vec<String> = r.ema_hz.iter().map(|v| format!("{v}")).collect();
-            let twin: Vec<String> = r.twin_hz.iter().map(|v| format!("{v:.1}")).collect();
-            out += &format!(
-                "  {:<38} FEM {:5.1}  EMA {:<9}  twin {}\n",
-                r.mode,
-                r.fem_hz,
-                ema.join("/"),
-                if twin.is_empty() {
-                    "—".to_string()
-                } else {
-                    twin.join(", ")
-                }
-            );
+            out += &super::simulate::thesis_mode_row(&r.mode, r.fem_hz, &r.ema_hz, &r.twin_hz);
         }
         out
     })

@@ -398,20 +398,25 @@ fn ema(a: EmaArgs) -> CliResult {
         }
         out += "thesis (FEM / EMA) vs twin:\n";
         for r in &s.thesis {
-            let ema: Vec<String> = r.ema_hz.iter().map(|v| format!("{v}")).collect();
-            let twin: Vec<String> = r.twin_hz.iter().map(|v| format!("{v:.1}")).collect();
-            out += &format!(
-                "  {:<38} FEM {:5.1}  EMA {:<9}  twin {}\n",
-                r.mode,
-                r.fem_hz,
-                ema.join("/"),
-                if twin.is_empty() {
-                    "—".to_string()
-                } else {
-                    twin.join(", ")
-                }
-            );
+            out += &super::simulate::thesis_mode_row(&r.mode, r.fem_hz, &r.ema_hz, &r.twin_hz);
         }
         out
     })
+}
+
+/// One row of the thesis's FEM / EMA table beside the twin's frequencies (`—` where none).
+pub(super) fn thesis_mode_row(mode: &str, fem_hz: f64, ema_hz: &[f64], twin_hz: &[f64]) -> String {
+    let ema: Vec<String> = ema_hz.iter().map(|v| format!("{v}")).collect();
+    let twin: Vec<String> = twin_hz.iter().map(|v| format!("{v:.1}")).collect();
+    format!(
+        "  {:<38} FEM {:5.1}  EMA {:<9}  twin {}\n",
+        mode,
+        fem_hz,
+        ema.join("/"),
+        if twin.is_empty() {
+            "—".to_string()
+        } else {
+            twin.join(", ")
+        }
+    )
 }

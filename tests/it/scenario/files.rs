@@ -23,8 +23,13 @@ fn every_shipped_scenario_passes_check() {
 }
 
 fn refused_with(edit: impl Fn(String) -> String, needles: &[&str]) {
-    let src =
-        std::fs::read_to_string(repo_path("scenarios/pseudo_random_3axis_unloaded.toml")).unwrap();
+    refused_in("scenarios/pseudo_random_3axis_unloaded.toml", edit, needles);
+}
+
+/// `check` refuses the shipped scenario `file` once `edit` has changed it, with exit 2 and a
+/// message holding every needle.
+fn refused_in(file: &str, edit: impl Fn(String) -> String, needles: &[&str]) {
+    let src = std::fs::read_to_string(repo_path(file)).unwrap();
     let dir = tempfile::tempdir().unwrap();
     // Keep the relative model path valid.
     let p = dir.path().join("s.toml");
@@ -136,17 +141,9 @@ fn regression_a_non_string_excitation_kind_is_shown_as_written() {
 /// Regression: `rate_hz = 1000.5` in a sine test was reported as "`sensors.rate_hz` = 1".
 #[test]
 fn regression_a_fractional_sensor_rate_is_reported_with_its_value() {
-    let src = std::fs::read_to_string(repo_path("scenarios/sine_edges_x.toml")).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("s.toml");
-    let model = repo_path("models/delta_shaker.toml");
-    let text = src.replace("rate_hz = 1024.0", "rate_hz = 1000.5").replace(
-        "\"../models/delta_shaker.toml\"",
-        &format!("{:?}", model.to_str().unwrap()),
+    refused_in(
+        "scenarios/sine_edges_x.toml",
+        |s| s.replace("rate_hz = 1024.0", "rate_hz = 1000.5"),
+        &["`sensors.rate_hz` = 1000.5"],
     );
-    std::fs::write(&p, text).unwrap();
-    let out = run(&["check", p.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(2));
-    let e = String::from_utf8_lossy(&out.stderr);
-    assert!(e.contains("`sensors.rate_hz` = 1000.5"), "{e}");
 }
