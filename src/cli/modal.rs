@@ -228,7 +228,7 @@ fn table(c: &CommonArgs) -> CliResult {
         }
         out += "thesis (FEM / EMA) vs linear twin:\n";
         for r in &s.thesis {
-            out += &super::simulate::thesis_mode_row(&r.mode, r.fem_hz, &r.ema_hz, &r.twin_hz);
+            out += &super::simulate::thesis_mode_row(r.mode, r.fem_hz, &r.ema_hz, &r.twin_hz);
         }
         out
     })

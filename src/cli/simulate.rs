@@ -398,7 +398,7 @@ fn ema(a: EmaArgs) -> CliResult {
         }
         out += "thesis (FEM / EMA) vs twin:\n";
         for r in &s.thesis {
-            out += &super::simulate::thesis_mode_row(&r.mode, r.fem_hz, &r.ema_hz, &r.twin_hz);
+            out += &thesis_mode_row(r.mode, r.fem_hz, &r.ema_hz, &r.twin_hz);
         }
         out
     })
