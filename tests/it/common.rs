@@ -191,3 +191,13 @@ pub fn python_or_skip(check: &str, what: &str, install: &str) -> bool {
     );
     false
 }
+
+/// A shipped scenario shortened for a test (`edit` applied to its text, the model path made
+/// absolute), written into `dir`; returns its path.
+pub fn shortened_scenario(file: &str, dir: &Path, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = edit(std::fs::read_to_string(repo_path(file)).unwrap())
+        .replace("../models/", &format!("{}/", repo_path("models").display()));
+    let path = dir.join("shortened.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}

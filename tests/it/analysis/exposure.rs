@@ -10,6 +10,7 @@
 //! instrument may attenuate more out of band). The 2 dB is the +26 % / −21 % that ISO
 //! 8041:2005 is recalled (not verified) to allow outside the nominal frequency range.
 
+use crate::common::python_or_skip;
 use deltatwin::analysis::exposure::{
     self, AxisExposure, DailyExposure, DigitalWeighting, ExposureError, Weighting, assess_standing,
     min_sample_rate_hz,
@@ -887,35 +888,13 @@ fn cli_exposure_refuses_a_file_over_1_gib_without_reading_it() {
 // scipy.signal cross-check
 // ---------------------------------------------------------------------------------------------
 
-fn python_with_scipy() -> Result<(), String> {
-    let out = Command::new("python3")
-        .args(["-c", "import numpy, scipy.signal"])
-        .output()
-        .map_err(|e| format!("python3 not runnable: {e}"))?;
-    if out.status.success() {
-        Ok(())
-    } else {
-        Err(format!(
-            "numpy/scipy not importable: {}",
-            String::from_utf8_lossy(&out.stderr).trim()
-        ))
-    }
-}
-
 #[test]
 fn sections_match_scipy_sosfreqz_sosfilt_and_beat_the_prewarped_bilinear_design() {
-    if let Err(why) = python_with_scipy() {
-        if std::env::var_os("CI").is_some() {
-            panic!(
-                "CI is set but the scipy cross-check cannot run: {why}. \
-                 Install with: python3 -m pip install numpy scipy"
-            );
-        }
-        use std::io::Write;
-        let _ = writeln!(
-            std::io::stderr(),
-            "NOTICE: skipping the exposure scipy cross-check ({why}); set CI to make this a failure"
-        );
+    if !python_or_skip(
+        "import numpy, scipy.signal",
+        "the exposure scipy cross-check",
+        "python3 -m pip install numpy scipy",
+    ) {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

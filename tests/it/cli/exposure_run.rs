@@ -1,19 +1,16 @@
 //! `deltatwin exposure RUN_DIR`: the exposure a run assessed, read back from its report and
 //! recomputed for other hours (A(8) ∝ √T, daily VDV ∝ T^¼); a directory that is not a run exits 2.
 
-use crate::common::{repo_path, run_deltatwin, stdout_json};
+use crate::common::{run_deltatwin, shortened_scenario, stdout_json};
 
 #[test]
 fn exposure_of_a_run_directory_scales_with_the_hours() {
     let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(repo_path("scenarios/sine_edges_z.toml"))
-        .unwrap()
-        .replace("freq_hz = [5.0, 10.0, 15.0, 20.0]", "freq_hz = [10.0]")
-        .replace("duration_s = 10.0", "duration_s = 2.0")
-        .replace("../models/", &format!("{}/", repo_path("models").display()))
-        + "\n[output]\nrrd = false\nplots = false\n";
-    let scenario = dir.path().join("s.toml");
-    std::fs::write(&scenario, text).unwrap();
+    let scenario = shortened_scenario("scenarios/sine_edges_z.toml", dir.path(), |s| {
+        s.replace("freq_hz = [5.0, 10.0, 15.0, 20.0]", "freq_hz = [10.0]")
+            .replace("duration_s = 10.0", "duration_s = 2.0")
+            + "\n[output]\nrrd = false\nplots = false\n"
+    });
     let out = dir.path().join("out");
     let run = run_deltatwin(&[
         "run",

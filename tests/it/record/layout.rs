@@ -3,7 +3,7 @@
 //! stored as one entity (one time column) each, the per-chain channels at a quarter of the lab
 //! rate.
 
-use crate::common::{python_or_skip, repo_path, run_deltatwin};
+use crate::common::{python_or_skip, repo_path, run_deltatwin, shortened_scenario};
 use std::process::Command;
 
 fn require_python_rerun() -> bool {
@@ -16,14 +16,10 @@ fn require_python_rerun() -> bool {
 
 /// One 5 Hz sine of 1 s on the rigid twin (the edge test's scenario, shortened).
 fn short_sine_scenario(dir: &std::path::Path) -> std::path::PathBuf {
-    let text = std::fs::read_to_string(repo_path("scenarios/sine_edges_x.toml"))
-        .unwrap()
-        .replace("freq_hz = [5.0, 10.0, 15.0, 20.0]", "freq_hz = [5.0]")
-        .replace("duration_s = 10.0", "duration_s = 1.0")
-        .replace("../models/", &format!("{}/", repo_path("models").display()));
-    let path = dir.join("sine_short.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    shortened_scenario("scenarios/sine_edges_x.toml", dir, |s| {
+        s.replace("freq_hz = [5.0, 10.0, 15.0, 20.0]", "freq_hz = [5.0]")
+            .replace("duration_s = 10.0", "duration_s = 1.0")
+    })
 }
 
 #[test]
