@@ -40,6 +40,7 @@ pub mod design;
 pub mod exact_arrays;
 pub mod job;
 pub mod kinematics;
+pub mod limits;
 pub mod linear;
 pub mod model;
 pub mod record;

@@ -91,8 +91,16 @@ pub fn run_atlas(a: AtlasArgs) -> CliResult {
         n_near: a.n_near,
         ..AnalysisSpec::default()
     };
-    // Validate the levels before the long computation.
+    // Validate the levels and the output directory before the long computation.
     let level_values = laws::levels(&a.levels).map_err(CliError::input)?;
+    if a.n_far < 2 || a.n_near < 2 {
+        return Err(CliError::input(anyhow!(
+            "--n-far {} / --n-near {}: each fit needs at least 2 points",
+            a.n_far,
+            a.n_near
+        )));
+    }
+    deltatwin::job::check_output_dir(&a.out, true).map_err(CliError::input)?;
     let load_before = load_average();
     let t0 = Instant::now();
     let method = if a.exhaustive {

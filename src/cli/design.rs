@@ -34,25 +34,25 @@ pub enum DesignCommand {
 #[derive(Args, Debug)]
 pub struct SynthArgs {
     /// Link lengths to try, mm, as FROM:TO:STEP.
-    #[arg(long, default_value = "150:250:5", value_parser = super::parse_range)]
+    #[arg(long, allow_negative_numbers = true, default_value = "150:250:5", value_parser = super::parse_range)]
     pub link_mm: GridRange,
     /// Base radii (actuator axis radius s) to try, mm, as FROM:TO:STEP.
-    #[arg(long, default_value = "250:500:10", value_parser = super::parse_range)]
+    #[arg(long, allow_negative_numbers = true, default_value = "250:500:10", value_parser = super::parse_range)]
     pub base_mm: GridRange,
     /// Platform joint radius b, mm (fixed in the thesis).
-    #[arg(long, default_value_t = 250.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 250.0)]
     pub platform_mm: f64,
     /// Half side of the square working area, mm.
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 20.0)]
     pub half_side_mm: f64,
     /// Grid step over the working area, mm.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
     pub grid_mm: f64,
     /// Required maximum ICN: Cmax must exceed this.
-    #[arg(long, default_value_t = 0.9)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.9)]
     pub cmax: f64,
     /// Required minimum ICN: Cmin must exceed this.
-    #[arg(long, default_value_t = 0.55)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.55)]
     pub cmin: f64,
     /// Print a JSON document instead of text.
     #[arg(long)]

@@ -4,8 +4,8 @@
 //! exposure A(8) and VDV compared with Directive 2002/44/EC's action and limit values.
 //! Parses and checks the file, then calls [`deltatwin::analysis::exposure::assess_standing`].
 //!
-//! Input rules (each violation exits 2 naming the line or value): at most [`MAX_INPUT_BYTES`]
-//! (1 GiB); the exact header; four finite numbers a row; strictly increasing time with every
+//! Input rules (each violation exits 2 naming the line or value): a regular file of at most
+//! [`Limit::CsvBytes`]; the exact header; four finite numbers a row; strictly increasing time with every
 //! step within 1 % of the mean step (uniform sampling: the weighting filters assume it; 1 %
 //! admits timestamps printed to a few decimals); at least 1 s of data (the running-RMS window)
 //! at a rate of at least 250 Hz (2.5 × the weightings' 100 Hz band limit).
@@ -13,12 +13,11 @@
 use super::{CliError, CliResult, emit};
 use clap::{Args, ValueEnum};
 use deltatwin::analysis::exposure::{StandingExposure, assess_standing};
+use deltatwin::limits::{self, Limit};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Largest input file read, bytes (1 GiB: about 25 million rows, hours at kHz rates).
-pub const MAX_INPUT_BYTES: u64 = 1 << 30;
 /// Standard gravity for `--units g`, m/s² (ISO 80000-3).
 const G_MPS2: f64 = 9.806_65;
 /// Largest relative deviation of one time step from the mean step.
@@ -79,17 +78,8 @@ impl Units {
 /// What is wrong with the input file.
 #[derive(Debug, thiserror::Error)]
 pub enum CsvInputError {
-    #[error("cannot read {path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
-    #[error("{path} has {bytes} bytes, more than the {limit_bytes} bytes (1 GiB) read at most")]
-    TooLarge {
-        path: String,
-        bytes: u64,
-        limit_bytes: u64,
-    },
+    #[error(transparent)]
+    File(#[from] limits::InputFileError),
     #[error("{path} is empty: expected the header `{expected}`")]
     Empty { path: String, expected: String },
     #[error("{path} line 1: header `{found}`, expected `{expected}`")]
@@ -157,19 +147,7 @@ pub struct AccelCsv {
 /// Reads and checks `path` by the rules of the module doc.
 pub fn read_accel_csv(path: &Path, units: Units) -> Result<AccelCsv, CsvInputError> {
     let p = path.display().to_string();
-    let io = |source| CsvInputError::Io {
-        path: p.clone(),
-        source,
-    };
-    let bytes = std::fs::metadata(path).map_err(io)?.len();
-    if bytes > MAX_INPUT_BYTES {
-        return Err(CsvInputError::TooLarge {
-            path: p,
-            bytes,
-            limit_bytes: MAX_INPUT_BYTES,
-        });
-    }
-    let file = std::fs::File::open(path).map_err(io)?;
+    let file = limits::open_regular(path, Limit::CsvBytes, "acceleration CSV")?;
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)

@@ -3,13 +3,13 @@
 //! from the stored weighted RMS and VDV: A(8) = max(k a_w) √(H / 8 h), daily VDV =
 //! max(k VDV) (H · 3600 s / T)^¼ (Directive 2002/44/EC, standing worker: k = 1.4, 1.4, 1).
 
-use super::exposure::MAX_INPUT_BYTES;
 use super::{CliError, CliResult, emit};
 use anyhow::{Context, anyhow};
 use deltatwin::analysis::exposure::{
     ACTION_VALUE_A8_MPS2, ACTION_VALUE_VDV_MPS1_75, LIMIT_VALUE_A8_MPS2, LIMIT_VALUE_VDV_MPS1_75,
     a8_mps2,
 };
+use deltatwin::limits::{self, Limit};
 use serde::Serialize;
 use std::path::Path;
 
@@ -75,19 +75,15 @@ fn stage_daily(e: &serde_json::Value, hours: f64, report: &Path) -> anyhow::Resu
 /// The exposure of the run in `dir`.
 pub fn run(dir: &Path, hours: f64, json: bool) -> CliResult {
     let report = dir.join("report.json");
-    let bytes = std::fs::metadata(&report)
-        .with_context(|| format!("{} is not a run directory (no report.json)", dir.display()))
-        .map_err(CliError::input)?
-        .len();
-    if bytes > MAX_INPUT_BYTES {
+    if !report.exists() {
         return Err(CliError::input(anyhow!(
-            "{} has {bytes} bytes, more than the {MAX_INPUT_BYTES} read at most",
-            report.display()
+            "{} is not a run directory (no report.json)",
+            dir.display()
         )));
     }
-    let text = std::fs::read_to_string(&report)
-        .with_context(|| format!("cannot read {}", report.display()))
-        .map_err(CliError::input)?;
+    // A report is JSON of a few hundred kB: the TOML cap bounds it too.
+    let text =
+        limits::read_text(&report, Limit::TomlBytes, "run report").map_err(CliError::input)?;
     let v: serde_json::Value = serde_json::from_str(&text)
         .with_context(|| format!("{} is not JSON", report.display()))
         .map_err(CliError::input)?;

@@ -3,6 +3,7 @@
 //! `sensitivity` (the Monte Carlo of 4.4). Only translates arguments into
 //! [`deltatwin::body::foot_ankle`] calls and prints.
 
+use deltatwin::limits::Limit;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -502,6 +503,10 @@ struct FitJson {
 }
 
 fn fit_cmd(a: FitArgs) -> CliResult {
+    let g = a.generations;
+    Limit::Iterations
+        .check("--generations", g, g as f64, "generations")
+        .map_err(CliError::input)?;
     let template = build_model(
         a.model.params.as_deref(),
         &a.model.set,
@@ -586,6 +591,17 @@ fn fit_cmd(a: FitArgs) -> CliResult {
 fn sensitivity_cmd(a: SensitivityArgs) -> CliResult {
     if a.sets < 2 {
         return Err(CliError::input(anyhow!("--sets must be at least 2")));
+    }
+    Limit::Sets
+        .check("--sets", a.sets, a.sets as f64, "parameter sets")
+        .map_err(CliError::input)?;
+    // A spread beyond 100 % makes parameters negative: the model is then not physical (the
+    // solver reports a singular stiffness, which reads as a defect).
+    if a.relative_sd > 1.0 {
+        return Err(CliError::input(anyhow!(
+            "--relative-sd {}: expected a relative standard deviation ≤ 1 (100 %)",
+            a.relative_sd
+        )));
     }
     if !(a.relative_sd.is_finite() && a.relative_sd >= 0.0) {
         return Err(CliError::input(anyhow!(

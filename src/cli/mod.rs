@@ -84,6 +84,10 @@ pub fn emit<T: serde::Serialize>(
     long_about = None
 )]
 pub struct Cli {
+    /// Multiply every resource limit (file sizes, grid points, simulated samples, iterations;
+    /// README "Limits") by this factor, ≥ 1.
+    #[arg(long, global = true, default_value_t = 1.0, value_name = "FACTOR")]
+    pub raise_limits: f64,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -112,6 +116,10 @@ pub enum Command {
 
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(f) = deltatwin::limits::raise(cli.raise_limits) {
+        eprintln!("error: --raise-limits {f}: expected a finite factor ≥ 1");
+        return ExitCode::from(2);
+    }
     let result: CliResult = match cli.command {
         Command::Design(a) => design::run(a),
         Command::Model(a) => model::run(a),

@@ -2,14 +2,20 @@
 
 use super::{CliError, CliResult, emit};
 use clap::Args;
+use deltatwin::job;
 use deltatwin::model::Machine;
 use deltatwin::scenario::Scenario;
+use deltatwin::scenario::run::RunOptions;
+use deltatwin::sim::plant::TwinPlant;
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
 pub struct CheckArgs {
     /// Scenario file (TOML).
     pub file: PathBuf,
+    /// The output directory `run --out` would write to (default: the scenario's).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     #[arg(long)]
     pub json: bool,
 }
@@ -18,6 +24,20 @@ pub fn check(a: CheckArgs) -> CliResult {
     let loaded = Scenario::load(&a.file).map_err(CliError::input)?;
     let model_path = loaded.resolve(&loaded.scenario.machine.model);
     let machine = Machine::load(&model_path).map_err(CliError::input)?;
+    // What `run` checks before simulating, in the same order: the plant's configuration
+    // (payload files, compliance) and the output directory.
+    TwinPlant::new(&machine, &loaded).map_err(|e| {
+        if e.is_input() {
+            CliError::input(e)
+        } else {
+            CliError::internal(e)
+        }
+    })?;
+    let opts = RunOptions {
+        out_dir: a.out.clone(),
+        duration_scale: None,
+    };
+    job::check_output_dir(&job::output_dir(&loaded, &opts), false).map_err(CliError::input)?;
     let s = &loaded.scenario;
     let out = serde_json::json!({
         "file": a.file.display().to_string(),

@@ -128,7 +128,7 @@ pub struct SineArgs {
 fn sim_err(e: SimError) -> CliError {
     match e {
         SimError::InvalidSetting { .. }
-        | SimError::InvalidConfig { .. }
+        | SimError::InvalidOscillator { .. }
         | SimError::InvalidPlatformMass { .. }
         | SimError::InvalidPayload { .. }
         | SimError::InvalidStudy { .. }
@@ -162,6 +162,9 @@ pub fn run(args: SimulateArgs) -> CliResult {
 }
 
 fn design_forces(a: DesignForcesArgs) -> CliResult {
+    deltatwin::limits::Limit::Sets
+        .check("--sets", a.sets, a.sets as f64, "signal sets")
+        .map_err(CliError::input)?;
     let m = Machine::load(&a.model).map_err(CliError::input)?;
     let mut opts = DesignForceOptions::thesis();
     opts.sets = a.sets;

@@ -13,6 +13,7 @@ pub use bearing::{Bearing, BearingCheck, BearingLoad};
 pub use drive::{DriveSizing, DriveTrain};
 pub use synthesis::{SynthesisPair, SynthesisResult, SynthesisSpec};
 
+use crate::limits::Limit;
 use thiserror::Error;
 
 /// Errors of the design tools: a bad range or parameter, named.
@@ -31,6 +32,9 @@ pub enum DesignError {
         to: f64,
         step: f64,
     },
+    /// A grid or search larger than the documented limits (`crate::limits`).
+    #[error(transparent)]
+    TooLarge(#[from] crate::limits::LimitExceeded),
 }
 
 /// An inclusive arithmetic range `from, from + step, …, ≤ to` (with a tolerance of 1e-9 steps),
@@ -49,8 +53,22 @@ pub fn inclusive_range(
             step,
         });
     }
-    let n = ((to - from) / step + 1e-9).floor() as usize;
+    // Count before allocating: a tiny step must be refused, not overflow the allocation.
+    let n = ((to - from) / step + 1e-9).floor();
+    Limit::GridValues.check(name, format!("{from}:{to}:{step}"), n + 1.0, "grid values")?;
+    let n = n as usize;
     Ok((0..=n).map(|k| from + k as f64 * step).collect())
+}
+
+/// Refuse a search of more than [`Limit::Evaluations`] point evaluations (`key` names the
+/// inputs that set its size).
+pub(crate) fn check_evaluations(
+    key: &str,
+    found: String,
+    evaluations: f64,
+) -> Result<(), DesignError> {
+    Limit::Evaluations.check(key, found, evaluations, "geometry evaluations")?;
+    Ok(())
 }
 
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, DesignError> {

@@ -7,8 +7,9 @@
 //! one with the smallest `L + s` (ties: smaller `s`). The thesis finds L = 215 mm, s = 420 mm with
 //! Cmin 0.55, Cmax 0.91.
 
-use super::{DesignError, inclusive_range, positive};
+use super::{DesignError, check_evaluations, inclusive_range, positive};
 use crate::kinematics::{Geometry, WorkArea, icn_extremes};
+use crate::limits::Limit;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -82,8 +83,33 @@ pub struct SynthesisResult {
 pub fn synthesize(spec: &SynthesisSpec) -> Result<SynthesisResult, DesignError> {
     positive("platform_radius", spec.platform_radius_m)?;
     positive("area.step", spec.area.step_m)?;
+    positive("area.half_x", spec.area.half_x_m)?;
+    positive("area.half_y", spec.area.half_y_m)?;
+    for (name, value) in [("cmax", spec.cmax_min), ("cmin", spec.cmin_min)] {
+        // The ICN lies in [0, 1]: a threshold outside it (or NaN) selects nothing or everything.
+        if !(0.0..1.0).contains(&value) {
+            return Err(DesignError::InvalidParameter {
+                name,
+                value,
+                expected: "a threshold in [0, 1) (the ICN lies in [0, 1])",
+            });
+        }
+    }
+    let per_side = |half: f64| 2.0 * half / spec.area.step_m + 1.0;
+    let (nx, ny) = (per_side(spec.area.half_x_m), per_side(spec.area.half_y_m));
+    let found = format!(
+        "half side {} m, step {} m",
+        spec.area.half_x_m, spec.area.step_m
+    );
+    Limit::GridValues.check("area", &found, nx.max(ny), "grid values per side")?;
+    let area_points = nx * ny;
     let links = inclusive_range("link", spec.link_from_m, spec.link_to_m, spec.link_step_m)?;
     let bases = inclusive_range("base", spec.base_from_m, spec.base_to_m, spec.base_step_m)?;
+    check_evaluations(
+        "link × base × area",
+        format!("{} × {} × {area_points}", links.len(), bases.len()),
+        (links.len() * bases.len()) as f64 * area_points,
+    )?;
     let combos: Vec<(f64, f64)> = links
         .iter()
         .flat_map(|&l| bases.iter().map(move |&s| (l, s)))

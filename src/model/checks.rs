@@ -2,8 +2,8 @@
 //! ([`Checker`]), inertia tensors physical, and the parameter file's limits, drive, bearings and
 //! compliance sections in range.
 
-use super::ModelError;
 use super::params::Params;
+use super::{Inconsistency, ModelError};
 use nalgebra::Matrix3;
 use std::path::Path;
 
@@ -25,6 +25,22 @@ impl Checker<'_> {
             Ok(v)
         } else {
             Err(self.bad(element, field, v, "a finite value > 0"))
+        }
+    }
+    /// `v` finite and within `[lo, hi]` (physical plausibility: the loader refuses values
+    /// that no machine of this kind can have, rather than simulate them).
+    pub(super) fn within(
+        &self,
+        element: &str,
+        field: &str,
+        v: f64,
+        [lo, hi]: [f64; 2],
+        expected: &'static str,
+    ) -> Result<f64, ModelError> {
+        if v.is_finite() && (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.bad(element, field, v, expected))
         }
     }
     pub(super) fn vec3(
@@ -53,11 +69,15 @@ impl Checker<'_> {
             expected,
         }
     }
-    pub(super) fn inconsistent(&self, element: &str, message: String) -> ModelError {
+    pub(super) fn inconsistent(
+        &self,
+        element: &str,
+        problem: impl Into<Inconsistency>,
+    ) -> ModelError {
         ModelError::Inconsistent {
             path: self.path.to_path_buf(),
             element: element.to_string(),
-            message,
+            problem: problem.into(),
         }
     }
     pub(super) fn unknown(&self, element: &str, kind: &'static str, name: &str) -> ModelError {
@@ -106,15 +126,42 @@ pub(super) fn check_inertia(
 /// The parameter file's own sections: limits, drive train, bearings, compliance.
 pub(super) fn check_params(cp: &Checker, params: &Params) -> Result<(), ModelError> {
     let lp = &params.limits;
-    cp.positive("limits", "stroke_m", lp.stroke_m)?;
-    cp.positive("limits", "swing_max_deg", lp.swing_max_deg)?;
+    let len = "between 1 µm and 10 m";
+    cp.within(
+        "limits",
+        "stroke_m",
+        lp.stroke_m,
+        ranges::LENGTH_LIMIT_M,
+        len,
+    )?;
+    let swing = "between 0.001° and 90°";
+    cp.within(
+        "limits",
+        "swing_max_deg",
+        lp.swing_max_deg,
+        ranges::SWING_DEG,
+        swing,
+    )?;
     for (k, v) in lp.workspace_half_m.iter().enumerate() {
-        cp.positive("limits", &format!("workspace_half_m[{k}]"), *v)?;
+        let key = format!("workspace_half_m[{k}]");
+        cp.within("limits", &key, *v, ranges::LENGTH_LIMIT_M, len)?;
     }
-    params
-        .drive
-        .validate()
-        .map_err(|e| cp.inconsistent("drive", e.to_string()))?;
+    // The drive's catalogue data, checked here rather than by `design::DriveTrain::validate`:
+    // the model must not depend on the design tools (ARCHITECTURE.md, layers).
+    let d = &params.drive;
+    for (f, v) in [
+        ("motor_inertia_kgm2", d.motor_inertia_kgm2),
+        ("coupling_inertia_kgm2", d.coupling_inertia_kgm2),
+        ("screw_diameter_m", d.screw_diameter_m),
+        ("screw_length_m", d.screw_length_m),
+        ("screw_density_kgpm3", d.screw_density_kgpm3),
+        ("lead_m", d.lead_m),
+        ("nominal_torque_nm", d.nominal_torque_nm),
+        ("peak_torque_nm", d.peak_torque_nm),
+        ("nominal_speed_rpm", d.nominal_speed_rpm),
+    ] {
+        cp.positive("drive", f, v)?;
+    }
     for (key, b) in [
         ("bearings.ball", &params.bearings.ball),
         ("bearings.tapered", &params.bearings.tapered),
@@ -135,80 +182,157 @@ pub(super) fn check_params(cp: &Checker, params: &Params) -> Result<(), ModelErr
     }
 
     if let Some(c) = &params.compliance {
-        for (key, v) in [
-            (
-                "rail.vertex_stiffness_n_per_m",
-                c.rail.vertex_stiffness_n_per_m,
-            ),
-            ("rail.vertex_spacing_along_m", c.rail.vertex_spacing_along_m),
-            (
-                "rail.vertex_spacing_across_m",
-                c.rail.vertex_spacing_across_m,
-            ),
-            (
-                "screw.axial_stiffness_n_per_m",
-                c.screw.axial_stiffness_n_per_m,
-            ),
-            (
-                "bearings.ball_radial_deflection_m",
-                c.bearings.ball_radial_deflection_m,
-            ),
-            ("bearings.ball_radial_load_n", c.bearings.ball_radial_load_n),
-            (
-                "bearings.tapered_radial_deflection_m",
-                c.bearings.tapered_radial_deflection_m,
-            ),
-            (
-                "bearings.tapered_radial_load_n",
-                c.bearings.tapered_radial_load_n,
-            ),
-            ("bearings.ball_pair_spread_m", c.bearings.ball_pair_spread_m),
-            (
-                "bearings.tapered_pair_spread_m",
-                c.bearings.tapered_pair_spread_m,
-            ),
-            ("link.youngs_modulus_pa", c.link.youngs_modulus_pa),
-            ("link.section_side_m", c.link.section_side_m),
-            ("link.free_length_m", c.link.free_length_m),
-            ("feet.circle_radius_m", c.feet.circle_radius_m),
-            (
-                "feet.shear_stiffness_n_per_m",
-                c.feet.shear_stiffness_n_per_m,
-            ),
-            (
-                "feet.vertical_stiffness_n_per_m",
-                c.feet.vertical_stiffness_n_per_m,
-            ),
-            ("feet.reference_frequency_hz", c.feet.reference_frequency_hz),
-        ] {
-            cp.positive("compliance", key, v)?;
+        check_compliance(cp, c)?;
+    }
+    Ok(())
+}
+
+/// Plausible ranges of the model's numbers (issue 16: absurd physics is refused, not run).
+/// Wide on purpose: they catch unit slips and typos (1e300, 1e-300, metres for millimetres),
+/// not design choices; a what-if that needs more edits the bound here, with its why.
+pub mod ranges {
+    /// A link's mass, kg: 1 mg … 100 t.
+    pub const MASS_KG: [f64; 2] = [1e-6, 1e5];
+    /// Largest principal moment of inertia, kg·m² (> 0: a zero tensor would make rapier
+    /// divide by zero).
+    pub const INERTIA_KGM2: [f64; 2] = [1e-12, 1e5];
+    /// Any coordinate of an origin, |m|.
+    pub const COORD_M: f64 = 100.0;
+    /// A visual primitive's size, m.
+    pub const VISUAL_M: [f64; 2] = [1e-6, 100.0];
+    /// Stroke and workspace half-extents, m.
+    pub const LENGTH_LIMIT_M: [f64; 2] = [1e-6, 10.0];
+    /// Swing limit of a cardan, degrees.
+    pub const SWING_DEG: [f64; 2] = [1e-3, 90.0];
+    /// A spring stiffness, N/m.
+    pub const STIFFNESS_N_PER_M: [f64; 2] = [1.0, 1e13];
+    /// A Young's modulus, Pa.
+    pub const MODULUS_PA: [f64; 2] = [1e5, 1e13];
+    /// A compliance-section length (spacings, deflections, spreads, sections), m.
+    pub const COMPLIANCE_LENGTH_M: [f64; 2] = [1e-9, 10.0];
+    /// A damping ratio or loss factor (dimensionless).
+    pub const DAMPING: [f64; 2] = [0.0, 10.0];
+    /// Rubber feet under the base.
+    pub const FEET_COUNT: [usize; 2] = [3, 64];
+}
+
+/// What a compliance value is, for its plausible range.
+#[derive(Clone, Copy)]
+enum Kind {
+    Stiffness,
+    Length,
+    Modulus,
+    Damping,
+    /// A force or a frequency: finite and > 0.
+    Positive,
+}
+
+impl Kind {
+    fn range(self) -> ([f64; 2], &'static str) {
+        match self {
+            Kind::Stiffness => (ranges::STIFFNESS_N_PER_M, "between 1 N/m and 1e13 N/m"),
+            Kind::Length => (ranges::COMPLIANCE_LENGTH_M, "between 1 nm and 10 m"),
+            Kind::Modulus => (ranges::MODULUS_PA, "between 1e5 and 1e13 Pa"),
+            Kind::Damping => (ranges::DAMPING, "between 0 and 10"),
+            Kind::Positive => ([f64::MIN_POSITIVE, f64::MAX], "a finite value > 0"),
         }
-        for (key, v) in [
-            ("rail.damping_ratio", c.rail.damping_ratio),
-            ("screw.damping_ratio", c.screw.damping_ratio),
-            ("link.damping_ratio", c.link.damping_ratio),
-            ("feet.loss_factor", c.feet.loss_factor),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(cp.bad("compliance", key, v, "finite and ≥ 0"));
-            }
-        }
-        if !(c.link.poisson_ratio > -1.0 && c.link.poisson_ratio < 0.5) {
-            return Err(cp.bad(
-                "compliance",
-                "link.poisson_ratio",
-                c.link.poisson_ratio,
-                "between -1 and 0.5",
-            ));
-        }
-        if c.feet.count < 3 {
-            return Err(cp.bad(
-                "compliance",
-                "feet.count",
-                c.feet.count as f64,
-                "at least 3 feet",
-            ));
-        }
+    }
+}
+
+/// The `[compliance]` section: every value finite and within its kind's range.
+fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result<(), ModelError> {
+    use Kind::*;
+    let values = [
+        (
+            "rail.vertex_stiffness_n_per_m",
+            c.rail.vertex_stiffness_n_per_m,
+            Stiffness,
+        ),
+        (
+            "rail.vertex_spacing_along_m",
+            c.rail.vertex_spacing_along_m,
+            Length,
+        ),
+        (
+            "rail.vertex_spacing_across_m",
+            c.rail.vertex_spacing_across_m,
+            Length,
+        ),
+        (
+            "screw.axial_stiffness_n_per_m",
+            c.screw.axial_stiffness_n_per_m,
+            Stiffness,
+        ),
+        (
+            "bearings.ball_radial_deflection_m",
+            c.bearings.ball_radial_deflection_m,
+            Length,
+        ),
+        (
+            "bearings.ball_radial_load_n",
+            c.bearings.ball_radial_load_n,
+            Positive,
+        ),
+        (
+            "bearings.tapered_radial_deflection_m",
+            c.bearings.tapered_radial_deflection_m,
+            Length,
+        ),
+        (
+            "bearings.tapered_radial_load_n",
+            c.bearings.tapered_radial_load_n,
+            Positive,
+        ),
+        (
+            "bearings.ball_pair_spread_m",
+            c.bearings.ball_pair_spread_m,
+            Length,
+        ),
+        (
+            "bearings.tapered_pair_spread_m",
+            c.bearings.tapered_pair_spread_m,
+            Length,
+        ),
+        ("link.youngs_modulus_pa", c.link.youngs_modulus_pa, Modulus),
+        ("link.section_side_m", c.link.section_side_m, Length),
+        ("link.free_length_m", c.link.free_length_m, Length),
+        ("feet.circle_radius_m", c.feet.circle_radius_m, Length),
+        (
+            "feet.shear_stiffness_n_per_m",
+            c.feet.shear_stiffness_n_per_m,
+            Stiffness,
+        ),
+        (
+            "feet.vertical_stiffness_n_per_m",
+            c.feet.vertical_stiffness_n_per_m,
+            Stiffness,
+        ),
+        (
+            "feet.reference_frequency_hz",
+            c.feet.reference_frequency_hz,
+            Positive,
+        ),
+        ("rail.damping_ratio", c.rail.damping_ratio, Damping),
+        ("screw.damping_ratio", c.screw.damping_ratio, Damping),
+        ("link.damping_ratio", c.link.damping_ratio, Damping),
+        ("feet.loss_factor", c.feet.loss_factor, Damping),
+    ];
+    for (key, v, kind) in values {
+        let (range, expected) = kind.range();
+        cp.within("compliance", key, v, range, expected)?;
+    }
+    if !(c.link.poisson_ratio > -1.0 && c.link.poisson_ratio < 0.5) {
+        return Err(cp.bad(
+            "compliance",
+            "link.poisson_ratio",
+            c.link.poisson_ratio,
+            "between -1 and 0.5",
+        ));
+    }
+    let [lo, hi] = ranges::FEET_COUNT;
+    if !(lo..=hi).contains(&c.feet.count) {
+        let count = c.feet.count as f64;
+        return Err(cp.bad("compliance", "feet.count", count, "3 to 64 feet"));
     }
     Ok(())
 }

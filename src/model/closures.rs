@@ -2,10 +2,10 @@
 //! existing links whose anchors must coincide at home; the child-side frame takes the parent
 //! side's world orientation at home.
 
-use super::ModelError;
 use super::checks::Checker;
 use super::machine::{Body, Joint, JointKind};
 use super::params::{ClosureKind, LoopClosure};
+use super::{Inconsistency, ModelError};
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 
@@ -21,7 +21,7 @@ pub(super) fn add_loop_closures(
     for (k, lc) in closures.iter().enumerate() {
         let el = format!("loop_closure[{k}] `{}`", lc.name);
         if joint_by_name.contains_key(&lc.name) {
-            return Err(cp.inconsistent(&el, "a joint of this name is already in the URDF".into()));
+            return Err(cp.inconsistent(&el, Inconsistency::NameInUrdf));
         }
         let parent = *by_name
             .get(&lc.parent)
@@ -37,14 +37,8 @@ pub(super) fn add_loop_closures(
         let wp = bodies[parent].home * Point3::from(ap);
         let wc = bodies[child].home * Point3::from(ac);
         if (wp - wc).norm() > 1e-6 {
-            return Err(cp.inconsistent(
-                &el,
-                format!(
-                    "anchors do not coincide at home: {:.6?} vs {:.6?} m (world)",
-                    wp.coords.as_slice(),
-                    wc.coords.as_slice()
-                ),
-            ));
+            let (parent_m, child_m) = (wp.coords.into(), wc.coords.into());
+            return Err(cp.inconsistent(&el, Inconsistency::AnchorsApart { parent_m, child_m }));
         }
         // Child-side frame: same world orientation as the parent-side frame at home.
         let frame_parent =

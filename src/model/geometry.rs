@@ -2,10 +2,10 @@
 //! radius s, platform radius b and link length l, which must agree between chains; the actuator
 //! angles; the home platform and slider heights, checked against the IK (thesis 2.1.1).
 
-use super::ModelError;
 use super::checks::Checker;
 use super::machine::{Body, Joint, RoleIndex};
 use super::params::LimitsParams;
+use super::{Inconsistency, ModelError};
 use crate::kinematics::{Geometry, Limits};
 use nalgebra::Vector3;
 
@@ -43,13 +43,9 @@ pub(super) fn derive_geometry(
         let sl = &joints[sliders[i]];
         let ax_world = (bodies[sl.parent].home * sl.frame_parent).rotation * sl.axis.into_inner();
         if (ax_world - Vector3::z()).norm() > 1e-9 {
-            return Err(cu.inconsistent(
-                &format!("joint `{}`", sl.name),
-                format!(
-                    "slider axis must be vertical (+z), found {:?}",
-                    ax_world.as_slice()
-                ),
-            ));
+            let found = ax_world.into();
+            let el = format!("joint `{}`", sl.name);
+            return Err(cu.inconsistent(&el, Inconsistency::SliderNotVertical { found }));
         }
         let lo = world_point(lower[i][0]);
         let up = world_point(upper[i][0]);
@@ -59,12 +55,14 @@ pub(super) fn derive_geometry(
         l[i] = (up - lo).norm();
         qz[i] = lo.z;
         if (up.z - pc.z).abs() > 1e-6 {
+            let el = format!("joint `{}`", joints[upper[i][0]].name);
+            let (cardan_z_m, tcp_z_m) = (up.z, pc.z);
             return Err(cu.inconsistent(
-                &format!("joint `{}`", joints[upper[i][0]].name),
-                format!(
-                    "platform-side cardan centre at z = {:.6} m, but the platform frame (TCP) is at z = {:.6} m: the TCP must lie in the joint plane",
-                    up.z, pc.z
-                ),
+                &el,
+                Inconsistency::TcpOffPlane {
+                    cardan_z_m,
+                    tcp_z_m,
+                },
             ));
         }
     }
@@ -77,18 +75,18 @@ pub(super) fn derive_geometry(
             if (v[i] - v[0]).abs() > 1e-6 {
                 return Err(cu.inconsistent(
                     "robot",
-                    format!(
-                        "{name} differs between chains: {:.6} m (chain 1) vs {:.6} m (chain {})",
-                        v[0],
-                        v[i],
-                        i + 1
-                    ),
+                    Inconsistency::ChainsDiffer {
+                        quantity: name,
+                        first_m: v[0],
+                        other_m: v[i],
+                        chain: i + 1,
+                    },
                 ));
             }
         }
     }
-    let geometry = Geometry::with_angles(s[0], b[0], l[0], ang)
-        .map_err(|e| cu.inconsistent("robot", e.to_string()))?;
+    let geometry =
+        Geometry::with_angles(s[0], b[0], l[0], ang).map_err(|e| cu.inconsistent("robot", e))?;
     let home_platform_m = pc;
     let limits = Limits {
         home_m: home_platform_m.into(),
@@ -97,13 +95,12 @@ pub(super) fn derive_geometry(
     };
     let q_home = geometry
         .inverse(&home_platform_m)
-        .map_err(|e| cu.inconsistent("robot", e.to_string()))?;
+        .map_err(|e| cu.inconsistent("robot", e))?;
     for i in 0..3 {
         if (q_home[i] - qz[i]).abs() > 1e-6 {
-            return Err(cu.inconsistent(
-                &format!("joint `{}`", joints[sliders[i]].name),
-                format!("home slider height {:.6} m does not match the IK of the home platform ({:.6} m)", qz[i], q_home[i]),
-            ));
+            let el = format!("joint `{}`", joints[sliders[i]].name);
+            let (found_m, ik_m) = (qz[i], q_home[i]);
+            return Err(cu.inconsistent(&el, Inconsistency::HomeOffIk { found_m, ik_m }));
         }
     }
     Ok(DerivedGeometry {

@@ -10,6 +10,7 @@ use super::machine::Machine;
 use super::params::Params;
 use super::roles::resolve_roles;
 use super::urdf::{UrdfJoints, place_at_home, read_bodies, read_joints};
+use crate::limits::{self, Limit};
 use std::path::Path;
 
 impl Machine {
@@ -22,10 +23,7 @@ impl Machine {
         } else {
             path.to_path_buf()
         };
-        let text = std::fs::read_to_string(&params_path).map_err(|source| ModelError::Io {
-            path: params_path.clone(),
-            source,
-        })?;
+        let text = limits::read_text(&params_path, Limit::TomlBytes, "model file")?;
         let params: Params = toml::from_str(&text).map_err(|e| ModelError::Toml {
             path: params_path.clone(),
             message: e.to_string().trim_end().to_string(),
@@ -34,10 +32,7 @@ impl Machine {
             .parent()
             .unwrap_or(Path::new("."))
             .join(&params.urdf);
-        let urdf_text = std::fs::read_to_string(&urdf_path).map_err(|source| ModelError::Io {
-            path: urdf_path.clone(),
-            source,
-        })?;
+        let urdf_text = limits::read_text(&urdf_path, Limit::UrdfBytes, "URDF file")?;
         Self::from_parts(&urdf_text, &urdf_path, params, &params_path)
     }
 
@@ -48,6 +43,7 @@ impl Machine {
         params: Params,
         params_path: &Path,
     ) -> Result<Self, ModelError> {
+        check_nesting(urdf_text, urdf_path)?;
         let robot = urdf_rs::read_from_string(urdf_text).map_err(|e| ModelError::Urdf {
             path: urdf_path.to_path_buf(),
             message: e.to_string(),
@@ -99,5 +95,34 @@ impl Machine {
             joints,
             params,
         })
+    }
+}
+
+/// Deepest element nesting a URDF may have. The shipped one nests 4 deep; URDF's schema needs
+/// at most ~6 (robot › link › visual › geometry › mesh).
+pub const MAX_URDF_DEPTH: usize = 64;
+
+/// Refuse a URDF nested deeper than [`MAX_URDF_DEPTH`] with a streaming (non-recursive) pass.
+/// Malformed XML is left to urdf-rs, whose message is the one users know.
+fn check_nesting(urdf_text: &str, urdf_path: &Path) -> Result<(), ModelError> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(urdf_text);
+    let mut depth = 0usize;
+    loop {
+        match reader.read_event() {
+            Ok(Event::Start(_)) => {
+                depth += 1;
+                if depth > MAX_URDF_DEPTH {
+                    return Err(ModelError::TooDeep {
+                        path: urdf_path.to_path_buf(),
+                        byte: reader.buffer_position(),
+                        max_depth: MAX_URDF_DEPTH,
+                    });
+                }
+            }
+            Ok(Event::End(_)) => depth = depth.saturating_sub(1),
+            Ok(Event::Eof) | Err(_) => return Ok(()),
+            Ok(_) => {}
+        }
     }
 }

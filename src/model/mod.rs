@@ -33,13 +33,16 @@ use thiserror::Error;
 /// Errors met while loading a model. Every variant names the file and the element.
 #[derive(Debug, Error)]
 pub enum ModelError {
-    #[error("cannot read {path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    File(#[from] crate::limits::InputFileError),
     #[error("{path}: not a valid URDF: {message}")]
     Urdf { path: PathBuf, message: String },
+    #[error("{path}: elements nested deeper than {max_depth} levels (at byte {byte}): not a URDF")]
+    TooDeep {
+        path: PathBuf,
+        byte: u64,
+        max_depth: usize,
+    },
     #[error("{path}: {message}")]
     Toml { path: PathBuf, message: String },
     #[error("{path}: {element} refers to {kind} `{name}`, which does not exist")]
@@ -57,12 +60,67 @@ pub enum ModelError {
         value: f64,
         expected: &'static str,
     },
-    #[error("{path}: {element}: {message}")]
+    #[error("{path}: {element}: {problem}")]
     Inconsistent {
         path: PathBuf,
         element: String,
-        message: String,
+        problem: Inconsistency,
     },
+}
+
+/// What is inconsistent in a model whose every number is fine on its own.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum Inconsistency {
+    #[error("defined twice")]
+    DefinedTwice,
+    #[error("a joint of this name is already in the URDF")]
+    NameInUrdf,
+    #[error("joint type {found} is not supported (fixed, revolute, continuous, prismatic)")]
+    UnsupportedJointType { found: String },
+    #[error(
+        "link `{link}` has two parents: URDF must be a tree (close loops in the parameter file)"
+    )]
+    TwoParents { link: String },
+    #[error("the base has a parent joint `{joint}`: the base must be the tree's root")]
+    BaseHasParent { joint: String },
+    #[error("has no parent joint but is not the base `{base}`")]
+    Orphan { base: String },
+    #[error("the link graph has a cycle")]
+    Cycle,
+    #[error("joint `{joint}` is {found}, expected {expected}")]
+    WrongJointKind {
+        joint: String,
+        found: String,
+        expected: String,
+    },
+    #[error("joint `{joint}` is already {first}: every role needs a joint of its own")]
+    SharedRole { joint: String, first: String },
+    #[error("anchors do not coincide at home: {parent_m:.6?} vs {child_m:.6?} m (world)")]
+    AnchorsApart {
+        parent_m: [f64; 3],
+        child_m: [f64; 3],
+    },
+    #[error("slider axis must be vertical (+z), found {found:?}")]
+    SliderNotVertical { found: [f64; 3] },
+    #[error(
+        "platform-side cardan centre at z = {cardan_z_m:.6} m, but the platform frame (TCP) is at z = {tcp_z_m:.6} m: the TCP must lie in the joint plane"
+    )]
+    TcpOffPlane { cardan_z_m: f64, tcp_z_m: f64 },
+    #[error(
+        "{quantity} differs between chains: {first_m:.6} m (chain 1) vs {other_m:.6} m (chain {chain})"
+    )]
+    ChainsDiffer {
+        quantity: &'static str,
+        first_m: f64,
+        other_m: f64,
+        chain: usize,
+    },
+    #[error(
+        "home slider height {found_m:.6} m does not match the IK of the home platform ({ik_m:.6} m)"
+    )]
+    HomeOffIk { found_m: f64, ik_m: f64 },
+    #[error(transparent)]
+    Geometry(#[from] crate::kinematics::KinematicsError),
 }
 
 #[cfg(test)]

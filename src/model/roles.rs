@@ -1,10 +1,10 @@
 //! The kinematic roles of the parameter file (`[roles]`): base and platform links, the three
 //! sliders and the lower and upper cardans, each checked to name a joint of the right kind.
 
-use super::ModelError;
 use super::checks::Checker;
 use super::machine::{Joint, JointKind, RoleIndex};
 use super::params::Roles;
+use super::{Inconsistency, ModelError};
 use std::collections::HashMap;
 
 /// Resolve the roles to body and joint indices.
@@ -24,10 +24,12 @@ pub(super) fn resolve_roles(
             .get(name)
             .ok_or_else(|| cp.unknown(&key, "joint", name))?;
         if joints[j].kind != kind {
-            return Err(cp.inconsistent(
-                &key,
-                format!("joint `{name}` is {:?}, expected {kind:?}", joints[j].kind),
-            ));
+            let problem = Inconsistency::WrongJointKind {
+                joint: name.to_string(),
+                found: format!("{:?}", joints[j].kind),
+                expected: format!("{kind:?}"),
+            };
+            return Err(cp.inconsistent(&key, problem));
         }
         Ok(j)
     };
@@ -51,6 +53,31 @@ pub(super) fn resolve_roles(
                 &r.upper_cardans[i][k],
                 JointKind::Revolute,
             )?;
+        }
+    }
+    // Each role names its own joint: the same slider for two chains would build one chain
+    // driven three times (the run found it only as "the closed chain came apart").
+    let mut seen: HashMap<usize, String> = HashMap::new();
+    let named = sliders
+        .iter()
+        .enumerate()
+        .map(|(i, j)| (format!("roles.sliders[{i}]"), *j))
+        .chain((0..6).map(|n| {
+            (
+                format!("roles.lower_cardans[{}][{}]", n / 2, n % 2),
+                lower[n / 2][n % 2],
+            )
+        }))
+        .chain((0..6).map(|n| {
+            (
+                format!("roles.upper_cardans[{}][{}]", n / 2, n % 2),
+                upper[n / 2][n % 2],
+            )
+        }));
+    for (key, j) in named {
+        if let Some(first) = seen.insert(j, key.clone()) {
+            let joint = joints[j].name.clone();
+            return Err(cp.inconsistent(&key, Inconsistency::SharedRole { joint, first }));
         }
     }
     Ok(RoleIndex {

@@ -2,9 +2,9 @@
 //! the CoM in the link frame, primitive visuals), joints → [`Joint`], and the home pose of every
 //! link by walking the tree from the base with all joints at 0.
 
-use super::ModelError;
-use super::checks::{Checker, check_inertia};
+use super::checks::{Checker, check_inertia, ranges};
 use super::machine::{Body, Joint, JointKind, Shape, Visual};
+use super::{Inconsistency, ModelError};
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 
@@ -26,11 +26,17 @@ pub(super) fn read_bodies(
     for l in &robot.links {
         let el = format!("link `{}`", l.name);
         if by_name.insert(l.name.clone(), bodies.len()).is_some() {
-            return Err(cu.inconsistent(&el, "defined twice".into()));
+            return Err(cu.inconsistent(&el, Inconsistency::DefinedTwice));
         }
-        let m = cu.positive(&el, "mass", l.inertial.mass.value)?;
+        let m = cu.within(
+            &el,
+            "mass",
+            l.inertial.mass.value,
+            ranges::MASS_KG,
+            "between 1 mg and 100 t",
+        )?;
         let o = &l.inertial.origin;
-        let xyz = cu.vec3(&el, "inertial origin xyz", o.xyz.0)?;
+        let xyz = coords(cu, &el, "inertial origin xyz", o.xyz.0)?;
         let rpy = cu.vec3(&el, "inertial origin rpy", o.rpy.0)?;
         let n = &l.inertial.inertia;
         for (f, v) in [
@@ -47,6 +53,17 @@ pub(super) fn read_bodies(
             n.ixx, n.ixy, n.ixz, n.ixy, n.iyy, n.iyz, n.ixz, n.iyz, n.izz,
         );
         check_inertia(cu, &el, &local)?;
+        let largest = local.symmetric_eigenvalues().max();
+        cu.within(
+            &el,
+            "inertia largest principal moment",
+            largest,
+            ranges::INERTIA_KGM2,
+            "between 1e-12 and 1e5 kg·m² (not a zero tensor)",
+        )?;
+        for v in &l.visual {
+            check_visual(cu, &el, v)?;
+        }
         let r = *iso(xyz, rpy).rotation.to_rotation_matrix().matrix();
         let visuals = l
             .visual
@@ -86,6 +103,37 @@ pub(super) fn read_bodies(
     Ok((bodies, by_name))
 }
 
+/// An origin's coordinates: finite and within ±[`ranges::COORD_M`].
+fn coords(cu: &Checker, el: &str, field: &str, v: [f64; 3]) -> Result<[f64; 3], ModelError> {
+    let c = ranges::COORD_M;
+    for (k, x) in v.iter().enumerate() {
+        cu.within(el, &format!("{field}[{k}]"), *x, [-c, c], "within ±100 m")?;
+    }
+    Ok(v)
+}
+
+/// A visual's origin and primitive sizes (the recording draws them).
+fn check_visual(cu: &Checker, el: &str, v: &urdf_rs::Visual) -> Result<(), ModelError> {
+    coords(cu, el, "visual origin xyz", v.origin.xyz.0)?;
+    cu.vec3(el, "visual origin rpy", v.origin.rpy.0)?;
+    let sizes: Vec<f64> = match &v.geometry {
+        urdf_rs::Geometry::Box { size } => size.0.to_vec(),
+        urdf_rs::Geometry::Cylinder { radius, length } => vec![*radius, *length],
+        urdf_rs::Geometry::Sphere { radius } => vec![*radius],
+        _ => Vec::new(),
+    };
+    for (k, s) in sizes.iter().enumerate() {
+        cu.within(
+            el,
+            &format!("visual size[{k}]"),
+            *s,
+            ranges::VISUAL_M,
+            "between 1 µm and 100 m",
+        )?;
+    }
+    Ok(())
+}
+
 /// The URDF's joints, their indices by name, and each body's parent joint.
 pub(super) struct UrdfJoints {
     pub(super) joints: Vec<Joint>,
@@ -117,22 +165,21 @@ pub(super) fn read_joints(
             urdf_rs::JointType::Prismatic => JointKind::Prismatic,
             urdf_rs::JointType::Spherical => JointKind::Spherical,
             ref other => {
-                return Err(cu.inconsistent(
-                    &el,
-                    format!("joint type {other:?} is not supported (fixed, revolute, continuous, prismatic)"),
-                ));
+                let found = format!("{other:?}");
+                return Err(cu.inconsistent(&el, Inconsistency::UnsupportedJointType { found }));
             }
         };
-        let xyz = cu.vec3(&el, "origin xyz", j.origin.xyz.0)?;
+        if joint_by_name.contains_key(&j.name) {
+            return Err(cu.inconsistent(&el, Inconsistency::DefinedTwice));
+        }
+        let xyz = coords(cu, &el, "origin xyz", j.origin.xyz.0)?;
         let rpy = cu.vec3(&el, "origin rpy", j.origin.rpy.0)?;
         let axis_raw = Vector3::from(cu.vec3(&el, "axis xyz", j.axis.xyz.0)?);
         let axis = Unit::try_new(axis_raw, 1e-12)
             .ok_or_else(|| cu.bad(&el, "axis xyz norm", axis_raw.norm(), "a non-zero axis"))?;
         if parent_of[child].is_some() {
-            return Err(cu.inconsistent(
-                &el,
-                format!("link `{}` has two parents: URDF must be a tree (close loops in the parameter file)", j.child.link),
-            ));
+            let link = j.child.link.clone();
+            return Err(cu.inconsistent(&el, Inconsistency::TwoParents { link }));
         }
         parent_of[child] = Some(joints.len());
         let limited = matches!(
@@ -149,11 +196,15 @@ pub(super) fn read_joints(
         } else {
             None
         };
-        let effort = if limited && j.limit.effort > 0.0 {
-            Some(cu.positive(&el, "limit effort", j.limit.effort)?)
-        } else {
-            None
-        };
+        // URDF's effort 0 means "not given"; NaN or a negative effort is an error, not that.
+        let effort = cu.within(
+            &el,
+            "limit effort",
+            j.limit.effort,
+            [0.0, f64::MAX],
+            "a finite effort ≥ 0",
+        )?;
+        let effort = (limited && effort > 0.0).then_some(effort);
         joint_by_name.insert(j.name.clone(), joints.len());
         joints.push(Joint {
             name: j.name.clone(),
@@ -184,12 +235,16 @@ pub(super) fn place_at_home(
     base_name: &str,
     cu: &Checker,
 ) -> Result<(), ModelError> {
+    if let Some(j) = parent_of[base] {
+        let joint = joints[j].name.clone();
+        let el = format!("link `{base_name}`");
+        return Err(cu.inconsistent(&el, Inconsistency::BaseHasParent { joint }));
+    }
     for (k, p) in parent_of.iter().enumerate() {
         if p.is_none() && k != base {
-            return Err(cu.inconsistent(
-                &format!("link `{}`", bodies[k].name),
-                format!("has no parent joint but is not the base `{}`", base_name),
-            ));
+            let base = base_name.to_string();
+            let el = format!("link `{}`", bodies[k].name);
+            return Err(cu.inconsistent(&el, Inconsistency::Orphan { base }));
         }
     }
     // Home poses, by walking from the base (joints at 0).
@@ -207,7 +262,7 @@ pub(super) fn place_at_home(
             }
         }
         if !progress {
-            return Err(cu.inconsistent("robot", "the link graph has a cycle".into()));
+            return Err(cu.inconsistent("robot", Inconsistency::Cycle));
         }
     }
     Ok(())

@@ -123,6 +123,20 @@ pub fn write_run_outputs(
     Ok(RunFiles { markdown, outputs })
 }
 
+/// The file of a run's metadata: what differs between two runs of one scenario.
+pub const RUN_META_FILE: &str = "run_meta.json";
+
+/// Write [`RUN_META_FILE`]: wall time and the version that made the run (kept out of
+/// `report.json`, so two runs of one scenario and seed give byte-identical reports).
+pub fn write_run_meta(report: &RunReport, out_dir: &Path) -> Result<(), ReportError> {
+    let meta = serde_json::json!({
+        "scenario": report.scenario,
+        "wall_time_s": report.wall_time_s,
+        "deltatwin_version": env!("CARGO_PKG_VERSION"),
+    });
+    write_json(&out_dir.join(RUN_META_FILE), &meta)
+}
+
 /// Write `report.json` (the report with its final list of outputs).
 pub fn write_report_json(report: &RunReport, out_dir: &Path) -> Result<(), ReportError> {
     write_json(&out_dir.join("report.json"), report)

@@ -13,6 +13,7 @@
 //!
 //! Paths in a scenario are relative to the scenario file.
 
+pub mod budget;
 pub mod run;
 pub mod schema;
 mod validate;
@@ -25,13 +26,16 @@ use thiserror::Error;
 /// Errors of scenario loading and validation. Each names the file.
 #[derive(Debug, Error)]
 pub enum ScenarioError {
-    #[error("cannot read {path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    File(#[from] crate::limits::InputFileError),
     #[error("{path}: {message}")]
     Parse { path: PathBuf, message: String },
+    /// The scenario asks for more than a documented resource limit.
+    #[error("{path}: {source}")]
+    TooLarge {
+        path: PathBuf,
+        source: crate::limits::LimitExceeded,
+    },
     #[error("{path}: `{key}` = {found}: expected {expected}")]
     Invalid {
         path: PathBuf,
@@ -52,10 +56,8 @@ impl Scenario {
     /// Parse and validate a scenario file.
     pub fn load(path: impl AsRef<Path>) -> Result<LoadedScenario, ScenarioError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text =
+            crate::limits::read_text(path, crate::limits::Limit::TomlBytes, "scenario file")?;
         let scenario = Self::parse(&text, path)?;
         Ok(LoadedScenario {
             path: path.to_path_buf(),

@@ -86,6 +86,18 @@ impl V<'_> {
         }
         Ok(())
     }
+    /// The sine protocols run whole 1 s periods: a duration that is not a whole number of
+    /// seconds ≥ `min_s` would be rounded silently.
+    fn whole_seconds(&self, key: &str, d: f64, min_s: f64) -> Result<(), ScenarioError> {
+        if (d - d.round()).abs() > 1e-9 * d.max(1.0) || d.round() < min_s {
+            return Err(self.err(
+                key,
+                d,
+                &format!("a whole number of seconds ≥ {min_s} (sine tests run in 1 s periods)"),
+            ));
+        }
+        Ok(())
+    }
     fn axes(&self, key: &str, a: &[Axis]) -> Result<(), ScenarioError> {
         if a.is_empty() {
             return Err(self.err(key, "[]", "at least one of \"x\", \"y\", \"z\""));
@@ -105,11 +117,13 @@ impl Scenario {
     pub fn validate(&self, path: &Path) -> Result<(), ScenarioError> {
         let v = V { path };
         self.validate_meta(&v)?;
+        self.validate_rate(path)?;
         self.validate_overrides(&v)?;
         self.validate_payload(&v)?;
         self.validate_excitation(&v)?;
         self.validate_compensation(&v)?;
-        self.validate_analysis(&v)
+        self.validate_analysis(&v)?;
+        self.validate_budget(path)
     }
 
     fn validate_meta(&self, v: &V) -> Result<(), ScenarioError> {
@@ -221,7 +235,19 @@ impl Scenario {
             rms_mps2,
             ..
         } = spec;
-        self.validate_band_limited(v, axes, *band_hz, *duration_s, *rms_mps2)
+        self.validate_band_limited(v, axes, *band_hz, *duration_s, *rms_mps2)?;
+        // The H1 averages whole analysis segments: a duration that is not a whole number of
+        // them would be rounded silently (a 2 s test would run one 10 s segment).
+        let seg = self.analysis.segment_s;
+        let n = duration_s / seg;
+        if (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
+            return Err(v.err(
+                "excitation.duration_s",
+                duration_s,
+                &format!("a whole number (≥ 1) of analysis.segment_s = {seg} s"),
+            ));
+        }
+        Ok(())
     }
 
     /// What every band-limited random excitation needs: axes, a duration, an RMS level and a
@@ -268,7 +294,7 @@ impl Scenario {
         }
         v.positive("excitation.rms_mps2", *rms_mps2)?;
         v.positive("excitation.duration_s", *duration_s)?;
-        Ok(())
+        v.whole_seconds("excitation.duration_s", *duration_s, 1.0)
     }
 
     fn validate_stepped_sine(&self, v: &V, spec: &SteppedSineSpec) -> Result<(), ScenarioError> {
@@ -293,6 +319,8 @@ impl Scenario {
         v.positive("excitation.amplitude_mps2", *amplitude_mps2)?;
         v.non_negative("excitation.settle_s", *settle_s)?;
         v.positive("excitation.measure_s", *measure_s)?;
+        v.whole_seconds("excitation.settle_s", *settle_s, 1.0)?;
+        v.whole_seconds("excitation.measure_s", *measure_s, 1.0)?;
         if !(freq_to_hz.is_finite() && freq_to_hz >= freq_from_hz) {
             return Err(v.err(
                 "excitation.freq_to_hz",
@@ -319,6 +347,18 @@ impl Scenario {
     }
 
     fn validate_compensation(&self, v: &V) -> Result<(), ScenarioError> {
+        let multisine = matches!(self.excitation, Excitation::Multisine(_));
+        if self.compensation.mode != CompensationMode::None && !multisine {
+            // Only the multisine protocol compensates its drive: say so rather than ignore it.
+            return Err(v.err(
+                "compensation.mode",
+                match self.compensation.mode {
+                    CompensationMode::PerAxis => "\"per_axis\"",
+                    _ => "\"mimo\"",
+                },
+                "\"none\": only multisine tests are compensated",
+            ));
+        }
         if self.compensation.mode != CompensationMode::None {
             v.positive(
                 "compensation.regularisation",
@@ -331,6 +371,14 @@ impl Scenario {
             if let Excitation::Multisine(m) = &self.excitation {
                 // The 3×3 H1 averages one multisine period per segment: it needs several.
                 let period = m.period_s.unwrap_or(m.duration_s);
+                let n = self.compensation.identification_s / period;
+                if (n - n.round()).abs() > 1e-9 * n.max(1.0) {
+                    return Err(v.err(
+                        "compensation.identification_s",
+                        self.compensation.identification_s,
+                        &format!("a whole number of multisine periods ({period} s)"),
+                    ));
+                }
                 if self.compensation.identification_s < MIN_IDENTIFICATION_PERIODS as f64 * period {
                     return Err(v.err(
                         "compensation.identification_s",

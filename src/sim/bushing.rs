@@ -306,10 +306,11 @@ pub fn free_vibration_of(
     let (axis, bushing) = (osc.axis, &osc.bushing);
     if axis >= 6 || bushing.stiffness[axis] <= 0.0 || !(osc.mass_kg > 0.0 && osc.inertia_kgm2 > 0.0)
     {
-        return Err(SimError::InvalidConfig {
-            what: format!(
-                "free vibration needs an axis 0..6 with stiffness > 0 and positive mass/inertia (axis {axis})"
-            ),
+        return Err(SimError::InvalidOscillator {
+            axis,
+            stiffness: bushing.stiffness.get(axis).copied().unwrap_or(f64::NAN),
+            mass_kg: osc.mass_kg,
+            inertia_kgm2: osc.inertia_kgm2,
         });
     }
     let m = if axis < 3 {
@@ -320,8 +321,9 @@ pub fn free_vibration_of(
     let (k, c) = (bushing.stiffness[axis], bushing.damping[axis]);
     let wn2 = k / m - (c / (2.0 * m)).powi(2);
     if wn2 <= 0.0 {
-        return Err(SimError::InvalidConfig {
-            what: "over-damped bushing: no natural frequency".into(),
+        return Err(SimError::OverDamped {
+            stiffness: k,
+            damping: c,
         });
     }
     let analytic_hz = wn2.sqrt() / std::f64::consts::TAU;
@@ -346,8 +348,8 @@ pub fn free_vibration_of(
     }
     let crossings = upward_zero_crossings(&history, solver.dt_s);
     if crossings.len() < 2 {
-        return Err(SimError::InvalidConfig {
-            what: "free vibration: fewer than two zero crossings".into(),
+        return Err(SimError::TooFewCrossings {
+            found: crossings.len(),
         });
     }
     let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;

@@ -95,8 +95,8 @@ fn read_bodies(
         let mp = match rb.mass_properties().additional_local_mprops.as_deref() {
             Some(RigidBodyAdditionalMassProps::MassProps(mp)) => *mp,
             _ => {
-                return Err(SimError::InvalidConfig {
-                    what: "linear model: a twin body has no explicit mass properties".into(),
+                return Err(SimError::NoMassProperties {
+                    body: format!("{:?}", h),
                 });
             }
         };

@@ -82,10 +82,25 @@ pub enum SimError {
         value: f64,
         expected: &'static str,
     },
-    /// Only the free-vibration helper of [`bushing`] still uses it (that file is changed
-    /// elsewhere); every other invalid input has its own variant below.
-    #[error("invalid twin configuration: {what}")]
-    InvalidConfig { what: String },
+    /// The free-vibration oscillator of [`bushing`] cannot vibrate on the asked axis.
+    #[error(
+        "free vibration needs an axis 0..6 with stiffness > 0 and positive mass and inertia (axis {axis}, stiffness {stiffness}, mass {mass_kg} kg, inertia {inertia_kgm2} kg·m²)"
+    )]
+    InvalidOscillator {
+        axis: usize,
+        stiffness: f64,
+        mass_kg: f64,
+        inertia_kgm2: f64,
+    },
+    /// The oscillator is over-damped (no natural frequency to measure).
+    #[error("over-damped bushing (k {stiffness}, c {damping}): no natural frequency")]
+    OverDamped { stiffness: f64, damping: f64 },
+    /// The free vibration decayed before two periods could be measured.
+    #[error("free vibration: {found} zero crossings, at least two needed")]
+    TooFewCrossings { found: usize },
+    /// A body of the twin has no explicit mass properties (the linear model reads them).
+    #[error("linear model: twin body `{body}` has no explicit mass properties")]
+    NoMassProperties { body: String },
     #[error("invalid platform mass {mass_kg} kg: must be finite and > 0")]
     InvalidPlatformMass { mass_kg: f64 },
     #[error(

@@ -93,10 +93,8 @@ pub fn vary(
         found,
         expected: expected.to_string(),
     };
-    let text = std::fs::read_to_string(&base.path).map_err(|source| ScenarioError::Io {
-        path: base.path.clone(),
-        source,
-    })?;
+    let text =
+        crate::limits::read_text(&base.path, crate::limits::Limit::TomlBytes, "scenario file")?;
     let mut doc: toml::Table = toml::from_str(&text).map_err(|e| ScenarioError::Parse {
         path: base.path.clone(),
         message: e.to_string(),

@@ -5,8 +5,9 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-const MODULES: [&str; 16] = [
+const MODULES: [&str; 17] = [
     "thesis",
+    "limits",
     "linear",
     "exact_arrays",
     "kinematics",
@@ -27,14 +28,15 @@ const MODULES: [&str; 16] = [
 /// What each top-level module may import (ARCHITECTURE.md, "Layers").
 fn allowed(module: &str) -> &'static [&'static str] {
     match module {
-        "thesis" | "exact_arrays" | "kinematics" | "signal" | "linear" => &[],
+        "thesis" | "limits" | "exact_arrays" | "kinematics" | "signal" | "linear" => &[],
         "analysis" => &["signal"],
         "compensate" => &["analysis", "signal"],
-        "body" => &["signal", "analysis"],
-        "model" => &["kinematics", "exact_arrays"],
-        "design" => &["model", "kinematics"],
+        "body" => &["limits", "signal", "analysis"],
+        "model" => &["limits", "kinematics", "exact_arrays"],
+        "design" => &["limits", "model", "kinematics"],
         "record" => &["model", "kinematics"],
         "scenario" => &[
+            "limits",
             "thesis",
             "exact_arrays",
             "kinematics",
@@ -47,6 +49,7 @@ fn allowed(module: &str) -> &'static [&'static str] {
             "record",
         ],
         "sim" => &[
+            "limits",
             "linear",
             "thesis",
             "exact_arrays",
@@ -62,7 +65,7 @@ fn allowed(module: &str) -> &'static [&'static str] {
         ],
         "report" => &["thesis", "scenario", "analysis", "signal"],
         "job" => &["scenario", "record", "report", "model"],
-        "study" => &["job", "scenario", "report"],
+        "study" => &["limits", "job", "scenario", "report"],
         other => panic!("unknown module {other}"),
     }
 }

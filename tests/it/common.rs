@@ -201,3 +201,123 @@ pub fn shortened_scenario(file: &str, dir: &Path, edit: impl Fn(String) -> Strin
     std::fs::write(&path, text).unwrap();
     path
 }
+
+// ---------------------------------------------------------------------------------------------
+// Fuzzing the loaders (issue 16)
+// ---------------------------------------------------------------------------------------------
+
+/// Tokens a hostile or careless user puts into files: extreme and non-numbers, structure
+/// characters, other sections' keys.
+const FUZZ_TOKENS: &[&str] = &[
+    "nan",
+    "inf",
+    "-inf",
+    "1e308",
+    "-1e308",
+    "1e-300",
+    "0",
+    "-0",
+    "-1",
+    "1e12",
+    "2",
+    "0.5",
+    "\"",
+    "'",
+    "[",
+    "]",
+    "{",
+    "}",
+    "=",
+    ",",
+    "\n",
+    "\n[",
+    "#",
+    "<",
+    ">",
+    "/>",
+    "</",
+    "\"\"",
+    "[[",
+    "]]",
+    "true",
+    "18446744073709551616",
+    "kind = \"sine\"",
+    "kind = \"multisine\"",
+    "kind = \"design_sets\"",
+    "rigid = false",
+    "\u{feff}",
+    "\u{0}",
+    "é",
+    "<link name=\"x\">",
+];
+
+/// One edit of a text: delete a byte range, insert a token, or replace a number by a token.
+#[derive(Debug, Clone)]
+pub enum FuzzEdit {
+    Delete { at: usize, len: usize },
+    Insert { at: usize, token: usize },
+    ReplaceNumber { nth: usize, token: usize },
+}
+
+/// Up to `max_edits` random edits of `base`, applied in order (positions taken modulo the
+/// text's current length, on character boundaries).
+pub fn fuzzed(base: String, max_edits: usize) -> impl proptest::strategy::Strategy<Value = String> {
+    use proptest::prelude::*;
+    let edit = prop_oneof![
+        (any::<usize>(), 1usize..64).prop_map(|(at, len)| FuzzEdit::Delete { at, len }),
+        (any::<usize>(), 0..FUZZ_TOKENS.len())
+            .prop_map(|(at, token)| FuzzEdit::Insert { at, token }),
+        (any::<usize>(), 0..FUZZ_TOKENS.len())
+            .prop_map(|(nth, token)| FuzzEdit::ReplaceNumber { nth, token }),
+    ];
+    proptest::collection::vec(edit, 1..=max_edits)
+        .prop_map(move |edits| edits.iter().fold(base.clone(), apply_edit))
+}
+
+fn apply_edit(mut t: String, e: &FuzzEdit) -> String {
+    let boundary = |t: &str, at: usize| {
+        let mut i = at % (t.len() + 1);
+        while !t.is_char_boundary(i) {
+            i -= 1;
+        }
+        i
+    };
+    match *e {
+        FuzzEdit::Delete { at, len } => {
+            let a = boundary(&t, at);
+            let b = boundary(&t, a + len.min(t.len() - a));
+            t.replace_range(a..b.max(a), "");
+        }
+        FuzzEdit::Insert { at, token } => {
+            let a = boundary(&t, at);
+            t.insert_str(a, FUZZ_TOKENS[token]);
+        }
+        FuzzEdit::ReplaceNumber { nth, token } => {
+            let numbers: Vec<(usize, usize)> = number_spans(&t);
+            if !numbers.is_empty() {
+                let (a, b) = numbers[nth % numbers.len()];
+                t.replace_range(a..b, FUZZ_TOKENS[token]);
+            }
+        }
+    }
+    t
+}
+
+/// Byte spans of the decimal numbers in `t`.
+fn number_spans(t: &str) -> Vec<(usize, usize)> {
+    let b = t.as_bytes();
+    let mut spans = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i].is_ascii_digit() {
+            let start = i;
+            while i < b.len() && (b[i].is_ascii_digit() || b"._eE-+".contains(&b[i])) {
+                i += 1;
+            }
+            spans.push((start, i));
+        } else {
+            i += 1;
+        }
+    }
+    spans
+}

@@ -66,12 +66,8 @@ pub const LOG_FLOOR: f64 = 1e-3;
 /// Errors of reading a measured-data file.
 #[derive(Debug, thiserror::Error)]
 pub enum DataError {
-    #[error("cannot read {file}: {source}")]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    File(#[from] crate::limits::InputFileError),
     #[error("{file}: header: {message}")]
     Header { file: String, message: String },
     #[error("{file}:{line}: {message}")]
@@ -118,10 +114,8 @@ impl MeasuredData {
     /// Read a CSV file (format in the module doc).
     pub fn load(path: &Path) -> Result<Self, DataError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| DataError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let text =
+            crate::limits::read_text(path, crate::limits::Limit::CsvBytes, "measured-data CSV")?;
         Self::parse(&text, &file)
     }
 

@@ -17,12 +17,8 @@ pub const DEFAULT_PARAMS_NAME: &str = "models/foot_ankle.toml (built in)";
 /// Errors of loading or validating a parameter file.
 #[derive(Debug, thiserror::Error)]
 pub enum ParamsError {
-    #[error("cannot read {file}: {source}")]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    File(#[from] crate::limits::InputFileError),
     #[error("{file} is not a valid foot-ankle parameter file: {message}")]
     Parse { file: String, message: String },
     #[error("{file}: `{key}` = {value} is invalid: {reason}")]
@@ -207,10 +203,11 @@ impl FootAnkleFile {
     /// Read, parse and validate a file.
     pub fn load(path: &Path) -> Result<Self, ParamsError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let text = crate::limits::read_text(
+            path,
+            crate::limits::Limit::TomlBytes,
+            "foot-ankle parameter file",
+        )?;
         Self::from_toml_str(&text, &file)
     }
 

@@ -24,12 +24,8 @@ use super::{Insole, RelativeAngleConvention};
 /// Errors of reading a what-if file.
 #[derive(Debug, thiserror::Error)]
 pub enum WhatIfError {
-    #[error("cannot read {file}: {source}")]
-    Io {
-        file: String,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    File(#[from] crate::limits::InputFileError),
     #[error("{file} is not a valid insole what-if file: {message}")]
     Parse { file: String, message: String },
     #[error("{file}: `{key}` = {value} is invalid: {reason}")]
@@ -84,10 +80,8 @@ impl InsoleWhatIf {
     /// Read and validate.
     pub fn load(path: &Path) -> Result<Self, WhatIfError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| WhatIfError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let text =
+            crate::limits::read_text(path, crate::limits::Limit::TomlBytes, "insole what-if file")?;
         Self::parse(&text, &file)
     }
 

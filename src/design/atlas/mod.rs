@@ -305,6 +305,13 @@ pub fn actuator_directions() -> [(f64, f64); 3] {
 pub fn compute(spec: &AtlasSpec, method: Method) -> Result<Atlas, AtlasError> {
     let link = spec.link.values("L")?;
     let offset = spec.offset.values("D")?;
+    // Count the work before sampling the area: a fine step times a fine grid runs for days.
+    let side_points = (spec.side / spec.step + 1.0).powi(2);
+    super::check_evaluations(
+        "L × D × area",
+        format!("{} × {} × {side_points:.0}", link.len(), offset.len()),
+        (link.len() * offset.len()) as f64 * side_points,
+    )?;
     let sample = Sample::new(spec.shape, spec.side, spec.step)?;
     let radial = actuator_directions();
     let simd = Simd::detect();

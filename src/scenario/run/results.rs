@@ -120,6 +120,8 @@ pub struct RunReport {
     pub plant: serde_json::Value,
     pub fs_hz: f64,
     pub simulated_s: f64,
+    /// Run metadata, not a result: written to `run_meta.json`, not to `report.json`.
+    #[serde(skip)]
     pub wall_time_s: f64,
     pub warnings: Vec<String>,
     /// ISO 2631-1 exposure of a person standing on the platform through each recorded stage.

@@ -879,7 +879,7 @@ fn cli_exposure_refuses_a_file_over_1_gib_without_reading_it() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("1073741825 bytes") && err.contains("1 GiB"),
+        err.contains("1073741825 bytes") && err.contains("1073741824-byte limit"),
         "{err}"
     );
 }

@@ -3,3 +3,4 @@
 mod foot_ankle_fit;
 mod foot_ankle_stepper;
 mod foot_ankle_thesis;
+mod fuzz;

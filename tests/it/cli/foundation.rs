@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 /// A copy of the shipped model in a temporary folder, with `edit` applied to the URDF and
 /// `edit_toml` to the parameter file.
-fn broken_model(
+pub(super) fn broken_model(
     edit: impl Fn(String) -> String,
     edit_toml: impl Fn(String) -> String,
 ) -> (tempfile::TempDir, PathBuf) {

@@ -1,4 +1,5 @@
 //! Tests of `deltatwin::scenario`: the shipped files and the runner.
 
 mod files;
+mod fuzz;
 mod run;

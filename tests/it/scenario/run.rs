@@ -856,20 +856,15 @@ fn two_runs_give_the_same_report_and_byte_identical_files() {
     let (d1, d2) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     let (r1, _) = run_ok(&ls, d1.path());
     let (r2, _) = run_ok(&ls, d2.path());
-    let read = |d: &Path| {
-        let mut v: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(d.join("report.json")).unwrap()).unwrap();
-        let obj = v.as_object_mut().unwrap();
-        assert!(obj.remove("wall_time_s").is_some());
-        v
-    };
+    // report.json holds no wall time (that is run_meta.json's): byte-identical.
+    let read = |d: &Path| std::fs::read(d.join("report.json")).unwrap();
     assert_eq!(read(d1.path()), read(d2.path()));
     assert_eq!(r1.outputs, r2.outputs);
     // CSVs, markdown and figures are byte-identical too.
     for name in r1
         .outputs
         .iter()
-        .filter(|n| !n.ends_with(".rrd") && *n != "report.json")
+        .filter(|n| !n.ends_with(".rrd") && !["report.json", "run_meta.json"].contains(&n.as_str()))
     {
         assert_eq!(
             std::fs::read(d1.path().join(name)).unwrap(),
@@ -992,4 +987,55 @@ duration_s = 4.0
     }
     let md = std::fs::read_to_string(dir.path().join("comparison.md")).unwrap();
     assert!(md.contains("Exposure of a person standing"), "{md}");
+}
+
+#[test]
+fn regression_a_rerun_never_mixes_its_files_with_an_older_run() {
+    let parent = tempfile::tempdir().unwrap();
+    let dir = parent.path().join("out");
+    std::fs::create_dir_all(&dir).unwrap();
+    // An older run's leftover that the new run does not write.
+    std::fs::write(dir.join("edges.csv"), "old").unwrap();
+    let ls = scenario("rerun", CROSSTALK_X);
+    let (r, _) = run_ok(&ls, &dir);
+    assert!(r.complete);
+    assert!(
+        !dir.join("edges.csv").exists(),
+        "the older run's file is gone"
+    );
+    assert!(dir.join("report.json").exists() && dir.join("run_meta.json").exists());
+    let left: Vec<_> = std::fs::read_dir(parent.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        left,
+        ["out"],
+        "no staging or old directory is left beside it"
+    );
+}
+
+#[test]
+fn regression_a_refused_run_leaves_the_older_result_untouched() {
+    let parent = tempfile::tempdir().unwrap();
+    let dir = parent.path().join("out");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("report.json"), "{\"old\": true}").unwrap();
+    let ls = scenario("refused", CROSSTALK_X);
+    let mut plant = LinearPlant::default();
+    let opts = RunOptions {
+        out_dir: Some(dir.clone()),
+        duration_scale: Some(2.0),
+    };
+    let e = run(&ls, &mut plant, None, &opts, &mut |_| {
+        ControlFlow::Continue(())
+    })
+    .unwrap_err();
+    assert!(e.is_input(), "{e}");
+    assert_eq!(
+        std::fs::read(dir.join("report.json")).unwrap(),
+        b"{\"old\": true}"
+    );
+    let left = std::fs::read_dir(parent.path()).unwrap().count();
+    assert_eq!(left, 1, "no staging directory is left");
 }

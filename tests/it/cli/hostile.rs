@@ -1,0 +1,281 @@
+//! Hostile input (issue 16): each root cause of the hostile-input survey, as a regression test
+//! named after what it guards. Every case must exit 2, print nothing on stdout, and name the
+//! file, key or flag and the value in its message — before any long computation.
+
+use super::foundation::broken_model;
+use crate::common::{repo_path, run_deltatwin as run};
+use std::path::Path;
+
+/// `deltatwin <args>` must be refused as bad input, naming each of `words`.
+fn refused(args: &[&str], words: &[&str]) {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: stderr {err}");
+    assert!(out.stdout.is_empty(), "{args:?}: nothing on stdout");
+    for w in words {
+        assert!(err.contains(w), "{args:?}: `{w}` not in: {err}");
+    }
+}
+
+/// A scenario file in a temporary folder: `scenarios/<base>` with `edit` applied, its model
+/// path made absolute.
+fn scenario(base: &str, edit: impl Fn(String) -> String) -> (tempfile::TempDir, String) {
+    let text = std::fs::read_to_string(repo_path("scenarios").join(base)).unwrap();
+    let model = repo_path("models/delta_shaker.toml");
+    let text = text.replace(
+        "\"../models/delta_shaker.toml\"",
+        &format!("{:?}", model.display().to_string()),
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join(base);
+    std::fs::write(&p, edit(text)).unwrap();
+    (dir, p.display().to_string())
+}
+
+fn check_refuses(base: &str, edit: impl Fn(String) -> String, words: &[&str]) {
+    let (_d, p) = scenario(base, edit);
+    refused(&["check", &p], words);
+}
+
+#[test]
+fn regression_tiny_range_step_is_refused_not_a_capacity_overflow() {
+    refused(
+        &["design", "--link-mm", "150:250:1e-300"],
+        &["link", "limit"],
+    );
+    refused(
+        &["design", "atlas", "--l-range", "1:100:1e-300"],
+        &["L", "limit"],
+    );
+}
+
+#[test]
+fn regression_design_grids_beyond_the_evaluation_limit_are_refused_up_front() {
+    refused(&["design", "--grid-mm", "1e-4"], &["link × base × area"]);
+    refused(&["design", "--base-mm", "250:500:1e-4"], &["limit"]);
+    refused(&["design", "--half-side-mm", "1e9"], &["area"]);
+    refused(&["design", "atlas", "--grid", "1e-4"], &["L × D × area"]);
+}
+
+#[test]
+fn regression_design_thresholds_and_sizes_must_be_physical() {
+    refused(&["design", "--half-side-mm", "nan"], &["area.half_x"]);
+    refused(&["design", "--cmax", "2"], &["cmax", "[0, 1)"]);
+    refused(&["design", "--cmin", "nan"], &["cmin"]);
+    // A negative value is a value, not an unknown argument.
+    refused(&["design", "--grid-mm", "-1"], &["area.step", "-0.001"]);
+    refused(
+        &["design", "atlas", "--n-far", "0", "--n-near", "0"],
+        &["--n-far"],
+    );
+}
+
+#[test]
+fn regression_deeply_nested_urdf_is_refused_not_a_stack_overflow() {
+    let (_d, p) = broken_model(
+        |u| {
+            let deep = "<a>".repeat(100_000) + &"</a>".repeat(100_000);
+            u.replacen(
+                "<link name=\"base\">",
+                &format!("{deep}<link name=\"base\">"),
+                1,
+            )
+        },
+        |t| t,
+    );
+    refused(&["model", "check", p.to_str().unwrap()], &["nested deeper"]);
+}
+
+#[test]
+fn regression_device_and_fifo_paths_are_refused_without_reading() {
+    refused(&["model", "check", "/dev/zero"], &["/dev/zero", "a device"]);
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("model.toml");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        // Opening a FIFO for reading blocks until a writer appears: must be refused first.
+        refused(&["model", "check", fifo.to_str().unwrap()], &["a FIFO"]);
+        refused(&["check", fifo.to_str().unwrap()], &["a FIFO"]);
+    }
+    refused(&["check", dir.path().to_str().unwrap()], &["a directory"]);
+}
+
+#[test]
+fn regression_oversized_scenario_file_is_refused_before_parsing() {
+    let (_d, p) = scenario("sine_edges_x.toml", |t| {
+        t + "\n# " + &"x".repeat(5 * 1024 * 1024) + "\n"
+    });
+    refused(&["check", &p], &["bytes", "limit"]);
+}
+
+#[test]
+fn regression_huge_durations_and_rates_are_refused_by_check() {
+    let dur = |v: &'static str| move |t: String| t.replace("duration_s = 10.0", v);
+    check_refuses(
+        "sine_edges_x.toml",
+        dur("duration_s = 1e12"),
+        &["lab-rate samples"],
+    );
+    for (rate, _) in [("1e9", ()), ("3.0", ())] {
+        let edit = move |t: String| t.replace("rate_hz = 1024.0", &format!("rate_hz = {rate}"));
+        check_refuses("sine_edges_x.toml", edit, &["sensors.rate_hz"]);
+    }
+}
+
+#[test]
+fn regression_endless_iterations_and_sets_are_refused() {
+    let iters = |t: String| t.replace("iterations = 2", "iterations = 1000000000");
+    check_refuses("crosstalk_x_1.toml", iters, &["compensation.iterations"]);
+    let sets = |t: String| t.replace("sets = 25", "sets = 1000000000000000");
+    check_refuses("design_forces.toml", sets, &["excitation.sets"]);
+    refused(
+        &["simulate", "design-forces", "--sets", "1000000000000000"],
+        &["--sets"],
+    );
+}
+
+#[test]
+fn regression_durations_are_not_rounded_silently() {
+    let sine = |t: String| t.replace("duration_s = 10.0", "duration_s = 1.5");
+    check_refuses(
+        "sine_edges_x.toml",
+        sine,
+        &["excitation.duration_s", "whole"],
+    );
+    let noise = |t: String| t.replace("duration_s = 120.0", "duration_s = 2.0");
+    check_refuses(
+        "drive_frf.toml",
+        noise,
+        &["excitation.duration_s", "segment"],
+    );
+}
+
+#[test]
+fn regression_compensation_on_a_sine_test_is_refused_not_ignored() {
+    let edit = |t: String| t + "\n[compensation]\nmode = \"per_axis\"\n";
+    check_refuses(
+        "sine_edges_x.toml",
+        edit,
+        &["compensation.mode", "only multisine"],
+    );
+}
+
+#[test]
+fn regression_implausible_models_are_refused_by_model_check() {
+    let urdf_cases: [(&str, &str, &str); 5] = [
+        ("<mass value=\"4.2\"/>", "<mass value=\"1e300\"/>", "mass"),
+        (
+            "<inertia ixx=\"0.01008\" ixy=\"0\" ixz=\"0\" iyy=\"0.007875\" iyz=\"0\" izz=\"0.007875\"/>",
+            "<inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/>",
+            "zero tensor",
+        ),
+        (
+            "<origin xyz=\"0.51 0.0 0.03\" rpy=\"0 0 0\"/>",
+            "<origin xyz=\"1e308 0.0 0.03\" rpy=\"0 0 0\"/>",
+            "origin xyz",
+        ),
+        ("effort=\"14058.6271\"", "effort=\"NaN\"", "limit effort"),
+        (
+            "<geometry><box size=\"0.11 0.11 0.75\"/></geometry>",
+            "<geometry><box size=\"NaN 0.11 0.75\"/></geometry>",
+            "visual size",
+        ),
+    ];
+    for (from, to, word) in urdf_cases {
+        let (_d, p) = broken_model(|u| u.replacen(from, to, 1), |t| t);
+        refused(&["model", "check", p.to_str().unwrap()], &[word]);
+    }
+    let toml_cases: [(&str, &str, &str); 4] = [
+        ("stroke_m = 0.200", "stroke_m = 1e9", "stroke_m"),
+        (
+            "vertex_stiffness_n_per_m = 5.5e6",
+            "vertex_stiffness_n_per_m = 1e300",
+            "rail.vertex_stiffness_n_per_m",
+        ),
+        (
+            "damping_ratio = 0.02",
+            "damping_ratio = 1e12",
+            "damping_ratio",
+        ),
+        ("count = 7 ", "count = 100000000 ", "feet.count"),
+    ];
+    for (from, to, word) in toml_cases {
+        let (_d, p) = broken_model(|u| u, |t| t.replacen(from, to, 1));
+        refused(&["model", "check", p.to_str().unwrap()], &[word]);
+    }
+}
+
+#[test]
+fn regression_inconsistent_trees_and_roles_are_refused_by_model_check() {
+    // The same joint name twice.
+    let (_d, p) = broken_model(
+        |u| {
+            u.replacen(
+                "<joint name=\"axis_1_mount\"",
+                "<joint name=\"slider_1\"",
+                1,
+            )
+        },
+        |t| t,
+    );
+    refused(&["model", "check", p.to_str().unwrap()], &["defined twice"]);
+    // One slider for all three chains.
+    let (_d, p) = broken_model(
+        |u| u,
+        |t| {
+            t.replacen(
+                "[\"slider_1\", \"slider_2\", \"slider_3\"]",
+                "[\"slider_1\", \"slider_1\", \"slider_1\"]",
+                1,
+            )
+        },
+    );
+    refused(
+        &["model", "check", p.to_str().unwrap()],
+        &["roles.sliders[1]", "slider_1"],
+    );
+}
+
+#[test]
+fn regression_unwritable_output_is_input_error_found_by_check_and_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a_file");
+    std::fs::write(&file, "x").unwrap();
+    let out = file.join("run");
+    let scen = repo_path("scenarios/sine_edges_x.toml");
+    let s = scen.to_str().unwrap();
+    refused(
+        &["check", s, "--out", out.to_str().unwrap()],
+        &["output directory"],
+    );
+    refused(
+        &["run", s, "--out", out.to_str().unwrap()],
+        &["output directory"],
+    );
+    refused(
+        &["design", "atlas", "--out", out.to_str().unwrap()],
+        &["output directory"],
+    );
+    assert!(!Path::new(&out).exists());
+}
+
+#[test]
+fn regression_foot_iteration_and_set_counts_are_bounded() {
+    refused(
+        &["foot", "fit", "no_such.csv", "--generations", "1000000000"],
+        &["--generations"],
+    );
+    refused(
+        &["foot", "sensitivity", "--sets", "1000000000000"],
+        &["--sets"],
+    );
+    refused(
+        &["foot", "sensitivity", "--relative-sd", "1e300"],
+        &["--relative-sd"],
+    );
+}
+
+#[test]
+fn regression_raise_limits_must_be_a_factor_of_at_least_one() {
+    refused(&["--raise-limits", "0.5", "design"], &["--raise-limits"]);
+}
