@@ -10,6 +10,7 @@
 //! |---|---|
 //! | [`kinematics`] | geometry, IK, FK, Jacobian, ICN, workspace checks (2.1.1) |
 //! | [`linear`] | linear structural model: assembly, constraints, modes, FRFs (issue 12) |
+//! | [`exchange`] | file formats other tools read: state space `.npz`, UFF 58/55 (3.1; issue 12 item 7) |
 //! | [`design`] | dimension synthesis, normalised atlas, drive-train sizing, bearings (2.1, 2.2) |
 //! | [`model`] | URDF + parameter-file loading and validation (2.2, 2.3) |
 //! | [`sim`] | the rapier3d-f64 world, actuators, trajectory, sensors (2.2, 3.x) |
@@ -38,6 +39,7 @@ pub mod body;
 pub mod compensate;
 pub mod design;
 pub mod exact_arrays;
+pub mod exchange;
 pub mod job;
 pub mod kinematics;
 pub mod linear;

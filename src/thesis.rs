@@ -111,3 +111,11 @@ pub const EMA_MODES: [(&str, f64, &[f64]); 7] = [
 
 /// Thesis 3.1: bolting the base to the ground raised the first structure mode 25 → 34 Hz.
 pub const EMA_BOLTED_FIRST_MODE_HZ: f64 = 34.0;
+
+/// Thesis 3.1 (digest §3): after the lighter platform the first natural frequency of the moving
+/// parts is expected at 40 Hz.
+pub const WHATIF_LIGHT_PLATFORM_FIRST_MODE_HZ: f64 = 40.0;
+
+/// Thesis 3.1 (digest §3): lightweight platform + stiffer ball-screw rails → platform pitch mode
+/// 50 Hz in the FEM.
+pub const WHATIF_LIGHT_PLATFORM_STIFF_RAILS_PITCH_FEM_HZ: f64 = 50.0;

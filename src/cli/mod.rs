@@ -12,6 +12,8 @@ mod exposure;
 mod exposure_run;
 mod foot;
 mod modal;
+mod modal_compare;
+mod modal_export;
 mod model;
 mod progress;
 mod run;

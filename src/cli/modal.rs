@@ -1,6 +1,8 @@
 //! `deltatwin modal`: the compliant twin's linear model (issue 12 items 2, 3, 5): mode table
 //! with damping, strain-energy holder and MAC labels, the thesis table twin vs FEM vs EMA, and
-//! `modal frf` (set-points → platform-centre acceleration, CSV).
+//! `modal frf` (set-points → platform-centre acceleration, CSV); `modal export` (state space as
+//! `.npz`, FRFs and modes as UFF: [`super::modal_export`]) and `modal --compare` (what-ifs:
+//! [`super::modal_compare`]).
 
 use super::simulate::BaseArg;
 use super::{CliError, CliResult, emit};
@@ -8,7 +10,9 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use deltatwin::linear::{LinearModel, LinearOptions, Mode, assemble, frf, modes};
 use deltatwin::model::Machine;
+use deltatwin::scenario::Overrides;
 use deltatwin::sim::linear::{DriveModel, LinearBuild, twin_structure};
+use deltatwin::sim::plant::apply_overrides;
 use deltatwin::sim::{BaseSupport, RigidPayload as Payload, SolverSettings, TwinConfig};
 use serde::Serialize;
 use std::io::Write;
@@ -20,12 +24,19 @@ pub struct ModalArgs {
     pub command: Option<ModalCommand>,
     #[command(flatten)]
     pub common: CommonArgs,
+    /// What-ifs side by side, paired to the first by MAC: a comma list of variants, each a
+    /// `+`-joined set of baseline, anchored, light-platform, rails2, screw2, light-links
+    /// (e.g. `baseline,anchored,light-platform+rails2`).
+    #[arg(long, value_name = "VARIANTS")]
+    pub compare: Option<String>,
 }
 
 #[derive(Subcommand, Debug)]
 pub enum ModalCommand {
     /// Drive FRF: slider set-points → platform-centre (TCP) acceleration, CSV in --out.
     Frf(FrfArgs),
+    /// The state-space model as .npz (scipy.signal, Rattlesnake), FRFs as UFF 58, modes as UFF 55.
+    Export(super::modal_export::ExportArgs),
 }
 
 #[derive(Args, Debug, Clone)]
@@ -73,13 +84,22 @@ pub struct FrfArgs {
 }
 
 pub fn run(a: ModalArgs) -> CliResult {
-    match a.command {
-        None => table(&a.common),
-        Some(ModalCommand::Frf(f)) => drive_frf(&f),
+    match (a.command, a.compare) {
+        (None, None) => table(&a.common),
+        (None, Some(list)) => super::modal_compare::compare(&a.common, &list),
+        (Some(ModalCommand::Frf(f)), _) => drive_frf(&f),
+        (Some(ModalCommand::Export(e)), _) => super::modal_export::export(&e),
     }
 }
 
-fn build(c: &CommonArgs) -> Result<LinearModel, CliError> {
+/// The linear model of the twin the common flags describe.
+pub(super) fn build(c: &CommonArgs) -> Result<LinearModel, CliError> {
+    build_variant(c, &Overrides::default())
+}
+
+/// The linear model with a variant's overrides, applied by the runner's own code path
+/// ([`deltatwin::sim::plant::apply_overrides`]).
+pub(super) fn build_variant(c: &CommonArgs, o: &Overrides) -> Result<LinearModel, CliError> {
     if !(c.payload_kg.is_finite() && c.payload_kg >= 0.0) {
         return Err(CliError::input(anyhow::anyhow!(
             "--payload-kg {} must be finite and ≥ 0",
@@ -103,6 +123,8 @@ fn build(c: &CommonArgs) -> Result<LinearModel, CliError> {
         BaseArg::Feet => BaseSupport::RubberFeet,
         BaseArg::Anchored => BaseSupport::Anchored,
     };
+    let mut m = std::borrow::Cow::Borrowed(&m);
+    apply_overrides(&mut m, &mut cfg, o);
     let drive = match c.drive {
         DriveArg::Servo => DriveModel::Servo,
         DriveArg::Source => DriveModel::DisplacementSource,

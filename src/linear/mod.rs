@@ -1,6 +1,7 @@
 //! Linear structural model of a set of rigid bodies joined by 6-DOF spring-dampers and ideal
 //! joints (issue 12 item 2): assembly of M, C, K in the bodies' small-motion coordinates,
-//! elimination of the ideal joints, undamped modes, damped poles, strain-energy shares and FRFs.
+//! elimination of the ideal joints, undamped modes, damped poles, strain-energy shares and FRFs;
+//! its first-order (state-space) form in [`state_space`] (issue 12 item 7).
 //!
 //! Owns: the small-motion kinematics of a joint between two bodies, the assembly, the
 //! null-space reduction, the eigen-analysis and the frequency-response solve. Pure: takes plain
@@ -22,7 +23,9 @@
 //! at step h.
 
 mod modes;
+pub mod state_space;
 pub use modes::{Mode, ModeLabel, SHAPE_RADIUS_M, TEMPLATES, frf, modes};
+pub use state_space::{StateSpace, StateSpaceSpec, state_space};
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use serde::Serialize;
@@ -47,6 +50,16 @@ pub enum LinearError {
     BadFrequency { freq_hz: f64, line: usize },
     #[error("the dynamic stiffness is singular at {freq_hz} Hz")]
     Singular { freq_hz: f64 },
+    #[error("output `{name}`: row of {len} values, expected {expected} (the full coordinates)")]
+    BadOutputRow {
+        name: String,
+        len: usize,
+        expected: usize,
+    },
+    #[error("sampling period {dt_s} s: must be finite and > 0, on a continuous model")]
+    BadStep { dt_s: f64 },
+    #[error("input sample of {len} values, expected {expected}")]
+    BadInputLength { len: usize, expected: usize },
 }
 
 /// A rigid body: mass, CoM and inertia about the CoM, world axes, at the reference pose.

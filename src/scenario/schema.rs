@@ -92,6 +92,9 @@ pub struct Overrides {
     pub anchored_base: Option<bool>,
     /// Coulomb friction force per slider, N.
     pub coulomb_friction_n: Option<f64>,
+    /// Multiplies the mass and inertia of the links and their cardan crosses (and the links'
+    /// twist inertia): thesis 3.1.3, "lightening links/cardan parts".
+    pub link_mass_factor: Option<f64>,
 }
 
 /// What stands on the platform.

@@ -140,6 +140,9 @@ impl Scenario {
         if let Some(f) = o.screw_stiffness_factor {
             v.positive("machine.overrides.screw_stiffness_factor", f)?;
         }
+        if let Some(f) = o.link_mass_factor {
+            v.positive("machine.overrides.link_mass_factor", f)?;
+        }
         if let Some(f) = o.coulomb_friction_n {
             v.non_negative("machine.overrides.coulomb_friction_n", f)?;
         }

@@ -5,9 +5,10 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-const MODULES: [&str; 16] = [
+const MODULES: [&str; 17] = [
     "thesis",
     "linear",
+    "exchange",
     "exact_arrays",
     "kinematics",
     "signal",
@@ -28,6 +29,7 @@ const MODULES: [&str; 16] = [
 fn allowed(module: &str) -> &'static [&'static str] {
     match module {
         "thesis" | "exact_arrays" | "kinematics" | "signal" | "linear" => &[],
+        "exchange" => &["linear"],
         "analysis" => &["signal"],
         "compensate" => &["analysis", "signal"],
         "body" => &["signal", "analysis"],

@@ -6,6 +6,8 @@
 //! | [`kinematics`] | IK/FK/Jacobian/ICN properties over the thesis workspace (2.1.1) |
 //! | [`design`] | the normalised atlas against the SVD and eq 2.37 (2.1.2) |
 //! | [`model`] | quantities derived from the model parameter file (2.3) |
+//! | [`linear`] | the state-space form against the second-order solves (issue 12) |
+//! | [`exchange`] | the `.npz` state space in scipy, UFF 58/55 in pyuff, the UFF reader |
 //! | [`sim`] | the rapier twin: statics, tracking, inverse dynamics, compliance, payloads, sensors, modal test, design forces (2.2, 3.x) |
 //! | [`body`] | the 7-DOF foot-ankle model: stepper, fit, thesis figures (Ch. IV) |
 //! | [`signal`] | multisines, integration, random streams, white noise (2.2, 3.1, 3.2) |
@@ -29,7 +31,9 @@ mod analysis;
 mod body;
 mod cli;
 mod design;
+mod exchange;
 mod kinematics;
+mod linear;
 mod model;
 mod record;
 mod scenario;

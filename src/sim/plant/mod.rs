@@ -34,6 +34,7 @@ mod error;
 mod setup;
 
 pub use error::PlantError;
+pub use setup::apply_overrides;
 
 use super::SimError;
 use super::config::{TOP_SURFACE_M, TwinConfig};

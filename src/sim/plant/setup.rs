@@ -64,6 +64,10 @@ pub(super) fn refuse_unsupported(
             o.coulomb_friction_n.is_some(),
             "machine.overrides.coulomb_friction_n",
         ),
+        (
+            o.link_mass_factor.is_some(),
+            "machine.overrides.link_mass_factor",
+        ),
     ]
     .into_iter()
     .filter_map(|(set, key)| set.then_some(key))
@@ -115,7 +119,7 @@ impl PayloadParts {
 }
 
 /// The compliant machine with the scenario's overrides: scaled compliances (on a copy of the
-/// machine), anchored base, Coulomb friction.
+/// machine), anchored base, Coulomb friction, platform mass, lighter links.
 pub(super) fn compliant_config(
     machine: &mut Cow<'_, Machine>,
     scenario: &LoadedScenario,
@@ -128,9 +132,20 @@ pub(super) fn compliant_config(
             value: "false".into(),
         }));
     }
-    if o.rail_stiffness_factor.is_some() || o.screw_stiffness_factor.is_some() {
-        let c = machine.to_mut().params.compliance.as_mut();
-        let c = c.expect("checked above");
+    let mut c = TwinConfig::full(RigidPayload::block(0.0, 0.0));
+    apply_overrides(machine, &mut c, o);
+    Ok(c)
+}
+
+/// Apply a variant's overrides to the compliant machine: the one code path of the what-ifs,
+/// shared by the runner (`TwinPlant::new`) and the linear model (`deltatwin modal --compare`).
+/// Compliance factors and the link mass factor change a copy of the machine (masses and
+/// stiffnesses are the model file's); the base, the friction and the platform mass change the
+/// configuration. The values are validated by the scenario (or fixed by the caller).
+pub fn apply_overrides(machine: &mut Cow<'_, Machine>, config: &mut TwinConfig, o: &Overrides) {
+    if (o.rail_stiffness_factor.is_some() || o.screw_stiffness_factor.is_some())
+        && let Some(c) = machine.to_mut().params.compliance.as_mut()
+    {
         if let Some(f) = o.rail_stiffness_factor {
             c.rail.vertex_stiffness_n_per_m *= f;
         }
@@ -138,14 +153,39 @@ pub(super) fn compliant_config(
             c.screw.axial_stiffness_n_per_m *= f;
         }
     }
-    let mut c = TwinConfig::full(RigidPayload::block(0.0, 0.0));
-    if o.anchored_base == Some(true) {
-        c.base = BaseSupport::Anchored;
+    if let Some(f) = o.link_mass_factor {
+        scale_link_masses(machine.to_mut(), f);
+        config.link_twist_inertia_kgm2 = config.link_twist_inertia_kgm2.map(|i| i * f);
     }
-    if let (Some(fc), DriveMode::Servo(sp)) = (o.coulomb_friction_n, &mut c.drive) {
+    if o.anchored_base == Some(true) {
+        config.base = BaseSupport::Anchored;
+    }
+    if let (Some(fc), DriveMode::Servo(sp)) = (o.coulomb_friction_n, &mut config.drive) {
         sp.coulomb_friction_n = fc;
     }
-    Ok(c)
+    if o.platform_mass_kg.is_some() {
+        config.platform_mass_kg = o.platform_mass_kg;
+    }
+}
+
+/// Scale the mass and inertia of each chain's link and its two cardan crosses (the children of
+/// the slider-side cardan joints and of the platform-side cardan's link-side joint).
+fn scale_link_masses(machine: &mut Machine, factor: f64) {
+    let r = machine.roles.clone();
+    let parts: Vec<usize> = (0..3)
+        .flat_map(|i| {
+            [
+                r.lower_cardans[i][0],
+                r.lower_cardans[i][1],
+                r.upper_cardans[i][0],
+            ]
+        })
+        .map(|j| machine.joints[j].child)
+        .collect();
+    for b in parts {
+        machine.bodies[b].mass_kg *= factor;
+        machine.bodies[b].inertia_kgm2 *= factor;
+    }
 }
 
 /// The feet at rest from their parameter file (`payload.params`, `payload.set`).

@@ -1,0 +1,105 @@
+//! `deltatwin modal --compare` and `modal export` end to end: the what-if table's pairing and
+//! predictions, and the refusals (exit 2, naming what is wrong).
+
+use crate::common::{run_deltatwin, stdout_json};
+
+#[test]
+fn modal_compare_unknown_variant_exits_2_listing_the_known_ones() {
+    let out = run_deltatwin(&["modal", "--compare", "baseline,heavy-base"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    for word in [
+        "heavy-base",
+        "baseline",
+        "anchored",
+        "light-platform",
+        "rails2",
+        "screw2",
+        "light-links",
+    ] {
+        assert!(err.contains(word), "{err}");
+    }
+    let one = run_deltatwin(&["modal", "--compare", "baseline"]);
+    assert_eq!(one.status.code(), Some(2));
+}
+
+#[test]
+fn modal_compare_pairs_variants_by_mac_with_the_thesis_predictions() {
+    let j = stdout_json(&run_deltatwin(&[
+        "modal",
+        "--compare",
+        "baseline,anchored,light-platform+rails2,light-links",
+        "--json",
+    ]));
+    assert_eq!(j["reference"], "baseline");
+    let variants = j["variants"].as_array().unwrap();
+    assert_eq!(variants.len(), 4);
+    let rows = j["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), variants[0]["modes"].as_array().unwrap().len());
+    for r in rows {
+        for p in r["variants"].as_array().unwrap() {
+            if !p.is_null() {
+                assert!(p["mac"].as_f64().unwrap() >= 0.5, "{r}");
+            }
+        }
+    }
+    // The lightly damped platform modes survive every variant (paired); the anchored base has
+    // no structure modes to pair with.
+    for label in ["platform pitch", "platform rotation about vertical"] {
+        let paired = rows.iter().filter(|r| r["label"] == label).any(|r| {
+            r["variants"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|p| !p.is_null())
+        });
+        assert!(paired, "{label}: {rows:?}");
+    }
+    let structure = rows
+        .iter()
+        .find(|r| r["label"] == "structure translation on supports")
+        .unwrap();
+    assert!(structure["variants"][0].is_null(), "{structure}");
+    let predictions = j["predictions"].as_array().unwrap();
+    let names: Vec<&str> = predictions
+        .iter()
+        .map(|p| p["variant"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["anchored", "light-platform+rails2", "light-links"]);
+    assert_eq!(predictions[0]["thesis_hz"], 34.0);
+    assert_eq!(predictions[1]["thesis_hz"], 50.0);
+    assert!(predictions[1]["twin_hz"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn modal_export_refuses_nothing_to_do_a_bad_step_and_a_bad_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let npz = dir.path().join("m.npz");
+    let npz = npz.to_str().unwrap();
+    for args in [
+        vec!["modal", "export"],
+        vec!["modal", "export", "--npz", npz, "--dt", "-0.001"],
+        vec!["modal", "export", "--npz", npz, "--dt", "nan"],
+        vec!["modal", "export", "--npz", npz, "--df-hz", "0"],
+        vec![
+            "modal",
+            "export",
+            "--npz",
+            npz,
+            "--from-hz",
+            "10",
+            "--to-hz",
+            "5",
+        ],
+        vec!["modal", "export", "--npz", npz, "--df-hz", "1e-9"],
+    ] {
+        let out = run_deltatwin(&args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    assert!(!dir.path().join("m.npz").exists());
+}
