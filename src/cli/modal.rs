@@ -87,8 +87,11 @@ pub fn run(a: ModalArgs) -> CliResult {
     match (a.command, a.compare) {
         (None, None) => table(&a.common),
         (None, Some(list)) => super::modal_compare::compare(&a.common, &list),
-        (Some(ModalCommand::Frf(f)), _) => drive_frf(&f),
-        (Some(ModalCommand::Export(e)), _) => super::modal_export::export(&e),
+        (Some(_), Some(_)) => Err(CliError::input(anyhow::anyhow!(
+            "--compare compares the mode tables: give it without `frf` or `export`"
+        ))),
+        (Some(ModalCommand::Frf(f)), None) => drive_frf(&f),
+        (Some(ModalCommand::Export(e)), None) => super::modal_export::export(&e),
     }
 }
 

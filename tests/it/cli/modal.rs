@@ -21,6 +21,8 @@ fn modal_compare_unknown_variant_exits_2_listing_the_known_ones() {
     }
     let one = run_deltatwin(&["modal", "--compare", "baseline"]);
     assert_eq!(one.status.code(), Some(2));
+    let with_export = run_deltatwin(&["modal", "--compare", "baseline,anchored", "export"]);
+    assert_eq!(with_export.status.code(), Some(2));
 }
 
 #[test]
