@@ -5,10 +5,11 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-const MODULES: [&str; 17] = [
+const MODULES: [&str; 18] = [
     "thesis",
     "limits",
     "linear",
+    "exchange",
     "exact_arrays",
     "kinematics",
     "signal",
@@ -29,6 +30,7 @@ const MODULES: [&str; 17] = [
 fn allowed(module: &str) -> &'static [&'static str] {
     match module {
         "thesis" | "limits" | "exact_arrays" | "kinematics" | "signal" | "linear" => &[],
+        "exchange" => &["linear"],
         "analysis" => &["signal"],
         "compensate" => &["analysis", "signal"],
         "body" => &["limits", "signal", "analysis"],

@@ -4,3 +4,4 @@ mod exposure_run;
 mod foot;
 mod foundation;
 mod hostile;
+mod modal;
