@@ -5,6 +5,19 @@
 use super::run::compensation::MIN_IDENTIFICATION_PERIODS;
 use super::*;
 
+/// Plausible payload and platform masses, kg (the thesis designs for 200 kg; a what-if may go
+/// to a tonne, beyond which the drive cannot move it anyway).
+const MASS_KG: [f64; 2] = [0.1, 1000.0];
+/// Payload CoM height above the platform, m.
+const COM_HEIGHT_M: [f64; 2] = [0.0, 3.0];
+/// Stiffness and mass factors of a what-if.
+const FACTOR: [f64; 2] = [1e-3, 1e3];
+/// Coulomb friction per slider, N (the motor's peak thrust is 14 kN).
+const FRICTION_N: [f64; 2] = [0.0, 1e5];
+/// Excitation levels, m/s² (RMS or amplitude): from far below the sensors' noise floor to
+/// 10 g, above what the drive can reach (eq 2.47).
+const LEVEL_MPS2: [f64; 2] = [1e-4, 100.0];
+
 /// Builds the validation errors for one file.
 struct V<'a> {
     path: &'a Path,
@@ -24,6 +37,21 @@ impl V<'_> {
             Ok(())
         } else {
             Err(self.err(key, v, "a finite number > 0"))
+        }
+    }
+    /// `v` finite and within `[lo, hi]`: physically plausible for this machine (the ranges are
+    /// wide on purpose — they catch unit slips and typos, not what-ifs).
+    fn within(
+        &self,
+        key: &str,
+        v: f64,
+        [lo, hi]: [f64; 2],
+        unit: &str,
+    ) -> Result<(), ScenarioError> {
+        if v.is_finite() && (lo..=hi).contains(&v) {
+            Ok(())
+        } else {
+            Err(self.err(key, v, &format!("a value in {lo} … {hi} {unit}")))
         }
     }
     fn non_negative(&self, key: &str, v: f64) -> Result<(), ScenarioError> {
@@ -146,19 +174,25 @@ impl Scenario {
     fn validate_overrides(&self, v: &V) -> Result<(), ScenarioError> {
         let o = &self.machine.overrides;
         if let Some(m) = o.platform_mass_kg {
-            v.positive("machine.overrides.platform_mass_kg", m)?;
+            v.within("machine.overrides.platform_mass_kg", m, MASS_KG, "kg")?;
         }
-        if let Some(f) = o.rail_stiffness_factor {
-            v.positive("machine.overrides.rail_stiffness_factor", f)?;
-        }
-        if let Some(f) = o.screw_stiffness_factor {
-            v.positive("machine.overrides.screw_stiffness_factor", f)?;
-        }
-        if let Some(f) = o.link_mass_factor {
-            v.positive("machine.overrides.link_mass_factor", f)?;
+        for (key, f) in [
+            (
+                "machine.overrides.rail_stiffness_factor",
+                o.rail_stiffness_factor,
+            ),
+            (
+                "machine.overrides.screw_stiffness_factor",
+                o.screw_stiffness_factor,
+            ),
+            ("machine.overrides.link_mass_factor", o.link_mass_factor),
+        ] {
+            if let Some(f) = f {
+                v.within(key, f, FACTOR, "(a factor)")?;
+            }
         }
         if let Some(f) = o.coulomb_friction_n {
-            v.non_negative("machine.overrides.coulomb_friction_n", f)?;
+            v.within("machine.overrides.coulomb_friction_n", f, FRICTION_N, "N")?;
         }
         Ok(())
     }
@@ -170,11 +204,11 @@ impl Scenario {
                 mass_kg,
                 com_height_m,
             } => {
-                v.positive("payload.mass_kg", *mass_kg)?;
-                v.non_negative("payload.com_height_m", *com_height_m)?;
+                v.within("payload.mass_kg", *mass_kg, MASS_KG, "kg")?;
+                v.within("payload.com_height_m", *com_height_m, COM_HEIGHT_M, "m")?;
             }
             Payload::Standing { mass_kg } | Payload::TwoFeet { mass_kg, .. } => {
-                v.positive("payload.mass_kg", *mass_kg)?;
+                v.within("payload.mass_kg", *mass_kg, MASS_KG, "kg")?;
             }
         }
         Ok(())
@@ -265,7 +299,7 @@ impl Scenario {
     ) -> Result<(), ScenarioError> {
         v.axes("excitation.axes", axes)?;
         v.positive("excitation.duration_s", duration_s)?;
-        v.positive("excitation.rms_mps2", rms_mps2)?;
+        v.within("excitation.rms_mps2", rms_mps2, LEVEL_MPS2, "m/s²")?;
         v.band("excitation.band_hz", band_hz, 0.5 * self.sensors.rate_hz)
     }
 
@@ -295,7 +329,7 @@ impl Scenario {
                 ));
             }
         }
-        v.positive("excitation.rms_mps2", *rms_mps2)?;
+        v.within("excitation.rms_mps2", *rms_mps2, LEVEL_MPS2, "m/s²")?;
         v.positive("excitation.duration_s", *duration_s)?;
         v.whole_seconds("excitation.duration_s", *duration_s, 1.0)
     }
@@ -319,7 +353,12 @@ impl Scenario {
         v.whole_hz("excitation.freq_from_hz", *freq_from_hz)?;
         v.whole_hz("excitation.freq_step_hz", *freq_step_hz)?;
         v.whole_rate_hz(self.sensors.rate_hz)?;
-        v.positive("excitation.amplitude_mps2", *amplitude_mps2)?;
+        v.within(
+            "excitation.amplitude_mps2",
+            *amplitude_mps2,
+            LEVEL_MPS2,
+            "m/s²",
+        )?;
         v.non_negative("excitation.settle_s", *settle_s)?;
         v.positive("excitation.measure_s", *measure_s)?;
         v.whole_seconds("excitation.settle_s", *settle_s, 1.0)?;
@@ -409,6 +448,21 @@ impl Scenario {
         v.positive("analysis.tolerance_db", self.analysis.tolerance_db)?;
         if let Some(b) = self.analysis.band_hz {
             v.band("analysis.band_hz", b, nyq)?;
+            let excited = match &self.excitation {
+                Excitation::Multisine(m) => Some(m.band_hz),
+                Excitation::WhiteNoise(w) => Some(w.band_hz),
+                _ => None,
+            };
+            // Outside the excited band the spectrum is the noise floor: its "error" means nothing.
+            if let Some(e) = excited
+                && (b[0] < e[0] - 1e-9 || b[1] > e[1] + 1e-9)
+            {
+                return Err(v.err(
+                    "analysis.band_hz",
+                    format!("[{}, {}]", b[0], b[1]),
+                    &format!("a band inside excitation.band_hz = [{}, {}]", e[0], e[1]),
+                ));
+            }
         }
         if self.analysis.harmonics == 0 {
             return Err(v.err("analysis.harmonics", 0, "at least 1"));

@@ -279,3 +279,40 @@ fn regression_foot_iteration_and_set_counts_are_bounded() {
 fn regression_raise_limits_must_be_a_factor_of_at_least_one() {
     refused(&["--raise-limits", "0.5", "design"], &["--raise-limits"]);
 }
+
+#[test]
+fn regression_absurd_scenario_physics_is_refused_by_check() {
+    let cases: [(&str, &str, &str, &str); 4] = [
+        (
+            "design_forces.toml",
+            "mass_kg = 200.0",
+            "mass_kg = 1e30",
+            "payload.mass_kg",
+        ),
+        (
+            "design_forces.toml",
+            "com_height_m = 0.0",
+            "com_height_m = 1e6",
+            "payload.com_height_m",
+        ),
+        (
+            "crosstalk_x_1.toml",
+            "rms_mps2 = 1.0",
+            "rms_mps2 = 1e-300",
+            "excitation.rms_mps2",
+        ),
+        (
+            "drive_frf.toml",
+            "band_hz = [1.0, 50.0]",
+            "band_hz = [1.0, 200.0]",
+            "analysis.band_hz",
+        ),
+    ];
+    for (file, from, to, key) in cases {
+        let edit = move |t: String| {
+            assert!(t.contains(from), "{file} has no `{from}`");
+            t.replacen(from, to, 1)
+        };
+        check_refuses(file, edit, &[key]);
+    }
+}
