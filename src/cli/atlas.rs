@@ -64,6 +64,10 @@ pub struct AtlasArgs {
     /// Evaluate every position with the SVD (slow reference, no shortcut).
     #[arg(long)]
     pub exhaustive: bool,
+    /// The closed-form kernel at every position, without the exact pruning (same result,
+    /// slower; for comparison).
+    #[arg(long, conflicts_with = "exhaustive")]
+    pub dense: bool,
     #[arg(long)]
     pub json: bool,
 }
@@ -97,6 +101,8 @@ pub fn run_atlas(a: AtlasArgs) -> CliResult {
     let t0 = Instant::now();
     let method = if a.exhaustive {
         Method::Exhaustive
+    } else if a.dense {
+        Method::Dense
     } else {
         Method::Fast
     };

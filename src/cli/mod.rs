@@ -7,6 +7,7 @@
 //! Each command group lives in its own file and only translates arguments into library calls.
 
 mod atlas;
+mod bench;
 mod design;
 mod exposure;
 mod exposure_run;
@@ -108,6 +109,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// ISO 2631-1 exposure of a standing person from an acceleration CSV (A(8), VDV, MTVV).
     Exposure(exposure::ExposureArgs),
+    /// Speed of the twin and the atlas, with the machine and settings (`--json`).
+    Bench(bench::BenchArgs),
 }
 
 pub fn run() -> ExitCode {
@@ -122,6 +125,7 @@ pub fn run() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Exposure(a) => exposure::run(a),
         Command::Modal(a) => modal::run(a),
+        Command::Bench(a) => bench::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

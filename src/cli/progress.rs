@@ -2,12 +2,14 @@
 //! is attached (CI logs, `2> file`) one line per finished stage with its figures, so that a log
 //! reads as a list of stages instead of kilobytes of bar redraws. Ctrl-C stops the run cleanly
 //! (the library's stages see `Break`); a second Ctrl-C ends the process with exit code 130.
+//! Runs in parallel (a study's variants) get one bar each, or lines prefixed with the variant.
 
 use deltatwin::scenario::run::Progress;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::ops::ControlFlow;
 use std::sync::Arc;
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -21,6 +23,8 @@ enum Sink {
 /// Follows the stages of one or more runs.
 pub struct StageProgress {
     sink: Sink,
+    /// Prefix of the lines and bar messages (a study's variant), empty for a single run.
+    label: String,
     stop: Arc<AtomicBool>,
     stage: String,
     stage_started: Instant,
@@ -30,33 +34,13 @@ pub struct StageProgress {
 impl StageProgress {
     /// `quiet`: nothing is shown. Installs the Ctrl-C handler.
     pub fn new(quiet: bool) -> Self {
-        let stop = Arc::new(AtomicBool::new(false));
-        {
-            let stop = stop.clone();
-            // Best effort: a handler already installed (a second reporter) keeps the first.
-            let _ = ctrlc::set_handler(move || {
-                if stop.swap(true, Ordering::SeqCst) {
-                    std::process::exit(130);
-                }
-            });
-        }
-        let sink = if quiet {
-            Sink::Silent
-        } else if std::io::stderr().is_terminal() {
-            let bar = ProgressBar::new(1);
-            bar.set_style(
-                ProgressStyle::with_template(
-                    "{msg:32} [{bar:30}] {pos:>7}/{len:7} ms sim  ETA {eta}",
-                )
-                .expect("valid template")
-                .progress_chars("=> "),
-            );
-            Sink::Bar(bar)
-        } else {
-            Sink::Lines
-        };
+        Self::with(sink(quiet, None), String::new(), ctrl_c_flag())
+    }
+
+    fn with(sink: Sink, label: String, stop: Arc<AtomicBool>) -> Self {
         Self {
             sink,
+            label,
             stop,
             stage: String::new(),
             stage_started: Instant::now(),
@@ -79,7 +63,12 @@ impl StageProgress {
         if let Sink::Bar(bar) = &self.sink {
             bar.set_position((p.sim_time_s * 1e3) as u64);
             let wall = self.stage_started.elapsed().as_secs_f64().max(1e-9);
-            bar.set_message(format!("{} ×{:.1} real time", p.stage, p.sim_time_s / wall));
+            bar.set_message(format!(
+                "{}{} ×{:.1} real time",
+                self.label,
+                p.stage,
+                p.sim_time_s / wall
+            ));
         }
         if self.stop.load(Ordering::SeqCst) {
             ControlFlow::Break(())
@@ -93,7 +82,8 @@ impl StageProgress {
         if let (Sink::Lines, Some((sim_s, total_s))) = (&self.sink, self.last.take()) {
             let wall = self.stage_started.elapsed().as_secs_f64();
             eprintln!(
-                "{}: {sim_s:.2} of {total_s:.2} s simulated in {wall:.1} s ({:.2}× real time)",
+                "{}{}: {sim_s:.2} of {total_s:.2} s simulated in {wall:.1} s ({:.2}× real time)",
+                self.label,
                 self.stage,
                 sim_s / wall.max(1e-9)
             );
@@ -105,6 +95,74 @@ impl StageProgress {
         self.end_stage();
         if let Sink::Bar(bar) = &self.sink {
             bar.finish_and_clear();
+        }
+    }
+}
+
+/// The flag the Ctrl-C handler sets (a second Ctrl-C exits with 130).
+fn ctrl_c_flag() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    // Best effort: a handler already installed (a second reporter) keeps the first.
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
+    stop
+}
+
+/// Where one run's progress goes; `multi` holds the bars of runs shown together.
+fn sink(quiet: bool, multi: Option<&MultiProgress>) -> Sink {
+    if quiet {
+        return Sink::Silent;
+    }
+    if !std::io::stderr().is_terminal() {
+        return Sink::Lines;
+    }
+    let bar = ProgressBar::new(1);
+    bar.set_style(
+        ProgressStyle::with_template("{msg:32} [{bar:30}] {pos:>7}/{len:7} ms sim  ETA {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    Sink::Bar(match multi {
+        Some(m) => m.add(bar),
+        None => bar,
+    })
+}
+
+/// Runs going on in parallel, one [`StageProgress`] each, sharing one Ctrl-C flag.
+pub struct ParallelProgress {
+    runs: Vec<Mutex<StageProgress>>,
+}
+
+impl ParallelProgress {
+    /// One run per label (`quiet`: nothing is shown). Installs the Ctrl-C handler.
+    pub fn new(quiet: bool, labels: &[String]) -> Self {
+        let stop = ctrl_c_flag();
+        let multi = MultiProgress::new();
+        let runs = labels
+            .iter()
+            .map(|l| {
+                let s = sink(quiet, Some(&multi));
+                Mutex::new(StageProgress::with(s, format!("[{l}] "), stop.clone()))
+            })
+            .collect();
+        Self { runs }
+    }
+
+    /// One progress report of run `k`; `Break` once the user pressed Ctrl-C.
+    pub fn report(&self, k: usize, p: Progress) -> ControlFlow<()> {
+        // A poisoned lock only means another run's reporter panicked: keep reporting.
+        let mut run = self.runs[k].lock().unwrap_or_else(|e| e.into_inner());
+        run.report(p)
+    }
+
+    /// All runs are over.
+    pub fn finish(self) {
+        for r in self.runs {
+            r.into_inner().unwrap_or_else(|e| e.into_inner()).finish();
         }
     }
 }

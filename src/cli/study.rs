@@ -1,7 +1,7 @@
 //! `deltatwin study FILE --vary KEY=V1,V2,…`: a what-if study — the scenario once per value,
 //! the thesis comparisons side by side (`study.md`, `study.csv`, `study.json`).
 
-use super::progress::StageProgress;
+use super::progress::ParallelProgress;
 use super::{CliError, CliResult, emit};
 use clap::Args;
 use deltatwin::model::Machine;
@@ -24,6 +24,9 @@ pub struct StudyArgs {
     /// Scale every duration, 0 < F ≤ 1.
     #[arg(long)]
     pub duration_scale: Option<f64>,
+    /// Variants run at once (default: one per core). The results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
     #[arg(long)]
     pub json: bool,
 }
@@ -41,26 +44,35 @@ pub fn run(a: StudyArgs) -> CliResult {
         .out
         .clone()
         .unwrap_or_else(|| study::default_dir(&base, &a.vary));
-    let mut make = |sc: &deltatwin::scenario::LoadedScenario| {
+    let make = |sc: &deltatwin::scenario::LoadedScenario| {
         TwinPlant::new(&machine, sc).map(|p| Box::new(p) as Box<dyn Plant + '_>)
     };
-    let mut shown = StageProgress::new(a.json);
-    let mut progress = |p: Progress| shown.report(p);
-    let r = study::study(
-        &base,
-        &a.vary,
-        &out,
-        a.duration_scale,
-        &mut make,
-        &mut progress,
-    )
-    .map_err(|e| {
-        if e.is_input() {
-            CliError::input(e)
-        } else {
-            CliError::internal(e)
-        }
-    })?;
+    let labels: Vec<String> = a
+        .vary
+        .values
+        .iter()
+        .map(|v| {
+            format!(
+                "{}={v}",
+                a.vary.key.rsplit('.').next().unwrap_or(&a.vary.key)
+            )
+        })
+        .collect();
+    let shown = ParallelProgress::new(a.json, &labels);
+    let progress = |k: usize, p: Progress| shown.report(k, p);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.map_or(0, usize::from))
+        .build()
+        .map_err(CliError::internal)?;
+    let r = pool
+        .install(|| study::study(&base, &a.vary, &out, a.duration_scale, &make, &progress))
+        .map_err(|e| {
+            if e.is_input() {
+                CliError::input(e)
+            } else {
+                CliError::internal(e)
+            }
+        })?;
     shown.finish();
     emit(a.json, &r, || {
         format!(

@@ -43,6 +43,7 @@
 //! [`trajectory`] (set-points and the pre-check), [`design_forces`] (2.2), [`modal`] (3.1.3),
 //! [`payload`] (the feet's co-simulation), [`bushing`] (spring-dampers).
 
+pub mod bench;
 mod build;
 pub mod bushing;
 pub mod config;

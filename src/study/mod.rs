@@ -4,16 +4,23 @@
 //! Owns the variation of a scenario (a dotted key of the scenario file set to each value, the
 //! result re-validated as a whole scenario) and the comparison table. May use
 //! [`crate::scenario`] (parsing, validation), [`crate::job`] (each variant's run) and
-//! [`crate::report`]; the plant is
-//! supplied by the caller, so this module does not talk to rapier.
+//! [`crate::report`] and rayon; the plant is supplied by the caller, so this module does not
+//! talk to rapier.
+//!
+//! The variants run in parallel on the caller's rayon pool, one plant per variant built on the
+//! thread that runs it. Each variant's run depends only on its own scenario, and the reports are
+//! gathered in the order of the values, so the study is bit-identical whatever the pool size
+//! (tested with one and two threads).
 
 use crate::job::{self, JobError};
 use crate::report::{self, ReportError, Table};
 use crate::scenario::run::{Plant, Progress, RunError, RunOptions, RunReport};
 use crate::scenario::{LoadedScenario, Scenario, ScenarioError};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use thiserror::Error;
 
 /// Errors of a study.
@@ -134,9 +141,13 @@ pub fn vary(
     })
 }
 
-/// Builds the plant for one variant of a study.
+/// Builds the plant for one variant of a study, on the thread that runs the variant.
 pub type PlantFactory<'f, 'p> =
-    dyn FnMut(&LoadedScenario) -> Result<Box<dyn Plant + 'p>, RunError> + 'f;
+    dyn Fn(&LoadedScenario) -> Result<Box<dyn Plant + 'p>, RunError> + Sync + 'f;
+
+/// Progress of the variant with the given index (into the variation's values), called from the
+/// thread that runs it. `Break` stops that run; the study then starts no further variant.
+pub type StudyProgress<'f> = dyn Fn(usize, Progress) -> ControlFlow<()> + Sync + 'f;
 
 /// The outcome of a study: one report per value, and the figures side by side.
 #[derive(Debug, Clone, Serialize)]
@@ -162,14 +173,16 @@ fn dir_name(key: &str, value: &str) -> String {
 }
 
 /// Run `base` once per value of `variation` (each in its own report directory under `out_dir`)
-/// and tabulate every compared figure. `make_plant` builds the plant for each variant.
-pub fn study<'p>(
+/// and tabulate every compared figure. The variants run in parallel on the current rayon pool;
+/// `make_plant` builds the plant for each. After an interruption the report holds the variants
+/// before the first one that did not complete (that one included).
+pub fn study(
     base: &LoadedScenario,
     variation: &Variation,
     out_dir: &Path,
     duration_scale: Option<f64>,
-    make_plant: &mut PlantFactory<'_, 'p>,
-    progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+    make_plant: &PlantFactory<'_, '_>,
+    progress: &StudyProgress<'_>,
 ) -> Result<StudyReport, StudyError> {
     // Validate every variant before running any.
     let variants: Vec<LoadedScenario> = variation
@@ -177,14 +190,50 @@ pub fn study<'p>(
         .iter()
         .map(|v| vary(base, &variation.key, v))
         .collect::<Result<_, _>>()?;
+    let stopped = AtomicBool::new(false);
+    let outcomes: Vec<Option<Result<RunReport, StudyError>>> = variation
+        .values
+        .par_iter()
+        .zip(variants.par_iter())
+        .enumerate()
+        .with_max_len(1)
+        .map(|(k, (v, sc))| {
+            if stopped.load(Ordering::SeqCst) {
+                return None;
+            }
+            let opts = RunOptions {
+                out_dir: Some(out_dir.join(dir_name(&variation.key, v))),
+                duration_scale,
+            };
+            let mut report = |p: Progress| {
+                let flow = progress(k, p);
+                if flow.is_break() {
+                    stopped.store(true, Ordering::SeqCst);
+                }
+                flow
+            };
+            let r = make_plant(sc)
+                .map_err(StudyError::from)
+                .and_then(|mut plant| {
+                    Ok(job::run_to_dir(
+                        sc,
+                        plant.as_mut(),
+                        None,
+                        &opts,
+                        &mut report,
+                    )?)
+                });
+            if !matches!(&r, Ok(run) if run.complete) {
+                stopped.store(true, Ordering::SeqCst);
+            }
+            Some(r)
+        })
+        .collect();
+    // In the order of the values: the first error, else the runs up to the first incomplete.
     let mut runs = Vec::new();
-    for (v, sc) in variation.values.iter().zip(&variants) {
-        let mut plant = make_plant(sc)?;
-        let opts = RunOptions {
-            out_dir: Some(out_dir.join(dir_name(&variation.key, v))),
-            duration_scale,
-        };
-        let r = job::run_to_dir(sc, plant.as_mut(), None, &opts, progress)?;
+    for outcome in outcomes {
+        let Some(r) = outcome else { break };
+        let r = r?;
         let stop = !r.complete;
         runs.push(r);
         if stop {

@@ -12,6 +12,7 @@
 //! | [`analysis`] | spectra, H1, harmonics, metrics against oracles and scipy (3.1, 3.2) |
 //! | [`scenario`] | scenario files and the runner on a linear test plant |
 //! | [`record`] | the `.rrd` read back by the Python Rerun SDK |
+//! | [`study`] | what-if studies: parallel variants, the same bits with one and two threads |
 //! | [`cli`] | the `deltatwin` binary end to end: outputs, exit codes, refusals |
 //!
 //! [`architecture`] checks the layers of `ARCHITECTURE.md` on the source's imports.
@@ -35,3 +36,4 @@ mod record;
 mod scenario;
 mod signal;
 mod sim;
+mod study;

@@ -48,7 +48,7 @@ pub const LANES: usize = 32;
 const FAR_TERMS: usize = 12;
 const FAR_LO: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
-fn far_coefficients() -> &'static [f64; FAR_TERMS] {
+pub(super) fn far_coefficients() -> &'static [f64; FAR_TERMS] {
     static COEF: OnceLock<[f64; FAR_TERMS]> = OnceLock::new();
     COEF.get_or_init(|| {
         let n = FAR_TERMS;
@@ -159,9 +159,41 @@ pub struct Extremes {
     pub svd_fallbacks: u32,
 }
 
-/// One block of [`LANES`] positions: eigenvalue ratio per lane and the repeated-root flag.
+/// What the cell bounds of [`super::prune`] need at a position besides the ratio: the extreme
+/// eigenvalues, `A = JᵀJ` (`[xx, yy, xy, xz, yz]`; `zz` is 3), `h_i²` and (unnormalised)
+/// eigenvectors of `λmin` (`u`) and `λmax` (`w`); one flat array per quantity, indexed by
+/// position, so that the bounds of neighbouring cells read contiguous memory.
+#[derive(Debug, Clone, Default)]
+pub struct EigenData {
+    pub lam_min: Vec<f64>,
+    pub lam_max: Vec<f64>,
+    pub a: [Vec<f64>; 5],
+    pub h_sq: [Vec<f64>; 3],
+    pub u: [Vec<f64>; 3],
+    pub w: [Vec<f64>; 3],
+}
+
+impl EigenData {
+    /// Room for `n` positions.
+    pub fn resize(&mut self, n: usize) {
+        let all = [&mut self.lam_min, &mut self.lam_max]
+            .into_iter()
+            .chain(self.a.iter_mut())
+            .chain(self.h_sq.iter_mut())
+            .chain(self.u.iter_mut())
+            .chain(self.w.iter_mut());
+        for v in all {
+            v.resize(n, 0.0);
+        }
+    }
+}
+
+/// One block of [`LANES`] positions: eigenvalue ratio per lane and the repeated-root flag; with
+/// `FULL` also the [`EigenData`] from position `offset` on (compiled out otherwise, so the hot
+/// path is unchanged).
 #[inline(always)]
-fn block(
+#[allow(clippy::too_many_arguments)]
+pub(super) fn block<const FULL: bool>(
     g: &PairGeometry,
     px: &[f64; LANES],
     py: &[f64; LANES],
@@ -169,6 +201,7 @@ fn block(
     ratio: &mut [f64; LANES],
     flag: &mut [bool; LANES],
     sep: &mut [f64; LANES],
+    mut full: Option<(&mut EigenData, usize)>,
 ) {
     // Three passes over the block with short bodies and no dependence between lanes, so that
     // out-of-order execution overlaps the long square-root/division chains of successive
@@ -193,6 +226,11 @@ fn block(
         let e0 = g.link_sq - (dx0 * dx0 + dy0 * dy0);
         let e1 = g.link_sq - (dx1 * dx1 + dy1 * dy1);
         let e2 = g.link_sq - (dx2 * dx2 + dy2 * dy2);
+        if FULL && let Some((f, off)) = full.as_mut() {
+            f.h_sq[0][*off + k] = e0;
+            f.h_sq[1][*off + k] = e1;
+            f.h_sq[2][*off + k] = e2;
+        }
         // One division for the three 1/h_i².
         let inv = 1.0 / (e0 * e1 * e2);
         let w0 = e1 * e2 * inv;
@@ -304,6 +342,40 @@ fn block(
         let hg = (hd * hd + k12 * k12).sqrt();
         let lam_max = if top_pair { mid + hg } else { mu };
         let lam_min = if top_pair { mu } else { mid - hg };
+        if FULL && let Some((f, off)) = full.as_mut() {
+            let i = *off + k;
+            // Eigenvector of mid + hg in the (w1, w2) basis, the stable one of the two forms;
+            // the one of mid − hg is perpendicular to it.
+            let (ex, ey) = if hd >= 0.0 {
+                (hd + hg, k12)
+            } else {
+                (k12, hg - hd)
+            };
+            let near_top = (
+                ex * w1.0 + ey * w2.0,
+                ex * w1.1 + ey * w2.1,
+                ex * w1.2 + ey * w2.2,
+            );
+            let near_bot = (
+                -ey * w1.0 + ex * w2.0,
+                -ey * w1.1 + ex * w2.1,
+                -ey * w1.2 + ex * w2.2,
+            );
+            let (u, w) = if top_pair {
+                ((vx, vy, vz), near_top)
+            } else {
+                (near_bot, (vx, vy, vz))
+            };
+            f.lam_min[i] = lam_min;
+            f.lam_max[i] = lam_max;
+            f.a[0][i] = gxx;
+            f.a[1][i] = gyy;
+            f.a[2][i] = gxy;
+            f.a[3][i] = sx;
+            f.a[4][i] = sy;
+            (f.u[0][i], f.u[1][i], f.u[2][i]) = u;
+            (f.w[0][i], f.w[1][i], f.w[2][i]) = w;
+        }
         let r = lam_min / lam_max;
         ratio[k] = if r > 0.0 { r } else { 0.0 };
         // Degenerate only if A is (numerically) a multiple of I, where v is undefined: then the
@@ -321,7 +393,7 @@ pub fn closed_form_ratio(g: &PairGeometry, x: f64, y: f64) -> (f64, f64) {
     let mut ratio = [0.0; LANES];
     let mut flag = [false; LANES];
     let mut sep = [0.0; LANES];
-    block(
+    block::<false>(
         g,
         &[x; LANES],
         &[y; LANES],
@@ -329,6 +401,7 @@ pub fn closed_form_ratio(g: &PairGeometry, x: f64, y: f64) -> (f64, f64) {
         &mut ratio,
         &mut flag,
         &mut sep,
+        None,
     );
     (ratio[0], sep[0])
 }
@@ -350,7 +423,7 @@ fn extremes_generic(g: &PairGeometry, px: &[f64], py: &[f64]) -> Extremes {
         let mut ratio = [0.0; LANES];
         let mut flag = [false; LANES];
         let mut sep = [0.0; LANES];
-        block(g, bx, by, a, &mut ratio, &mut flag, &mut sep);
+        block::<false>(g, bx, by, a, &mut ratio, &mut flag, &mut sep, None);
         if flag.iter().any(|&f| f) {
             for k in 0..LANES {
                 if flag[k] {

@@ -31,6 +31,12 @@
 //! 3. The ICN comes from `JᵀJ` in closed form ([`kernel`]): the root of the trigonometric cubic
 //!    farthest from the other two, the other two by deflation to a 2 × 2 problem (exact near
 //!    repeated roots), the SVD only where `JᵀJ` is numerically a multiple of `I`.
+//! 4. On the square, cells of positions whose bounds (from their four corners, second order in
+//!    the cell size) prove they hold neither extreme are skipped ([`prune`]); the result is the
+//!    same bits as evaluating every position ([`Method::Dense`]).
+//!
+//! The delta's three-fold rotational symmetry is not used: a rotation by 120° maps no lattice
+//! position but the centre onto another one, so it cannot remove positions of the sample.
 //!
 //! Tests (`tests/design_atlas.rs`): max |fast − exhaustive SVD| ≈ 2e-15 on the check grids.
 
@@ -41,6 +47,7 @@ pub mod kernel;
 pub mod laws;
 pub mod plot;
 pub mod proportions;
+pub mod prune;
 pub mod reference;
 
 use super::{DesignError, inclusive_range};
@@ -148,6 +155,8 @@ pub struct Sample {
     pub half_len: usize,
     /// Vertices of the convex hull of `points`.
     pub hull: Vec<(f64, f64)>,
+    /// The half square cut into cells for the pruned search (`None` for the disc).
+    pub cells: Option<prune::Cells>,
 }
 
 impl Sample {
@@ -193,12 +202,14 @@ impl Sample {
             half_y.push(half_y[0]);
         }
         let hull = convex_hull(&lattice).into_iter().map(at).collect();
+        let cells = (shape == Shape::Square).then(|| prune::Cells::square(n, step));
         Ok(Self {
             points,
             half_x,
             half_y,
             half_len,
             hull,
+            cells,
         })
     }
 }
@@ -239,8 +250,12 @@ fn convex_hull(points: &[(i64, i64)]) -> Vec<(i64, i64)> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
-    /// Analytic feasibility, mirror symmetry, closed-form kernel (the default).
+    /// Analytic feasibility, mirror symmetry, closed-form kernel, and on the square the exact
+    /// pruning of [`prune`] (the default).
     Fast,
+    /// As `Fast` without the pruning: the kernel at every position of the half sample (what the
+    /// pruning is tested against, bit for bit).
+    Dense,
     /// Every position, SVD of every Jacobian ([`reference::exhaustive_extremes`]).
     Exhaustive,
 }
@@ -317,6 +332,7 @@ pub fn compute(spec: &AtlasSpec, method: Method) -> Result<Atlas, AtlasError> {
         .zip(link.par_iter())
         .map(|((row_min, row_max), &l)| {
             let mut st = AtlasStats::default();
+            let mut scratch = prune::Scratch::default();
             for (j, &d) in offset.iter().enumerate() {
                 st.pairs += 1;
                 let (lo, hi) = match method {
@@ -324,15 +340,24 @@ pub fn compute(spec: &AtlasSpec, method: Method) -> Result<Atlas, AtlasError> {
                         st.evaluations += sample.points.len() as u64;
                         reference::exhaustive_extremes(l, d, &sample)
                     }
-                    Method::Fast => {
+                    Method::Fast | Method::Dense => {
                         let g = PairGeometry::new(l, d, &radial);
-                        if g.reaches_all(&sample.hull) {
-                            st.evaluations += sample.half_x.len() as u64;
-                            let e = simd.extremes(&g, &sample.half_x, &sample.half_y);
+                        if !g.reaches_all(&sample.hull) {
+                            (0.0, 0.0)
+                        } else {
+                            let e = match (&sample.cells, method) {
+                                (Some(cells), Method::Fast) => {
+                                    let (e, n) = cells.extremes(simd, &g, &mut scratch);
+                                    st.evaluations += n;
+                                    e
+                                }
+                                _ => {
+                                    st.evaluations += sample.half_x.len() as u64;
+                                    simd.extremes(&g, &sample.half_x, &sample.half_y)
+                                }
+                            };
                             st.svd_fallbacks += e.svd_fallbacks as u64;
                             (e.min_ratio.sqrt(), e.max_ratio.sqrt())
-                        } else {
-                            (0.0, 0.0)
                         }
                     }
                 };

@@ -77,3 +77,38 @@ fn atlas_is_identical_whatever_the_thread_count() {
     assert_eq!(one.s_max, three.s_max);
     assert_eq!(one.stats, three.stats);
 }
+
+#[test]
+fn pruned_search_gives_the_same_bits_as_every_position() {
+    // The thesis's square over the whole (L, D) range, then small robots near the feasibility
+    // edge on a coarser square: the skipped cells never held an extreme.
+    let specs = [
+        AtlasSpec {
+            link: GridRange::new(1.0, 100.0, 1.3),
+            offset: GridRange::new(1.0, 100.0, 1.1),
+            ..AtlasSpec::thesis()
+        },
+        AtlasSpec {
+            link: GridRange::new(1.0, 8.0, 0.05),
+            offset: GridRange::new(1.0, 7.0, 0.05),
+            step: 0.05,
+            ..AtlasSpec::thesis()
+        },
+    ];
+    for (k, spec) in specs.into_iter().enumerate() {
+        let pruned = atlas::compute(&spec, Method::Fast).unwrap();
+        let dense = atlas::compute(&spec, Method::Dense).unwrap();
+        assert_eq!(pruned.s_min, dense.s_min);
+        assert_eq!(pruned.s_max, dense.s_max);
+        assert_eq!(pruned.stats.feasible_pairs, dense.stats.feasible_pairs);
+        eprintln!(
+            "step {}: {} of {} evaluations",
+            spec.step, pruned.stats.evaluations, dense.stats.evaluations
+        );
+        // On the thesis's square most cells are skipped (on a 21 × 21 square the corners and
+        // the padding of the few cells cost about what they save).
+        if k == 0 {
+            assert!(pruned.stats.evaluations * 3 < dense.stats.evaluations);
+        }
+    }
+}

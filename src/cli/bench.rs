@@ -1,0 +1,200 @@
+//! `deltatwin bench twin|atlas [--json]`: the speed of the workloads users run, measured (never
+//! asserted), with the machine (cores, CPU model, load), the settings and the crate version in
+//! the JSON so that a figure can be compared with another one later. The criterion benches
+//! (`cargo bench`) stay for development; `bench twin` runs the same workload as
+//! `cargo bench --bench twin` ([`deltatwin::sim::bench::TwinWorkload`]).
+//!
+//! Extension point: a workload is one [`Workload`] variant, its argument struct and one function
+//! returning a [`Report`] (the linear plant's case is added with the linear plant).
+
+use super::{CliError, CliResult, emit};
+use anyhow::anyhow;
+use clap::{Args, Subcommand};
+use deltatwin::design::atlas::{self, AtlasSpec, GridRange, Method};
+use deltatwin::model::Machine;
+use deltatwin::sim::bench::{PAYLOAD_COM_M, PAYLOAD_KG, TwinWorkload};
+use serde::Serialize;
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub workload: Workload,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Workload {
+    /// The full compliant twin (servo, friction, 200 kg payload) on a three-axis multisine, one
+    /// thread: µs per step and real-time factor.
+    Twin(TwinArgs),
+    /// The normalised design atlas (2.1.2), all cores: positions per second.
+    Atlas(AtlasBenchArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct TwinArgs {
+    /// Machine model file.
+    #[arg(long, default_value = "models/delta_shaker.toml")]
+    pub model: PathBuf,
+    /// Simulated duration of the multisine, s (0 < T ≤ 600).
+    #[arg(long, default_value_t = 10.0)]
+    pub duration_s: f64,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct AtlasBenchArgs {
+    /// Normalised link lengths L, FROM:TO:STEP (default: the thesis grid).
+    #[arg(long, default_value = "1:100:0.1", value_parser = super::parse_range)]
+    pub l_range: GridRange,
+    /// Normalised offsets D = s − b, FROM:TO:STEP.
+    #[arg(long, default_value = "1:100:0.1", value_parser = super::parse_range)]
+    pub d_range: GridRange,
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// What every workload reports.
+#[derive(Debug, Serialize)]
+pub struct Report {
+    pub workload: &'static str,
+    pub crate_version: &'static str,
+    pub machine: MachineInfo,
+    pub settings: serde_json::Value,
+    pub result: serde_json::Value,
+}
+
+/// The computer the figure was measured on.
+#[derive(Debug, Serialize)]
+pub struct MachineInfo {
+    pub cores: usize,
+    /// `model name` of `/proc/cpuinfo` (absent elsewhere).
+    pub cpu_model: Option<String>,
+    /// `/proc/loadavg` (1, 5, 15 min) before and after the measurement: the machine may be shared.
+    pub load_average_before: Option<String>,
+    pub load_average_after: Option<String>,
+}
+
+fn load_average() -> Option<String> {
+    let s = std::fs::read_to_string("/proc/loadavg").ok()?;
+    Some(s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+}
+
+fn cpu_model() -> Option<String> {
+    let s = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    s.lines()
+        .find(|l| l.starts_with("model name"))
+        .and_then(|l| l.split_once(':'))
+        .map(|(_, v)| v.trim().to_string())
+}
+
+/// Run `measure` between two readings of the machine's load.
+fn measured<T>(
+    measure: impl FnOnce() -> Result<T, CliError>,
+) -> Result<(T, MachineInfo), CliError> {
+    let before = load_average();
+    let value = measure()?;
+    let info = MachineInfo {
+        cores: std::thread::available_parallelism().map_or(1, usize::from),
+        cpu_model: cpu_model(),
+        load_average_before: before,
+        load_average_after: load_average(),
+    };
+    Ok((value, info))
+}
+
+pub fn run(a: BenchArgs) -> CliResult {
+    match a.workload {
+        Workload::Twin(t) => twin(t),
+        Workload::Atlas(t) => atlas(t),
+    }
+}
+
+fn twin(a: TwinArgs) -> CliResult {
+    if !(a.duration_s > 0.0 && a.duration_s <= 600.0) {
+        return Err(CliError::input(anyhow!(
+            "--duration-s: expected 0 < T ≤ 600 s, found {}",
+            a.duration_s
+        )));
+    }
+    let machine = Machine::load(&a.model).map_err(CliError::input)?;
+    let w = TwinWorkload::compliant(machine, a.duration_s).map_err(CliError::internal)?;
+    let (t, machine) = measured(|| w.time_full_run().map_err(CliError::internal))?;
+    let s = w.solver();
+    let report = Report {
+        workload: "twin",
+        crate_version: env!("CARGO_PKG_VERSION"),
+        machine,
+        settings: json!({
+            "model": a.model,
+            "duration_s": a.duration_s,
+            "dt_s": s.dt_s,
+            "substeps": s.substeps,
+            "pgs_iterations": s.pgs_iterations,
+            "stabilization_iterations": s.stabilization_iterations,
+            "payload_kg": PAYLOAD_KG,
+            "payload_com_m": PAYLOAD_COM_M,
+            "threads": 1,
+        }),
+        result: serde_json::to_value(t).map_err(CliError::internal)?,
+    };
+    emit(a.json, &report, || {
+        format!(
+            "full compliant twin, {} kg payload, {:.1} s multisine at dt = 1/{:.0} s, {} substep(s), {} PGS iterations, one thread: {:.1} µs/step, real-time factor {:.3}\n",
+            PAYLOAD_KG,
+            a.duration_s,
+            1.0 / s.dt_s,
+            s.substeps,
+            s.pgs_iterations,
+            t.us_per_step,
+            t.real_time_factor
+        )
+    })
+}
+
+fn atlas(a: AtlasBenchArgs) -> CliResult {
+    let spec = AtlasSpec {
+        link: a.l_range,
+        offset: a.d_range,
+        ..AtlasSpec::thesis()
+    };
+    let ((at, wall_s), machine) = measured(|| {
+        let t0 = Instant::now();
+        let at = atlas::compute(&spec, Method::Fast).map_err(CliError::input)?;
+        Ok((at, t0.elapsed().as_secs_f64()))
+    })?;
+    let positions = at.stats.pairs as f64 * at.positions_per_pair as f64;
+    let report = Report {
+        workload: "atlas",
+        crate_version: env!("CARGO_PKG_VERSION"),
+        machine,
+        settings: json!({
+            "spec": spec,
+            "threads": rayon::current_num_threads(),
+            "simd": at.simd,
+        }),
+        result: json!({
+            "wall_s": wall_s,
+            "stats": at.stats,
+            "positions_per_pair": at.positions_per_pair,
+            // Positions of every pair's working area the surfaces stand for, per second.
+            "points_per_s": positions / wall_s,
+            // ICN evaluations actually made, per second.
+            "evaluations_per_s": at.stats.evaluations as f64 / wall_s,
+        }),
+    };
+    emit(a.json, &report, || {
+        format!(
+            "atlas, {} pairs × {} positions, {} threads: {:.2} s, {:.3e} points/s ({:.3e} evaluations/s)\n",
+            at.stats.pairs,
+            at.positions_per_pair,
+            rayon::current_num_threads(),
+            wall_s,
+            positions / wall_s,
+            at.stats.evaluations as f64 / wall_s
+        )
+    })
+}
