@@ -117,7 +117,7 @@ impl Cells {
                 c.rho.push((hx * hx + hy * hy).sqrt());
             }
         }
-        while c.corner_x.len() % LANES != 0 {
+        while !c.corner_x.len().is_multiple_of(LANES) {
             c.corner_x.push(c.corner_x[0]);
             c.corner_y.push(c.corner_y[0]);
         }
@@ -262,11 +262,8 @@ impl Cells {
         let l2 = g.link_sq;
         for b in 0..m {
             let mut eps = 0.0;
-            for i in 0..3 {
-                let h_min_sq = hs[i][0][b]
-                    .min(hs[i][1][b])
-                    .min(hs[i][2][b])
-                    .min(hs[i][3][b]);
+            for (i, h) in hs.iter().enumerate() {
+                let h_min_sq = h[0][b].min(h[1][b]).min(h[2][b]).min(h[3][b]);
                 let (dx, dy) = (cx[b] - g.axis_x[i], cy[b] - g.axis_y[i]);
                 let hc_sq = l2 - (dx * dx + dy * dy);
                 let ih = 1.0 / hc_sq.sqrt();
