@@ -44,11 +44,12 @@ fn full_run() {
     let w = setup();
     let t = w.time_full_run().unwrap();
     println!(
-        "full twin, 10 s multisine at dt = 1/{:.0} s, {} PGS iterations, one thread: {:.1} µs/step, real-time factor {:.3} (simulated s per wall s)",
+        "full twin, 10 s multisine at dt = 1/{:.0} s, {} PGS iterations, one thread: {:.1} µs/step, real-time factor {:.3} (simulated s per wall s); CPU time {:.1?} µs/step",
         1.0 / w.solver().dt_s,
         w.solver().pgs_iterations,
         t.us_per_step,
-        t.real_time_factor
+        t.real_time_factor,
+        t.cpu_us_per_step
     );
 }
 

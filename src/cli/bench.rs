@@ -142,8 +142,12 @@ fn twin(a: TwinArgs) -> CliResult {
         result: serde_json::to_value(t).map_err(CliError::internal)?,
     };
     emit(a.json, &report, || {
+        let cpu = match (t.cpu_us_per_step, t.cpu_real_time_factor) {
+            (Some(us), Some(rt)) => format!("; CPU time {us:.1} µs/step, {rt:.3}×"),
+            _ => String::new(),
+        };
         format!(
-            "full compliant twin, {} kg payload, {:.1} s multisine at dt = 1/{:.0} s, {} substep(s), {} PGS iterations, one thread: {:.1} µs/step, real-time factor {:.3}\n",
+            "full compliant twin, {} kg payload, {:.1} s multisine at dt = 1/{:.0} s, {} substep(s), {} PGS iterations, one thread: wall clock {:.1} µs/step, real-time factor {:.3}{cpu}\n",
             PAYLOAD_KG,
             a.duration_s,
             1.0 / s.dt_s,

@@ -39,6 +39,20 @@ pub struct TwinTiming {
     pub us_per_step: f64,
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
+    /// CPU time of this thread over the run (Linux `/proc/thread-self/schedstat`; absent
+    /// elsewhere): on a shared machine the wall clock also counts the time other work had the
+    /// core, the CPU time does not.
+    pub cpu_s: Option<f64>,
+    pub cpu_us_per_step: Option<f64>,
+    /// Simulated seconds per CPU second.
+    pub cpu_real_time_factor: Option<f64>,
+}
+
+/// CPU time this thread has run, s (the first field of `schedstat` is in nanoseconds).
+fn thread_cpu_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
 }
 
 impl TwinWorkload {
@@ -96,15 +110,21 @@ impl TwinWorkload {
     /// Run the whole trajectory once on a fresh twin and time it (wall clock, this thread).
     pub fn time_full_run(&self) -> Result<TwinTiming, SimError> {
         let mut twin = self.twin()?;
+        let cpu0 = thread_cpu_s();
         let t0 = Instant::now();
         self.drive(&mut twin, 1, self.trajectory.q_m.len());
         let wall_s = t0.elapsed().as_secs_f64();
+        let cpu_s = cpu0.zip(thread_cpu_s()).map(|(a, b)| b - a);
         let steps = self.steps();
+        let simulated_s = steps as f64 * self.config.solver.dt_s;
         Ok(TwinTiming {
             steps,
             wall_s,
             us_per_step: wall_s / steps.max(1) as f64 * 1e6,
-            real_time_factor: steps as f64 * self.config.solver.dt_s / wall_s,
+            real_time_factor: simulated_s / wall_s,
+            cpu_s,
+            cpu_us_per_step: cpu_s.map(|c| c / steps.max(1) as f64 * 1e6),
+            cpu_real_time_factor: cpu_s.map(|c| simulated_s / c),
         })
     }
 }

@@ -41,7 +41,8 @@
 //! and read-backs), [`stepping`] (the one stepping loop, shared by the runner's [`plant`] and
 //! the design-force study's [`periodic`] runs), [`convert`] (nalgebra ↔ rapier, the only place),
 //! [`trajectory`] (set-points and the pre-check), [`design_forces`] (2.2), [`modal`] (3.1.3),
-//! [`payload`] (the feet's co-simulation), [`bushing`] (spring-dampers).
+//! [`payload`] (the feet's co-simulation), [`bushing`] (spring-dampers), [`bench`] (the speed
+//! workload of `cargo bench --bench twin` and `deltatwin bench twin`).
 
 pub mod bench;
 mod build;

@@ -2,7 +2,8 @@
 //! minimum and maximum inverse condition number (ICN, eq 2.23) over a horizontal working square
 //! of side 1, their contour lines, the fitted families of curves and the parameter laws.
 //!
-//! Owns: the atlas grid and its fast exact evaluation ([`kernel`]), the exhaustive reference it is
+//! Owns: the atlas grid and its fast exact evaluation ([`kernel`], and the exact skipping of cells
+//! that hold no extreme, [`prune`]), the exhaustive reference it is
 //! tested against ([`reference`]), contour extraction ([`contour`]), the fits of eqs 2.31–2.46
 //! ([`fit`], [`laws`]), the proportions tool ([`proportions`]), the `.npy`/JSON output ([`io`])
 //! and the colour map ([`plot`]).

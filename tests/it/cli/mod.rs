@@ -1,5 +1,6 @@
 //! The `deltatwin` binary end to end.
 
+mod bench;
 mod exposure_run;
 mod foot;
 mod foundation;
