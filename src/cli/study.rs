@@ -74,6 +74,7 @@ pub fn run(a: StudyArgs) -> CliResult {
             }
         })?;
     shown.finish();
+    let interrupted = r.runs.iter().any(|run| !run.complete);
     emit(a.json, &r, || {
         format!(
             "study of `{}` over {} ({} runs) in {}\n\n{}",
@@ -83,5 +84,10 @@ pub fn run(a: StudyArgs) -> CliResult {
             out.display(),
             r.table.to_markdown()
         )
-    })
+    })?;
+    // As `deltatwin run`: an interrupted study has written what it has, and says so.
+    if interrupted {
+        std::process::exit(130);
+    }
+    Ok(())
 }

@@ -7,8 +7,8 @@
 //! [`crate::report`] and rayon; the plant is supplied by the caller, so this module does not
 //! talk to rapier.
 //!
-//! The variants run in parallel on the caller's rayon pool, one plant per variant built on the
-//! thread that runs it. Each variant's run depends only on its own scenario, and the reports are
+//! The variants run in parallel, as many at once as the caller's rayon pool has threads, one plant
+//! per variant built on the worker thread that runs it to the end. Each variant's run depends only on its own scenario, and the reports are
 //! gathered in the order of the values, so the study is bit-identical whatever the pool size
 //! (tested with one and two threads).
 
@@ -16,11 +16,11 @@ use crate::job::{self, JobError};
 use crate::report::{self, ReportError, Table};
 use crate::scenario::run::{Plant, Progress, RunError, RunOptions, RunReport};
 use crate::scenario::{LoadedScenario, Scenario, ScenarioError};
-use rayon::prelude::*;
 use serde::Serialize;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use thiserror::Error;
 
 /// Errors of a study.
@@ -173,7 +173,8 @@ fn dir_name(key: &str, value: &str) -> String {
 }
 
 /// Run `base` once per value of `variation` (each in its own report directory under `out_dir`)
-/// and tabulate every compared figure. The variants run in parallel on the current rayon pool;
+/// and tabulate every compared figure. The variants run in parallel (as many at once as the
+/// current rayon pool has threads);
 /// `make_plant` builds the plant for each. After an interruption the report holds the variants
 /// before the first one that did not complete (that one included).
 pub fn study(
@@ -190,45 +191,14 @@ pub fn study(
         .iter()
         .map(|v| vary(base, &variation.key, v))
         .collect::<Result<_, _>>()?;
-    let stopped = AtomicBool::new(false);
-    let outcomes: Vec<Option<Result<RunReport, StudyError>>> = variation
-        .values
-        .par_iter()
-        .zip(variants.par_iter())
-        .enumerate()
-        .with_max_len(1)
-        .map(|(k, (v, sc))| {
-            if stopped.load(Ordering::SeqCst) {
-                return None;
-            }
-            let opts = RunOptions {
-                out_dir: Some(out_dir.join(dir_name(&variation.key, v))),
-                duration_scale,
-            };
-            let mut report = |p: Progress| {
-                let flow = progress(k, p);
-                if flow.is_break() {
-                    stopped.store(true, Ordering::SeqCst);
-                }
-                flow
-            };
-            let r = make_plant(sc)
-                .map_err(StudyError::from)
-                .and_then(|mut plant| {
-                    Ok(job::run_to_dir(
-                        sc,
-                        plant.as_mut(),
-                        None,
-                        &opts,
-                        &mut report,
-                    )?)
-                });
-            if !matches!(&r, Ok(run) if run.complete) {
-                stopped.store(true, Ordering::SeqCst);
-            }
-            Some(r)
-        })
-        .collect();
+    let outcomes = run_variants(
+        variation,
+        &variants,
+        out_dir,
+        duration_scale,
+        make_plant,
+        progress,
+    );
     // In the order of the values: the first error, else the runs up to the first incomplete.
     let mut runs = Vec::new();
     for outcome in outcomes {
@@ -297,6 +267,70 @@ pub fn study(
     };
     report::write_json(&out_dir.join("study.json"), &out)?;
     Ok(out)
+}
+
+/// Every variant's run, in the order of the values (`None`: not started after a stop). As many
+/// workers as the current rayon pool has threads each take the next variant and run it to the
+/// end: with rayon's own tasks a worker waiting inside a run's parallel code would steal the
+/// next variant and hold two twins at once.
+fn run_variants(
+    variation: &Variation,
+    variants: &[LoadedScenario],
+    out_dir: &Path,
+    duration_scale: Option<f64>,
+    make_plant: &PlantFactory<'_, '_>,
+    progress: &StudyProgress<'_>,
+) -> Vec<Option<Result<RunReport, StudyError>>> {
+    let stopped = AtomicBool::new(false);
+    let next = AtomicUsize::new(0);
+    let outcomes: Mutex<Vec<Option<Result<RunReport, StudyError>>>> =
+        Mutex::new((0..variants.len()).map(|_| None).collect());
+    let run_one = |k: usize| {
+        let opts = RunOptions {
+            out_dir: Some(out_dir.join(dir_name(&variation.key, &variation.values[k]))),
+            duration_scale,
+        };
+        let mut report = |p: Progress| {
+            let flow = progress(k, p);
+            if flow.is_break() {
+                stopped.store(true, Ordering::SeqCst);
+            }
+            flow
+        };
+        let sc = &variants[k];
+        let r = make_plant(sc)
+            .map_err(StudyError::from)
+            .and_then(|mut plant| {
+                Ok(job::run_to_dir(
+                    sc,
+                    plant.as_mut(),
+                    None,
+                    &opts,
+                    &mut report,
+                )?)
+            });
+        if !matches!(&r, Ok(run) if run.complete) {
+            stopped.store(true, Ordering::SeqCst);
+        }
+        r
+    };
+    let workers = rayon::current_num_threads().clamp(1, variants.len().max(1));
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::SeqCst);
+                    if k >= variants.len() || stopped.load(Ordering::SeqCst) {
+                        break;
+                    }
+                    let r = run_one(k);
+                    // A poisoned lock only means another worker panicked (the scope re-raises it).
+                    outcomes.lock().unwrap_or_else(|e| e.into_inner())[k] = Some(r);
+                }
+            });
+        }
+    });
+    outcomes.into_inner().unwrap_or_else(|e| e.into_inner())
 }
 
 /// Default output folder of a study.
