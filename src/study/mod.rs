@@ -4,8 +4,13 @@
 //! Owns the variation of a scenario (a dotted key of the scenario file set to each value, the
 //! result re-validated as a whole scenario) and the comparison table. May use
 //! [`crate::scenario`] (parsing, validation), [`crate::job`] (each variant's run) and
-//! [`crate::report`]; the plant is
-//! supplied by the caller, so this module does not talk to rapier.
+//! [`crate::report`] and rayon; the plant is supplied by the caller, so this module does not
+//! talk to rapier.
+//!
+//! The variants run in parallel, as many at once as the caller's rayon pool has threads, one plant
+//! per variant built on the worker thread that runs it to the end. Each variant's run depends only on its own scenario, and the reports are
+//! gathered in the order of the values, so the study is bit-identical whatever the pool size
+//! (tested with one and two threads).
 
 use crate::job::{self, JobError};
 use crate::report::{self, ReportError, Table};
@@ -14,6 +19,8 @@ use crate::scenario::{LoadedScenario, Scenario, ScenarioError};
 use serde::Serialize;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use thiserror::Error;
 
 /// Errors of a study.
@@ -132,9 +139,13 @@ pub fn vary(
     })
 }
 
-/// Builds the plant for one variant of a study.
+/// Builds the plant for one variant of a study, on the thread that runs the variant.
 pub type PlantFactory<'f, 'p> =
-    dyn FnMut(&LoadedScenario) -> Result<Box<dyn Plant + 'p>, RunError> + 'f;
+    dyn Fn(&LoadedScenario) -> Result<Box<dyn Plant + 'p>, RunError> + Sync + 'f;
+
+/// Progress of the variant with the given index (into the variation's values), called from the
+/// thread that runs it. `Break` stops that run; the study then starts no further variant.
+pub type StudyProgress<'f> = dyn Fn(usize, Progress) -> ControlFlow<()> + Sync + 'f;
 
 /// The outcome of a study: one report per value, and the figures side by side.
 #[derive(Debug, Clone, Serialize)]
@@ -160,14 +171,17 @@ fn dir_name(key: &str, value: &str) -> String {
 }
 
 /// Run `base` once per value of `variation` (each in its own report directory under `out_dir`)
-/// and tabulate every compared figure. `make_plant` builds the plant for each variant.
-pub fn study<'p>(
+/// and tabulate every compared figure. The variants run in parallel (as many at once as the
+/// current rayon pool has threads);
+/// `make_plant` builds the plant for each. After an interruption the report holds the variants
+/// before the first one that did not complete (that one included).
+pub fn study(
     base: &LoadedScenario,
     variation: &Variation,
     out_dir: &Path,
     duration_scale: Option<f64>,
-    make_plant: &mut PlantFactory<'_, 'p>,
-    progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
+    make_plant: &PlantFactory<'_, '_>,
+    progress: &StudyProgress<'_>,
 ) -> Result<StudyReport, StudyError> {
     // Validate every variant before running any.
     let variants: Vec<LoadedScenario> = variation
@@ -175,14 +189,19 @@ pub fn study<'p>(
         .iter()
         .map(|v| vary(base, &variation.key, v))
         .collect::<Result<_, _>>()?;
+    let outcomes = run_variants(
+        variation,
+        &variants,
+        out_dir,
+        duration_scale,
+        make_plant,
+        progress,
+    );
+    // In the order of the values: the first error, else the runs up to the first incomplete.
     let mut runs = Vec::new();
-    for (v, sc) in variation.values.iter().zip(&variants) {
-        let mut plant = make_plant(sc)?;
-        let opts = RunOptions {
-            out_dir: Some(out_dir.join(dir_name(&variation.key, v))),
-            duration_scale,
-        };
-        let r = job::run_to_dir(sc, plant.as_mut(), None, &opts, progress)?;
+    for outcome in outcomes {
+        let Some(r) = outcome else { break };
+        let r = r?;
         let stop = !r.complete;
         runs.push(r);
         if stop {
@@ -246,6 +265,70 @@ pub fn study<'p>(
     };
     report::write_json(&out_dir.join("study.json"), &out)?;
     Ok(out)
+}
+
+/// Every variant's run, in the order of the values (`None`: not started after a stop). As many
+/// workers as the current rayon pool has threads each take the next variant and run it to the
+/// end: with rayon's own tasks a worker waiting inside a run's parallel code would steal the
+/// next variant and hold two twins at once.
+fn run_variants(
+    variation: &Variation,
+    variants: &[LoadedScenario],
+    out_dir: &Path,
+    duration_scale: Option<f64>,
+    make_plant: &PlantFactory<'_, '_>,
+    progress: &StudyProgress<'_>,
+) -> Vec<Option<Result<RunReport, StudyError>>> {
+    let stopped = AtomicBool::new(false);
+    let next = AtomicUsize::new(0);
+    let outcomes: Mutex<Vec<Option<Result<RunReport, StudyError>>>> =
+        Mutex::new((0..variants.len()).map(|_| None).collect());
+    let run_one = |k: usize| {
+        let opts = RunOptions {
+            out_dir: Some(out_dir.join(dir_name(&variation.key, &variation.values[k]))),
+            duration_scale,
+        };
+        let mut report = |p: Progress| {
+            let flow = progress(k, p);
+            if flow.is_break() {
+                stopped.store(true, Ordering::SeqCst);
+            }
+            flow
+        };
+        let sc = &variants[k];
+        let r = make_plant(sc)
+            .map_err(StudyError::from)
+            .and_then(|mut plant| {
+                Ok(job::run_to_dir(
+                    sc,
+                    plant.as_mut(),
+                    None,
+                    &opts,
+                    &mut report,
+                )?)
+            });
+        if !matches!(&r, Ok(run) if run.complete) {
+            stopped.store(true, Ordering::SeqCst);
+        }
+        r
+    };
+    let workers = rayon::current_num_threads().clamp(1, variants.len().max(1));
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::SeqCst);
+                    if k >= variants.len() || stopped.load(Ordering::SeqCst) {
+                        break;
+                    }
+                    let r = run_one(k);
+                    // A poisoned lock only means another worker panicked (the scope re-raises it).
+                    outcomes.lock().unwrap_or_else(|e| e.into_inner())[k] = Some(r);
+                }
+            });
+        }
+    });
+    outcomes.into_inner().unwrap_or_else(|e| e.into_inner())
 }
 
 /// Default output folder of a study.
