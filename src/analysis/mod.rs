@@ -5,7 +5,8 @@
 //! 1X–4X harmonics by complex averaging (3.2.2b), RMS in and above a band (Tables 10, 11), the
 //! mean quadratic error of a spectrum modulus (Table 9), the ±3 dB tolerance check (Fig. 47),
 //! the crosstalk table (Tables 12–20), edge-accelerometer RMS differences (Tables 21–23) and
-//! phase differences (rocking, 3.2.2a).
+//! phase differences (rocking, 3.2.2a), and modal parameters fitted to FRFs ([`modal_fit`]:
+//! LSCF poles, stabilisation, LSFD residues, MAC; the EMA of 3.1).
 //!
 //! It may use: `rustfft` (every FFT), `nalgebra` (small least squares), `serde`, `thiserror`,
 //! and [`crate::signal`] types ([`crate::signal::Axis`], [`crate::signal::ThreeAxisSignal`]).
@@ -65,6 +66,7 @@ pub mod exposure;
 pub mod harmonics;
 pub mod impact;
 pub mod metrics;
+pub mod modal_fit;
 mod serde_complex;
 pub mod spectrum;
 pub mod window;

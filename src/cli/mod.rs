@@ -12,6 +12,7 @@ mod exposure;
 mod exposure_run;
 mod foot;
 mod modal;
+mod modal_fit;
 mod model;
 mod progress;
 mod run;

@@ -26,6 +26,11 @@ pub struct ModalArgs {
 pub enum ModalCommand {
     /// Drive FRF: slider set-points → platform-centre (TCP) acceleration, CSV in --out.
     Frf(FrfArgs),
+    /// Poles, damping and residues of imported FRFs (LSCF + stabilisation + LSFD). FRF.csv:
+    /// header `freq_hz,<name>_re,<name>_im,...` (a name `RESPONSE/REFERENCE` names the input),
+    /// one row per line, frequencies ≥ 0 strictly increasing, ≥ 8 rows, ≤ 256 MiB, `#`
+    /// comments; --out DIR writes stabilisation.png, modes.csv (residues per FRF) and fit.json.
+    Fit(super::modal_fit::FitArgs),
 }
 
 #[derive(Args, Debug, Clone)]
@@ -76,6 +81,7 @@ pub fn run(a: ModalArgs) -> CliResult {
     match a.command {
         None => table(&a.common),
         Some(ModalCommand::Frf(f)) => drive_frf(&f),
+        Some(ModalCommand::Fit(f)) => super::modal_fit::run(&f),
     }
 }
 

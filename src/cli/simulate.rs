@@ -57,9 +57,15 @@ pub struct EmaArgs {
     /// PGS iterations of the solver (default: the twin's default).
     #[arg(long)]
     pub pgs_iterations: Option<usize>,
-    /// Write the full result (FRF curve, modes) as JSON here.
+    /// Highest model order of the LSCF pole fit.
+    #[arg(long, default_value_t = 80)]
+    pub max_order: usize,
+    /// Write the full result (FRF curve, modes, the fit and its stabilisation data) as JSON here.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Write the fit's stabilisation diagram (PNG) here.
+    #[arg(long)]
+    pub stabilisation_png: Option<PathBuf>,
     #[arg(long)]
     pub json: bool,
 }
@@ -312,6 +318,9 @@ struct EmaRow {
 #[derive(Serialize)]
 struct EmaSummary {
     base: &'static str,
+    /// Highest LSCF order and the stable orders a selected pole needs.
+    max_order: usize,
+    min_stable_orders: usize,
     solver: SolverSettings,
     link_spring: Option<deltatwin::sim::bushing::LinkSpring>,
     modes: Vec<deltatwin::sim::modal::Mode>,
@@ -345,11 +354,33 @@ fn ema(a: EmaArgs) -> CliResult {
             ..*sp
         };
     }
+    if a.max_order < 2 {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--max-order {} must be at least 2",
+            a.max_order
+        )));
+    }
     let opts = ModalOptions {
         record_s: a.record_s,
+        max_order: a.max_order,
         ..ModalOptions::default()
     };
     let test = virtual_ema(&m, &cfg, &Hit::default_set(&m), &opts).map_err(sim_err)?;
+    if let Some(path) = &a.stabilisation_png {
+        let curve: Vec<(f64, f64)> = test
+            .freq_hz
+            .iter()
+            .copied()
+            .zip(test.summed_frf.iter().copied())
+            .collect();
+        deltatwin::report::modal_fit::write_stabilisation_png(
+            path,
+            &test.fit,
+            "virtual EMA: LSCF stabilisation",
+            &curve,
+        )
+        .map_err(CliError::internal)?;
+    }
     // The spring the twin was built with, from the same parameters (no second twin).
     let link_spring = m
         .params
@@ -374,6 +405,8 @@ fn ema(a: EmaArgs) -> CliResult {
         })
         .collect();
     let s = EmaSummary {
+        max_order: a.max_order,
+        min_stable_orders: test.fit.options.thresholds.min_stable_orders,
         base: match a.base {
             BaseArg::Feet => "rubber feet",
             BaseArg::Anchored => "anchored",
@@ -384,11 +417,14 @@ fn ema(a: EmaArgs) -> CliResult {
         thesis,
     };
     emit(a.json, &s, || {
-        let mut out = format!("virtual EMA, base on {}:\n", s.base);
+        let mut out = format!(
+            "virtual EMA, base on {}; poles by LSCF (orders 2–{}), stable over ≥ {} orders:\n",
+            s.base, s.max_order, s.min_stable_orders
+        );
         out += "  f (Hz)  zeta    label                                   px   py   pz   prx  pry  prz | sx   sy   sz   srx  sry  srz\n";
         for md in &s.modes {
             out += &format!(
-                "  {:6.1}  {:.3}  {:<38}",
+                "  {:6.2}  {:.4}  {:<38}",
                 md.freq_hz, md.damping_ratio, md.label
             );
             for (i, p) in md.participation.iter().enumerate() {

@@ -10,6 +10,7 @@
 
 pub mod figures;
 pub mod key_figures;
+pub mod modal_fit;
 pub mod output;
 pub mod plot;
 pub mod tables;

@@ -84,7 +84,7 @@ const PALETTE: [(u8, u8, u8); 6] = [
     (60, 60, 60),
 ];
 
-fn ensure_font() -> Result<(), PlotError> {
+pub(crate) fn ensure_font() -> Result<(), PlotError> {
     let ok = *FONT_REGISTERED.get_or_init(|| {
         plotters::style::register_font("sans-serif", FontStyle::Normal, FONT_BYTES).is_ok()
     });

@@ -127,6 +127,11 @@ pub enum SimError {
         hits: usize,
         options: Box<modal::ModalOptions>,
     },
+    #[error("modal fit of the virtual EMA: {source}")]
+    ModalFit {
+        #[source]
+        source: crate::analysis::modal_fit::ModalFitError,
+    },
     #[error("impact FRF: {source}")]
     ImpactFrf {
         #[source]

@@ -5,8 +5,8 @@
 //! (platform rotation about vertical, platform pitch, structure translation / rotation /
 //! roto-translation on the supports).
 //!
-//! Owns: the hit protocol, the response coordinates, peak picking and labelling. Uses
-//! [`super::Twin`] and [`crate::analysis::frf_impact`].
+//! Owns: the hit protocol, the response coordinates and the labelling. Uses
+//! [`super::Twin`], [`crate::analysis::frf_impact`] and [`crate::analysis::modal_fit`].
 //!
 //! Protocol and its differences from the lab's:
 //! - The machine stands at rest with the servo holding the home set-points (the thesis does not
@@ -20,15 +20,23 @@
 //!   rate; the FRFs are receptances (m/N, rad/N), whose peaks sit where the accelerances' do
 //!   for these lightly damped modes. No exponential window: the record is long enough for the
 //!   responses to decay.
-//! - Peaks: local maxima of one curve per kind of motion (sum over hits of |H| of the platform's
-//!   relative horizontal / vertical translation, pitch, yaw; the structure's horizontal /
-//!   vertical translation, rocking, yaw; rotations scaled by a radius so that metres compare
-//!   with metres), merged within 3 % and labelled by the curve on which the peak is largest
-//!   relative to that curve's maximum (peaks under 5 % of it are dropped as noise);
-//!   damping from the half-power width on that curve.
+//! - Modes: the complex receptances of every hit and coordinate (platform relative to the
+//!   structure) in the band are fitted together ([`crate::analysis::modal_fit`]: LSCF poles for
+//!   the orders 2…[`ModalOptions::max_order`], the stabilisation test, LSFD residues). Each
+//!   stable pole is a mode: natural frequency and damping ratio of the pole (the damping
+//!   includes the integrator's numerical part), participation from the residues, a complex
+//!   shape on the 12 coordinates, and a label: the kind of motion (the thesis table's words,
+//!   [`KINDS`]) holding the largest share of the participation (rotations scaled by a radius
+//!   so that metres compare with metres). A pole at the sum of two lower poles is the
+//!   response of a quadratic nonlinearity (the hit on rapier's finite rotations), not a mode,
+//!   and is left out of the modes (it stays in the fit). Until issue 12 the modes were peaks picked on a sum
+//!   of |H| with half-power damping (limited by the 1/record bins).
 
 use super::payload::PointForce;
 use super::{SimError, Twin, TwinConfig};
+use crate::analysis::modal_fit::{
+    self, FitOptions, FittedMode, FrfChannel, FrfKind, FrfSet, ModalFit,
+};
 use crate::analysis::{ImpactWindows, frf_impact};
 use crate::model::Machine;
 use nalgebra::Vector3;
@@ -102,6 +110,10 @@ pub struct ModalOptions {
     /// Characteristic radius converting rotations to displacements for peak picking and
     /// labels, m (the platform edge accelerometers sit at 0.30 m).
     pub radius_m: f64,
+    /// Highest LSCF model order of the fit (80: the band's dozen modes, repeated pairs
+    /// included, need about 30; on the feet the heavily damped 25–39 Hz cluster separates
+    /// only above order 60 on the linear model's exact FRFs).
+    pub max_order: usize,
 }
 
 impl Default for ModalOptions {
@@ -113,6 +125,7 @@ impl Default for ModalOptions {
             record_s: 2.0,
             band_hz: [5.0, 200.0],
             radius_m: 0.30,
+            max_order: 80,
         }
     }
 }
@@ -136,13 +149,23 @@ pub const COORDINATES: [&str; 12] = [
 /// One identified mode.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mode {
+    /// Natural frequency of the fitted pole, Hz.
     pub freq_hz: f64,
-    /// Half-power damping ratio of the summed FRF (includes the integrator's numerical damping).
+    /// Damping ratio of the fitted pole (includes the integrator's numerical damping).
     pub damping_ratio: f64,
-    /// Share of each coordinate in the mode (|H| at the peak, rotations × radius, platform
+    /// Consecutive model orders the pole stayed stable over.
+    pub stable_orders: usize,
+    /// Share of each coordinate in the mode (|residue| × radius for rotations, platform
     /// coordinates relative to the structure; max over hits), normalised to a maximum of 1.
     pub participation: [f64; 12],
-    /// Thesis-table words for the mode: the kind of motion on whose curve it stands highest.
+    /// Complex shape on the 12 coordinates from the residues of hit `reference` (platform
+    /// relative to the structure, rotations × [`crate::linear::SHAPE_RADIUS_M`]), largest
+    /// component 1.
+    pub shape: [nalgebra::Complex<f64>; 12],
+    /// The hit (index in [`ModalTest::hits`]) whose residues give the shape.
+    pub reference: usize,
+    /// Thesis-table words for the mode: the kind of motion ([`KINDS`]) holding the largest share
+    /// of the participation.
     pub label: String,
 }
 
@@ -164,6 +187,9 @@ pub struct ModalTest {
     pub band_freq_hz: Vec<f64>,
     pub hit_frf: Vec<Vec<Vec<f64>>>,
     pub modes: Vec<Mode>,
+    /// The modal fit the modes come from (channels: hit-major, [`COORDINATES`] within a hit),
+    /// with its stabilisation diagram's data.
+    pub fit: ModalFit,
 }
 
 /// Rigid-body coordinates of the twin now: platform TCP, platform rotation, base CoM, base
@@ -240,7 +266,8 @@ pub fn virtual_ema(
             && options.settle_s >= 0.0
             && options.band_hz[0] >= 0.0
             && options.band_hz[1] > options.band_hz[0]
-            && options.radius_m > 0.0)
+            && options.radius_m > 0.0
+            && options.max_order >= 2)
     {
         return Err(SimError::InvalidModalOptions {
             hits: hits.len(),
@@ -345,99 +372,39 @@ pub fn virtual_ema(
         .zip(&structure_curve)
         .map(|(a, b)| a + b)
         .collect();
-    // Peaks are picked on one curve per kind of motion (the thesis table's words), so that close
-    // modes of different kinds (platform pitch and yaw a few hertz apart) are not merged and the
-    // platform's large relative motion does not hide the structure's modes. A mode seen on
-    // several curves (within 3 % in frequency) is kept once, under the curve where it stands
-    // highest.
-    let kinds: [(&str, &[usize]); 8] = [
-        ("platform horizontal translation", &[0, 1]),
-        ("platform vertical translation", &[2]),
-        ("platform pitch", &[3, 4]),
-        ("platform rotation about vertical", &[5]),
-        ("structure translation on supports", &[6, 7]),
-        ("structure vertical translation on supports", &[8]),
-        ("structure roto-translation", &[9, 10]),
-        ("structure rotation on supports", &[11]),
-    ];
-    let curves: Vec<Vec<f64>> = kinds.iter().map(|(_, cs)| curve(cs)).collect();
-    // A peak's weight on its curve: its height over the curve's largest value in the band
-    // (a mode is labelled by the kind of motion it dominates most; ripples below 5 % of a
-    // curve's maximum are numerical noise of near-zero responses and dropped).
-    let in_band: Vec<usize> = (0..bins)
-        .filter(|&k| freq_hz[k] >= options.band_hz[0] && freq_hz[k] <= options.band_hz[1])
-        .collect();
-    let curve_max: Vec<f64> = curves
-        .iter()
-        .map(|c| in_band.iter().map(|&k| c[k]).fold(0.0, f64::max))
-        .collect();
-    let weight = |p: &Peak, i: usize| curves[i][p.bin] / curve_max[i];
-    let mut candidates: Vec<(Peak, usize)> = Vec::new();
-    for (i, c) in curves.iter().enumerate() {
-        candidates.extend(
-            pick_peaks(&freq_hz, c, options.band_hz)
-                .into_iter()
-                .filter(|p| weight(p, i) >= 0.05)
-                .map(|p| (p, i)),
-        );
-    }
-    candidates.sort_by(|a, b| a.0.freq_hz.total_cmp(&b.0.freq_hz));
-    let mut peaks: Vec<(Peak, usize)> = Vec::new();
-    for (p, i) in candidates {
-        match peaks
-            .iter_mut()
-            .find(|(q, _)| (q.freq_hz / p.freq_hz - 1.0).abs() < 0.03)
-        {
-            Some(slot) => {
-                if weight(&p, i) > weight(&slot.0, slot.1) {
-                    *slot = (p, i);
-                }
-            }
-            None => peaks.push((p, i)),
-        }
-    }
-    let mut modes = Vec::new();
-    for (peak, kind) in peaks {
-        let k = peak.bin;
-        let mut part = [0.0f64; 12];
-        for m in &mag {
-            for c in 0..12 {
-                part[c] = part[c].max(m[k][c] * scale(c));
-            }
-        }
-        let m = part.iter().cloned().fold(0.0, f64::max);
-        if m > 0.0 {
-            part.iter_mut().for_each(|p| *p /= m);
-        }
-        modes.push(Mode {
-            freq_hz: peak.freq_hz,
-            damping_ratio: peak.damping_ratio,
-            label: {
-                // A structure label needs the structure to move (and a platform label the
-                // platform): otherwise the kind is taken from the largest participation.
-                let platform = part[..6].iter().cloned().fold(0.0, f64::max);
-                let structure = part[6..].iter().cloned().fold(0.0, f64::max);
-                let structural = kind >= 4;
-                let share = if structural { structure } else { platform };
-                if share >= 0.3 {
-                    kinds[kind].0.to_string()
-                } else {
-                    let range = if structural { 0..6 } else { 6..12 };
-                    let c = range
-                        .max_by(|&a, &b| part[a].total_cmp(&part[b]))
-                        .unwrap_or(0);
-                    kinds
-                        .iter()
-                        .find(|(_, cs)| cs.contains(&c))
-                        .map(|(n, _)| n.to_string())
-                        .unwrap_or_default()
-                }
-            },
-            participation: part,
-        });
-    }
     let band: Vec<usize> = (0..bins)
         .filter(|&k| freq_hz[k] >= options.band_hz[0] && freq_hz[k] <= options.band_hz[1])
+        .collect();
+    // The fit reads every hit's 12 relative coordinates as one channel each (receptances).
+    let mut channels = Vec::with_capacity(12 * hits.len());
+    for (h, hit) in frfs.iter().zip(hits) {
+        let rel: Vec<[nalgebra::Complex<f64>; 12]> = band.iter().map(|&k| relative(h, k)).collect();
+        for (c, name) in COORDINATES.iter().enumerate() {
+            channels.push(FrfChannel {
+                response: name.to_string(),
+                reference: hit.name.clone(),
+                values: rel.iter().map(|r| r[c]).collect(),
+            });
+        }
+    }
+    let set = FrfSet::new(
+        band.iter().map(|&k| freq_hz[k]).collect(),
+        FrfKind::Receptance,
+        channels,
+    )
+    .map_err(|source| SimError::ModalFit { source })?;
+    // A short record has few lines in the band: the order is capped below their number.
+    let fit_options = FitOptions {
+        band_hz: None,
+        max_order: options.max_order.min(band.len().saturating_sub(1)).max(2),
+        ..FitOptions::default()
+    };
+    let fit = modal_fit::fit(&set, &fit_options).map_err(|source| SimError::ModalFit { source })?;
+    let modes = fit
+        .modes
+        .iter()
+        .filter(|c| !is_intermodulation(c, &fit.modes))
+        .map(|m| mode_of(m, hits.len(), &scale))
         .collect();
     let hit_frf = mag
         .iter()
@@ -458,108 +425,91 @@ pub fn virtual_ema(
         platform_frf: platform_curve,
         structure_frf: structure_curve,
         modes,
+        fit,
     })
 }
 
-/// A peak of an FRF magnitude curve.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Peak {
-    pub bin: usize,
-    /// Parabolic interpolation on the log magnitude, Hz.
-    pub freq_hz: f64,
-    /// Half-power bandwidth / 2f (NaN if a half-power point is outside the record).
-    pub damping_ratio: f64,
+/// The kinds of motion a mode is labelled by (the thesis EMA table's words) and the
+/// coordinates (of [`COORDINATES`]) spanning each.
+pub const KINDS: [(&str, &[usize]); 8] = [
+    ("platform horizontal translation", &[0, 1]),
+    ("platform vertical translation", &[2]),
+    ("platform pitch", &[3, 4]),
+    ("platform rotation about vertical", &[5]),
+    ("structure translation on supports", &[6, 7]),
+    ("structure vertical translation on supports", &[8]),
+    ("structure roto-translation", &[9, 10]),
+    ("structure rotation on supports", &[11]),
+];
+
+/// Whether the pole of `c` is the sum of two lower poles (within 0.5 % of |λ|): the response
+/// of a quadratic nonlinearity to two modes (the 200 N hit on rapier's finite rotations puts
+/// stable, noise-free poles at 2·λ_pitch, λ_pitch + λ_yaw, 2·λ_yaw), not a mode.
+fn is_intermodulation(c: &FittedMode, all: &[FittedMode]) -> bool {
+    let lower: Vec<&FittedMode> = all
+        .iter()
+        .filter(|a| a.freq_hz < 0.75 * c.freq_hz)
+        .collect();
+    lower.iter().any(|a| {
+        lower
+            .iter()
+            .any(|b| (a.pole + b.pole - c.pole).norm() < 0.005 * c.pole.norm())
+    })
 }
 
-/// Peaks of `mag` (uniform bins `freq_hz`) inside `band_hz`: local maxima standing 20 % above
-/// the higher of the two minima beside them within ±15 % in frequency (rejects ripples on the
-/// flank of a larger mode).
-pub fn pick_peaks(freq_hz: &[f64], mag: &[f64], band_hz: [f64; 2]) -> Vec<Peak> {
-    let bins = freq_hz.len().min(mag.len());
-    if bins < 3 {
-        return Vec::new();
+/// A twin mode from a fitted one: participation (max over hits of |residue| × scale), the
+/// shape of the hit that excites it most (rotations × [`crate::linear::SHAPE_RADIUS_M`], as the
+/// linear model's shapes, so that the two compare by MAC) and the label of the kind holding
+/// the largest share of the participation's square norm.
+fn mode_of(m: &FittedMode, hits: usize, scale: &dyn Fn(usize) -> f64) -> Mode {
+    let mut part = [0.0f64; 12];
+    let mut best = (0, -1.0);
+    for h in 0..hits {
+        let r = &m.residues[12 * h..12 * h + 12];
+        let mut energy = 0.0;
+        for c in 0..12 {
+            let v = r[c].norm() * scale(c);
+            part[c] = part[c].max(v);
+            energy += v * v;
+        }
+        if energy > best.1 {
+            best = (h, energy);
+        }
     }
-    let df = freq_hz[1] - freq_hz[0];
-    let lo = freq_hz
-        .iter()
-        .position(|f| *f >= band_hz[0])
-        .unwrap_or(0)
-        .max(1);
-    let hi = freq_hz
-        .iter()
-        .rposition(|f| *f <= band_hz[1])
-        .unwrap_or(bins - 1)
-        .min(bins - 2);
-    let mut peaks = Vec::new();
-    for k in lo..=hi {
-        if !(mag[k] > mag[k - 1] && mag[k] >= mag[k + 1]) {
-            continue;
-        }
-        let span = ((0.15 * freq_hz[k]) / df).ceil().max(1.0) as usize;
-        let left = mag[k.saturating_sub(span)..k]
-            .iter()
-            .cloned()
-            .fold(f64::INFINITY, f64::min);
-        let right = mag[k + 1..(k + span).min(bins - 1) + 1]
-            .iter()
-            .cloned()
-            .fold(f64::INFINITY, f64::min);
-        if mag[k] < 1.2 * left.max(right) {
-            continue;
-        }
-        let (a, b, c) = (mag[k - 1].ln(), mag[k].ln(), mag[k + 1].ln());
-        let den = a - 2.0 * b + c;
-        let delta = if den != 0.0 { 0.5 * (a - c) / den } else { 0.0 };
-        let freq = freq_hz[k] + delta * df;
-        let half = mag[k] / std::f64::consts::SQRT_2;
-        let cross = |range: &mut dyn Iterator<Item = usize>| -> Option<f64> {
-            let mut prev = k;
-            for i in range {
-                if mag[i] < half {
-                    let t = (mag[prev] - half) / (mag[prev] - mag[i]);
-                    return Some(freq_hz[prev] + t * (freq_hz[i] - freq_hz[prev]));
-                }
-                prev = i;
-            }
-            None
-        };
-        let f1 = cross(&mut (0..k).rev());
-        let f2 = cross(&mut (k + 1..bins));
-        let damping_ratio = match (f1, f2) {
-            (Some(a), Some(b)) => (b - a) / (2.0 * freq),
-            _ => f64::NAN,
-        };
-        peaks.push(Peak {
-            bin: k,
-            freq_hz: freq,
-            damping_ratio,
-        });
+    let top = part.iter().cloned().fold(0.0, f64::max);
+    if top > 0.0 {
+        part.iter_mut().for_each(|p| *p /= top);
     }
-    peaks
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Two well separated modes of an analytic receptance: frequencies to 0.2 %, damping to 15 %.
-    #[test]
-    fn pick_peaks_recovers_two_analytic_modes() {
-        let df = 0.25;
-        let freq: Vec<f64> = (0..1200).map(|k| k as f64 * df).collect();
-        let mode = |f: f64, fn_: f64, z: f64, gain: f64| {
-            let r = f / fn_;
-            gain / ((1.0 - r * r).powi(2) + (2.0 * z * r).powi(2)).sqrt()
-        };
-        let mag: Vec<f64> = freq
-            .iter()
-            .map(|&f| mode(f, 31.0, 0.02, 1.0) + mode(f, 67.0, 0.03, 0.5))
-            .collect();
-        let peaks = pick_peaks(&freq, &mag, [5.0, 200.0]);
-        assert_eq!(peaks.len(), 2, "{peaks:?}");
-        for (p, (f, z)) in peaks.iter().zip([(31.0, 0.02), (67.0, 0.03)]) {
-            assert!((p.freq_hz / f - 1.0).abs() < 2e-3, "{p:?}");
-            assert!((p.damping_ratio / z - 1.0).abs() < 0.15, "{p:?}");
-        }
+    let total: f64 = part.iter().map(|p| p * p).sum::<f64>().max(1e-300);
+    let (label, _) = KINDS
+        .iter()
+        .map(|(name, cs)| {
+            (
+                *name,
+                cs.iter().map(|&c| part[c] * part[c]).sum::<f64>() / total,
+            )
+        })
+        .fold(("other", 0.0), |b, k| if k.1 > b.1 { k } else { b });
+    let radius = crate::linear::SHAPE_RADIUS_M;
+    let r = &m.residues[12 * best.0..12 * best.0 + 12];
+    let big = r
+        .iter()
+        .enumerate()
+        .map(|(c, v)| v * if c % 6 >= 3 { radius } else { 1.0 })
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap_or(nalgebra::Complex::new(1.0, 0.0));
+    let turn = if big.norm() > 0.0 {
+        big.conj() / big.norm().powi(2)
+    } else {
+        nalgebra::Complex::new(1.0, 0.0)
+    };
+    Mode {
+        freq_hz: m.freq_hz,
+        damping_ratio: m.damping_ratio,
+        stable_orders: m.stable_orders,
+        participation: part,
+        shape: std::array::from_fn(|c| r[c] * turn * if c % 6 >= 3 { radius } else { 1.0 }),
+        reference: best.0,
+        label: label.to_string(),
     }
 }

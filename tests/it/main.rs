@@ -9,7 +9,7 @@
 //! | [`sim`] | the rapier twin: statics, tracking, inverse dynamics, compliance, payloads, sensors, modal test, design forces (2.2, 3.x) |
 //! | [`body`] | the 7-DOF foot-ankle model: stepper, fit, thesis figures (Ch. IV) |
 //! | [`signal`] | multisines, integration, random streams, white noise (2.2, 3.1, 3.2) |
-//! | [`analysis`] | spectra, H1, harmonics, metrics against oracles and scipy (3.1, 3.2) |
+//! | [`analysis`] | spectra, H1, harmonics, metrics against oracles and scipy; the modal fit (LSCF, LSFD, MAC) (3.1, 3.2) |
 //! | [`scenario`] | scenario files and the runner on a linear test plant |
 //! | [`record`] | the `.rrd` read back by the Python Rerun SDK |
 //! | [`cli`] | the `deltatwin` binary end to end: outputs, exit codes, refusals |

@@ -1,5 +1,6 @@
 //! Tests of `deltatwin::analysis`.
 
 mod exposure;
+mod modal_fit;
 mod oracles;
 mod scipy;

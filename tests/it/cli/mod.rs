@@ -3,3 +3,4 @@
 mod exposure_run;
 mod foot;
 mod foundation;
+mod modal_fit;

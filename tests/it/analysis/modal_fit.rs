@@ -1,0 +1,312 @@
+//! The modal fit (`deltatwin::analysis::modal_fit`, issue 12 item 4): LSCF poles and LSFD
+//! residues against analytic modal data, MAC properties, refusals of bad FRF sets, and the
+//! poles of the linear model's exact FRFs. Run:
+//! `cargo test --release --test it analysis::modal_fit -- --nocapture` (prints the errors).
+
+use deltatwin::analysis::modal_fit::{
+    FitOptions, FrfChannel, FrfKind, FrfSet, ModalFitError, fit, lsfd, mac, pole_freq_damping,
+    pole_from, synthesize,
+};
+use nalgebra::Complex;
+use proptest::prelude::*;
+
+/// Three modes (12 Hz ζ 0.02, 31 Hz ζ 0.01, 47 Hz ζ 0.03), four channels.
+fn oracle_modes() -> (Vec<Complex<f64>>, Vec<Vec<Complex<f64>>>) {
+    let poles = vec![
+        pole_from(12.0, 0.02),
+        pole_from(31.0, 0.01),
+        pole_from(47.0, 0.03),
+    ];
+    let residues = vec![
+        vec![
+            Complex::new(0.0, -1.0),
+            Complex::new(0.1, -0.5),
+            Complex::new(0.0, -2.0),
+        ],
+        vec![
+            Complex::new(0.05, -0.7),
+            Complex::new(0.0, 0.8),
+            Complex::new(0.0, 1.0),
+        ],
+        vec![
+            Complex::new(0.0, 0.4),
+            Complex::new(0.0, -0.3),
+            Complex::new(-0.1, -1.5),
+        ],
+        vec![
+            Complex::new(0.0, -0.2),
+            Complex::new(0.02, 1.1),
+            Complex::new(0.0, 0.6),
+        ],
+    ];
+    (poles, residues)
+}
+
+fn oracle_set(kind: FrfKind, lines: usize, f_max_hz: f64) -> FrfSet {
+    let (poles, residues) = oracle_modes();
+    let df = f_max_hz / lines as f64;
+    let freq: Vec<f64> = (1..=lines).map(|k| k as f64 * df).collect();
+    let channels = residues
+        .iter()
+        .enumerate()
+        .map(|(o, a)| FrfChannel {
+            response: format!("p{o}"),
+            reference: "hit".into(),
+            values: synthesize(
+                &freq,
+                kind,
+                &poles,
+                a,
+                Complex::new(0.0, 0.0),
+                Complex::new(0.0, 0.0),
+            ),
+        })
+        .collect();
+    FrfSet::new(freq, kind, channels).unwrap()
+}
+
+/// Oracle: analytic FRFs of known poles; the fit returns each pole to 1e-6 in frequency and
+/// damping (relative), and LSFD on the fitted poles the residues to 1e-5.
+#[test]
+fn lscf_recovers_analytic_poles_and_residues() {
+    for kind in [FrfKind::Receptance, FrfKind::Accelerance] {
+        let set = oracle_set(kind, 2000, 80.0);
+        let opts = FitOptions {
+            band_hz: Some([2.0, 70.0]),
+            max_order: 30,
+            ..FitOptions::default()
+        };
+        let f = fit(&set, &opts).unwrap();
+        let (poles, residues) = oracle_modes();
+        println!("{kind:?}: {} modes", f.modes.len());
+        for m in &f.modes {
+            println!(
+                "  {:.9} Hz ζ {:.9} order {} stable {}",
+                m.freq_hz, m.damping_ratio, m.order, m.stable_orders
+            );
+        }
+        assert_eq!(f.modes.len(), 3, "{:?}", f.modes);
+        for (r, (m, p)) in f.modes.iter().zip(&poles).enumerate() {
+            let (fr, zr) = pole_freq_damping(*p);
+            let ef = (m.freq_hz / fr - 1.0).abs();
+            let ez = (m.damping_ratio / zr - 1.0).abs();
+            println!("  mode {r}: frequency error {ef:.2e}, damping error {ez:.2e}");
+            assert!(ef < 1e-6 && ez < 1e-6, "mode {r}: {ef:e} {ez:e}");
+            for (o, a) in residues.iter().enumerate() {
+                let e = (m.residues[o] - a[r]).norm() / a[r].norm();
+                assert!(e < 1e-5, "mode {r} channel {o}: residue error {e:e}");
+            }
+        }
+    }
+}
+
+/// Oracle: LSFD with the exact poles returns the exact residues and residual terms.
+#[test]
+fn lsfd_with_exact_poles_recovers_residues_and_residual_terms() {
+    let (poles, residues) = oracle_modes();
+    let freq: Vec<f64> = (1..=500).map(|k| k as f64 * 0.12).collect();
+    let lower = Complex::new(3e-2, 1e-3);
+    let upper = Complex::new(-2e-3, 4e-4);
+    let channels = residues
+        .iter()
+        .map(|a| FrfChannel {
+            response: "p".into(),
+            reference: String::new(),
+            values: synthesize(&freq, FrfKind::Receptance, &poles, a, lower, upper),
+        })
+        .collect();
+    let set = FrfSet::new(freq, FrfKind::Receptance, channels).unwrap();
+    let lines: Vec<usize> = (0..set.freq_hz.len()).collect();
+    let r = lsfd(&set, &lines, &poles).unwrap();
+    for (o, a) in residues.iter().enumerate() {
+        for (got, want) in r.residues[o].iter().zip(a) {
+            assert!((got - want).norm() < 1e-9 * want.norm(), "{got} vs {want}");
+        }
+        assert!((r.lower[o] - lower).norm() < 1e-9 * lower.norm());
+        assert!((r.upper[o] - upper).norm() < 1e-9 * upper.norm());
+        assert!(r.relative_error[o] < 1e-10);
+    }
+}
+
+fn complex_vec() -> impl Strategy<Value = Vec<Complex<f64>>> {
+    prop::collection::vec((-10.0..10.0f64, -10.0..10.0f64), 1..16)
+        .prop_map(|v| v.into_iter().map(|(a, b)| Complex::new(a, b)).collect())
+        .prop_filter("non-zero", |v: &Vec<Complex<f64>>| {
+            v.iter().map(|c| c.norm_sqr()).sum::<f64>() > 1e-6
+        })
+}
+
+proptest! {
+    /// MAC of a vector with itself is 1.
+    #[test]
+    fn mac_of_a_vector_with_itself_is_one(a in complex_vec()) {
+        prop_assert!((mac(&a, &a).unwrap() - 1.0).abs() < 1e-12);
+    }
+
+    /// MAC is invariant to a complex scale of either vector, symmetric and in [0, 1].
+    #[test]
+    fn mac_is_scale_invariant_symmetric_and_bounded(
+        a in complex_vec(),
+        seed in prop::collection::vec((-10.0..10.0f64, -10.0..10.0f64), 16),
+        (sr, si) in (0.01..100.0f64, -100.0..100.0f64),
+    ) {
+        let b: Vec<Complex<f64>> = seed[..a.len()].iter().map(|&(x, y)| Complex::new(x, y)).collect();
+        let c = Complex::new(sr, si);
+        let scaled: Vec<Complex<f64>> = a.iter().map(|v| v * c).collect();
+        prop_assert!((mac(&a, &scaled).unwrap() - 1.0).abs() < 1e-12);
+        let m = mac(&a, &b).unwrap();
+        prop_assert!((0.0..=1.0).contains(&m));
+        prop_assert!((m - mac(&b, &a).unwrap()).abs() < 1e-12);
+        let bs: Vec<Complex<f64>> = b.iter().map(|v| v * c).collect();
+        prop_assert!((m - mac(&scaled, &bs).unwrap()).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn mac_of_different_lengths_is_refused() {
+    let a = [Complex::new(1.0, 0.0)];
+    let b = [Complex::new(1.0, 0.0); 2];
+    assert_eq!(
+        mac(&a, &b),
+        Err(ModalFitError::LengthMismatch { a_len: 1, b_len: 2 })
+    );
+}
+
+/// Bad sets are refused with the line and the value.
+#[test]
+fn frf_set_refuses_nan_non_increasing_and_too_few_lines() {
+    let freq: Vec<f64> = (0..10).map(|k| k as f64).collect();
+    let ch = |values: Vec<Complex<f64>>| FrfChannel {
+        response: "a".into(),
+        reference: String::new(),
+        values,
+    };
+    let ones = vec![Complex::new(1.0, 0.0); 10];
+    let mut nan = ones.clone();
+    nan[4].im = f64::NAN;
+    match FrfSet::new(freq.clone(), FrfKind::Receptance, vec![ch(nan)]) {
+        Err(ModalFitError::NotFinite { line: 4, .. }) => {}
+        other => panic!("{other:?}"),
+    }
+    let mut back = freq.clone();
+    back[6] = 5.0;
+    assert_eq!(
+        FrfSet::new(back, FrfKind::Receptance, vec![ch(ones.clone())]),
+        Err(ModalFitError::BadFrequency {
+            line: 6,
+            freq_hz: 5.0
+        })
+    );
+    assert_eq!(
+        FrfSet::new(
+            freq[..5].to_vec(),
+            FrfKind::Receptance,
+            vec![ch(ones[..5].to_vec())]
+        ),
+        Err(ModalFitError::TooFewLines { lines: 5, min: 8 })
+    );
+    let set = FrfSet::new(freq, FrfKind::Receptance, vec![ch(ones)]).unwrap();
+    let opts = FitOptions {
+        max_order: 20,
+        ..FitOptions::default()
+    };
+    assert!(matches!(
+        fit(&set, &opts),
+        Err(ModalFitError::Order {
+            max_order: 20,
+            lines: 10
+        })
+    ));
+}
+
+/// Check of issue 12 item 4: on the linear model's exact drive FRFs (set-points → the 12
+/// rigid-body coordinates' accelerations, 2000 lines in each of two bands, 5–100 Hz and
+/// 100–250 Hz, orders to 60) every mode in 10–95 Hz and 105–240 Hz comes back within 0.1 % in
+/// frequency and 2 % in damping. One band 5–250 Hz misses the heavily damped structure modes
+/// on the feet at order 60 (the band's top decade holds three modes, the bottom one nine).
+#[test]
+fn poles_of_the_linear_models_exact_frfs_match_its_modes() {
+    use deltatwin::linear::{LinearOptions, assemble, frf, modes};
+    use deltatwin::sim::linear::{DriveModel, LinearBuild, twin_structure};
+    use deltatwin::sim::{BaseSupport, RigidPayload, SolverSettings, TwinConfig};
+    let m = crate::common::machine();
+    for base in [BaseSupport::Anchored, BaseSupport::RubberFeet] {
+        let mut cfg = TwinConfig::full(RigidPayload::block(0.0, 0.5));
+        cfg.payload = None;
+        cfg.base = base;
+        let s = twin_structure(
+            &m,
+            &cfg,
+            LinearBuild {
+                drive: DriveModel::Servo,
+            },
+        )
+        .unwrap();
+        let opts = LinearOptions {
+            numerical_damping_step_s: Some(SolverSettings::COMPLIANT_DT_S),
+        };
+        let model = assemble(&s, opts).unwrap();
+        let lin = modes(&model, Some(250.0)).unwrap();
+        for ([lo, hi], [check_lo, check_hi]) in [
+            ([5.0, 100.0], [10.0, 95.0]),
+            ([100.0, 250.0], [105.0, 240.0]),
+        ] {
+            let freq: Vec<f64> = (0..2000)
+                .map(|k| lo + k as f64 * (hi - lo) / 1999.0)
+                .collect();
+            let h = frf(&model, &freq).unwrap();
+            let mut channels = Vec::new();
+            for c in 0..12 {
+                for i in 0..3 {
+                    channels.push(FrfChannel {
+                        response: format!("coordinate {c}"),
+                        reference: format!("q{}", i + 1),
+                        values: h.iter().map(|hk| hk[(c, i)]).collect(),
+                    });
+                }
+            }
+            let set = FrfSet::new(freq, FrfKind::Accelerance, channels).unwrap();
+            let f = fit(
+                &set,
+                &FitOptions {
+                    max_order: 60,
+                    ..FitOptions::default()
+                },
+            )
+            .unwrap();
+            println!("{base:?}, {lo}–{hi} Hz: linear mode → fitted pole");
+            for md in lin
+                .iter()
+                .filter(|md| (check_lo..=check_hi).contains(&md.freq_hz))
+            {
+                let best = f
+                    .modes
+                    .iter()
+                    .min_by(|a, b| {
+                        (a.freq_hz - md.freq_hz)
+                            .abs()
+                            .total_cmp(&(b.freq_hz - md.freq_hz).abs())
+                    })
+                    .expect("no fitted mode");
+                let ef = best.freq_hz / md.freq_hz - 1.0;
+                let ez = best.damping_ratio / md.damping_ratio - 1.0;
+                println!(
+                    "  {:8.3} Hz ζ {:.5} {:<34} → {:8.3} Hz ζ {:.5} (order {}, {} stable): {:+.4} % / {:+.3} %",
+                    md.freq_hz,
+                    md.damping_ratio,
+                    md.label.label,
+                    best.freq_hz,
+                    best.damping_ratio,
+                    best.order,
+                    best.stable_orders,
+                    100.0 * ef,
+                    100.0 * ez
+                );
+                assert!(
+                    ef.abs() < 1e-3 && ez.abs() < 0.02,
+                    "{base:?}: {md:?} vs {best:?}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,117 @@
+//! `deltatwin modal fit FRF.csv`: an analytic FRF table fitted end to end (modes, outputs), and
+//! the refusals of bad tables (exit 2 naming the file, the line and the value).
+
+use crate::common::{run_deltatwin, stdout_json};
+use deltatwin::analysis::modal_fit::{FrfKind, pole_from, synthesize};
+use nalgebra::Complex;
+use std::path::Path;
+
+/// Two modes (20 Hz ζ 0.02, 55 Hz ζ 0.01), two accelerances, 400 lines 1–100 Hz.
+fn table() -> String {
+    let poles = [pole_from(20.0, 0.02), pole_from(55.0, 0.01)];
+    let freq: Vec<f64> = (0..400).map(|k| 1.0 + k as f64 * 0.25).collect();
+    let z = Complex::new(0.0, 0.0);
+    let a = synthesize(
+        &freq,
+        FrfKind::Accelerance,
+        &poles,
+        &[Complex::new(0.0, -1.0), Complex::new(0.0, 0.5)],
+        z,
+        z,
+    );
+    let b = synthesize(
+        &freq,
+        FrfKind::Accelerance,
+        &poles,
+        &[Complex::new(0.0, -0.3), Complex::new(0.0, -2.0)],
+        z,
+        z,
+    );
+    let mut s =
+        String::from("# analytic\nfreq_hz,edge/hammer_re,edge/hammer_im,centre_re,centre_im\n");
+    for k in 0..freq.len() {
+        s += &format!(
+            "{},{},{},{},{}\n",
+            freq[k], a[k].re, a[k].im, b[k].re, b[k].im
+        );
+    }
+    s
+}
+
+#[test]
+fn modal_fit_of_an_analytic_table_finds_its_two_modes_and_writes_the_diagram() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("frf.csv");
+    std::fs::write(&csv, table()).unwrap();
+    let out = dir.path().join("fit");
+    let run = run_deltatwin(&[
+        "modal",
+        "fit",
+        csv.to_str().unwrap(),
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+        "--band-hz",
+        "5:90",
+        "--max-order",
+        "24",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let j = stdout_json(&run);
+    let modes = j["fit"]["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 2, "{modes:?}");
+    for (m, (f, z)) in modes.iter().zip([(20.0, 0.02), (55.0, 0.01)]) {
+        assert!((m["freq_hz"].as_f64().unwrap() / f - 1.0).abs() < 1e-6);
+        assert!((m["damping_ratio"].as_f64().unwrap() / z - 1.0).abs() < 1e-5);
+    }
+    assert_eq!(j["channels"][0], "edge/hammer");
+    for f in ["stabilisation.png", "modes.csv", "fit.json"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+}
+
+fn refused(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    let out = run_deltatwin(&["modal", "fit", p.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+    assert!(err.contains(name), "{name}: {err}");
+    err
+}
+
+#[test]
+fn regression_bad_frf_tables_exit_2_naming_file_line_and_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = table();
+    let lines: Vec<&str> = good.lines().collect();
+    // Line 5 of the file (the third data row) gets a NaN.
+    let mut nan = lines.clone();
+    let mut cells: Vec<&str> = nan[4].split(',').collect();
+    cells[1] = "NaN";
+    let row = cells.join(",");
+    nan[4] = &row;
+    let e = refused(dir.path(), "nan.csv", &(nan.join("\n") + "\n"));
+    assert!(e.contains("line 5") && e.contains("NaN"), "{e}");
+    let mut back = lines.clone();
+    back.swap(5, 6);
+    let e = refused(dir.path(), "back.csv", &(back.join("\n") + "\n"));
+    assert!(e.contains("line 7") && e.contains("1.75"), "{e}");
+    let e = refused(dir.path(), "short.csv", &(lines[..6].join("\n") + "\n"));
+    assert!(e.contains("4 frequency rows"), "{e}");
+    let e = refused(dir.path(), "header.csv", "freq_hz,a_re,b_im\n1,2,3\n");
+    assert!(e.contains("line 1") && e.contains("a_re,b_im"), "{e}");
+    let e = refused(
+        dir.path(),
+        "fields.csv",
+        &(lines[..3].join("\n") + "\n1.5,1\n"),
+    );
+    assert!(e.contains("line 4") && e.contains("2 fields"), "{e}");
+    let missing = run_deltatwin(&["modal", "fit", "no/such/frf.csv"]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("no/such/frf.csv"));
+}
