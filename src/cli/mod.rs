@@ -15,6 +15,7 @@ mod foot;
 mod modal;
 mod modal_compare;
 mod modal_export;
+mod modal_fit;
 mod model;
 mod progress;
 mod run;

@@ -37,6 +37,11 @@ pub enum ModalCommand {
     Frf(FrfArgs),
     /// The state-space model as .npz (scipy.signal, Rattlesnake), FRFs as UFF 58, modes as UFF 55.
     Export(super::modal_export::ExportArgs),
+    /// Poles, damping and residues of imported FRFs (LSCF + stabilisation + LSFD). FRF.csv:
+    /// header `freq_hz,<name>_re,<name>_im,...` (a name `RESPONSE/REFERENCE` names the input),
+    /// one row per line, frequencies ≥ 0 strictly increasing, ≥ 8 rows, ≤ 1 GiB, `#`
+    /// comments; --out DIR writes stabilisation.png, modes.csv (residues per FRF) and fit.json.
+    Fit(super::modal_fit::FitArgs),
 }
 
 #[derive(Args, Debug, Clone)]
@@ -88,10 +93,11 @@ pub fn run(a: ModalArgs) -> CliResult {
         (None, None) => table(&a.common),
         (None, Some(list)) => super::modal_compare::compare(&a.common, &list),
         (Some(_), Some(_)) => Err(CliError::input(anyhow::anyhow!(
-            "--compare compares the mode tables: give it without `frf` or `export`"
+            "--compare compares the mode tables: give it without `frf`, `export` or `fit`"
         ))),
         (Some(ModalCommand::Frf(f)), None) => drive_frf(&f),
         (Some(ModalCommand::Export(e)), None) => super::modal_export::export(&e),
+        (Some(ModalCommand::Fit(f)), None) => super::modal_fit::run(&f),
     }
 }
 

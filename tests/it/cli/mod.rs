@@ -6,3 +6,4 @@ mod foot;
 mod foundation;
 mod hostile;
 mod modal;
+mod modal_fit;
