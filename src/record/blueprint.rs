@@ -15,13 +15,15 @@ use rerun::blueprint::{
 /// Which protocol's result views the layout shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Protocol {
-    /// Pseudo-random multisine (3.2.1): the averaged spectra per axis.
+    /// Pseudo-random multisine (3.2.1): the averaged spectra per axis against the target ±
+    /// tolerance, the crosstalk.
     Multisine,
     /// Drive FRF (3.1.2): |H1| and coherence per axis.
     WhiteNoise,
-    /// Sine with edge accelerometers (3.2.2a): the edge channels.
+    /// Sine with edge accelerometers (3.2.2a): edge differences and rocking phase per driven
+    /// axis, the edge channels.
     Sine,
-    /// Stepped sine (3.2.2b): the actuator accelerations beside the platform's.
+    /// Stepped sine (3.2.2b): 1X–4X per place and driven axis, the actuator accelerations.
     SteppedSine,
     /// The 2.2 design-force study: the slider forces.
     DesignSets,
@@ -70,18 +72,32 @@ fn result_views(protocol: Protocol) -> ContainerLike {
         BarChartView::new(title).with_contents([entity]).into()
     };
     match protocol {
-        Protocol::Multisine => Tabs::new(AXES.iter().flat_map(|a| {
-            [
-                bars(
-                    format!("Spectrum {a}, m/s² per line"),
-                    format!("/spectra/platform/accel_{a}_mps2"),
-                ),
-                bars(
-                    format!("Target {a}, m/s² per line"),
-                    format!("/spectra/target/accel_{a}_mps2"),
-                ),
-            ]
-        }))
+        Protocol::Multisine => Tabs::new(
+            AXES.iter()
+                .flat_map(|a| {
+                    [
+                        BarChartView::new(format!(
+                            "Spectrum {a} against target ± tolerance, m/s² per line"
+                        ))
+                        .with_contents([
+                            format!("/spectra/platform/accel_{a}_mps2"),
+                            format!("/spectra/tolerance/accel_{a}_upper_mps2"),
+                            format!("/spectra/tolerance/accel_{a}_lower_mps2"),
+                        ])
+                        .into(),
+                        bars(
+                            format!("Target {a}, m/s² per line"),
+                            format!("/spectra/target/accel_{a}_mps2"),
+                        ),
+                    ]
+                })
+                .chain(AXES.iter().map(|a| {
+                    bars(
+                        format!("Crosstalk, driven {a}: RMS per axis, % of the target"),
+                        format!("/results/crosstalk/driven_{a}/**"),
+                    )
+                })),
+        )
         .with_name("Spectra")
         .into(),
         Protocol::WhiteNoise => Tabs::new(AXES.iter().flat_map(|a| {
@@ -95,10 +111,43 @@ fn result_views(protocol: Protocol) -> ContainerLike {
         }))
         .with_name("Drive FRF")
         .into(),
-        Protocol::Sine => series_tab("Edge accelerometers, m/s²", "/signals/edge/**"),
-        Protocol::SteppedSine => {
-            series_tab("Actuator accelerations, m/s²", "/signals/slider/accel_mps2")
-        }
+        Protocol::Sine => Tabs::new(
+            AXES.iter()
+                .flat_map(|a| {
+                    [
+                        bars(
+                            format!("Edge RMS − centre RMS, driven {a}: % vs Hz"),
+                            format!("/results/edges/{a}/**"),
+                        ),
+                        bars(
+                            format!(
+                                "Rocking, driven {a}: opposite vertical edges' phase, deg vs Hz"
+                            ),
+                            format!("/results/rocking/{a}/**"),
+                        ),
+                    ]
+                })
+                .chain([series_tab("Edge accelerometers, m/s²", "/signals/edge/**")]),
+        )
+        .with_name("Edges")
+        .into(),
+        Protocol::SteppedSine => Tabs::new(
+            AXES.iter()
+                .flat_map(|a| {
+                    ["centre", "actuator_1", "actuator_2", "actuator_3"].map(|p| {
+                        bars(
+                            format!("Harmonics 1X–4X, driven {a}, {p}: per centre 1X vs Hz"),
+                            format!("/results/harmonics/{a}/{p}/**"),
+                        )
+                    })
+                })
+                .chain([series_tab(
+                    "Actuator accelerations, m/s²",
+                    "/signals/slider/accel_mps2",
+                )]),
+        )
+        .with_name("Harmonics")
+        .into(),
         Protocol::DesignSets => series_tab("Slider forces, N", "/signals/slider/force_n"),
     }
 }

@@ -16,6 +16,9 @@
 //!   `moment_nm` (slider-side cardan reaction in the actuator frame, x y z),
 //!   `signals/edge/accel_mps2` (every edge accelerometer, named `X_y+` …);
 //! - `spectra/<name>_<unit>`: spectra as static bar charts with a frequency abscissa (Hz);
+//! - `results/...`: the protocol's own result as static bar charts (crosstalk, edge
+//!   differences, rocking phase, harmonics), the tolerance band beside the spectra under
+//!   `spectra/tolerance/...` (see `crate::scenario::run::record_results`);
 //! - `report/<name>`: markdown documents (thesis comparison tables).
 //!
 //! Time: one duration timeline `sim_time` (seconds of simulated time); the wall-clock column is
@@ -306,6 +309,29 @@ impl Recorder {
                 entity,
                 &rerun::BarChart::new(values.to_vec()).with_abscissa(freq_hz.to_vec()),
             )
+            .map_err(|e| log_err(entity, e))
+    }
+
+    /// Bars at abscissae `x` (static bar chart), each `width` wide when given (grouped bars:
+    /// several charts in one view side by side) and coloured `rgba` when given.
+    pub fn log_bars(
+        &self,
+        entity: &str,
+        x: &[f64],
+        values: &[f64],
+        width: Option<f64>,
+        rgba: Option<[f64; 4]>,
+    ) -> Result<(), RecordError> {
+        check_len(entity, x.len(), values.len())?;
+        let mut chart = rerun::BarChart::new(values.to_vec()).with_abscissa(x.to_vec());
+        if let Some(w) = width {
+            chart = chart.with_widths(vec![w as f32; x.len()]);
+        }
+        if let Some(c) = rgba {
+            chart = chart.with_color(color(c));
+        }
+        self.rec
+            .log_static(entity, &chart)
             .map_err(|e| log_err(entity, e))
     }
 

@@ -12,6 +12,7 @@
 //! [`stepped_sine`], [`design_sets`]); [`plant`] (the [`Plant`] trait, [`Channels`], [`RunError`]),
 //! [`results`] (what a run returns), [`stage`] (running one stage on the plant), [`compensation`]
 //! (the lab controller's iterations), [`record`] (a stage's channels into the recording),
+//! [`record_results`] (the protocol's result views into the recording, from its [`Results`]),
 //! [`exposure`] (ISO 2631-1 exposure of a person standing through each recorded stage). Adding a
 //! protocol = one file and one arm of the dispatch in [`run`].
 //! It does not talk to rapier: the twin is reached through the [`Plant`] trait.
@@ -45,6 +46,7 @@ pub mod exposure;
 pub mod multisine;
 pub mod plant;
 pub mod record;
+pub mod record_results;
 pub mod results;
 pub mod sine;
 pub mod stage;
@@ -115,6 +117,17 @@ pub fn run(
         Excitation::SteppedSine(x) => stepped_sine::run(&mut ctx, plant, x, opts, rec)?,
         Excitation::DesignSets(d) => design_sets::run(plant, d.sets, s.scenario.seed)?,
     };
+    if let Some(rec) = rec {
+        let band = match &s.excitation {
+            Excitation::Multisine(m) => Some(record_results::ToleranceBand {
+                driven: &m.axes,
+                band_hz: s.analysis.band_hz.unwrap_or(m.band_hz),
+                tolerance_db: s.analysis.tolerance_db,
+            }),
+            _ => None,
+        };
+        record_results::log_results(rec, &results, band)?;
+    }
     Ok(RunReport {
         scenario: s.scenario.name.clone(),
         thesis: s.scenario.thesis.clone(),

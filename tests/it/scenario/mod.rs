@@ -2,4 +2,4 @@
 
 mod files;
 mod fuzz;
-mod run;
+pub(crate) mod run;

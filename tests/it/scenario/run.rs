@@ -86,7 +86,7 @@ fn transmissibility(axis: usize, f_hz: f64) -> f64 {
 }
 
 #[derive(Default)]
-struct LinearPlant {
+pub(crate) struct LinearPlant {
     /// Number of `simulate` calls (a refused scenario must leave it at 0).
     calls: usize,
     stages: Vec<String>,
@@ -201,7 +201,7 @@ seed = 7
 model = "unused.toml"
 "#;
 
-fn scenario(name: &str, body: &str) -> LoadedScenario {
+pub(crate) fn scenario(name: &str, body: &str) -> LoadedScenario {
     let text = HEAD.replace("NAME", name) + body;
     let path = PathBuf::from(format!("{name}.toml"));
     let scenario = Scenario::parse(&text, &path).unwrap_or_else(|e| panic!("{e}"));
@@ -221,7 +221,7 @@ fn go(
     run(ls, plant, None, &opts, progress)
 }
 
-fn run_ok(ls: &LoadedScenario, dir: &Path) -> (RunReport, LinearPlant) {
+pub(crate) fn run_ok(ls: &LoadedScenario, dir: &Path) -> (RunReport, LinearPlant) {
     let mut plant = LinearPlant::default();
     let r = go(ls, &mut plant, dir, &mut |_| ControlFlow::Continue(()))
         .unwrap_or_else(|e| panic!("{e}"));
@@ -280,7 +280,7 @@ identification_s = 8.0
 band_hz = [1.0, 100.0]
 "#;
 
-const CROSSTALK_X: &str = r#"
+pub(crate) const CROSSTALK_X: &str = r#"
 [excitation]
 kind = "multisine"
 axes = ["x"]
