@@ -23,6 +23,7 @@
 //! | [`record`] | Rerun `.rrd` logging |
 //! | [`report`] | JSON / CSV / PNG results |
 //! | [`study`] | what-if sweeps over variants (3.1.3, 4.5) |
+//! | [`calibration`] | model updating to the thesis EMA on the linear model (issue 14) |
 //!
 //! Layers, lowest first (a module imports only from layers below it; `ARCHITECTURE.md` draws
 //! them): `thesis`, `kinematics`, `signal` → `analysis` → `compensate`, `body`, `design`,
@@ -35,6 +36,7 @@
 
 pub mod analysis;
 pub mod body;
+pub mod calibration;
 pub mod compensate;
 pub mod design;
 pub mod exact_arrays;

@@ -7,6 +7,7 @@
 //! Each command group lives in its own file and only translates arguments into library calls.
 
 mod atlas;
+mod calibrate;
 mod design;
 mod exposure;
 mod exposure_run;
@@ -104,6 +105,8 @@ pub enum Command {
     Foot(foot::FootArgs),
     /// Linear model of the compliant twin: modes, damping, strain energy, MAC labels, drive FRF.
     Modal(modal::ModalArgs),
+    /// Model updating of the compliant twin to the thesis EMA (linear model, bounded least squares).
+    Calibrate(calibrate::CalibrateArgs),
     /// Runs of the rapier twin (design-force study of 2.2, sines).
     Simulate(simulate::SimulateArgs),
     /// ISO 2631-1 exposure of a standing person from an acceleration CSV (A(8), VDV, MTVV).
@@ -122,6 +125,7 @@ pub fn run() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Exposure(a) => exposure::run(a),
         Command::Modal(a) => modal::run(a),
+        Command::Calibrate(a) => calibrate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

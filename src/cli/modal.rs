@@ -179,24 +179,51 @@ fn row(model: &LinearModel, md: &Mode) -> ModeRow {
     }
 }
 
-fn table(c: &CommonArgs) -> CliResult {
+/// The thesis EMA rows with the twin's modes paired to them as `deltatwin calibrate` pairs
+/// (MAC with the row's template on its subsystem × the subsystem's strain-energy share; one
+/// mode per EMA frequency), so the table shows what the calibration fitted.
+fn thesis_rows(model: &LinearModel, ms: &[Mode]) -> Vec<ThesisRow> {
+    use deltatwin::calibration::ModeTarget;
+    use deltatwin::calibration::objective::{TwinModes, pair};
+    use deltatwin::linear::TEMPLATES;
     use deltatwin::thesis::EMA_MODES;
-    let model = build(c)?;
-    let ms = modes(&model, Some(c.max_freq_hz)).map_err(CliError::internal)?;
-    let rows: Vec<ModeRow> = ms.iter().map(|m| row(&model, m)).collect();
-    let thesis = EMA_MODES
+    let tm = TwinModes::new(&model.structure, ms.to_vec());
+    let mut targets = Vec::new();
+    for (mode, _, ema) in EMA_MODES.iter() {
+        if TEMPLATES.iter().any(|(n, c)| n == mode && !c.is_empty()) {
+            for f in ema.iter() {
+                targets.push(ModeTarget {
+                    name: mode.to_string(),
+                    template: mode.to_string(),
+                    freq_hz: *f,
+                    weight: 1.0,
+                    note: String::new(),
+                });
+            }
+        }
+    }
+    let pairs = pair(&tm, &targets);
+    EMA_MODES
         .iter()
         .map(|(mode, fem, ema)| ThesisRow {
             mode,
             fem_hz: *fem,
             ema_hz: ema.to_vec(),
-            twin_hz: rows
+            twin_hz: targets
                 .iter()
-                .filter(|r| r.label == *mode)
-                .map(|r| r.freq_hz)
+                .zip(&pairs)
+                .filter(|(t, _)| t.name == *mode)
+                .filter_map(|(_, p)| p.mode.map(|m| ms[m].freq_hz))
                 .collect(),
         })
-        .collect();
+        .collect()
+}
+
+fn table(c: &CommonArgs) -> CliResult {
+    let model = build(c)?;
+    let ms = modes(&model, Some(c.max_freq_hz)).map_err(CliError::internal)?;
+    let rows: Vec<ModeRow> = ms.iter().map(|m| row(&model, m)).collect();
+    let thesis = thesis_rows(&model, &ms);
     let s = ModalSummary {
         base: match c.base {
             BaseArg::Feet => "rubber feet",
@@ -226,7 +253,7 @@ fn table(c: &CommonArgs) -> CliResult {
                 r.dominant.join(", ")
             );
         }
-        out += "thesis (FEM / EMA) vs linear twin:\n";
+        out += "thesis (FEM / EMA) vs linear twin (paired as `deltatwin calibrate` pairs):\n";
         for r in &s.thesis {
             out += &super::simulate::thesis_mode_row(r.mode, r.fem_hz, &r.ema_hz, &r.twin_hz);
         }

@@ -170,6 +170,14 @@ pub(super) fn check_params(cp: &Checker, params: &Params) -> Result<(), ModelErr
             ("link.youngs_modulus_pa", c.link.youngs_modulus_pa),
             ("link.section_side_m", c.link.section_side_m),
             ("link.free_length_m", c.link.free_length_m),
+            (
+                "link.twist_stiffness_nm_per_rad",
+                c.link.twist_stiffness_nm_per_rad,
+            ),
+            (
+                "feet.foot_1_stiffness_factor",
+                c.feet.foot_1_stiffness_factor,
+            ),
             ("feet.circle_radius_m", c.feet.circle_radius_m),
             (
                 "feet.shear_stiffness_n_per_m",
@@ -188,6 +196,14 @@ pub(super) fn check_params(cp: &Checker, params: &Params) -> Result<(), ModelErr
             ("screw.damping_ratio", c.screw.damping_ratio),
             ("link.damping_ratio", c.link.damping_ratio),
             ("feet.loss_factor", c.feet.loss_factor),
+            (
+                "cardan.outer_axis_stiffness_nm_per_rad",
+                c.cardan.outer_axis_stiffness_nm_per_rad,
+            ),
+            (
+                "cardan.outer_axis_damping_nms_per_rad",
+                c.cardan.outer_axis_damping_nms_per_rad,
+            ),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(cp.bad("compliance", key, v, "finite and ≥ 0"));

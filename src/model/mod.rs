@@ -1,7 +1,7 @@
 //! The machine model: the URDF (read with `urdf-rs`) plus the parameter file keyed by URDF
 //! names (thesis 2.1–2.3). Owns loading, validation and the derived geometry.
 //!
-//! May use: `urdf-rs`, `toml`, `serde`, nalgebra, [`crate::kinematics`]. The parts' catalogue
+//! May use: `urdf-rs`, `toml`, `toml_edit` (named parameters, [`named`]), `serde`, nalgebra, [`crate::kinematics`]. The parts' catalogue
 //! data ([`components`]: drive train, bearings) are model data that [`crate::design`] checks.
 //! Knows nothing of rapier or rerun: [`crate::sim`] builds its world from a [`Machine`].
 //!
@@ -20,6 +20,7 @@ pub mod components;
 mod geometry;
 mod load;
 mod machine;
+pub mod named;
 pub mod params;
 mod roles;
 mod urdf;

@@ -93,7 +93,22 @@ pub struct ComplianceParams {
     pub screw: ScrewParams,
     pub bearings: BearingCompliance,
     pub link: LinkParams,
+    pub cardan: CardanParams,
     pub feet: FeetParams,
+}
+
+/// The cardans' outer axes (the cross shafts on their preloaded 32912 pairs, thesis 2.2 Table 6,
+/// 2.4 Fig. 34): a rotational spring-damper on each, slider side and platform side. An ideal
+/// pin would leave them free; a preloaded pair resists small rotations (pre-rolling friction),
+/// and this is what holds the platform's pitch apart from its yaw (yaw turns only the inner
+/// axes; pitch also turns the outer ones of chains 2 and 3).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CardanParams {
+    /// Rotational stiffness about each outer axis, N·m/rad.
+    pub outer_axis_stiffness_nm_per_rad: f64,
+    /// Rotational viscous damping about each outer axis, N·m·s/rad.
+    pub outer_axis_damping_nms_per_rad: f64,
 }
 
 /// The links' own elasticity (thesis 2.4, Fig. 36: a square-section bar milled from a standard
@@ -107,6 +122,11 @@ pub struct LinkParams {
     pub section_side_m: f64,
     /// Length of the bar between the two cardan pins, m.
     pub free_length_m: f64,
+    /// Stiffness of the whole twist path about the link axis (bar torsion in series with the
+    /// four bearing-pair tilts of its two cardans), N·m/rad: a parameter of its own, because
+    /// the bearings' tilt stiffness under the real (preloaded, lightly loaded) condition is not
+    /// their secant value under the 1.85 kN design load.
+    pub twist_stiffness_nm_per_rad: f64,
     pub damping_ratio: f64,
 }
 
@@ -190,6 +210,11 @@ pub struct FeetParams {
     pub circle_radius_m: f64,
     pub shear_stiffness_n_per_m: f64,
     pub vertical_stiffness_n_per_m: f64,
+    /// Stiffness factor (shear and vertical) of ring foot 1, the one on the base's +x axis:
+    /// the levelling asymmetry (feet screwed down unequally carry unequal loads and stiffen
+    /// unequally). 1 = all feet alike; anything else breaks the three-fold symmetry that keeps
+    /// the structure's two translation modes at one frequency.
+    pub foot_1_stiffness_factor: f64,
     /// Rubber loss factor η; viscous damping c = η k / (2π f_ref).
     pub loss_factor: f64,
     pub reference_frequency_hz: f64,

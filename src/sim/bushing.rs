@@ -101,6 +101,14 @@ impl Bushing {
         }
     }
 
+    /// The same bushing with stiffness and damping times `factor`.
+    pub fn scaled(&self, factor: f64) -> Self {
+        Self {
+            stiffness: self.stiffness.map(|k| k * factor),
+            damping: self.damping.map(|c| c * factor),
+        }
+    }
+
     /// The rapier joint between two plain rigid bodies (rapier's rigid–rigid solver path): no
     /// locked axis; a force-based motor towards 0 on every axis with a stiffness or damping.
     pub fn joint(&self, anchor1_m: Vector, anchor2_m: Vector) -> GenericJoint {
@@ -182,14 +190,19 @@ impl SolverPath {
 /// of the link pin and the 32912 pair of the cross shaft; the link axis is perpendicular to both
 /// revolute axes at home), so the path is the bar's torsion in series with four pair tilts
 /// (`1/k = 1/k_bar + 2/k_ball + 2/k_tapered`), then the carriage's rotation on its rail (the rail
-/// bushing). The axial load goes through the bar and, radially, through the two bearings of
+/// bushing). That series value with the bearings' secant stiffness under the 1.85 kN design load
+/// is kept as `secant_twist_nm_per_rad` for comparison; the spring acts with the model file's
+/// `link.twist_stiffness_nm_per_rad` (calibrated: the lightly loaded preloaded pairs are stiffer
+/// than their secant). The axial load goes through the bar and, radially, through the two bearings of
 /// each pair per cardan (`1/k = L/EA + 2 (1/2k_r,ball + 1/2k_r,tapered)`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LinkSpring {
     pub bar_torsion_nm_per_rad: f64,
     pub ball_pair_tilt_nm_per_rad: f64,
     pub tapered_pair_tilt_nm_per_rad: f64,
-    /// The series twist stiffness about the link axis, N·m/rad.
+    /// The series twist stiffness of bar and secant bearing tilts, N·m/rad (for comparison).
+    pub secant_twist_nm_per_rad: f64,
+    /// The twist stiffness the spring acts with (`link.twist_stiffness_nm_per_rad`), N·m/rad.
     pub twist_nm_per_rad: f64,
     pub bar_axial_n_per_m: f64,
     /// The series axial stiffness along the link, N/m.
@@ -202,7 +215,7 @@ impl LinkSpring {
         let bar_torsion = link.torsion_stiffness_nm_per_rad();
         let ball = bearings.ball_pair_tilt_stiffness_nm_per_rad();
         let tapered = bearings.tapered_pair_tilt_stiffness_nm_per_rad();
-        let twist = 1.0 / (1.0 / bar_torsion + 2.0 / ball + 2.0 / tapered);
+        let secant_twist = 1.0 / (1.0 / bar_torsion + 2.0 / ball + 2.0 / tapered);
         let bar_axial = link.axial_stiffness_n_per_m();
         let per_cardan = 0.5 / bearings.ball_radial_stiffness_n_per_m()
             + 0.5 / bearings.tapered_radial_stiffness_n_per_m();
@@ -211,7 +224,8 @@ impl LinkSpring {
             bar_torsion_nm_per_rad: bar_torsion,
             ball_pair_tilt_nm_per_rad: ball,
             tapered_pair_tilt_nm_per_rad: tapered,
-            twist_nm_per_rad: twist,
+            secant_twist_nm_per_rad: secant_twist,
+            twist_nm_per_rad: link.twist_stiffness_nm_per_rad,
             bar_axial_n_per_m: bar_axial,
             axial_n_per_m: axial,
             damping_ratio: link.damping_ratio,

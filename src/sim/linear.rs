@@ -9,7 +9,8 @@
 //! - every dynamic body except the nuts (its additional mass properties, pose, CoM);
 //! - every joint, impulse or multibody: locked axes → ideal constraints; force-based motors
 //!   with a stiffness or damping → springs (stiffness, damping on that joint axis); the
-//!   multibody root's free joint is not a joint;
+//!   multibody root's free joint is not a joint (the outer cardan axes' springs are motors on
+//!   their revolutes: springs named `cardan N`);
 //! - the nuts: the servo (position loop on the nut's height above its home point on the base,
 //!   load feedforward) makes each nut a displacement source relative to the base, so the screw
 //!   spring nut → carriage becomes a spring base → carriage whose base end moves by the
@@ -236,7 +237,7 @@ pub fn twin_structure(
     }
     let substep_s = config.solver.dt_s / config.solver.substeps as f64;
     let on_multibody = |h: RigidBodyHandle| world.multibody_joints.rigid_body_link(h).is_some();
-    let (mut rails, mut feet, mut links, mut other) = (0, 0, 0, 0);
+    let (mut rails, mut feet, mut links, mut cardans, mut other) = (0, 0, 0, 0, 0);
     let base_i = map.index(base);
     for (_, j) in world.impulse_joints.iter() {
         let (h1, h2) = (j.body1(), j.body2());
@@ -322,8 +323,17 @@ pub fn twin_structure(
         };
         let (h1, h2) = (parent.rigid_body_handle(), link.rigid_body_handle());
         let data = &link.joint().data;
-        let has_spring = data.motors.iter().any(|m| m.stiffness > 0.0);
-        let name = if has_spring {
+        let has_spring = data
+            .motors
+            .iter()
+            .any(|m| m.stiffness > 0.0 || m.damping > 0.0);
+        // A revolute (five locked axes) with a spring is an outer cardan axis; the link
+        // spring leaves two axes free.
+        let revolute = data.locked_axes.bits().count_ones() == 5;
+        let name = if has_spring && revolute {
+            cardans += 1;
+            format!("cardan {cardans}")
+        } else if has_spring {
             links += 1;
             format!("link {links}")
         } else {

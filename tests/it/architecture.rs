@@ -5,7 +5,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-const MODULES: [&str; 16] = [
+const MODULES: [&str; 17] = [
     "thesis",
     "linear",
     "exact_arrays",
@@ -22,6 +22,7 @@ const MODULES: [&str; 16] = [
     "report",
     "job",
     "study",
+    "calibration",
 ];
 
 /// What each top-level module may import (ARCHITECTURE.md, "Layers").
@@ -63,6 +64,7 @@ fn allowed(module: &str) -> &'static [&'static str] {
         "report" => &["thesis", "scenario", "analysis", "signal"],
         "job" => &["scenario", "record", "report", "model"],
         "study" => &["job", "scenario", "report"],
+        "calibration" => &["linear", "model", "sim", "report", "thesis"],
         other => panic!("unknown module {other}"),
     }
 }

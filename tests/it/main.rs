@@ -12,6 +12,7 @@
 //! | [`analysis`] | spectra, H1, harmonics, metrics against oracles and scipy (3.1, 3.2) |
 //! | [`scenario`] | scenario files and the runner on a linear test plant |
 //! | [`record`] | the `.rrd` read back by the Python Rerun SDK |
+//! | [`calibration`] | bounded least squares, MAC pairing, targets refusals, the calibrated model |
 //! | [`cli`] | the `deltatwin` binary end to end: outputs, exit codes, refusals |
 //!
 //! [`architecture`] checks the layers of `ARCHITECTURE.md` on the source's imports.
@@ -27,6 +28,7 @@ mod common;
 
 mod analysis;
 mod body;
+mod calibration;
 mod cli;
 mod design;
 mod kinematics;

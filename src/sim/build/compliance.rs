@@ -91,7 +91,9 @@ pub(super) fn link_spring_joint(
 }
 
 /// The rubber feet (parameter file): one under the base centre, the others on a circle, in the
-/// floor plane z = 0 of the base link; each a point spring-damper base → ground.
+/// floor plane z = 0 of the base link; each a point spring-damper base → ground. Ring foot 1
+/// (on the base link's +x axis) carries the levelling asymmetry `feet.foot_1_stiffness_factor`
+/// on its stiffness and damping.
 pub(super) fn insert_feet(
     world: &mut PhysicsWorld,
     machine: &Machine,
@@ -101,6 +103,7 @@ pub(super) fn insert_feet(
     base: RigidBodyHandle,
 ) {
     let foot = Bushing::foot(&c.feet);
+    let foot_1 = foot.scaled(c.feet.foot_1_stiffness_factor);
     let roles = &machine.roles;
     let base_link_home = machine.bodies[roles.base].home;
     let n_ring = c.feet.count - 1;
@@ -113,10 +116,11 @@ pub(super) fn insert_feet(
         };
         let world_pt = base_link_home * Point3::from(local);
         let in_base = groups.body_home[roles.base].inverse() * world_pt;
+        let this = if k == 1 { &foot_1 } else { &foot };
         world.insert_impulse_joint(
             ground,
             base,
-            foot.joint(
+            this.joint(
                 to_rapier_vec(&world_pt.coords),
                 to_rapier_vec(&in_base.coords),
             ),

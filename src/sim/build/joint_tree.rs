@@ -11,14 +11,15 @@
 
 use super::compliance::{LinkHalves, link_spring_joint};
 use super::mass_groups::{Bodies, MassGroups};
+use crate::model::params::CardanParams;
 use crate::model::{JointKind, Machine};
 use crate::sim::SimError;
 use crate::sim::config::{Topology, TwinConfig};
 use crate::sim::convert::to_rapier_vec;
 use nalgebra::Isometry3;
 use rapier3d_f64::prelude::{
-    GenericJoint, ImpulseJointHandle, PhysicsWorld, PrismaticJointBuilder, RevoluteJointBuilder,
-    SpringCoefficients,
+    GenericJoint, ImpulseJointHandle, JointAxis, MotorModel, PhysicsWorld, PrismaticJointBuilder,
+    RevoluteJointBuilder, SpringCoefficients,
 };
 
 /// Rapier data of model joint `k` between the bodies at `body_home`; `reversed`: body 1 is the
@@ -78,6 +79,30 @@ pub(super) struct TreeInputs<'a> {
     pub(super) bodies: &'a Bodies,
     pub(super) halves: &'a LinkHalves,
     pub(super) softness: SpringCoefficients<f64>,
+    /// The outer cardan axes' spring-damper (compliant twin only).
+    pub(super) cardan: Option<&'a CardanParams>,
+}
+
+/// Whether model joint `k` is an outer cardan axis: the cross shaft on its 32912 pair, i.e. the
+/// carriage-side revolute of a slider-side cardan or the platform-side revolute of a
+/// platform-side cardan.
+fn is_outer_cardan_axis(machine: &Machine, k: usize) -> bool {
+    let r = &machine.roles;
+    (0..3).any(|i| r.lower_cardans[i][0] == k || r.upper_cardans[i][1] == k)
+}
+
+/// The outer axis's rotational spring-damper as a force-based motor on the revolute's free
+/// axis (rapier's revolute frees AngX): a multibody joint measures its own coordinate, so the
+/// stated stiffness acts as stated (no generic-path correction; docs/engine.md).
+fn add_outer_axis_spring(data: &mut GenericJoint, p: &CardanParams) {
+    let (k, c) = (
+        p.outer_axis_stiffness_nm_per_rad,
+        p.outer_axis_damping_nms_per_rad,
+    );
+    if k > 0.0 || c > 0.0 {
+        data.set_motor(JointAxis::AngX, 0.0, 0.0, k, c);
+        data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
+    }
 }
 
 /// Insert the joints; returns the rapier impulse joint of each model joint (`None` for merged,
@@ -164,7 +189,12 @@ fn insert_tree_edge(
 ) -> Result<(), SimError> {
     let m = t.machine;
     let j = &m.joints[k];
-    let data = joint_data(m, &t.groups.body_home, t.softness, k, reversed)?;
+    let mut data = joint_data(m, &t.groups.body_home, t.softness, k, reversed)?;
+    if let Some(p) = t.cardan
+        && is_outer_cardan_axis(m, k)
+    {
+        add_outer_axis_spring(&mut data, p);
+    }
     let mut b1 = t.bodies.group(from);
     if let Some(i) = m.roles.lower_cardans.iter().position(|c| c[1] == k)
         && let (Some(lower), Some(spring)) = (t.halves.lower[i], t.halves.spring.as_ref())

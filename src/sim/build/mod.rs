@@ -102,6 +102,7 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
         bodies: &bodies,
         halves: &halves,
         softness,
+        cardan: compliance.as_ref().map(|c| &c.cardan),
     };
     let joint_of = joint_tree::insert_joints(&mut world, &tree)?;
     let standing = payloads::insert_standing_body(&mut world, machine, config, &groups, &bodies)?;

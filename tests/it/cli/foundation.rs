@@ -185,7 +185,7 @@ fn regression_link_compliance_out_of_range_is_refused_with_its_key() {
     assert!(err.contains("link.poisson_ratio"), "{err}");
     let (_d, p) = broken_model(
         |u| u,
-        |t| t.replace("section_side_m = 0.050 ", "section_side_m = -0.05 "),
+        |t| t.replace("section_side_m = 0.030 ", "section_side_m = -0.03 "),
     );
     let err = refused(&p);
     assert!(err.contains("link.section_side_m"), "{err}");

@@ -1,3 +1,4 @@
 //! Tests of `deltatwin::model`.
 
+mod named;
 mod params;

@@ -17,7 +17,16 @@ fn bushing_frequencies_match_sqrt_k_over_m() {
     let carriage = m.bodies[m.body("carriage_1").unwrap()].clone();
     let j = carriage.inertia_kgm2[(0, 0)];
     let rail = Bushing::rail(&c.rail, carriage.mass_kg, j);
-    let foot = Bushing::foot(&c.feet);
+    // The feet's stiffness with a tenth of their loss-factor damping: this checks the
+    // integrator's frequency, and at the calibrated 4.4e7 N/m the vertical foot's own damping
+    // (ζ 0.38 on this mass) leaves too few clean zero crossings to time.
+    let foot = {
+        let f = Bushing::foot(&c.feet);
+        Bushing {
+            stiffness: f.stiffness,
+            damping: f.damping.map(|d| 0.1 * d),
+        }
+    };
     // One foot carries 1/7 of the base + axes (150 + 3 × 20.6 kg, URDF assumptions).
     let base_share = (150.0 + 3.0 * 20.6) / c.feet.count as f64;
     let cases = [

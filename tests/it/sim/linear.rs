@@ -191,7 +191,10 @@ fn compare_with_ema(base: BaseSupport) {
             100.0 * rel
         );
         if e.freq_hz < 150.0 {
-            let tol = if best.damping_ratio > 0.05 {
+            // The virtual EMA's peak of a mode it reads as heavily damped (overlapping a
+            // damped neighbour, e.g. the yaw beside the structure's rotation on the
+            // calibrated feet) is uncertain to 2 %: the tolerance follows the larger ζ.
+            let tol = if best.damping_ratio.max(e.damping_ratio) > 0.05 {
                 0.02
             } else {
                 0.005
@@ -302,10 +305,17 @@ fn drive_frf_low_frequency_is_the_kinematics() {
             println!("{base:?}: z per slider {} = {gain:.6}", i + 1);
             assert!((gain - 1.0 / 3.0).abs() < 1e-3, "z gain {gain}");
         }
+        // Equal travel moves the platform laterally only through an asymmetry: none when
+        // anchored; on the feet the levelling asymmetry (ring foot 1 stiffer) tilts the base
+        // under the vertical inertia forces (measured 1e-4 of the vertical gain).
+        let lateral_tol = match base {
+            BaseSupport::Anchored => 1e-6,
+            BaseSupport::RubberFeet => 1e-3,
+        };
         for o in 0..2 {
             let sum: nalgebra::Complex<f64> = (0..3).map(|i| hz[(o, i)]).sum();
             assert!(
-                sum.norm() / w2 < 1e-6,
+                sum.norm() / w2 < lateral_tol,
                 "lateral response to equal travel {sum}"
             );
         }

@@ -39,7 +39,8 @@ fn servo_twin_at_rest_equals_hand_statics_and_the_rigid_twin_sensors() {
         .unwrap();
     let sag = twin.platform_position_m() - m.home_platform_m;
     // Hand statics at the actual (sagged) pose; the rail springs take a small share of the load
-    // through the carriage tilts, hence the 0.2 % tolerance here.
+    // through the carriage tilts, hence the 0.2 % tolerance here (a spring on the outer cardan
+    // axes would take more: 0.65 % at 1.86e3 N·m/rad).
     for i in 0..3 {
         let e = (f[i] - hand[i]).abs() / hand[i];
         println!(
@@ -90,14 +91,37 @@ fn servo_twin_at_rest_equals_hand_statics_and_the_rigid_twin_sensors() {
             "cardan {i}: {fc:?} vs {fr:?}"
         );
     }
-    // The base sinks on its seven feet by the total weight over 7 k_v (2 %).
+    // The base sinks on its seven feet as a rigid plate on point springs under the total
+    // weight at its centre: (z, tilt x, tilt y) from Σ k_i a_i a_iᵀ, a_i = (1, y_i, −x_i), with
+    // ring foot 1 (on +x) `foot_1_stiffness_factor` stiffer (2 %).
     let c = m.params.compliance.clone().unwrap();
     let total_kg = m.bodies.iter().map(|b| b.mass_kg).sum::<f64>() + 200.0;
-    let expected = total_kg * deltatwin::sim::GRAVITY_MPS2
-        / (c.feet.count as f64 * c.feet.vertical_stiffness_n_per_m);
+    let feet = &c.feet;
+    let mut k = nalgebra::Matrix3::<f64>::zeros();
+    for i in 0..feet.count {
+        let (x, y) = if i == 0 {
+            (0.0, 0.0)
+        } else {
+            let a = std::f64::consts::TAU * (i - 1) as f64 / (feet.count - 1) as f64;
+            (
+                feet.circle_radius_m * a.cos(),
+                feet.circle_radius_m * a.sin(),
+            )
+        };
+        let ki = feet.vertical_stiffness_n_per_m
+            * if i == 1 {
+                feet.foot_1_stiffness_factor
+            } else {
+                1.0
+            };
+        let a = nalgebra::Vector3::new(1.0, y, -x);
+        k += a * a.transpose() * ki;
+    }
+    let w = nalgebra::Vector3::new(total_kg * deltatwin::sim::GRAVITY_MPS2, 0.0, 0.0);
+    let expected = (k.try_inverse().unwrap() * w)[0];
     let base0 = Twin::new(&m, &cfg).unwrap().base_position_m();
     let sink = base0.z - twin.base_position_m().z;
-    println!("base sink on the feet {sink:.3e} m vs W/(7 k_v) {expected:.3e} m");
+    println!("base sink on the feet {sink:.3e} m vs the rigid plate on its feet {expected:.3e} m");
     assert!((sink / expected - 1.0).abs() < 0.02);
 }
 

@@ -1,0 +1,189 @@
+//! The targets file of `deltatwin calibrate` (`calibration/targets.toml`): the model file, the
+//! named parameters with their bounds, the modal targets (frequency and template shape), and
+//! the validation figures that are computed after the fit and never enter the objective.
+//!
+//! Every number is checked before anything runs; an error names the file and the key
+//! (`parameter[2].lower`), what was expected and what was found.
+
+use super::CalibrationError;
+use crate::linear::TEMPLATES;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The parsed targets file.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetsFile {
+    /// The model file calibrated, relative to the targets file.
+    pub model: String,
+    /// Where the targets come from (written into the calibrated file's provenance).
+    pub source: String,
+    /// Modes above this are not paired, Hz.
+    pub max_freq_hz: f64,
+    /// Number of deterministic starts (the first is the model file's values).
+    pub starts: usize,
+    /// Relative standard deviation assumed for each target frequency: scales the covariance.
+    pub frequency_rel_sd: f64,
+    #[serde(rename = "parameter")]
+    pub parameters: Vec<ParameterSpec>,
+    #[serde(rename = "target")]
+    pub targets: Vec<ModeTarget>,
+    #[serde(rename = "validation", default)]
+    pub validations: Vec<Validation>,
+}
+
+/// A named model-file parameter and its bounds (log-scaled: both bounds > 0).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParameterSpec {
+    /// Dotted key in the model file, e.g. `compliance.feet.circle_radius_m`.
+    pub key: String,
+    pub lower: f64,
+    pub upper: f64,
+    /// Why it is free (printed; written beside the calibrated value).
+    pub why: String,
+}
+
+/// A measured mode: frequency and the template (a [`TEMPLATES`] label) it is paired by.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModeTarget {
+    pub name: String,
+    pub template: String,
+    pub freq_hz: f64,
+    #[serde(default = "one")]
+    pub weight: f64,
+    /// How the figure is read from the thesis.
+    pub note: String,
+}
+
+/// A figure checked after the fit, never fitted: the lowest mode of the machine with its base
+/// as given.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Validation {
+    pub name: String,
+    /// `anchored` or `feet`.
+    pub base: String,
+    pub freq_hz: f64,
+    pub note: String,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// A loaded, checked targets file.
+#[derive(Debug, Clone)]
+pub struct Targets {
+    pub path: PathBuf,
+    pub model_path: PathBuf,
+    pub file: TargetsFile,
+}
+
+impl Targets {
+    /// Read and check `path` (the parameter keys are checked against the model later, when it
+    /// is read: [`super::calibrate`]).
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, CalibrationError> {
+        let path = path.as_ref().to_path_buf();
+        let text = std::fs::read_to_string(&path).map_err(|source| CalibrationError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        let file: TargetsFile = toml::from_str(&text).map_err(|e| CalibrationError::Toml {
+            path: path.clone(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        check(&path, &file)?;
+        let model_path = path.parent().unwrap_or(Path::new(".")).join(&file.model);
+        Ok(Self {
+            path,
+            model_path,
+            file,
+        })
+    }
+}
+
+fn bad(path: &Path, key: String, found: f64, expected: &'static str) -> CalibrationError {
+    CalibrationError::Bad {
+        path: path.to_path_buf(),
+        key,
+        found,
+        expected,
+    }
+}
+
+fn check(path: &Path, f: &TargetsFile) -> Result<(), CalibrationError> {
+    let positive = |key: String, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(bad(path, key, v, "finite and > 0"))
+        }
+    };
+    positive("max_freq_hz".into(), f.max_freq_hz)?;
+    positive("frequency_rel_sd".into(), f.frequency_rel_sd)?;
+    if !(1..=64).contains(&f.starts) {
+        return Err(bad(path, "starts".into(), f.starts as f64, "1 to 64"));
+    }
+    if f.parameters.is_empty() || f.parameters.len() > 32 {
+        return Err(bad(
+            path,
+            "parameter".into(),
+            f.parameters.len() as f64,
+            "1 to 32 [[parameter]] entries",
+        ));
+    }
+    if f.targets.is_empty() || f.targets.len() > 64 {
+        return Err(bad(
+            path,
+            "target".into(),
+            f.targets.len() as f64,
+            "1 to 64 [[target]] entries",
+        ));
+    }
+    for (i, p) in f.parameters.iter().enumerate() {
+        positive(format!("parameter[{i}].lower ({})", p.key), p.lower)?;
+        positive(format!("parameter[{i}].upper ({})", p.key), p.upper)?;
+        if p.upper <= p.lower {
+            return Err(bad(
+                path,
+                format!("parameter[{i}].upper ({})", p.key),
+                p.upper,
+                "greater than lower",
+            ));
+        }
+        if f.parameters[..i].iter().any(|q| q.key == p.key) {
+            return Err(CalibrationError::Duplicate {
+                path: path.to_path_buf(),
+                key: format!("parameter[{i}].key"),
+                name: p.key.clone(),
+            });
+        }
+    }
+    for (i, t) in f.targets.iter().enumerate() {
+        positive(format!("target[{i}].freq_hz ({})", t.name), t.freq_hz)?;
+        positive(format!("target[{i}].weight ({})", t.name), t.weight)?;
+        if !TEMPLATES
+            .iter()
+            .any(|(n, c)| *n == t.template && !c.is_empty())
+        {
+            return Err(CalibrationError::UnknownTemplate {
+                path: path.to_path_buf(),
+                key: format!("target[{i}].template"),
+                name: t.template.clone(),
+            });
+        }
+    }
+    for (i, v) in f.validations.iter().enumerate() {
+        positive(format!("validation[{i}].freq_hz ({})", v.name), v.freq_hz)?;
+        if v.base != "anchored" && v.base != "feet" {
+            return Err(CalibrationError::UnknownBase {
+                path: path.to_path_buf(),
+                key: format!("validation[{i}].base"),
+                name: v.base.clone(),
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,166 @@
+//! `deltatwin calibrate TARGETS.toml [--out FILE]`: model updating of the compliant twin to the
+//! thesis EMA on the linear model (issue 14, modal part); prints each target's residual, the
+//! parameters (bounds hit flagged), the Jacobian's singular values and the parameter
+//! covariance, and writes the calibrated model file atomically with its provenance.
+
+use super::{CliError, CliResult, emit};
+use clap::Args;
+use deltatwin::calibration::{Calibration, Targets, calibrate, calibrated_text};
+use std::path::{Path, PathBuf};
+
+#[derive(Args, Debug)]
+pub struct CalibrateArgs {
+    /// The targets file (e.g. calibration/targets.toml).
+    pub targets: PathBuf,
+    /// The calibrated model file to write (default: `<model>.calibrated.toml` beside the model).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn err(e: deltatwin::calibration::CalibrationError) -> CliError {
+    if e.is_input() {
+        CliError::input(e)
+    } else {
+        CliError::internal(e)
+    }
+}
+
+/// The `urdf` entry for a file written to `out`: unchanged beside the model, otherwise the
+/// model's URDF path as given (relative to the working directory).
+fn urdf_for(out: &Path, targets: &Targets) -> Option<String> {
+    let dir = |p: &Path| {
+        let d = p
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        std::fs::canonicalize(d).ok()
+    };
+    if let (Some(a), Some(b)) = (dir(&targets.model_path), dir(out))
+        && a == b
+    {
+        return None;
+    }
+    let urdf = deltatwin::model::named::ModelSource::read(&targets.model_path)
+        .ok()?
+        .urdf_path;
+    std::path::absolute(&urdf)
+        .ok()
+        .map(|p| p.display().to_string())
+}
+
+pub fn run(a: CalibrateArgs) -> CliResult {
+    let targets = Targets::load(&a.targets).map_err(err)?;
+    let cal = calibrate(&targets).map_err(err)?;
+    let out = a.out.clone().unwrap_or_else(|| {
+        let stem = targets
+            .model_path
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_else(|| "model".into());
+        targets
+            .model_path
+            .with_file_name(format!("{stem}.calibrated.toml"))
+    });
+    let mut command = format!("deltatwin calibrate {}", a.targets.display());
+    if let Some(o) = &a.out {
+        command += &format!(" --out {}", o.display());
+    }
+    let urdf = urdf_for(&out, &targets);
+    let text = calibrated_text(&targets, &cal, &command, urdf.as_deref()).map_err(err)?;
+    deltatwin::report::write_atomic(&out, text.as_bytes()).map_err(CliError::internal)?;
+    emit(a.json, &cal, || human(&cal, &out))
+}
+
+fn human(c: &Calibration, out: &Path) -> String {
+    let mut s = format!(
+        "calibration of {} to {} ({}): objective ½Σr² = {:.3e}, best of {} starts (start {})\n",
+        c.model_path.display(),
+        c.targets_path.display(),
+        c.source,
+        c.objective,
+        c.starts.len(),
+        c.best_start
+    );
+    s += "targets (paired by MAC with the template on its subsystem × the subsystem's strain-energy share;\n";
+    s += "residual = w ln(f_twin/f_target); feet = the paired mode's strain-energy share in the feet):\n";
+    s += "  target                                        f_target  before (MAC)      after (MAC)    feet     error    zeta   mode label\n";
+    let f = |v: Option<f64>| v.map_or("     —".to_string(), |x| format!("{x:6.2}"));
+    for r in &c.targets {
+        s += &format!(
+            "  {:<44}  {:6.2}  {} ({:.2})  {} ({:.2})  {:.2}  {:+6.2} %  {}  {}\n",
+            r.name,
+            r.target_hz,
+            f(r.before_hz),
+            r.before_mac,
+            f(r.twin_hz),
+            r.mac,
+            r.feet_share,
+            100.0 * r.residual.exp_m1(),
+            r.damping_ratio
+                .map_or("  —   ".into(), |z| format!("{z:.4}")),
+            r.label.unwrap_or("—")
+        );
+    }
+    s += "parameters (log-scaled; rel. sd from the covariance):\n";
+    for p in &c.parameters {
+        s += &format!(
+            "  {:<48} {:11.4e} (before {:10.3e}; bounds {:.2e} … {:.2e}){}  sd {:.1} %\n",
+            p.key,
+            p.value,
+            p.before,
+            p.lower,
+            p.upper,
+            p.at_bound
+                .map_or(String::new(), |b| format!("  AT {b} BOUND")),
+            100.0 * p.rel_sd
+        );
+    }
+    s += "singular values of the Jacobian d r / d ln p, with their right singular vectors:\n";
+    for (k, sv) in c.singular_values.iter().enumerate() {
+        let v = &c.singular_vectors[k];
+        let mut idx: Vec<usize> = (0..v.len()).collect();
+        idx.sort_by(|&a, &b| v[b].abs().total_cmp(&v[a].abs()));
+        let terms: Vec<String> = idx
+            .iter()
+            .take(3)
+            .filter(|&&i| v[i].abs() > 0.2)
+            .map(|&i| format!("{:+.2} {}", v[i], short(&c.parameters[i].key)))
+            .collect();
+        s += &format!("  s{} = {:10.3e}   {}\n", k + 1, sv, terms.join(", "));
+    }
+    s += "correlation of the log-parameters:\n";
+    let var: Vec<f64> = (0..c.parameters.len())
+        .map(|i| c.covariance[i][i])
+        .collect();
+    for (i, p) in c.parameters.iter().enumerate() {
+        s += &format!("  {:<34}", short(&p.key));
+        for (j, vj) in var.iter().enumerate() {
+            let d = (var[i] * vj).sqrt();
+            let r = if d > 0.0 { c.covariance[j][i] / d } else { 0.0 };
+            s += &format!(" {r:+.2}");
+        }
+        s += "\n";
+    }
+    if !c.validations.is_empty() {
+        s += "validation (never in the objective):\n";
+        for v in &c.validations {
+            s += &format!(
+                "  {:<44} base {:<8} thesis {:6.2} Hz  before {}  after {} Hz  ({})\n",
+                v.name,
+                v.base,
+                v.thesis_hz,
+                f(v.before_hz),
+                f(v.twin_hz),
+                v.label.unwrap_or("—")
+            );
+        }
+    }
+    s += &format!("calibrated model file: {}\n", out.display());
+    s
+}
+
+fn short(key: &str) -> &str {
+    key.strip_prefix("compliance.").unwrap_or(key)
+}

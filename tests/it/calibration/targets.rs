@@ -1,0 +1,82 @@
+//! The targets file's refusals: every bad entry exits 2 naming the key.
+
+use crate::common::{repo_path, run_deltatwin};
+
+fn refused(edit: impl Fn(&str) -> String, key: &str) {
+    let text = std::fs::read_to_string(repo_path("calibration/targets.toml")).unwrap();
+    let edited = edit(&text);
+    assert_ne!(edited, text, "the edit changed nothing");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("targets.toml");
+    let models = format!("\"{}/", repo_path("models").display());
+    std::fs::write(&path, edited.replace("\"../models/", &models)).unwrap();
+    let out = run_deltatwin(&[
+        "calibrate",
+        path.to_str().unwrap(),
+        "--out",
+        dir.path().join("out.toml").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains(key), "{key} not named in: {err}");
+    assert!(!dir.path().join("out.toml").exists());
+}
+
+#[test]
+fn unknown_parameter_is_refused_naming_it() {
+    refused(
+        |t| {
+            t.replacen(
+                "compliance.feet.circle_radius_m",
+                "compliance.feet.circle_radius",
+                1,
+            )
+        },
+        "compliance.feet.circle_radius",
+    );
+}
+
+#[test]
+fn inverted_bounds_are_refused() {
+    refused(
+        |t| {
+            t.replacen(
+                "lower = 0.30\nupper = 0.85",
+                "lower = 0.85\nupper = 0.30",
+                1,
+            )
+        },
+        "parameter[1].upper",
+    );
+}
+
+#[test]
+fn non_positive_bounds_are_refused() {
+    refused(
+        |t| t.replacen("lower = 1.0e4", "lower = -1.0e4", 1),
+        "parameter[0].lower",
+    );
+}
+
+#[test]
+fn nan_target_is_refused() {
+    refused(
+        |t| t.replacen("freq_hz = 43.0", "freq_hz = nan", 1),
+        "target[4].freq_hz",
+    );
+}
+
+#[test]
+fn unknown_template_and_unknown_key_are_refused() {
+    refused(
+        |t| {
+            t.replacen(
+                "template = \"platform rotation about vertical\"",
+                "template = \"platform wobble\"",
+                1,
+            )
+        },
+        "target[4].template",
+    );
+    refused(|t| t.replacen("starts = 4", "startz = 4", 1), "startz");
+}
