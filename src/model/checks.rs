@@ -212,6 +212,10 @@ pub mod ranges {
     pub const COMPLIANCE_LENGTH_M: [f64; 2] = [1e-9, 10.0];
     /// A damping ratio or loss factor (dimensionless).
     pub const DAMPING: [f64; 2] = [0.0, 10.0];
+    /// A rotational stiffness, N·m/rad.
+    pub const ROTATIONAL_NM_PER_RAD: [f64; 2] = [1.0, 1e10];
+    /// A dimensionless factor (asymmetry, what-if).
+    pub const FACTOR: [f64; 2] = [1e-3, 1e3];
     /// Rubber feet under the base.
     pub const FEET_COUNT: [usize; 2] = [3, 64];
 }
@@ -225,6 +229,12 @@ enum Kind {
     Damping,
     /// A force or a frequency: finite and > 0.
     Positive,
+    /// A rotational stiffness, N·m/rad.
+    Rotational,
+    /// A dimensionless what-if or asymmetry factor.
+    Factor,
+    /// A value that may be zero (an optional spring or damper).
+    NonNegative,
 }
 
 impl Kind {
@@ -235,6 +245,9 @@ impl Kind {
             Kind::Modulus => (ranges::MODULUS_PA, "between 1e5 and 1e13 Pa"),
             Kind::Damping => (ranges::DAMPING, "between 0 and 10"),
             Kind::Positive => ([f64::MIN_POSITIVE, f64::MAX], "a finite value > 0"),
+            Kind::Rotational => (ranges::ROTATIONAL_NM_PER_RAD, "between 1 and 1e10 N·m/rad"),
+            Kind::Factor => (ranges::FACTOR, "between 0.001 and 1000"),
+            Kind::NonNegative => ([0.0, f64::MAX], "finite and ≥ 0"),
         }
     }
 }
@@ -296,6 +309,16 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
         ("link.youngs_modulus_pa", c.link.youngs_modulus_pa, Modulus),
         ("link.section_side_m", c.link.section_side_m, Length),
         ("link.free_length_m", c.link.free_length_m, Length),
+        (
+            "link.twist_stiffness_nm_per_rad",
+            c.link.twist_stiffness_nm_per_rad,
+            Rotational,
+        ),
+        (
+            "feet.foot_1_stiffness_factor",
+            c.feet.foot_1_stiffness_factor,
+            Factor,
+        ),
         ("feet.circle_radius_m", c.feet.circle_radius_m, Length),
         (
             "feet.shear_stiffness_n_per_m",
@@ -316,6 +339,16 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
         ("screw.damping_ratio", c.screw.damping_ratio, Damping),
         ("link.damping_ratio", c.link.damping_ratio, Damping),
         ("feet.loss_factor", c.feet.loss_factor, Damping),
+        (
+            "cardan.outer_axis_stiffness_nm_per_rad",
+            c.cardan.outer_axis_stiffness_nm_per_rad,
+            NonNegative,
+        ),
+        (
+            "cardan.outer_axis_damping_nms_per_rad",
+            c.cardan.outer_axis_damping_nms_per_rad,
+            NonNegative,
+        ),
     ];
     for (key, v, kind) in values {
         let (range, expected) = kind.range();

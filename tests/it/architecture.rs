@@ -5,7 +5,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-const MODULES: [&str; 18] = [
+const MODULES: [&str; 19] = [
     "thesis",
     "limits",
     "linear",
@@ -24,6 +24,7 @@ const MODULES: [&str; 18] = [
     "report",
     "job",
     "study",
+    "calibration",
 ];
 
 /// What each top-level module may import (ARCHITECTURE.md, "Layers").
@@ -68,6 +69,7 @@ fn allowed(module: &str) -> &'static [&'static str] {
         "report" => &["thesis", "scenario", "analysis", "signal"],
         "job" => &["scenario", "record", "report", "model"],
         "study" => &["limits", "job", "scenario", "report"],
+        "calibration" => &["limits", "linear", "model", "sim", "report", "thesis"],
         other => panic!("unknown module {other}"),
     }
 }

@@ -15,6 +15,7 @@
 //! | [`scenario`] | scenario files and the runner on a linear test plant |
 //! | [`record`] | the `.rrd` read back by the Python Rerun SDK |
 //! | [`study`] | what-if studies: parallel variants, the same bits with one and two threads |
+//! | [`calibration`] | bounded least squares, MAC pairing, targets refusals, the calibrated model |
 //! | [`cli`] | the `deltatwin` binary end to end: outputs, exit codes, refusals |
 //!
 //! [`architecture`] checks the layers of `ARCHITECTURE.md` on the source's imports.
@@ -30,6 +31,7 @@ mod common;
 
 mod analysis;
 mod body;
+mod calibration;
 mod cli;
 mod design;
 mod exchange;

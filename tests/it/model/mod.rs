@@ -1,4 +1,5 @@
 //! Tests of `deltatwin::model`.
 
 mod fuzz;
+mod named;
 mod params;
