@@ -7,10 +7,39 @@ use super::{CliError, CliResult, emit};
 use clap::Args;
 use deltatwin::job;
 use deltatwin::model::Machine;
-use deltatwin::scenario::Scenario;
 use deltatwin::scenario::run::{Progress, RunOptions};
-use deltatwin::sim::plant::TwinPlant;
+use deltatwin::scenario::{LoadedScenario, PlantKind, Scenario};
+use deltatwin::sim::scenario_plant;
 use std::path::PathBuf;
+
+/// `--plant`: which simulator runs the scenario (overrides the file's `machine.plant`).
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum PlantArg {
+    /// The rapier twin.
+    Rapier,
+    /// The compliant machine's linear model, discretised exactly (friction off).
+    Linear,
+}
+
+impl From<PlantArg> for PlantKind {
+    fn from(p: PlantArg) -> Self {
+        match p {
+            PlantArg::Rapier => PlantKind::Rapier,
+            PlantArg::Linear => PlantKind::Linear,
+        }
+    }
+}
+
+/// The scenario on the plant `--plant` names (re-validated), else as the file says.
+pub fn with_plant_arg(
+    loaded: LoadedScenario,
+    plant: Option<PlantArg>,
+) -> Result<LoadedScenario, CliError> {
+    match plant {
+        Some(p) => loaded.with_plant(p.into()).map_err(CliError::input),
+        None => Ok(loaded),
+    }
+}
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
@@ -26,6 +55,9 @@ pub struct RunArgs {
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// The simulator (default: the scenario's `machine.plant`, else rapier).
+    #[arg(long, value_enum)]
+    pub plant: Option<PlantArg>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -33,9 +65,10 @@ pub struct RunArgs {
 
 pub fn run(a: RunArgs) -> CliResult {
     let loaded = Scenario::load(&a.file).map_err(CliError::input)?;
+    let loaded = with_plant_arg(loaded, a.plant)?;
     let machine =
         Machine::load(loaded.resolve(&loaded.scenario.machine.model)).map_err(CliError::input)?;
-    let mut plant = TwinPlant::new(&machine, &loaded).map_err(|e| {
+    let mut plant = scenario_plant(&machine, &loaded).map_err(|e| {
         if e.is_input() {
             CliError::input(e)
         } else {
@@ -49,14 +82,20 @@ pub fn run(a: RunArgs) -> CliResult {
         out_dir: a.out.clone(),
         duration_scale: a.duration_scale,
     };
-    let report = job::run_to_dir(&loaded, &mut plant, Some(&machine), &opts, &mut progress)
-        .map_err(|e| {
-            if e.is_input() {
-                CliError::input(e)
-            } else {
-                CliError::internal(e)
-            }
-        })?;
+    let report = job::run_to_dir(
+        &loaded,
+        plant.as_mut(),
+        Some(&machine),
+        &opts,
+        &mut progress,
+    )
+    .map_err(|e| {
+        if e.is_input() {
+            CliError::input(e)
+        } else {
+            CliError::internal(e)
+        }
+    })?;
     shown.finish();
     let dir = opts.out_dir.unwrap_or_else(|| loaded.output_dir());
     emit(a.json, &report, || {

@@ -2,12 +2,13 @@
 //! the thesis comparisons side by side (`study.md`, `study.csv`, `study.json`).
 
 use super::progress::StageProgress;
+use super::run::{PlantArg, with_plant_arg};
 use super::{CliError, CliResult, emit};
 use clap::Args;
 use deltatwin::model::Machine;
 use deltatwin::scenario::Scenario;
-use deltatwin::scenario::run::{Plant, Progress};
-use deltatwin::sim::plant::TwinPlant;
+use deltatwin::scenario::run::Progress;
+use deltatwin::sim::scenario_plant;
 use deltatwin::study::{self, Variation};
 use std::path::PathBuf;
 
@@ -26,10 +27,15 @@ pub struct StudyArgs {
     pub duration_scale: Option<f64>,
     #[arg(long)]
     pub json: bool,
+    /// The simulator of every variant (default: the scenario's `machine.plant`, else rapier).
+    #[arg(long, value_enum)]
+    pub plant: Option<PlantArg>,
 }
 
 pub fn run(a: StudyArgs) -> CliResult {
     let base = Scenario::load(&a.file).map_err(CliError::input)?;
+    // Refuse a plant the base scenario cannot run on before any variant runs.
+    with_plant_arg(base.clone(), a.plant)?;
     if a.vary.key == "machine.model" {
         return Err(CliError::input(anyhow::anyhow!(
             "--vary machine.model is not supported: vary the overrides of one model instead"
@@ -41,8 +47,11 @@ pub fn run(a: StudyArgs) -> CliResult {
         .out
         .clone()
         .unwrap_or_else(|| study::default_dir(&base, &a.vary));
-    let mut make = |sc: &deltatwin::scenario::LoadedScenario| {
-        TwinPlant::new(&machine, sc).map(|p| Box::new(p) as Box<dyn Plant + '_>)
+    // The variants are re-read from the file, so `--plant` is applied to each.
+    let plant = a.plant;
+    let mut make = |sc: &deltatwin::scenario::LoadedScenario| match plant {
+        Some(p) => scenario_plant(&machine, &sc.clone().with_plant(p.into())?),
+        None => scenario_plant(&machine, sc),
     };
     let mut shown = StageProgress::new(a.json);
     let mut progress = |p: Progress| shown.report(p);

@@ -308,6 +308,30 @@ impl Geometry {
         }
         Ok(out)
     }
+
+    /// Inverse kinematics with its time derivatives: slider heights, velocities and
+    /// accelerations for the platform position `p`, velocity `v` and acceleration `a`.
+    /// From `q_i = p_z − h_i`, `h_i = sqrt(l² − |d|²)`, `d = p_xy − c_i`:
+    /// `q̇_i = ṗ_z + d·ḋ / h_i` (the Jacobian row) and
+    /// `q̈_i = p̈_z + (ḋ·ḋ + d·d̈) / h_i + (d·ḋ)² / h_i³`.
+    pub fn inverse_rates(
+        &self,
+        p: &Vector3<f64>,
+        v: &Vector3<f64>,
+        a: &Vector3<f64>,
+    ) -> Result<[Vector3<f64>; 3], KinematicsError> {
+        let (mut q, mut qd, mut qdd) = (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+        let (vxy, axy) = (Vector2::new(v.x, v.y), Vector2::new(a.x, a.y));
+        for i in 0..3 {
+            let h = self.link_rise_m(p, i)?;
+            let d = self.link_xy(p, i);
+            let dv = d.dot(&vxy);
+            q[i] = p.z - h;
+            qd[i] = v.z + dv / h;
+            qdd[i] = a.z + (vxy.norm_squared() + d.dot(&axy)) / h + dv * dv / (h * h * h);
+        }
+        Ok([q, qd, qdd])
+    }
 }
 
 /// Inverse condition number σmin/σmax of a 3×3 matrix from its singular values (eq 2.23).

@@ -21,7 +21,9 @@
 //! part `k h` (rapier: f = −k x − (c + k h) v, so ζ_num = π f h) to compare with a simulation
 //! at step h.
 
+mod discrete;
 mod modes;
+pub use discrete::{DiscreteModel, OutputMap, sample_len};
 pub use modes::{Mode, ModeLabel, SHAPE_RADIUS_M, TEMPLATES, frf, modes};
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
@@ -45,6 +47,8 @@ pub enum LinearError {
     NoFreedom,
     #[error("frequency grid value {freq_hz} Hz at line {line} must be finite, ≥ 0 and increasing")]
     BadFrequency { freq_hz: f64, line: usize },
+    #[error("time step {step_s} s must be finite and > 0")]
+    BadStep { step_s: f64 },
     #[error("the dynamic stiffness is singular at {freq_hz} Hz")]
     Singular { freq_hz: f64 },
 }

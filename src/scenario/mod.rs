@@ -117,6 +117,14 @@ impl LoadedScenario {
         }
     }
 
+    /// The same scenario on another plant (`--plant`), re-validated: the linear plant refuses
+    /// what it cannot do, naming the key.
+    pub fn with_plant(mut self, plant: PlantKind) -> Result<Self, ScenarioError> {
+        self.scenario.machine.plant = plant;
+        self.scenario.validate(&self.path)?;
+        Ok(self)
+    }
+
     /// The report directory.
     pub fn output_dir(&self) -> PathBuf {
         self.scenario

@@ -72,8 +72,33 @@ pub struct Meta {
 pub struct MachineSpec {
     /// Parameter file, relative to the scenario file.
     pub model: PathBuf,
+    /// Which simulator runs the scenario (`deltatwin run --plant` overrides it).
+    #[serde(default)]
+    pub plant: PlantKind,
     #[serde(default)]
     pub overrides: Overrides,
+}
+
+/// The simulator behind a run.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantKind {
+    /// The rapier twin (rigid machine unless `overrides.rigid = false`).
+    #[default]
+    Rapier,
+    /// The compliant machine's linear model, discretised exactly (no friction; no standing or
+    /// feet payload; not the rigid machine, not the 2.2 design-force study).
+    Linear,
+}
+
+impl PlantKind {
+    /// The name as written in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantKind::Rapier => "rapier",
+            PlantKind::Linear => "linear",
+        }
+    }
 }
 
 /// Variant overrides (what-if studies, thesis 2.3 and 3.1.3).

@@ -106,6 +106,7 @@ impl Scenario {
         let v = V { path };
         self.validate_meta(&v)?;
         self.validate_overrides(&v)?;
+        self.validate_plant(&v)?;
         self.validate_payload(&v)?;
         self.validate_excitation(&v)?;
         self.validate_compensation(&v)?;
@@ -142,6 +143,51 @@ impl Scenario {
         }
         if let Some(f) = o.coulomb_friction_n {
             v.non_negative("machine.overrides.coulomb_friction_n", f)?;
+        }
+        Ok(())
+    }
+
+    /// What the linear plant cannot do, refused naming the key: it is the compliant machine's
+    /// linear model (no rigid machine), without friction, with rigid payloads only, and it has
+    /// no design-force study.
+    fn validate_plant(&self, v: &V) -> Result<(), ScenarioError> {
+        if self.machine.plant != PlantKind::Linear {
+            return Ok(());
+        }
+        let o = &self.machine.overrides;
+        let linear = "with machine.plant = \"linear\"";
+        if o.rigid == Some(true) {
+            return Err(v.err(
+                "machine.overrides.rigid",
+                format!("true {linear}"),
+                "unset or false: the linear plant is the compliant machine's linear model (or use plant = \"rapier\")",
+            ));
+        }
+        if let Some(f) = o.coulomb_friction_n.filter(|&f| f != 0.0) {
+            return Err(v.err(
+                "machine.overrides.coulomb_friction_n",
+                format!("{f} {linear}"),
+                "unset or 0: the linear plant has no friction (use plant = \"rapier\")",
+            ));
+        }
+        let kind = match self.payload {
+            Payload::Standing { .. } => Some("standing"),
+            Payload::TwoFeet { .. } => Some("two_feet"),
+            _ => None,
+        };
+        if let Some(k) = kind {
+            return Err(v.err(
+                "payload.kind",
+                format!("\"{k}\" {linear}"),
+                "\"none\" or \"rigid\": the linear plant does not model a standing body or the feet (use plant = \"rapier\")",
+            ));
+        }
+        if matches!(self.excitation, Excitation::DesignSets(_)) {
+            return Err(v.err(
+                "excitation.kind",
+                format!("\"design_sets\" {linear}"),
+                "a protocol other than design_sets: the design-force study of 2.2 runs on the rapier rigid design model",
+            ));
         }
         Ok(())
     }

@@ -131,12 +131,18 @@ impl Decimator {
 
 /// [`Decimator::apply`] fed one sample at a time: the same output, bit for bit, holding only the
 /// filter's span of input (a long simulation need not keep its sim-rate channels).
+///
+/// The input is kept in a `Vec` whose consumed prefix is dropped in batches, so an output whose
+/// window lies inside the record is one dot product over a contiguous slice (the same products
+/// summed in the same order as [`Decimator::apply`], hence the same bits); only the outputs
+/// near the ends take the edge-extended path.
 #[derive(Debug, Clone)]
 pub struct StreamingDecimator {
     taps: Vec<f64>,
     factor: usize,
-    /// Input samples `[start, start + buf.len())`.
-    buf: std::collections::VecDeque<f64>,
+    /// `buf[dead..]` holds the input samples `[start, pushed)`.
+    buf: Vec<f64>,
+    dead: usize,
     start: usize,
     /// Input samples pushed so far.
     pushed: usize,
@@ -146,12 +152,16 @@ pub struct StreamingDecimator {
     out: Vec<f64>,
 }
 
+/// Consumed samples kept before the buffer is compacted (amortises the move).
+const COMPACT_AFTER: usize = 4096;
+
 impl StreamingDecimator {
     pub fn new(d: &Decimator) -> Self {
         Self {
             taps: d.taps.clone(),
             factor: d.factor,
-            buf: std::collections::VecDeque::with_capacity(d.taps.len() + 1),
+            buf: Vec::with_capacity(d.taps.len() + COMPACT_AFTER + 1),
+            dead: 0,
             start: 0,
             pushed: 0,
             first: 0.0,
@@ -169,7 +179,7 @@ impl StreamingDecimator {
         if i < 0 {
             self.first
         } else {
-            self.buf[i as usize - self.start]
+            self.buf[self.dead + i as usize - self.start]
         }
     }
 
@@ -178,25 +188,36 @@ impl StreamingDecimator {
         let c = (k * self.factor) as isize;
         let half = self.half() as isize;
         let n = self.pushed as isize;
-        let y = self
-            .taps
-            .iter()
-            .enumerate()
-            .map(|(j, t)| {
-                let i = c + j as isize - half;
-                let v = match last {
-                    Some(l) if i >= n => l,
-                    _ => self.at(i.min(n - 1)),
-                };
-                t * v
-            })
-            .sum();
+        let (lo, hi) = (c - half, c + half);
+        let y = if lo >= self.start as isize && hi < n {
+            let from = self.dead + (lo as usize - self.start);
+            let window = &self.buf[from..from + self.taps.len()];
+            self.taps.iter().zip(window).map(|(t, x)| t * x).sum()
+        } else {
+            self.taps
+                .iter()
+                .enumerate()
+                .map(|(j, t)| {
+                    let i = c + j as isize - half;
+                    let v = match last {
+                        Some(l) if i >= n => l,
+                        _ => self.at(i.min(n - 1)),
+                    };
+                    t * v
+                })
+                .sum()
+        };
         self.out.push(y);
         // Inputs before the next output's window are no longer needed.
         let keep_from = ((k + 1) * self.factor).saturating_sub(self.half());
-        while self.start < keep_from && !self.buf.is_empty() {
-            self.buf.pop_front();
-            self.start += 1;
+        let drop = keep_from
+            .saturating_sub(self.start)
+            .min(self.buf.len() - self.dead);
+        self.dead += drop;
+        self.start += drop;
+        if self.dead >= COMPACT_AFTER {
+            self.buf.drain(..self.dead);
+            self.dead = 0;
         }
     }
 
@@ -204,7 +225,7 @@ impl StreamingDecimator {
         if self.pushed == 0 {
             self.first = x;
         }
-        self.buf.push_back(x);
+        self.buf.push(x);
         self.last = x;
         self.pushed += 1;
         // Output k needs inputs up to k · factor + half.
@@ -237,7 +258,7 @@ mod tests {
     fn streaming_decimator_equals_batch() {
         for factor in [1usize, 3, 16] {
             let d = Decimator::new(factor).unwrap();
-            for len in [1usize, 7, 50, 48 * factor + 1, 1000, 2049] {
+            for len in [1usize, 7, 50, 48 * factor + 1, 1000, 2049, 20000] {
                 let x: Vec<f64> = (0..len)
                     .map(|i| (i as f64 * 0.37).sin() + 0.01 * (i % 7) as f64)
                     .collect();

@@ -202,7 +202,46 @@ pub fn twin_structure(
     config: &TwinConfig,
     build: LinearBuild,
 ) -> Result<Structure, SimError> {
+    Ok(twin_linear(machine, config, build)?.structure)
+}
+
+/// The linear structure with the twin (at rest, at home) it was read from and the rapier body
+/// of each of the structure's bodies (to place the model's links and sensors on them).
+pub struct TwinLinear {
+    pub structure: Structure,
+    pub twin: Twin,
+    pub handles: Vec<RigidBodyHandle>,
+}
+
+impl TwinLinear {
+    /// The structure body that carries model link `link` (`None`: a body the structure drops,
+    /// e.g. a nut modelled as a displacement source).
+    pub fn body_of_link(&self, link: usize) -> Option<usize> {
+        let (h, _) = self.twin.link_body(link);
+        self.handles.iter().position(|&x| x == h)
+    }
+}
+
+/// [`twin_structure`] with the twin and the body map (see [`TwinLinear`]).
+pub fn twin_linear(
+    machine: &Machine,
+    config: &TwinConfig,
+    build: LinearBuild,
+) -> Result<TwinLinear, SimError> {
     let twin = Twin::new(machine, config)?;
+    let (structure, handles) = read_structure(&twin, config, build)?;
+    Ok(TwinLinear {
+        structure,
+        twin,
+        handles,
+    })
+}
+
+fn read_structure(
+    twin: &Twin,
+    config: &TwinConfig,
+    build: LinearBuild,
+) -> Result<(Structure, Vec<RigidBodyHandle>), SimError> {
     let world = twin.world();
     let (platform, base, nuts) = twin.body_handles();
     let servo = match config.drive {
@@ -334,7 +373,7 @@ pub fn twin_structure(
         let (b1, b2) = (map.index(h1), map.index(h2));
         add_joint(&mut s, name, data, pose1, b1, b2, None, None, None);
     }
-    Ok(s)
+    Ok((s, map.handles))
 }
 
 /// The servo of nut `i` as a spring-damper base → nut along z with the set-point as input

@@ -41,7 +41,8 @@
 //! and read-backs), [`stepping`] (the one stepping loop, shared by the runner's [`plant`] and
 //! the design-force study's [`periodic`] runs), [`convert`] (nalgebra ↔ rapier, the only place),
 //! [`trajectory`] (set-points and the pre-check), [`design_forces`] (2.2), [`modal`] (3.1.3),
-//! [`payload`] (the feet's co-simulation), [`bushing`] (spring-dampers).
+//! [`payload`] (the feet's co-simulation), [`bushing`] (spring-dampers), [`linear_plant`] (the
+//! linear model as the runner's plant, `machine.plant = "linear"`).
 
 mod build;
 pub mod bushing;
@@ -49,6 +50,7 @@ pub mod config;
 mod convert;
 pub mod design_forces;
 pub mod linear;
+pub mod linear_plant;
 pub mod modal;
 pub mod payload;
 pub mod periodic;
@@ -61,6 +63,7 @@ pub use config::{
     BaseSupport, DriveMode, RigidPayload, ServoParams, TOP_SURFACE_M, Topology, TwinConfig,
 };
 pub use design_forces::{DesignForceOptions, DesignForceReport, design_force_study};
+pub use linear_plant::LinearPlant;
 pub use payload::{FeetLayout, FeetPayload, PayloadError, PointForce};
 pub use periodic::{PeriodicRecord, record_periodic};
 pub use plant::PlantError;
@@ -69,6 +72,17 @@ pub use twin::{JointReaction, Twin};
 
 use serde::Serialize;
 use thiserror::Error;
+
+/// The plant a scenario asks for (`machine.plant`): the rapier twin or its linear model.
+pub fn scenario_plant<'m>(
+    machine: &'m crate::model::Machine,
+    scenario: &crate::scenario::LoadedScenario,
+) -> Result<Box<dyn crate::scenario::run::Plant + 'm>, crate::scenario::run::RunError> {
+    Ok(match scenario.scenario.machine.plant {
+        crate::scenario::PlantKind::Rapier => Box::new(plant::TwinPlant::new(machine, scenario)?),
+        crate::scenario::PlantKind::Linear => Box::new(LinearPlant::new(machine, scenario)?),
+    })
+}
 
 /// Standard gravity used by the twin and its checks, m/s² (magnitude; the world's z is up).
 pub const GRAVITY_MPS2: f64 = 9.81;

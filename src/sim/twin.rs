@@ -436,6 +436,11 @@ impl Twin {
         to_na_iso(self.world.bodies[self.body_of[body]].position()) * self.link_in_body[body]
     }
 
+    /// The rapier body that carries model link `body` and the link's frame in that body.
+    pub fn link_body(&self, body: usize) -> (RigidBodyHandle, Isometry3<f64>) {
+        (self.body_of[body], self.link_in_body[body])
+    }
+
     /// A 64-bit FNV-1a hash of every body's pose bits (determinism checks).
     pub fn state_hash(&self) -> u64 {
         let mut h: u64 = 0xcbf29ce484222325;

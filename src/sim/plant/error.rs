@@ -48,7 +48,7 @@ pub enum PlantError {
 
 /// A twin error as the runner's: leaving the machine is a limits error, an invalid twin
 /// configuration (from the scenario's values) bad input, anything else a failure.
-pub(super) fn sim_err(e: SimError) -> RunError {
+pub(crate) fn sim_err(e: SimError) -> RunError {
     match e {
         SimError::Trajectory { .. } | SimError::Kinematics(_) => RunError::limits(e),
         SimError::MissingCompliance

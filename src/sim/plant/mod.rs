@@ -31,9 +31,10 @@
 
 mod channels;
 mod error;
-mod setup;
+pub(crate) mod setup;
 
 pub use error::PlantError;
+pub(crate) use error::sim_err;
 
 use super::SimError;
 use super::config::{TOP_SURFACE_M, TwinConfig};
@@ -47,7 +48,6 @@ use crate::scenario::run::{Channels, Plant, Progress, RunError};
 use crate::signal::DriveTrajectory;
 use crate::signal::resample::{Decimator, hermite5};
 use channels::{ChannelRecorder, PoseRecorder, finish};
-use error::sim_err;
 use nalgebra::Vector3;
 use setup::{PayloadParts, compliant_config, describe, load_feet, refuse_unsupported};
 use std::borrow::Cow;
@@ -181,41 +181,13 @@ impl Plant for TwinPlant<'_> {
     }
 
     fn check_limits(&self, drive: &DriveTrajectory) -> Result<Vec<String>, RunError> {
-        let m: &Machine = &self.machine;
-        let home = m.home_platform_m;
-        let mut peak = [0.0f64; 3];
-        for k in 0..drive.len() {
-            let d = Vector3::new(
-                drive.position_m[0][k],
-                drive.position_m[1][k],
-                drive.position_m[2][k],
-            );
-            for i in 0..3 {
-                peak[i] = peak[i].max(d[i].abs());
-            }
-            if let Err(source) = m.limits.check(&m.geometry, &(home + d)) {
-                return Err(RunError::limits(PlantError::OutsideLimits {
-                    time_s: k as f64 / drive.fs_hz,
-                    displacement_m: d.into(),
-                    source,
-                }));
-            }
-        }
         let mut warnings = Vec::new();
         if self.config.compliant {
             warnings.push(
                 "compliant twin: calibrated on the EMA platform yaw (43 Hz) only; its pitch (41 vs 65 Hz), the other structure modes and all damping are not reproduced (README, EMA table)".to_string(),
             );
         }
-        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
-            if peak[i] > m.workspace_half_m[i] * (1.0 + 1e-9) {
-                warnings.push(format!(
-                    "platform {axis} peak {:.1} mm exceeds the nominal workspace ±{:.0} mm (a requirement, not a hard limit)",
-                    peak[i] * 1e3,
-                    m.workspace_half_m[i] * 1e3
-                ));
-            }
-        }
+        warnings.extend(check_drive_limits(&self.machine, drive)?);
         Ok(warnings)
     }
 
@@ -310,4 +282,42 @@ impl Plant for TwinPlant<'_> {
         let r = design_force_study(&self.machine, &opts).map_err(sim_err)?;
         serde_json::to_value(&r).map_err(RunError::plant_failed)
     }
+}
+
+/// A trajectory against the machine's hard limits (stroke, swing: an error naming the time and
+/// displacement) and its nominal workspace (warnings). Shared by every plant of the machine.
+pub(crate) fn check_drive_limits(
+    m: &Machine,
+    drive: &DriveTrajectory,
+) -> Result<Vec<String>, RunError> {
+    let home = m.home_platform_m;
+    let mut peak = [0.0f64; 3];
+    for k in 0..drive.len() {
+        let d = Vector3::new(
+            drive.position_m[0][k],
+            drive.position_m[1][k],
+            drive.position_m[2][k],
+        );
+        for i in 0..3 {
+            peak[i] = peak[i].max(d[i].abs());
+        }
+        if let Err(source) = m.limits.check(&m.geometry, &(home + d)) {
+            return Err(RunError::limits(PlantError::OutsideLimits {
+                time_s: k as f64 / drive.fs_hz,
+                displacement_m: d.into(),
+                source,
+            }));
+        }
+    }
+    let mut warnings = Vec::new();
+    for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+        if peak[i] > m.workspace_half_m[i] * (1.0 + 1e-9) {
+            warnings.push(format!(
+                "platform {axis} peak {:.1} mm exceeds the nominal workspace ±{:.0} mm (a requirement, not a hard limit)",
+                peak[i] * 1e3,
+                m.workspace_half_m[i] * 1e3
+            ));
+        }
+    }
+    Ok(warnings)
 }

@@ -82,14 +82,14 @@ pub(super) fn refuse_unsupported(
 /// The scenario's payload as the twin's runtime parts: a rigid block in the platform's mass
 /// group, the standing body built into the world, or the feet (mass, parameter file, set)
 /// co-simulated by the plant.
-pub(super) struct PayloadParts {
-    pub(super) rigid: Option<RigidPayload>,
+pub(crate) struct PayloadParts {
+    pub(crate) rigid: Option<RigidPayload>,
     pub(super) standing: Option<TwoDofParams>,
     pub(super) feet: Option<(f64, PathBuf, String)>,
 }
 
 impl PayloadParts {
-    pub(super) fn new(scenario: &LoadedScenario) -> Self {
+    pub(crate) fn new(scenario: &LoadedScenario) -> Self {
         let mut parts = Self {
             rigid: None,
             standing: None,
@@ -116,7 +116,7 @@ impl PayloadParts {
 
 /// The compliant machine with the scenario's overrides: scaled compliances (on a copy of the
 /// machine), anchored base, Coulomb friction.
-pub(super) fn compliant_config(
+pub(crate) fn compliant_config(
     machine: &mut Cow<'_, Machine>,
     scenario: &LoadedScenario,
 ) -> Result<TwinConfig, RunError> {
@@ -206,6 +206,7 @@ pub(super) fn describe(
         })
     });
     serde_json::json!({
+        "plant": "rapier",
         "twin": if compliant {
             "rapier3d-f64 0.36, compliant machine (rail vertex springs, ball screws, link springs, rubber feet or anchored base, servo actuators with reflected inertia and friction); calibrated on the EMA platform yaw only, damping not calibrated"
         } else {

@@ -280,3 +280,28 @@ fn white_noise_is_deterministic_band_limited_and_scaled() {
         "energy outside the band {outside:e} of {total:e}"
     );
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+    /// The streaming decimator (contiguous fast path inside the record, edge extension near the
+    /// ends, batched compaction) equals the batch filter bit for bit, at any length and factor.
+    #[test]
+    fn streaming_decimator_is_bit_identical_to_the_batch_filter(
+        factor in 1usize..20,
+        len in 1usize..12000,
+        seed in 0u64..1000,
+    ) {
+        use deltatwin::signal::resample::{Decimator, StreamingDecimator};
+        let d = Decimator::new(factor).unwrap();
+        let x: Vec<f64> = (0..len)
+            .map(|i| ((i as u64 * 2654435761 + seed) % 1000) as f64 * 1e-3 - 0.5)
+            .collect();
+        let mut s = StreamingDecimator::new(&d);
+        x.iter().for_each(|&v| s.push(v));
+        let (a, b) = (d.apply(&x), s.finish());
+        prop_assert_eq!(a.len(), b.len());
+        for (u, v) in a.iter().zip(&b) {
+            prop_assert_eq!(u.to_bits(), v.to_bits());
+        }
+    }
+}

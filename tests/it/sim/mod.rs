@@ -7,6 +7,7 @@ mod feet;
 mod friction;
 mod inverse_dynamics;
 mod linear;
+mod linear_plant;
 mod modal;
 mod payload;
 mod precheck;
