@@ -3,13 +3,15 @@
 //! runner, discretised exactly ([`DiscreteModel`]), a hundred-odd times faster than rapier.
 //!
 //! Per simulation step (`dt = 1 / (LINEAR_OVERSAMPLING · fs_lab)`): the commanded platform
-//! displacement by the same quintic Hermite between lab samples as the rapier plant, the slider
-//! set-points and their two derivatives by the inverse kinematics
-//! ([`crate::kinematics::Geometry::inverse_rates`]), their deviations from home as the inputs;
-//! one exact step of the state with a quintic hold on those inputs; the outputs (the platform's
-//! six accelerations, the carriages', the screw and link forces) streamed through the rapier
-//! plant's anti-alias decimator ([`StreamingDecimator`]). Accelerations are the model's own
-//! (not second differences): exact at each step.
+//! displacement `d` by the same quintic Hermite between lab samples as the rapier plant, with
+//! its velocity and acceleration; the model's inputs are the linearised set-point deviations
+//! `u = J(home) d` (and `u̇`, `ü`), while the exact set-points of the inverse kinematics
+//! ([`crate::kinematics::Geometry::inverse_rates`]) are recorded and their excess over `u`
+//! added to the carriages' channels (see [`Kinematics`] for why); one exact step of the state
+//! with a quintic hold on the inputs; the outputs (the platform's six accelerations, the
+//! carriages', the screw and link forces) streamed through the rapier plant's anti-alias
+//! decimator ([`crate::signal::resample::StreamingDecimator`]). Accelerations are the model's
+//! own (not second differences): exact at each step.
 //!
 //! The model is the rapier twin's, the one `deltatwin modal` tabulates: every body, spring and
 //! ideal joint of the compliant world; the servo nuts with their loop, load and acceleration
@@ -61,6 +63,8 @@ pub struct LinearPlant<'m> {
     /// Static displacement under gravity (full coordinates).
     static_q: DVector<f64>,
     q_home: Vector3<f64>,
+    /// The inverse kinematics' Jacobian at home (`u = J d`).
+    jacobian_home: nalgebra::Matrix3<f64>,
     oversampling: usize,
     fs_hz: f64,
     description: serde_json::Value,
@@ -106,6 +110,15 @@ impl<'m> LinearPlant<'m> {
                     source,
                 })
             })?;
+        let jacobian_home = machine
+            .geometry
+            .jacobian(&machine.home_platform_m)
+            .map_err(|source| {
+                sim_err(SimError::Trajectory {
+                    time_s: 0.0,
+                    source,
+                })
+            })?;
         let description = describe(&config, &model, &discrete, oversampling, rapier_dt_s);
         Ok(Self {
             machine,
@@ -114,6 +127,7 @@ impl<'m> LinearPlant<'m> {
             probes,
             static_q,
             q_home,
+            jacobian_home,
             oversampling,
             fs_hz,
             description,
@@ -125,13 +139,14 @@ impl<'m> LinearPlant<'m> {
         &self.model
     }
 
-    /// The input sample `[u; u̇; ü]` at simulation node `n` (`os` nodes per lab interval).
+    /// The input sample `[u; u̇; ü]` at simulation node `n` (`os` nodes per lab interval) into
+    /// `out`, and the exact slider kinematics there (see [`Kinematics`]).
     fn sample(
         &self,
         drive: &DriveTrajectory,
         n: usize,
         out: &mut DVector<f64>,
-    ) -> Result<(), RunError> {
+    ) -> Result<Kinematics, RunError> {
         let os = self.oversampling;
         let h = 1.0 / drive.fs_hz;
         let last = drive.len() - 1;
@@ -155,7 +170,7 @@ impl<'m> LinearPlant<'m> {
             Vector3::from_fn(|i, _| hermite[i].2),
         ];
         let m: &Machine = &self.machine;
-        let [q, qd, qdd] = m
+        let [q, _, qdd] = m
             .geometry
             .inverse_rates(&(m.home_platform_m + pva[0]), &pva[1], &pva[2])
             .map_err(|source| {
@@ -164,13 +179,34 @@ impl<'m> LinearPlant<'m> {
                     source,
                 })
             })?;
+        let [u, ud, udd] = pva.map(|x| self.jacobian_home * x);
         for i in 0..3 {
-            out[i] = q[i] - self.q_home[i];
-            out[3 + i] = qd[i];
-            out[6 + i] = qdd[i];
+            out[i] = u[i];
+            out[3 + i] = ud[i];
+            out[6 + i] = udd[i];
         }
-        Ok(())
+        let setpoint = q - self.q_home;
+        Ok(Kinematics {
+            setpoint_m: setpoint.into(),
+            position_excess_m: (setpoint - u).into(),
+            accel_excess_mps2: (qdd - udd).into(),
+        })
     }
+}
+
+/// The exact slider kinematics at one node: the set-points of the inverse kinematics, and how
+/// far they (and their accelerations) exceed the linearised set-points `J(home) d` the model is
+/// driven with. Why the model is driven with `J d`: its platform then follows the commanded
+/// displacement `d` exactly where the structure is rigid, as the rapier twin's does; driven with
+/// the exact set-points, the model (linearised about home) would move the platform by
+/// `J⁻¹ (IK(home + d) − IK(home))`, wrong at second order in `d` (2–5 % at the drive-FRF
+/// scenario's centimetre strokes). The carriages do move by the exact set-points: their
+/// channels add the excess (rigid kinematics, exact) to the model's compliant response.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Kinematics {
+    pub(crate) setpoint_m: [f64; 3],
+    pub(crate) position_excess_m: [f64; 3],
+    pub(crate) accel_excess_mps2: [f64; 3],
 }
 
 /// Static displacement under gravity (every body but the nuts, which the twin builds without
@@ -258,16 +294,16 @@ impl Plant for LinearPlant<'_> {
         let dm = &self.discrete;
         let ns = sample_len(dm.inputs);
         let (mut s0, mut s1) = (DVector::zeros(ns), DVector::zeros(ns));
-        self.sample(drive, 0, &mut s0)?;
+        let k0 = self.sample(drive, 0, &mut s0)?;
         let mut x = dm.state_at_rest(&DVector::zeros(self.static_q.len()), &[0.0; 3]);
         let mut tmp = x.clone();
-        self.observe(&mut rec, &x, &s0, 0);
+        self.observe(&mut rec, &x, &s0, &k0, 0);
         let steps = (n_lab - 1) * os;
         let mut done_lab = 1;
         for n in 1..=steps {
-            self.sample(drive, n, &mut s1)?;
+            let k1 = self.sample(drive, n, &mut s1)?;
             dm.step(&mut x, &s0, &s1, &mut tmp);
-            self.observe(&mut rec, &x, &s1, n);
+            self.observe(&mut rec, &x, &s1, &k1, n);
             std::mem::swap(&mut s0, &mut s1);
             if !n.is_multiple_of(os) {
                 continue;
@@ -291,8 +327,15 @@ impl Plant for LinearPlant<'_> {
 impl LinearPlant<'_> {
     /// Record step `n`: streamed outputs always, set-points and slider positions at the lab
     /// instants, poses every `pose_every` steps.
-    fn observe(&self, rec: &mut Recorder, x: &DVector<f64>, s: &DVector<f64>, n: usize) {
-        rec.push(&self.probes, x, s);
+    fn observe(
+        &self,
+        rec: &mut Recorder,
+        x: &DVector<f64>,
+        s: &DVector<f64>,
+        kin: &Kinematics,
+        n: usize,
+    ) {
+        rec.push(&self.probes, x, s, kin);
         let lab = n.is_multiple_of(self.oversampling);
         let pose = n.is_multiple_of(rec.pose_every);
         if !(lab || pose) {
@@ -302,8 +345,8 @@ impl LinearPlant<'_> {
             let mut z = std::mem::take(&mut rec.z);
             self.probes.slider_positions(x, s, &mut z);
             for i in 0..3 {
-                rec.slider_position_m[i].push(z[i]);
-                rec.slider_setpoint_m[i].push(s[i]);
+                rec.slider_position_m[i].push(z[i] + kin.position_excess_m[i]);
+                rec.slider_setpoint_m[i].push(kin.setpoint_m[i]);
             }
             rec.z = z;
         }

@@ -22,6 +22,8 @@ type LinkPlacement = (Option<(usize, Vector3<f64>)>, Isometry3<f64>);
 
 /// Streamed channels: 6 platform, 3 carriages, 3 screw forces, 3 link forces.
 pub(super) const STREAMED: usize = 15;
+/// First carriage channel.
+const CARRIAGES: usize = 6;
 
 /// What the plant reads and where (built once per plant).
 pub(super) struct Probes {
@@ -80,11 +82,15 @@ fn spring_force_along(
     dm.position(&rk) + dm.velocity(&rc) + dm.input_terms(&ku, &cu)
 }
 
-/// The link of chain `i`: the link spring whose anchor lies in the direction of the chain's
-/// actuator (the chains are 120° apart), with the unit from its body 1 to its body 2.
+/// The link spring of chain `i` (the one whose anchor lies in the direction of the chain's
+/// actuator: the chains are 120° apart) and the unit from its body 1 to its body 2. The two
+/// halves share the link's CoM, so the direction comes from the kinematics: body 1 is the
+/// multibody parent, the half on the platform's side (the platform is the tree's root), so the
+/// unit points from the platform cardan down to the slider cardan.
 fn link_springs(s: &Structure, m: &Machine) -> [Option<(usize, Vector3<f64>)>; 3] {
     std::array::from_fn(|i| {
         let radial = m.geometry.radial(i);
+        let down = -m.geometry.link_unit(&m.home_platform_m, i).ok()?;
         s.springs
             .iter()
             .enumerate()
@@ -94,11 +100,7 @@ fn link_springs(s: &Structure, m: &Machine) -> [Option<(usize, Vector3<f64>)>; 3
                 let db = b.frame.anchor_m.xy().dot(&radial);
                 da.total_cmp(&db)
             })
-            .and_then(|(k, sp)| {
-                let (b1, b2) = (sp.body1?, sp.body2?);
-                let e = (s.bodies[b2].com_m - s.bodies[b1].com_m).normalize();
-                Some((k, e))
-            })
+            .map(|(k, _)| (k, down))
     })
 }
 
@@ -247,8 +249,17 @@ impl Recorder {
     }
 
     /// Stream one simulation step's outputs (state `x`, input sample `s`).
-    pub(super) fn push(&mut self, probes: &Probes, x: &DVector<f64>, s: &DVector<f64>) {
+    pub(super) fn push(
+        &mut self,
+        probes: &Probes,
+        x: &DVector<f64>,
+        s: &DVector<f64>,
+        kin: &super::Kinematics,
+    ) {
         probes.map.eval_into(x, s, &mut self.y);
+        for i in 0..3 {
+            self.y[CARRIAGES + i] += kin.accel_excess_mps2[i];
+        }
         for (k, d) in self.out.iter_mut().enumerate() {
             d.push(self.y[k] + probes.static_out[k]);
         }
