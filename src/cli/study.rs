@@ -34,8 +34,15 @@ pub struct StudyArgs {
 
 pub fn run(a: StudyArgs) -> CliResult {
     let base = Scenario::load(&a.file).map_err(CliError::input)?;
-    // Refuse a plant the base scenario cannot run on before any variant runs.
+    // Refuse a plant a variant cannot run on before any variant runs (the variants are re-read
+    // from the file, so `--plant` is applied to each).
     with_plant_arg(base.clone(), a.plant)?;
+    if a.plant.is_some() {
+        for v in &a.vary.values {
+            let variant = study::vary(&base, &a.vary.key, v).map_err(CliError::input)?;
+            with_plant_arg(variant, a.plant)?;
+        }
+    }
     if a.vary.key == "machine.model" {
         return Err(CliError::input(anyhow::anyhow!(
             "--vary machine.model is not supported: vary the overrides of one model instead"
@@ -47,7 +54,6 @@ pub fn run(a: StudyArgs) -> CliResult {
         .out
         .clone()
         .unwrap_or_else(|| study::default_dir(&base, &a.vary));
-    // The variants are re-read from the file, so `--plant` is applied to each.
     let plant = a.plant;
     let mut make = |sc: &deltatwin::scenario::LoadedScenario| match plant {
         Some(p) => scenario_plant(&machine, &sc.clone().with_plant(p.into())?),

@@ -255,7 +255,7 @@ impl DiscreteModel {
         o
     }
 
-    /// Rows acting on the input sample only (`r_u u + r_v u̇ + r_a ü`).
+    /// Rows acting on the input sample only (`r_u u + r_v u̇`).
     pub fn input_terms(&self, r_u: &DMatrix<f64>, r_v: &DMatrix<f64>) -> OutputMap {
         let m = self.inputs;
         let mut o = self.empty(r_u.nrows());
