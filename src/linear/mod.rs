@@ -22,8 +22,10 @@
 //! part `k h` (rapier: f = −k x − (c + k h) v, so ζ_num = π f h) to compare with a simulation
 //! at step h.
 
+mod discrete;
 mod modes;
 pub mod state_space;
+pub use discrete::{DiscreteModel, OutputMap, sample_len};
 pub use modes::{Mode, ModeLabel, SHAPE_RADIUS_M, TEMPLATES, frf, modes};
 pub use state_space::{StateSpace, StateSpaceSpec, state_space};
 
@@ -48,6 +50,8 @@ pub enum LinearError {
     NoFreedom,
     #[error("frequency grid value {freq_hz} Hz at line {line} must be finite, ≥ 0 and increasing")]
     BadFrequency { freq_hz: f64, line: usize },
+    #[error("time step {step_s} s must be finite and > 0")]
+    BadStep { step_s: f64 },
     #[error("the dynamic stiffness is singular at {freq_hz} Hz")]
     Singular { freq_hz: f64 },
     #[error("output `{name}`: row of {len} values, expected {expected} (the full coordinates)")]
@@ -57,7 +61,7 @@ pub enum LinearError {
         expected: usize,
     },
     #[error("sampling period {dt_s} s: must be finite and > 0, on a continuous model")]
-    BadStep { dt_s: f64 },
+    BadSamplingPeriod { dt_s: f64 },
     #[error("input sample of {len} values, expected {expected}")]
     BadInputLength { len: usize, expected: usize },
 }

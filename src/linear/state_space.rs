@@ -256,7 +256,7 @@ impl StateSpace {
     /// Zero-order-hold discretisation at `dt_s` (see the module doc).
     pub fn discretize_zoh(&self, dt_s: f64) -> Result<StateSpace, LinearError> {
         if !(dt_s.is_finite() && dt_s > 0.0) || self.dt_s.is_some() {
-            return Err(LinearError::BadStep { dt_s });
+            return Err(LinearError::BadSamplingPeriod { dt_s });
         }
         let (ns, ni) = (self.a.nrows(), self.b.ncols());
         let mut m = DMatrix::zeros(ns + ni, ns + ni);
@@ -304,7 +304,7 @@ impl StateSpace {
     /// Simulate a discrete model from rest: `inputs[k]` is `w[k]`; returns `y[k]`.
     pub fn simulate(&self, inputs: &[DVector<f64>]) -> Result<Vec<DVector<f64>>, LinearError> {
         if self.dt_s.is_none() {
-            return Err(LinearError::BadStep { dt_s: 0.0 });
+            return Err(LinearError::BadSamplingPeriod { dt_s: 0.0 });
         }
         let mut x = DVector::zeros(self.a.nrows());
         let mut out = Vec::with_capacity(inputs.len());

@@ -42,7 +42,8 @@
 //! the design-force study's [`periodic`] runs), [`convert`] (nalgebra ↔ rapier, the only place),
 //! [`trajectory`] (set-points and the pre-check), [`design_forces`] (2.2), [`modal`] (3.1.3),
 //! [`payload`] (the feet's co-simulation), [`bushing`] (spring-dampers), [`bench`] (the speed
-//! workload of `cargo bench --bench twin` and `deltatwin bench twin`).
+//! workload of `cargo bench --bench twin` and `deltatwin bench twin`), [`linear_plant`] (the
+//! linear model as the runner's plant, `machine.plant = "linear"`).
 
 pub mod bench;
 mod build;
@@ -51,6 +52,7 @@ pub mod config;
 mod convert;
 pub mod design_forces;
 pub mod linear;
+pub mod linear_plant;
 pub mod modal;
 pub mod payload;
 pub mod periodic;
@@ -63,6 +65,7 @@ pub use config::{
     BaseSupport, DriveMode, RigidPayload, ServoParams, TOP_SURFACE_M, Topology, TwinConfig,
 };
 pub use design_forces::{DesignForceOptions, DesignForceReport, design_force_study};
+pub use linear_plant::LinearPlant;
 pub use payload::{FeetLayout, FeetPayload, PayloadError, PointForce};
 pub use periodic::{PeriodicRecord, record_periodic};
 pub use plant::PlantError;
@@ -71,6 +74,17 @@ pub use twin::{JointReaction, Twin};
 
 use serde::Serialize;
 use thiserror::Error;
+
+/// The plant a scenario asks for (`machine.plant`): the rapier twin or its linear model.
+pub fn scenario_plant<'m>(
+    machine: &'m crate::model::Machine,
+    scenario: &crate::scenario::LoadedScenario,
+) -> Result<Box<dyn crate::scenario::run::Plant + 'm>, crate::scenario::run::RunError> {
+    Ok(match scenario.scenario.machine.plant {
+        crate::scenario::PlantKind::Rapier => Box::new(plant::TwinPlant::new(machine, scenario)?),
+        crate::scenario::PlantKind::Linear => Box::new(LinearPlant::new(machine, scenario)?),
+    })
+}
 
 /// Standard gravity used by the twin and its checks, m/s² (magnitude; the world's z is up).
 pub const GRAVITY_MPS2: f64 = 9.81;
@@ -84,6 +98,9 @@ pub enum SimError {
         value: f64,
         expected: &'static str,
     },
+    /// A plant built for one lab rate was given a trajectory at another.
+    #[error("plant built for {built_hz} Hz, trajectory at {trajectory_hz} Hz")]
+    RateMismatch { built_hz: f64, trajectory_hz: f64 },
     /// The free-vibration oscillator of [`bushing`] cannot vibrate on the asked axis.
     #[error(
         "free vibration needs an axis 0..6 with stiffness > 0 and positive mass and inertia (axis {axis}, stiffness {stiffness}, mass {mass_kg} kg, inertia {inertia_kgm2} kg·m²)"

@@ -150,13 +150,13 @@ fn state_space_refuses_a_bad_step_and_a_bad_output_row() {
     for dt in [0.0, -1e-3, f64::NAN] {
         assert!(matches!(
             ss.discretize_zoh(dt),
-            Err(LinearError::BadStep { .. })
+            Err(LinearError::BadSamplingPeriod { .. })
         ));
     }
     let d = ss.discretize_zoh(1e-3).unwrap();
     assert!(matches!(
         d.discretize_zoh(1e-3),
-        Err(LinearError::BadStep { .. })
+        Err(LinearError::BadSamplingPeriod { .. })
     ));
     assert!(matches!(
         d.simulate(&[nalgebra::DVector::zeros(2)]),
