@@ -363,6 +363,11 @@ fn ema(a: EmaArgs) -> CliResult {
             a.max_order
         )));
     }
+    // Each hit records `record_s / dt` steps of 13 channels: bound them before simulating.
+    let steps = a.record_s / cfg.solver.dt_s;
+    deltatwin::limits::Limit::RunSamples
+        .check("--record-s", a.record_s, steps, "simulation steps")
+        .map_err(CliError::input)?;
     let opts = ModalOptions {
         record_s: a.record_s,
         max_order: a.max_order,

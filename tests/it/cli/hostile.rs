@@ -316,3 +316,11 @@ fn regression_absurd_scenario_physics_is_refused_by_check() {
         check_refuses(file, edit, &[key]);
     }
 }
+
+#[test]
+fn regression_an_endless_virtual_ema_record_is_refused() {
+    refused(
+        &["simulate", "ema", "--record-s", "1e12"],
+        &["--record-s", "limit"],
+    );
+}
