@@ -7,7 +7,8 @@
 //! marked incomplete. May use [`crate::scenario::run`], [`crate::record`], [`crate::report`] and
 //! [`crate::model`]; the plant is the caller's.
 
-use crate::model::Machine;
+use crate::model::named::{ModelSource, NamedValue};
+use crate::model::{Machine, ModelError};
 use crate::record::{RecordError, Recorder};
 use crate::report::{self, ReportError};
 use crate::scenario::LoadedScenario;
@@ -43,6 +44,26 @@ impl JobError {
             _ => false,
         }
     }
+}
+
+/// The machine a scenario runs on: its model file, with the scenario's `machine.parameters` in
+/// place of the file's numbers (a study's spread of calibrated parameters), checked like any
+/// loaded machine.
+pub fn scenario_machine(scenario: &LoadedScenario) -> Result<Machine, ModelError> {
+    let path = scenario.resolve(&scenario.scenario.machine.model);
+    let parameters = &scenario.scenario.machine.parameters;
+    if parameters.is_empty() {
+        return Machine::load(path);
+    }
+    let values: Vec<NamedValue> = parameters
+        .iter()
+        .map(|(key, value)| NamedValue {
+            key: key.clone(),
+            value: *value,
+            comment: None,
+        })
+        .collect();
+    ModelSource::read(&path)?.machine_with(&values)
 }
 
 /// Check that `dir` can receive a run's outputs by writing and removing a probe file in it.

@@ -72,8 +72,11 @@ pub enum Limit {
     RunSamples,
     /// Iterations of an iterative method (drive compensation, a genetic fit's generations).
     Iterations,
-    /// Random sets of a Monte Carlo or design-force study.
+    /// Random sets of a Monte Carlo or design-force study; variants of a what-if study.
     Sets,
+    /// Bytes of a JSON file the tool wrote and reads back (a study's manifest and results; a
+    /// manifest of 1e5 variants is ≈ 40 MB).
+    JsonBytes,
 }
 
 impl Limit {
@@ -87,6 +90,7 @@ impl Limit {
             Limit::RunSamples => 4_194_304.0,
             Limit::Iterations => 1.0e4,
             Limit::Sets => 1.0e5,
+            Limit::JsonBytes => 256.0 * MIB,
         }
     }
 

@@ -6,7 +6,6 @@ use super::progress::StageProgress;
 use super::{CliError, CliResult, emit};
 use clap::Args;
 use deltatwin::job;
-use deltatwin::model::Machine;
 use deltatwin::scenario::run::{Progress, RunOptions};
 use deltatwin::scenario::{LoadedScenario, PlantKind, Scenario};
 use deltatwin::sim::scenario_plant;
@@ -66,8 +65,7 @@ pub struct RunArgs {
 pub fn run(a: RunArgs) -> CliResult {
     let loaded = Scenario::load(&a.file).map_err(CliError::input)?;
     let loaded = with_plant_arg(loaded, a.plant)?;
-    let machine =
-        Machine::load(loaded.resolve(&loaded.scenario.machine.model)).map_err(CliError::input)?;
+    let machine = deltatwin::job::scenario_machine(&loaded).map_err(CliError::input)?;
     let mut plant = scenario_plant(&machine, &loaded).map_err(|e| {
         if e.is_input() {
             CliError::input(e)

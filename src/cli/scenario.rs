@@ -3,7 +3,6 @@
 use super::{CliError, CliResult, emit};
 use clap::Args;
 use deltatwin::job;
-use deltatwin::model::Machine;
 use deltatwin::scenario::Scenario;
 use deltatwin::scenario::run::RunOptions;
 use deltatwin::sim::plant::TwinPlant;
@@ -22,8 +21,7 @@ pub struct CheckArgs {
 
 pub fn check(a: CheckArgs) -> CliResult {
     let loaded = Scenario::load(&a.file).map_err(CliError::input)?;
-    let model_path = loaded.resolve(&loaded.scenario.machine.model);
-    let machine = Machine::load(&model_path).map_err(CliError::input)?;
+    let machine = job::scenario_machine(&loaded).map_err(CliError::input)?;
     // What `run` checks before simulating, in the same order: the plant's configuration
     // (payload files, compliance) and the output directory.
     TwinPlant::new(&machine, &loaded).map_err(|e| {

@@ -1,108 +1,478 @@
-//! `deltatwin study FILE --vary KEY=V1,V2,…`: a what-if study — the scenario once per value,
-//! the thesis comparisons side by side (`study.md`, `study.csv`, `study.json`).
+//! `deltatwin study`: what-if and uncertainty studies of one scenario.
+//!
+//! - `study FILE (--vary KEY=V1,… | --sample N --spread KEY=REL …) [--out DIR]`: the local study
+//!   (plan, every variant on the local cores, merge).
+//! - `study plan FILE … --out DIR`: the manifest only; `study run DIR [--shard I/N]`: one shard
+//!   (on Slurm, the array task's); `study merge DIR [--partial]`: the report;
+//!   `study slurm DIR`: the sbatch scripts of a job array and its merge job.
 
 use super::progress::ParallelProgress;
-use super::run::{PlantArg, with_plant_arg};
+use super::run::PlantArg;
 use super::{CliError, CliResult, emit};
-use clap::Args;
+use clap::{Args, Subcommand};
 use deltatwin::model::Machine;
-use deltatwin::scenario::Scenario;
-use deltatwin::scenario::run::Progress;
-use deltatwin::sim::scenario_plant;
-use deltatwin::study::{self, Variation};
-use std::path::PathBuf;
+use deltatwin::scenario::run::{Plant, Progress, RunError};
+use deltatwin::scenario::{LoadedScenario, Scenario};
+use deltatwin::study::slurm::{self, SlurmOptions};
+use deltatwin::study::{
+    self, DesignRequest, Manifest, RunSettings, Sampling, Shard, SpreadSpec, StudyError, Variation,
+};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 #[derive(Args, Debug)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct StudyArgs {
+    #[command(subcommand)]
+    pub cmd: Option<StudyCmd>,
+    #[command(flatten)]
+    pub local: LocalArgs,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum StudyCmd {
+    /// Write the study's manifest (its variants), deterministic from the arguments.
+    Plan(PlanArgs),
+    /// Run one shard of a planned study (default: the Slurm array task's, else all).
+    Run(ShardArgs),
+    /// Merge the variants' results into the study's report.
+    Merge(MergeArgs),
+    /// Write the sbatch scripts of a job array and its merge job (and submit them).
+    Slurm(SlurmArgs),
+}
+
+/// What the study varies.
+#[derive(Args, Debug, Clone)]
+pub struct DesignArgs {
     /// Scenario file (TOML).
-    pub file: PathBuf,
-    /// The key to vary and its values, e.g. `machine.overrides.platform_mass_kg=16.8,2.4`.
-    #[arg(long, value_parser = Variation::parse)]
-    pub vary: Variation,
-    /// Output folder (default: `out/<scenario>/study_<key>`).
+    #[arg(required = true)]
+    pub file: Option<PathBuf>,
+    /// A key and its values, e.g. `machine.overrides.platform_mass_kg=16.8,2.4`; several
+    /// `--vary` make a full-factorial grid.
+    #[arg(long, value_parser = parse_variation)]
+    pub vary: Vec<Variation>,
+    /// Sampled study: this many variants (with `--spread`).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub sample: Option<u64>,
+    /// A key spread uniformly within nominal × (1 ± REL), e.g. `machine.overrides.rail_stiffness_factor=0.2`
+    /// or `machine.parameters.compliance.link.twist_stiffness_nm_per_rad=0.2`.
+    #[arg(long, value_parser = parse_spread)]
+    pub spread: Vec<SpreadSpec>,
+    /// Sampling of a sampled study.
+    #[arg(long, value_enum, default_value = "latin-hypercube")]
+    pub method: Sampling,
+    /// Seed of the sampling.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Each variant gets its own excitation seed (default: the scenario's, common to all).
     #[arg(long)]
-    pub out: Option<PathBuf>,
+    pub reseed: bool,
     /// Scale every duration, 0 < F ≤ 1.
     #[arg(long)]
     pub duration_scale: Option<f64>,
-    /// Variants run at once (default: one per core). The results do not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
-    pub threads: Option<u16>,
-    #[arg(long)]
-    pub json: bool,
     /// The simulator of every variant (default: the scenario's `machine.plant`, else rapier).
     #[arg(long, value_enum)]
     pub plant: Option<PlantArg>,
 }
 
-pub fn run(a: StudyArgs) -> CliResult {
-    let base = Scenario::load(&a.file).map_err(CliError::input)?;
-    // Refuse a plant a variant cannot run on before any variant runs (the variants are re-read
-    // from the file, so `--plant` is applied to each).
-    with_plant_arg(base.clone(), a.plant)?;
-    if a.plant.is_some() {
-        for v in &a.vary.values {
-            let variant = study::vary(&base, &a.vary.key, v).map_err(CliError::input)?;
-            with_plant_arg(variant, a.plant)?;
-        }
+#[derive(Args, Debug)]
+pub struct LocalArgs {
+    #[command(flatten)]
+    pub design: DesignArgs,
+    /// Study directory (default: `out/<scenario>/study_<keys>`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Variants run at once (default: one per core). The results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    pub design: DesignArgs,
+    /// Study directory.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ShardArgs {
+    /// Study directory (with its `manifest.json`).
+    pub dir: PathBuf,
+    /// The shard `I/N` (default: `SLURM_ARRAY_TASK_ID`/`SLURM_ARRAY_TASK_COUNT` when set, else
+    /// the whole study).
+    #[arg(long, value_parser = parse_shard)]
+    pub shard: Option<Shard>,
+    /// Variants run at once (default: `SLURM_CPUS_PER_TASK` when set, else one per core).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// Study directory.
+    pub dir: PathBuf,
+    /// Merge the results there are, naming the missing variants.
+    #[arg(long)]
+    pub partial: bool,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct SlurmArgs {
+    /// Study directory.
+    pub dir: PathBuf,
+    /// Array tasks (shards), at most the number of variants (default: one per variant, at most 100).
+    #[arg(long)]
+    pub array_size: Option<usize>,
+    /// CPUs per task (variants a task runs at once).
+    #[arg(long, default_value_t = 1)]
+    pub cpus_per_task: usize,
+    /// Time limit per task: minutes, HH:MM:SS or D-HH:MM:SS (default: estimated by a probe run
+    /// of the first variant here).
+    #[arg(long, value_parser = parse_slurm_time)]
+    pub time: Option<f64>,
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// The deltatwin binary the tasks run (default: this one).
+    #[arg(long)]
+    pub binary: Option<PathBuf>,
+    /// Submit the job array and the merge job with sbatch.
+    #[arg(long)]
+    pub submit: bool,
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_variation(s: &str) -> Result<Variation, String> {
+    Variation::parse(s).map_err(|e| e.to_string())
+}
+fn parse_spread(s: &str) -> Result<SpreadSpec, String> {
+    SpreadSpec::parse(s).map_err(|e| e.to_string())
+}
+fn parse_shard(s: &str) -> Result<Shard, String> {
+    Shard::parse(s).map_err(|e| e.to_string())
+}
+
+/// Slurm's time formats: `M`, `HH:MM:SS`, `D-HH:MM:SS`, as seconds.
+fn parse_slurm_time(s: &str) -> Result<f64, String> {
+    let bad = || format!("expected minutes, HH:MM:SS or D-HH:MM:SS, found `{s}`");
+    let (days, rest) = match s.split_once('-') {
+        Some((d, r)) => (d.parse::<u64>().map_err(|_| bad())?, r),
+        None => (0, s),
+    };
+    let parts: Vec<u64> = rest
+        .split(':')
+        .map(|p| p.parse::<u64>().map_err(|_| bad()))
+        .collect::<Result<_, _>>()?;
+    let secs = match parts.as_slice() {
+        [m] if days == 0 => m * 60,
+        [h, m, sec] if *m < 60 && *sec < 60 => h * 3600 + m * 60 + sec,
+        _ => return Err(bad()),
+    };
+    let total = days * 86_400 + secs;
+    if total == 0 {
+        return Err(bad());
     }
-    if a.vary.key == "machine.model" {
+    Ok(total as f64)
+}
+
+fn study_err(e: StudyError) -> CliError {
+    if e.is_input() {
+        CliError::input(e)
+    } else {
+        CliError::internal(e)
+    }
+}
+
+/// The plant of every variant: the scenario's (`machine.plant`, which the plan's `--plant` set).
+fn make_plant<'m>(
+    machine: &'m Machine,
+    sc: &LoadedScenario,
+) -> Result<Box<dyn Plant + 'm>, RunError> {
+    deltatwin::sim::scenario_plant(machine, sc)
+}
+
+/// The base scenario and the design asked for.
+fn design(a: &DesignArgs) -> Result<(LoadedScenario, DesignRequest, RunSettings), CliError> {
+    let file = a.file.as_ref().expect("clap requires FILE");
+    let base = Scenario::load(file).map_err(CliError::input)?;
+    let keys = a
+        .vary
+        .iter()
+        .map(|v| &v.key)
+        .chain(a.spread.iter().map(|s| &s.key));
+    if let Some(k) = keys.into_iter().find(|k| *k == "machine.model") {
         return Err(CliError::input(anyhow::anyhow!(
-            "--vary machine.model is not supported: vary the overrides of one model instead"
+            "--vary/--spread {k} is not supported: vary the overrides or parameters of one model instead"
         )));
     }
-    let machine =
-        Machine::load(base.resolve(&base.scenario.machine.model)).map_err(CliError::input)?;
-    let out = a
+    let request = match (a.vary.is_empty(), a.sample, a.spread.is_empty()) {
+        (false, None, true) => DesignRequest::Grid(a.vary.clone()),
+        (true, Some(n), false) => DesignRequest::Sampled {
+            method: a.method,
+            samples: usize::try_from(n).unwrap_or(usize::MAX),
+            seed: a.seed,
+            spread: a.spread.clone(),
+            reseed: a.reseed,
+        },
+        _ => {
+            return Err(CliError::input(anyhow::anyhow!(
+                "a study is either a grid (--vary KEY=V1,V2,… one or more times) or a sample (--sample N with --spread KEY=REL one or more times), not both or neither"
+            )));
+        }
+    };
+    let settings = RunSettings {
+        duration_scale: a.duration_scale,
+        plant: a.plant.map(Into::into),
+    };
+    Ok((base, request, settings))
+}
+
+fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(CliError::internal)
+}
+
+/// Progress bars for the variants a shard runs, made once it knows which.
+struct ShardProgress {
+    quiet: bool,
+    shown: OnceLock<ParallelProgress>,
+}
+
+impl ShardProgress {
+    fn new(quiet: bool) -> Self {
+        Self {
+            quiet,
+            shown: OnceLock::new(),
+        }
+    }
+    fn start(&self, m: &Manifest, todo: &[usize]) {
+        let labels: Vec<String> = todo.iter().map(|&k| m.variants[k].id.clone()).collect();
+        let _ = self.shown.set(ParallelProgress::new(self.quiet, &labels));
+    }
+    fn report(&self, j: usize, p: Progress) -> std::ops::ControlFlow<()> {
+        match self.shown.get() {
+            Some(s) => s.report(j, p),
+            None => std::ops::ControlFlow::Continue(()),
+        }
+    }
+    fn finish(self) {
+        if let Some(s) = self.shown.into_inner() {
+            s.finish();
+        }
+    }
+}
+
+pub fn run(a: StudyArgs) -> CliResult {
+    match a.cmd {
+        None => local(a.local),
+        Some(StudyCmd::Plan(p)) => plan(p),
+        Some(StudyCmd::Run(r)) => shard(r),
+        Some(StudyCmd::Merge(m)) => merge(m),
+        Some(StudyCmd::Slurm(s)) => slurm_cmd(s),
+    }
+}
+
+fn summary_text(r: &study::StudyReport, dir: &Path) -> String {
+    let mut s = format!(
+        "study of `{}`: {} variants in {}\n",
+        r.scenario,
+        r.variants.len(),
+        dir.display()
+    );
+    if !r.missing.is_empty() {
+        s += &format!("missing: {}\n", r.missing.join(", "));
+    }
+    s + &std::fs::read_to_string(dir.join("study.md")).unwrap_or_default()
+}
+
+fn local(a: LocalArgs) -> CliResult {
+    let (base, request, settings) = design(&a.design)?;
+    let keys = match &request {
+        DesignRequest::Grid(v) => v.iter().map(|v| v.key.clone()).collect::<Vec<_>>(),
+        DesignRequest::Sampled { spread, .. } => spread.iter().map(|s| s.key.clone()).collect(),
+    };
+    let dir = a
         .out
         .clone()
-        .unwrap_or_else(|| study::default_dir(&base, &a.vary));
-    let plant = a.plant;
-    let make = |sc: &deltatwin::scenario::LoadedScenario| match plant {
-        Some(p) => scenario_plant(&machine, &sc.clone().with_plant(p.into())?),
-        None => scenario_plant(&machine, sc),
-    };
-    let labels: Vec<String> = a
-        .vary
-        .values
-        .iter()
-        .map(|v| {
-            format!(
-                "{}={v}",
-                a.vary.key.rsplit('.').next().unwrap_or(&a.vary.key)
+        .unwrap_or_else(|| study::default_dir(&base, &keys));
+    let shown = ShardProgress::new(a.json);
+    let progress = |j: usize, p: Progress| shown.report(j, p);
+    let mut on_pending = |m: &Manifest, todo: &[usize]| shown.start(m, todo);
+    let (r, summary) = pool(a.threads.map(usize::from))?
+        .install(|| {
+            study::local(
+                &base,
+                &request,
+                settings,
+                &dir,
+                &make_plant,
+                &progress,
+                &mut on_pending,
             )
         })
-        .collect();
-    let shown = ParallelProgress::new(a.json, &labels);
-    let progress = |k: usize, p: Progress| shown.report(k, p);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads.map_or(0, usize::from))
-        .build()
-        .map_err(CliError::internal)?;
-    let r = pool
-        .install(|| study::study(&base, &a.vary, &out, a.duration_scale, &make, &progress))
-        .map_err(|e| {
-            if e.is_input() {
-                CliError::input(e)
-            } else {
-                CliError::internal(e)
-            }
-        })?;
+        .map_err(study_err)?;
     shown.finish();
-    let interrupted = r.runs.iter().any(|run| !run.complete);
-    emit(a.json, &r, || {
-        format!(
-            "study of `{}` over {} ({} runs) in {}\n\n{}",
-            r.scenario,
-            r.variation.key,
-            r.runs.len(),
-            out.display(),
-            r.table.to_markdown()
-        )
-    })?;
+    emit(a.json, &r, || summary_text(&r, &dir))?;
     // As `deltatwin run`: an interrupted study has written what it has, and says so.
-    if interrupted {
+    if !summary.complete {
         std::process::exit(130);
     }
     Ok(())
+}
+
+fn plan(a: PlanArgs) -> CliResult {
+    let (base, request, settings) = design(&a.design)?;
+    let manifest = study::plan::plan(&base, &request, settings).map_err(study_err)?;
+    study::save_plan(&a.out, &manifest).map_err(study_err)?;
+    emit(a.json, &manifest, || {
+        format!(
+            "planned {} variants of `{}` in {} (manifest digest {})\n",
+            manifest.variants.len(),
+            manifest.scenario.name,
+            a.out.display(),
+            &manifest.digest[..16]
+        )
+    })
+}
+
+fn env_var(name: &str) -> Option<String> {
+    std::env::var(name).ok().filter(|v| !v.is_empty())
+}
+
+fn shard(a: ShardArgs) -> CliResult {
+    let shard = match a.shard {
+        Some(s) => s,
+        None => Shard::from_slurm(env_var)
+            .map_err(study_err)?
+            .unwrap_or(Shard::ALL),
+    };
+    let threads = match a.threads {
+        Some(t) => Some(usize::from(t)),
+        None => env_var("SLURM_CPUS_PER_TASK")
+            .map(|v| {
+                v.parse::<usize>().map_err(|_| {
+                    CliError::input(anyhow::anyhow!(
+                        "SLURM_CPUS_PER_TASK = `{v}`: expected a count"
+                    ))
+                })
+            })
+            .transpose()?,
+    };
+    let shown = ShardProgress::new(a.json);
+    let progress = |j: usize, p: Progress| shown.report(j, p);
+    let mut on_pending = |m: &Manifest, todo: &[usize]| shown.start(m, todo);
+    let summary = pool(threads)?
+        .install(|| study::shard::run_shard(&a.dir, shard, &make_plant, &progress, &mut on_pending))
+        .map_err(study_err)?;
+    shown.finish();
+    emit(a.json, &summary, || {
+        format!(
+            "shard {}/{} of {}: {} variants, {} run now, {} already complete{}\n",
+            shard.index,
+            shard.count,
+            a.dir.display(),
+            summary.assigned,
+            summary.ran.len(),
+            summary.skipped,
+            if summary.complete {
+                ""
+            } else {
+                " (interrupted)"
+            }
+        )
+    })?;
+    if !summary.complete {
+        std::process::exit(130);
+    }
+    Ok(())
+}
+
+fn merge(a: MergeArgs) -> CliResult {
+    let r = study::merge::merge(&a.dir, a.partial).map_err(study_err)?;
+    emit(a.json, &r, || summary_text(&r, &a.dir))
+}
+
+fn slurm_cmd(a: SlurmArgs) -> CliResult {
+    let manifest = Manifest::load(&a.dir).map_err(study_err)?;
+    let binary = match a.binary.clone() {
+        Some(b) => b,
+        None => std::env::current_exe().map_err(CliError::internal)?,
+    };
+    let opts = SlurmOptions {
+        array_size: a.array_size.unwrap_or(manifest.variants.len().min(100)),
+        cpus_per_task: a.cpus_per_task,
+        time_s: a.time,
+        partition: a.partition.clone(),
+        binary,
+    };
+    let measured = match a.time {
+        Some(_) => None,
+        None => Some(slurm::probe(&a.dir, &manifest, &make_plant).map_err(study_err)?),
+    };
+    let estimate = slurm::estimate(&manifest, &opts, measured).map_err(study_err)?;
+    let scripts = slurm::write_scripts(&a.dir, &manifest, &opts, estimate).map_err(study_err)?;
+    let submitted = if a.submit {
+        Some(submit(&scripts.submit)?)
+    } else {
+        None
+    };
+    let out = serde_json::json!({ "scripts": scripts, "submitted": submitted });
+    emit(a.json, &out, || {
+        let e = &scripts.estimate;
+        let mut s = format!(
+            "{} tasks × {} CPUs, time limit {} ({} variants per task, {:.1} s simulated each{})\n\
+             submit with: sh {}\n",
+            opts.array_size,
+            opts.cpus_per_task,
+            slurm::slurm_time(e.limit_s),
+            e.variants_per_task,
+            e.variant_simulated_s,
+            e.wall_per_simulated_s.map_or(String::new(), |w| format!(
+                ", measured {w:.3} s wall per simulated s here"
+            )),
+            scripts.submit.display()
+        );
+        if let Some(ids) = &submitted {
+            s += &format!("submitted: array job {}, merge job {}\n", ids.0, ids.1);
+        }
+        s
+    })
+}
+
+/// Run the submit script; the array and merge job ids it prints.
+fn submit(script: &Path) -> Result<(String, String), CliError> {
+    let out = std::process::Command::new("sh")
+        .arg(script)
+        .output()
+        .map_err(|e| CliError::input(anyhow::anyhow!("sh {}: {e}", script.display())))?;
+    if !out.status.success() {
+        return Err(CliError::input(anyhow::anyhow!(
+            "sh {} failed ({}): {}",
+            script.display(),
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim()
+        )));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut ids = text.split_whitespace();
+    match (ids.next(), ids.next()) {
+        (Some(a), Some(b)) => Ok((a.to_string(), b.to_string())),
+        _ => Err(CliError::internal(anyhow::anyhow!(
+            "sh {}: expected two job ids, found `{}`",
+            script.display(),
+            text.trim()
+        ))),
+    }
 }

@@ -77,6 +77,12 @@ pub struct MachineSpec {
     pub plant: PlantKind,
     #[serde(default)]
     pub overrides: Overrides,
+    /// Numbers of the parameter file replaced for this scenario, by their dotted keys in that
+    /// file (`"compliance.link.twist_stiffness_nm_per_rad" = 7.0e4`): what a study varies when
+    /// it spreads calibrated parameters. Each key must name a number of the file (checked when
+    /// the machine is built); the machine is then checked like any loaded one.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub parameters: std::collections::BTreeMap<String, f64>,
 }
 
 /// The simulator behind a run.

@@ -195,6 +195,17 @@ impl Scenario {
         if let Some(f) = o.coulomb_friction_n {
             v.within("machine.overrides.coulomb_friction_n", f, FRICTION_N, "N")?;
         }
+        // The range of each named parameter is the model's own check (`model::checks`), made
+        // when the machine is built; here only what no parameter may be.
+        for (key, value) in &self.machine.parameters {
+            if !value.is_finite() {
+                return Err(v.err(
+                    &format!("machine.parameters.\"{key}\""),
+                    format!("{value}"),
+                    "a finite number",
+                ));
+            }
+        }
         Ok(())
     }
 

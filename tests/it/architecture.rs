@@ -68,7 +68,7 @@ fn allowed(module: &str) -> &'static [&'static str] {
         ],
         "report" => &["thesis", "scenario", "analysis", "signal"],
         "job" => &["scenario", "record", "report", "model"],
-        "study" => &["limits", "job", "scenario", "report"],
+        "study" => &["limits", "job", "scenario", "report", "model"],
         "calibration" => &["limits", "linear", "model", "sim", "report", "thesis"],
         other => panic!("unknown module {other}"),
     }

@@ -14,7 +14,7 @@
 //! | [`analysis`] | spectra, H1, harmonics, metrics against oracles and scipy; the modal fit (LSCF, LSFD, MAC) (3.1, 3.2) |
 //! | [`scenario`] | scenario files and the runner on a linear test plant |
 //! | [`record`] | the `.rrd` read back by the Python Rerun SDK |
-//! | [`study`] | what-if studies: parallel variants, the same bits with one and two threads |
+//! | [`study`] | studies: plans (grids, Latin hypercube, Monte Carlo), shards and resumption, merges (1 shard = 4 shards = local, bit for bit), statistics, sbatch scripts |
 //! | [`calibration`] | bounded least squares, MAC pairing, targets refusals, the calibrated model |
 //! | [`cli`] | the `deltatwin` binary end to end: outputs, exit codes, refusals |
 //!

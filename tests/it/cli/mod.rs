@@ -7,3 +7,4 @@ mod foundation;
 mod hostile;
 mod modal;
 mod modal_fit;
+mod study;
