@@ -174,15 +174,18 @@ fn parse_slurm_time(s: &str) -> Result<f64, String> {
         .map(|p| p.parse::<u64>().map_err(|_| bad()))
         .collect::<Result<_, _>>()?;
     let secs = match parts.as_slice() {
-        [m] if days == 0 => m * 60,
-        [h, m, sec] if *m < 60 && *sec < 60 => h * 3600 + m * 60 + sec,
+        [m] if days == 0 => m.checked_mul(60),
+        [h, m, sec] if *m < 60 && *sec < 60 => h
+            .checked_mul(3600)
+            .and_then(|s| s.checked_add(m * 60 + sec)),
         _ => return Err(bad()),
     };
-    let total = days * 86_400 + secs;
-    if total == 0 {
-        return Err(bad());
+    // At most a year: Slurm's own limits are far below, and no overflow is possible.
+    let total = secs.and_then(|s| days.checked_mul(86_400)?.checked_add(s));
+    match total {
+        Some(t) if t > 0 && t <= 366 * 86_400 => Ok(t as f64),
+        _ => Err(format!("{}; at most a year", bad())),
     }
-    Ok(total as f64)
 }
 
 fn study_err(e: StudyError) -> CliError {
@@ -379,13 +382,14 @@ fn shard(a: ShardArgs) -> CliResult {
     shown.finish();
     emit(a.json, &summary, || {
         format!(
-            "shard {}/{} of {}: {} variants, {} run now, {} already complete{}\n",
+            "shard {}/{} of {}: {} variants, {} run now, {} already complete, {} left to another process{}\n",
             shard.index,
             shard.count,
             a.dir.display(),
             summary.assigned,
             summary.ran.len(),
             summary.skipped,
+            summary.busy.len(),
             if summary.complete {
                 ""
             } else {
@@ -417,6 +421,7 @@ fn slurm_cmd(a: SlurmArgs) -> CliResult {
         partition: a.partition.clone(),
         binary,
     };
+    slurm::check_options(&manifest, &opts).map_err(study_err)?;
     let measured = match a.time {
         Some(_) => None,
         None => Some(slurm::probe(&a.dir, &manifest, &make_plant).map_err(study_err)?),

@@ -214,7 +214,8 @@ fn sampled_stats(manifest: &Manifest, variants: &[VariantRow]) -> Vec<QuantitySt
         let Some(distribution) = stats::distribution(&y) else {
             continue;
         };
-        if distribution.std == 0.0 {
+        // The same value in every variant (its mean may still differ from it by rounding).
+        if distribution.min == distribution.max {
             continue;
         }
         let spearman = (0..manifest.keys().len())
@@ -247,8 +248,17 @@ pub fn write(dir: &Path, manifest: &Manifest, r: &StudyReport) -> Result<(), Stu
     let png = super::figures::sheet(r)
         .map(|s| report::plot::render_sheet_png(&s))
         .transpose()?;
-    if let Some(bytes) = png {
-        report::write_atomic(&dir.join("study.png"), &bytes)?;
+    let png_path = dir.join("study.png");
+    match png {
+        Some(bytes) => report::write_atomic(&png_path, &bytes)?,
+        // No result to draw: an older merge's figure must not stand for this one.
+        None if png_path.exists() => {
+            std::fs::remove_file(&png_path).map_err(|source| StudyError::Io {
+                path: png_path.clone(),
+                source,
+            })?
+        }
+        None => {}
     }
     Ok(())
 }
@@ -327,8 +337,8 @@ fn markdown(manifest: &Manifest, r: &StudyReport) -> String {
         r.scenario,
         design_line(manifest),
         manifest.scenario.path.display(),
-        &manifest.scenario.sha256[..16],
-        &r.manifest_digest[..16],
+        manifest.scenario.sha256.get(..16).unwrap_or_default(),
+        r.manifest_digest.get(..16).unwrap_or_default(),
     );
     if !r.missing.is_empty() {
         md += &format!(

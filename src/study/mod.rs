@@ -87,6 +87,10 @@ pub enum StudyError {
         planned: String,
         found: String,
     },
+    #[error("variant {id}: {source}")]
+    Variant { id: String, source: Box<StudyError> },
+    #[error("--vary/--spread: the key `{key}` is given twice")]
+    DuplicateKey { key: String },
     #[error("{path}: not a result of this study: {problem}")]
     ForeignResult { path: PathBuf, problem: String },
     #[error(
@@ -97,6 +101,12 @@ pub enum StudyError {
         missing: usize,
         of: usize,
         ids: String,
+    },
+    #[error("{option} = `{found}`: expected {expected}")]
+    SlurmOption {
+        option: &'static str,
+        found: String,
+        expected: &'static str,
     },
     #[error("no time limit: give --time, or let the probe run measure one")]
     NoEstimate,
@@ -136,6 +146,10 @@ impl StudyError {
     pub fn is_input(&self) -> bool {
         match self {
             StudyError::Job(e) => e.is_input(),
+            StudyError::Variant { source, .. } => source.is_input(),
+            // A report that cannot be written: the user's environment (a read-only or full
+            // disk), as for a run's output directory.
+            StudyError::Report(ReportError::Write { .. }) => true,
             StudyError::Model(_) | StudyError::Scenario(_) | StudyError::File(_) => true,
             StudyError::Io { .. } => true,
             StudyError::Report(_) | StudyError::Plot(_) => false,

@@ -148,10 +148,16 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
         .collect()
 }
 
+/// SHA-256 over every file the scenario's results depend on beyond itself: the model's
+/// parameter file and URDF, and a foot-ankle payload's parameter file.
 fn model_sha256(base: &LoadedScenario) -> Result<String, StudyError> {
     let source = ModelSource::read(base.resolve(&base.scenario.machine.model))?;
+    let mut files = vec![source.params_path.clone(), source.urdf_path.clone()];
+    if let crate::scenario::Payload::TwoFeet { params, .. } = &base.scenario.payload {
+        files.push(base.resolve(params));
+    }
     let mut all = Vec::new();
-    for p in [&source.params_path, &source.urdf_path] {
+    for p in &files {
         all.extend(read_text(p, Limit::UrdfBytes, "model file")?.into_bytes());
         all.push(0);
     }
@@ -251,6 +257,16 @@ fn draw(
     request: &DesignRequest,
 ) -> Result<(Design, Vec<Drawn>), StudyError> {
     let seed0 = base.scenario.scenario.seed;
+    let keys: Vec<&str> = match request {
+        DesignRequest::Grid(vary) => vary.iter().map(|v| v.key.as_str()).collect(),
+        DesignRequest::Sampled { spread, .. } => spread.iter().map(|s| s.key.as_str()).collect(),
+    };
+    // A key given twice would be set twice, the last value winning, and labelled by the first.
+    for (i, k) in keys.iter().enumerate() {
+        if keys[..i].contains(k) {
+            return Err(StudyError::DuplicateKey { key: k.to_string() });
+        }
+    }
     match request {
         DesignRequest::Grid(vary) => {
             let count: f64 = vary.iter().map(|v| v.values.len() as f64).product();
@@ -341,6 +357,11 @@ pub fn plan(
             let (sc, text) = variation::apply(base, &overrides)?;
             // The seed it runs with, also when a grid varies `scenario.seed` itself.
             let seed = sc.scenario.scenario.seed;
+            // Parameter-file values are checked by building the machine (the model's ranges):
+            // a value out of range is refused now, not in every task of a job array.
+            if !sc.scenario.machine.parameters.is_empty() {
+                crate::job::scenario_machine(&sc)?;
+            }
             check_settings(sc, settings)?;
             Ok(Variant {
                 id: format!("v{k:0width$}"),
@@ -380,7 +401,46 @@ pub fn check_settings(
     })
 }
 
+fn is_sha256(s: &str) -> bool {
+    s.len() == 64 && s.bytes().all(|b| b.is_ascii_hexdigit())
+}
+
 impl Manifest {
+    /// What every manifest `plan` writes satisfies, checked before anything uses it (a digest
+    /// can be recomputed by hand): variants, their ids `v0000…` in order (so that no id names
+    /// a path outside `variants/`), hashes of 64 hex digits.
+    fn check_shape(&self) -> Result<(), String> {
+        if self.variants.is_empty() {
+            return Err("no variants".into());
+        }
+        let width = (self.variants.len() - 1).to_string().len().max(4);
+        for (k, v) in self.variants.iter().enumerate() {
+            let expected = format!("v{k:0width$}");
+            if v.id != expected {
+                return Err(format!(
+                    "variant {k} has id `{}`, expected `{expected}`",
+                    v.id
+                ));
+            }
+            if !is_sha256(&v.scenario_sha256) {
+                return Err(format!(
+                    "variant {}: scenario_sha256 is not a SHA-256",
+                    v.id
+                ));
+            }
+        }
+        for h in [
+            &self.digest,
+            &self.scenario.sha256,
+            &self.scenario.model_sha256,
+        ] {
+            if !is_sha256(h) {
+                return Err(format!("`{h}` is not a SHA-256"));
+            }
+        }
+        Ok(())
+    }
+
     /// SHA-256 of the manifest's JSON with `digest` empty.
     pub fn content_digest(&self) -> String {
         let unsealed = Manifest {
@@ -416,6 +476,7 @@ impl Manifest {
         if m.format != FORMAT {
             return Err(bad(format!("format `{}`, expected `{FORMAT}`", m.format)));
         }
+        m.check_shape().map_err(bad)?;
         let digest = m.content_digest();
         if digest != m.digest {
             return Err(bad(format!(

@@ -168,7 +168,11 @@ pub fn read_result(dir: &Path, manifest: &Manifest, k: usize) -> Result<ResultSt
         Err(e) => return Ok(ResultState::Foreign(format!("not a variant result: {e}"))),
     };
     let report = run_dir(dir, &v.id).join("report.json");
-    let report_sha = std::fs::read(&report).map(|b| sha256_hex(&b)).ok();
+    // A run directory removed by hand (to free a recording's space): run the variant again.
+    let Ok(report_bytes) = std::fs::read(&report) else {
+        return Ok(ResultState::Missing);
+    };
+    let report_sha = Some(sha256_hex(&report_bytes));
     let problem = if r.format != RESULT_FORMAT {
         Some(format!("format `{}`, expected `{RESULT_FORMAT}`", r.format))
     } else if r.id != v.id {
@@ -190,7 +194,7 @@ pub fn read_result(dir: &Path, manifest: &Manifest, k: usize) -> Result<ResultSt
         ))
     } else if report_sha.as_deref() != Some(r.report_sha256.as_str()) {
         Some(format!(
-            "its run's {} is missing or changed since the result was written",
+            "its run's {} changed since the result was written",
             report.display()
         ))
     } else {
@@ -240,11 +244,15 @@ pub struct ShardSummary {
     pub ran: Vec<String>,
     /// Variants already complete before (skipped).
     pub skipped: usize,
+    /// Variants another process was running (left to it).
+    pub busy: Vec<String>,
     /// False when stopped before every pending variant ran.
     pub complete: bool,
 }
 
-/// Run the variants `todo` (indices into the manifest, from [`pending`]) of the study in `dir`.
+/// Run the variants `todo` (indices into the manifest, from [`pending`]) of the study in `dir`:
+/// the ids run to completion, and those another process was running. A failed variant does not
+/// stop the others; the first failure (in the manifest's order) is returned after they ran.
 pub fn run_variants(
     dir: &Path,
     manifest: &Manifest,
@@ -252,12 +260,12 @@ pub fn run_variants(
     todo: &[usize],
     make_plant: &PlantFactory<'_>,
     progress: &StudyProgress<'_>,
-) -> Result<Vec<String>, StudyError> {
+) -> Result<(Vec<String>, Vec<String>), StudyError> {
     let stopped = AtomicBool::new(false);
     let next = AtomicUsize::new(0);
-    let outcomes: Mutex<Vec<Option<Result<bool, StudyError>>>> =
+    let outcomes: Mutex<Vec<Option<Result<Outcome, StudyError>>>> =
         Mutex::new((0..todo.len()).map(|_| None).collect());
-    let run_one = |j: usize| -> Result<bool, StudyError> {
+    let run_one = |j: usize| -> Result<Outcome, StudyError> {
         let mut report = |p: Progress| {
             let flow = progress(j, p);
             if flow.is_break() {
@@ -265,7 +273,13 @@ pub fn run_variants(
             }
             flow
         };
-        run_variant(dir, manifest, base, todo[j], make_plant, &mut report)
+        let id = &manifest.variants[todo[j]].id;
+        run_variant(dir, manifest, base, todo[j], make_plant, &mut report).map_err(|e| {
+            StudyError::Variant {
+                id: id.clone(),
+                source: Box::new(e),
+            }
+        })
     };
     // One worker per thread of the pool, each taking the next variant and running it to the
     // end: with rayon's own tasks a worker waiting inside a run's parallel code would steal the
@@ -280,7 +294,9 @@ pub fn run_variants(
                         break;
                     }
                     let r = run_one(j);
-                    if !matches!(r, Ok(true)) {
+                    // An interruption stops the shard; a failed variant does not stop the
+                    // others (its error is returned once they have run).
+                    if matches!(r, Ok(Outcome::Interrupted)) {
                         stopped.store(true, Ordering::SeqCst);
                     }
                     // A poisoned lock only means another worker panicked (the scope re-raises it).
@@ -289,7 +305,8 @@ pub fn run_variants(
             });
         }
     });
-    let mut ran = Vec::new();
+    let (mut ran, mut busy) = (Vec::new(), Vec::new());
+    let mut first_error = None;
     for (j, outcome) in outcomes
         .into_inner()
         .unwrap_or_else(|e| e.into_inner())
@@ -297,16 +314,59 @@ pub fn run_variants(
         .enumerate()
     {
         match outcome {
-            Some(Ok(true)) => ran.push(manifest.variants[todo[j]].id.clone()),
-            Some(Err(e)) => return Err(e),
-            Some(Ok(false)) | None => {}
+            Some(Ok(Outcome::Done)) => ran.push(manifest.variants[todo[j]].id.clone()),
+            Some(Ok(Outcome::Busy)) => busy.push(manifest.variants[todo[j]].id.clone()),
+            Some(Err(e)) => {
+                first_error.get_or_insert(e);
+            }
+            Some(Ok(Outcome::Interrupted)) | None => {}
         }
     }
-    Ok(ran)
+    match first_error {
+        Some(e) => Err(e),
+        None => Ok((ran, busy)),
+    }
 }
 
-/// Run variant `k` and write its result; `Ok(false)` when the run was interrupted (its
-/// directory says so, and no result is written, so that it runs again).
+/// An exclusive lock on `variants/<id>.lock` (released when dropped, or when the process dies).
+struct VariantLock {
+    _file: std::fs::File,
+}
+
+impl VariantLock {
+    /// `None` when another process holds it.
+    fn take(dir: &Path, id: &str) -> Result<Option<Self>, StudyError> {
+        let path = dir.join("variants").join(format!("{id}.lock"));
+        let io = |source| StudyError::Io {
+            path: path.clone(),
+            source,
+        };
+        std::fs::create_dir_all(dir.join("variants")).map_err(io)?;
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .map_err(io)?;
+        match file.try_lock() {
+            Ok(()) => Ok(Some(Self { _file: file })),
+            Err(std::fs::TryLockError::WouldBlock) => Ok(None),
+            Err(std::fs::TryLockError::Error(e)) => Err(io(e)),
+        }
+    }
+}
+
+/// What became of one variant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Outcome {
+    Done,
+    /// Interrupted: its directory says so, and no result is written, so that it runs again.
+    Interrupted,
+    /// Another process runs it (or has just finished it).
+    Busy,
+}
+
+/// Run variant `k` and write its result.
 fn run_variant(
     dir: &Path,
     manifest: &Manifest,
@@ -314,8 +374,16 @@ fn run_variant(
     k: usize,
     make_plant: &PlantFactory<'_>,
     progress: &mut dyn FnMut(Progress) -> ControlFlow<()>,
-) -> Result<bool, StudyError> {
+) -> Result<Outcome, StudyError> {
     let v = &manifest.variants[k];
+    // Two processes on one variant (a task re-submitted while the first still runs) would
+    // replace each other's staging directory: the second one leaves it to the first.
+    let Some(_lock) = VariantLock::take(dir, &v.id)? else {
+        return Ok(Outcome::Busy);
+    };
+    if !matches!(read_result(dir, manifest, k)?, ResultState::Missing) {
+        return Ok(Outcome::Busy);
+    }
     let sc = manifest.variant_scenario(base, k)?;
     let machine = job::scenario_machine(&sc)?;
     let mut plant = make_plant(&machine, &sc)?;
@@ -326,7 +394,7 @@ fn run_variant(
     };
     let run = job::run_to_dir(&sc, plant.as_mut(), Some(&machine), &opts, progress)?;
     if !run.complete {
-        return Ok(false);
+        return Ok(Outcome::Interrupted);
     }
     let report = out.join("report.json");
     let bytes = std::fs::read(&report).map_err(|source| StudyError::Io {
@@ -343,7 +411,7 @@ fn run_variant(
         rows: result_rows(&run),
     };
     report::write_json(&result_path(dir, &v.id), &result)?;
-    Ok(true)
+    Ok(Outcome::Done)
 }
 
 /// Run shard `shard` of the study in `dir`: check the manifest's inputs, skip the complete
@@ -360,11 +428,12 @@ pub fn run_shard(
     let assigned = shard.variants(manifest.variants.len()).count();
     let todo = pending(dir, &manifest, shard)?;
     on_pending(&manifest, &todo);
-    let ran = run_variants(dir, &manifest, &base, &todo, make_plant, progress)?;
+    let (ran, busy) = run_variants(dir, &manifest, &base, &todo, make_plant, progress)?;
     Ok(ShardSummary {
         assigned,
         skipped: assigned - todo.len(),
-        complete: ran.len() == todo.len(),
+        complete: ran.len() + busy.len() == todo.len(),
         ran,
+        busy,
     })
 }

@@ -77,6 +77,45 @@ pub fn shell_quote(s: &str) -> String {
     format!("'{}'", s.replace('\'', r"'\''"))
 }
 
+/// Refuse options no job array can have, before any probe: an array size of 0 or above the
+/// variants, no CPU, a partition name that is not one word, a study path sbatch would split or
+/// expand (whitespace, `%`).
+pub fn check_options(manifest: &Manifest, opts: &SlurmOptions) -> Result<(), StudyError> {
+    let n = manifest.variants.len();
+    if opts.array_size == 0 || opts.array_size > n || opts.cpus_per_task == 0 {
+        return Err(StudyError::ArraySize {
+            array_size: opts.array_size,
+            cpus_per_task: opts.cpus_per_task,
+            variants: n,
+        });
+    }
+    if let Some(p) = &opts.partition
+        && (p.is_empty()
+            || !p
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_-,.".contains(c)))
+    {
+        return Err(StudyError::SlurmOption {
+            option: "--partition",
+            found: p.clone(),
+            expected: "a partition name (letters, digits, _ - . ,)",
+        });
+    }
+    Ok(())
+}
+
+fn check_path(path: &Path) -> Result<(), StudyError> {
+    let s = path.to_string_lossy();
+    if s.chars().any(|c| c.is_whitespace() || c == '%') {
+        return Err(StudyError::SlurmOption {
+            option: "DIR",
+            found: s.into_owned(),
+            expected: "a path without whitespace or `%` (sbatch splits #SBATCH lines at spaces and expands `%` in file names)",
+        });
+    }
+    Ok(())
+}
+
 /// Measure the first variant at a reduced duration: wall seconds per simulated second.
 pub fn probe(
     dir: &Path,
@@ -111,10 +150,15 @@ pub fn estimate(
     opts: &SlurmOptions,
     wall_per_simulated_s: Option<f64>,
 ) -> Result<TimeEstimate, StudyError> {
+    check_options(manifest, opts)?;
     let base = manifest.check_inputs()?;
-    let sc = manifest.variant_scenario(&base, 0)?;
-    let variant_simulated_s =
-        sc.scenario.simulated_s() * manifest.settings.duration_scale.unwrap_or(1.0);
+    // The longest variant (a grid may vary durations or frequencies).
+    let mut variant_simulated_s = 0.0f64;
+    for k in 0..manifest.variants.len() {
+        let sc = manifest.variant_scenario(&base, k)?;
+        variant_simulated_s = variant_simulated_s.max(sc.scenario.simulated_s());
+    }
+    variant_simulated_s *= manifest.settings.duration_scale.unwrap_or(1.0);
     let variants_per_task = manifest.variants.len().div_ceil(opts.array_size);
     let concurrent = opts.cpus_per_task.min(variants_per_task).max(1);
     let limit_s = match (opts.time_s, wall_per_simulated_s) {
@@ -154,18 +198,12 @@ pub fn write_scripts(
     opts: &SlurmOptions,
     estimate: TimeEstimate,
 ) -> Result<SlurmScripts, StudyError> {
-    let n = manifest.variants.len();
-    if opts.array_size == 0 || opts.array_size > n || opts.cpus_per_task == 0 {
-        return Err(StudyError::ArraySize {
-            array_size: opts.array_size,
-            cpus_per_task: opts.cpus_per_task,
-            variants: n,
-        });
-    }
+    check_options(manifest, opts)?;
     let dir = std::path::absolute(dir).map_err(|source| StudyError::Io {
         path: dir.to_path_buf(),
         source,
     })?;
+    check_path(&dir)?;
     let sdir = dir.join("slurm");
     let logs = sdir.join("logs");
     std::fs::create_dir_all(&logs).map_err(|source| StudyError::Io {
@@ -188,11 +226,12 @@ pub fn write_scripts(
     ];
     array_lines.extend(common.iter().cloned());
     let array = header(name, &array_lines)
-        + "# The shard is this task's: SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT. A task\n\
-           # re-run after pre-emption skips the variants its earlier run completed.\n"
+        + "# The shard is the task id of the whole array, also when some tasks are submitted\n\
+           # again (`sbatch --array=3,7 array.sbatch`): SLURM_ARRAY_TASK_COUNT would then count\n\
+           # the re-submitted tasks only. A task run again skips the variants already complete.\n"
         + &format!(
-            "exec {bin} study run {qdir} --threads \"${{SLURM_CPUS_PER_TASK:-{}}}\"\n",
-            opts.cpus_per_task
+            "exec {bin} study run {qdir} --shard \"$SLURM_ARRAY_TASK_ID/{}\" --threads \"${{SLURM_CPUS_PER_TASK:-{}}}\"\n",
+            opts.array_size, opts.cpus_per_task
         );
     let mut merge_lines = vec![
         format!("--job-name=dt-{name}-merge"),

@@ -42,6 +42,7 @@
 
 pub mod compensation;
 pub mod design_sets;
+pub mod dry;
 pub mod exposure;
 pub mod multisine;
 pub mod plant;

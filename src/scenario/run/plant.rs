@@ -26,8 +26,10 @@ pub enum RunError {
     #[error("drive compensation: {0}")]
     Compensation(#[from] compensate::CompensationError),
     /// The trajectory leaves the machine's stroke, swing or workspace (bad input, exit 2).
-    #[error("the scenario leaves the machine's limits: {source}")]
+    /// `stage` names the protocol's stage whose drive does (empty outside a stage).
+    #[error("the scenario leaves the machine's limits{}: {source}", if stage.is_empty() { String::new() } else { format!(" in stage `{stage}`") })]
     Limits {
+        stage: String,
         #[source]
         source: BoxError,
     },
@@ -71,6 +73,7 @@ impl RunError {
     /// The trajectory leaves the machine's limits (exit 2).
     pub fn limits(source: impl Into<BoxError>) -> Self {
         RunError::Limits {
+            stage: String::new(),
             source: source.into(),
         }
     }

@@ -60,7 +60,14 @@ impl<'a> Ctx<'a> {
             return Ok(Channels::default());
         }
         // Each stage checks its drive; a warning met again (e.g. the plant's own caveat) is kept once.
-        for w in plant.check_limits(drive)? {
+        let named = |e: RunError| match e {
+            RunError::Limits { source, .. } => RunError::Limits {
+                stage: stage.to_string(),
+                source,
+            },
+            other => other,
+        };
+        for w in plant.check_limits(drive).map_err(named)? {
             self.warn(w);
         }
         let progress = &mut *self.progress;

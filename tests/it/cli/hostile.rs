@@ -324,3 +324,38 @@ fn regression_an_endless_virtual_ema_record_is_refused() {
         &["--record-s", "limit"],
     );
 }
+
+/// `check` builds every stage as `run` does and checks each drive against the machine's limits
+/// (a dry run): a stroke breach in the last sine of a scenario is refused before anything runs,
+/// naming the stage — `check` used to pass it and `run` stopped after simulating the first.
+#[test]
+fn regression_check_refuses_a_later_stage_breach_naming_the_stage() {
+    check_refuses(
+        "sine_edges_x.toml",
+        |t| {
+            t.replace("freq_hz = [5.0, 10.0, 15.0, 20.0]", "freq_hz = [20.0, 1.0]")
+                .replace("rms_mps2 = 1.0", "rms_mps2 = 3.0")
+        },
+        &["limits", "stage `sine x 1 Hz`"],
+    );
+}
+
+/// Every shipped scenario passes the dry run of `check`, stage by stage.
+#[test]
+fn every_shipped_scenario_passes_checks_dry_run() {
+    let mut files: Vec<_> = std::fs::read_dir(repo_path("scenarios"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    for f in files {
+        let out = run(&["check", f.to_str().unwrap(), "--json"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{}: {err}", f.display());
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let stages = v["stages"].as_array().unwrap().len();
+        let design = f.file_name().unwrap() == "design_forces.toml";
+        assert!(design || stages > 0, "{}: no stage checked", f.display());
+    }
+}

@@ -275,3 +275,64 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn regression_a_key_given_twice_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = load(&quick_scenario(dir.path()));
+    let twice = DesignRequest::Grid(vec![
+        deltatwin::study::Variation::parse("machine.overrides.platform_mass_kg=16.8").unwrap(),
+        deltatwin::study::Variation::parse("machine.overrides.platform_mass_kg=2.4").unwrap(),
+    ]);
+    let e = plan::plan(&base, &twice, LINEAR).unwrap_err();
+    assert!(matches!(e, StudyError::DuplicateKey { .. }), "{e}");
+}
+
+/// A parameter-file value out of the model's range is refused at plan time, not in every task.
+#[test]
+fn regression_a_parameter_value_out_of_range_is_refused_at_plan_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = load(&quick_scenario(dir.path()));
+    let bad = DesignRequest::Grid(vec![
+        deltatwin::study::Variation::parse(
+            "machine.parameters.compliance.link.twist_stiffness_nm_per_rad=7.0e4,-5.0",
+        )
+        .unwrap(),
+    ]);
+    let e = plan::plan(&base, &bad, LINEAR).unwrap_err();
+    assert!(
+        e.is_input() && e.to_string().contains("twist_stiffness_nm_per_rad"),
+        "{e}"
+    );
+}
+
+/// A digest recomputed by hand does not let a malformed manifest through: an id that names a
+/// path outside `variants/`, or no variants at all.
+#[test]
+fn regression_a_resealed_manifest_with_a_bad_id_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = load(&quick_scenario(dir.path()));
+    let study = dir.path().join("study");
+    let good = plan::plan(&base, &grid("16.8,2.4", "1.0"), LINEAR).unwrap();
+    for edit in [
+        |m: &mut Manifest| m.variants[1].id = "../../escape".into(),
+        |m: &mut Manifest| m.variants.clear(),
+        |m: &mut Manifest| m.scenario.sha256 = "é".into(),
+    ] {
+        let mut m = good.clone();
+        edit(&mut m);
+        m.digest = m.content_digest();
+        let _ = std::fs::remove_dir_all(&study);
+        std::fs::create_dir_all(&study).unwrap();
+        std::fs::write(
+            study.join(plan::MANIFEST_FILE),
+            serde_json::to_string(&m).unwrap(),
+        )
+        .unwrap();
+        let e = Manifest::load(&study).unwrap_err();
+        assert!(
+            e.is_input() && e.to_string().contains("manifest.json"),
+            "{e}"
+        );
+    }
+}

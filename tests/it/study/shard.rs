@@ -236,3 +236,56 @@ fn regression_a_scenario_changed_since_the_plan_is_refused_before_running() {
     std::fs::write(&path, text).unwrap();
     Manifest::load(&dir).unwrap().check_inputs().unwrap();
 }
+
+/// A variant that fails (here: a drive beyond the machine's limits, which only the run sees)
+/// does not stop the shard's other variants; the error names it, and a re-run retries only it.
+#[test]
+fn regression_a_failing_variant_does_not_starve_the_rest_of_its_shard() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = quick_scenario(tmp.path());
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, text.replace("rms_mps2 = 1.0", "rms_mps2 = 3.0")).unwrap();
+    let base = load(&path);
+    let dir = tmp.path().join("study");
+    // 3 m/s² RMS at 1 Hz is ≈ 0.1 m of travel: beyond the machine's limits.
+    let request = deltatwin::study::DesignRequest::Grid(vec![
+        deltatwin::study::Variation::parse("excitation.freq_hz=[20.0],[1.0],[15.0]").unwrap(),
+    ]);
+    let manifest = plan::plan(&base, &request, LINEAR).unwrap();
+    manifest.save(&dir).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let e = pool
+        .install(|| shard::run_shard(&dir, Shard::ALL, &make_plant, &quiet, &mut no_pending))
+        .unwrap_err();
+    assert!(e.is_input());
+    assert!(
+        e.to_string().contains("variant v0001") && e.to_string().contains("limits"),
+        "{e}"
+    );
+    assert_eq!(shard::pending(&dir, &manifest, Shard::ALL).unwrap(), [1]);
+}
+
+/// Two processes on one variant (a task re-submitted while the first still runs): the second
+/// leaves a variant whose lock is held to its holder and runs the others.
+#[test]
+fn regression_a_variant_locked_by_another_process_is_left_to_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = load(&quick_scenario(tmp.path()));
+    let dir = tmp.path().join("study");
+    let manifest = plan::plan(&base, &grid("16.8,2.4", "1.0"), LINEAR).unwrap();
+    manifest.save(&dir).unwrap();
+    std::fs::create_dir_all(dir.join("variants")).unwrap();
+    let held = std::fs::File::create(dir.join("variants/v0000.lock")).unwrap();
+    held.try_lock().unwrap();
+    let s = run(&dir, Shard::ALL);
+    assert_eq!(
+        (s.ran.clone(), s.busy.clone(), s.complete),
+        (vec!["v0001".to_string()], vec!["v0000".to_string()], true)
+    );
+    drop(held);
+    let s = run(&dir, Shard::ALL);
+    assert_eq!((s.ran, s.skipped), (vec!["v0000".to_string()], 1));
+}

@@ -45,6 +45,7 @@ fn scripts_hold_the_array_its_merge_and_the_estimated_time() {
         "#SBATCH --partition=ci",
         &format!("#SBATCH --time={}", slurm::slurm_time(e.limit_s)),
         "exec '/opt/deltatwin bin/deltatwin' study run",
+        "--shard \"$SLURM_ARRAY_TASK_ID/4\"",
     ] {
         assert!(array.contains(line), "{line} in\n{array}");
     }
