@@ -119,3 +119,22 @@ fn sampled_study_reports_distributions_and_sensitivities() {
     let png = image::open(dir.join("study.png")).unwrap();
     assert!(png.width() > 500 && png.height() > 300);
 }
+
+#[test]
+fn per_frequency_quantities_are_curves_over_frequency() {
+    use deltatwin::study::figures::split_frequency;
+    assert_eq!(
+        split_frequency("platform RMS x at 20 Hz"),
+        Some(("platform RMS x".into(), 20.0))
+    );
+    assert_eq!(
+        split_frequency("edge X_y+ (x at 12.5 Hz)"),
+        Some(("edge X_y+ (x)".into(), 12.5))
+    );
+    assert_eq!(
+        split_frequency("|H1| z at 5 Hz"),
+        Some(("|H1| z".into(), 5.0))
+    );
+    assert_eq!(split_frequency("resonance x"), None);
+    assert_eq!(split_frequency("seen at dawn Hz"), None);
+}
