@@ -288,12 +288,19 @@ pub fn run_variants(
     std::thread::scope(|scope| {
         for _ in 0..workers {
             scope.spawn(|| {
+                // The run's own parallel code gets a one-thread pool of this worker's, not
+                // rayon's global pool (one thread per core of the node): a shard uses the
+                // threads it was given (`--threads`, `SLURM_CPUS_PER_TASK`) and no more.
+                let own = rayon::ThreadPoolBuilder::new().num_threads(1).build();
                 loop {
                     let j = next.fetch_add(1, Ordering::SeqCst);
                     if j >= todo.len() || stopped.load(Ordering::SeqCst) {
                         break;
                     }
-                    let r = run_one(j);
+                    let r = match &own {
+                        Ok(pool) => pool.install(|| run_one(j)),
+                        Err(_) => run_one(j),
+                    };
                     // An interruption stops the shard; a failed variant does not stop the
                     // others (its error is returned once they have run).
                     if matches!(r, Ok(Outcome::Interrupted)) {
