@@ -114,7 +114,10 @@ pub fn run_atlas(a: AtlasArgs) -> CliResult {
     } else {
         Method::Fast
     };
-    let at = atlas::compute(&spec, method).map_err(CliError::input)?;
+    let shown = super::progress::CountProgress::new(a.json, "atlas rows");
+    let at = atlas::compute_observed(&spec, method, &|done, total| shown.report(done, total))
+        .map_err(CliError::input)?;
+    shown.finish();
     let surfaces_s = t0.elapsed().as_secs_f64();
     let load_after = load_average();
     let t1 = Instant::now();

@@ -166,3 +166,63 @@ impl ParallelProgress {
         }
     }
 }
+
+/// Progress of a computation counted in items (the atlas's rows): a bar on a terminal; in a log
+/// a line at every tenth of the work, with the elapsed time. Shared across worker threads.
+pub struct CountProgress {
+    what: &'static str,
+    bar: Option<ProgressBar>,
+    lines: bool,
+    started: Instant,
+    /// The last tenth written as a line.
+    tenth: Mutex<usize>,
+}
+
+impl CountProgress {
+    /// `quiet` (e.g. `--json`): nothing is shown.
+    pub fn new(quiet: bool, what: &'static str) -> Self {
+        let terminal = std::io::stderr().is_terminal();
+        let bar = (!quiet && terminal).then(|| {
+            let b = ProgressBar::new(0);
+            b.set_style(
+                ProgressStyle::with_template("{msg:12} [{bar:40}] {pos}/{len}  ETA {eta}")
+                    .expect("valid template")
+                    .progress_chars("=> "),
+            );
+            b.set_message(what);
+            b
+        });
+        Self {
+            what,
+            bar,
+            lines: !quiet && !terminal,
+            started: Instant::now(),
+            tenth: Mutex::new(0),
+        }
+    }
+
+    /// `done` of `total` items are finished.
+    pub fn report(&self, done: usize, total: usize) {
+        if let Some(b) = &self.bar {
+            b.set_length(total as u64);
+            b.set_position(done as u64);
+        } else if self.lines && total > 0 {
+            let tenth = done * 10 / total;
+            let mut last = self.tenth.lock().unwrap_or_else(|e| e.into_inner());
+            if tenth > *last {
+                *last = tenth;
+                eprintln!(
+                    "{}: {done} of {total} in {:.1} s",
+                    self.what,
+                    self.started.elapsed().as_secs_f64()
+                );
+            }
+        }
+    }
+
+    pub fn finish(self) {
+        if let Some(b) = self.bar {
+            b.finish_and_clear();
+        }
+    }
+}

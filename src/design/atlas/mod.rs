@@ -319,6 +319,16 @@ pub fn actuator_directions() -> [(f64, f64); 3] {
 /// Compute the atlas. Rows of `L` run in parallel; every pair writes only its own cells, so the
 /// result does not depend on the number of threads.
 pub fn compute(spec: &AtlasSpec, method: Method) -> Result<Atlas, AtlasError> {
+    compute_observed(spec, method, &|_, _| {})
+}
+
+/// [`compute`], calling `row_done(rows_done, rows)` as each row of `L` ends (from the worker
+/// threads, in no particular order): the CLI's progress bar.
+pub fn compute_observed(
+    spec: &AtlasSpec,
+    method: Method,
+    row_done: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Atlas, AtlasError> {
     let link = spec.link.values("L")?;
     let offset = spec.offset.values("D")?;
     // Count the work before sampling the area: a fine step times a fine grid runs for days.
@@ -334,6 +344,7 @@ pub fn compute(spec: &AtlasSpec, method: Method) -> Result<Atlas, AtlasError> {
     let nd = offset.len();
     let mut s_min = vec![0.0; link.len() * nd];
     let mut s_max = vec![0.0; link.len() * nd];
+    let rows_done = std::sync::atomic::AtomicUsize::new(0);
     let stats = s_min
         .par_chunks_mut(nd)
         .zip(s_max.par_chunks_mut(nd))
@@ -375,6 +386,8 @@ pub fn compute(spec: &AtlasSpec, method: Method) -> Result<Atlas, AtlasError> {
                 row_min[j] = lo;
                 row_max[j] = hi;
             }
+            let done = rows_done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            row_done(done, link.len());
             st
         })
         .reduce(AtlasStats::default, |a, b| AtlasStats {
