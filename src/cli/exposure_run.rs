@@ -2,6 +2,7 @@
 //! `report.json`, one entry per recorded stage), with the daily values recomputed for `--hours`
 //! from the stored weighted RMS and VDV: A(8) = max(k a_w) √(H / 8 h), daily VDV =
 //! max(k VDV) (H · 3600 s / T)^¼ (Directive 2002/44/EC, standing worker: k = 1.4, 1.4, 1).
+//! With a foot-ankle payload the ankle's values (`exposure[].ankle`) are recomputed alike.
 
 use super::{CliError, CliResult, emit};
 use anyhow::{Context, anyhow};
@@ -13,10 +14,19 @@ use deltatwin::limits::{self, Limit};
 use serde::Serialize;
 use std::path::Path;
 
-/// One stage's daily exposure for the asked hours.
+/// One stage's daily exposure for the asked hours: at the platform, and at the ankle when the
+/// run had feet.
 #[derive(Debug, Serialize)]
 struct StageDaily {
     stage: String,
+    #[serde(flatten)]
+    platform: PointDaily,
+    ankle: Option<PointDaily>,
+}
+
+/// The daily exposure at one point (the platform centre or the ankle).
+#[derive(Debug, Serialize)]
+struct PointDaily {
     measured_s: f64,
     weighted_rms_mps2: Vec<(String, f64)>,
     governing_axis: String,
@@ -44,7 +54,24 @@ fn num(v: &serde_json::Value, key: &str, report: &Path) -> anyhow::Result<f64> {
 /// One stage of `report.json`'s `exposure` array, recomputed for `hours`.
 fn stage_daily(e: &serde_json::Value, hours: f64, report: &Path) -> anyhow::Result<StageDaily> {
     let stage = e["stage"].as_str().unwrap_or("?").to_string();
-    let p = &e["platform"];
+    let ankle = match e.get("ankle") {
+        Some(a) if !a.is_null() => Some(point_daily(a, &stage, hours, report)?),
+        _ => None,
+    };
+    Ok(StageDaily {
+        platform: point_daily(&e["platform"], &stage, hours, report)?,
+        stage,
+        ankle,
+    })
+}
+
+/// One point's stored exposure `p` (a `StandingExposure`), recomputed for `hours`.
+fn point_daily(
+    p: &serde_json::Value,
+    stage: &str,
+    hours: f64,
+    report: &Path,
+) -> anyhow::Result<PointDaily> {
     let measured_s = num(p, "duration_s", report)?;
     let axes = p["axes"]
         .as_array()
@@ -62,8 +89,7 @@ fn stage_daily(e: &serde_json::Value, hours: f64, report: &Path) -> anyhow::Resu
         }
         weighted.push((name, aw));
     }
-    Ok(StageDaily {
-        stage,
+    Ok(PointDaily {
         measured_s,
         weighted_rms_mps2: weighted,
         governing_axis: governing,
@@ -119,10 +145,17 @@ pub fn run(dir: &Path, hours: f64, json: bool) -> CliResult {
             LIMIT_VALUE_VDV_MPS1_75
         );
         for st in &out.stages {
+            let p = &st.platform;
             s += &format!(
                 "  {:<32} A(8) {:.3} m/s² ({})  VDV {:.3} m/s^1.75\n",
-                st.stage, st.a8_mps2, st.governing_axis, st.vdv_daily_mps1_75
+                st.stage, p.a8_mps2, p.governing_axis, p.vdv_daily_mps1_75
             );
+            if let Some(a) = &st.ankle {
+                s += &format!(
+                    "  {:<32} A(8) {:.3} m/s² ({})  VDV {:.3} m/s^1.75\n",
+                    "  at the ankle", a.a8_mps2, a.governing_axis, a.vdv_daily_mps1_75
+                );
+            }
         }
         s
     })

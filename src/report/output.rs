@@ -6,6 +6,7 @@
 
 use super::figures::{FigureSettings, write_figures};
 use super::{ReportError, Table, comparisons_markdown, tables, write_atomic, write_json};
+use crate::analysis::exposure::StandingExposure;
 use crate::scenario::run::RunReport;
 use crate::scenario::{Excitation, LoadedScenario};
 use std::path::Path;
@@ -40,13 +41,51 @@ pub fn comparison_markdown(
 
 /// The exposure of a person standing through each recorded stage (ISO 2631-1 weighted RMS per
 /// axis, VDV, the governing A(8) against the directive's values); empty when none was assessed.
+/// With a foot-ankle payload a second table gives the same at the ankle.
 pub fn exposure_markdown(report: &RunReport) -> Result<String, ReportError> {
     let Some(first) = report.exposure.first() else {
         return Ok(String::new());
     };
     let d = &first.platform.daily;
-    let mut t = Table::new(
+    let platform = exposure_table(
         "exposure",
+        report.exposure.iter().map(|e| (&e.stage, &e.platform)),
+    )?;
+    let mut md = format!(
+        "\n\n## Exposure of a person standing on the platform (ISO 2631-1, Directive 2002/44/EC)\n\n\
+         At the platform centre, each stage taken as {} h a day; A(8) = max(1.4 a_wx, 1.4 a_wy, \
+         a_wz) · √(T / 8 h) against the action / limit values {} / {} m/s².\n\n{}",
+        d.exposure_h,
+        d.action_value_a8_mps2,
+        d.limit_value_a8_mps2,
+        platform.to_markdown()
+    );
+    let ankle: Vec<_> = report
+        .exposure
+        .iter()
+        .filter_map(|e| e.ankle.as_ref().map(|a| (&e.stage, a)))
+        .collect();
+    if !ankle.is_empty() {
+        let t = exposure_table("exposure_ankle", ankle.into_iter())?;
+        md += &format!(
+            "\n\nAt the ankle of the foot-ankle model (Ch. IV; the mean of both feet, output y5 \
+             of eq 4.16), weighted alike: the sagittal model moves the ankle vertically only, so \
+             x and y are the platform's. The weightings are defined for the supporting surface: \
+             at the ankle these numbers say what reaches the leg, not a directive-valid \
+             exposure.\n\n{}",
+            t.to_markdown()
+        );
+    }
+    Ok(md)
+}
+
+/// One row per stage of the exposure at one point.
+fn exposure_table<'a>(
+    name: &str,
+    rows: impl Iterator<Item = (&'a String, &'a StandingExposure)>,
+) -> Result<Table, ReportError> {
+    let mut t = Table::new(
+        name,
         &[
             "stage",
             "a_wx (Wd)",
@@ -58,8 +97,7 @@ pub fn exposure_markdown(report: &RunReport) -> Result<String, ReportError> {
             "vs action / limit",
         ],
     );
-    for e in &report.exposure {
-        let p = &e.platform;
+    for (stage, p) in rows {
         let aw = |k: usize| format!("{:.3} m/s²", p.axes[k].weighted_rms_mps2);
         let crest = p.axes.iter().map(|a| a.crest_factor).fold(0.0, f64::max);
         let vdv = p.axes.iter().map(|a| a.vdv_mps1_75).fold(0.0, f64::max);
@@ -71,7 +109,7 @@ pub fn exposure_markdown(report: &RunReport) -> Result<String, ReportError> {
             "below the action value"
         };
         t.push(vec![
-            e.stage.clone(),
+            stage.clone(),
             aw(0),
             aw(1),
             aw(2),
@@ -81,15 +119,7 @@ pub fn exposure_markdown(report: &RunReport) -> Result<String, ReportError> {
             status.into(),
         ])?;
     }
-    Ok(format!(
-        "\n\n## Exposure of a person standing on the platform (ISO 2631-1, Directive 2002/44/EC)\n\n\
-         At the platform centre, each stage taken as {} h a day; A(8) = max(1.4 a_wx, 1.4 a_wy, \
-         a_wz) · √(T / 8 h) against the action / limit values {} / {} m/s².\n\n{}",
-        d.exposure_h,
-        d.action_value_a8_mps2,
-        d.limit_value_a8_mps2,
-        t.to_markdown()
-    ))
+    Ok(t)
 }
 
 /// Write `comparison.md`, the CSV tables and (with `output.plots`) the figures of `report`

@@ -2,7 +2,8 @@
 //! of thesis Ch. IV, one per foot, coupled to the rapier platform by explicit co-simulation.
 //!
 //! Owns: the contact geometry of the feet on the platform, the mass split, the coupling scheme
-//! (platform motion in → foot contact forces out) and the foot segments' poses for recordings.
+//! (platform motion in → foot contact forces out), the foot segments' poses for recordings and
+//! the ankles' world positions (the plant's ankle channel).
 //!
 //! May use: [`crate::body::foot_ankle`] (the model and its exact stepper), nalgebra. Nothing of
 //! rapier: the twin applies the forces ([`super::Twin::apply_platform_forces`]).
@@ -319,6 +320,43 @@ impl FeetPayload {
         })
     }
 
+    /// The model's coordinates of foot `i` now (static posture + deviations, ground input).
+    fn coords(&self, i: usize) -> Coords {
+        let f = &self.feet[i];
+        let x = f.stepper.state();
+        let mut q: Coords = self.model.geometry().q0;
+        for (k, c) in [Y_A, Y_B, Y_C, TH1, TH2, TH3, TH4].into_iter().enumerate() {
+            q[c] += x[k];
+        }
+        q[Y_IN] = f.ground.disp_m;
+        q
+    }
+
+    /// Model point `p` (x, y of the sagittal plane) of foot `i` with coordinates `q` → platform
+    /// frame: relative to the platform, which already carries y_in.
+    fn model_to_platform(&self, i: usize, p: nalgebra::Vector2<f64>, q: &Coords) -> Vector3<f64> {
+        Vector3::new(
+            self.ankle_x_m + p.x,
+            self.layout.foot_y_m[i],
+            self.layout.surface_z_m + p.y - q[Y_IN] - self.draw_ground_y_m,
+        )
+    }
+
+    /// World positions of the two ankles (the model's point A, left then right) now, for the
+    /// platform pose `platform_pose`, m — the point [`Self::segment_poses`] draws S3 and S4
+    /// from. Vertically it is the model's `y_A` (eq 4.16, T5): the platform's height cancels
+    /// against `y_in`, which already carries it. The sagittal model has no horizontal degree of
+    /// freedom (its input is the vertical `y_in` and its contact forces are vertical in the
+    /// platform frame), so horizontally the ankle rides rigidly with the platform point under it.
+    pub fn ankle_positions_m(&self, platform_pose: &Isometry3<f64>) -> [Vector3<f64>; 2] {
+        let ankle = ChainPoint { terms: Vec::new() };
+        std::array::from_fn(|i| {
+            let q = self.coords(i);
+            let local = self.model_to_platform(i, ankle.position(&q), &q);
+            (platform_pose * Point3::from(local)).coords
+        })
+    }
+
     /// Poses of the foot segments and body masses in the world, for recordings: names
     /// `payload/<foot>/S1..S4` (segment frame at its centre, local x from its proximal to its
     /// distal end), `payload/<foot>/M1`, `.../M2` (drawn 0.4 m and 0.8 m above the ankle; only
@@ -327,22 +365,9 @@ impl FeetPayload {
         let g = self.model.geometry();
         let mut out = Vec::with_capacity(12);
         for (i, f) in self.feet.iter().enumerate() {
-            let x = f.stepper.state();
-            let mut q: Coords = g.q0;
-            for (k, c) in [Y_A, Y_B, Y_C, TH1, TH2, TH3, TH4].into_iter().enumerate() {
-                q[c] += x[k];
-            }
-            q[Y_IN] = f.ground.disp_m;
+            let q = self.coords(i);
             let ankle = ChainPoint { terms: Vec::new() };
-            // Model point (x, y) → platform frame: relative to the platform, which already
-            // carries y_in.
-            let local = |p: nalgebra::Vector2<f64>| {
-                Vector3::new(
-                    self.ankle_x_m + p.x,
-                    self.layout.foot_y_m[i],
-                    self.layout.surface_z_m + p.y - q[Y_IN] - self.draw_ground_y_m,
-                )
-            };
+            let local = |p: nalgebra::Vector2<f64>| self.model_to_platform(i, p, &q);
             let segs = [
                 ("S1", &g.forefoot, &g.toe),
                 ("S2", &g.midfoot, &g.forefoot),

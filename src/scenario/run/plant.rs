@@ -103,6 +103,11 @@ pub struct Channels {
     pub edge_accel_mps2: Vec<(String, Vec<f64>)>,
     /// Vertical accelerometers on the three actuator carriages, m/s².
     pub actuator_accel_mps2: [Vec<f64>; 3],
+    /// With a foot-ankle payload (`payload.kind = "two_feet"`), the acceleration of the ankle
+    /// (the model's point A, eq 4.16), world x/y/z, m/s²: the mean of the two feet's ankles.
+    /// The sagittal model moves the ankle vertically only; x and y are the platform's motion
+    /// under it. `None` without feet (and on plants that carry none).
+    pub ankle_accel_mps2: Option<[Vec<f64>; 3]>,
     /// Actuator (slider) forces, N.
     pub actuator_force_n: [Vec<f64>; 3],
     /// Link axial forces (tension positive), N; empty when the plant has none.

@@ -1,5 +1,6 @@
 //! A stage's channels into the recording: target and measured platform acceleration, the
-//! per-chain slider, link and cardan channels, the edge accelerometers, body poses. Entity
+//! per-chain slider, link and cardan channels, the edge accelerometers, the feet's ankle, body
+//! poses. Entity
 //! paths are stable (`signals/...`, `machine/<URDF link>`, `payload/...`).
 
 use super::{Channels, RunError};
@@ -22,7 +23,7 @@ pub const CHAIN_CHANNEL_MIN_RATE_HZ: f64 = 256.0;
 /// likewise y, z), `signals/slider/{setpoint_m, position_m, force_n,
 /// accel_mps2}` and `signals/link/axial_force_n` (chains 1, 2, 3), `signals/cardan/<k>/force_n`
 /// and `moment_nm` (x, y, z in the actuator frame), `signals/edge/accel_mps2` (every edge
-/// accelerometer).
+/// accelerometer), `signals/ankle/accel_mps2` (the feet's ankle, with a foot-ankle payload).
 pub(crate) fn log_channels(
     rec: &Recorder,
     ch: &Channels,
@@ -52,6 +53,9 @@ pub(crate) fn log_channels(
         .unzip();
     if !edges.is_empty() {
         rec.log_series_group("signals/edge/accel_mps2", &names, &t, &edges)?;
+    }
+    if let Some(ankle) = ch.ankle_accel_mps2.as_ref().and_then(|a| whole(a, n)) {
+        rec.log_series_group("signals/ankle/accel_mps2", &["x", "y", "z"], &t, &ankle)?;
     }
     log_poses(rec, ch, t0_s)
 }

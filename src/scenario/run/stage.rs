@@ -98,13 +98,25 @@ impl<'a> Ctx<'a> {
             super::record::log_channels(rec, &ch, drive, self.fs, t0_s)?;
         }
         // A person standing on the platform stands through every recorded stage.
-        if let [Some(x), Some(y), Some(z)] = ch.platform_accel_mps2.each_ref().map(|v| v.get(..n)) {
-            match super::exposure::assess_stage(stage, [x, y, z], self.fs, t0_s, rec)? {
+        if let Some(platform) = first_n(&ch.platform_accel_mps2, n) {
+            let accel = super::exposure::StageAccels {
+                platform,
+                ankle: ch.ankle_accel_mps2.as_ref().and_then(|a| first_n(a, n)),
+            };
+            match super::exposure::assess_stage(stage, accel, self.fs, t0_s, rec)? {
                 Ok(e) => self.exposure.push(e),
                 Err(why) => self.warn(why),
             }
         }
         Ok(ch)
+    }
+}
+
+/// The first `n` samples of each of three channels, or `None` when one is shorter.
+fn first_n(a: &[Vec<f64>; 3], n: usize) -> Option<[&[f64]; 3]> {
+    match a.each_ref().map(|v| v.get(..n)) {
+        [Some(x), Some(y), Some(z)] => Some([x, y, z]),
+        _ => None,
     }
 }
 

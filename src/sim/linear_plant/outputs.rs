@@ -321,6 +321,8 @@ impl Recorder {
             platform_accel_mps2,
             edge_accel_mps2,
             actuator_accel_mps2,
+            // The linear plant carries no feet (refused by the scenario's validation).
+            ankle_accel_mps2: None,
             actuator_force_n,
             link_axial_force_n,
             // The linear model has no joint reactions: its ideal joints are eliminated (the

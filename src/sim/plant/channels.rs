@@ -1,6 +1,7 @@
 //! The lab-rate channels of a simulation, streamed as the twin steps: accelerometers (second
 //! differences of mounting-point positions), forces in the actuator frames, slider positions and
-//! set-points, and the body poses for the recording (see the module doc of [`super`]).
+//! set-points, the feet's ankle acceleration (with the `two_feet` payload) and the body poses for
+//! the recording (see the module doc of [`super`]).
 
 use super::{EDGE_RADIUS_M, TOP_SURFACE_M};
 use crate::model::Machine;
@@ -90,6 +91,8 @@ pub(super) struct ChannelRecorder {
     centre_acc: [AccelChannel; 3],
     edge_acc: [[AccelChannel; 3]; 4],
     carriage_acc: [AccelChannel; 3],
+    /// The mean of the two ankles, world x/y/z (with the feet only; see [`Self::record`]).
+    ankle_acc: Option<[AccelChannel; 3]>,
     force: [StreamingDecimator; 3],
     link_force: [StreamingDecimator; 3],
     cardan: [[StreamingDecimator; 6]; 3],
@@ -106,13 +109,22 @@ pub(super) struct ChannelRecorder {
 }
 
 impl ChannelRecorder {
-    pub(super) fn new(m: &Machine, dec: &Decimator, dt: f64, os: usize, q_home: [f64; 3]) -> Self {
+    /// `feet`: the feet stand on the platform (the ankle channel is recorded).
+    pub(super) fn new(
+        m: &Machine,
+        dec: &Decimator,
+        dt: f64,
+        os: usize,
+        q_home: [f64; 3],
+        feet: bool,
+    ) -> Self {
         let acc = || AccelChannel::new(dec, dt);
         let dec3 = || std::array::from_fn::<_, 3, _>(|_| StreamingDecimator::new(dec));
         Self {
             centre_acc: std::array::from_fn(|_| acc()),
             edge_acc: std::array::from_fn(|_| std::array::from_fn(|_| acc())),
             carriage_acc: std::array::from_fn(|_| acc()),
+            ankle_acc: feet.then(|| std::array::from_fn(|_| acc())),
             force: dec3(),
             link_force: dec3(),
             cardan: std::array::from_fn(|_| std::array::from_fn(|_| StreamingDecimator::new(dec))),
@@ -127,9 +139,29 @@ impl ChannelRecorder {
         }
     }
 
-    /// Record step `step` (set-points `q`).
-    pub(super) fn record(&mut self, twin: &Twin, q: [f64; 3], step: usize) {
+    /// Record step `step` (set-points `q`; `feet` at the same instant, stepped after the twin).
+    ///
+    /// The ankle channel is the **mean of the two ankles** (choice): the two feet are the same
+    /// model on the same input up to the platform's rotation (~1e-6 rad in the twin; their
+    /// ground inputs differ by ~1e-7 relative, see [`FeetPayload`]), so per-foot channels would
+    /// repeat one number, and the mean is what a person's two ankles share. It goes through the
+    /// same second difference and anti-alias filter as the platform accelerometer, so the two
+    /// compare sample for sample.
+    pub(super) fn record(
+        &mut self,
+        twin: &Twin,
+        feet: Option<&FeetPayload>,
+        q: [f64; 3],
+        step: usize,
+    ) {
         let p = Probe::read(twin, self.platform, &self.carriages);
+        if let (Some(ch), Some(f)) = (self.ankle_acc.as_mut(), feet) {
+            let [l, r] = f.ankle_positions_m(&twin.link_pose(self.platform));
+            let mean = (l + r) / 2.0;
+            for (c, v) in ch.iter_mut().zip(mean.iter()) {
+                c.push(*v);
+            }
+        }
         for i in 0..3 {
             self.centre_acc[i].push(p.centre[i]);
             self.carriage_acc[i].push(p.carriages[i]);
@@ -239,6 +271,7 @@ pub(super) fn finish(
         platform_accel_mps2: c.centre_acc.map(|ch| lab(ch.finish())),
         edge_accel_mps2,
         actuator_accel_mps2: c.carriage_acc.map(|ch| lab(ch.finish())),
+        ankle_accel_mps2: c.ankle_acc.map(|a| a.map(|ch| lab(ch.finish()))),
         actuator_force_n: c.force.map(lab),
         link_axial_force_n: c.link_force.map(lab),
         cardan_reaction: c.cardan.map(|x| x.map(lab)),

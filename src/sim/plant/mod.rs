@@ -23,7 +23,10 @@
 //! Payload `two_feet`: two foot-ankle models ([`super::payload::FeetPayload`], contact geometry,
 //! mass split and coupling scheme documented there) stand on the platform. After every twin step
 //! the feet step with the platform's pose and their contact forces are applied to the platform
-//! for the next step. Their segment poses join the body poses as `payload/<foot>/<segment>`.
+//! for the next step. Their segment poses join the body poses as `payload/<foot>/<segment>`, and
+//! the mean of their two ankles is the `ankle_accel_mps2` channel (second differences of the
+//! ankle's world position, filtered as the accelerometers: vertically the model's `y_A`,
+//! horizontally the platform's motion, which the sagittal model has no freedom to differ from).
 //!
 //! Payload `standing`: the 2-DOF model 2a ([`crate::body::standing::TwoDofParams::thesis_whole_body`])
 //! as two rapier bodies on implicit springs, built by the twin (`TwinConfig::standing_body`);
@@ -215,7 +218,8 @@ impl Plant for TwinPlant<'_> {
             })?
             .into();
         let dec = Decimator::new(os).map_err(RunError::plant_failed)?;
-        let mut channels = ChannelRecorder::new(m, &dec, self.config.solver.dt_s, os, q_home);
+        let mut channels =
+            ChannelRecorder::new(m, &dec, self.config.solver.dt_s, os, q_home, feet.is_some());
         let pose_every = ((drive.fs_hz * os as f64 / POSE_RATE_HZ).round() as usize).max(1);
         let mut poses = PoseRecorder {
             every: pose_every,
@@ -224,7 +228,7 @@ impl Plant for TwinPlant<'_> {
             feet: Vec::new(),
             standing: Vec::new(),
         };
-        channels.record(&twin, q_home, 0);
+        channels.record(&twin, feet.as_ref(), q_home, 0);
         let mut done_lab = 1usize;
         let last_q = std::cell::Cell::new(q_home);
         let mut prev = (q_home, [0.0f64; 3]);
@@ -248,7 +252,7 @@ impl Plant for TwinPlant<'_> {
                 Ok(sp)
             },
             |twin, feet, n| {
-                channels.record(twin, last_q.get(), n);
+                channels.record(twin, feet, last_q.get(), n);
                 poses.record(twin, feet, n);
                 if !n.is_multiple_of(os) {
                     return ControlFlow::Continue(());

@@ -90,6 +90,9 @@ pub(crate) struct LinearPlant {
     /// Number of `simulate` calls (a refused scenario must leave it at 0).
     calls: usize,
     stages: Vec<String>,
+    /// When set, the plant also has feet: an ankle channel moving as the platform on x and y
+    /// and as this gain times the platform on z.
+    ankle_z_gain: Option<f64>,
 }
 
 impl Plant for LinearPlant {
@@ -168,6 +171,10 @@ impl Plant for LinearPlant {
             })
             .collect();
         ch.body_poses.push(("platform".into(), poses));
+        if let Some(g) = self.ankle_z_gain {
+            let [x, y, z] = ch.platform_accel_mps2.clone();
+            ch.ankle_accel_mps2 = Some([x, y, z.iter().map(|v| g * v).collect()]);
+        }
         ch.samples = done;
         Ok(ch)
     }
@@ -987,6 +994,57 @@ duration_s = 4.0
     }
     let md = std::fs::read_to_string(dir.path().join("comparison.md")).unwrap();
     assert!(md.contains("Exposure of a person standing"), "{md}");
+}
+
+/// Issue 15: a plant's ankle channel is assessed with the platform's weighting code (linear: an
+/// ankle moving as half the platform's z has half its a_wz and the platform's x, y exactly),
+/// and shown in comparison.md; without feet `ankle` is `None` and there is no ankle table.
+#[test]
+fn the_ankle_channel_is_weighted_alike_and_absent_without_feet() {
+    let ls = scenario(
+        "exposure_ankle",
+        r#"
+[excitation]
+kind = "sine"
+axes = ["z"]
+freq_hz = [8.0]
+rms_mps2 = 1.0
+duration_s = 2.0
+"#,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let mut plant = LinearPlant {
+        ankle_z_gain: Some(0.5),
+        ..LinearPlant::default()
+    };
+    let r = go(&ls, &mut plant, dir.path(), &mut |_| {
+        ControlFlow::Continue(())
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(r.exposure.len(), 1, "{:?}", r.warnings);
+    let e = &r.exposure[0];
+    let ankle = e.ankle.as_ref().expect("an ankle exposure");
+    for k in 0..3 {
+        let (p, a) = (&e.platform.axes[k], &ankle.axes[k]);
+        let gain = if k == 2 { 0.5 } else { 1.0 };
+        assert!(
+            (a.weighted_rms_mps2 - gain * p.weighted_rms_mps2).abs()
+                <= 1e-12 * p.weighted_rms_mps2.max(1e-300),
+            "axis {k}: {} vs {gain} × {}",
+            a.weighted_rms_mps2,
+            p.weighted_rms_mps2
+        );
+    }
+    let md = std::fs::read_to_string(dir.path().join("comparison.md")).unwrap();
+    assert!(md.contains("At the ankle of the foot-ankle model"), "{md}");
+    let other = tempfile::tempdir().unwrap();
+    let (r, _) = run_ok(&ls, other.path());
+    assert!(r.exposure.iter().all(|e| e.ankle.is_none()));
+    let md = std::fs::read_to_string(other.path().join("comparison.md")).unwrap();
+    assert!(!md.contains("At the ankle"), "{md}");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(other.path().join("report.json")).unwrap()).unwrap();
+    assert!(json["exposure"][0]["ankle"].is_null());
 }
 
 #[test]

@@ -11,6 +11,7 @@
 //!   same run) equal the analytic T1..T5 within 2 % from 10 to 100 Hz.
 //!
 //! - `TwinPlant` runs `payload.kind = "two_feet"` and records the segments as `payload/...`.
+//! - The ankles the plant's ankle channel reads follow a held platform translation.
 //!
 //! Run: `cargo test --release --test it sim::feet -- --nocapture` (prints the errors).
 
@@ -266,4 +267,34 @@ fn twin_plant_runs_two_feet_and_records_the_moving_segments() {
     let range =
         zs.iter().cloned().fold(f64::MIN, f64::max) - zs.iter().cloned().fold(f64::MAX, f64::min);
     assert!(range > 1e-4, "S4 vertical range {range} m");
+}
+
+/// The ankle the plant's ankle channel reads (`FeetPayload::ankle_positions_m`): each foot's
+/// at its lateral place, following a held platform translation exactly once the feet have
+/// settled (the rigid-body mode: the stepper raises every output by the ground's offset).
+#[test]
+fn ankle_positions_follow_a_held_platform_translation() {
+    use nalgebra::{Isometry3, Vector3};
+    let mut p = feet();
+    let pose0 = Isometry3::translation(0.0, 0.0, 0.5);
+    let _ = p.forces_on_platform(&pose0);
+    let a0 = p.ankle_positions_m(&pose0);
+    assert!(
+        (a0[0].y - 0.1).abs() < 1e-12 && (a0[1].y + 0.1).abs() < 1e-12,
+        "{a0:?}"
+    );
+    let shift = Vector3::new(2e-3, -1e-3, 1e-3);
+    let pose1 = Isometry3::translation(shift.x, shift.y, 0.5 + shift.z);
+    // 4 s: the slowest mode (~5 Hz, well damped) has long decayed.
+    for _ in 0..(4.0 / DT_S) as usize {
+        p.step(&pose1);
+    }
+    let a1 = p.ankle_positions_m(&pose1);
+    for (before, after) in a0.iter().zip(&a1) {
+        let d = after - before;
+        assert!(
+            (d - shift).norm() < 1e-8,
+            "moved by {d}, platform by {shift}"
+        );
+    }
 }
