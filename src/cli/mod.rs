@@ -105,7 +105,7 @@ pub enum Command {
     Model(model::ModelArgs),
     /// Run a scenario on the twin: report directory (JSON, CSV, PNG) and a Rerun recording.
     Run(run::RunArgs),
-    /// What-if study: a scenario once per value of one key, figures side by side.
+    /// What-if and uncertainty studies: grids and samples of a scenario, locally or sharded over a Slurm job array.
     Study(study::StudyArgs),
     /// Validate a scenario file without running it.
     Check(scenario::CheckArgs),

@@ -332,7 +332,7 @@ struct EmaSummary {
 
 fn ema(a: EmaArgs) -> CliResult {
     use deltatwin::sim::bushing::LinkSpring;
-    use deltatwin::sim::modal::{Hit, ModalOptions, virtual_ema};
+    use deltatwin::sim::modal::{Hit, ModalOptions, virtual_ema_observed};
     use deltatwin::sim::{BaseSupport, DriveMode, ServoParams};
     use deltatwin::thesis::EMA_MODES;
     let m = Machine::load(&a.model).map_err(CliError::input)?;
@@ -373,7 +373,12 @@ fn ema(a: EmaArgs) -> CliResult {
         max_order: a.max_order,
         ..ModalOptions::default()
     };
-    let test = virtual_ema(&m, &cfg, &Hit::default_set(&m), &opts).map_err(sim_err)?;
+    let shown = super::progress::CountProgress::new(a.json, "EMA steps");
+    let test = virtual_ema_observed(&m, &cfg, &Hit::default_set(&m), &opts, &|d, t| {
+        shown.report(d, t)
+    })
+    .map_err(sim_err)?;
+    shown.finish();
     if let Some(path) = &a.stabilisation_png {
         let curve: Vec<(f64, f64)> = test
             .freq_hz

@@ -206,21 +206,36 @@ fn coordinates(twin: &Twin) -> [f64; 12] {
 
 /// Run one test: `hit = None` is the reference run. Returns (force, coordinates per step) over
 /// the record.
+/// Steps of one test (settling and record).
+fn steps_of(options: &ModalOptions, dt: f64) -> (usize, usize) {
+    (
+        (options.settle_s / dt).round() as usize,
+        (options.record_s / dt).round() as usize,
+    )
+}
+
+/// Steps between two progress reports.
+const PROGRESS_EVERY_STEPS: usize = 4096;
+
 fn run_one(
     machine: &Machine,
     config: &TwinConfig,
     options: &ModalOptions,
     hit: Option<&Hit>,
+    stepped: &dyn Fn(usize),
 ) -> Result<(Vec<f64>, Vec<[f64; 12]>), SimError> {
     let mut twin = Twin::new(machine, config)?;
     let dt = config.solver.dt_s;
-    let settle = (options.settle_s / dt).round() as usize;
-    let record = (options.record_s / dt).round() as usize;
+    let (settle, record) = steps_of(options, dt);
     let q = machine.home_slider_m;
     let zero = [0.0; 3];
-    for _ in 0..settle {
+    for k in 0..settle {
         twin.step_with(&q, &zero, &zero);
+        if (k + 1) % PROGRESS_EVERY_STEPS == 0 {
+            stepped(PROGRESS_EVERY_STEPS);
+        }
     }
+    stepped(settle % PROGRESS_EVERY_STEPS);
     let dir = hit.map(|h| Vector3::from(h.direction).normalize());
     let mut force = Vec::with_capacity(record);
     let mut coords = Vec::with_capacity(record);
@@ -247,7 +262,11 @@ fn run_one(
         }
         twin.step_with(&q, &zero, &zero);
         coords.push(coordinates(&twin));
+        if (n + 1) % PROGRESS_EVERY_STEPS == 0 {
+            stepped(PROGRESS_EVERY_STEPS);
+        }
     }
+    stepped(record % PROGRESS_EVERY_STEPS);
     Ok((force, coords))
 }
 
@@ -258,6 +277,18 @@ pub fn virtual_ema(
     config: &TwinConfig,
     hits: &[Hit],
     options: &ModalOptions,
+) -> Result<ModalTest, SimError> {
+    virtual_ema_observed(machine, config, hits, options, &|_, _| {})
+}
+
+/// [`virtual_ema`], calling `progress(steps_done, steps_total)` over all its runs (the reference
+/// and one per hit, in parallel) every few thousand steps: the CLI's progress bar.
+pub fn virtual_ema_observed(
+    machine: &Machine,
+    config: &TwinConfig,
+    hits: &[Hit],
+    options: &ModalOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<ModalTest, SimError> {
     if hits.is_empty()
         || !(options.peak_force_n > 0.0
@@ -275,9 +306,16 @@ pub fn virtual_ema(
         });
     }
     let jobs: Vec<Option<&Hit>> = std::iter::once(None).chain(hits.iter().map(Some)).collect();
+    let (settle, record) = steps_of(options, config.solver.dt_s);
+    let total = jobs.len() * (settle + record);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let stepped = |n: usize| {
+        let d = done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n;
+        progress(d, total);
+    };
     let runs: Vec<(Vec<f64>, Vec<[f64; 12]>)> = jobs
         .par_iter()
-        .map(|h| run_one(machine, config, options, *h))
+        .map(|h| run_one(machine, config, options, *h, &stepped))
         .collect::<Result<_, _>>()?;
     let (_, reference) = &runs[0];
     let fs = 1.0 / config.solver.dt_s;
