@@ -212,6 +212,15 @@ type Reference = (Vec<f64>, objective::TwinModes, Vec<objective::Pairing>);
 
 /// Run the calibration of `targets`.
 pub fn calibrate(targets: &Targets) -> Result<Calibration, CalibrationError> {
+    calibrate_observed(targets, &|_, _| {})
+}
+
+/// [`calibrate`], calling `start_done(done, starts)` as each start of the multi-start search
+/// ends: the CLI's progress bar.
+pub fn calibrate_observed(
+    targets: &Targets,
+    start_done: &dyn Fn(usize, usize),
+) -> Result<Calibration, CalibrationError> {
     let t = &targets.file;
     let source = ModelSource::read(&targets.model_path)?;
     let mut x_file = Vec::new();
@@ -274,6 +283,7 @@ pub fn calibrate(targets: &Targets) -> Result<Calibration, CalibrationError> {
         if best.as_ref().is_none_or(|(_, b)| r.cost < b.cost) {
             best = Some((s, r));
         }
+        start_done(s + 1, t.starts);
     }
     let (best_start, fit) = best.expect("at least one start");
     let stats = statistics(&fit.jacobian, t.frequency_rel_sd);

@@ -5,7 +5,7 @@
 
 use super::{CliError, CliResult, emit};
 use clap::Args;
-use deltatwin::calibration::{Calibration, Targets, calibrate, calibrated_text};
+use deltatwin::calibration::{Calibration, Targets, calibrate_observed, calibrated_text};
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -52,7 +52,10 @@ fn urdf_for(out: &Path, targets: &Targets) -> Option<String> {
 
 pub fn run(a: CalibrateArgs) -> CliResult {
     let targets = Targets::load(&a.targets).map_err(err)?;
-    let cal = calibrate(&targets).map_err(err)?;
+    let shown = super::progress::CountProgress::new(a.json, "calibration starts");
+    let cal = calibrate_observed(&targets, &|d, t| shown.report(d, t));
+    shown.finish();
+    let cal = cal.map_err(err)?;
     let out = a.out.clone().unwrap_or_else(|| {
         let stem = targets
             .model_path

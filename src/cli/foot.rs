@@ -531,7 +531,12 @@ fn fit_cmd(a: FitArgs) -> CliResult {
     };
     let t0 = Instant::now();
     let start = template.elements;
-    let report = fit::fit(&template, &objective, &settings, Some(&start)).map_err(|e| match e {
+    let shown = super::progress::CountProgress::new(a.model.json, "DE generations");
+    let report = fit::fit_observed(&template, &objective, &settings, Some(&start), &|d, t| {
+        shown.report(d, t)
+    });
+    shown.finish();
+    let report = report.map_err(|e| match e {
         fit::FitError::Setting { .. } => CliError::input(e),
         _ => CliError::internal(e),
     })?;

@@ -324,6 +324,18 @@ pub fn fit(
     settings: &FitSettings,
     start: Option<&ElementParams>,
 ) -> Result<FitReport, FitError> {
+    fit_observed(template, objective, settings, start, &|_, _| {})
+}
+
+/// [`fit`], calling `generation_done(done, generations)` after each generation of the global
+/// stage: the CLI's progress bar.
+pub fn fit_observed(
+    template: &FootAnkleModel,
+    objective: &Objective,
+    settings: &FitSettings,
+    start: Option<&ElementParams>,
+    generation_done: &dyn Fn(usize, usize),
+) -> Result<FitReport, FitError> {
     check_settings(settings)?;
     let eval = |p: &[f64; 16]| -> f64 {
         match template.with_elements(&ElementParams::from_array(p)) {
@@ -333,7 +345,7 @@ pub fn fit(
     };
     let mut evaluations = 0usize;
     let p_global = if settings.generations > 0 {
-        let (p, n) = differential_evolution(&eval, settings);
+        let (p, n) = differential_evolution(&eval, settings, generation_done);
         evaluations += n;
         p
     } else {

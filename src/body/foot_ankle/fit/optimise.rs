@@ -13,6 +13,7 @@ use super::{FitError, FitSettings, LOG_FLOOR, Objective};
 pub(super) fn differential_evolution<F: Fn(&[f64; 16]) -> f64 + Sync>(
     eval: &F,
     s: &FitSettings,
+    generation_done: &dyn Fn(usize, usize),
 ) -> ([f64; 16], usize) {
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let lo: [f64; 16] = std::array::from_fn(|i| s.lower[i].max(LOG_FLOOR).log10());
@@ -24,7 +25,7 @@ pub(super) fn differential_evolution<F: Fn(&[f64; 16]) -> f64 + Sync>(
     let mut cost: Vec<f64> = pop.par_iter().map(|x| eval(&to_params(x))).collect();
     let mut evaluations = pop.len();
     let np = s.population;
-    for _ in 0..s.generations {
+    for generation in 0..s.generations {
         // Draw every trial first (sequential RNG), then evaluate in parallel.
         let trials: Vec<[f64; 16]> = (0..np)
             .map(|i| {
@@ -65,6 +66,7 @@ pub(super) fn differential_evolution<F: Fn(&[f64; 16]) -> f64 + Sync>(
                 cost[i] = trial_cost[i];
             }
         }
+        generation_done(generation + 1, s.generations);
     }
     let best = (0..np)
         .min_by(|&a, &b| cost[a].total_cmp(&cost[b]))
