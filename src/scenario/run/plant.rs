@@ -160,4 +160,11 @@ pub trait Plant {
     fn check_limits(&self, _drive: &DriveTrajectory) -> Result<Vec<String>, RunError> {
         Ok(Vec::new())
     }
+
+    /// The drives' force budget per actuator, N: `[continuous, peak]` (the motor's nominal and
+    /// peak torque through the screw). The kinematic drive follows any set-point, so a stage
+    /// whose read-back forces exceed it is flagged in the report; `None`: no budget.
+    fn force_budget_n(&self) -> Option<[f64; 2]> {
+        None
+    }
 }

@@ -80,6 +80,11 @@ impl<'a> Ctx<'a> {
             r
         })?;
         self.simulated_s += ch.samples as f64 / self.fs;
+        if let Some(budget) = plant.force_budget_n() {
+            for w in force_budget_warnings(stage, &ch.actuator_force_n, budget) {
+                self.warn(w);
+            }
+        }
         if stopped || ch.samples < drive.len() {
             self.interrupted = true;
         }
@@ -186,4 +191,31 @@ pub(crate) fn chain_forces(ch: &Channels, from: usize, to: usize) -> super::Chai
         actuator_rms_n: rms3(&ch.actuator_force_n),
         link_axial_rms_n: rms3(&ch.link_axial_force_n),
     }
+}
+
+/// The stage's actuator forces against the drives' `[continuous, peak]` budget: the RMS over the
+/// stage against the continuous force, the largest magnitude against the peak force.
+pub(crate) fn force_budget_warnings(
+    stage: &str,
+    force_n: &[Vec<f64>; 3],
+    [continuous_n, peak_n]: [f64; 2],
+) -> Vec<String> {
+    let mut out = Vec::new();
+    for (i, f) in force_n.iter().enumerate().filter(|(_, f)| !f.is_empty()) {
+        let rms = (f.iter().map(|x| x * x).sum::<f64>() / f.len() as f64).sqrt();
+        let max = f.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if rms > continuous_n {
+            out.push(format!(
+                "stage `{stage}`: actuator {} force RMS {rms:.0} N exceeds the drive's continuous {continuous_n:.0} N (nominal torque through the screw lead): the real motor would overheat; the twin's kinematic drive does not limit it",
+                i + 1
+            ));
+        }
+        if max > peak_n {
+            out.push(format!(
+                "stage `{stage}`: actuator {} peak force {max:.0} N exceeds the drive's peak {peak_n:.0} N (peak torque through the screw lead): the real drive would saturate; the twin's kinematic drive does not limit it",
+                i + 1
+            ));
+        }
+    }
+    out
 }

@@ -260,6 +260,10 @@ impl Plant for LinearPlant<'_> {
         self.description.clone()
     }
 
+    fn force_budget_n(&self) -> Option<[f64; 2]> {
+        super::plant::drive_force_budget_n(&self.machine)
+    }
+
     fn check_limits(&self, drive: &DriveTrajectory) -> Result<Vec<String>, RunError> {
         let mut warnings = vec![
             "linear plant: the compliant twin's linear model, friction off; calibrated on the EMA platform yaw (43 Hz) only, damping not calibrated (README, EMA table)".to_string(),

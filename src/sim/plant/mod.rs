@@ -184,6 +184,10 @@ impl Plant for TwinPlant<'_> {
         self.description.clone()
     }
 
+    fn force_budget_n(&self) -> Option<[f64; 2]> {
+        drive_force_budget_n(&self.machine)
+    }
+
     fn check_limits(&self, drive: &DriveTrajectory) -> Result<Vec<String>, RunError> {
         let mut warnings = Vec::new();
         if self.config.compliant {
@@ -291,6 +295,17 @@ impl Plant for TwinPlant<'_> {
 
 /// A trajectory against the machine's hard limits (stroke, swing: an error naming the time and
 /// displacement) and its nominal workspace (warnings). Shared by every plant of the machine.
+/// The drives' `[continuous, peak]` force per actuator, N, through an ideal screw (efficiency
+/// 1, the thesis gives none): the largest force the motor's torque can give, so a flagged stage
+/// is beyond the drive whatever the efficiency.
+pub(crate) fn drive_force_budget_n(m: &Machine) -> Option<[f64; 2]> {
+    let d = &m.drive;
+    Some([
+        d.force_from_torque_n(d.nominal_torque_nm),
+        d.force_from_torque_n(d.peak_torque_nm),
+    ])
+}
+
 pub(crate) fn check_drive_limits(
     m: &Machine,
     drive: &DriveTrajectory,

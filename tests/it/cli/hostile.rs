@@ -359,3 +359,54 @@ fn every_shipped_scenario_passes_checks_dry_run() {
         assert!(design || stages > 0, "{}: no stage checked", f.display());
     }
 }
+
+/// The kinematic drive follows any set-point, so absurd loads used to run as if the motors had
+/// no limit: a stage whose read-back actuator forces exceed the drive's continuous (nominal
+/// torque) or peak force is flagged in the report, naming stage and actuator; an ordinary test
+/// is not.
+#[test]
+fn regression_forces_beyond_the_drive_are_flagged() {
+    let warnings = |edit: &dyn Fn(String) -> String| {
+        let (dir, p) = scenario("sine_edges_x.toml", |t| {
+            edit(t)
+                .replace("freq_hz = [5.0, 10.0, 15.0, 20.0]", "freq_hz = [20.0]")
+                .replace("duration_s = 10.0", "duration_s = 1.0")
+                + "\n[output]\nrrd = false\nplots = false\n"
+        });
+        let out_dir = dir.path().join("out");
+        let out = run(&[
+            "run",
+            &p,
+            "--plant",
+            "linear",
+            "--json",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w.as_str().unwrap().to_string())
+            .filter(|w| w.contains("exceeds the drive"))
+            .collect::<Vec<_>>()
+    };
+    assert!(warnings(&|t| t).is_empty());
+    let heavy = warnings(&|t| {
+        t.replace("axes = [\"x\"]", "axes = [\"z\"]")
+            .replace("rms_mps2 = 1.0", "rms_mps2 = 20.0")
+            + "\n[payload]\nkind = \"rigid\"\nmass_kg = 600.0\ncom_height_m = 0.3\n"
+    });
+    assert!(
+        heavy
+            .iter()
+            .any(|w| w.contains("stage `sine z 20 Hz`: actuator 1 force RMS")),
+        "{heavy:?}"
+    );
+}
