@@ -267,6 +267,15 @@ fn sine(a: SineArgs) -> CliResult {
             a.amp_mps2
         )));
     }
+    // The twin is sampled at its step rate: a sine at or above half of it is aliased, and its
+    // "simulated amplitude" would be a number about nothing.
+    if !(a.rate_hz.is_finite() && a.freq_hz < 0.5 * a.rate_hz) {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--freq-hz {} Hz: expected below the simulation's Nyquist frequency, half of --rate-hz {} Hz",
+            a.freq_hz,
+            a.rate_hz
+        )));
+    }
     let axis = a.axis as usize;
     let mut cfg = TwinConfig::design(RigidPayload::block(a.payload_kg, a.com_height_m));
     cfg.solver = solver(a.rate_hz);

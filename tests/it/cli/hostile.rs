@@ -410,3 +410,13 @@ fn regression_forces_beyond_the_drive_are_flagged() {
         "{heavy:?}"
     );
 }
+
+/// `simulate sine --freq-hz 20000` ran and reported a "simulated amplitude" of an aliased sine:
+/// a frequency at or above the simulation's Nyquist frequency is refused naming the flag.
+#[test]
+fn regression_simulate_sine_above_nyquist_is_refused() {
+    refused(
+        &["simulate", "sine", "--freq-hz", "20000"],
+        &["--freq-hz", "Nyquist"],
+    );
+}
