@@ -420,3 +420,17 @@ fn regression_simulate_sine_above_nyquist_is_refused() {
         &["--freq-hz", "Nyquist"],
     );
 }
+
+/// `foot fit` on a curve with one modulus of 1e308 ran and reported an infinite (later finite
+/// but meaningless) error: a modulus beyond 1e3 is refused naming the line.
+#[test]
+fn regression_foot_fit_refuses_an_absurd_modulus_naming_the_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("curves.csv");
+    std::fs::write(
+        &csv,
+        "function,freq_hz,modulus,phase_rad\nT1,1,1e308,0.0\nT1,2,1.0,0.0\n",
+    )
+    .unwrap();
+    refused(&["foot", "fit", csv.to_str().unwrap()], &["curves.csv:2", "1e308", "1e3"]);
+}

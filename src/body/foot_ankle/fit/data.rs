@@ -161,6 +161,15 @@ impl MeasuredData {
             } else {
                 unreachable!("checked with the header")
             };
+            // Transmissibilities and the normalised apparent mass are ratios of order 1 (the
+            // thesis's curves stay below 10): a value beyond 1e3 is a unit or column mix-up, and
+            // 1e308 overflowed the fit's error to infinity.
+            if value.norm().is_nan() || value.norm() > MAX_MODULUS {
+                return Err(row_err(format!(
+                    "|value| = {:e} is beyond {MAX_MODULUS:e} (a transmissibility or normalised apparent mass is of order 1)",
+                    value.norm()
+                )));
+            }
             points.push(MeasuredPoint {
                 function,
                 freq_hz,
@@ -217,6 +226,9 @@ impl MeasuredData {
 
 /// Add seeded complex Gaussian noise of relative size `rel` (per component, relative to the
 /// modulus) to every point — for tests and demonstrations on synthetic curves.
+/// The largest modulus a measured point may have (see [`MeasuredData::parse`]).
+pub const MAX_MODULUS: f64 = 1e3;
+
 pub fn add_noise(data: &MeasuredData, rel: f64, seed: u64) -> MeasuredData {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut normal = || {
