@@ -432,5 +432,8 @@ fn regression_foot_fit_refuses_an_absurd_modulus_naming_the_line() {
         "function,freq_hz,modulus,phase_rad\nT1,1,1e308,0.0\nT1,2,1.0,0.0\n",
     )
     .unwrap();
-    refused(&["foot", "fit", csv.to_str().unwrap()], &["curves.csv:2", "1e308", "1e3"]);
+    refused(
+        &["foot", "fit", csv.to_str().unwrap()],
+        &["curves.csv:2", "1e308", "1e3"],
+    );
 }
