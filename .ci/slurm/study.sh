@@ -36,5 +36,25 @@ for f in study.md study.csv variants.csv study.json study.png; do
   cmp "$W/cluster/$f" "$W/local/$f" || { echo "ci-study: $f differs between Slurm and local" >&2; exit 1; }
 done
 ls "$W/cluster/variants" | grep -c '\.json$' | grep -qx 8
-echo "ci-study: merged report = local report, bit for bit; slurm step took $(( $(date +%s) - t0 ))s"
+echo "ci-study: merged report = local report, bit for bit"
+
+# Pre-emption: the same study with 5 s sines (≈ 0.5 s a variant) as an array of 2 one-CPU
+# tasks, cancelled once the first result exists, then the array submitted again: the tasks
+# skip what was finished (its result file untouched) and complete the set.
+sed -i 's/duration_s = 1.0/duration_s = 5.0/' "$W/scenario.toml"
+"$BIN" study plan "$W/scenario.toml" "${ARGS[@]}" --out "$W/preempt" >/dev/null
+"$BIN" study slurm "$W/preempt" --array-size 2 --time 10 --json >/dev/null
+jid=$(cd "$W" && sbatch --parsable "$W/preempt/slurm/array.sbatch"); jid=${jid%%;*}
+for _ in $(seq 600); do ls "$W"/preempt/variants/*.json >/dev/null 2>&1 && break; sleep 0.1; done
+scancel "$jid"
+for _ in $(seq 100); do squeue -h -j "$jid" 2>/dev/null | grep -q . || break; sleep 0.2; done
+done_before=$(ls "$W"/preempt/variants/*.json | wc -l)
+first=$(ls "$W"/preempt/variants/*.json | head -1); stamp=$(stat -c %Y.%N "$first")
+[ "$done_before" -lt 8 ] || { echo "ci-study: the array finished before it was cancelled" >&2; exit 1; }
+jid=$(cd "$W" && sbatch --parsable "$W/preempt/slurm/array.sbatch"); jid=${jid%%;*}
+"$S/wait.sh" "$jid"
+[ "$(stat -c %Y.%N "$first")" = "$stamp" ] || { echo "ci-study: $first was rewritten" >&2; exit 1; }
+"$BIN" study merge "$W/preempt" --json >/dev/null
+echo "ci-study: cancelled after $done_before of 8 variants; the re-submitted array completed the set without redoing them"
+echo "ci-study: slurm step took $(( $(date +%s) - t0 ))s"
 rm -rf "$W"
