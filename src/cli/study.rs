@@ -79,7 +79,7 @@ pub struct DesignArgs {
 pub struct LocalArgs {
     #[command(flatten)]
     pub design: DesignArgs,
-    /// Study directory (default: `out/<scenario>/study_<keys>`).
+    /// Study directory (default: `out/<scenario>/study_<keys>_<first 8 digits of the plan's digest>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Variants run at once (default: one per core). The results do not depend on it.
@@ -306,10 +306,19 @@ fn local(a: LocalArgs) -> CliResult {
         DesignRequest::Grid(v) => v.iter().map(|v| v.key.clone()).collect::<Vec<_>>(),
         DesignRequest::Sampled { spread, .. } => spread.iter().map(|s| s.key.clone()).collect(),
     };
-    let dir = a
-        .out
-        .clone()
-        .unwrap_or_else(|| study::default_dir(&base, &keys));
+    // Without --out, each plan gets its own folder (the keys and the plan's digest): running
+    // the same study again resumes it, another one does not meet the first one's results.
+    let dir = match a.out.clone() {
+        Some(d) => d,
+        None => {
+            let digest = study::plan::plan(&base, &request, settings)
+                .map_err(study_err)?
+                .digest;
+            let dir = study::default_dir(&base, &keys);
+            let name = dir.file_name().map(|n| n.to_string_lossy().into_owned());
+            dir.with_file_name(format!("{}_{}", name.unwrap_or_default(), &digest[..8]))
+        }
+    };
     let shown = ShardProgress::new(a.json);
     let progress = |j: usize, p: Progress| shown.report(j, p);
     let mut on_pending = |m: &Manifest, todo: &[usize]| shown.start(m, todo);
