@@ -142,6 +142,11 @@ pub struct SlurmArgs {
     pub time: Option<f64>,
     #[arg(long)]
     pub partition: Option<String>,
+    /// The wall time per simulated second from a `deltatwin bench twin --json` output (run on a
+    /// compute node: the compliant twin with servo and friction, the slowest plant, so an upper
+    /// bound for a rapier study) instead of the probe run here.
+    #[arg(long, conflicts_with = "time")]
+    pub bench: Option<PathBuf>,
     /// The deltatwin binary the tasks run (default: this one).
     #[arg(long)]
     pub binary: Option<PathBuf>,
@@ -431,9 +436,10 @@ fn slurm_cmd(a: SlurmArgs) -> CliResult {
         binary,
     };
     slurm::check_options(&manifest, &opts).map_err(study_err)?;
-    let measured = match a.time {
-        Some(_) => None,
-        None => Some(slurm::probe(&a.dir, &manifest, &make_plant).map_err(study_err)?),
+    let measured = match (a.time, &a.bench) {
+        (Some(_), _) => None,
+        (None, Some(path)) => Some(bench_wall_per_simulated_s(path)?),
+        (None, None) => Some(slurm::probe(&a.dir, &manifest, &make_plant).map_err(study_err)?),
     };
     let estimate = slurm::estimate(&manifest, &opts, measured).map_err(study_err)?;
     let scripts = slurm::write_scripts(&a.dir, &manifest, &opts, estimate).map_err(study_err)?;
@@ -463,6 +469,24 @@ fn slurm_cmd(a: SlurmArgs) -> CliResult {
         }
         s
     })
+}
+
+/// Wall seconds per simulated second from `deltatwin bench twin --json` (`result.real_time_factor`).
+fn bench_wall_per_simulated_s(path: &Path) -> Result<f64, CliError> {
+    let bad = |found: String| {
+        CliError::input(anyhow::anyhow!(
+            "--bench {}: expected the JSON of `deltatwin bench twin --json` with a positive result.real_time_factor, found {found}",
+            path.display()
+        ))
+    };
+    let text =
+        deltatwin::limits::read_text(path, deltatwin::limits::Limit::JsonBytes, "bench JSON")
+            .map_err(CliError::input)?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    match v["result"]["real_time_factor"].as_f64() {
+        Some(rtf) if rtf.is_finite() && rtf > 0.0 => Ok(1.0 / rtf),
+        other => Err(bad(format!("{other:?}"))),
+    }
 }
 
 /// Run the submit script; the array and merge job ids it prints.

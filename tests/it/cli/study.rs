@@ -311,3 +311,32 @@ fn scenario_machine_parameters_replace_model_numbers_and_are_checked() {
         &["twist_stiffness_nm_per_rad"],
     );
 }
+
+/// `study slurm --bench FILE`: the time limit from a `deltatwin bench twin --json` output (its
+/// real-time factor) instead of the probe; a file that is not one is refused naming it.
+#[test]
+fn study_slurm_takes_the_time_limit_from_a_bench_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = quick_scenario(tmp.path());
+    let dir = tmp.path().join("study");
+    plan_grid(&file, &dir);
+    let bench = tmp.path().join("bench.json");
+    std::fs::write(&bench, r#"{"result": {"real_time_factor": 0.25}}"#).unwrap();
+    let out = stdout_json(&run_deltatwin(&[
+        "study",
+        "slurm",
+        s(&dir),
+        "--array-size",
+        "2",
+        "--bench",
+        s(&bench),
+        "--json",
+    ]));
+    let e = &out["scripts"]["estimate"];
+    assert_eq!(e["wall_per_simulated_s"].as_f64(), Some(4.0), "{e}");
+    std::fs::write(&bench, "{}").unwrap();
+    exit_2(
+        &run_deltatwin(&["study", "slurm", s(&dir), "--bench", s(&bench)]),
+        &["bench.json", "real_time_factor"],
+    );
+}
