@@ -202,7 +202,7 @@ pub(crate) fn force_budget_warnings(
 ) -> Vec<String> {
     let mut out = Vec::new();
     for (i, f) in force_n.iter().enumerate().filter(|(_, f)| !f.is_empty()) {
-        let rms = (f.iter().map(|x| x * x).sum::<f64>() / f.len() as f64).sqrt();
+        let rms = crate::signal::rms(f);
         let max = f.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         if rms > continuous_n {
             out.push(format!(
