@@ -110,6 +110,16 @@ fn check_nesting(urdf_text: &str, urdf_path: &Path) -> Result<(), ModelError> {
     let mut depth = 0usize;
     loop {
         match reader.read_event() {
+            // The first element must be the robot (an HTML error page or another XML file
+            // saved under the URDF's name would otherwise surface as missing links).
+            Ok(Event::Start(e) | Event::Empty(e))
+                if depth == 0 && e.name().as_ref() != b"robot" =>
+            {
+                return Err(ModelError::NotARobot {
+                    path: urdf_path.to_path_buf(),
+                    found: String::from_utf8_lossy(e.name().as_ref()).into_owned(),
+                });
+            }
             Ok(Event::Start(_)) => {
                 depth += 1;
                 if depth > MAX_URDF_DEPTH {

@@ -38,6 +38,8 @@ pub enum ModelError {
     File(#[from] crate::limits::InputFileError),
     #[error("{path}: not a valid URDF: {message}")]
     Urdf { path: PathBuf, message: String },
+    #[error("{path}: the root element is <{found}>, expected <robot>: not a URDF")]
+    NotARobot { path: PathBuf, found: String },
     #[error("{path}: elements nested deeper than {max_depth} levels (at byte {byte}): not a URDF")]
     TooDeep {
         path: PathBuf,

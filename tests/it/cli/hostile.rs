@@ -437,3 +437,17 @@ fn regression_foot_fit_refuses_an_absurd_modulus_naming_the_line() {
         &["curves.csv:2", "1e308", "1e3"],
     );
 }
+
+/// An HTML error page saved as the URDF was parsed by urdf-rs as a robot with no links and
+/// reported as "roles.base refers to link `base`, which does not exist" against the model
+/// file (found by `tests/py/hostile_survey.py`, case W3): the URDF must be named, with what
+/// its root element is.
+#[test]
+fn regression_an_html_page_as_urdf_names_the_urdf_not_a_role() {
+    let html = |_: String| "<!DOCTYPE html><html><body>Not found</body></html>\n".to_string();
+    let (_d, p) = broken_model(html, |t| t);
+    refused(
+        &["model", "check", p.to_str().unwrap()],
+        &["delta_shaker.urdf", "<html>", "expected <robot>"],
+    );
+}
