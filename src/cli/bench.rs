@@ -31,6 +31,33 @@ pub enum Workload {
     Twin(TwinArgs),
     /// The normalised design atlas (2.1.2), all cores: positions per second.
     Atlas(AtlasBenchArgs),
+    /// The compliant twin's step by its in-band response: the runner's path at several steps
+    /// per lab sample against a finer reference, drive FRF and actuator forces line by line
+    /// (1–100 Hz), with each step's cost.
+    Step(StepArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct StepArgs {
+    /// Scenario whose machine variant and payload are used (its excitation is not); the
+    /// compliant machine is forced (`machine.overrides.rigid = false`).
+    #[arg(long, default_value = "scenarios/pseudo_random_3axis_unloaded.toml")]
+    pub scenario: PathBuf,
+    /// Simulation steps per lab sample of the cases, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "32,16,8,4")]
+    pub oversampling: Vec<usize>,
+    /// Steps per lab sample of the reference.
+    #[arg(long, default_value_t = 64)]
+    pub reference: usize,
+    /// Highest line, Hz (lines every 1 Hz).
+    #[arg(long, default_value_t = 100.0)]
+    pub max_line_hz: f64,
+    /// Take the springs' numerical damping `k h` out of their stated damping where it fits
+    /// (`max(c, k h)`), in the reference and the cases.
+    #[arg(long)]
+    pub compensated: bool,
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args, Debug)]
@@ -110,6 +137,7 @@ pub fn run(a: BenchArgs) -> CliResult {
     match a.workload {
         Workload::Twin(t) => twin(t),
         Workload::Atlas(t) => atlas(t),
+        Workload::Step(t) => step(t),
     }
 }
 
@@ -200,5 +228,91 @@ fn atlas(a: AtlasBenchArgs) -> CliResult {
             positions / wall_s,
             at.stats.evaluations as f64 / wall_s
         )
+    })
+}
+
+fn step(a: StepArgs) -> CliResult {
+    use deltatwin::sim::plant::step_convergence::{BANDS_HZ, StepStudyOptions, step_convergence};
+    let valid = |os: usize| (1..=256).contains(&os);
+    if !valid(a.reference)
+        || !a
+            .oversampling
+            .iter()
+            .all(|&os| valid(os) && os != a.reference)
+    {
+        return Err(CliError::input(anyhow!(
+            "--oversampling / --reference: expected steps per lab sample in 1..=256, the cases other than the reference, found {:?} and {}",
+            a.oversampling,
+            a.reference
+        )));
+    }
+    if !(a.max_line_hz >= 1.0 && a.max_line_hz <= 400.0) {
+        return Err(CliError::input(anyhow!(
+            "--max-line-hz: expected 1 ≤ f ≤ 400 Hz, found {}",
+            a.max_line_hz
+        )));
+    }
+    let mut scenario = deltatwin::scenario::Scenario::load(&a.scenario).map_err(CliError::input)?;
+    scenario.scenario.machine.overrides.rigid = Some(false);
+    let machine = deltatwin::job::scenario_machine(&scenario).map_err(CliError::input)?;
+    let options = StepStudyOptions {
+        oversamplings: a.oversampling.clone(),
+        reference_oversampling: a.reference,
+        max_line_hz: a.max_line_hz,
+        numerical_damping: if a.compensated {
+            deltatwin::sim::NumericalDamping::Compensated
+        } else {
+            deltatwin::sim::NumericalDamping::Added
+        },
+        ..StepStudyOptions::issue()
+    };
+    let (study, machine_info) =
+        measured(|| step_convergence(&machine, &scenario, &options).map_err(CliError::from_run))?;
+    let report = Report {
+        workload: "step",
+        crate_version: env!("CARGO_PKG_VERSION"),
+        machine: machine_info,
+        settings: json!({ "scenario": a.scenario, "threads": 1 }),
+        result: serde_json::to_value(&study).map_err(CliError::internal)?,
+    };
+    emit(a.json, &report, || {
+        let mut out = format!(
+            "step convergence of the compliant twin ({}), lab rate {} Hz, lines 1–{} Hz, reference dt = 1/{:.0} s ({:.1} µs/step, {:.3}× real time)\n\
+             complex errors vs the reference: drive FRF (centre accelerometer / command) and actuator forces, worst line and RMS over lines\n\n\
+             | dt | drive FRF worst | RMS | {} | forces worst | RMS | force RMS | µs/step | × real time |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+            a.scenario.display(),
+            study.lab_rate_hz,
+            a.max_line_hz,
+            1.0 / study.reference.dt_s,
+            study.reference.us_per_step,
+            study.reference.real_time_factor,
+            BANDS_HZ
+                .iter()
+                .map(|(lo, hi)| if hi.is_finite() {
+                    format!("{lo:.0}–{hi:.0} Hz")
+                } else {
+                    format!("≥ {lo:.0} Hz")
+                })
+                .collect::<Vec<_>>()
+                .join(" | "),
+        );
+        for c in &study.cases {
+            let pct = |x: f64| format!("{:.2} %", 100.0 * x);
+            out.push_str(&format!(
+                "| 1/{:.0} | {} at {:.0} Hz | {} | {} | {} at {:.0} Hz | {} | {} | {:.1} | {:.3} |\n",
+                1.0 / c.dt_s,
+                pct(c.drive_frf.worst),
+                c.drive_frf.worst_hz,
+                pct(c.drive_frf.rms),
+                c.drive_frf_by_band.iter().map(|b| format!("{} ({} RMS)", pct(b.worst), pct(b.rms))).collect::<Vec<_>>().join(" | "),
+                pct(c.actuator_forces.worst),
+                c.actuator_forces.worst_hz,
+                pct(c.actuator_forces.rms),
+                pct(c.actuator_force_rms_error.iter().fold(0.0f64, |m, e| m.max(e.abs()))),
+                c.us_per_step,
+                c.real_time_factor,
+            ));
+        }
+        out
     })
 }

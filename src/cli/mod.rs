@@ -43,6 +43,14 @@ impl CliError {
     pub fn internal(e: impl Into<anyhow::Error>) -> Self {
         CliError::Internal(e.into())
     }
+    /// A runner error: exit 2 for a fault of the input, 1 for a defect.
+    pub fn from_run(e: deltatwin::scenario::run::RunError) -> Self {
+        if e.is_input() {
+            CliError::input(e)
+        } else {
+            CliError::internal(e)
+        }
+    }
 }
 
 pub type CliResult = Result<(), CliError>;

@@ -101,6 +101,18 @@ impl Bushing {
         }
     }
 
+    /// The bushing whose damping rapier's motors get under `solver`'s
+    /// [`NumericalDamping`](super::NumericalDamping) (see [`super::scheme_damping`]), before the
+    /// solver path's own correction ([`Self::motor_coefficients`]).
+    pub fn for_scheme(&self, solver: &SolverSettings) -> Self {
+        Self {
+            stiffness: self.stiffness,
+            damping: std::array::from_fn(|a| {
+                super::scheme_damping(self.stiffness[a], self.damping[a], solver)
+            }),
+        }
+    }
+
     /// The same bushing with stiffness and damping times `factor`.
     pub fn scaled(&self, factor: f64) -> Self {
         Self {
@@ -342,7 +354,9 @@ pub fn free_vibration_of(
     }
     let analytic_hz = wn2.sqrt() / std::f64::consts::TAU;
     let h = solver.dt_s / solver.substeps as f64;
-    let scheme_damping_ratio = backward_euler_damping_ratio(k, c, m, h);
+    // rapier's pole for the damping the motor is given under the solver's numerical-damping law.
+    let scheme_damping_ratio =
+        backward_euler_damping_ratio(k, super::scheme_damping(k, c, solver), m, h);
     let (mut world, body) = oscillator_world(osc, solver);
     let steps = ((periods as f64 + 0.5) / analytic_hz / solver.dt_s).ceil() as usize;
     let read = |w: &PhysicsWorld| -> f64 {
@@ -436,7 +450,9 @@ fn oscillator_world(osc: &Oscillator, solver: &SolverSettings) -> (PhysicsWorld,
             single.damping[a] = 0.0;
         }
     }
-    let mut joint = single.joint_on(Vector::ZERO, Vector::ZERO, path);
+    let mut joint = single
+        .for_scheme(solver)
+        .joint_on(Vector::ZERO, Vector::ZERO, path);
     let mut lock = JointAxesMask::all();
     lock.remove(JointAxesMask::from_bits_truncate(1 << osc.axis));
     joint.lock_axes(lock);

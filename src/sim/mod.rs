@@ -218,6 +218,35 @@ pub struct SolverSettings {
     pub joint_damping_ratio: f64,
     /// Warm-start the joint impulses from the previous step (rapier `warmstart_joints`).
     pub warmstart_joints: bool,
+    /// What the motor springs' numerical damping `k h` does to the stated damping.
+    pub numerical_damping: NumericalDamping,
+}
+
+/// rapier's force-based motor springs are implicit: `f = −k x − (c + k h) v⁺` with `h` the
+/// substep (`dynamics/joint/motor_model.rs`), a stiffness-proportional numerical damping that
+/// adds `ζ = π f h` to every mode (0.43 % at 43 Hz at 1/32000 s, 1.7 % at 1/8192 s). Which of
+/// two laws the twin's springs follow:
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NumericalDamping {
+    /// As rapier integrates it: the stated `c` plus `k h` (the damping changes with the step).
+    #[default]
+    Added,
+    /// Taken out of the stated damping where it fits: the spring acts with `max(c, k h)`, so a
+    /// spring whose stated damping exceeds `k h` is damped as stated at any step, and one whose
+    /// stated damping is smaller keeps the least damping the implicit step has (`k h`: the
+    /// plain backward Euler spring, unconditionally stable). The remaining step dependence is
+    /// what `bench step` measures.
+    Compensated,
+}
+
+/// The damping to hand to rapier's law `−k x − (c′ + k h) v⁺` for a spring of stiffness `k`
+/// and stated damping `c` under `solver` (see [`NumericalDamping`]).
+pub fn scheme_damping(k: f64, c: f64, solver: &SolverSettings) -> f64 {
+    match solver.numerical_damping {
+        NumericalDamping::Added => c,
+        NumericalDamping::Compensated => c - c.min(k * solver.dt_s / solver.substeps as f64),
+    }
 }
 
 impl Default for SolverSettings {
@@ -238,6 +267,7 @@ impl Default for SolverSettings {
             joint_natural_frequency_hz: 1.0e6,
             joint_damping_ratio: 1.0,
             warmstart_joints: false,
+            numerical_damping: NumericalDamping::Added,
         }
     }
 }

@@ -12,10 +12,10 @@ use super::drive::SliderFrame;
 use super::mass_groups::{MassGroups, dynamic_body};
 use crate::model::params::ComplianceParams;
 use crate::model::{Body, Machine};
-use crate::sim::SimError;
 use crate::sim::bushing::{Bushing, LinkSpring, SolverPath};
 use crate::sim::config::{Topology, TwinConfig};
 use crate::sim::convert::to_rapier_vec;
+use crate::sim::{SimError, SolverSettings};
 use nalgebra::{Point3, Vector3};
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::{
@@ -74,6 +74,7 @@ pub(super) fn link_spring_joint(
     groups: &MassGroups,
     i: usize,
     spring: &LinkSpring,
+    solver: &SolverSettings,
 ) -> Result<GenericJoint, SimError> {
     let u = machine.geometry.link_unit(&machine.home_platform_m, i)?;
     let u_body = groups.body_home[groups.link_of_chain[i]].rotation.inverse() * u;
@@ -81,6 +82,7 @@ pub(super) fn link_spring_joint(
     let j_axial = u_body.dot(&(half.inertia_kgm2 * u_body));
     let mut joint = spring
         .bushing(half.mass_kg, j_axial)
+        .for_scheme(solver)
         .joint(Vector::ZERO, Vector::ZERO);
     joint.lock_axes(
         JointAxesMask::LIN_Y | JointAxesMask::LIN_Z | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z,
@@ -101,8 +103,9 @@ pub(super) fn insert_feet(
     groups: &MassGroups,
     ground: RigidBodyHandle,
     base: RigidBodyHandle,
+    solver: &SolverSettings,
 ) {
-    let foot = Bushing::foot(&c.feet);
+    let foot = Bushing::foot(&c.feet).for_scheme(solver);
     let foot_1 = foot.scaled(c.feet.foot_1_stiffness_factor);
     let roles = &machine.roles;
     let base_link_home = machine.bodies[roles.base].home;
@@ -136,12 +139,15 @@ pub(super) fn screw_joint(
     carriage_kg: f64,
     frame: &SliderFrame,
     path: SolverPath,
+    solver: &SolverSettings,
 ) -> GenericJoint {
-    Bushing::screw(&c.screw, carriage_kg).joint_on(
-        Vector::ZERO,
-        to_rapier_vec(&frame.in_carriage.translation.vector),
-        path,
-    )
+    Bushing::screw(&c.screw, carriage_kg)
+        .for_scheme(solver)
+        .joint_on(
+            Vector::ZERO,
+            to_rapier_vec(&frame.in_carriage.translation.vector),
+            path,
+        )
 }
 
 /// The rail bushing base → carriage at the slider origin (`frame`), for the carriage link
@@ -156,8 +162,10 @@ pub(super) fn insert_rail(
     bodies: (RigidBodyHandle, RigidBodyHandle),
     frame: &SliderFrame,
     path: SolverPath,
+    solver: &SolverSettings,
 ) -> ImpulseJointHandle {
-    let rail = Bushing::rail(&c.rail, carriage.mass_kg, carriage.inertia_kgm2[(0, 0)]);
+    let rail =
+        Bushing::rail(&c.rail, carriage.mass_kg, carriage.inertia_kgm2[(0, 0)]).for_scheme(solver);
     let rj = rail.joint_on(
         to_rapier_vec(&frame.in_base.translation.vector),
         to_rapier_vec(&frame.in_carriage.translation.vector),

@@ -95,7 +95,13 @@ pub(super) fn insert_drive(world: &mut PhysicsWorld, d: &DriveInputs) -> Drive {
                 .softness(d.softness)
                 .build()
                 .into(),
-            Some(c) => screw_joint(c, m.bodies[j.child].mass_kg, &frame, generic),
+            Some(c) => screw_joint(
+                c,
+                m.bodies[j.child].mass_kg,
+                &frame,
+                generic,
+                &d.config.solver,
+            ),
         };
         nut_joints.push(world.insert_impulse_joint(nut, carriage, data));
         if let Some(c) = d.compliance {
@@ -107,6 +113,7 @@ pub(super) fn insert_drive(world: &mut PhysicsWorld, d: &DriveInputs) -> Drive {
                 (d.base, carriage),
                 &frame,
                 generic,
+                &d.config.solver,
             ));
         }
         nuts.push(nut);

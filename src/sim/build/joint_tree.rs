@@ -13,9 +13,9 @@ use super::compliance::{LinkHalves, link_spring_joint};
 use super::mass_groups::{Bodies, MassGroups};
 use crate::model::params::CardanParams;
 use crate::model::{JointKind, Machine};
-use crate::sim::SimError;
 use crate::sim::config::{Topology, TwinConfig};
 use crate::sim::convert::to_rapier_vec;
+use crate::sim::{SimError, SolverSettings};
 use nalgebra::Isometry3;
 use rapier3d_f64::prelude::{
     GenericJoint, ImpulseJointHandle, JointAxis, MotorModel, PhysicsWorld, PrismaticJointBuilder,
@@ -94,11 +94,9 @@ fn is_outer_cardan_axis(machine: &Machine, k: usize) -> bool {
 /// The outer axis's rotational spring-damper as a force-based motor on the revolute's free
 /// axis (rapier's revolute frees AngX): a multibody joint measures its own coordinate, so the
 /// stated stiffness acts as stated (no generic-path correction; docs/engine.md).
-fn add_outer_axis_spring(data: &mut GenericJoint, p: &CardanParams) {
-    let (k, c) = (
-        p.outer_axis_stiffness_nm_per_rad,
-        p.outer_axis_damping_nms_per_rad,
-    );
+fn add_outer_axis_spring(data: &mut GenericJoint, p: &CardanParams, solver: &SolverSettings) {
+    let k = p.outer_axis_stiffness_nm_per_rad;
+    let c = crate::sim::scheme_damping(k, p.outer_axis_damping_nms_per_rad, solver);
     if k > 0.0 || c > 0.0 {
         data.set_motor(JointAxis::AngX, 0.0, 0.0, k, c);
         data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
@@ -193,14 +191,14 @@ fn insert_tree_edge(
     if let Some(p) = t.cardan
         && is_outer_cardan_axis(m, k)
     {
-        add_outer_axis_spring(&mut data, p);
+        add_outer_axis_spring(&mut data, p, &t.config.solver);
     }
     let mut b1 = t.bodies.group(from);
     if let Some(i) = m.roles.lower_cardans.iter().position(|c| c[1] == k)
         && let (Some(lower), Some(spring)) = (t.halves.lower[i], t.halves.spring.as_ref())
         && t.groups.roots[t.groups.link_of_chain[i]] == from
     {
-        let spring_joint = link_spring_joint(m, t.groups, i, spring)?;
+        let spring_joint = link_spring_joint(m, t.groups, i, spring, &t.config.solver)?;
         world
             .insert_multibody_joint(b1, lower, spring_joint)
             .ok_or_else(|| SimError::MultibodyJointRefused {

@@ -110,7 +110,15 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
     // The ground: the feet stand on it and the nuts' guides are fixed to it.
     let ground = world.insert_body(RigidBodyBuilder::fixed());
     if let (Some(c), BaseSupport::RubberFeet) = (&compliance, config.base) {
-        compliance::insert_feet(&mut world, machine, c, &groups, ground, base);
+        compliance::insert_feet(
+            &mut world,
+            machine,
+            c,
+            &groups,
+            ground,
+            base,
+            &config.solver,
+        );
     }
     let drive = drive::insert_drive(
         &mut world,

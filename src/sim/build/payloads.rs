@@ -80,14 +80,21 @@ pub(super) fn insert_standing_body(
         )
     };
     let (m1, m2) = (body(p.m1_kg), body(p.m2_kg));
+    let scheme = |k: f64, c: f64| crate::sim::scheme_damping(k, c, &config.solver);
     let j1 = vertical_spring(
         p.k1_npm,
-        p.c1_nspm,
+        scheme(p.k1_npm, p.c1_nspm),
         p.m1_kg + p.m2_kg,
         to_rapier_vec(&in_platform.coords),
         true,
     );
-    let j2 = vertical_spring(p.k2_npm, p.c2_nspm, p.m2_kg, Vector::ZERO, false);
+    let j2 = vertical_spring(
+        p.k2_npm,
+        scheme(p.k2_npm, p.c2_nspm),
+        p.m2_kg,
+        Vector::ZERO,
+        false,
+    );
     world
         .insert_multibody_joint(platform_h, m1, j1)
         .and_then(|_| world.insert_multibody_joint(m1, m2, j2))

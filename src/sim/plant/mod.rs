@@ -35,17 +35,18 @@
 mod channels;
 mod error;
 pub(crate) mod setup;
+pub mod step_convergence;
 
 pub use error::PlantError;
 pub(crate) use error::sim_err;
 pub use setup::apply_overrides;
 
-use super::SimError;
 use super::config::{TOP_SURFACE_M, TwinConfig};
 use super::design_forces::{DesignForceOptions, design_force_study};
 use super::payload::FeetPayload;
 use super::stepping::{ChainCheck, FeetCoupling, SliderSetpoint, step_loop};
 use super::twin::Twin;
+use super::{NumericalDamping, SimError};
 use crate::model::Machine;
 use crate::scenario::LoadedScenario;
 use crate::scenario::run::{Channels, Plant, Progress, RunError};
@@ -91,6 +92,27 @@ impl<'m> TwinPlant<'m> {
     /// Build the twin configuration a scenario asks for. Variants the twin does not model yet
     /// are refused here, before anything runs.
     pub fn new(machine: &'m Machine, scenario: &LoadedScenario) -> Result<Self, RunError> {
+        Self::build(machine, scenario, None)
+    }
+
+    /// Like [`Self::new`] with `oversampling` simulation steps per lab sample instead of the
+    /// machine's default ([`OVERSAMPLING`], [`COMPLIANT_OVERSAMPLING`]) and the springs'
+    /// `numerical_damping` law: the step-convergence study ([`step_convergence`]) runs the
+    /// runner's exact path at several steps.
+    pub fn with_step(
+        machine: &'m Machine,
+        scenario: &LoadedScenario,
+        oversampling: usize,
+        numerical_damping: NumericalDamping,
+    ) -> Result<Self, RunError> {
+        Self::build(machine, scenario, Some((oversampling, numerical_damping)))
+    }
+
+    fn build(
+        machine: &'m Machine,
+        scenario: &LoadedScenario,
+        step: Option<(usize, NumericalDamping)>,
+    ) -> Result<Self, RunError> {
         let s = &scenario.scenario;
         // The compliant machine (rails, screws, link springs, rubber feet, servo with friction)
         // runs on request only: it is calibrated on one EMA mode (platform yaw 43 Hz) and its
@@ -107,11 +129,17 @@ impl<'m> TwinPlant<'m> {
         config.platform_mass_kg = s.machine.overrides.platform_mass_kg;
         config.payload = payload.rigid;
         config.standing_body = payload.standing;
-        let oversampling = if compliant {
-            COMPLIANT_OVERSAMPLING
-        } else {
-            OVERSAMPLING
-        };
+        let oversampling = step.map_or(
+            if compliant {
+                COMPLIANT_OVERSAMPLING
+            } else {
+                OVERSAMPLING
+            },
+            |s| s.0,
+        );
+        if let Some((_, law)) = step {
+            config.solver.numerical_damping = law;
+        }
         config.solver.dt_s = 1.0 / (oversampling as f64 * s.sensors.rate_hz);
         config.solver.validate().map_err(sim_err)?;
         let feet = payload

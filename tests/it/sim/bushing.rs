@@ -142,3 +142,60 @@ fn angular_springs_on_a_multibody_joint_act_at_full_stiffness() {
         }
     }
 }
+
+/// The numerical-damping law (`SolverSettings::numerical_damping`, ENGINE-NOTES "motor springs
+/// are a stiffness-proportional damping"): rapier's implicit spring adds `k h` to the stated
+/// damping, so a 100 Hz oscillator with 5 % stated damping rings at 5 % + π f h; compensated it
+/// must ring at its stated 5 % at every step where `c ≥ k h` (here up to h = 2ζ/ω ≈ 1/6300 s),
+/// and where `c < k h` it keeps the scheme's least damping `k h` (never less: no instability).
+#[test]
+fn compensated_spring_damping_does_not_change_with_the_step() {
+    use deltatwin::sim::{NumericalDamping, scheme_damping};
+    let (m, f_hz, zeta) = (10.0, 100.0, 0.05);
+    let k = m * (std::f64::consts::TAU * f_hz).powi(2);
+    let c = 2.0 * zeta * (k * m).sqrt();
+    let mut b = Bushing {
+        stiffness: [0.0; 6],
+        damping: [0.0; 6],
+    };
+    (b.stiffness[2], b.damping[2]) = (k, c);
+    for rate in [8192.0, 16384.0, 65536.0] {
+        let at = |law| SolverSettings {
+            dt_s: 1.0 / rate,
+            numerical_damping: law,
+            ..SolverSettings::default()
+        };
+        let (added, comp) = (
+            at(NumericalDamping::Added),
+            at(NumericalDamping::Compensated),
+        );
+        let ra = free_vibration(&b, 2, m, 1.0, 1e-4, &added, 6).unwrap();
+        let rc = free_vibration(&b, 2, m, 1.0, 1e-4, &comp, 6).unwrap();
+        println!(
+            "dt = 1/{rate}: measured ζ added {:.4} (scheme {:.4}), compensated {:.4} (scheme {:.4})",
+            ra.measured_damping_ratio,
+            ra.scheme_damping_ratio,
+            rc.measured_damping_ratio,
+            rc.scheme_damping_ratio
+        );
+        let numerical = std::f64::consts::PI * f_hz / rate;
+        assert!(
+            (ra.measured_damping_ratio - (zeta + numerical)).abs() < 0.1 * numerical + 2e-4,
+            "added: {ra:?}"
+        );
+        assert!(
+            (rc.measured_damping_ratio / zeta - 1.0).abs() < 0.02,
+            "compensated at 1/{rate}: {rc:?}"
+        );
+    }
+    // Below `k h` the law keeps backward Euler's own damping: the stated 0.1 % of a stiff
+    // spring at 1/8192 s (k h ≫ c) is handed to rapier as 0 extra, i.e. total k h.
+    let solver = SolverSettings {
+        dt_s: 1.0 / 8192.0,
+        numerical_damping: NumericalDamping::Compensated,
+        ..SolverSettings::default()
+    };
+    let c_small = 0.02 * c;
+    assert_eq!(scheme_damping(k, c_small, &solver), 0.0);
+    assert_eq!(scheme_damping(k, c, &solver), c - k / 8192.0);
+}

@@ -16,4 +16,5 @@ mod sensors;
 mod servo;
 mod standing;
 mod statics;
+mod step_convergence;
 mod tracking;

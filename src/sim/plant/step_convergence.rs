@@ -1,0 +1,312 @@
+//! The compliant twin's step chosen by its in-band response (issue 13 item 1): the runner's own
+//! path ([`TwinPlant`]: lab-rate drive, quintic interpolation, IK, servo, the twin, the
+//! accelerometers' second differences and the anti-alias decimator) run at several steps per
+//! lab sample on one periodic multisine, each compared line by line with a reference at a
+//! finer step.
+//!
+//! Why this rule and not the stiffest spring's: the shaker works from 1 to 100 Hz. A spring
+//! whose own mode is far above the band (the carriage's 929 Hz tilt) only has to be stable and
+//! statically exact, which rapier's implicit motor springs are at any step; what a user reads
+//! is the drive FRF and the actuator forces in the band. Those are what this study measures.
+//!
+//! The drive: one period of `period_s` (1 s: lines every 1 Hz) with lines up to `max_line_hz`,
+//! interleaved over the axes (line k on axis (k − 1) mod 3), so one run gives the three direct
+//! FRFs; Schroeder phases per axis; `rms_mps2` per axis; faded in over `lead_in_periods`
+//! periods (the 40 Hz platform modes, ζ ≈ 1 %, decay by e⁻⁸ in 4 s), then one period recorded.
+//! Per line: the platform-centre accelerometer over the commanded acceleration (the drive FRF
+//! of its axis), and the three actuator forces over the commanded acceleration. Errors are
+//! complex (magnitude and phase), relative to the reference line.
+//!
+//! Owns: the study's drive, its per-line read-out and the error table. Uses the plant
+//! ([`TwinPlant::with_oversampling`]), [`crate::signal::DriveTrajectory`] and the scenario
+//! (machine variant and payload). Writes nothing; `deltatwin bench step` prints it.
+
+use super::TwinPlant;
+use crate::model::Machine;
+use crate::scenario::LoadedScenario;
+use crate::scenario::run::{Plant, RunError};
+use crate::signal::DriveTrajectory;
+use crate::sim::NumericalDamping;
+use nalgebra::Complex;
+use serde::Serialize;
+use std::f64::consts::{PI, TAU};
+use std::time::Instant;
+
+/// What the study runs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepStudyOptions {
+    /// Simulation steps per lab sample of the cases (each must differ from the reference's).
+    pub oversamplings: Vec<usize>,
+    /// Steps per lab sample of the reference (64 at 1024 Hz: dt = 1/65536 s).
+    pub reference_oversampling: usize,
+    /// Period of the multisine, s (its line spacing is `1/period_s`).
+    pub period_s: f64,
+    /// Highest line, Hz.
+    pub max_line_hz: f64,
+    /// RMS of the commanded acceleration per axis, m/s².
+    pub rms_mps2: f64,
+    /// Fade-in before the recorded period, in periods.
+    pub lead_in_periods: usize,
+    /// The springs' numerical damping law, in the reference and the cases alike.
+    pub numerical_damping: NumericalDamping,
+}
+
+impl StepStudyOptions {
+    /// The study of the issue: 1–100 Hz every 1 Hz, 1 m/s² RMS per axis (the main job's level),
+    /// 4 s of fade-in, reference dt = 1/65536 s at 1024 Hz, cases 1/32768 … 1/4096 s.
+    pub fn issue() -> Self {
+        Self {
+            oversamplings: vec![32, 16, 8, 4],
+            reference_oversampling: 64,
+            period_s: 1.0,
+            max_line_hz: 100.0,
+            rms_mps2: 1.0,
+            lead_in_periods: 4,
+            numerical_damping: NumericalDamping::Added,
+        }
+    }
+}
+
+/// Errors of one quantity over a set of lines, relative to the reference.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct LineErrors {
+    /// Largest complex error `|H − H_ref| / |H_ref|` of one line.
+    pub worst: f64,
+    /// Frequency of that line, Hz.
+    pub worst_hz: f64,
+    /// `sqrt(Σ |H − H_ref|² / Σ |H_ref|²)` over the lines.
+    pub rms: f64,
+    /// Lines compared.
+    pub lines: usize,
+}
+
+/// The three bands the table splits the lines into, Hz (below, at and above the 25–46 Hz
+/// structure and platform modes).
+pub const BANDS_HZ: [(f64, f64); 3] = [(0.0, 20.0), (20.0, 50.0), (50.0, f64::INFINITY)];
+
+/// One step's result.
+#[derive(Debug, Clone, Serialize)]
+pub struct StepCase {
+    pub oversampling: usize,
+    pub dt_s: f64,
+    /// Drive FRF (platform centre over command, each axis on its own lines): all lines, then
+    /// per band of [`BANDS_HZ`] (every axis together).
+    pub drive_frf: LineErrors,
+    pub drive_frf_by_band: [LineErrors; 3],
+    /// Drive FRF per axis x, y, z over all its lines.
+    pub drive_frf_by_axis: [LineErrors; 3],
+    /// The three actuator forces per line (norm over the actuators).
+    pub actuator_forces: LineErrors,
+    pub actuator_forces_by_band: [LineErrors; 3],
+    /// Relative difference of each actuator force's RMS over the recorded period.
+    pub actuator_force_rms_error: [f64; 3],
+    /// Wall time of the whole run (plant built and simulated), s.
+    pub wall_s: f64,
+    /// Wall time per simulation step, µs, and simulated seconds per wall second.
+    pub us_per_step: f64,
+    pub real_time_factor: f64,
+}
+
+/// The study: the reference's own cost, then every case against it.
+#[derive(Debug, Clone, Serialize)]
+pub struct StepStudy {
+    pub options: StepStudyOptions,
+    pub lab_rate_hz: f64,
+    pub reference: StepCase,
+    pub cases: Vec<StepCase>,
+}
+
+/// One run's per-line read-out.
+struct LineResponse {
+    freq_hz: Vec<f64>,
+    axis: Vec<usize>,
+    /// Centre accelerometer on the line's axis over the command.
+    drive: Vec<Complex<f64>>,
+    /// Actuator forces over the command.
+    forces: Vec<[Complex<f64>; 3]>,
+    force_rms_n: [f64; 3],
+    wall_s: f64,
+    steps: usize,
+}
+
+/// Run the study on `scenario`'s machine variant and payload (its excitation is not used).
+pub fn step_convergence(
+    machine: &Machine,
+    scenario: &LoadedScenario,
+    options: &StepStudyOptions,
+) -> Result<StepStudy, RunError> {
+    let fs = scenario.scenario.sensors.rate_hz;
+    let drive = study_drive(fs, options)?;
+    let reference = respond(
+        machine,
+        scenario,
+        &drive,
+        options.reference_oversampling,
+        options.numerical_damping,
+    )?;
+    let mut cases = Vec::with_capacity(options.oversamplings.len());
+    for &os in &options.oversamplings {
+        let r = respond(machine, scenario, &drive, os, options.numerical_damping)?;
+        cases.push(compare(&r, &reference, os, fs));
+    }
+    Ok(StepStudy {
+        options: options.clone(),
+        lab_rate_hz: fs,
+        reference: compare(&reference, &reference, options.reference_oversampling, fs),
+        cases,
+    })
+}
+
+/// The interleaved Schroeder multisine, faded in, one period recorded.
+fn study_drive(fs: f64, o: &StepStudyOptions) -> Result<DriveTrajectory, RunError> {
+    let n = (o.period_s * fs).round() as usize;
+    let df = fs / n as f64;
+    let top = (o.max_line_hz / df + 1e-9).floor() as usize;
+    let mut period: [Vec<f64>; 3] = Default::default();
+    for (axis, samples) in period.iter_mut().enumerate() {
+        let lines: Vec<usize> = (1..=top).filter(|k| (k - 1) % 3 == axis).collect();
+        let count = lines.len().max(1) as f64;
+        let amp = o.rms_mps2 * (2.0 / count).sqrt();
+        *samples = (0..n)
+            .map(|j| {
+                lines
+                    .iter()
+                    .enumerate()
+                    .map(|(m, &k)| {
+                        let phase = -PI * (m * (m + 1)) as f64 / count;
+                        amp * (TAU * (k * j) as f64 / n as f64 + phase).cos()
+                    })
+                    .sum()
+            })
+            .collect();
+    }
+    DriveTrajectory::from_periodic(&period, fs, o.lead_in_periods, 1)
+        .map_err(RunError::plant_failed)
+}
+
+/// Simulate `drive` at `os` steps per lab sample and read the recorded period's lines.
+fn respond(
+    machine: &Machine,
+    scenario: &LoadedScenario,
+    drive: &DriveTrajectory,
+    os: usize,
+    law: NumericalDamping,
+) -> Result<LineResponse, RunError> {
+    let t0 = Instant::now();
+    let mut plant = TwinPlant::with_step(machine, scenario, os, law)?;
+    let ch = plant.simulate("step convergence", drive, &mut |_| {
+        std::ops::ControlFlow::Continue(())
+    })?;
+    let wall_s = t0.elapsed().as_secs_f64();
+    let (lead, n) = (drive.lead_in_len, drive.period_len);
+    let window = |x: &[f64]| x[lead..lead + n].to_vec();
+    let command: [Vec<f64>; 3] = std::array::from_fn(|a| window(&drive.accel_mps2[a]));
+    let accel: [Vec<f64>; 3] = std::array::from_fn(|a| window(&ch.platform_accel_mps2[a]));
+    let force: [Vec<f64>; 3] = std::array::from_fn(|i| window(&ch.actuator_force_n[i]));
+    let mut r = LineResponse {
+        freq_hz: Vec::new(),
+        axis: Vec::new(),
+        drive: Vec::new(),
+        forces: Vec::new(),
+        force_rms_n: std::array::from_fn(|i| crate::signal::rms(&force[i])),
+        wall_s,
+        steps: (drive.len() - 1) * os,
+    };
+    let df = drive.fs_hz / n as f64;
+    for k in 1..n / 2 {
+        let axis = (k - 1) % 3;
+        let c = dft_line(&command[axis], k);
+        // Lines the command does not carry are not part of the study.
+        if c.norm() < 1e-9 * n as f64 {
+            continue;
+        }
+        r.freq_hz.push(k as f64 * df);
+        r.axis.push(axis);
+        r.drive.push(dft_line(&accel[axis], k) / c);
+        r.forces
+            .push(std::array::from_fn(|i| dft_line(&force[i], k) / c));
+    }
+    Ok(r)
+}
+
+/// `Σ x_j e^{−2πi k j / n}` over one period.
+fn dft_line(x: &[f64], k: usize) -> Complex<f64> {
+    let n = x.len() as f64;
+    x.iter()
+        .enumerate()
+        .map(|(j, v)| Complex::from_polar(*v, -TAU * (k * j) as f64 / n))
+        .sum()
+}
+
+/// Accumulates one quantity's line errors.
+#[derive(Default)]
+struct Acc {
+    e: LineErrors,
+    d2: f64,
+    r2: f64,
+}
+
+impl Acc {
+    fn add(&mut self, f: f64, d2: f64, r2: f64) {
+        let e = (d2 / r2).sqrt();
+        if e > self.e.worst || self.e.lines == 0 {
+            (self.e.worst, self.e.worst_hz) = (e, f);
+        }
+        self.d2 += d2;
+        self.r2 += r2;
+        self.e.lines += 1;
+    }
+
+    fn done(self) -> LineErrors {
+        LineErrors {
+            rms: if self.r2 > 0.0 {
+                (self.d2 / self.r2).sqrt()
+            } else {
+                0.0
+            },
+            ..self.e
+        }
+    }
+}
+
+fn band_of(f: f64) -> usize {
+    BANDS_HZ
+        .iter()
+        .position(|(lo, hi)| f >= *lo && f < *hi)
+        .unwrap_or(BANDS_HZ.len() - 1)
+}
+
+fn compare(r: &LineResponse, reference: &LineResponse, os: usize, fs: f64) -> StepCase {
+    let (mut all, mut by_band, mut by_axis) =
+        (Acc::default(), <[Acc; 3]>::default(), <[Acc; 3]>::default());
+    let (mut f_all, mut f_band) = (Acc::default(), <[Acc; 3]>::default());
+    for (l, &f) in r.freq_hz.iter().enumerate() {
+        let (h, h_ref) = (r.drive[l], reference.drive[l]);
+        let (d2, r2) = ((h - h_ref).norm_sqr(), h_ref.norm_sqr());
+        all.add(f, d2, r2);
+        by_band[band_of(f)].add(f, d2, r2);
+        by_axis[r.axis[l]].add(f, d2, r2);
+        let fd2: f64 = (0..3)
+            .map(|i| (r.forces[l][i] - reference.forces[l][i]).norm_sqr())
+            .sum();
+        let fr2: f64 = (0..3).map(|i| reference.forces[l][i].norm_sqr()).sum();
+        f_all.add(f, fd2, fr2);
+        f_band[band_of(f)].add(f, fd2, fr2);
+    }
+    let dt_s = 1.0 / (os as f64 * fs);
+    StepCase {
+        oversampling: os,
+        dt_s,
+        drive_frf: all.done(),
+        drive_frf_by_band: by_band.map(Acc::done),
+        drive_frf_by_axis: by_axis.map(Acc::done),
+        actuator_forces: f_all.done(),
+        actuator_forces_by_band: f_band.map(Acc::done),
+        actuator_force_rms_error: std::array::from_fn(|i| {
+            r.force_rms_n[i] / reference.force_rms_n[i] - 1.0
+        }),
+        wall_s: r.wall_s,
+        us_per_step: r.wall_s / r.steps.max(1) as f64 * 1e6,
+        real_time_factor: r.steps as f64 * dt_s / r.wall_s,
+    }
+}
