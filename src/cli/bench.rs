@@ -267,7 +267,7 @@ fn step(a: StepArgs) -> CliResult {
         ..StepStudyOptions::issue()
     };
     let (study, machine_info) =
-        measured(|| step_convergence(&machine, &scenario, &options).map_err(CliError::from_run))?;
+        measured(|| step_convergence(&machine, &scenario, &options).map_err(CliError::from_fault))?;
     let report = Report {
         workload: "step",
         crate_version: env!("CARGO_PKG_VERSION"),

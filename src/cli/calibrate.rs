@@ -19,14 +19,6 @@ pub struct CalibrateArgs {
     pub json: bool,
 }
 
-fn err(e: deltatwin::calibration::CalibrationError) -> CliError {
-    if e.is_input() {
-        CliError::input(e)
-    } else {
-        CliError::internal(e)
-    }
-}
-
 /// The `urdf` entry for a file written to `out`: unchanged beside the model, otherwise the
 /// model's URDF path as given (relative to the working directory).
 fn urdf_for(out: &Path, targets: &Targets) -> Option<String> {
@@ -51,11 +43,11 @@ fn urdf_for(out: &Path, targets: &Targets) -> Option<String> {
 }
 
 pub fn run(a: CalibrateArgs) -> CliResult {
-    let targets = Targets::load(&a.targets).map_err(err)?;
+    let targets = Targets::load(&a.targets).map_err(CliError::from_fault)?;
     let shown = super::progress::CountProgress::new(a.json, "calibration starts");
     let cal = calibrate_observed(&targets, &|d, t| shown.report(d, t));
     shown.finish();
-    let cal = cal.map_err(err)?;
+    let cal = cal.map_err(CliError::from_fault)?;
     let out = a.out.clone().unwrap_or_else(|| {
         let stem = targets
             .model_path
@@ -71,7 +63,8 @@ pub fn run(a: CalibrateArgs) -> CliResult {
         command += &format!(" --out {}", o.display());
     }
     let urdf = urdf_for(&out, &targets);
-    let text = calibrated_text(&targets, &cal, &command, urdf.as_deref()).map_err(err)?;
+    let text =
+        calibrated_text(&targets, &cal, &command, urdf.as_deref()).map_err(CliError::from_fault)?;
     deltatwin::report::write_atomic(&out, text.as_bytes()).map_err(CliError::internal)?;
     emit(a.json, &cal, || human(&cal, &out))
 }

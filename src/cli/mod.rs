@@ -43,8 +43,8 @@ impl CliError {
     pub fn internal(e: impl Into<anyhow::Error>) -> Self {
         CliError::Internal(e.into())
     }
-    /// A runner error: exit 2 for a fault of the input, 1 for a defect.
-    pub fn from_run(e: deltatwin::scenario::run::RunError) -> Self {
+    /// A library error that knows its cause: exit 2 for a fault of the input, 1 for a defect.
+    pub fn from_fault<E: Fault + Into<anyhow::Error>>(e: E) -> Self {
         if e.is_input() {
             CliError::input(e)
         } else {
@@ -52,6 +52,25 @@ impl CliError {
         }
     }
 }
+
+/// The library's error types that tell a fault of the input (exit 2) from a defect (exit 1).
+pub trait Fault {
+    fn is_input(&self) -> bool;
+}
+
+macro_rules! fault {
+    ($($t:ty),*) => {$(impl Fault for $t {
+        fn is_input(&self) -> bool {
+            <$t>::is_input(self)
+        }
+    })*};
+}
+fault!(
+    deltatwin::scenario::run::RunError,
+    deltatwin::study::StudyError,
+    deltatwin::calibration::CalibrationError,
+    deltatwin::job::JobError
+);
 
 pub type CliResult = Result<(), CliError>;
 

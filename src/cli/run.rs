@@ -66,13 +66,7 @@ pub fn run(a: RunArgs) -> CliResult {
     let loaded = Scenario::load(&a.file).map_err(CliError::input)?;
     let loaded = with_plant_arg(loaded, a.plant)?;
     let machine = deltatwin::job::scenario_machine(&loaded).map_err(CliError::input)?;
-    let mut plant = scenario_plant(&machine, &loaded).map_err(|e| {
-        if e.is_input() {
-            CliError::input(e)
-        } else {
-            CliError::internal(e)
-        }
-    })?;
+    let mut plant = scenario_plant(&machine, &loaded).map_err(CliError::from_fault)?;
     let started = std::time::Instant::now();
     let mut shown = StageProgress::new(a.quiet || a.json);
     let mut progress = |p: Progress| shown.report(p);
@@ -87,13 +81,7 @@ pub fn run(a: RunArgs) -> CliResult {
         &opts,
         &mut progress,
     )
-    .map_err(|e| {
-        if e.is_input() {
-            CliError::input(e)
-        } else {
-            CliError::internal(e)
-        }
-    })?;
+    .map_err(CliError::from_fault)?;
     shown.finish();
     let dir = opts.out_dir.unwrap_or_else(|| loaded.output_dir());
     emit(a.json, &report, || {

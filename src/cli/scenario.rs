@@ -5,7 +5,7 @@ use clap::Args;
 use deltatwin::job;
 use deltatwin::scenario::Scenario;
 use deltatwin::scenario::run::dry::DryRun;
-use deltatwin::scenario::run::{self as run, Progress, RunError, RunOptions};
+use deltatwin::scenario::run::{self as run, Progress, RunOptions};
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
@@ -20,21 +20,13 @@ pub struct CheckArgs {
     pub json: bool,
 }
 
-fn run_err(e: RunError) -> CliError {
-    if e.is_input() {
-        CliError::input(e)
-    } else {
-        CliError::internal(e)
-    }
-}
-
 pub fn check(a: CheckArgs) -> CliResult {
     let loaded = Scenario::load(&a.file).map_err(CliError::input)?;
     let machine = job::scenario_machine(&loaded).map_err(CliError::input)?;
     // What `run` checks before simulating, in the same order: the plant's configuration
     // (payload files, compliance), the output directory; then every stage's drive against the
     // plant's limits, as `run` builds them (a dry run: nothing simulated).
-    let plant = deltatwin::sim::scenario_plant(&machine, &loaded).map_err(run_err)?;
+    let plant = deltatwin::sim::scenario_plant(&machine, &loaded).map_err(CliError::from_fault)?;
     let opts = RunOptions {
         out_dir: a.out.clone(),
         duration_scale: None,
@@ -42,7 +34,8 @@ pub fn check(a: CheckArgs) -> CliResult {
     job::check_output_dir(&job::output_dir(&loaded, &opts), false).map_err(CliError::input)?;
     let mut dry = DryRun::new(plant.as_ref());
     let mut quiet = |_: Progress| ControlFlow::Continue(());
-    let report = run::run(&loaded, &mut dry, None, &opts, &mut quiet).map_err(run_err)?;
+    let report =
+        run::run(&loaded, &mut dry, None, &opts, &mut quiet).map_err(CliError::from_fault)?;
     let s = &loaded.scenario;
     let out = serde_json::json!({
         "file": a.file.display().to_string(),

@@ -15,7 +15,7 @@ use deltatwin::scenario::run::{Plant, Progress, RunError};
 use deltatwin::scenario::{LoadedScenario, Scenario};
 use deltatwin::study::slurm::{self, SlurmOptions};
 use deltatwin::study::{
-    self, DesignRequest, Manifest, RunSettings, Sampling, Shard, SpreadSpec, StudyError, Variation,
+    self, DesignRequest, Manifest, RunSettings, Sampling, Shard, SpreadSpec, Variation,
 };
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -193,14 +193,6 @@ fn parse_slurm_time(s: &str) -> Result<f64, String> {
     }
 }
 
-fn study_err(e: StudyError) -> CliError {
-    if e.is_input() {
-        CliError::input(e)
-    } else {
-        CliError::internal(e)
-    }
-}
-
 /// The plant of every variant: the scenario's (`machine.plant`, which the plan's `--plant` set).
 fn make_plant<'m>(
     machine: &'m Machine,
@@ -317,7 +309,7 @@ fn local(a: LocalArgs) -> CliResult {
         Some(d) => d,
         None => {
             let digest = study::plan::plan(&base, &request, settings)
-                .map_err(study_err)?
+                .map_err(CliError::from_fault)?
                 .digest;
             let dir = study::default_dir(&base, &keys);
             let name = dir.file_name().map(|n| n.to_string_lossy().into_owned());
@@ -339,7 +331,7 @@ fn local(a: LocalArgs) -> CliResult {
                 &mut on_pending,
             )
         })
-        .map_err(study_err)?;
+        .map_err(CliError::from_fault)?;
     shown.finish();
     emit(a.json, &r, || summary_text(&r, &dir))?;
     // As `deltatwin run`: an interrupted study has written what it has, and says so.
@@ -351,8 +343,8 @@ fn local(a: LocalArgs) -> CliResult {
 
 fn plan(a: PlanArgs) -> CliResult {
     let (base, request, settings) = design(&a.design)?;
-    let manifest = study::plan::plan(&base, &request, settings).map_err(study_err)?;
-    study::save_plan(&a.out, &manifest).map_err(study_err)?;
+    let manifest = study::plan::plan(&base, &request, settings).map_err(CliError::from_fault)?;
+    study::save_plan(&a.out, &manifest).map_err(CliError::from_fault)?;
     emit(a.json, &manifest, || {
         format!(
             "planned {} variants of `{}` in {} (manifest digest {})\n",
@@ -372,7 +364,7 @@ fn shard(a: ShardArgs) -> CliResult {
     let shard = match a.shard {
         Some(s) => s,
         None => Shard::from_slurm(env_var)
-            .map_err(study_err)?
+            .map_err(CliError::from_fault)?
             .unwrap_or(Shard::ALL),
     };
     let threads = match a.threads {
@@ -392,7 +384,7 @@ fn shard(a: ShardArgs) -> CliResult {
     let mut on_pending = |m: &Manifest, todo: &[usize]| shown.start(m, todo);
     let summary = pool(threads)?
         .install(|| study::shard::run_shard(&a.dir, shard, &make_plant, &progress, &mut on_pending))
-        .map_err(study_err)?;
+        .map_err(CliError::from_fault)?;
     shown.finish();
     emit(a.json, &summary, || {
         format!(
@@ -418,12 +410,12 @@ fn shard(a: ShardArgs) -> CliResult {
 }
 
 fn merge(a: MergeArgs) -> CliResult {
-    let r = study::merge::merge(&a.dir, a.partial).map_err(study_err)?;
+    let r = study::merge::merge(&a.dir, a.partial).map_err(CliError::from_fault)?;
     emit(a.json, &r, || summary_text(&r, &a.dir))
 }
 
 fn slurm_cmd(a: SlurmArgs) -> CliResult {
-    let manifest = Manifest::load(&a.dir).map_err(study_err)?;
+    let manifest = Manifest::load(&a.dir).map_err(CliError::from_fault)?;
     let binary = match a.binary.clone() {
         Some(b) => b,
         None => std::env::current_exe().map_err(CliError::internal)?,
@@ -435,14 +427,17 @@ fn slurm_cmd(a: SlurmArgs) -> CliResult {
         partition: a.partition.clone(),
         binary,
     };
-    slurm::check_options(&manifest, &opts).map_err(study_err)?;
+    slurm::check_options(&manifest, &opts).map_err(CliError::from_fault)?;
     let measured = match (a.time, &a.bench) {
         (Some(_), _) => None,
         (None, Some(path)) => Some(bench_wall_per_simulated_s(path)?),
-        (None, None) => Some(slurm::probe(&a.dir, &manifest, &make_plant).map_err(study_err)?),
+        (None, None) => {
+            Some(slurm::probe(&a.dir, &manifest, &make_plant).map_err(CliError::from_fault)?)
+        }
     };
-    let estimate = slurm::estimate(&manifest, &opts, measured).map_err(study_err)?;
-    let scripts = slurm::write_scripts(&a.dir, &manifest, &opts, estimate).map_err(study_err)?;
+    let estimate = slurm::estimate(&manifest, &opts, measured).map_err(CliError::from_fault)?;
+    let scripts =
+        slurm::write_scripts(&a.dir, &manifest, &opts, estimate).map_err(CliError::from_fault)?;
     let submitted = if a.submit {
         Some(submit(&scripts.submit)?)
     } else {
