@@ -13,17 +13,18 @@
 //!   servo with its load feedforward): every lightly damped (ζ < 0.05) linear mode below
 //!   150 Hz has an EMA pole within 0.5 % in natural frequency (issue 12 item 4). Each EMA mode is
 //!   printed beside its linear partner (the best MAC within 2 % in frequency). The damping ratio and the MAC of the EMA's complex shape (the residues of the
-//!   hit that excites the mode most) with the linear shape on the 12 coordinates are printed,
-//!   not asserted: rapier damps the 40 Hz platform modes 1.5–2× more than the model (the
-//!   issue's 10 % is not met there; cause not identified, see the drive-FRF note below).
+//!   hit that excites the mode most) with the linear shape on the 12 coordinates is printed;
+//!   the damping of each EMA pole with ζ < 0.05 is asserted within 10 % of its partner's (the
+//!   issue's tolerance). Until rapier's default multibody joint damping was zeroed in the twin
+//!   (0.1 N·m·s/rad on every free angular DOF) rapier damped the 40 Hz modes 1.5–2× more.
 //! - drive FRF: a 0.1 m/s² multisine on the rapier twin (anchored) vs the linear FRF applied to
 //!   the run's set-points, after removing a 1.5-step time-stamp offset of the run: z within
 //!   1 % on every line 1–100 Hz (measured 0.28 %, RMS 0.19 %); x within 3 % away from the
 //!   40 Hz platform modes and the 60–65 Hz antiresonance (measured 2.0 %). At those
-//!   modes rapier damps ≈ 2× more than the model (the EMA's half-power ζ 0.014 vs 0.0065 for
-//!   the pitch pair; the multisine's 40 Hz line 0.37 vs 0.59 (m/s²)); the source of the extra
-//!   damping in rapier is not identified (candidates: the regularisation of the impulse
-//!   joints' locked axes, the PGS iteration count).
+//!   modes the lines sit on lightly damped peaks (ζ ≈ 0.4 %, most of it the step's numerical
+//!   part), where the 1.5-step offset and the servo's transfer (left out of the model) weigh
+//!   most. Rapier's extra damping there, once ≈ 2× the model's, was its default multibody joint
+//!   damping, now zeroed in the twin.
 
 use deltatwin::linear::{LinearModel, LinearOptions, assemble, modes};
 use deltatwin::model::Machine;
@@ -229,9 +230,22 @@ fn compare_with_ema(base: BaseSupport) {
                 100.0 * rel
             ));
         }
+        // The damping within 10 % (the issue's tolerance) for the well-separated lightly damped
+        // poles. Until the twin zeroed rapier's default multibody joint damping (0.1 N·m·s/rad
+        // on every free angular DOF, `sim::build::zero_default_multibody_damping`) rapier damped
+        // these modes 1.5–2× more than the model.
+        let rel_z = e.damping_ratio / l.damping_ratio - 1.0;
+        if e.damping_ratio < 0.05 && rel_z.abs() >= 0.10 {
+            failures.push(format!(
+                "linear {:.2} Hz ({}) ζ {:.4} vs EMA ζ {:.4}: {:+.1} %",
+                l.freq_hz,
+                l.label.label,
+                l.damping_ratio,
+                e.damping_ratio,
+                100.0 * rel_z
+            ));
+        }
     }
-    // Damping is printed, not asserted: rapier damps the 40 Hz platform modes 1.5–2× more than
-    // the linear model (known, README "The linear model"), so the issue's 10 % is not met there.
     assert!(
         failures.is_empty(),
         "{base:?} (tolerance 0.5 %, 2 % for EMA poles with ζ > 0.05): {failures:#?}"
@@ -442,8 +456,8 @@ fn drive_frf_matches_a_rapier_multisine() {
         );
         // z: every line within 1 % (measured 0.28 %). x: 3 % away from the platform modes
         // (measured 2.0 %, on the modes' flanks); at the 40 Hz modes
-        // rapier's damping is ≈ 2× the model's (EMA half-power ζ 0.014 vs 0.0065), so the
-        // peak lines differ by up to ≈ 40 % (not explained yet: see the module doc).
+        // the peaks are lightly damped (see the module doc), so the peak lines are the most
+        // sensitive.
         let tol = if axis == 2 { 0.01 } else { 0.03 };
         assert!(
             worst_away < tol,

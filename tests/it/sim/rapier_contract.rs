@@ -376,6 +376,50 @@ fn multibody_joint_spring_acts_at_full_stiffness_and_writes_no_impulse() {
     );
 }
 
+/// docs/engine.md "Multibody joints": rapier gives the free angular DOF of a multibody joint a
+/// default joint damping of 0.1 N·m·s/rad (`multibody_joint.rs` `default_damping`; a free
+/// root's angular DOFs too), none on a linear DOF: a damper no model file states, which the
+/// twin zeroes (`sim::build::zero_default_multibody_damping`). If this fails, rapier changed its default:
+/// the twin's zeroing may be dropped.
+#[test]
+fn multibody_joints_carry_a_default_angular_damping() {
+    let mut w = world(1.0 / 20000.0, 1, 0.0);
+    let root = w.insert_body(RigidBodyBuilder::fixed());
+    let child = body(&mut w, Pose::IDENTITY, 1.0, 1.0);
+    let mut j = single_axis_spring(3, 1.0e3, 0.0);
+    j.set_motor(JointAxis::AngX, 0.0, 0.0, 1.0e3, 0.0);
+    let jh = w.insert_multibody_joint(root, child, j).expect("revolute");
+    // The child is the multibody's free root here (the fixed body is not a link): its three
+    // angular DOFs get the default as well, its linear ones none, then the revolute's.
+    let (mb, _) = w.multibody_joints.get(jh).unwrap();
+    assert_eq!(mb.damping().as_slice(), &[0.0, 0.0, 0.0, 0.1, 0.1, 0.1, 0.1]);
+    let slider = body(&mut w, Pose::IDENTITY, 1.0, 1.0);
+    let jl = w
+        .insert_multibody_joint(child, slider, single_axis_spring(0, 1.0e3, 0.0))
+        .expect("prismatic");
+    let (mb, _) = w.multibody_joints.get(jl).unwrap();
+    assert_eq!(mb.damping().iter().last(), Some(&0.0), "a linear DOF gets none");
+}
+
+/// The twin's world carries no damping rapier adds by default: every multibody DOF's joint
+/// damping is zero after `Twin::new` (regression: the cardans' and link springs' 0.1 N·m·s/rad
+/// doubled the platform modes' damping against the linear model, issue 12).
+#[test]
+fn regression_the_twin_has_no_default_multibody_damping() {
+    let m = crate::common::machine();
+    let twin = deltatwin::sim::Twin::new(
+        &m,
+        &deltatwin::sim::TwinConfig::full(deltatwin::sim::RigidPayload::block(200.0, 0.5)),
+    )
+    .unwrap();
+    let mut n = 0;
+    for mb in twin.world().multibody_joints.multibodies() {
+        assert!(mb.damping().iter().all(|&d| d == 0.0), "{:?}", mb.damping());
+        n += mb.damping().len();
+    }
+    assert!(n >= 18, "the multibody has {n} DOFs");
+}
+
 /// docs/engine.md "Multibody joints": a multibody joint with two free angular DOFs panics
 /// (`todo!()` in `multibody_joint.rs`), which is why each cardan is two revolutes through a
 /// cross body. If this fails, rapier supports it: the crosses could become one joint.
