@@ -392,13 +392,20 @@ fn multibody_joints_carry_a_default_angular_damping() {
     // The child is the multibody's free root here (the fixed body is not a link): its three
     // angular DOFs get the default as well, its linear ones none, then the revolute's.
     let (mb, _) = w.multibody_joints.get(jh).unwrap();
-    assert_eq!(mb.damping().as_slice(), &[0.0, 0.0, 0.0, 0.1, 0.1, 0.1, 0.1]);
+    assert_eq!(
+        mb.damping().as_slice(),
+        &[0.0, 0.0, 0.0, 0.1, 0.1, 0.1, 0.1]
+    );
     let slider = body(&mut w, Pose::IDENTITY, 1.0, 1.0);
     let jl = w
         .insert_multibody_joint(child, slider, single_axis_spring(0, 1.0e3, 0.0))
         .expect("prismatic");
     let (mb, _) = w.multibody_joints.get(jl).unwrap();
-    assert_eq!(mb.damping().iter().last(), Some(&0.0), "a linear DOF gets none");
+    assert_eq!(
+        mb.damping().iter().last(),
+        Some(&0.0),
+        "a linear DOF gets none"
+    );
 }
 
 /// The twin's world carries no damping rapier adds by default: every multibody DOF's joint
