@@ -37,6 +37,12 @@ pub enum Workload {
     Step(StepArgs),
 }
 
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum Law {
+    Added,
+    Compensated,
+}
+
 #[derive(Args, Debug)]
 pub struct StepArgs {
     /// Scenario whose machine variant and payload are used (its excitation is not); the
@@ -52,10 +58,11 @@ pub struct StepArgs {
     /// Highest line, Hz (lines every 1 Hz).
     #[arg(long, default_value_t = 100.0)]
     pub max_line_hz: f64,
-    /// Take the springs' numerical damping `k h` out of their stated damping where it fits
-    /// (`max(c, k h)`), in the reference and the cases.
-    #[arg(long)]
-    pub compensated: bool,
+    /// The springs' numerical-damping law in the reference and the cases: `compensated` (the
+    /// compliant machine's: each spring acts with `max(c, k h)`) or `added` (rapier's own
+    /// `c + k h`).
+    #[arg(long, value_enum, default_value_t = Law::Compensated)]
+    pub numerical_damping: Law,
     #[arg(long)]
     pub json: bool,
 }
@@ -259,10 +266,9 @@ fn step(a: StepArgs) -> CliResult {
         oversamplings: a.oversampling.clone(),
         reference_oversampling: a.reference,
         max_line_hz: a.max_line_hz,
-        numerical_damping: if a.compensated {
-            deltatwin::sim::NumericalDamping::Compensated
-        } else {
-            deltatwin::sim::NumericalDamping::Added
+        numerical_damping: match a.numerical_damping {
+            Law::Compensated => deltatwin::sim::NumericalDamping::Compensated,
+            Law::Added => deltatwin::sim::NumericalDamping::Added,
         },
         ..StepStudyOptions::issue()
     };

@@ -303,10 +303,16 @@ impl SolverSettings {
     /// 4 it. ≤ 1e-8 and ≤ 5e-7, 2 it. ≤ 7e-6 and ≤ 2.5e-4, 1 it. ≤ 4.8e-3 and ≤ 9.8e-3; the step
     /// cost falls from ≈ 410 to ≈ 220 µs (the rest is rapier's dense multibody mass matrix).
     /// Guarded by `tests/sim_servo.rs::compliant_twin_is_converged_at_its_pgs_iterations`.
+    ///
+    /// Numerical damping [`NumericalDamping::Compensated`] (ENGINE-NOTES: subtract `k h` where
+    /// `c ≥ k h`): the springs whose stated damping exceeds the step's numerical part (the rubber
+    /// feet, damped by their loss factor; the standing body) act as stated at any step; the
+    /// others (rails, screws, links: `c < k h`) keep backward Euler's `k h`, as before.
     pub fn compliant() -> Self {
         Self {
             dt_s: Self::COMPLIANT_DT_S,
             pgs_iterations: Self::COMPLIANT_PGS_ITERATIONS,
+            numerical_damping: NumericalDamping::Compensated,
             ..Self::default()
         }
     }

@@ -53,7 +53,8 @@ pub struct StepStudyOptions {
 
 impl StepStudyOptions {
     /// The study of the issue: 1–100 Hz every 1 Hz, 1 m/s² RMS per axis (the main job's level),
-    /// 4 s of fade-in, reference dt = 1/65536 s at 1024 Hz, cases 1/32768 … 1/4096 s.
+    /// 4 s of fade-in, reference dt = 1/65536 s at 1024 Hz, cases 1/32768 … 1/4096 s, the
+    /// compliant machine's numerical-damping law.
     pub fn issue() -> Self {
         Self {
             oversamplings: vec![32, 16, 8, 4],
@@ -62,7 +63,7 @@ impl StepStudyOptions {
             max_line_hz: 100.0,
             rms_mps2: 1.0,
             lead_in_periods: 4,
-            numerical_damping: NumericalDamping::Added,
+            numerical_damping: NumericalDamping::Compensated,
         }
     }
 }

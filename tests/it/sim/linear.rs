@@ -390,9 +390,10 @@ fn drive_frf_matches_a_rapier_multisine() {
     let h = deltatwin::linear::frf(&model, &lines).unwrap();
     for axis in [2usize, 0] {
         let sig = Multisine::schroeder(axis, 1.0, 100, 0.1);
-        // Lead-in 4 s: the 40 Hz platform modes (ζ ≈ 0.007) excited by the fade-in decay to
-        // 1.5e-3 (with 0.5 s their free vibration leaked into every line: 10 % at 5 Hz on x).
-        let run = run_signal(&m, &cfg, &sig, 1.0, 1, 4.0).unwrap();
+        // Lead-in 8 s: the 40 Hz platform modes (ζ ≈ 0.0043 since rapier's default multibody
+        // damping is zeroed) excited by the fade-in decay to 2.5e-4 (with 4 s, 1.6e-2: x lines
+        // on the modes' flanks off by 4.6 %; with 0.5 s, 10 % at 5 Hz).
+        let run = run_signal(&m, &cfg, &sig, 1.0, 1, 8.0).unwrap();
         let t = &run.time_s;
         let dt = cfg.solver.dt_s;
         let traj = SliderTrajectory::from_fn(
@@ -454,11 +455,11 @@ fn drive_frf_matches_a_rapier_multisine() {
             "axis {axis}: worst line away from 33–72 Hz (x) {:.2} %",
             100.0 * worst_away
         );
-        // z: every line within 1 % (measured 0.28 %). x: 3 % away from the platform modes
-        // (measured 2.0 %, on the modes' flanks); at the 40 Hz modes
-        // the peaks are lightly damped (see the module doc), so the peak lines are the most
-        // sensitive.
-        let tol = if axis == 2 { 0.01 } else { 0.03 };
+        // z: every line within 1 % (measured 0.28 %). x: 2 % away from the platform modes
+        // (measured 1.28 %, on the modes' flanks; 2.0 % before rapier's default multibody
+        // damping was zeroed); on the 38–44 Hz lines 0.7–2.5 %, the 38 and 39 Hz lines beside the
+        // 38.4 Hz pitch pair (ζ 0.0043) 12 % and 7.6 % (up to 47 % before), printed.
+        let tol = if axis == 2 { 0.01 } else { 0.02 };
         assert!(
             worst_away < tol,
             "axis {axis}: complex error {worst_away} > {tol}"
