@@ -240,27 +240,26 @@ fn atlas(a: AtlasBenchArgs) -> CliResult {
 
 fn step(a: StepArgs) -> CliResult {
     use deltatwin::sim::plant::step_convergence::{BANDS_HZ, StepStudyOptions, step_convergence};
-    let valid = |os: usize| (1..=256).contains(&os);
-    if !valid(a.reference)
-        || !a
-            .oversampling
-            .iter()
-            .all(|&os| valid(os) && os != a.reference)
-    {
+    let mut seen = std::collections::BTreeSet::new();
+    let coarser = |os: &usize| (1..a.reference).contains(os) && seen.insert(*os);
+    if !(2..=256).contains(&a.reference) || !a.oversampling.iter().all(coarser) {
         return Err(CliError::input(anyhow!(
-            "--oversampling / --reference: expected steps per lab sample in 1..=256, the cases other than the reference, found {:?} and {}",
+            "--oversampling / --reference: expected a reference of 2..=256 steps per lab sample and distinct cases coarser than it, found {:?} and {}",
             a.oversampling,
             a.reference
         )));
     }
-    if !(a.max_line_hz >= 1.0 && a.max_line_hz <= 400.0) {
+    let mut scenario = deltatwin::scenario::Scenario::load(&a.scenario).map_err(CliError::input)?;
+    scenario.scenario.machine.overrides.rigid = Some(false);
+    // Lines below the anti-alias filter's pass band edge (0.4 of the lab rate), so that none
+    // aliases onto another or is cut by the decimator.
+    let top_hz = 0.4 * scenario.scenario.sensors.rate_hz;
+    if !(a.max_line_hz >= 1.0 && a.max_line_hz <= top_hz) {
         return Err(CliError::input(anyhow!(
-            "--max-line-hz: expected 1 ≤ f ≤ 400 Hz, found {}",
+            "--max-line-hz: expected 1 ≤ f ≤ {top_hz} Hz (0.4 × the scenario's sensors.rate_hz), found {}",
             a.max_line_hz
         )));
     }
-    let mut scenario = deltatwin::scenario::Scenario::load(&a.scenario).map_err(CliError::input)?;
-    scenario.scenario.machine.overrides.rigid = Some(false);
     let machine = deltatwin::job::scenario_machine(&scenario).map_err(CliError::input)?;
     let options = StepStudyOptions {
         oversamplings: a.oversampling.clone(),
@@ -284,7 +283,8 @@ fn step(a: StepArgs) -> CliResult {
     emit(a.json, &report, || {
         let mut out = format!(
             "step convergence of the compliant twin ({}), lab rate {} Hz, lines 1–{} Hz, reference dt = 1/{:.0} s ({:.1} µs/step, {:.3}× real time)\n\
-             complex errors vs the reference: drive FRF (centre accelerometer / command) and actuator forces, worst line and RMS over lines\n\n\
+             complex errors vs the reference: drive FRF (centre accelerometer / command) and actuator forces, worst line and RMS over lines\n\
+             the reference's two recorded periods differ by {:.3} % (drive FRF) and {:.3} % (forces) at the worst line: the floor of the comparison\n\n\
              | dt | drive FRF worst | RMS | {} | forces worst | RMS | force RMS | µs/step | × real time |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
             a.scenario.display(),
             study.lab_rate_hz,
@@ -292,6 +292,8 @@ fn step(a: StepArgs) -> CliResult {
             1.0 / study.reference.dt_s,
             study.reference.us_per_step,
             study.reference.real_time_factor,
+            100.0 * study.reference_settling[0].worst,
+            100.0 * study.reference_settling[1].worst,
             BANDS_HZ
                 .iter()
                 .map(|(lo, hi)| if hi.is_finite() {

@@ -134,6 +134,14 @@ pub(super) fn build_variant(c: &CommonArgs, o: &Overrides) -> Result<LinearModel
     };
     let mut m = std::borrow::Cow::Borrowed(&m);
     apply_overrides(&mut m, &mut cfg, o);
+    // The twin stores each spring under its step's numerical-damping law (compensated:
+    // c − min(c, k h)) and the model adds k·h of `--step-s`: build at that step so the two agree,
+    // and with `--step-s 0` (no numerical part) store the stated damping.
+    if c.step_s > 0.0 {
+        cfg.solver.dt_s = c.step_s;
+    } else {
+        cfg.solver.numerical_damping = deltatwin::sim::NumericalDamping::Added;
+    }
     let drive = match c.drive {
         DriveArg::Servo => DriveModel::Servo,
         DriveArg::Source => DriveModel::DisplacementSource,

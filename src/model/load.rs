@@ -113,7 +113,7 @@ fn check_nesting(urdf_text: &str, urdf_path: &Path) -> Result<(), ModelError> {
             // The first element must be the robot (an HTML error page or another XML file
             // saved under the URDF's name would otherwise surface as missing links).
             Ok(Event::Start(e) | Event::Empty(e))
-                if depth == 0 && e.name().as_ref() != b"robot" =>
+                if depth == 0 && e.local_name().as_ref() != b"robot" =>
             {
                 return Err(ModelError::NotARobot {
                     path: urdf_path.to_path_buf(),

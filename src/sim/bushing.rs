@@ -440,6 +440,9 @@ fn oscillator_world(osc: &Oscillator, solver: &SolverSettings) -> (PhysicsWorld,
             world
                 .insert_multibody_joint(body, child, FixedJointBuilder::new().build())
                 .expect("a weld to a new body is a valid multibody");
+            // As in the twin: no damping but the bushing's (the free root's angular DOFs carry
+            // rapier's default 0.1 N·m·s/rad otherwise).
+            super::build::zero_default_multibody_damping(&mut world);
             SolverPath::touching_multibody(solver)
         }
     };

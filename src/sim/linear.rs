@@ -25,6 +25,10 @@
 //! as −(k/2) θ − (c + k h) v. The builder reads every joint through the law rapier applies to
 //! it, so the linear model is what rapier integrates; since the twin stores those springs
 //! compensated (`Bushing::motor_coefficients`: 2k and c − k h), that is the stated physics.
+//! Each spring's damping is stored under the build step's numerical-damping law
+//! (`SolverSettings::numerical_damping`: compensated, `c − min(c, k h)`); a caller adding the
+//! numerical part `k h` (`LinearOptions::numerical_damping_step_s`) builds at that same step
+//! (`deltatwin modal --step-s` does), so the model's total is `max(c, k h)` as rapier's.
 
 use super::DriveMode;
 use super::{SimError, Twin, TwinConfig};

@@ -286,8 +286,8 @@ impl SolverSettings {
     /// (`deltatwin bench step`, README "The runner's step") admits no longer step. The drive
     /// FRF moves 17 % at the 47 Hz line from 1/65536 to 1/32768 s and 116 % at 1/8192 s,
     /// because the platform modes' damping is ζ ≈ 0.05 % physical plus the springs' numerical
-    /// π f h; compensating it (`NumericalDamping::Compensated`) removes nothing there, as every
-    /// spring's stated damping is below its `k h`. Below 20 Hz 1/16384 s stays within 0.5 %.
+    /// π f h; compensating it (`NumericalDamping::Compensated`) removes little there (most
+    /// springs' stated damping is below their `k h`). Below 20 Hz 1/16384 s stays within 0.5 %.
     /// The earlier rule, pick the step for the stiffest spring: the carriage's
     /// tilt on its rail (929 Hz) is within 1 % of `sqrt(k/m)` at 1/32000 (−0.02 %) and not at
     /// 1/16000 (−3.2 %; `tests/sim_bushing.rs`). In band it halves the step error as well: the
@@ -306,8 +306,8 @@ impl SolverSettings {
     ///
     /// Numerical damping [`NumericalDamping::Compensated`] (ENGINE-NOTES: subtract `k h` where
     /// `c ≥ k h`): the springs whose stated damping exceeds the step's numerical part (the rubber
-    /// feet, damped by their loss factor; the standing body) act as stated at any step; the
-    /// others (rails, screws, links: `c < k h`) keep backward Euler's `k h`, as before.
+    /// feet, damped by their loss factor; the standing body; a few others) act as stated at any
+    /// step; the others keep backward Euler's `k h`, as before.
     pub fn compliant() -> Self {
         Self {
             dt_s: Self::COMPLIANT_DT_S,

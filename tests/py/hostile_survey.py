@@ -2,7 +2,7 @@
 """The hostile-input survey of issue 16, re-runnable against any build.
 
 Usage: python3 tests/py/hostile_survey.py --bin PATH/deltatwin --repo REPO_DIR [--timeout S]
-       [--markdown] [--json OUT.json]
+       [--json OUT.json] [--only ID,ID]
 
 Each case is one root cause the issue lists (crashes, unbounded memory, hangs, input errors
 reported as internal, misleading messages, inputs accepted silently), made from the *given
@@ -11,7 +11,8 @@ files), run under a 6 GB address-space cap and a timeout. Outcome per case:
 
 - `refused`  exit 2 with a message on stderr (and no panic; for the misleading-message cases,
              with the words of WORDS in it, else `misled`);
-- `warned`   exit 0 with a warning naming the problem (allowed where a what-if may go there);
+- `warned`   exit 0 with "warning" in the output (allowed where a what-if may go there; read
+             the warning: the survey does not check what it names);
 - `exit 0`, `exit 1`, `crash N` (exit ≥ 101 or a signal), `timeout` — all "other";
 - `n/a`      the mutation's text is not in that commit's files.
 

@@ -61,15 +61,15 @@ fn validate(config: &TwinConfig) -> Result<(), SimError> {
     Ok(())
 }
 
-/// An empty world with gravity and the solver settings.
-/// rapier 0.36.1 gives every free angular DOF of a (non-root) multibody joint a joint damping
-/// of 0.1 N·m·s/rad (`multibody_joint.rs` `default_damping`, applied as a generalised force in
-/// `multibody.rs`): on this machine's cardan revolutes and link twist joints it added ≈ 0.44 %
+/// rapier 0.36.1 gives every free angular DOF of a multibody joint (a dynamic root's free joint
+/// included) a joint damping of 0.1 N·m·s/rad (`multibody_joint.rs` `default_damping`, applied
+/// as a generalised force in `multibody.rs`): on this machine's cardan revolutes, link twist
+/// joints and the platform's free root it added ≈ 0.44 %
 /// of damping to the 38–41 Hz platform modes, the same at every step, that no model file
 /// states (the rapier EMA's ζ was twice the linear model's; issue 12). The model's damping is
 /// the twin's only damping: zero it once the tree is complete (appending a link resets its
 /// rows). Pinned by `rapier_contract::multibody_joints_carry_a_default_angular_damping`.
-fn zero_default_multibody_damping(world: &mut PhysicsWorld) {
+pub(crate) fn zero_default_multibody_damping(world: &mut PhysicsWorld) {
     let mut multibodies = Vec::new();
     for (h, _) in world.bodies.iter() {
         if let Some(link) = world.multibody_joints.rigid_body_link(h)
@@ -85,6 +85,7 @@ fn zero_default_multibody_damping(world: &mut PhysicsWorld) {
     }
 }
 
+/// An empty world with gravity and the solver settings.
 fn new_world(solver: &SolverSettings) -> PhysicsWorld {
     let mut world = PhysicsWorld::new();
     world.gravity = Vector::new(0.0, 0.0, -GRAVITY_MPS2);

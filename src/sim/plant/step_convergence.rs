@@ -12,13 +12,18 @@
 //! The drive: one period of `period_s` (1 s: lines every 1 Hz) with lines up to `max_line_hz`,
 //! interleaved over the axes (line k on axis (k − 1) mod 3), so one run gives the three direct
 //! FRFs; Schroeder phases per axis; `rms_mps2` per axis; faded in over `lead_in_periods`
-//! periods (the 40 Hz platform modes, ζ ≈ 1 %, decay by e⁻⁸ in 4 s), then one period recorded.
+//! periods, then three periods run and the first one read (the last keeps the decimator's and
+//! the accelerometer's end handling out of the first two). Why 12 s of fade-in: the 40 Hz platform modes
+//! are damped ζ ≈ 0.25 % at the 1/65536 s reference (0.05 % physical + π f h), a decay time
+//! 1/(ζω) ≈ 1.6 s, so the fade-in's transient falls to e⁻⁷·⁵; what is left of it is reported
+//! ([`StepStudy::reference_settling`]: the reference's two periods compared, line by line) as
+//! the floor under which differences between steps are not resolved.
 //! Per line: the platform-centre accelerometer over the commanded acceleration (the drive FRF
 //! of its axis), and the three actuator forces over the commanded acceleration. Errors are
 //! complex (magnitude and phase), relative to the reference line.
 //!
 //! Owns: the study's drive, its per-line read-out and the error table. Uses the plant
-//! ([`TwinPlant::with_oversampling`]), [`crate::signal::DriveTrajectory`] and the scenario
+//! ([`TwinPlant::with_step`]), [`crate::signal::DriveTrajectory`] and the scenario
 //! (machine variant and payload). Writes nothing; `deltatwin bench step` prints it.
 
 use super::TwinPlant;
@@ -53,7 +58,7 @@ pub struct StepStudyOptions {
 
 impl StepStudyOptions {
     /// The study of the issue: 1–100 Hz every 1 Hz, 1 m/s² RMS per axis (the main job's level),
-    /// 4 s of fade-in, reference dt = 1/65536 s at 1024 Hz, cases 1/32768 … 1/4096 s, the
+    /// 12 s of fade-in (module doc), reference dt = 1/65536 s at 1024 Hz, cases 1/32768 … 1/4096 s, the
     /// compliant machine's numerical-damping law.
     pub fn issue() -> Self {
         Self {
@@ -62,7 +67,7 @@ impl StepStudyOptions {
             period_s: 1.0,
             max_line_hz: 100.0,
             rms_mps2: 1.0,
-            lead_in_periods: 4,
+            lead_in_periods: 12,
             numerical_damping: NumericalDamping::Compensated,
         }
     }
@@ -99,9 +104,10 @@ pub struct StepCase {
     /// The three actuator forces per line (norm over the actuators).
     pub actuator_forces: LineErrors,
     pub actuator_forces_by_band: [LineErrors; 3],
-    /// Relative difference of each actuator force's RMS over the recorded period.
+    /// Relative difference of each actuator force's RMS about its mean (the dynamic force; the
+    /// static load is left out) over the recorded period.
     pub actuator_force_rms_error: [f64; 3],
-    /// Wall time of the whole run (plant built and simulated), s.
+    /// Wall time of the simulation (the plant's build excluded), s.
     pub wall_s: f64,
     /// Wall time per simulation step, µs, and simulated seconds per wall second.
     pub us_per_step: f64,
@@ -114,10 +120,13 @@ pub struct StepStudy {
     pub options: StepStudyOptions,
     pub lab_rate_hz: f64,
     pub reference: StepCase,
+    /// The reference's second recorded period against its first: the fade-in's transient left,
+    /// the floor of the comparison (drive FRF, actuator forces).
+    pub reference_settling: [LineErrors; 2],
     pub cases: Vec<StepCase>,
 }
 
-/// One run's per-line read-out.
+/// One run's per-line read-out of one recorded period.
 struct LineResponse {
     freq_hz: Vec<f64>,
     axis: Vec<usize>,
@@ -138,7 +147,7 @@ pub fn step_convergence(
 ) -> Result<StepStudy, RunError> {
     let fs = scenario.scenario.sensors.rate_hz;
     let drive = study_drive(fs, options)?;
-    let reference = respond(
+    let [reference, settled] = respond(
         machine,
         scenario,
         &drive,
@@ -147,18 +156,20 @@ pub fn step_convergence(
     )?;
     let mut cases = Vec::with_capacity(options.oversamplings.len());
     for &os in &options.oversamplings {
-        let r = respond(machine, scenario, &drive, os, options.numerical_damping)?;
+        let [r, _] = respond(machine, scenario, &drive, os, options.numerical_damping)?;
         cases.push(compare(&r, &reference, os, fs));
     }
+    let floor = compare(&settled, &reference, options.reference_oversampling, fs);
     Ok(StepStudy {
         options: options.clone(),
         lab_rate_hz: fs,
         reference: compare(&reference, &reference, options.reference_oversampling, fs),
+        reference_settling: [floor.drive_frf, floor.actuator_forces],
         cases,
     })
 }
 
-/// The interleaved Schroeder multisine, faded in, one period recorded.
+/// The interleaved Schroeder multisine, faded in, three periods run.
 fn study_drive(fs: f64, o: &StepStudyOptions) -> Result<DriveTrajectory, RunError> {
     let n = (o.period_s * fs).round() as usize;
     let df = fs / n as f64;
@@ -181,53 +192,82 @@ fn study_drive(fs: f64, o: &StepStudyOptions) -> Result<DriveTrajectory, RunErro
             })
             .collect();
     }
-    DriveTrajectory::from_periodic(&period, fs, o.lead_in_periods, 1)
+    // Three periods: the first is read, the second is the reference's settling floor, the third
+    // keeps the decimator's and the accelerometer's end handling out of both.
+    DriveTrajectory::from_periodic(&period, fs, o.lead_in_periods, 3)
         .map_err(RunError::plant_failed)
 }
 
-/// Simulate `drive` at `os` steps per lab sample and read the recorded period's lines.
+/// Simulate `drive` at `os` steps per lab sample and read the lines of its first two
+/// recorded periods.
 fn respond(
     machine: &Machine,
     scenario: &LoadedScenario,
     drive: &DriveTrajectory,
     os: usize,
     law: NumericalDamping,
-) -> Result<LineResponse, RunError> {
-    let t0 = Instant::now();
+) -> Result<[LineResponse; 2], RunError> {
     let mut plant = TwinPlant::with_step(machine, scenario, os, law)?;
+    let t0 = Instant::now();
     let ch = plant.simulate("step convergence", drive, &mut |_| {
         std::ops::ControlFlow::Continue(())
     })?;
     let wall_s = t0.elapsed().as_secs_f64();
-    let (lead, n) = (drive.lead_in_len, drive.period_len);
-    let window = |x: &[f64]| x[lead..lead + n].to_vec();
-    let command: [Vec<f64>; 3] = std::array::from_fn(|a| window(&drive.accel_mps2[a]));
-    let accel: [Vec<f64>; 3] = std::array::from_fn(|a| window(&ch.platform_accel_mps2[a]));
-    let force: [Vec<f64>; 3] = std::array::from_fn(|i| window(&ch.actuator_force_n[i]));
+    let steps = (drive.len() - 1) * os;
+    let n = drive.period_len;
+    let period = |p: usize| {
+        let start = drive.lead_in_len + p * n;
+        let window = |x: &[f64]| x[start..start + n].to_vec();
+        lines(
+            std::array::from_fn(|a| window(&drive.accel_mps2[a])),
+            std::array::from_fn(|a| window(&ch.platform_accel_mps2[a])),
+            std::array::from_fn(|i| window(&ch.actuator_force_n[i])),
+            drive.fs_hz,
+            (wall_s, steps),
+        )
+    };
+    Ok([period(0), period(1)])
+}
+
+/// The lines of one period: command, centre accelerometer and actuator forces.
+fn lines(
+    command: [Vec<f64>; 3],
+    accel: [Vec<f64>; 3],
+    force: [Vec<f64>; 3],
+    fs_hz: f64,
+    (wall_s, steps): (f64, usize),
+) -> LineResponse {
+    let n = command[0].len();
+    let dynamic_rms = |x: &[f64]| {
+        let mean = x.iter().sum::<f64>() / x.len().max(1) as f64;
+        crate::signal::rms(&x.iter().map(|v| v - mean).collect::<Vec<_>>())
+    };
     let mut r = LineResponse {
         freq_hz: Vec::new(),
         axis: Vec::new(),
         drive: Vec::new(),
         forces: Vec::new(),
-        force_rms_n: std::array::from_fn(|i| crate::signal::rms(&force[i])),
+        force_rms_n: std::array::from_fn(|i| dynamic_rms(&force[i])),
         wall_s,
-        steps: (drive.len() - 1) * os,
+        steps,
     };
-    let df = drive.fs_hz / n as f64;
-    for k in 1..n / 2 {
-        let axis = (k - 1) % 3;
-        let c = dft_line(&command[axis], k);
-        // Lines the command does not carry are not part of the study.
-        if c.norm() < 1e-9 * n as f64 {
+    let commanded: Vec<Complex<f64>> = (1..n / 2)
+        .map(|k| dft_line(&command[(k - 1) % 3], k))
+        .collect();
+    // Lines the command does not carry (beyond `max_line_hz`) are not part of the study.
+    let largest = commanded.iter().fold(0.0f64, |m, c| m.max(c.norm()));
+    for (k, c) in (1..n / 2).zip(commanded) {
+        if c.norm() < 1e-9 * largest {
             continue;
         }
-        r.freq_hz.push(k as f64 * df);
+        let axis = (k - 1) % 3;
+        r.freq_hz.push(k as f64 * fs_hz / n as f64);
         r.axis.push(axis);
         r.drive.push(dft_line(&accel[axis], k) / c);
         r.forces
             .push(std::array::from_fn(|i| dft_line(&force[i], k) / c));
     }
-    Ok(r)
+    r
 }
 
 /// `Σ x_j e^{−2πi k j / n}` over one period.
@@ -281,6 +321,8 @@ fn compare(r: &LineResponse, reference: &LineResponse, os: usize, fs: f64) -> St
     let (mut all, mut by_band, mut by_axis) =
         (Acc::default(), <[Acc; 3]>::default(), <[Acc; 3]>::default());
     let (mut f_all, mut f_band) = (Acc::default(), <[Acc; 3]>::default());
+    // Both runs read the same drive, so their lines are the same ones.
+    assert_eq!(r.freq_hz, reference.freq_hz, "the runs' lines differ");
     for (l, &f) in r.freq_hz.iter().enumerate() {
         let (h, h_ref) = (r.drive[l], reference.drive[l]);
         let (d2, r2) = ((h - h_ref).norm_sqr(), h_ref.norm_sqr());

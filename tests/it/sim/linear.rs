@@ -230,8 +230,8 @@ fn compare_with_ema(base: BaseSupport) {
                 100.0 * rel
             ));
         }
-        // The damping within 10 % (the tolerance) for the well-separated lightly damped
-        // poles. Until the twin zeroed rapier's default multibody joint damping (0.1 N·m·s/rad
+        // The damping within 10 % (the tolerance) for every paired lightly damped pole
+        // (the 0.02 Hz-split pitch pair included). Until the twin zeroed rapier's default multibody joint damping (0.1 N·m·s/rad
         // on every free angular DOF, `sim::build::zero_default_multibody_damping`) rapier damped
         // these modes 1.5–2× more than the model.
         let rel_z = e.damping_ratio / l.damping_ratio - 1.0;

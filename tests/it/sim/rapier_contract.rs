@@ -389,8 +389,9 @@ fn multibody_joints_carry_a_default_angular_damping() {
     let mut j = single_axis_spring(3, 1.0e3, 0.0);
     j.set_motor(JointAxis::AngX, 0.0, 0.0, 1.0e3, 0.0);
     let jh = w.insert_multibody_joint(root, child, j).expect("revolute");
-    // The child is the multibody's free root here (the fixed body is not a link): its three
-    // angular DOFs get the default as well, its linear ones none, then the revolute's.
+    // The fixed body is the multibody's root, with a provisional free joint until the first
+    // step sets its type: its three angular DOFs get the default too, its linear ones none,
+    // then the revolute's one.
     let (mb, _) = w.multibody_joints.get(jh).unwrap();
     assert_eq!(
         mb.damping().as_slice(),

@@ -16,7 +16,7 @@ fn step_errors_vanish_at_the_reference_and_shrink_with_the_step() {
         reference_oversampling: 8,
         period_s: 0.25,
         max_line_hz: 28.0,
-        lead_in_periods: 2,
+        lead_in_periods: 4,
         ..StepStudyOptions::issue()
     };
     let study = step_convergence(&machine, &s, &options).unwrap();
@@ -25,7 +25,13 @@ fn step_errors_vanish_at_the_reference_and_shrink_with_the_step() {
     assert_eq!(study.reference.drive_frf.worst, 0.0);
     assert_eq!(study.reference.actuator_forces.rms, 0.0);
     let (fine, coarse) = (&study.cases[0], &study.cases[1]);
-    println!("{fine:?}\n{coarse:?}");
+    let floor = study.reference_settling[0];
+    println!("{fine:?}\n{coarse:?}\nreference settling {floor:?}");
+    // The fade-in's transient left in the reference is below the differences the study reads.
+    assert!(
+        floor.worst.is_finite() && floor.worst < fine.drive_frf.worst,
+        "{floor:?}"
+    );
     assert!(fine.drive_frf.rms > 0.0 && fine.drive_frf.rms.is_finite());
     // Halving the step must bring the response closer to the reference.
     assert!(
