@@ -32,7 +32,7 @@ use crate::scenario::LoadedScenario;
 use crate::scenario::run::{Plant, RunError};
 use crate::signal::DriveTrajectory;
 use crate::sim::NumericalDamping;
-use nalgebra::Complex;
+use rustfft::{FftPlanner, num_complex::Complex};
 use serde::Serialize;
 use std::f64::consts::{PI, TAU};
 use std::time::Instant;
@@ -251,32 +251,33 @@ fn lines(
         wall_s,
         steps,
     };
-    let commanded: Vec<Complex<f64>> = (1..n / 2)
-        .map(|k| dft_line(&command[(k - 1) % 3], k))
-        .collect();
+    let (command, accel, force) = (spectra(&command), spectra(&accel), spectra(&force));
     // Lines the command does not carry (beyond `max_line_hz`) are not part of the study.
-    let largest = commanded.iter().fold(0.0f64, |m, c| m.max(c.norm()));
-    for (k, c) in (1..n / 2).zip(commanded) {
+    let commanded = |k: usize| command[(k - 1) % 3][k];
+    let largest = (1..n / 2).fold(0.0f64, |m, k| m.max(commanded(k).norm()));
+    for k in 1..n / 2 {
+        let c = commanded(k);
         if c.norm() < 1e-9 * largest {
             continue;
         }
         let axis = (k - 1) % 3;
         r.freq_hz.push(k as f64 * fs_hz / n as f64);
         r.axis.push(axis);
-        r.drive.push(dft_line(&accel[axis], k) / c);
-        r.forces
-            .push(std::array::from_fn(|i| dft_line(&force[i], k) / c));
+        r.drive.push(accel[axis][k] / c);
+        r.forces.push(std::array::from_fn(|i| force[i][k] / c));
     }
     r
 }
 
-/// `Σ x_j e^{−2πi k j / n}` over one period.
-fn dft_line(x: &[f64], k: usize) -> Complex<f64> {
-    let n = x.len() as f64;
-    x.iter()
-        .enumerate()
-        .map(|(j, v)| Complex::from_polar(*v, -TAU * (k * j) as f64 / n))
-        .sum()
+/// The unnormalised DFT `X_k = Σ x_j e^{−2πi k j / n}` of each channel over one period (only
+/// ratios of two spectra are used, so the normalisation cancels).
+fn spectra(x: &[Vec<f64>; 3]) -> [Vec<Complex<f64>>; 3] {
+    let fft = FftPlanner::new().plan_fft_forward(x[0].len());
+    std::array::from_fn(|c| {
+        let mut b: Vec<Complex<f64>> = x[c].iter().map(|v| Complex::new(*v, 0.0)).collect();
+        fft.process(&mut b);
+        b
+    })
 }
 
 /// Accumulates one quantity's line errors.

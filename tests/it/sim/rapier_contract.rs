@@ -403,7 +403,7 @@ fn multibody_joints_carry_a_default_angular_damping() {
         .expect("prismatic");
     let (mb, _) = w.multibody_joints.get(jl).unwrap();
     assert_eq!(
-        mb.damping().iter().last(),
+        mb.damping().as_slice().last(),
         Some(&0.0),
         "a linear DOF gets none"
     );
