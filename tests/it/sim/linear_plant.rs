@@ -290,13 +290,16 @@ fn linear_plant_drive_frf_agrees_with_rapier_below_the_platform_modes() {
 }
 
 /// The main job (pseudo-random 1–100 Hz, compensated, 3.2.1) at a tenth of its length, friction
-/// off: the spectra (lines above 1 % of the peak). Measured at this commit: median difference
-/// 0.12 / 0.18 / 0.31 % (x, y, z); outside 33–50 Hz 77–95 % of the lines within 1 % (worst
-/// 2.4–12 %); at the platform modes up to 58–72 %. MQE: linear 1.9 / 36.9 / 0.13 mm/s², rapier
-/// 15.3 / 50.8 / 36.0 — not within 10 %: rapier's record carries 3–14 mm/s² above 100 Hz
-/// (the linear plant 0.06–0.33) and its compensation does not converge (iteration errors grow),
-/// so its MQE is its own nonlinear residue. Asserted: the medians and the actuator forces
-/// (RMS within 2 %); the rest is printed. ≈ 18 min of rapier on the loaded 2-core machine
+/// off: the spectra (lines above 1 % of the peak). Measured before rapier's default multibody
+/// damping was zeroed (issue 12): median difference 0.12 / 0.18 / 0.31 % (x, y, z), MQE linear
+/// 1.9 / 36.9 / 0.13 mm/s² against rapier 15.3 / 50.8 / 36.0. Measured after it, with the
+/// compensated numerical-damping law: median 0.55 / 0.39 / 1.09 %, at the platform modes up to
+/// 154 / 46 / 50 %; MQE linear 10.4 / 4.1 / 6.7 against rapier 7.6 / 5.3 / 9.9 mm/s² (now the
+/// same order; not within 10 %). The medians rose because both plants' platform modes are now
+/// damped ζ ≈ 0.4 % instead of rapier's 0.9 %: the compensated spectra near them are more
+/// sensitive to what still differs (rapier's nonlinear residue, its compensation iterations).
+/// Asserted: the medians within 1.5 % (was 1 %) and the actuator forces (RMS within 2 %); the
+/// rest is printed. ≈ 18 min of rapier on the loaded 2-core machine
 /// (166 s of CPU).
 #[test]
 #[ignore = "long check (rapier compliant twin, ≈ 18 min loaded): cargo test --release --test it -- --ignored"]
@@ -325,7 +328,7 @@ fn linear_plant_main_job_spectra_agree_with_rapier() {
             all.0 * 100.0,
             modes.1 * 100.0
         );
-        assert!(all.0 < 0.01, "axis {axis}: {all:?}");
+        assert!(all.0 < 0.015, "axis {axis}: {all:?}");
     }
     let fl = floats(&lin["results"]["forces"]["actuator_rms_n"]);
     let fr = floats(&rap["results"]["forces"]["actuator_rms_n"]);

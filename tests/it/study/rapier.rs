@@ -15,7 +15,7 @@ fn study_is_bit_identical_with_one_and_two_threads() {
     // One short sine on the rigid shipped machine, no recording: a tiny study of two variants.
     let path = common::shortened_scenario("scenarios/sine_edges_x.toml", dir.path(), |t| {
         t.replace("freq_hz = [5.0, 10.0, 15.0, 20.0]", "freq_hz = [20.0]")
-            .replace("duration_s = 10.0", "duration_s = 0.3")
+            .replace("duration_s = 10.0", "duration_s = 1.0")
             + "\n[output]\nrrd = false\nplots = false\n"
     });
     let base = Scenario::load(&path).unwrap();
