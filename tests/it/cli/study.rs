@@ -26,6 +26,16 @@ fn exit_2(out: &Output, needles: &[&str]) {
 }
 
 /// `study plan FILE` of the 2 × 2 grid on the linear plant into `dir`.
+/// A quick scenario in a temporary folder with its grid planned into `study/` (the folder is
+/// kept alive by the returned guard).
+fn planned_grid() -> (tempfile::TempDir, std::path::PathBuf) {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = quick_scenario(tmp.path());
+    let dir = tmp.path().join("study");
+    plan_grid(&file, &dir);
+    (tmp, dir)
+}
+
 fn plan_grid(file: &Path, dir: &Path) {
     let mut plan = vec![
         "study",
@@ -225,10 +235,7 @@ fn study_refusals_exit_2_naming_what_is_wrong() {
 
 #[test]
 fn study_slurm_writes_the_scripts_with_a_measured_time_limit() {
-    let tmp = tempfile::tempdir().unwrap();
-    let file = quick_scenario(tmp.path());
-    let dir = tmp.path().join("study");
-    plan_grid(&file, &dir);
+    let (_tmp, dir) = planned_grid();
     let out = stdout_json(&run_deltatwin(&[
         "study",
         "slurm",
@@ -316,10 +323,7 @@ fn scenario_machine_parameters_replace_model_numbers_and_are_checked() {
 /// real-time factor) instead of the probe; a file that is not one is refused naming it.
 #[test]
 fn study_slurm_takes_the_time_limit_from_a_bench_output() {
-    let tmp = tempfile::tempdir().unwrap();
-    let file = quick_scenario(tmp.path());
-    let dir = tmp.path().join("study");
-    plan_grid(&file, &dir);
+    let (tmp, dir) = planned_grid();
     let bench = tmp.path().join("bench.json");
     std::fs::write(&bench, r#"{"result": {"real_time_factor": 0.25}}"#).unwrap();
     let out = stdout_json(&run_deltatwin(&[
