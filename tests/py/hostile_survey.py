@@ -22,6 +22,7 @@ survey prints; it asserts nothing (the regression tests in tests/it/cli/hostile.
 import argparse
 import json
 import os
+import re
 import resource
 import shutil
 import subprocess
@@ -183,7 +184,6 @@ def special(name, tmp):
     if name == "same_slider":
         t = os.path.join(m, "delta_shaker.toml")
         text = open(t).read()
-        import re
         mm = re.search(r'sliders\s*=\s*\["([^"]+)",\s*"([^"]+)",\s*"([^"]+)"\]', text)
         if not mm:
             return None
