@@ -8,7 +8,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use deltatwin::analysis::modal_fit::{FitOptions, FrfChannel, FrfKind, FrfSet, fit};
 use deltatwin::linear::{LinearOptions, assemble, frf};
 use deltatwin::model::Machine;
-use deltatwin::sim::linear::{DriveModel, LinearBuild, twin_structure};
+use deltatwin::sim::linear::{LinearBuild, twin_structure};
 use deltatwin::sim::{RigidPayload, SolverSettings, TwinConfig};
 use std::hint::black_box;
 
@@ -20,14 +20,7 @@ fn drive_frfs() -> FrfSet {
     .unwrap();
     let mut cfg = TwinConfig::full(RigidPayload::block(0.0, 0.5));
     cfg.payload = None;
-    let s = twin_structure(
-        &m,
-        &cfg,
-        LinearBuild {
-            drive: DriveModel::Servo,
-        },
-    )
-    .unwrap();
+    let s = twin_structure(&m, &cfg, LinearBuild::default()).unwrap();
     let opts = LinearOptions {
         numerical_damping_step_s: Some(SolverSettings::COMPLIANT_DT_S),
     };

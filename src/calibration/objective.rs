@@ -7,7 +7,7 @@ use super::CalibrationError;
 use super::targets::ModeTarget;
 use crate::linear::{LinearOptions, Mode, Structure, TEMPLATES, assemble, modes};
 use crate::model::named::{ModelSource, NamedValue};
-use crate::sim::linear::{DriveModel, LinearBuild, twin_structure};
+use crate::sim::linear::{LinearBuild, twin_structure};
 use crate::sim::{BaseSupport, RigidPayload, SolverSettings, TwinConfig};
 use serde::Serialize;
 
@@ -35,13 +35,7 @@ pub fn twin_modes(
     let mut cfg = TwinConfig::full(RigidPayload::block(0.0, 0.5));
     cfg.payload = None;
     cfg.base = base;
-    let s = twin_structure(
-        &machine,
-        &cfg,
-        LinearBuild {
-            drive: DriveModel::Servo,
-        },
-    )?;
+    let s = twin_structure(&machine, &cfg, LinearBuild::default())?;
     let model = assemble(
         &s,
         LinearOptions {

@@ -146,7 +146,10 @@ pub(super) fn build_variant(c: &CommonArgs, o: &Overrides) -> Result<LinearModel
         DriveArg::Servo => DriveModel::Servo,
         DriveArg::Source => DriveModel::DisplacementSource,
     };
-    let build = LinearBuild { drive };
+    let build = LinearBuild {
+        drive,
+        ..LinearBuild::default()
+    };
     let s = twin_structure(&m, &cfg, build).map_err(CliError::input)?;
     let opts = LinearOptions {
         numerical_damping_step_s: (c.step_s > 0.0).then_some(c.step_s),

@@ -349,6 +349,11 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
             c.cardan.outer_axis_damping_nms_per_rad,
             NonNegative,
         ),
+        (
+            "cardan.outer_axis_friction_torque_nm",
+            c.cardan.outer_axis_friction_torque_nm,
+            NonNegative,
+        ),
     ];
     for (key, v, kind) in values {
         let (range, expected) = kind.range();
@@ -360,6 +365,17 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
             "link.poisson_ratio",
             c.link.poisson_ratio,
             "between -1 and 0.5",
+        ));
+    }
+    // A Dahl element needs a pre-sliding stiffness: its range Tc / σ0 would be infinite.
+    if c.cardan.outer_axis_friction_torque_nm > 0.0
+        && c.cardan.outer_axis_stiffness_nm_per_rad <= 0.0
+    {
+        return Err(cp.bad(
+            "compliance",
+            "cardan.outer_axis_stiffness_nm_per_rad",
+            c.cardan.outer_axis_stiffness_nm_per_rad,
+            "> 0 when cardan.outer_axis_friction_torque_nm > 0 (the friction's pre-sliding stiffness)",
         ));
     }
     let [lo, hi] = ranges::FEET_COUNT;

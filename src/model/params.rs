@@ -109,6 +109,11 @@ pub struct CardanParams {
     pub outer_axis_stiffness_nm_per_rad: f64,
     /// Rotational viscous damping about each outer axis, N·m·s/rad.
     pub outer_axis_damping_nms_per_rad: f64,
+    /// Rolling friction torque of each outer axis's preloaded pair, N·m. Above 0 the axis is
+    /// a Dahl pre-sliding element (`sim::friction`): the stiffness above is its pre-sliding
+    /// stiffness σ0 and this its sliding level Tc (pre-sliding range Tc / σ0); 0 keeps the
+    /// stiffness as an elastic spring.
+    pub outer_axis_friction_torque_nm: f64,
 }
 
 /// The links' own elasticity (thesis 2.4, Fig. 36: a square-section bar milled from a standard

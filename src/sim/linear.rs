@@ -54,10 +54,26 @@ pub enum DriveModel {
     Servo,
 }
 
+/// How the outer cardan axes' pre-sliding friction (`sim::friction`, a Dahl element when the
+/// model file gives it a level) enters the model. Its linearisation depends on the amplitude:
+/// well inside the pre-sliding range (`Tc / σ0`, ≈ 0.5 mrad) the element is the spring `σ0`;
+/// far beyond it, it is a constant torque that a linear model leaves out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CardanFriction {
+    /// Small amplitude (a hammer test, the EMA): each element is its tangent spring σ0.
+    #[default]
+    PreSliding,
+    /// Large amplitude (the drive's swing of milliradians): the elements slide, no spring
+    /// (friction off, like the nuts' Coulomb friction).
+    Sliding,
+}
+
 /// What the builder reproduces of the twin.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct LinearBuild {
     pub drive: DriveModel,
+    pub cardan_friction: CardanFriction,
 }
 
 fn v_na(v: Vector) -> Vector3<f64> {
@@ -387,7 +403,51 @@ fn read_structure(
         let (b1, b2) = (map.index(h1), map.index(h2));
         add_joint(&mut s, name, data, pose1, b1, b2, None, None, None);
     }
+    if build.cardan_friction == CardanFriction::PreSliding {
+        for axis in twin.presliding_axes() {
+            cardans += 1;
+            s.springs
+                .push(presliding_spring(cardans, axis, world, &map));
+        }
+    }
     Ok((s, map.handles))
+}
+
+/// A pre-sliding friction element as its tangent spring about its axis (see
+/// [`CardanFriction::PreSliding`]). The twin applies it as an explicit torque: no implicit
+/// integration damping.
+fn presliding_spring(
+    n: usize,
+    axis: &super::friction::PreSlidingAxis,
+    world: &PhysicsWorld,
+    map: &BodyMap,
+) -> Spring {
+    let a = axis.axis_world(world).normalize();
+    // Any orthonormal frame whose x is the axis: only its x rotation carries stiffness.
+    let helper = if a.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let b = a.cross(&helper).normalize();
+    let c = a.cross(&b);
+    let mut stiffness = [0.0; 6];
+    stiffness[3] = axis.dahl.stiffness();
+    Spring {
+        name: format!("cardan {n}"),
+        body1: map.index(axis.body1),
+        body2: map.index(axis.body2),
+        frame: JointFrame {
+            anchor_m: axis.anchor_home_m,
+            axes: Matrix3::from_columns(&[a, b, c]),
+        },
+        stiffness,
+        damping: [0.0; 6],
+        numerical_stiffness: [0.0; 6],
+        input: None,
+        input_inertia_kg: 0.0,
+        reroute_body1: None,
+    }
 }
 
 /// The servo of nut `i` as a spring-damper base → nut along z with the set-point as input

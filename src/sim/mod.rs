@@ -51,6 +51,7 @@ pub mod bushing;
 pub mod config;
 mod convert;
 pub mod design_forces;
+pub mod friction;
 pub mod linear;
 pub mod linear_plant;
 pub mod modal;

@@ -75,6 +75,10 @@ pub struct Twin {
     pub(super) link_spring: Option<LinkSpring>,
     /// External forces on the base, re-applied every step (the servo resets the base's forces).
     pub(super) base_forces: Vec<PointForce>,
+    /// External forces on the platform (feet, standing body, hammer), re-applied every step.
+    pub(super) platform_forces: Vec<PointForce>,
+    /// The outer cardan axes' pre-sliding friction (empty unless the model file sets it).
+    pub(super) presliding: Vec<super::friction::PreSlidingAxis>,
     pub(super) standing: Option<StandingState>,
 }
 
@@ -198,8 +202,13 @@ impl Twin {
         if let Some(s) = self.standing.as_mut() {
             s.prev_vz_mps = s.bodies.map(|b| self.world.bodies[b].linvel().z);
         }
+        self.apply_body_loads();
         self.world.step();
         self.steps += 1;
+        let dt = self.config.solver.dt_s;
+        for axis in &mut self.presliding {
+            axis.update(&self.world, dt);
+        }
         if let Some(s) = self.standing.as_mut() {
             // Newton on the body: the contact force is what changed its momentum besides gravity
             // (symplectic Euler: exactly the impulse of this step over dt).
@@ -234,10 +243,11 @@ impl Twin {
         let z = self.platform_position_m().z - home_platform_m.z;
         let vz = self.platform_velocity_mps().z;
         let f = body.step(z, vz, self.config.solver.dt_s);
-        let tcp = to_rapier_vec(&self.platform_position_m());
-        let pb = &mut self.world.bodies[self.platform];
-        pb.reset_forces(false);
-        pb.add_force_at_point(Vector::new(0.0, 0.0, f), tcp, true);
+        let contact = PointForce {
+            point_m: self.platform_position_m(),
+            force_n: Vector3::new(0.0, 0.0, f),
+        };
+        self.apply_platform_forces(&[contact]);
         self.step_with(q_m, v_mps, a_mps2);
         f
     }
@@ -465,19 +475,45 @@ impl Twin {
     }
 
     /// Replace the external forces on the platform body by `forces` (world points and world
-    /// forces, N) for the coming steps: the feet's contact forces ([`super::payload`]).
-    ///
-    /// rapier keeps user forces until reset (`RigidBody::reset_forces` / `reset_torques`, 0.36.1
-    /// `dynamics/rigid_body.rs`), so both are cleared first; `add_force_at_point` adds the
-    /// force and its moment about the body's world CoM. For the multibody root the solver uses
-    /// the same `forces.force`/`torque` (user + gravity, `compute_effective_force_and_torque`)
-    /// in the reduced-coordinate dynamics (`multibody.rs`, `update_dynamics`).
+    /// forces, N) for the coming steps: the feet's contact forces ([`super::payload`]), the
+    /// standing body's, a hammer.
     pub fn apply_platform_forces(&mut self, forces: &[PointForce]) {
-        let b = &mut self.world.bodies[self.platform];
-        b.reset_forces(false);
-        b.reset_torques(false);
-        for f in forces {
-            b.add_force_at_point(to_rapier_vec(&f.force_n), to_rapier_vec(&f.point_m), true);
+        self.platform_forces = forces.to_vec();
+    }
+
+    /// The outer cardan axes' friction torques now, N·m (the Dahl elements' states, in the
+    /// order the tree was built; empty without pre-sliding friction).
+    pub fn cardan_friction_torques_nm(&self) -> Vec<f64> {
+        self.presliding.iter().map(|a| a.dahl.force()).collect()
+    }
+
+    /// The pre-sliding friction elements (the linear model takes their tangent stiffness).
+    pub fn presliding_axes(&self) -> &[super::friction::PreSlidingAxis] {
+        &self.presliding
+    }
+
+    /// Put this step's loads on the platform and the cardan bodies. rapier keeps user forces
+    /// until reset (`RigidBody::reset_forces` / `reset_torques`, 0.36.1 `dynamics/rigid_body.rs`),
+    /// so every body loaded here is cleared first, forces and torques (clearing the force only
+    /// kept the moment of every earlier step's off-centre force: regression test
+    /// `regression_platform_torques_do_not_accumulate`); `add_force_at_point` adds the force
+    /// and its moment about the body's world CoM. For multibody links the solver uses the same
+    /// `forces.force`/`torque` (user + gravity, `compute_effective_force_and_torque`) in the
+    /// reduced-coordinate dynamics (`multibody.rs`, `update_dynamics`).
+    fn apply_body_loads(&mut self) {
+        let pb = &mut self.world.bodies[self.platform];
+        pb.reset_forces(false);
+        pb.reset_torques(false);
+        for axis in &self.presliding {
+            self.world.bodies[axis.body1].reset_torques(false);
+            self.world.bodies[axis.body2].reset_torques(false);
+        }
+        let pb = &mut self.world.bodies[self.platform];
+        for f in &self.platform_forces {
+            pb.add_force_at_point(to_rapier_vec(&f.force_n), to_rapier_vec(&f.point_m), true);
+        }
+        for axis in &self.presliding {
+            axis.apply(&mut self.world);
         }
     }
 }

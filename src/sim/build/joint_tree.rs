@@ -14,9 +14,11 @@ use super::mass_groups::{Bodies, MassGroups};
 use crate::model::params::CardanParams;
 use crate::model::{JointKind, Machine};
 use crate::sim::config::{Topology, TwinConfig};
-use crate::sim::convert::to_rapier_vec;
+use crate::sim::convert::{to_na_vec, to_rapier_vec};
+use crate::sim::friction::{Dahl, PreSlidingAxis};
 use crate::sim::{SimError, SolverSettings};
 use nalgebra::Isometry3;
+use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::{
     GenericJoint, ImpulseJointHandle, JointAxis, MotorModel, PhysicsWorld, PrismaticJointBuilder,
     RevoluteJointBuilder, SpringCoefficients,
@@ -103,12 +105,16 @@ fn add_outer_axis_spring(data: &mut GenericJoint, p: &CardanParams, solver: &Sol
     }
 }
 
-/// Insert the joints; returns the rapier impulse joint of each model joint (`None` for merged,
-/// slider and multibody joints).
-pub(super) fn insert_joints(
-    world: &mut PhysicsWorld,
-    t: &TreeInputs,
-) -> Result<Vec<Option<ImpulseJointHandle>>, SimError> {
+/// The joints inserted: the rapier impulse joint of each model joint (`None` for merged,
+/// slider and multibody joints) and the outer cardan axes' pre-sliding friction elements
+/// (compliant twin with `outer_axis_friction_torque_nm > 0`; the twin applies them each step).
+pub(super) struct Joints {
+    pub(super) joint_of: Vec<Option<ImpulseJointHandle>>,
+    pub(super) presliding: Vec<PreSlidingAxis>,
+}
+
+/// Insert the joints (see [`Joints`]).
+pub(super) fn insert_joints(world: &mut PhysicsWorld, t: &TreeInputs) -> Result<Joints, SimError> {
     let m = t.machine;
     let mut joint_of = vec![None; m.joints.len()];
     let movable: Vec<usize> = (0..m.joints.len())
@@ -123,9 +129,18 @@ pub(super) fn insert_joints(
                 joint_of[k] = Some(world.insert_impulse_joint(b1, b2, data));
             }
         }
-        Topology::Multibody => insert_multibody_tree(world, t, &movable)?,
+        Topology::Multibody => {
+            let presliding = insert_multibody_tree(world, t, &movable)?;
+            return Ok(Joints {
+                joint_of,
+                presliding,
+            });
+        }
     }
-    Ok(joint_of)
+    Ok(Joints {
+        joint_of,
+        presliding: Vec::new(),
+    })
 }
 
 /// Without the base and the sliders the joint graph is a tree rooted at the platform: insert it
@@ -134,9 +149,10 @@ fn insert_multibody_tree(
     world: &mut PhysicsWorld,
     t: &TreeInputs,
     movable: &[usize],
-) -> Result<(), SimError> {
+) -> Result<Vec<PreSlidingAxis>, SimError> {
     let m = t.machine;
     let roots = &t.groups.roots;
+    let mut presliding = Vec::new();
     let mut reached = vec![false; roots.len()];
     let mut frontier = vec![t.groups.platform_group];
     reached[t.groups.platform_group] = true;
@@ -162,7 +178,7 @@ fn insert_multibody_tree(
             }
             used[k] = true;
             reached[to] = true;
-            insert_tree_edge(world, t, k, from, to, reversed)?;
+            presliding.extend(insert_tree_edge(world, t, k, from, to, reversed)?);
             frontier.push(to);
         }
     }
@@ -171,12 +187,12 @@ fn insert_multibody_tree(
             joint: m.joints[*k].name.clone(),
         });
     }
-    Ok(())
+    Ok(presliding)
 }
 
 /// One multibody joint, model joint `k` from group `from` to group `to`. Compliant link: the
 /// slider-side cardan hangs from the link's lower half, which hangs from the upper half by the
-/// link spring.
+/// link spring. Returns the edge's pre-sliding friction element, if it has one.
 fn insert_tree_edge(
     world: &mut PhysicsWorld,
     t: &TreeInputs,
@@ -184,14 +200,22 @@ fn insert_tree_edge(
     from: usize,
     to: usize,
     reversed: bool,
-) -> Result<(), SimError> {
+) -> Result<Option<PreSlidingAxis>, SimError> {
     let m = t.machine;
     let j = &m.joints[k];
     let mut data = joint_data(m, &t.groups.body_home, t.softness, k, reversed)?;
+    let mut friction = None;
     if let Some(p) = t.cardan
         && is_outer_cardan_axis(m, k)
     {
-        add_outer_axis_spring(&mut data, p, &t.config.solver);
+        if p.outer_axis_friction_torque_nm > 0.0 {
+            friction = Some(Dahl::new(
+                p.outer_axis_stiffness_nm_per_rad,
+                p.outer_axis_friction_torque_nm,
+            ));
+        } else {
+            add_outer_axis_spring(&mut data, p, &t.config.solver);
+        }
     }
     let mut b1 = t.bodies.group(from);
     if let Some(i) = m.roles.lower_cardans.iter().position(|c| c[1] == k)
@@ -207,10 +231,21 @@ fn insert_tree_edge(
         b1 = lower;
     }
     let b2 = t.bodies.group(to);
+    let presliding = friction.map(|dahl| PreSlidingAxis {
+        body1: b1,
+        body2: b2,
+        // Not `data.local_axis1()`: rapier 0.36.1 computes it as `local_frame1 * X`, a point
+        // transform that adds the anchor (`generic_joint.rs`).
+        axis_in_body1: to_na_vec(data.local_frame1.rotation * Vector::X),
+        anchor_home_m: (m.bodies[j.parent].home * j.frame_parent)
+            .translation
+            .vector,
+        dahl,
+    });
     world
         .insert_multibody_joint(b1, b2, data)
         .ok_or_else(|| SimError::MultibodyJointRefused {
             joint: format!("`{}`", j.name),
         })?;
-    Ok(())
+    Ok(presliding)
 }

@@ -128,7 +128,7 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
         softness,
         cardan: compliance.as_ref().map(|c| &c.cardan),
     };
-    let joint_of = joint_tree::insert_joints(&mut world, &tree)?;
+    let joints = joint_tree::insert_joints(&mut world, &tree)?;
     let standing = payloads::insert_standing_body(&mut world, machine, config, &groups, &bodies)?;
     let base = bodies.group(groups.base_group);
     // The ground: the feet stand on it and the nuts' guides are fixed to it.
@@ -203,6 +203,8 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
             }),
         body_of: bodies.of_link,
         link_in_body: groups.link_in_body,
-        joint_of,
+        joint_of: joints.joint_of,
+        presliding: joints.presliding,
+        platform_forces: Vec::new(),
     })
 }

@@ -34,7 +34,7 @@
 mod outputs;
 
 use super::config::{DriveMode, TwinConfig};
-use super::linear::{DriveModel, LinearBuild, twin_linear};
+use super::linear::{CardanFriction, DriveModel, LinearBuild, twin_linear};
 use super::plant::setup::{PayloadParts, compliant_config};
 use super::plant::{COMPLIANT_OVERSAMPLING, POSE_RATE_HZ, check_drive_limits, sim_err};
 use super::{GRAVITY_MPS2, SimError};
@@ -88,8 +88,11 @@ impl<'m> LinearPlant<'m> {
         let rapier_dt_s = 1.0 / (COMPLIANT_OVERSAMPLING as f64 * fs_hz);
         config.solver.dt_s = rapier_dt_s;
         config.solver.validate().map_err(sim_err)?;
+        // The drive swings the cardans by milliradians, far beyond their pre-sliding range:
+        // their friction slides and, like the nuts' friction, is off in the linear plant.
         let build = LinearBuild {
             drive: DriveModel::Servo,
+            cardan_friction: CardanFriction::Sliding,
         };
         let tl = twin_linear(&machine, &config, build).map_err(sim_err)?;
         let opts = LinearOptions {

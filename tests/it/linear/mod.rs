@@ -5,7 +5,7 @@ mod state_space;
 
 use deltatwin::linear::state_space::{ForceInput, Output, Quantity, Signal, StateSpaceSpec};
 use deltatwin::linear::{LinearModel, LinearOptions, assemble};
-use deltatwin::sim::linear::{DriveModel, LinearBuild, twin_structure};
+use deltatwin::sim::linear::{LinearBuild, twin_structure};
 use deltatwin::sim::{BaseSupport, RigidPayload, SolverSettings, TwinConfig};
 use nalgebra::Vector3;
 
@@ -15,9 +15,7 @@ pub fn twin_model(base: BaseSupport) -> LinearModel {
     let mut cfg = TwinConfig::full(RigidPayload::block(0.0, 0.0));
     cfg.payload = None;
     cfg.base = base;
-    let build = LinearBuild {
-        drive: DriveModel::Servo,
-    };
+    let build = LinearBuild::default();
     let s = twin_structure(&crate::common::machine(), &cfg, build).unwrap();
     let opts = LinearOptions {
         numerical_damping_step_s: Some(SolverSettings::COMPLIANT_DT_S),

@@ -8,12 +8,25 @@
 //! calibration targets for a later issue (thesis: max 3X/1X 0.76 at 27 Hz on X at 1 m/s²).
 //!
 //! Run: `cargo test --release --test it sim::friction -- --nocapture`.
+//!
+//! The pre-sliding friction of the cardans' outer axes (`sim::friction`, issue 14 item 1): the
+//! Dahl element against its closed forms (tangent stiffness, the steady loop's turning force and
+//! dissipated energy), its invariants as properties (bounded by its level, rate independent),
+//! and its place in the twin (six elements, their tangent springs in the linear model equal to
+//! the elastic spring of the same stiffness).
 
 use crate::common::{machine, simulate_to_end, sine_edges_x_with_overrides};
+use deltatwin::linear::{LinearOptions, assemble, modes};
 use deltatwin::model::Machine;
 use deltatwin::signal::DriveTrajectory;
+use deltatwin::sim::friction::Dahl;
+use deltatwin::sim::linear::{CardanFriction, LinearBuild, twin_structure};
+use deltatwin::sim::payload::PointForce;
 use deltatwin::sim::periodic::amplitude_at;
 use deltatwin::sim::plant::TwinPlant;
+use deltatwin::sim::{RigidPayload, Twin, TwinConfig};
+use nalgebra::Vector3;
+use proptest::prelude::*;
 
 /// (1X, 2X, 3X) of the centre X accelerometer, m/s².
 fn harmonics(m: &Machine, coulomb_n: f64, f: f64) -> [f64; 3] {
@@ -62,4 +75,194 @@ fn coulomb_friction_makes_odd_harmonics_growing_with_it() {
         ratios[2].1 > ratios[2].0,
         "odd over even at 160 N: {ratios:?}"
     );
+}
+
+/// σ0 and Tc of the tests: 1.86e3 N·m/rad and 1 N·m (a 0.54 mrad pre-sliding range).
+const SIGMA0: f64 = 1.86e3;
+const LEVEL: f64 = 1.0;
+
+#[test]
+fn dahl_tangent_stiffness_of_the_unloaded_element_is_sigma0() {
+    let mut d = Dahl::new(SIGMA0, LEVEL);
+    let dx = 1.0e-6 * d.presliding_range();
+    let f = d.advance(dx);
+    // F = Tc (1 − e^{−σ0 dx / Tc}) = σ0 dx (1 − σ0 dx / 2 Tc + …): 5e-7 low at this dx.
+    assert!((f / dx / SIGMA0 - 1.0).abs() < 1.0e-6, "{}", f / dx);
+}
+
+/// Drive the element around the loop ±A in `n` steps a half-cycle, after `settle` cycles;
+/// returns (the force at +A, the energy dissipated in the last cycle ∮ F dx).
+fn loop_cycle(amplitude: f64, n: usize, settle: usize) -> (f64, f64) {
+    let mut d = Dahl::new(SIGMA0, LEVEL);
+    let mut x = 0.0;
+    let go = |d: &mut Dahl, x: &mut f64, to: f64, work: &mut f64| {
+        let dx = (to - *x) / n as f64;
+        for _ in 0..n {
+            let f0 = d.force();
+            let f1 = d.advance(dx);
+            // Trapezoid on each sub-increment (the force is smooth inside it).
+            *work += 0.5 * (f0 + f1) * dx;
+            *x += dx;
+        }
+    };
+    let mut w = 0.0;
+    go(&mut d, &mut x, amplitude, &mut w);
+    for _ in 0..settle {
+        go(&mut d, &mut x, -amplitude, &mut w);
+        go(&mut d, &mut x, amplitude, &mut w);
+    }
+    let f_top = d.force();
+    let mut w = 0.0;
+    go(&mut d, &mut x, -amplitude, &mut w);
+    go(&mut d, &mut x, amplitude, &mut w);
+    (f_top, w)
+}
+
+#[test]
+fn dahl_steady_loop_matches_its_closed_form() {
+    // Steady loop between ±A, r = Tc/σ0: the turning force F_A = Tc tanh(A / r) and the energy
+    // per cycle W = 2 [2 A Tc − (F_A + Tc) r (1 − e^{−2A/r})] (the upward branch
+    // F = Tc − (F_A + Tc) e^{−(x + A)/r} integrated from −A to A, twice).
+    let r = LEVEL / SIGMA0;
+    for amplitude in [0.1 * r, r, 10.0 * r] {
+        let (f_top, w) = loop_cycle(amplitude, 20_000, 100);
+        let fa = LEVEL * (amplitude / r).tanh();
+        let e = (-2.0 * amplitude / r).exp();
+        let w_exact = 2.0 * (2.0 * amplitude * LEVEL - (fa + LEVEL) * r * (1.0 - e));
+        assert!(
+            (f_top / fa - 1.0).abs() < 1.0e-9,
+            "A/r {}: F_A {f_top} vs {fa}",
+            amplitude / r
+        );
+        assert!(
+            (w / w_exact - 1.0).abs() < 1.0e-6,
+            "A/r {}: W {w} vs {w_exact}",
+            amplitude / r
+        );
+        assert!(w > 0.0);
+    }
+    // Far beyond the range the loop is Coulomb's rectangle, 4 A Tc.
+    let (_, w) = loop_cycle(1000.0 * r, 20_000, 4);
+    assert!((w / (4.0 * 1000.0 * r * LEVEL) - 1.0).abs() < 2.0e-3, "{w}");
+}
+
+proptest! {
+    #[test]
+    fn dahl_force_never_exceeds_its_level(steps in prop::collection::vec(-5.0e-3f64..5.0e-3, 1..200)) {
+        let mut d = Dahl::new(SIGMA0, LEVEL);
+        for dx in steps {
+            prop_assert!(d.advance(dx).abs() <= LEVEL);
+        }
+    }
+
+    #[test]
+    fn dahl_is_rate_independent(
+        start in prop::collection::vec(-2.0e-3f64..2.0e-3, 0..20),
+        dx in -2.0e-3f64..2.0e-3,
+        split in 0.0f64..1.0,
+    ) {
+        // The same monotonic increment in one step or two gives the same force: the element
+        // does not depend on the step.
+        let mut d = Dahl::new(SIGMA0, LEVEL);
+        for s in start {
+            d.advance(s);
+        }
+        let mut two = d;
+        let one = d.advance(dx);
+        two.advance(split * dx);
+        let f2 = two.advance((1.0 - split) * dx);
+        prop_assert!((one - f2).abs() <= 1.0e-12 * LEVEL, "{one} vs {f2}");
+    }
+}
+
+fn machine_with_cardan(stiffness: f64, level: f64) -> Machine {
+    let mut m = machine();
+    let c = m.params.compliance.as_mut().unwrap();
+    c.cardan.outer_axis_stiffness_nm_per_rad = stiffness;
+    c.cardan.outer_axis_friction_torque_nm = level;
+    c.cardan.outer_axis_damping_nms_per_rad = 0.0;
+    m
+}
+
+fn no_payload() -> TwinConfig {
+    let mut cfg = TwinConfig::full(RigidPayload::block(0.0, 0.5));
+    cfg.payload = None;
+    cfg
+}
+
+fn frequencies_hz(m: &Machine, cardan_friction: CardanFriction) -> Vec<f64> {
+    let build = LinearBuild {
+        cardan_friction,
+        ..LinearBuild::default()
+    };
+    let s = twin_structure(m, &no_payload(), build).unwrap();
+    let model = assemble(&s, LinearOptions::default()).unwrap();
+    let mut f: Vec<f64> = modes(&model, Some(150.0))
+        .unwrap()
+        .iter()
+        .map(|md| md.freq_hz)
+        .collect();
+    f.sort_by(f64::total_cmp);
+    f
+}
+
+#[test]
+fn presliding_cardans_linearise_to_the_elastic_spring_of_their_stiffness() {
+    let elastic = machine_with_cardan(SIGMA0, 0.0);
+    let dahl = machine_with_cardan(SIGMA0, LEVEL);
+    let free = machine_with_cardan(0.0, 0.0);
+    let twin = Twin::new(&dahl, &no_payload()).unwrap();
+    assert_eq!(
+        twin.cardan_friction_torques_nm(),
+        vec![0.0; 6],
+        "six outer axes, unloaded"
+    );
+    // Same springs up to the frames' round-off (the eigen-solution of the non-symmetric servo
+    // model turns it into ≈ 4e-9; the axis read as a point, with its anchor, made 1e-4).
+    let (fe, fd) = (
+        frequencies_hz(&elastic, CardanFriction::PreSliding),
+        frequencies_hz(&dahl, CardanFriction::PreSliding),
+    );
+    assert_eq!(fe.len(), fd.len());
+    for (a, b) in fe.iter().zip(&fd) {
+        assert!((a / b - 1.0).abs() < 1.0e-7, "{a} vs {b}");
+    }
+    // Sliding: no spring, the free pin's modes.
+    let (ff, fs) = (
+        frequencies_hz(&free, CardanFriction::PreSliding),
+        frequencies_hz(&dahl, CardanFriction::Sliding),
+    );
+    for (a, b) in ff.iter().zip(&fs) {
+        assert!((a / b - 1.0).abs() < 1.0e-7, "{a} vs {b}");
+    }
+    assert!(fd != fs, "the tangent spring changes the modes");
+}
+
+#[test]
+fn regression_platform_torques_do_not_accumulate() {
+    // The standing body's contact force was applied after clearing the platform's force only:
+    // the moment of an off-centre force piled up step after step.
+    let m = machine();
+    let mut twin = Twin::new(&m, &no_payload()).unwrap();
+    let (platform, _, _) = twin.body_handles();
+    let point = twin.platform_position_m() + Vector3::new(0.1, 0.0, 0.0);
+    let force = PointForce {
+        point_m: point,
+        force_n: Vector3::new(0.0, 0.0, -100.0),
+    };
+    let q = m.home_slider_m;
+    let mut torques = Vec::new();
+    for _ in 0..5 {
+        twin.apply_platform_forces(&[force]);
+        twin.step(&q);
+        torques.push(twin.world().bodies[platform].user_torque().y);
+    }
+    // ≈ 0.1 m × 100 N about +y, the same every step (the lever changes only by the motion).
+    for t in &torques {
+        assert!(
+            (t - torques[0]).abs() < 1.0e-3 * torques[0].abs(),
+            "{torques:?}"
+        );
+    }
+    assert!((torques[0] - 10.0).abs() < 0.5, "{torques:?}");
 }

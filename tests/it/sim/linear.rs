@@ -28,7 +28,7 @@
 
 use deltatwin::linear::{LinearModel, LinearOptions, assemble, modes};
 use deltatwin::model::Machine;
-use deltatwin::sim::linear::{DriveModel, LinearBuild, twin_structure};
+use deltatwin::sim::linear::{LinearBuild, twin_structure};
 use deltatwin::sim::modal::{Hit, ModalOptions, virtual_ema};
 use deltatwin::sim::{
     BaseSupport, DriveMode, PointForce, ServoParams, SolverSettings, Twin, TwinConfig,
@@ -56,9 +56,7 @@ fn config(base: BaseSupport) -> TwinConfig {
 }
 
 fn linear(m: &Machine, base: BaseSupport) -> LinearModel {
-    let build = LinearBuild {
-        drive: DriveModel::Servo,
-    };
+    let build = LinearBuild::default();
     let s = twin_structure(m, &config(base), build).unwrap();
     let opts = LinearOptions {
         numerical_damping_step_s: Some(SolverSettings::COMPLIANT_DT_S),

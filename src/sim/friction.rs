@@ -1,0 +1,116 @@
+//! Pre-sliding friction (issue 14 item 1): the Dahl model (P. R. Dahl, "A solid friction model",
+//! 1968) of a preloaded rolling pair, and its use on the cardans' outer axes, where each cross
+//! shaft turns in a preloaded 32912 pair (thesis 2.2 Table 6, 2.4 Fig. 34).
+//!
+//! A preloaded pair resists a small rotation elastically (pre-rolling: the rollers deform before
+//! they roll) and, past a few tenths of a milliradian, rolls with a nearly constant friction
+//! torque. Dahl's law with exponent 1, `dT/dθ = σ0 (1 − (T / Tc) sgn θ̇)`, has both: stiffness
+//! `σ0` at small amplitude (what the EMA's hammer sees: it holds the platform's pitch), the
+//! level `Tc` once the rotation exceeds the pre-sliding range `Tc / σ0` (what the drive's
+//! swing sees: the links swing by milliradians, so the pair does not act as a spring on the
+//! drive), and a hysteresis loop in between (damping that grows with amplitude). It is
+//! rate-independent: the torque depends on the path of the angle only.
+//!
+//! Owns: [`Dahl`] (the element, pure) and [`PreSlidingAxis`] (one element between two rapier
+//! bodies about a joint axis: reads their relative rotation rate, applies the torque pair).
+//!
+//! May use: rapier (bodies), nalgebra, [`crate::sim::convert`].
+
+use super::convert::{to_na_vec, to_rapier_vec};
+use nalgebra::Vector3;
+use rapier3d_f64::prelude::{PhysicsWorld, RigidBodyHandle};
+
+/// One Dahl element (exponent 1) in generalised units: displacement `x` (m or rad), force
+/// `F` (N or N·m). The state is the force; [`Dahl::advance`] moves it along the path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dahl {
+    stiffness: f64,
+    level: f64,
+    force: f64,
+}
+
+impl Dahl {
+    /// An unloaded element with pre-sliding stiffness `stiffness` (> 0) and sliding level
+    /// `level` (> 0).
+    pub fn new(stiffness: f64, level: f64) -> Self {
+        Self {
+            stiffness,
+            level,
+            force: 0.0,
+        }
+    }
+
+    /// The pre-sliding stiffness σ0 (the tangent stiffness of the unloaded element).
+    pub fn stiffness(&self) -> f64 {
+        self.stiffness
+    }
+
+    /// The sliding level Tc (or Fc).
+    pub fn level(&self) -> f64 {
+        self.level
+    }
+
+    /// The pre-sliding range `Tc / σ0`: the displacement over which the element goes from 0 to
+    /// 63 % of its level.
+    pub fn presliding_range(&self) -> f64 {
+        self.level / self.stiffness
+    }
+
+    /// The element's force now (resisting the displacement: the body on the `+x` side feels
+    /// `−force`).
+    pub fn force(&self) -> f64 {
+        self.force
+    }
+
+    /// Move the element by `dx` and return its new force. The exact solution of Dahl's law
+    /// over a monotonic increment, `F = s Tc + (F0 − s Tc) exp(−σ0 |dx| / Tc)` with
+    /// `s = sgn dx`: unconditionally stable, never beyond the level, and an increment split
+    /// in two gives the same force as the whole (rate independence), so the result does not
+    /// depend on the step.
+    pub fn advance(&mut self, dx: f64) -> f64 {
+        if dx != 0.0 {
+            let s = dx.signum() * self.level;
+            let decay = (-self.stiffness * dx.abs() / self.level).exp();
+            self.force = s + (self.force - s) * decay;
+        }
+        self.force
+    }
+}
+
+/// A Dahl element about a joint axis between two rapier bodies (the axis turns with body 1).
+#[derive(Debug, Clone)]
+pub struct PreSlidingAxis {
+    pub body1: RigidBodyHandle,
+    pub body2: RigidBodyHandle,
+    /// The joint axis in body 1's frame (unit).
+    pub axis_in_body1: Vector3<f64>,
+    /// The joint centre in the world at home, m (where the linear model places its tangent
+    /// spring; a torque does not depend on it).
+    pub anchor_home_m: Vector3<f64>,
+    pub dahl: Dahl,
+}
+
+impl PreSlidingAxis {
+    /// The axis in world axes now.
+    pub fn axis_world(&self, world: &PhysicsWorld) -> Vector3<f64> {
+        let r = *world.bodies[self.body1].rotation();
+        to_na_vec(r * to_rapier_vec(&self.axis_in_body1))
+    }
+
+    /// Add this element's torque pair to the two bodies (body 2 gets `−T a`, body 1 `+T a`);
+    /// the caller clears the bodies' torques first.
+    pub fn apply(&self, world: &mut PhysicsWorld) {
+        let t = to_rapier_vec(&(self.axis_world(world) * self.dahl.force()));
+        world.bodies[self.body2].add_torque(-t, true);
+        world.bodies[self.body1].add_torque(t, true);
+    }
+
+    /// Advance the element by the relative rotation of the step just taken, `(ω2 − ω1)·a dt`
+    /// (symplectic Euler: the positions moved with these velocities).
+    pub fn update(&mut self, world: &PhysicsWorld, dt_s: f64) {
+        let w1 = to_na_vec(world.bodies[self.body1].angvel());
+        let w2 = to_na_vec(world.bodies[self.body2].angvel());
+        let rate = (w2 - w1).dot(&self.axis_world(world));
+        self.dahl.advance(rate * dt_s);
+    }
+}
