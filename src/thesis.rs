@@ -97,6 +97,15 @@ pub const STEPPED_SINE_MAX_3X: [[(f64, f64); 2]; 3] = [
 /// 3.1.2, Fig. 46: the horizontal axes resonate at 47 Hz.
 pub const DRIVE_FRF_HORIZONTAL_RESONANCE_HZ: f64 = 47.0;
 
+/// 3.1.2, Fig. 46: "near ideal up to 15 Hz", read as |H1| within 10 % of 1 over 1–15 Hz (our
+/// reading, issue 14; the thesis gives no number): the band and the largest deviation.
+pub const DRIVE_FRF_NEAR_IDEAL_BAND_HZ: [f64; 2] = [1.0, 15.0];
+pub const DRIVE_FRF_NEAR_IDEAL_DEVIATION: f64 = 0.10;
+
+/// 3.1.2, Fig. 46: the horizontal axes dip below 1 in 27–37 Hz; the vertical rises above 37 Hz.
+pub const DRIVE_FRF_HORIZONTAL_DIP_BAND_HZ: [f64; 2] = [27.0, 37.0];
+pub const DRIVE_FRF_VERTICAL_RISE_FROM_HZ: f64 = 37.0;
+
 /// Thesis 3.1 (digest §3), FEM vs experimental modal analysis: (mode, FEM Hz, EMA Hz). The
 /// translation on the supports was measured at 25 and 30 Hz (two directions).
 pub const EMA_MODES: [(&str, f64, &[f64]); 7] = [

@@ -34,6 +34,16 @@ pub fn machine() -> Machine {
     Machine::load(repo_path("models/delta_shaker.toml")).unwrap()
 }
 
+/// The model file's machine with the cardans' outer axes as ideal pins (no Dahl friction, no
+/// spring): for checks of something else that the cardans' friction torque would blur.
+pub fn machine_with_free_cardans() -> Machine {
+    let mut m = machine();
+    let c = m.params.compliance.as_mut().unwrap();
+    c.cardan.outer_axis_friction_torque_nm = 0.0;
+    c.cardan.outer_axis_stiffness_nm_per_rad = 0.0;
+    m
+}
+
 // ---------------------------------------------------------------------------------------------
 // The binary
 // ---------------------------------------------------------------------------------------------

@@ -134,6 +134,7 @@ pub(crate) fn run(
             ));
         }
     }
+    comparisons.extend(fig46_features(&spec.axes, &freq_hz, &h1_modulus));
     Ok((
         Results::WhiteNoise {
             freq_hz,
@@ -145,4 +146,79 @@ pub(crate) fn run(
         },
         comparisons,
     ))
+}
+
+/// The extreme of `|H1|` over the lines in `band_hz` (`max` or `min`); NaN if no line is in it.
+fn band_extreme(freq_hz: &[f64], modulus: &[f64], band_hz: [f64; 2], max: bool) -> f64 {
+    let pick = |a: f64, b: f64| if max { a.max(b) } else { a.min(b) };
+    let start = if max {
+        f64::NEG_INFINITY
+    } else {
+        f64::INFINITY
+    };
+    let v = freq_hz
+        .iter()
+        .zip(modulus)
+        .filter(|(f, _)| **f >= band_hz[0] && **f <= band_hz[1])
+        .fold(start, |acc, (_, m)| pick(acc, *m));
+    if v.is_finite() { v } else { f64::NAN }
+}
+
+/// The largest `|1 − mean |H1||` over the 1 Hz bands centred on 1, 2, … 15 Hz: band means,
+/// because a single line of an estimate averaged over few windows scatters by several percent
+/// where the coherence is high (measured: ±8 % at 14 Hz on a ¼-length run, coherence 0.998).
+fn near_ideal_deviation(freq_hz: &[f64], modulus: &[f64]) -> f64 {
+    let [lo, hi] = thesis::DRIVE_FRF_NEAR_IDEAL_BAND_HZ;
+    let mut worst = f64::NAN;
+    let mut centre = lo;
+    while centre <= hi {
+        let lines: Vec<f64> = freq_hz
+            .iter()
+            .zip(modulus)
+            .filter(|(f, _)| (**f - centre).abs() < 0.5)
+            .map(|(_, m)| *m)
+            .collect();
+        if !lines.is_empty() {
+            let mean = lines.iter().sum::<f64>() / lines.len() as f64;
+            worst = worst.max((1.0 - mean).abs());
+        }
+        centre += 1.0;
+    }
+    worst
+}
+
+/// Fig. 46's shape, feature by feature (issue 14's reading of the figure): near ideal to 15 Hz
+/// (the largest |1 − |H1|| there, every driven axis), the horizontal dip in 27–37 Hz (the
+/// smallest |H1|), the vertical rise above 37 Hz (the largest |H1|). Reported, not claimed.
+fn fig46_features(axes: &[SAxis], freq_hz: &[f64], h1_modulus: &[Vec<f64>; 3]) -> Vec<Comparison> {
+    let mut out = Vec::new();
+    for &a in axes {
+        let m = &h1_modulus[a.index()];
+        let name = a.lower().to_uppercase();
+        out.push(Comparison::reported(
+            format!(
+                "Fig. 46 largest |1 − |H1|| of the 1 Hz bands 1–15 Hz ({name}; thesis \"near ideal\", read as ≤ 0.10)"
+            ),
+            "",
+            thesis::DRIVE_FRF_NEAR_IDEAL_DEVIATION,
+            near_ideal_deviation(freq_hz, m),
+        ));
+        if a == SAxis::Z {
+            let top = [thesis::DRIVE_FRF_VERTICAL_RISE_FROM_HZ, f64::INFINITY];
+            out.push(Comparison::reported(
+                "Fig. 46 largest |H1| above 37 Hz (Z; thesis: rises above 1)",
+                "",
+                1.0,
+                band_extreme(freq_hz, m, top, true),
+            ));
+        } else {
+            out.push(Comparison::reported(
+                format!("Fig. 46 smallest |H1| 27–37 Hz ({name}; thesis: dips below 1)"),
+                "",
+                1.0,
+                band_extreme(freq_hz, m, thesis::DRIVE_FRF_HORIZONTAL_DIP_BAND_HZ, false),
+            ));
+        }
+    }
+    out
 }

@@ -220,7 +220,7 @@ impl Plant for TwinPlant<'_> {
         let mut warnings = Vec::new();
         if self.config.compliant {
             warnings.push(
-                "compliant twin: calibrated on the EMA platform yaw (43 Hz) only; its pitch (41 vs 65 Hz), the other structure modes and all damping are not reproduced (README, EMA table)".to_string(),
+                "compliant twin: its stiffnesses are calibrated to six EMA modes (thesis 3.1, pitch read as 48 Hz), not its damping or friction levels (assumptions: feet loss factor, cardan Dahl friction 1 N·m, nut Coulomb friction); README, modal calibration".to_string(),
             );
         }
         warnings.extend(check_drive_limits(&self.machine, drive)?);

@@ -248,7 +248,7 @@ pub(super) fn describe(
     serde_json::json!({
         "plant": "rapier",
         "twin": if compliant {
-            "rapier3d-f64 0.36, compliant machine (rail vertex springs, ball screws, link springs, rubber feet or anchored base, servo actuators with reflected inertia and friction); calibrated on the EMA platform yaw only, damping not calibrated"
+            "rapier3d-f64 0.36, compliant machine (rail vertex springs, ball screws, link springs, rubber feet or anchored base, servo actuators with reflected inertia and friction); stiffnesses calibrated to six EMA modes, damping not calibrated"
         } else {
             "rapier3d-f64 0.36, rigid machine (ideal joints, position-driven sliders)"
         },

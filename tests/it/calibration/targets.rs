@@ -46,7 +46,7 @@ fn inverted_bounds_are_refused() {
                 1,
             )
         },
-        "parameter[1].upper",
+        "parameter[2].upper",
     );
 }
 
@@ -54,7 +54,7 @@ fn inverted_bounds_are_refused() {
 fn non_positive_bounds_are_refused() {
     refused(
         |t| t.replacen("lower = 1.0e4", "lower = -1.0e4", 1),
-        "parameter[0].lower",
+        "parameter[1].lower",
     );
 }
 

@@ -15,7 +15,9 @@
 //! and its place in the twin (six elements, their tangent springs in the linear model equal to
 //! the elastic spring of the same stiffness).
 
-use crate::common::{machine, simulate_to_end, sine_edges_x_with_overrides};
+use crate::common::{
+    machine, machine_with_free_cardans, simulate_to_end, sine_edges_x_with_overrides,
+};
 use deltatwin::linear::{LinearOptions, assemble, modes};
 use deltatwin::model::Machine;
 use deltatwin::signal::DriveTrajectory;
@@ -52,9 +54,11 @@ fn harmonics(m: &Machine, coulomb_n: f64, f: f64) -> [f64; 3] {
     [1.0, 2.0, 3.0].map(|h| amplitude_at(&t, a, h * f))
 }
 
+/// The nuts' Coulomb friction alone: the cardans are ideal pins here (their Dahl friction makes
+/// a 3X/1X of 0.27 at this sine by itself, `cardan_dahl_friction_makes_odd_harmonics`).
 #[test]
 fn coulomb_friction_makes_odd_harmonics_growing_with_it() {
-    let m = machine();
+    let m = machine_with_free_cardans();
     let f = 10.0;
     let mut ratios = Vec::new();
     for fc in [0.0, 40.0, 160.0] {
@@ -75,6 +79,26 @@ fn coulomb_friction_makes_odd_harmonics_growing_with_it() {
         ratios[2].1 > ratios[2].0,
         "odd over even at 160 N: {ratios:?}"
     );
+}
+
+/// The cardans' Dahl friction (the model file's 1 N·m): at an x sine of 10 Hz, 1 m/s² RMS, the
+/// links swing by ≈ 1.7 mrad, three pre-sliding ranges, so the elements slide every half cycle and
+/// the torque reversals make odd harmonics; with free pins (and no nut friction) there are
+/// almost none. Measured: 3X/1X 0.27 with the Dahl elements, 1.4e-4 without.
+#[test]
+fn cardan_dahl_friction_makes_odd_harmonics() {
+    let f = 10.0;
+    let [h1, h2, h3] = harmonics(&machine(), 0.0, f);
+    let [g1, _, g3] = harmonics(&machine_with_free_cardans(), 0.0, f);
+    println!(
+        "x sine 10 Hz 1 m/s² RMS, no nut friction: cardan Dahl 1X {h1:.4} m/s², 2X/1X {:.2e}, 3X/1X {:.2e}; free pins 3X/1X {:.2e}",
+        h2 / h1,
+        h3 / h1,
+        g3 / g1
+    );
+    assert!(h3 / h1 > 100.0 * (g3 / g1), "{} vs {}", h3 / h1, g3 / g1);
+    assert!(h3 > h2, "odd over even: 3X {h3} 2X {h2}");
+    assert!((h1 / (f64::sqrt(2.0)) - 1.0).abs() < 0.2, "1X {h1}");
 }
 
 /// σ0 and Tc of the tests: 1.86e3 N·m/rad and 1 N·m (a 0.54 mrad pre-sliding range).

@@ -35,12 +35,19 @@ use deltatwin::sim::{
 };
 use nalgebra::{Complex, DVector, Vector3};
 
+/// The model file's machine with the cardans' Dahl friction replaced by the elastic spring of
+/// its pre-sliding stiffness: these checks hold the linear model against rapier as an oracle
+/// of a linear system (the Dahl element's own linearisation is checked in `sim::friction`, its
+/// rapier EMA in `sim::modal`).
 fn machine() -> Machine {
-    Machine::load(concat!(
+    let mut m = Machine::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/models/delta_shaker.toml"
     ))
-    .unwrap()
+    .unwrap();
+    let c = m.params.compliance.as_mut().unwrap();
+    c.cardan.outer_axis_friction_torque_nm = 0.0;
+    m
 }
 
 /// The EMA's twin: compliant, servo without Coulomb friction, no payload.

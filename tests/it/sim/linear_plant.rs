@@ -207,11 +207,15 @@ fn regression_linear_plant_refuses_what_it_cannot_model() {
 // Against rapier (slow)
 // ---------------------------------------------------------------------------------------------
 
-/// The compliant machine with friction off, shortened, on `plant`: its report.
+/// The compliant machine with friction off (the nuts' Coulomb, the cardans' Dahl: the linear
+/// plant has neither), shortened, on `plant`: its report.
 fn run_on(file: &str, plant: &str, scale: &str) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();
     let path = shortened_scenario(file, dir.path(), |t| {
-        t + "\n[machine.overrides]\nrigid = false\ncoulomb_friction_n = 0.0\n"
+        t + "\n[machine.overrides]\nrigid = false\ncoulomb_friction_n = 0.0\n\
+             [machine.parameters]\n\
+             \"compliance.cardan.outer_axis_friction_torque_nm\" = 0.0\n\
+             \"compliance.cardan.outer_axis_stiffness_nm_per_rad\" = 0.0\n"
     });
     let out = dir.path().join("out");
     let o = deltatwin()

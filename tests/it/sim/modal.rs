@@ -1,10 +1,13 @@
 //! Virtual EMA of the compliant twin vs the thesis's experimental modal analysis (thesis 3.1,
 //! digest §3 table). Run: `cargo test --release --test it sim::modal -- --nocapture`.
 //!
-//! Calibration: `deltatwin calibrate calibration/targets.toml` fitted the link twist path and
-//! the feet (`models/delta_shaker.toml`) to five EMA modes on the linear model; here the rapier
-//! twin's own virtual EMA is checked on the yaw (43 Hz) and the structure translation (25 / 30
-//! Hz), and the pitch (not fitted) is printed and bounded loosely.
+//! Calibration: `deltatwin calibrate calibration/targets.toml` fitted the link twist path, the
+//! feet and the cardans' pre-sliding stiffness (`models/delta_shaker.toml`) to six EMA modes on
+//! the linear model, where the cardans' Dahl friction is its tangent spring; here the rapier
+//! twin's own virtual EMA, with the Dahl elements as they are (nonlinear), is checked on the yaw
+//! (43 Hz), the structure translation (25 / 30 Hz) and the pitch (48 Hz: the hammer's small
+//! amplitude stays within the elements' pre-sliding range, so rapier finds the linear model's
+//! pitch).
 
 use crate::common::machine;
 use deltatwin::sim::modal::{Hit, ModalOptions, ModalTest, virtual_ema};
@@ -78,9 +81,9 @@ fn virtual_ema_on_feet_matches_the_thesis_table() {
             "structure translation {f} vs {target}"
         );
     }
-    // Platform pitch: not a calibration target this round (the outer cardan axes' spring that
-    // would raise it is off, see `calibration/targets.toml`): printed against the three thesis
-    // readings, bounded only by the FEM and the EMA peak.
+    // Platform pitch: calibrated on the linear model to the EMA's 48 Hz (−90° phase) reading,
+    // held by the cardans' Dahl pre-sliding stiffness; printed against the three thesis
+    // readings; the rapier twin's within 3 % of 48 Hz (measured 48.04 Hz, ζ 0.0065).
     let p = nearest(&modes(t, "platform pitch"), 48.0);
     println!(
         "platform pitch: twin {p:.1} Hz vs EMA 65 Hz (peak) / 48 Hz (−90° phase) / FEM 34 Hz: {:+.0} % / {:+.0} % / {:+.0} %",
@@ -88,7 +91,7 @@ fn virtual_ema_on_feet_matches_the_thesis_table() {
         (p / 48.0 - 1.0) * 100.0,
         (p / 34.0 - 1.0) * 100.0
     );
-    assert!((34.0..=65.0).contains(&p), "pitch {p}");
+    assert!((p / 48.0 - 1.0).abs() < 0.03, "pitch {p}");
 }
 
 /// Regression: the servo nuts' reflected mass (298 kg each) once hung on the base laterally,

@@ -9,7 +9,9 @@
 //!
 //! Run: `cargo test --release --test it sim::sensors -- --nocapture`.
 
-use crate::common::{machine, simulate_to_end, sine_edges_x_with_overrides};
+use crate::common::{
+    machine, machine_with_free_cardans, simulate_to_end, sine_edges_x_with_overrides,
+};
 use deltatwin::model::Machine;
 use deltatwin::scenario::run::Channels;
 use deltatwin::signal::DriveTrajectory;
@@ -105,9 +107,11 @@ fn force_channels_at_rest_follow_newton_on_the_carriage() {
 /// the springs' motor impulses as zero), so the horizontal reactions, which the rail carries,
 /// read ≈ 0. Under a slow x sine (5 Hz, where the compliant twin tracks within 5 %) the
 /// compliant twin's link force and horizontal cardan reactions equal the rigid twin's within 10 %.
+/// The cardans' outer axes are ideal pins here, as on the rigid twin: their Dahl friction
+/// (1 N·m) changes the horizontal reactions by ≈ 4 N (measured: chain 1 Fx 12.6 vs 16.7 N).
 #[test]
 fn compliant_cardan_reactions_carry_the_rail_load() {
-    let m = machine();
+    let m = machine_with_free_cardans();
     let f = 5.0;
     let x = |t: f64| 2.0 * (std::f64::consts::TAU * f * t).sin();
     // 0.4 s periods: two cycles of 5 Hz.
