@@ -84,7 +84,7 @@ fn coulomb_friction_makes_odd_harmonics_growing_with_it() {
 /// The cardans' Dahl friction (the model file's 1 N·m): at an x sine of 10 Hz, 1 m/s² RMS, the
 /// links swing by ≈ 1.7 mrad, three pre-sliding ranges, so the elements slide every half cycle and
 /// the torque reversals make odd harmonics; with free pins (and no nut friction) there are
-/// almost none. Measured: 3X/1X 0.27 with the Dahl elements, 1.4e-4 without.
+/// almost none. Measured: 3X/1X 0.27 with the Dahl elements, 3.7e-5 without.
 #[test]
 fn cardan_dahl_friction_makes_odd_harmonics() {
     let f = 10.0;

@@ -616,3 +616,39 @@ fn generic_path_motor_on_a_locked_axis_panics() {
         "rapier now accepts a motor on a locked generic axis"
     );
 }
+
+/// docs/engine.md "User forces and joint axes": a user force's moment stays after
+/// `reset_forces` (only `reset_torques` clears it), and a joint's `local_axis1()` is the frame
+/// applied to X as a point, anchor included.
+#[test]
+fn reset_forces_keeps_the_moment_of_an_off_centre_force() {
+    let mut w = world(1.0e-3, 1, 0.0);
+    let b = body(&mut w, Pose::IDENTITY, 1.0, 1.0);
+    let rb = &mut w.bodies[b];
+    rb.add_force_at_point(
+        Vector::new(0.0, 0.0, -100.0),
+        Vector::new(0.1, 0.0, 0.0),
+        true,
+    );
+    rb.reset_forces(false);
+    assert_eq!(rb.user_force(), Vector::ZERO);
+    // (0.1, 0, 0) × (0, 0, −100) = (0, 10, 0): still there.
+    assert!(
+        (rb.user_torque().y - 10.0).abs() < 1e-12,
+        "{:?}",
+        rb.user_torque()
+    );
+    rb.reset_torques(false);
+    assert_eq!(rb.user_torque(), Vector::ZERO);
+}
+
+#[test]
+fn generic_joint_local_axis1_adds_the_anchor() {
+    let mut j = GenericJoint::new(JointAxesMask::LOCKED_REVOLUTE_AXES);
+    j.set_local_axis1(Vector::Y);
+    j.set_local_anchor1(Vector::new(0.0, 0.0, 0.5));
+    // The axis is +y; `local_axis1()` returns y + the anchor.
+    assert!((j.local_frame1.rotation * Vector::X - Vector::Y).length() < 1e-15);
+    let a = j.local_axis1();
+    assert!((a - Vector::new(0.0, 1.0, 0.5)).length() < 1e-15, "{a:?}");
+}
