@@ -11,7 +11,7 @@ use clap::{Args, Subcommand};
 use deltatwin::linear::{LinearModel, LinearOptions, Mode, assemble, frf, modes};
 use deltatwin::model::Machine;
 use deltatwin::scenario::Overrides;
-use deltatwin::sim::linear::{DriveModel, LinearBuild, twin_structure};
+use deltatwin::sim::linear::{CardanFriction, DriveModel, LinearBuild, twin_structure};
 use deltatwin::sim::plant::apply_overrides;
 use deltatwin::sim::{BaseSupport, RigidPayload as Payload, SolverSettings, TwinConfig};
 use serde::Serialize;
@@ -61,6 +61,10 @@ pub struct CommonArgs {
     /// displacement sources on the base.
     #[arg(long, value_enum, default_value = "servo")]
     pub drive: DriveArg,
+    /// The cardans' pre-sliding friction: `presliding` (small amplitude, a hammer test: each
+    /// element its tangent spring) or `sliding` (the drive's swing: no spring).
+    #[arg(long, value_enum, default_value = "presliding")]
+    pub cardan_friction: CardanFrictionArg,
     /// Highest mode listed, Hz.
     #[arg(long, default_value_t = 200.0)]
     pub max_freq_hz: f64,
@@ -72,6 +76,12 @@ pub struct CommonArgs {
 pub enum DriveArg {
     Servo,
     Source,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum CardanFrictionArg {
+    Presliding,
+    Sliding,
 }
 
 #[derive(Args, Debug)]
@@ -146,9 +156,13 @@ pub(super) fn build_variant(c: &CommonArgs, o: &Overrides) -> Result<LinearModel
         DriveArg::Servo => DriveModel::Servo,
         DriveArg::Source => DriveModel::DisplacementSource,
     };
+    let cardan_friction = match c.cardan_friction {
+        CardanFrictionArg::Presliding => CardanFriction::PreSliding,
+        CardanFrictionArg::Sliding => CardanFriction::Sliding,
+    };
     let build = LinearBuild {
         drive,
-        ..LinearBuild::default()
+        cardan_friction,
     };
     let s = twin_structure(&m, &cfg, build).map_err(CliError::input)?;
     let opts = LinearOptions {

@@ -54,6 +54,7 @@ pub mod design_forces;
 pub mod friction;
 pub mod linear;
 pub mod linear_plant;
+mod loads;
 pub mod modal;
 pub mod payload;
 pub mod periodic;

@@ -105,3 +105,34 @@ fn modal_export_refuses_nothing_to_do_a_bad_step_and_a_bad_grid() {
     }
     assert!(!dir.path().join("m.npz").exists());
 }
+
+/// `deltatwin modal --cardan-friction`: the cardans' Dahl friction as its tangent spring (the
+/// hammer's small amplitude: the pitch held at the calibrated 48 Hz) or sliding (the drive's
+/// swing: the pitch of free pins, ≈ 41 Hz, where the rapier drive FRF resonates: 41.7 Hz).
+#[test]
+fn modal_cardan_friction_regimes_move_the_pitch() {
+    let pitches = |regime: &str| -> Vec<f64> {
+        let j = stdout_json(&run_deltatwin(&[
+            "modal",
+            "--cardan-friction",
+            regime,
+            "--max-freq-hz",
+            "60",
+            "--json",
+        ]));
+        j["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|m| m["label"] == "platform pitch" && m["mac"].as_f64().unwrap() > 0.65)
+            .map(|m| m["freq_hz"].as_f64().unwrap())
+            .collect()
+    };
+    let pre = pitches("presliding");
+    let sliding = pitches("sliding");
+    assert!(pre.iter().any(|f| (f / 48.0 - 1.0).abs() < 0.01), "{pre:?}");
+    assert!(sliding.iter().all(|f| *f < 42.0), "{sliding:?}");
+    assert!(!sliding.is_empty(), "{sliding:?}");
+    let bad = run_deltatwin(&["modal", "--cardan-friction", "stuck"]);
+    assert_eq!(bad.status.code(), Some(2));
+}

@@ -1,0 +1,65 @@
+//! The loads the twin puts on its bodies each step besides the servo's: external forces on the
+//! base and the platform (hammer, feet, standing body) and the cardans' pre-sliding friction
+//! torques ([`super::friction`]), with the rule that keeps them from piling up in rapier's
+//! user-force accumulators.
+//!
+//! Owns: the external load lists and [`Twin::apply_body_loads`], called by `Twin::step_with`
+//! before the world steps.
+//!
+//! May use: rapier bodies, [`super::payload::PointForce`], [`super::friction`].
+
+use super::convert::to_rapier_vec;
+use super::friction::PreSlidingAxis;
+use super::payload::PointForce;
+use super::twin::Twin;
+
+impl Twin {
+    /// Replace the external forces on the base (world points and forces, N) for the coming
+    /// steps, e.g. a hammer hit on the structure. Only a base on rubber feet moves.
+    pub fn apply_base_forces(&mut self, forces: &[PointForce]) {
+        self.base_forces = forces.to_vec();
+    }
+
+    /// Replace the external forces on the platform body by `forces` (world points and world
+    /// forces, N) for the coming steps: the feet's contact forces ([`super::payload`]), the
+    /// standing body's, a hammer.
+    pub fn apply_platform_forces(&mut self, forces: &[PointForce]) {
+        self.platform_forces = forces.to_vec();
+    }
+
+    /// The outer cardan axes' friction torques now, N·m (the Dahl elements' states, in the
+    /// order the tree was built; empty without pre-sliding friction).
+    pub fn cardan_friction_torques_nm(&self) -> Vec<f64> {
+        self.presliding.iter().map(|a| a.dahl.force()).collect()
+    }
+
+    /// The pre-sliding friction elements (the linear model takes their tangent stiffness).
+    pub fn presliding_axes(&self) -> &[PreSlidingAxis] {
+        &self.presliding
+    }
+
+    /// Put this step's loads on the platform and the cardan bodies. rapier keeps user forces
+    /// until reset (`RigidBody::reset_forces` / `reset_torques`, 0.36.1 `dynamics/rigid_body.rs`),
+    /// so every body loaded here is cleared first, forces and torques (clearing the force only
+    /// kept the moment of every earlier step's off-centre force: regression test
+    /// `regression_platform_torques_do_not_accumulate`); `add_force_at_point` adds the force
+    /// and its moment about the body's world CoM. For multibody links the solver uses the same
+    /// `forces.force`/`torque` (user + gravity, `compute_effective_force_and_torque`) in the
+    /// reduced-coordinate dynamics (`multibody.rs`, `update_dynamics`).
+    pub(super) fn apply_body_loads(&mut self) {
+        let pb = &mut self.world.bodies[self.platform];
+        pb.reset_forces(false);
+        pb.reset_torques(false);
+        for axis in &self.presliding {
+            self.world.bodies[axis.body1].reset_torques(false);
+            self.world.bodies[axis.body2].reset_torques(false);
+        }
+        let pb = &mut self.world.bodies[self.platform];
+        for f in &self.platform_forces {
+            pb.add_force_at_point(to_rapier_vec(&f.force_n), to_rapier_vec(&f.point_m), true);
+        }
+        for axis in &self.presliding {
+            axis.apply(&mut self.world);
+        }
+    }
+}
