@@ -102,6 +102,14 @@ fn log_chain_channels(
             rec.log_series_group(entity, &chains, &t, &refs)?;
         }
     }
+    // The cardans' outer-axis friction torques (the Dahl elements), one series per axis.
+    if let Some(v) = whole(&ch.cardan_friction_torque_nm, n).filter(|v| !v.is_empty()) {
+        let names: Vec<String> = (1..=v.len()).map(|k| format!("axis {k}")).collect();
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        let d: Vec<Vec<f64>> = v.iter().map(|x| down(x)).collect();
+        let refs: Vec<&[f64]> = d.iter().map(Vec::as_slice).collect();
+        rec.log_series_group("signals/cardan/friction_torque_nm", &names, &t, &refs)?;
+    }
     for (i, reaction) in ch.cardan_reaction.iter().enumerate() {
         for (what, names, range) in [
             ("force_n", ["fx", "fy", "fz"], 0..3),

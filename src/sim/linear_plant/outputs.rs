@@ -328,6 +328,8 @@ impl Recorder {
             // The linear model has no joint reactions: its ideal joints are eliminated (the
             // null-space reduction), so the cardans' constraint forces are not computed.
             cardan_reaction: Default::default(),
+            // Friction off (the cardans' Dahl elements slide under the drive: no torque here).
+            cardan_friction_torque_nm: Vec::new(),
             slider_setpoint_m,
             slider_position_m,
             body_poses,

@@ -96,6 +96,9 @@ pub(super) struct ChannelRecorder {
     force: [StreamingDecimator; 3],
     link_force: [StreamingDecimator; 3],
     cardan: [[StreamingDecimator; 6]; 3],
+    /// The cardans' friction torques (empty until the first step shows how many there are).
+    cardan_friction: Vec<StreamingDecimator>,
+    dec: Decimator,
     /// Actuator frame of each chain (x radial, y tangential, z vertical).
     frames: [[Vector3<f64>; 3]; 3],
     /// Slider positions and set-points at the lab instants (every `os`-th step).
@@ -128,6 +131,8 @@ impl ChannelRecorder {
             force: dec3(),
             link_force: dec3(),
             cardan: std::array::from_fn(|_| std::array::from_fn(|_| StreamingDecimator::new(dec))),
+            cardan_friction: Vec::new(),
+            dec: dec.clone(),
             frames: std::array::from_fn(|i| m.geometry.actuator_frame(i)),
             slider_position_m: Default::default(),
             slider_setpoint_m: Default::default(),
@@ -180,6 +185,16 @@ impl ChannelRecorder {
                 self.cardan[i][a].push(fv.dot(axis));
                 self.cardan[i][3 + a].push(tv.dot(axis));
             }
+        }
+        let axes = twin.presliding_axes();
+        if self.cardan_friction.len() != axes.len() {
+            self.cardan_friction = axes
+                .iter()
+                .map(|_| StreamingDecimator::new(&self.dec))
+                .collect();
+        }
+        for (ch, a) in self.cardan_friction.iter_mut().zip(axes) {
+            ch.push(a.dahl.force());
         }
         if step.is_multiple_of(self.os) {
             for (i, q_m) in q.iter().enumerate() {
@@ -275,6 +290,7 @@ pub(super) fn finish(
         actuator_force_n: c.force.map(lab),
         link_axial_force_n: c.link_force.map(lab),
         cardan_reaction: c.cardan.map(|x| x.map(lab)),
+        cardan_friction_torque_nm: c.cardan_friction.into_iter().map(lab).collect(),
         slider_setpoint_m,
         slider_position_m,
         body_poses,

@@ -290,3 +290,44 @@ fn regression_platform_torques_do_not_accumulate() {
     }
     assert!((torques[0] - 10.0).abs() < 0.5, "{torques:?}");
 }
+
+/// The runner's plant records the six friction torques (bounded by the level, and sliding:
+/// some reach 90 % of it under a 10 Hz sine, where the swing is three pre-sliding ranges); the
+/// rigid machine records none.
+#[test]
+fn the_plant_records_the_cardan_friction_torques() {
+    let m = machine();
+    let run = |overrides: &str| {
+        let sc = sine_edges_x_with_overrides(overrides, "friction_channels.toml");
+        let mut plant = TwinPlant::new(&m, &sc).unwrap();
+        let fs = sc.scenario.sensors.rate_hz;
+        let n = (0.2 * fs) as usize;
+        let x: Vec<f64> = (0..n)
+            .map(|k| 1.4 * (std::f64::consts::TAU * 10.0 * k as f64 / fs).sin())
+            .collect();
+        let drive =
+            DriveTrajectory::with_lead_in(&[x, vec![0.0; n], vec![0.0; n]], fs, n, 1).unwrap();
+        simulate_to_end(&mut plant, "friction", &drive)
+    };
+    let ch = run("rigid = false\n");
+    let level = m
+        .params
+        .compliance
+        .as_ref()
+        .unwrap()
+        .cardan
+        .outer_axis_friction_torque_nm;
+    assert_eq!(ch.cardan_friction_torque_nm.len(), 6);
+    let peak = ch
+        .cardan_friction_torque_nm
+        .iter()
+        .flatten()
+        .fold(0.0f64, |a, v| a.max(v.abs()));
+    println!("cardan friction torque peak {peak:.3} N·m (level {level} N·m)");
+    // The anti-alias filter may overshoot a sliding plateau's corners a little.
+    assert!(peak <= 1.05 * level && peak > 0.9 * level, "{peak}");
+    for v in &ch.cardan_friction_torque_nm {
+        assert_eq!(v.len(), ch.samples);
+    }
+    assert!(run("").cardan_friction_torque_nm.is_empty());
+}
