@@ -134,7 +134,12 @@ pub(crate) fn run(
             ));
         }
     }
-    comparisons.extend(fig46_features(&spec.axes, &freq_hz, &h1_modulus));
+    comparisons.extend(fig46_features(
+        &spec.axes,
+        &freq_hz,
+        &h1_modulus,
+        spec.band_hz[1],
+    ));
     Ok((
         Results::WhiteNoise {
             freq_hz,
@@ -164,7 +169,7 @@ fn band_extreme(freq_hz: &[f64], modulus: &[f64], band_hz: [f64; 2], max: bool) 
     if v.is_finite() { v } else { f64::NAN }
 }
 
-/// The largest `|1 − mean |H1||` over the 1 Hz bands centred on 1, 2, … 15 Hz: band means,
+/// The largest `|1 − mean |H1||` over the 1 Hz bands [c − ½, c + ½) centred on 1, 2, … 15 Hz: band means,
 /// because a single line of an estimate averaged over few windows scatters by several percent
 /// where the coherence is high (measured: ±8 % at 14 Hz on a ¼-length run, coherence 0.998).
 fn near_ideal_deviation(freq_hz: &[f64], modulus: &[f64]) -> f64 {
@@ -175,7 +180,7 @@ fn near_ideal_deviation(freq_hz: &[f64], modulus: &[f64]) -> f64 {
         let lines: Vec<f64> = freq_hz
             .iter()
             .zip(modulus)
-            .filter(|(f, _)| (**f - centre).abs() < 0.5)
+            .filter(|(f, _)| (-0.5..0.5).contains(&(**f - centre)))
             .map(|(_, m)| *m)
             .collect();
         if !lines.is_empty() {
@@ -189,8 +194,14 @@ fn near_ideal_deviation(freq_hz: &[f64], modulus: &[f64]) -> f64 {
 
 /// Fig. 46's shape, feature by feature (issue 14's reading of the figure): near ideal to 15 Hz
 /// (the largest |1 − |H1|| there, every driven axis), the horizontal dip in 27–37 Hz (the
-/// smallest |H1|), the vertical rise above 37 Hz (the largest |H1|). Reported, not claimed.
-fn fig46_features(axes: &[SAxis], freq_hz: &[f64], h1_modulus: &[Vec<f64>; 3]) -> Vec<Comparison> {
+/// smallest |H1|), the vertical rise above 37 Hz up to the drive's band top `top_hz` (the largest
+/// |H1|; beyond the band the drive has no power and H1 is noise). Reported, not claimed.
+fn fig46_features(
+    axes: &[SAxis],
+    freq_hz: &[f64],
+    h1_modulus: &[Vec<f64>; 3],
+    top_hz: f64,
+) -> Vec<Comparison> {
     let mut out = Vec::new();
     for &a in axes {
         let m = &h1_modulus[a.index()];
@@ -204,7 +215,7 @@ fn fig46_features(axes: &[SAxis], freq_hz: &[f64], h1_modulus: &[Vec<f64>; 3]) -
             near_ideal_deviation(freq_hz, m),
         ));
         if a == SAxis::Z {
-            let top = [thesis::DRIVE_FRF_VERTICAL_RISE_FROM_HZ, f64::INFINITY];
+            let top = [thesis::DRIVE_FRF_VERTICAL_RISE_FROM_HZ, top_hz];
             out.push(Comparison::reported(
                 "Fig. 46 largest |H1| above 37 Hz (Z; thesis: rises above 1)",
                 "",
@@ -221,4 +232,51 @@ fn fig46_features(axes: &[SAxis], freq_hz: &[f64], h1_modulus: &[Vec<f64>; 3]) -
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Fig. 46's features on a synthetic |H1| at 0.1 Hz lines to 60 Hz, drive band top 50 Hz:
+    /// one outlier line does not move a 1 Hz band mean much; the dip and the vertical rise are
+    /// read in their bands; lines beyond the drive's band (no power: H1 is noise) are not.
+    #[test]
+    fn fig46_features_read_band_means_dip_and_rise_within_the_drive_band() {
+        let f: Vec<f64> = (0..=600).map(|k| k as f64 * 0.1).collect();
+        let horizontal: Vec<f64> = f
+            .iter()
+            .map(|&x| match x {
+                x if (x - 14.1).abs() < 1e-9 => 1.19,
+                x if (27.0..=37.0).contains(&x) => 0.8 - 0.01 * (x - 27.0).min(37.0 - x),
+                _ => 1.02,
+            })
+            .collect();
+        let vertical: Vec<f64> = f
+            .iter()
+            .map(|&x| {
+                if x > 50.0 {
+                    1.0e7
+                } else if x > 37.0 {
+                    1.5
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let h1 = [horizontal.clone(), horizontal, vertical];
+        let rows = fig46_features(&SAxis::ALL, &f, &h1, 50.0);
+        let twin = |needle: &str| {
+            rows.iter()
+                .find(|c| c.quantity.contains(needle))
+                .map(|c| c.twin)
+                .unwrap()
+        };
+        // Band 14 Hz, [13.5, 14.5), holds nine lines at 1.02 and one at 1.19: mean 1.037.
+        let dev = twin("1–15 Hz (X");
+        assert!((dev - 0.17 / 10.0 - 0.02).abs() < 1e-9, "{dev}");
+        assert!((twin("27–37 Hz (X") - 0.75).abs() < 1e-9);
+        assert!((twin("above 37 Hz (Z") - 1.5).abs() < 1e-12);
+        assert!((twin("1–15 Hz (Z") - 0.0).abs() < 1e-12);
+    }
 }
