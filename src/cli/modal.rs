@@ -62,9 +62,10 @@ pub struct CommonArgs {
     #[arg(long, value_enum, default_value = "servo")]
     pub drive: DriveArg,
     /// The cardans' pre-sliding friction: `presliding` (small amplitude, a hammer test: each
-    /// element its tangent spring) or `sliding` (the drive's swing: no spring).
-    #[arg(long, value_enum, default_value = "presliding")]
-    pub cardan_friction: CardanFrictionArg,
+    /// element its tangent spring; the default) or `sliding` (the drive's swing: no spring; the
+    /// default of `modal frf`, a drive FRF).
+    #[arg(long, value_enum)]
+    pub cardan_friction: Option<CardanFrictionArg>,
     /// Highest mode listed, Hz.
     #[arg(long, default_value_t = 200.0)]
     pub max_freq_hz: f64,
@@ -156,7 +157,7 @@ pub(super) fn build_variant(c: &CommonArgs, o: &Overrides) -> Result<LinearModel
         DriveArg::Servo => DriveModel::Servo,
         DriveArg::Source => DriveModel::DisplacementSource,
     };
-    let cardan_friction = match c.cardan_friction {
+    let cardan_friction = match c.cardan_friction.unwrap_or(CardanFrictionArg::Presliding) {
         CardanFrictionArg::Presliding => CardanFriction::PreSliding,
         CardanFrictionArg::Sliding => CardanFriction::Sliding,
     };
@@ -328,7 +329,12 @@ fn drive_frf(a: &FrfArgs) -> CliResult {
             a.lines
         )));
     }
-    let model = build(&a.common)?;
+    // A drive FRF: the drive's swing slides the cardans' friction unless asked otherwise.
+    let mut common = a.common.clone();
+    common
+        .cardan_friction
+        .get_or_insert(CardanFrictionArg::Sliding);
+    let model = build(&common)?;
     let df = (a.to_hz - a.from_hz) / (a.lines - 1) as f64;
     let f: Vec<f64> = (0..a.lines).map(|i| a.from_hz + df * i as f64).collect();
     let h = frf(&model, &f).map_err(CliError::input)?;

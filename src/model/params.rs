@@ -98,7 +98,8 @@ pub struct ComplianceParams {
 }
 
 /// The cardans' outer axes (the cross shafts on their preloaded 32912 pairs, thesis 2.2 Table 6,
-/// 2.4 Fig. 34): a rotational spring-damper on each, slider side and platform side. An ideal
+/// 2.4 Fig. 34): a rotational spring-damper, or a Dahl pre-sliding friction element (when
+/// `outer_axis_friction_torque_nm` > 0), on each, slider side and platform side. An ideal
 /// pin would leave them free; a preloaded pair resists small rotations (pre-rolling friction),
 /// and this is what holds the platform's pitch apart from its yaw (yaw turns only the inner
 /// axes; pitch also turns the outer ones of chains 2 and 3).

@@ -16,8 +16,8 @@
 //!
 //! May use: rapier (bodies), nalgebra, [`crate::sim::convert`].
 
-use super::convert::{to_na_vec, to_rapier_vec};
-use nalgebra::Vector3;
+use super::convert::{to_na_iso, to_na_vec, to_rapier_vec};
+use nalgebra::{UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::{PhysicsWorld, RigidBodyHandle};
 
 /// One Dahl element (exponent 1) in generalised units: displacement `x` (m or rad), force
@@ -88,9 +88,40 @@ pub struct PreSlidingAxis {
     /// spring; a torque does not depend on it).
     pub anchor_home_m: Vector3<f64>,
     pub dahl: Dahl,
+    /// Body 2's rotation relative to body 1 after the last update (the element's increment is
+    /// read from positions, see [`PreSlidingAxis::update`]).
+    previous_relative: UnitQuaternion<f64>,
 }
 
 impl PreSlidingAxis {
+    /// An unloaded element between `body1` and `body2` of `world` as they stand now.
+    pub fn new(
+        world: &PhysicsWorld,
+        body1: RigidBodyHandle,
+        body2: RigidBodyHandle,
+        axis_in_body1: Vector3<f64>,
+        anchor_home_m: Vector3<f64>,
+        dahl: Dahl,
+    ) -> Self {
+        let mut axis = Self {
+            body1,
+            body2,
+            axis_in_body1,
+            anchor_home_m,
+            dahl,
+            previous_relative: UnitQuaternion::identity(),
+        };
+        axis.previous_relative = axis.relative_rotation(world);
+        axis
+    }
+
+    /// Body 2's rotation in body 1's frame.
+    fn relative_rotation(&self, world: &PhysicsWorld) -> UnitQuaternion<f64> {
+        let q1 = to_na_iso(world.bodies[self.body1].position()).rotation;
+        let q2 = to_na_iso(world.bodies[self.body2].position()).rotation;
+        q1.inverse() * q2
+    }
+
     /// The axis in world axes now.
     pub fn axis_world(&self, world: &PhysicsWorld) -> Vector3<f64> {
         let r = *world.bodies[self.body1].rotation();
@@ -105,12 +136,19 @@ impl PreSlidingAxis {
         world.bodies[self.body1].add_torque(t, true);
     }
 
-    /// Advance the element by the relative rotation of the step just taken, `(ω2 − ω1)·a dt`
-    /// (symplectic Euler: the positions moved with these velocities).
-    pub fn update(&mut self, world: &PhysicsWorld, dt_s: f64) {
-        let w1 = to_na_vec(world.bodies[self.body1].angvel());
-        let w2 = to_na_vec(world.bodies[self.body2].angvel());
-        let rate = (w2 - w1).dot(&self.axis_world(world));
-        self.dahl.advance(rate * dt_s);
+    /// Advance the element by the relative rotation of the step just taken, read from the two
+    /// bodies' positions: the increment `q_rel,now · q_rel,before⁻¹` (in body 1's frame) as a
+    /// rotation vector, along the axis. Not from `angvel()`: rapier's multibody links report
+    /// the velocity of the step before (`docs/engine.md`, "Multibody joints"), and a spring fed
+    /// a one-step-late displacement has a negative damping `−σ0 h` (regression test
+    /// `regression_presliding_axis_reads_positions_not_late_velocities`; in the twin's virtual
+    /// EMA the pitch read ζ 0.0065 that way, 0.0079 from positions, the linear model 0.0076).
+    /// With positions the explicit torque is symplectic Euler's: no numerical damping.
+    pub fn update(&mut self, world: &PhysicsWorld) {
+        let now = self.relative_rotation(world);
+        let increment = now * self.previous_relative.inverse();
+        self.previous_relative = now;
+        self.dahl
+            .advance(increment.scaled_axis().dot(&self.axis_in_body1));
     }
 }

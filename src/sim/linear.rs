@@ -9,8 +9,10 @@
 //! - every dynamic body except the nuts (its additional mass properties, pose, CoM);
 //! - every joint, impulse or multibody: locked axes → ideal constraints; force-based motors
 //!   with a stiffness or damping → springs (stiffness, damping on that joint axis); the
-//!   multibody root's free joint is not a joint (the outer cardan axes' springs are motors on
-//!   their revolutes: springs named `cardan N`);
+//!   multibody root's free joint is not a joint (the outer cardan axes' elastic springs are
+//!   motors on their revolutes: springs named `cardan N`); the cardans' Dahl friction elements,
+//!   explicit torques in the twin, enter through [`CardanFriction`] (their tangent spring σ0 or
+//!   nothing), read from `Twin::presliding_axes`;
 //! - the nuts: the servo (position loop on the nut's height above its home point on the base,
 //!   load feedforward) makes each nut a displacement source relative to the base, so the screw
 //!   spring nut → carriage becomes a spring base → carriage whose base end moves by the
@@ -61,7 +63,9 @@ pub enum DriveModel {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CardanFriction {
-    /// Small amplitude (a hammer test, the EMA): each element is its tangent spring σ0.
+    /// Small amplitude (a hammer test, the EMA): each element is its tangent spring σ0 — the
+    /// unloaded element's; after sliding the reversal stiffness is 2σ0 and it falls to
+    /// σ0 (1 − |T|/Tc) going on, so this is the linearisation about rest.
     #[default]
     PreSliding,
     /// Large amplitude (the drive's swing of milliradians): the elements slide, no spring

@@ -1,7 +1,8 @@
-//! The loads the twin puts on its bodies each step besides the servo's: external forces on the
-//! base and the platform (hammer, feet, standing body) and the cardans' pre-sliding friction
-//! torques ([`super::friction`]), with the rule that keeps them from piling up in rapier's
-//! user-force accumulators.
+//! The loads the twin puts on its bodies each step besides the servo's: the external forces'
+//! lists (base and platform: hammer, feet, standing body), the platform's and the cardans'
+//! pre-sliding friction torques ([`super::friction`]) with the rule that keeps them from piling
+//! up in rapier's user-force accumulators. (The base's list is applied in `Twin::step_with`,
+//! which clears the base's forces together with the servo's reactions.)
 //!
 //! Owns: the external load lists and [`Twin::apply_body_loads`], called by `Twin::step_with`
 //! before the world steps.

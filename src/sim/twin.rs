@@ -199,9 +199,8 @@ impl Twin {
         self.apply_body_loads();
         self.world.step();
         self.steps += 1;
-        let dt = self.config.solver.dt_s;
         for axis in &mut self.presliding {
-            axis.update(&self.world, dt);
+            axis.update(&self.world);
         }
         if let Some(s) = self.standing.as_mut() {
             // Newton on the body: the contact force is what changed its momentum besides gravity

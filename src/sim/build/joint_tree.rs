@@ -231,21 +231,17 @@ fn insert_tree_edge(
         b1 = lower;
     }
     let b2 = t.bodies.group(to);
-    let presliding = friction.map(|dahl| PreSlidingAxis {
-        body1: b1,
-        body2: b2,
-        // Not `data.local_axis1()`: rapier 0.36.1 computes it as `local_frame1 * X`, a point
-        // transform that adds the anchor (`generic_joint.rs`).
-        axis_in_body1: to_na_vec(data.local_frame1.rotation * Vector::X),
-        anchor_home_m: (m.bodies[j.parent].home * j.frame_parent)
-            .translation
-            .vector,
-        dahl,
-    });
+    // Not `data.local_axis1()`: rapier 0.36.1 computes it as `local_frame1 * X`, a point
+    // transform that adds the anchor (`generic_joint.rs`).
+    let axis_in_body1 = to_na_vec(data.local_frame1.rotation * Vector::X);
     world
         .insert_multibody_joint(b1, b2, data)
         .ok_or_else(|| SimError::MultibodyJointRefused {
             joint: format!("`{}`", j.name),
         })?;
-    Ok(presliding)
+    // After the insertion: the element's reference is the two bodies' poses as they stand.
+    let anchor_home_m = (m.bodies[j.parent].home * j.frame_parent)
+        .translation
+        .vector;
+    Ok(friction.map(|dahl| PreSlidingAxis::new(world, b1, b2, axis_in_body1, anchor_home_m, dahl)))
 }

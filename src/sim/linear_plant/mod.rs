@@ -248,7 +248,7 @@ fn describe(
         "base": config.base,
         "platform_mass_kg": config.platform_mass_kg,
         "payload": config.payload,
-        "channels_not_modelled": ["cardan_reaction"],
+        "channels_not_modelled": ["cardan_reaction", "cardan_friction_torque_nm"],
         "link_axial_force": "the link spring's force (mid-link), not at the slider-side cardan",
         "sensors": {
             "centre_height_above_tcp_m": crate::sim::TOP_SURFACE_M,

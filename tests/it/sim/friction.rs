@@ -23,7 +23,6 @@ use deltatwin::model::Machine;
 use deltatwin::signal::DriveTrajectory;
 use deltatwin::sim::friction::Dahl;
 use deltatwin::sim::linear::{CardanFriction, LinearBuild, twin_structure};
-use deltatwin::sim::payload::PointForce;
 use deltatwin::sim::periodic::amplitude_at;
 use deltatwin::sim::plant::TwinPlant;
 use deltatwin::sim::{RigidPayload, Twin, TwinConfig};
@@ -262,33 +261,50 @@ fn presliding_cardans_linearise_to_the_elastic_spring_of_their_stiffness() {
     assert!(fd != fs, "the tangent spring changes the modes");
 }
 
+/// A standing body that pushes down with a constant force (its weight).
+struct ConstantContact(f64);
+
+impl deltatwin::body::standing::GroundContact for ConstantContact {
+    fn step(&mut self, _z: f64, _vz: f64, _dt: f64) -> f64 {
+        self.0
+    }
+    fn static_mass_kg(&self) -> f64 {
+        -self.0 / 9.81
+    }
+}
+
 #[test]
 fn regression_platform_torques_do_not_accumulate() {
-    // The standing body's contact force was applied after clearing the platform's force only:
-    // the moment of an off-centre force piled up step after step.
-    let m = machine();
+    // The standing body's contact force (`step_with_contact`) was applied after clearing the
+    // platform's force only: the moment of the force about the platform's CoM, non-zero as
+    // soon as the platform tilts (here: the base settles on its asymmetric feet), piled up step
+    // after step. After each step the platform's user torque must be this step's moment alone
+    // (free cardans: their friction would add its own torques to the platform).
+    let m = machine_with_free_cardans();
     let mut twin = Twin::new(&m, &no_payload()).unwrap();
     let (platform, _, _) = twin.body_handles();
-    let point = twin.platform_position_m() + Vector3::new(0.1, 0.0, 0.0);
-    let force = PointForce {
-        point_m: point,
-        force_n: Vector3::new(0.0, 0.0, -100.0),
-    };
+    let home = twin.platform_position_m();
     let q = m.home_slider_m;
-    let mut torques = Vec::new();
-    for _ in 0..5 {
-        twin.apply_platform_forces(&[force]);
-        twin.step(&q);
-        torques.push(twin.world().bodies[platform].user_torque().y);
+    let mut body = ConstantContact(-600.0);
+    let mut largest = 0.0f64;
+    for _ in 0..400 {
+        // The force goes on at the TCP about the CoM as they stand before the step.
+        let tcp = twin.platform_position_m();
+        let com = twin.world().bodies[platform].center_of_mass();
+        let r = Vector3::new(tcp.x - com.x, tcp.y - com.y, tcp.z - com.z);
+        twin.step_with_contact(&q, &[0.0; 3], &[0.0; 3], &mut body, &home);
+        let pb = &twin.world().bodies[platform];
+        let expected = r.cross(&Vector3::new(0.0, 0.0, -600.0));
+        let t = pb.user_torque();
+        let got = Vector3::new(t.x, t.y, t.z);
+        largest = largest.max(expected.norm());
+        assert!((got - expected).norm() < 1e-9, "{got:?} vs {expected:?}");
     }
-    // ≈ 0.1 m × 100 N about +y, the same every step (the lever changes only by the motion).
-    for t in &torques {
-        assert!(
-            (t - torques[0]).abs() < 1.0e-3 * torques[0].abs(),
-            "{torques:?}"
-        );
-    }
-    assert!((torques[0] - 10.0).abs() < 0.5, "{torques:?}");
+    println!("largest moment of the contact force over 400 steps: {largest:.2e} N·m");
+    assert!(
+        largest > 1e-9,
+        "the platform must tilt for the test to bite: {largest}"
+    );
 }
 
 /// The runner's plant records the six friction torques (bounded by the level, and sliding:
@@ -330,4 +346,85 @@ fn the_plant_records_the_cardan_friction_torques() {
         assert_eq!(v.len(), ch.samples);
     }
     assert!(run("").cardan_friction_torque_nm.is_empty());
+}
+
+/// Regression: the element once read its increment from `angvel()`, which rapier's multibody
+/// links report one step late (`docs/engine.md`, "Multibody joints"): a spring fed a late
+/// displacement has a negative damping (measured here: ζ −0.027, the oscillation grew).
+/// Read from positions, the explicit torque is symplectic Euler's: a free vibration neither
+/// grows nor decays (the Dahl loop at A/r = 5e-6 dissipates ζ ≈ 1e-6), at √(σ0/J): measured
+/// ζ 2.6e-6, +0.06 %. One substep, as in the twin: with rapier's default four, the torque held
+/// over the step while the positions move inside it grows at ζ −0.0185 (ωh = 0.1).
+#[test]
+fn regression_presliding_axis_reads_positions_not_late_velocities() {
+    use deltatwin::sim::friction::PreSlidingAxis;
+    use rapier3d_f64::math::{Pose, Vector};
+    use rapier3d_f64::prelude::{
+        MassProperties, PhysicsWorld, RevoluteJointBuilder, RigidBodyBuilder,
+    };
+    let (sigma0, level, inertia, h) = (100.0, 1000.0, 0.01, 1.0e-3);
+    let mut w = PhysicsWorld::new();
+    w.gravity = Vector::ZERO;
+    w.integration_parameters.dt = h;
+    // One substep, as in the twin (a force held over substeps lags the positions inside the step).
+    w.integration_parameters.num_solver_iterations = 1;
+    let root = w.insert_body(RigidBodyBuilder::fixed());
+    let link = w.insert_body(
+        RigidBodyBuilder::dynamic()
+            .pose(Pose::IDENTITY)
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                1.0,
+                Vector::splat(inertia),
+            )),
+    );
+    w.insert_multibody_joint(root, link, RevoluteJointBuilder::new(Vector::X).build())
+        .unwrap();
+    // rapier's default multibody joint damping (0.1 N·m·s/rad, ζ 0.05 here) off, as in the twin.
+    let mb = w.multibody_joints.rigid_body_link(link).unwrap().multibody;
+    w.multibody_joints
+        .get_multibody_mut(mb)
+        .unwrap()
+        .damping_mut()
+        .fill(0.0);
+    let mut axis = PreSlidingAxis::new(
+        &w,
+        root,
+        link,
+        Vector3::x(),
+        Vector3::zeros(),
+        Dahl::new(sigma0, level),
+    );
+    let angle = |w: &PhysicsWorld| {
+        let (ax, a) = w.bodies[link].rotation().to_axis_angle();
+        ax.x * a
+    };
+    let mut theta = Vec::new();
+    for step in 0..4000 {
+        w.bodies[link].reset_torques(false);
+        if step < 5 {
+            // A short hammer: 1e-2 N·m for 5 ms.
+            w.bodies[link].add_torque(Vector::new(0.01, 0.0, 0.0), true);
+        }
+        axis.apply(&mut w);
+        w.step();
+        axis.update(&w);
+        theta.push(angle(&w));
+    }
+    // Peaks of the free vibration after the hammer.
+    let peaks: Vec<(usize, f64)> = (10..theta.len() - 1)
+        .filter(|&k| theta[k] > theta[k - 1] && theta[k] >= theta[k + 1] && theta[k] > 0.0)
+        .map(|k| (k, theta[k]))
+        .collect();
+    let (first, last) = (peaks[0], peaks[peaks.len() - 1]);
+    let cycles = (peaks.len() - 1) as f64;
+    let period_s = (last.0 - first.0) as f64 * h / cycles;
+    let zeta = (first.1 / last.1).ln() / (std::f64::consts::TAU * cycles);
+    let f_expected = (sigma0 / inertia).sqrt() / std::f64::consts::TAU;
+    println!(
+        "free vibration on a Dahl axis: {:.3} Hz (√(σ0/J) {f_expected:.3} Hz), ζ {zeta:.2e} over {cycles} cycles",
+        1.0 / period_s
+    );
+    assert!(zeta.abs() < 1.0e-3, "ζ {zeta}");
+    assert!((1.0 / period_s / f_expected - 1.0).abs() < 0.01);
 }

@@ -83,7 +83,7 @@ fn virtual_ema_on_feet_matches_the_thesis_table() {
     }
     // Platform pitch: calibrated on the linear model to the EMA's 48 Hz (−90° phase) reading,
     // held by the cardans' Dahl pre-sliding stiffness; printed against the three thesis
-    // readings; the rapier twin's within 3 % of 48 Hz (measured 48.04 Hz, ζ 0.0065).
+    // readings; the rapier twin's within 3 % of 48 Hz (measured 48.07 Hz, ζ 0.0079).
     let p = nearest(&modes(t, "platform pitch"), 48.0);
     println!(
         "platform pitch: twin {p:.1} Hz vs EMA 65 Hz (peak) / 48 Hz (−90° phase) / FEM 34 Hz: {:+.0} % / {:+.0} % / {:+.0} %",
