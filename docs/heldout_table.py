@@ -33,7 +33,8 @@ def main(dirs):
             thesis, twin = c["thesis"], c["twin"]
             ratio = twin / thesis if thesis not in (0, None) and twin is not None else None
             unit = f" {c['unit']}" if c["unit"] else ""
-            print(f"| {c['quantity']} | {fmt(thesis)}{unit} | {fmt(twin)}{unit} | {fmt(ratio)} | {name} |")
+            quantity = c["quantity"].replace("|", "\\|")  # markdown cells
+            print(f"| {quantity} | {fmt(thesis)}{unit} | {fmt(twin)}{unit} | {fmt(ratio)} | {name} |")
         # Thesis 3.2.2a: the vertical edges' phase under a sine (> 150° under horizontal drive,
         # ≤ 15° under vertical), not a comparison row of the report: read from its results.
         results = report.get("results", {})
