@@ -80,6 +80,8 @@ impl Dahl {
 /// A Dahl element about a joint axis between two rapier bodies (the axis turns with body 1).
 #[derive(Debug, Clone)]
 pub struct PreSlidingAxis {
+    /// The model joint it sits on (e.g. `cardan_lower_1_a`).
+    pub joint: String,
     pub body1: RigidBodyHandle,
     pub body2: RigidBodyHandle,
     /// The joint axis in body 1's frame (unit).
@@ -97,6 +99,7 @@ impl PreSlidingAxis {
     /// An unloaded element between `body1` and `body2` of `world` as they stand now.
     pub fn new(
         world: &PhysicsWorld,
+        joint: String,
         body1: RigidBodyHandle,
         body2: RigidBodyHandle,
         axis_in_body1: Vector3<f64>,
@@ -104,6 +107,7 @@ impl PreSlidingAxis {
         dahl: Dahl,
     ) -> Self {
         let mut axis = Self {
+            joint,
             body1,
             body2,
             axis_in_body1,

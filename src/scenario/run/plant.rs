@@ -119,10 +119,10 @@ pub struct Channels {
     /// frame (x radial, y tangential, z vertical): Fx, Fy, Fz in N, Mx, My, Mz in N·m; empty
     /// when the plant has none.
     pub cardan_reaction: [[Vec<f64>; 6]; 3],
-    /// The cardans' outer-axis friction torques (the Dahl elements of `sim::friction`, in the
-    /// order of [`crate::sim::Twin::cardan_friction_torques_nm`]), N·m; empty when the plant has
-    /// none (rigid machine, linear plant, friction off).
-    pub cardan_friction_torque_nm: Vec<Vec<f64>>,
+    /// The cardans' outer-axis friction torques (the Dahl elements of `sim::friction`) by the
+    /// model joint they sit on, N·m; empty when the plant has none (rigid machine, linear plant,
+    /// friction off).
+    pub cardan_friction_torque_nm: Vec<(String, Vec<f64>)>,
     /// Slider set-points and measured positions, m.
     pub slider_setpoint_m: [Vec<f64>; 3],
     pub slider_position_m: [Vec<f64>; 3],

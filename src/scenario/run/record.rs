@@ -102,11 +102,11 @@ fn log_chain_channels(
             rec.log_series_group(entity, &chains, &t, &refs)?;
         }
     }
-    // The cardans' outer-axis friction torques (the Dahl elements), one series per axis.
-    if let Some(v) = whole(&ch.cardan_friction_torque_nm, n).filter(|v| !v.is_empty()) {
-        let names: Vec<String> = (1..=v.len()).map(|k| format!("axis {k}")).collect();
-        let names: Vec<&str> = names.iter().map(String::as_str).collect();
-        let d: Vec<Vec<f64>> = v.iter().map(|x| down(x)).collect();
+    // The cardans' outer-axis friction torques (the Dahl elements), one series per joint.
+    let friction = &ch.cardan_friction_torque_nm;
+    if !friction.is_empty() && friction.iter().all(|(_, v)| v.len() >= n) {
+        let names: Vec<&str> = friction.iter().map(|(name, _)| name.as_str()).collect();
+        let d: Vec<Vec<f64>> = friction.iter().map(|(_, x)| down(&x[..n])).collect();
         let refs: Vec<&[f64]> = d.iter().map(Vec::as_slice).collect();
         rec.log_series_group("signals/cardan/friction_torque_nm", &names, &t, &refs)?;
     }

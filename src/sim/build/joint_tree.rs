@@ -243,5 +243,15 @@ fn insert_tree_edge(
     let anchor_home_m = (m.bodies[j.parent].home * j.frame_parent)
         .translation
         .vector;
-    Ok(friction.map(|dahl| PreSlidingAxis::new(world, b1, b2, axis_in_body1, anchor_home_m, dahl)))
+    Ok(friction.map(|dahl| {
+        PreSlidingAxis::new(
+            world,
+            j.name.clone(),
+            b1,
+            b2,
+            axis_in_body1,
+            anchor_home_m,
+            dahl,
+        )
+    }))
 }

@@ -96,8 +96,8 @@ pub(super) struct ChannelRecorder {
     force: [StreamingDecimator; 3],
     link_force: [StreamingDecimator; 3],
     cardan: [[StreamingDecimator; 6]; 3],
-    /// The cardans' friction torques (empty until the first step shows how many there are).
-    cardan_friction: Vec<StreamingDecimator>,
+    /// The cardans' friction torques by joint (empty until the first step shows which there are).
+    cardan_friction: Vec<(String, StreamingDecimator)>,
     dec: Decimator,
     /// Actuator frame of each chain (x radial, y tangential, z vertical).
     frames: [[Vector3<f64>; 3]; 3],
@@ -190,10 +190,10 @@ impl ChannelRecorder {
         if self.cardan_friction.len() != axes.len() {
             self.cardan_friction = axes
                 .iter()
-                .map(|_| StreamingDecimator::new(&self.dec))
+                .map(|a| (a.joint.clone(), StreamingDecimator::new(&self.dec)))
                 .collect();
         }
-        for (ch, a) in self.cardan_friction.iter_mut().zip(axes) {
+        for ((_, ch), a) in self.cardan_friction.iter_mut().zip(axes) {
             ch.push(a.dahl.force());
         }
         if step.is_multiple_of(self.os) {
@@ -290,7 +290,11 @@ pub(super) fn finish(
         actuator_force_n: c.force.map(lab),
         link_axial_force_n: c.link_force.map(lab),
         cardan_reaction: c.cardan.map(|x| x.map(lab)),
-        cardan_friction_torque_nm: c.cardan_friction.into_iter().map(lab).collect(),
+        cardan_friction_torque_nm: c
+            .cardan_friction
+            .into_iter()
+            .map(|(name, d)| (name, lab(d)))
+            .collect(),
         slider_setpoint_m,
         slider_position_m,
         body_poses,

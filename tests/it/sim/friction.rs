@@ -337,13 +337,14 @@ fn the_plant_records_the_cardan_friction_torques() {
     let peak = ch
         .cardan_friction_torque_nm
         .iter()
-        .flatten()
+        .flat_map(|(_, v)| v)
         .fold(0.0f64, |a, v| a.max(v.abs()));
     println!("cardan friction torque peak {peak:.3} N·m (level {level} N·m)");
     // The anti-alias filter may overshoot a sliding plateau's corners a little.
     assert!(peak <= 1.05 * level && peak > 0.9 * level, "{peak}");
-    for v in &ch.cardan_friction_torque_nm {
+    for (name, v) in &ch.cardan_friction_torque_nm {
         assert_eq!(v.len(), ch.samples);
+        assert!(name.starts_with("cardan_"), "{name}");
     }
     assert!(run("").cardan_friction_torque_nm.is_empty());
 }
@@ -389,6 +390,7 @@ fn regression_presliding_axis_reads_positions_not_late_velocities() {
         .fill(0.0);
     let mut axis = PreSlidingAxis::new(
         &w,
+        "test axis".to_string(),
         root,
         link,
         Vector3::x(),
