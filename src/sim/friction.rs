@@ -12,7 +12,8 @@
 //! rate-independent: the torque depends on the path of the angle only.
 //!
 //! Owns: [`Dahl`] (the element, pure) and [`PreSlidingAxis`] (one element between two rapier
-//! bodies about a joint axis: reads their relative rotation rate, applies the torque pair).
+//! bodies about a joint axis: reads their relative rotation from their positions, applies the
+//! torque pair).
 //!
 //! May use: rapier (bodies), nalgebra, [`crate::sim::convert`].
 
@@ -43,11 +44,6 @@ impl Dahl {
     /// The pre-sliding stiffness σ0 (the tangent stiffness of the unloaded element).
     pub fn stiffness(&self) -> f64 {
         self.stiffness
-    }
-
-    /// The sliding level Tc (or Fc).
-    pub fn level(&self) -> f64 {
-        self.level
     }
 
     /// The pre-sliding range `Tc / σ0`: the displacement over which the element goes from 0 to

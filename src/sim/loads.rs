@@ -28,13 +28,8 @@ impl Twin {
         self.platform_forces = forces.to_vec();
     }
 
-    /// The outer cardan axes' friction torques now, N·m (the Dahl elements' states, in the
-    /// order the tree was built; empty without pre-sliding friction).
-    pub fn cardan_friction_torques_nm(&self) -> Vec<f64> {
-        self.presliding.iter().map(|a| a.dahl.force()).collect()
-    }
-
-    /// The pre-sliding friction elements (the linear model takes their tangent stiffness).
+    /// The pre-sliding friction elements, in the order the tree was built (the linear model
+    /// takes their tangent stiffness; `dahl.force()` is each one's torque now, N·m).
     pub fn presliding_axes(&self) -> &[PreSlidingAxis] {
         &self.presliding
     }

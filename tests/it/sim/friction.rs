@@ -236,7 +236,10 @@ fn presliding_cardans_linearise_to_the_elastic_spring_of_their_stiffness() {
     let free = machine_with_cardan(0.0, 0.0);
     let twin = Twin::new(&dahl, &no_payload()).unwrap();
     assert_eq!(
-        twin.cardan_friction_torques_nm(),
+        twin.presliding_axes()
+            .iter()
+            .map(|a| a.dahl.force())
+            .collect::<Vec<_>>(),
         vec![0.0; 6],
         "six outer axes, unloaded"
     );
