@@ -23,6 +23,7 @@ mod run;
 mod scenario;
 mod simulate;
 mod study;
+mod whatif;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -134,6 +135,9 @@ pub enum Command {
     Run(run::RunArgs),
     /// What-if and uncertainty studies: grids and samples of a scenario, locally or sharded over a Slurm job array.
     Study(study::StudyArgs),
+    /// The what-ifs users bring (rails × 2, the 2.4 kg platform, the bolted base, lighter links)
+    /// side by side against the baseline: modes, drive FRF, crosstalk under X drive, 3X at 1 m/s².
+    Whatif(whatif::WhatIfArgs),
     /// Validate a scenario file without running it.
     Check(scenario::CheckArgs),
     /// The foot-ankle model of Ch. IV: frf, fit, sensitivity.
@@ -162,6 +166,7 @@ pub fn run() -> ExitCode {
         Command::Check(a) => scenario::check(a),
         Command::Run(a) => run::run(a),
         Command::Study(a) => study::run(a),
+        Command::Whatif(a) => whatif::run(a),
         Command::Foot(args) => foot::run(args),
         Command::Simulate(a) => simulate::run(a),
         Command::Exposure(a) => exposure::run(a),

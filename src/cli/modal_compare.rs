@@ -2,56 +2,16 @@
 //! several what-ifs side by side, each variant's modes paired to the first variant's by MAC on
 //! the 12 rigid-body coordinates, with the thesis's stated predictions (digest §3) beside them.
 //!
-//! A variant is a `+`-joined set of named overrides; each is a
-//! [`deltatwin::scenario::Overrides`] value, applied by the runner's own code path
+//! A variant is a `+`-joined set of the named what-ifs of [`deltatwin::study::whatif`], read as
+//! the scenario's `[machine.overrides]` and applied by the runner's own code path
 //! ([`deltatwin::sim::plant::apply_overrides`]) before the linear model is read from the twin.
 
 use super::modal::{CommonArgs, build_variant};
 use super::{CliError, CliResult, emit};
 use deltatwin::linear::{Mode, modes};
-use deltatwin::scenario::Overrides;
+use deltatwin::study::whatif::{self, PRESETS, WhatIf};
 use deltatwin::thesis;
 use serde::Serialize;
-
-/// A named what-if: its name, what it sets (thesis words), the override.
-struct Variant {
-    name: &'static str,
-    sets: &'static str,
-    apply: fn(&mut Overrides),
-}
-
-const VARIANTS: [Variant; 6] = [
-    Variant {
-        name: "baseline",
-        sets: "the model file as it is",
-        apply: |_| {},
-    },
-    Variant {
-        name: "anchored",
-        sets: "base bolted to the ground",
-        apply: |o| o.anchored_base = Some(true),
-    },
-    Variant {
-        name: "light-platform",
-        sets: "2.4 kg composite sandwich platform (replaces platform + wedges, 16.8 kg)",
-        apply: |o| o.platform_mass_kg = Some(2.4),
-    },
-    Variant {
-        name: "rails2",
-        sets: "rail vertex stiffness × 2",
-        apply: |o| o.rail_stiffness_factor = Some(2.0),
-    },
-    Variant {
-        name: "screw2",
-        sets: "ball-screw axial stiffness × 2",
-        apply: |o| o.screw_stiffness_factor = Some(2.0),
-    },
-    Variant {
-        name: "light-links",
-        sets: "links and cardan crosses at half mass (assumption: the thesis gives no figure)",
-        apply: |o| o.link_mass_factor = Some(0.5),
-    },
-];
 
 /// Pairs below this MAC are not the same motion (reported unpaired).
 const MIN_MAC: f64 = 0.5;
@@ -107,33 +67,6 @@ const PREDICTIONS: [(&[&str], &str, Option<f64>, Measure); 5] = [
     ),
 ];
 
-/// Parse the variant list: each item a `+`-joined set of known names.
-fn parse(list: &str) -> Result<Vec<(String, Vec<usize>)>, CliError> {
-    let known: Vec<&str> = VARIANTS.iter().map(|v| v.name).collect();
-    let mut out = Vec::new();
-    for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let mut parts = Vec::new();
-        for p in item.split('+').map(str::trim) {
-            let Some(i) = known.iter().position(|k| *k == p) else {
-                return Err(CliError::input(anyhow::anyhow!(
-                    "--compare: unknown variant `{p}` in `{item}`; known: {} (join with `+`, separate with `,`)",
-                    known.join(", ")
-                )));
-            };
-            parts.push(i);
-        }
-        parts.sort_unstable();
-        parts.dedup();
-        out.push((item.to_string(), parts));
-    }
-    if out.len() < 2 {
-        return Err(CliError::input(anyhow::anyhow!(
-            "--compare `{list}`: give at least two variants (the first is the reference), e.g. baseline,anchored"
-        )));
-    }
-    Ok(out)
-}
-
 fn mac(a: &[f64; 12], b: &[f64; 12]) -> f64 {
     let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
     let aa: f64 = a.iter().map(|x| x * x).sum();
@@ -171,66 +104,68 @@ fn pair(reference: &[Mode], variant: &[Mode]) -> Vec<Option<(usize, f64)>> {
 }
 
 #[derive(Serialize)]
-struct VariantModes {
-    name: String,
-    sets: Vec<&'static str>,
-    modes: Vec<ModeBrief>,
+pub(super) struct VariantModes {
+    pub name: String,
+    pub sets: Vec<&'static str>,
+    pub modes: Vec<ModeBrief>,
 }
 
 #[derive(Serialize)]
-struct ModeBrief {
-    freq_hz: f64,
-    damping_ratio: f64,
-    label: &'static str,
+pub(super) struct ModeBrief {
+    pub freq_hz: f64,
+    pub damping_ratio: f64,
+    pub label: &'static str,
 }
 
 #[derive(Serialize)]
-struct Paired {
-    freq_hz: f64,
-    mac: f64,
-    shift_pct: f64,
+pub(super) struct Paired {
+    pub freq_hz: f64,
+    pub mac: f64,
+    pub shift_pct: f64,
 }
 
 #[derive(Serialize)]
-struct Row {
-    label: &'static str,
-    freq_hz: f64,
-    variants: Vec<Option<Paired>>,
+pub(super) struct Row {
+    pub label: &'static str,
+    pub freq_hz: f64,
+    pub variants: Vec<Option<Paired>>,
 }
 
 #[derive(Serialize)]
-struct Prediction {
-    variant: String,
-    thesis: &'static str,
-    thesis_hz: Option<f64>,
-    twin: String,
-    twin_hz: Option<f64>,
+pub(super) struct Prediction {
+    pub variant: String,
+    pub thesis: &'static str,
+    pub thesis_hz: Option<f64>,
+    pub twin: String,
+    pub twin_hz: Option<f64>,
 }
 
 #[derive(Serialize)]
-struct Comparison {
-    reference: String,
-    min_mac: f64,
-    max_ratio: f64,
-    variants: Vec<VariantModes>,
-    rows: Vec<Row>,
-    predictions: Vec<Prediction>,
+pub(super) struct Comparison {
+    pub reference: String,
+    pub min_mac: f64,
+    pub max_ratio: f64,
+    pub variants: Vec<VariantModes>,
+    pub rows: Vec<Row>,
+    pub predictions: Vec<Prediction>,
 }
 
 pub fn compare(c: &CommonArgs, list: &str) -> CliResult {
-    let variants = parse(list)?;
+    let whatifs = whatif::parse_list(list, 2).map_err(CliError::input)?;
+    let s = comparison(c, &whatifs)?;
+    emit(c.json, &s, || text(&s))
+}
+
+/// The what-ifs' mode tables, paired to the first one's.
+pub(super) fn comparison(c: &CommonArgs, whatifs: &[WhatIf]) -> Result<Comparison, CliError> {
     let mut all = Vec::new();
-    for (name, parts) in &variants {
-        let mut o = Overrides::default();
-        for &p in parts {
-            (VARIANTS[p].apply)(&mut o);
-        }
-        let model = build_variant(c, &o)?;
+    for w in whatifs {
+        let model = build_variant(c, &w.machine_overrides())?;
         // The reference's modes up to --max-freq-hz; a variant's up to MAX_RATIO times that,
         // so that a mode a variant moves above the limit is still paired.
         let limit = c.max_freq_hz * if all.is_empty() { 1.0 } else { MAX_RATIO };
         let ms = modes(&model, Some(limit)).map_err(CliError::internal)?;
-        all.push((name.clone(), parts.clone(), ms));
+        all.push((w.name.clone(), w.parts.clone(), ms));
     }
     let reference = &all[0].2;
     let pairs: Vec<Vec<Option<(usize, f64)>>> =
@@ -264,7 +199,7 @@ pub fn compare(c: &CommonArgs, list: &str) -> CliResult {
             .iter()
             .map(|(name, parts, ms)| VariantModes {
                 name: name.clone(),
-                sets: parts.iter().map(|&p| VARIANTS[p].sets).collect(),
+                sets: parts.iter().map(|&p| PRESETS[p].sets).collect(),
                 modes: ms
                     .iter()
                     .map(|m| ModeBrief {
@@ -278,16 +213,16 @@ pub fn compare(c: &CommonArgs, list: &str) -> CliResult {
         rows,
         predictions,
     };
-    emit(c.json, &s, || text(&s))
+    Ok(s)
 }
 
 fn predictions(all: &[(String, Vec<usize>, Vec<Mode>)], rows: &[Row]) -> Vec<Prediction> {
     let mut out = Vec::new();
     for (k, (name, parts, ms)) in all.iter().enumerate() {
-        let names: Vec<&str> = parts.iter().map(|&p| VARIANTS[p].name).collect();
+        let names: Vec<&str> = parts.iter().map(|&p| PRESETS[p].name).collect();
         for (key, statement, hz, measure) in PREDICTIONS {
             let mut key_sorted: Vec<&str> = key.to_vec();
-            key_sorted.sort_by_key(|n| VARIANTS.iter().position(|v| v.name == *n));
+            key_sorted.sort_by_key(|n| PRESETS.iter().position(|v| v.name == *n));
             if key_sorted != names {
                 continue;
             }
@@ -343,7 +278,7 @@ fn predictions(all: &[(String, Vec<usize>, Vec<Mode>)], rows: &[Row]) -> Vec<Pre
     out
 }
 
-fn text(s: &Comparison) -> String {
+pub(super) fn text(s: &Comparison) -> String {
     let mut out = format!(
         "linear model, modes paired to `{}` by MAC on the 12 rigid-body coordinates (unpaired: MAC below {} or frequency ratio beyond {}):\n",
         s.reference, s.min_mac, s.max_ratio

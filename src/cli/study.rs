@@ -51,6 +51,11 @@ pub struct DesignArgs {
     /// `--vary` make a full-factorial grid.
     #[arg(long, value_parser = parse_variation)]
     pub vary: Vec<Variation>,
+    /// Named what-ifs instead of a grid or a sample: comma-separated items, each a `+`-joined
+    /// set of baseline, anchored, light-platform, rails2, screw2, light-links
+    /// (e.g. `baseline,rails2,light-platform+rails2`).
+    #[arg(long)]
+    pub whatif: Option<String>,
     /// Sampled study: this many variants (with `--spread`).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub sample: Option<u64>,
@@ -216,6 +221,24 @@ fn design(a: &DesignArgs) -> Result<(LoadedScenario, DesignRequest, RunSettings)
         )));
     }
     let request = match (a.vary.is_empty(), a.sample, a.spread.is_empty()) {
+        (true, None, true) if a.whatif.is_some() => {
+            let list = a.whatif.as_deref().unwrap_or_default();
+            let whatifs = study::whatif::parse_list(list, 1).map_err(CliError::input)?;
+            DesignRequest::Named(
+                whatifs
+                    .iter()
+                    .map(|w| study::plan::NamedVariant {
+                        name: w.name.clone(),
+                        overrides: w.overrides(),
+                    })
+                    .collect(),
+            )
+        }
+        _ if a.whatif.is_some() => {
+            return Err(CliError::input(anyhow::anyhow!(
+                "--whatif names the variants itself: give it without --vary, --sample or --spread"
+            )));
+        }
         (false, None, true) => DesignRequest::Grid(a.vary.clone()),
         (true, Some(n), false) => DesignRequest::Sampled {
             method: a.method,
@@ -226,7 +249,7 @@ fn design(a: &DesignArgs) -> Result<(LoadedScenario, DesignRequest, RunSettings)
         },
         _ => {
             return Err(CliError::input(anyhow::anyhow!(
-                "a study is either a grid (--vary KEY=V1,V2,… one or more times) or a sample (--sample N with --spread KEY=REL one or more times), not both or neither"
+                "a study is a grid (--vary KEY=V1,V2,… one or more times), a sample (--sample N with --spread KEY=REL one or more times) or named what-ifs (--whatif A,B,…), one of them"
             )));
         }
     };
@@ -302,6 +325,7 @@ fn local(a: LocalArgs) -> CliResult {
     let keys = match &request {
         DesignRequest::Grid(v) => v.iter().map(|v| v.key.clone()).collect::<Vec<_>>(),
         DesignRequest::Sampled { spread, .. } => spread.iter().map(|s| s.key.clone()).collect(),
+        DesignRequest::Named(_) => vec![study::plan::WHATIF_KEY.to_string()],
     };
     // Without --out, each plan gets its own folder (the keys and the plan's digest): running
     // the same study again resumes it, another one does not meet the first one's results.
@@ -316,16 +340,35 @@ fn local(a: LocalArgs) -> CliResult {
             dir.with_file_name(format!("{}_{}", name.unwrap_or_default(), &digest[..8]))
         }
     };
-    let shown = ShardProgress::new(a.json);
+    let (r, summary) = run_local(&base, &request, settings, &dir, a.threads, a.json)?;
+    emit(a.json, &r, || summary_text(&r, &dir))?;
+    // As `deltatwin run`: an interrupted study has written what it has, and says so.
+    if !summary.complete {
+        std::process::exit(130);
+    }
+    Ok(())
+}
+
+/// A local study into `dir` on `threads` workers (default: one per core), with progress bars
+/// unless `quiet`.
+pub(super) fn run_local(
+    base: &LoadedScenario,
+    request: &DesignRequest,
+    settings: RunSettings,
+    dir: &Path,
+    threads: Option<u16>,
+    quiet: bool,
+) -> Result<(study::StudyReport, study::ShardSummary), CliError> {
+    let shown = ShardProgress::new(quiet);
     let progress = |j: usize, p: Progress| shown.report(j, p);
     let mut on_pending = |m: &Manifest, todo: &[usize]| shown.start(m, todo);
-    let (r, summary) = pool(a.threads.map(usize::from))?
+    let (r, summary) = pool(threads.map(usize::from))?
         .install(|| {
             study::local(
-                &base,
-                &request,
+                base,
+                request,
                 settings,
-                &dir,
+                dir,
                 &make_plant,
                 &progress,
                 &mut on_pending,
@@ -333,12 +376,7 @@ fn local(a: LocalArgs) -> CliResult {
         })
         .map_err(CliError::from_fault)?;
     shown.finish();
-    emit(a.json, &r, || summary_text(&r, &dir))?;
-    // As `deltatwin run`: an interrupted study has written what it has, and says so.
-    if !summary.complete {
-        std::process::exit(130);
-    }
-    Ok(())
+    Ok((r, summary))
 }
 
 fn plan(a: PlanArgs) -> CliResult {

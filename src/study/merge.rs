@@ -118,15 +118,7 @@ pub fn collect(dir: &Path, manifest: &Manifest, partial: bool) -> Result<StudyRe
                 });
             }
         };
-        let values = keys
-            .iter()
-            .map(|key| {
-                v.overrides
-                    .iter()
-                    .find(|o| o.key == *key)
-                    .map_or(String::new(), |o| o.value.clone())
-            })
-            .collect();
+        let values = keys.iter().map(|key| manifest.key_value(k, key)).collect();
         variants.push(VariantRow {
             id: v.id.clone(),
             values,
@@ -150,7 +142,7 @@ pub fn collect(dir: &Path, manifest: &Manifest, partial: bool) -> Result<StudyRe
     let table = wide_table(&variants)?;
     let stats = match manifest.design {
         Design::Sampled { .. } => sampled_stats(manifest, &variants),
-        Design::Grid { .. } => Vec::new(),
+        Design::Grid { .. } | Design::Named { .. } => Vec::new(),
     };
     Ok(StudyReport {
         scenario: manifest.scenario.name.clone(),
@@ -303,6 +295,26 @@ fn design_line(manifest: &Manifest) -> String {
                 .map(|v| format!("`{}` ∈ {{{}}}", v.key, v.values.join(", ")))
                 .collect::<Vec<_>>()
                 .join(" × ")
+        ),
+        Design::Named { whatif } => format!(
+            "{} named what-ifs: {}.",
+            whatif.len(),
+            whatif
+                .iter()
+                .map(|w| {
+                    let sets: Vec<String> = w
+                        .overrides
+                        .iter()
+                        .map(|o| format!("`{}` = {}", o.key, o.value))
+                        .collect();
+                    if sets.is_empty() {
+                        format!("`{}` (no override)", w.name)
+                    } else {
+                        format!("`{}` ({})", w.name, sets.join(", "))
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
         ),
         Design::Sampled {
             method,

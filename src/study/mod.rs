@@ -22,6 +22,7 @@ pub mod shard;
 pub mod slurm;
 pub mod stats;
 pub mod variation;
+pub mod whatif;
 
 pub use merge::StudyReport;
 pub use plan::{DesignRequest, Manifest, RunSettings, Sampling, SpreadSpec};
@@ -89,6 +90,24 @@ pub enum StudyError {
     },
     #[error("variant {id}: {source}")]
     Variant { id: String, source: Box<StudyError> },
+    #[error(
+        "what-if `{item}`: unknown name `{name}`; known: {known} (join with `+`, separate with `,`)"
+    )]
+    WhatIfName {
+        name: String,
+        item: String,
+        known: String,
+    },
+    #[error("what-if `{item}`: the same overrides as an earlier item of the list")]
+    WhatIfTwice { item: String },
+    #[error(
+        "what-if list `{list}`: {found} item(s), expected at least {expected} (e.g. baseline,rails2)"
+    )]
+    WhatIfCount {
+        list: String,
+        found: usize,
+        expected: usize,
+    },
     #[error("--vary/--spread: the key `{key}` is given twice")]
     DuplicateKey { key: String },
     #[error("{path}: not a result of this study: {problem}")]

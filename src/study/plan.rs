@@ -22,6 +22,9 @@ use std::path::{Path, PathBuf};
 
 /// The manifest's format tag; a manifest of another format is refused.
 pub const FORMAT: &str = "deltatwin-study/1";
+/// The column a named design's variants are listed by (their what-if names).
+pub const WHATIF_KEY: &str = "whatif";
+
 /// The manifest's file name inside the study directory.
 pub const MANIFEST_FILE: &str = "manifest.json";
 
@@ -31,6 +34,8 @@ pub const MANIFEST_FILE: &str = "manifest.json";
 pub enum Design {
     /// Every combination of the values (the first key varies slowest).
     Grid { vary: Vec<Variation> },
+    /// Named what-ifs ([`super::whatif`]), each its own set of overrides, in the given order.
+    Named { whatif: Vec<NamedVariant> },
     /// `samples` variants; each spread key uniform within nominal × (1 ± rel).
     Sampled {
         method: Sampling,
@@ -235,10 +240,19 @@ fn nominal(base: &LoadedScenario, key: &str) -> Result<f64, StudyError> {
     })
 }
 
-/// What the user asks for: a grid, or a sample.
+/// A named what-if of a [`Design::Named`]: its name and the overrides it sets.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NamedVariant {
+    pub name: String,
+    pub overrides: Vec<Override>,
+}
+
+/// What the user asks for: a grid, a sample, or named what-ifs.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DesignRequest {
     Grid(Vec<Variation>),
+    Named(Vec<NamedVariant>),
     Sampled {
         method: Sampling,
         samples: usize,
@@ -259,6 +273,8 @@ fn draw(
     let seed0 = base.scenario.scenario.seed;
     let keys: Vec<&str> = match request {
         DesignRequest::Grid(vary) => vary.iter().map(|v| v.key.as_str()).collect(),
+        // A what-if sets several keys, and what-ifs share keys: none is "given twice".
+        DesignRequest::Named(_) => Vec::new(),
         DesignRequest::Sampled { spread, .. } => spread.iter().map(|s| s.key.as_str()).collect(),
     };
     // A key given twice would be set twice, the last value winning, and labelled by the first.
@@ -274,6 +290,17 @@ fn draw(
             let rows = grid_overrides(vary);
             let design = Design::Grid { vary: vary.clone() };
             Ok((design, rows.into_iter().map(|o| (o, seed0)).collect()))
+        }
+        DesignRequest::Named(whatif) => {
+            Limit::Sets.check("--whatif", "the list", whatif.len() as f64, "variants")?;
+            let rows = whatif
+                .iter()
+                .map(|w| (w.overrides.clone(), seed0))
+                .collect();
+            let design = Design::Named {
+                whatif: whatif.clone(),
+            };
+            Ok((design, rows))
         }
         DesignRequest::Sampled {
             method,
@@ -542,6 +569,20 @@ impl Manifest {
         match &self.design {
             Design::Grid { vary } => vary.iter().map(|v| v.key.clone()).collect(),
             Design::Sampled { spread, .. } => spread.iter().map(|s| s.key.clone()).collect(),
+            Design::Named { .. } => vec![WHATIF_KEY.to_string()],
         }
+    }
+
+    /// The value of [`Manifest::keys`]' key `key` for variant `k`: the override's value, or a
+    /// named design's what-if name; empty where the variant does not set it.
+    pub fn key_value(&self, k: usize, key: &str) -> String {
+        if let (Design::Named { whatif }, WHATIF_KEY) = (&self.design, key) {
+            return whatif.get(k).map_or(String::new(), |w| w.name.clone());
+        }
+        self.variants[k]
+            .overrides
+            .iter()
+            .find(|o| o.key == key)
+            .map_or(String::new(), |o| o.value.clone())
     }
 }

@@ -8,3 +8,4 @@ mod hostile;
 mod modal;
 mod modal_fit;
 mod study;
+mod whatif;

@@ -175,7 +175,18 @@ fn study_refusals_exit_2_naming_what_is_wrong() {
         "machine.overrides.rail_stiffness_factor=0.2",
     ];
     both.extend(VARY);
-    exit_2(&run_deltatwin(&both), &["not both"]);
+    exit_2(&run_deltatwin(&both), &["one of them"]);
+    // Named what-ifs name their variants themselves: not with a grid; a bad name is named.
+    let mut whatif_and_grid = vec!["study", s(&file), "--whatif", "baseline,rails2"];
+    whatif_and_grid.extend(VARY);
+    exit_2(
+        &run_deltatwin(&whatif_and_grid),
+        &["--whatif", "without --vary"],
+    );
+    exit_2(
+        &run_deltatwin(&["study", s(&file), "--whatif", "baseline,stiff-base"]),
+        &["stiff-base", "light-links"],
+    );
     exit_2(
         &run_deltatwin(&[
             "study",

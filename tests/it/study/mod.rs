@@ -13,6 +13,7 @@ mod rapier;
 mod shard;
 mod slurm;
 mod stats;
+mod whatif;
 
 use crate::common::shortened_scenario;
 use deltatwin::model::Machine;

@@ -1,0 +1,109 @@
+//! The named what-ifs (`src/study/whatif.rs`) and the named design of a study
+//! (`study::plan::Design::Named`): one table of presets read the same way by the mode table and
+//! the scenario path; the list's refusals; a named study planned, run and merged.
+
+use super::{LINEAR, load, make_plant, no_pending, quick_scenario, quiet};
+use deltatwin::study::plan::{self, Design, NamedVariant, WHATIF_KEY};
+use deltatwin::study::whatif::{PRESETS, parse_list};
+use deltatwin::study::{self, DesignRequest, StudyError};
+
+/// Each preset's keys, applied to a scenario file as a study applies them, give the same
+/// `[machine.overrides]` as the preset read directly (the mode table's path).
+#[test]
+fn every_preset_reads_the_same_through_the_scenario_and_directly() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = load(&quick_scenario(dir.path()));
+    for (i, p) in PRESETS.iter().enumerate() {
+        let w = &parse_list(p.name, 1).unwrap()[0];
+        assert_eq!(w.parts, [i]);
+        let (sc, _) = study::variation::apply(&base, &w.overrides()).unwrap();
+        assert_eq!(
+            sc.scenario.machine.overrides,
+            w.machine_overrides(),
+            "{}",
+            p.name
+        );
+        // Every preset but the baseline changes something.
+        assert_eq!(p.overrides.is_empty(), i == 0, "{}", p.name);
+    }
+}
+
+#[test]
+fn a_joined_what_if_sets_every_part_and_baseline_adds_nothing() {
+    let ws = parse_list("light-platform+rails2, rails2+baseline", 2).unwrap();
+    let o = ws[0].machine_overrides();
+    assert_eq!(o.platform_mass_kg, Some(2.4));
+    assert_eq!(o.rail_stiffness_factor, Some(2.0));
+    assert_eq!(ws[1].part_names(), ["rails2"]);
+    assert_eq!(ws[1].name, "rails2+baseline");
+}
+
+#[test]
+fn a_bad_what_if_list_is_refused_naming_the_item() {
+    match parse_list("baseline,rails3", 1) {
+        Err(StudyError::WhatIfName { name, item, known }) => {
+            assert_eq!((name.as_str(), item.as_str()), ("rails3", "rails3"));
+            assert!(known.contains("light-platform"));
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(
+        parse_list("rails2,rails2+baseline", 1),
+        Err(StudyError::WhatIfTwice { item }) if item == "rails2+baseline"
+    ));
+    assert!(matches!(
+        parse_list(" , ", 1),
+        Err(StudyError::WhatIfCount { found: 0, .. })
+    ));
+    assert!(matches!(
+        parse_list("baseline", 2),
+        Err(StudyError::WhatIfCount {
+            found: 1,
+            expected: 2,
+            ..
+        })
+    ));
+}
+
+/// A named study: the variants in the list's order with their overrides, listed by name in the
+/// merged report, and the what-ifs change the physics.
+#[test]
+fn a_named_study_runs_each_what_if_and_lists_it_by_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = load(&quick_scenario(tmp.path()));
+    let ws = parse_list("baseline,light-platform,anchored", 2).unwrap();
+    let request = DesignRequest::Named(
+        ws.iter()
+            .map(|w| NamedVariant {
+                name: w.name.clone(),
+                overrides: w.overrides(),
+            })
+            .collect(),
+    );
+    let m = plan::plan(&base, &request, LINEAR).unwrap();
+    assert!(matches!(&m.design, Design::Named { whatif } if whatif.len() == 3));
+    assert_eq!(m.keys(), [WHATIF_KEY]);
+    assert_eq!(m.variants[0].overrides, []);
+    assert_eq!(m.variants[1].overrides, ws[1].overrides());
+    let dir = tmp.path().join("named");
+    let (r, summary) = study::local(
+        &base,
+        &request,
+        LINEAR,
+        &dir,
+        &make_plant,
+        &quiet,
+        &mut no_pending,
+    )
+    .unwrap();
+    assert!(summary.complete);
+    let names: Vec<&str> = r.variants.iter().map(|v| v.values[0].as_str()).collect();
+    assert_eq!(names, ["baseline", "light-platform", "anchored"]);
+    let md = std::fs::read_to_string(dir.join("study.md")).unwrap();
+    assert!(md.contains("3 named what-ifs"), "{md}");
+    assert!(md.contains("`light-platform` (`machine.overrides.platform_mass_kg` = 2.4)"));
+    let column =
+        |k: usize| -> Vec<&String> { r.table.rows.iter().map(|row| &row[3 + k]).collect() };
+    assert_ne!(column(0), column(1));
+    assert_ne!(column(0), column(2));
+}
