@@ -117,8 +117,13 @@ pub struct TargetRow {
     /// The paired mode's own label (by its best template).
     pub label: Option<&'static str>,
     pub damping_ratio: Option<f64>,
-    /// Weighted log residual.
+    pub before_damping_ratio: Option<f64>,
+    /// The thesis's damping ratio, when the target gives one.
+    pub target_damping_ratio: Option<f64>,
+    /// Weighted log residual of the frequency.
     pub residual: f64,
+    /// Weighted log residual of the damping ratio (targets with one).
+    pub damping_residual: Option<f64>,
 }
 
 /// A validation figure: never in the objective.
@@ -157,7 +162,8 @@ pub struct Calibration {
     pub singular_values: Vec<f64>,
     /// Right singular vectors (columns, same order as `singular_values`) on the parameters.
     pub singular_vectors: Vec<Vec<f64>>,
-    /// Covariance of the log-parameters, `σ² (JᵀJ)⁺` with σ the targets' relative sd.
+    /// Covariance of the log-parameters, `σ² (JᵀJ)⁺` with σ the frequencies' relative sd (the
+    /// damping residuals are weighted to the same sd).
     pub covariance: Vec<Vec<f64>>,
     pub validations: Vec<ValidationRow>,
 }
@@ -247,7 +253,7 @@ pub fn calibrate_observed(
     let hi: Vec<f64> = t.parameters.iter().map(|p| p.upper.ln()).collect();
     let f = |x: &[f64]| -> Result<Vec<f64>, CalibrationError> {
         let (ms, pairs) = target_rows(&source, t, x)?;
-        Ok(residuals(&ms.modes, &t.targets, &pairs))
+        Ok(residuals(&ms.modes, &t.targets, &pairs, t.damping_weight()))
     };
     // Finite differences follow the modes paired at the reference point (kept between calls:
     // the Jacobian's columns share one reference).
@@ -266,7 +272,12 @@ pub fn calibrate_observed(
             t.max_freq_hz,
         )?;
         let tracked = objective::track(&ms_ref.modes, pairs_ref, &ms);
-        Ok(residuals(&ms.modes, &t.targets, &tracked))
+        Ok(residuals(
+            &ms.modes,
+            &t.targets,
+            &tracked,
+            t.damping_weight(),
+        ))
     };
     let opts = lsq::LsqOptions::default();
     let mut best: Option<(usize, lsq::LsqResult)> = None;
@@ -313,7 +324,9 @@ pub fn calibrate_observed(
         .collect();
     let (ms0, p0) = target_rows(&source, t, &x_file)?;
     let (ms, p) = target_rows(&source, t, &fit.x)?;
-    let res = residuals(&ms.modes, &t.targets, &p);
+    let res = residuals(&ms.modes, &t.targets, &p, t.damping_weight());
+    // The damping residuals follow the frequency ones, in target order.
+    let mut damping_res = res[t.targets.len()..].iter();
     let rows = t
         .targets
         .iter()
@@ -329,7 +342,10 @@ pub fn calibrate_observed(
             feet_share: p[i].mode.map_or(0.0, |m| ms.feet_share[m]),
             label: p[i].mode.map(|m| ms.modes[m].label.label),
             damping_ratio: p[i].mode.map(|m| ms.modes[m].damping_ratio),
+            before_damping_ratio: p0[i].mode.map(|m| ms0.modes[m].damping_ratio),
+            target_damping_ratio: tg.damping_ratio,
             residual: res[i],
+            damping_residual: tg.damping_ratio.and_then(|_| damping_res.next().copied()),
         })
         .collect();
     let validations = validate(&source, t, &x_file, &fit.x)?;
@@ -474,7 +490,7 @@ fn provenance(targets: &Targets, cal: &Calibration, command: &str) -> String {
     s += &format!("# command: {command}\n");
     s += &format!("# targets: {} ({})\n", targets.path.display(), cal.source);
     s += &format!(
-        "# objective: ½ Σ (w ln(f_twin / f_target))² = {:.3e} over {} targets (best of {} starts: start {})\n",
+        "# objective: ½ Σ (w ln(f_twin / f_target))² (+ the damping ratios' w w_ζ ln(ζ_twin / ζ_target)) = {:.3e} over {} targets (best of {} starts: start {})\n",
         cal.objective,
         cal.targets.len(),
         cal.starts.len(),
@@ -488,6 +504,14 @@ fn provenance(targets: &Targets, cal: &Calibration, command: &str) -> String {
             r.twin_hz.map_or("—".to_string(), |f| format!("{f:7.2} Hz")),
             r.mac
         );
+        if let Some(z) = r.target_damping_ratio {
+            s += &format!(
+                "#   {:<44} target ζ {z:.3}     twin ζ {}\n",
+                "",
+                r.damping_ratio
+                    .map_or("—".to_string(), |d| format!("{d:.3}"))
+            );
+        }
     }
     s += &format!(
         "# singular values of the Jacobian (log-parameters): {}\n",

@@ -1,7 +1,8 @@
 //! The calibration's objective on the linear model: a parameter vector (log values of named
 //! model-file parameters) → the compliant twin's linear model ([`twin_structure`], the same
 //! builder as `deltatwin modal`) → its modes → each target paired with a mode by MAC against
-//! the target's template shape (not by the mode's own label) → residuals `w ln(f / f_target)`.
+//! the target's template shape (not by the mode's own label) → residuals `w ln(f / f_target)`,
+//! and `w w_ζ ln(ζ / ζ_target)` for the targets that give a damping ratio.
 
 use super::CalibrationError;
 use super::targets::ModeTarget;
@@ -194,16 +195,29 @@ pub fn pair(tm: &TwinModes, targets: &[ModeTarget]) -> Vec<Pairing> {
     out
 }
 
-/// The weighted log residual of each target for `modes` paired as `pairs`.
-pub fn residuals(modes: &[Mode], targets: &[ModeTarget], pairs: &[Pairing]) -> Vec<f64> {
-    targets
-        .iter()
-        .zip(pairs)
-        .map(|(t, p)| match p.mode {
-            Some(m) => t.weight * (modes[m].freq_hz / t.freq_hz).ln(),
-            None => t.weight * UNPAIRED_RESIDUAL,
+/// The weighted log residuals for `modes` paired as `pairs`: each target's frequency
+/// `w ln(f / f_target)`, then, for the targets with a damping ratio, in target order,
+/// `w w_ζ ln(ζ / ζ_target)` (`w_ζ` = `damping_weight`, [`super::TargetsFile::damping_weight`]).
+pub fn residuals(
+    modes: &[Mode],
+    targets: &[ModeTarget],
+    pairs: &[Pairing],
+    damping_weight: f64,
+) -> Vec<f64> {
+    let frequency = targets.iter().zip(pairs).map(|(t, p)| match p.mode {
+        Some(m) => t.weight * (modes[m].freq_hz / t.freq_hz).ln(),
+        None => t.weight * UNPAIRED_RESIDUAL,
+    });
+    let damping = targets.iter().zip(pairs).filter_map(|(t, p)| {
+        let target = t.damping_ratio?;
+        let w = t.weight * damping_weight;
+        Some(match p.mode {
+            // A mode without damping (ζ = 0) counts as the unpaired miss, not −∞.
+            Some(m) if modes[m].damping_ratio > 0.0 => w * (modes[m].damping_ratio / target).ln(),
+            _ => w * UNPAIRED_RESIDUAL,
         })
-        .collect()
+    });
+    frequency.chain(damping).collect()
 }
 
 /// MAC of two real shapes on the 12 coordinates, |aᵀb|² / (|a|² |b|²).

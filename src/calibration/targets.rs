@@ -24,6 +24,11 @@ pub struct TargetsFile {
     pub starts: usize,
     /// Relative standard deviation assumed for each target frequency: scales the covariance.
     pub frequency_rel_sd: f64,
+    /// Relative standard deviation assumed for each target damping ratio (needed when a target
+    /// has one): its residual `ln(ζ / ζ_target)` is weighted by `frequency_rel_sd /
+    /// damping_rel_sd`, so that every residual has the same standard deviation.
+    #[serde(default)]
+    pub damping_rel_sd: Option<f64>,
     #[serde(rename = "parameter")]
     pub parameters: Vec<ParameterSpec>,
     #[serde(rename = "target")]
@@ -51,10 +56,22 @@ pub struct ModeTarget {
     pub name: String,
     pub template: String,
     pub freq_hz: f64,
+    /// The mode's damping ratio, when the thesis gives it (a second residual of this target).
+    #[serde(default)]
+    pub damping_ratio: Option<f64>,
     #[serde(default = "one")]
     pub weight: f64,
     /// How the figure is read from the thesis.
     pub note: String,
+}
+
+impl TargetsFile {
+    /// The weight of a damping residual relative to a frequency residual (1 without damping
+    /// targets: unused).
+    pub fn damping_weight(&self) -> f64 {
+        self.damping_rel_sd
+            .map_or(1.0, |sd| self.frequency_rel_sd / sd)
+    }
 }
 
 /// A figure checked after the fit, never fitted: the lowest mode of the machine with its base
@@ -159,8 +176,31 @@ fn check(path: &Path, f: &TargetsFile) -> Result<(), CalibrationError> {
             });
         }
     }
+    let damped = f.targets.iter().any(|t| t.damping_ratio.is_some());
+    match f.damping_rel_sd {
+        Some(sd) => positive("damping_rel_sd".into(), sd)?,
+        None if damped => {
+            return Err(bad(
+                path,
+                "damping_rel_sd".into(),
+                f64::NAN,
+                "a relative standard deviation (finite and > 0) when a target has damping_ratio",
+            ));
+        }
+        None => {}
+    }
     for (i, t) in f.targets.iter().enumerate() {
         positive(format!("target[{i}].freq_hz ({})", t.name), t.freq_hz)?;
+        if let Some(z) = t.damping_ratio
+            && !(z.is_finite() && z > 0.0 && z < 1.0)
+        {
+            return Err(bad(
+                path,
+                format!("target[{i}].damping_ratio ({})", t.name),
+                z,
+                "between 0 and 1 (exclusive)",
+            ));
+        }
         positive(format!("target[{i}].weight ({})", t.name), t.weight)?;
         if !TEMPLATES
             .iter()

@@ -98,6 +98,16 @@ fn human(c: &Calibration, out: &Path) -> String {
                 .map_or("  —   ".into(), |z| format!("{z:.4}")),
             r.label.unwrap_or("—")
         );
+        if let Some(z) = r.target_damping_ratio {
+            s += &format!(
+                "  {:<44}  zeta {z:.3} target; before {}, after {} ({:+.1} %)\n",
+                "",
+                r.before_damping_ratio
+                    .map_or("—".into(), |d| format!("{d:.4}")),
+                r.damping_ratio.map_or("—".into(), |d| format!("{d:.4}")),
+                r.damping_ratio.map_or(f64::NAN, |d| 100.0 * (d / z - 1.0))
+            );
+        }
     }
     s += "parameters (log-scaled; rel. sd from the covariance):\n";
     for p in &c.parameters {

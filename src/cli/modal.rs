@@ -253,6 +253,7 @@ fn thesis_rows(model: &LinearModel, ms: &[Mode]) -> Vec<ThesisRow> {
                     name: mode.to_string(),
                     template: mode.to_string(),
                     freq_hz: *f,
+                    damping_ratio: None,
                     weight: 1.0,
                     note: String::new(),
                 });

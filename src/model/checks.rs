@@ -378,16 +378,6 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
             "> 0 when cardan.outer_axis_friction_torque_nm > 0 (the friction's pre-sliding stiffness)",
         ));
     }
-    // The Dahl element has no viscous part: a damping given with it would be silently dropped.
-    if c.cardan.outer_axis_friction_torque_nm > 0.0 && c.cardan.outer_axis_damping_nms_per_rad > 0.0
-    {
-        return Err(cp.bad(
-            "compliance",
-            "cardan.outer_axis_damping_nms_per_rad",
-            c.cardan.outer_axis_damping_nms_per_rad,
-            "0 when cardan.outer_axis_friction_torque_nm > 0 (the Dahl element's damping is its hysteresis)",
-        ));
-    }
     let [lo, hi] = ranges::FEET_COUNT;
     if !(lo..=hi).contains(&c.feet.count) {
         let count = c.feet.count as f64;

@@ -108,7 +108,8 @@ pub struct ComplianceParams {
 pub struct CardanParams {
     /// Rotational stiffness about each outer axis, N·m/rad.
     pub outer_axis_stiffness_nm_per_rad: f64,
-    /// Rotational viscous damping about each outer axis, N·m·s/rad.
+    /// Rotational viscous damping about each outer axis, N·m·s/rad; with a Dahl element
+    /// (`outer_axis_friction_torque_nm` > 0) a viscous part beside it.
     pub outer_axis_damping_nms_per_rad: f64,
     /// Rolling friction torque of each outer axis's preloaded pair, N·m. Above 0 the axis is
     /// a Dahl pre-sliding element (`sim::friction`): the stiffness above is its pre-sliding

@@ -41,6 +41,7 @@ pub fn machine_with_free_cardans() -> Machine {
     let c = m.params.compliance.as_mut().unwrap();
     c.cardan.outer_axis_friction_torque_nm = 0.0;
     c.cardan.outer_axis_stiffness_nm_per_rad = 0.0;
+    c.cardan.outer_axis_damping_nms_per_rad = 0.0;
     m
 }
 

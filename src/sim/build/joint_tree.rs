@@ -95,10 +95,11 @@ fn is_outer_cardan_axis(machine: &Machine, k: usize) -> bool {
 
 /// The outer axis's rotational spring-damper as a force-based motor on the revolute's free
 /// axis (rapier's revolute frees AngX): a multibody joint measures its own coordinate, so the
-/// stated stiffness acts as stated (no generic-path correction; docs/engine.md).
-fn add_outer_axis_spring(data: &mut GenericJoint, p: &CardanParams, solver: &SolverSettings) {
-    let k = p.outer_axis_stiffness_nm_per_rad;
-    let c = crate::sim::scheme_damping(k, p.outer_axis_damping_nms_per_rad, solver);
+/// stated stiffness acts as stated (no generic-path correction; docs/engine.md). With a Dahl
+/// element on the axis the element is the stiffness (`k` = 0 here) and the motor is the
+/// viscous part beside it.
+fn add_outer_axis_motor(data: &mut GenericJoint, k: f64, damping: f64, solver: &SolverSettings) {
+    let c = crate::sim::scheme_damping(k, damping, solver);
     if k > 0.0 || c > 0.0 {
         data.set_motor(JointAxis::AngX, 0.0, 0.0, k, c);
         data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
@@ -213,8 +214,19 @@ fn insert_tree_edge(
                 p.outer_axis_stiffness_nm_per_rad,
                 p.outer_axis_friction_torque_nm,
             ));
+            add_outer_axis_motor(
+                &mut data,
+                0.0,
+                p.outer_axis_damping_nms_per_rad,
+                &t.config.solver,
+            );
         } else {
-            add_outer_axis_spring(&mut data, p, &t.config.solver);
+            add_outer_axis_motor(
+                &mut data,
+                p.outer_axis_stiffness_nm_per_rad,
+                p.outer_axis_damping_nms_per_rad,
+                &t.config.solver,
+            );
         }
     }
     let mut b1 = t.bodies.group(from);

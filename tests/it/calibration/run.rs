@@ -27,7 +27,18 @@ fn shipped_model_meets_the_ema_targets() {
             tg.name,
             m.freq_hz
         );
+        // Issue 14: damping within 30 % of its target, where the thesis gives one.
+        if let Some(z) = tg.damping_ratio {
+            println!("{:<44} target ζ {z:.3}  twin ζ {:.3}", "", m.damping_ratio);
+            assert!(
+                (m.damping_ratio / z - 1.0).abs() < 0.3,
+                "{}: ζ {}",
+                tg.name,
+                m.damping_ratio
+            );
+        }
     }
+    assert!(t.file.targets.iter().any(|t| t.damping_ratio.is_some()));
 }
 
 #[test]

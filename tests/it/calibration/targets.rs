@@ -80,3 +80,20 @@ fn unknown_template_and_unknown_key_are_refused() {
     );
     refused(|t| t.replacen("starts = 4", "startz = 4", 1), "startz");
 }
+
+#[test]
+fn a_damping_ratio_out_of_range_or_without_its_sd_is_refused() {
+    refused(
+        |t| t.replacen("damping_ratio = 0.48", "damping_ratio = 1.5", 1),
+        "target[5].damping_ratio",
+    );
+    refused(
+        |t| {
+            t.lines()
+                .filter(|l| !l.starts_with("damping_rel_sd"))
+                .collect::<Vec<_>>()
+                .join("\n")
+        },
+        "damping_rel_sd",
+    );
+}

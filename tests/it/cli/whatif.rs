@@ -33,7 +33,7 @@ fn whatif_linear_only_writes_the_mode_table_and_the_drive_frf_features() {
     assert_eq!(j["modes"]["reference"], "baseline");
     let frf = j["drive_frf"].as_array().unwrap();
     let x_at_1hz = |k: usize| frf[k]["at_points"][0][0].as_f64().unwrap();
-    let x_peak_hz = |k: usize| frf[k]["peak"][0][1].as_f64().unwrap();
+    let x_at_15hz = |k: usize| frf[k]["at_points"][0][3].as_f64().unwrap();
     // The drive tracks at 1 Hz whatever the what-if (Fig. 46: within 10 % to 15 Hz).
     for k in 0..frf.len() {
         assert!(
@@ -43,9 +43,11 @@ fn whatif_linear_only_writes_the_mode_table_and_the_drive_frf_features() {
             x_at_1hz(k)
         );
     }
-    // The 2.4 kg platform moves the drive's resonance up (the pitch: thesis 40 Hz expected
-    // after the lighter platform, from 47).
-    assert!(x_peak_hz(2) > x_peak_hz(0) + 5.0, "{frf:?}");
+    // The bolted base does not move on its feet: the drive tracks closer to ideal at 15 Hz.
+    assert!(
+        (x_at_15hz(3) - 1.0).abs() < (x_at_15hz(0) - 1.0).abs(),
+        "{frf:?}"
+    );
     assert_eq!(j["runs"].as_array().unwrap().len(), 0);
     let md = std::fs::read_to_string(out.join("whatif.md")).unwrap();
     for n in names {

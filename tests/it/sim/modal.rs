@@ -2,12 +2,11 @@
 //! digest §3 table). Run: `cargo test --release --test it sim::modal -- --nocapture`.
 //!
 //! Calibration: `deltatwin calibrate calibration/targets.toml` fitted the link twist path, the
-//! feet and the cardans' pre-sliding stiffness (`models/delta_shaker.toml`) to six EMA modes on
+//! feet and the cardans' pre-sliding stiffness and damping (`models/delta_shaker.toml`) to six EMA modes on
 //! the linear model, where the cardans' Dahl friction is its tangent spring; here the rapier
 //! twin's own virtual EMA, with the Dahl elements as they are (nonlinear), is checked on the yaw
-//! (43 Hz), the structure translation (25 / 30 Hz) and the pitch (48 Hz: the hammer's small
-//! amplitude stays within the elements' pre-sliding range, so rapier finds the linear model's
-//! pitch).
+//! (43 Hz), the structure translation (25 / 30 Hz) and the pitch's damping (ζ 0.48 calibrated:
+//! no lightly damped pitch pole left).
 
 use crate::common::machine;
 use deltatwin::sim::modal::{Hit, ModalOptions, ModalTest, virtual_ema};
@@ -81,17 +80,25 @@ fn virtual_ema_on_feet_matches_the_thesis_table() {
             "structure translation {f} vs {target}"
         );
     }
-    // Platform pitch: calibrated on the linear model to the EMA's 48 Hz (−90° phase) reading,
-    // held by the cardans' Dahl pre-sliding stiffness; printed against the three thesis
-    // readings; the rapier twin's within 3 % of 48 Hz (measured 48.07 Hz, ζ 0.0079).
-    let p = nearest(&modes(t, "platform pitch"), 48.0);
-    println!(
-        "platform pitch: twin {p:.1} Hz vs EMA 65 Hz (peak) / 48 Hz (−90° phase) / FEM 34 Hz: {:+.0} % / {:+.0} % / {:+.0} %",
-        (p / 65.0 - 1.0) * 100.0,
-        (p / 48.0 - 1.0) * 100.0,
-        (p / 34.0 - 1.0) * 100.0
+    // Platform pitch: calibrated on the linear model to the EMA's reading, f_n 48 Hz (−90°
+    // phase) and ζ 0.48 (its accelerance peaks at 65 Hz), held by the cardans' Dahl pre-sliding
+    // stiffness and damped by their viscous part. A mode that damped is no stable LSCF pole
+    // (the thesis's EMA read only the 65 Hz peak); what the rapier twin must show is that the
+    // damping acts: no lightly damped pole between 40 and 60 Hz but the yaw (before the damping
+    // was calibrated this EMA found the pitch at 48.07 Hz, ζ 0.0079).
+    let light: Vec<(f64, f64, &str)> = t
+        .modes
+        .iter()
+        .filter(|m| (40.0..60.0).contains(&m.freq_hz) && m.damping_ratio < 0.1)
+        .map(|m| (m.freq_hz, m.damping_ratio, m.label.as_str()))
+        .collect();
+    println!("lightly damped poles 40–60 Hz: {light:?}");
+    assert!(
+        light
+            .iter()
+            .all(|(_, _, l)| *l == "platform rotation about vertical"),
+        "{light:?}"
     );
-    assert!((p / 48.0 - 1.0).abs() < 0.03, "pitch {p}");
 }
 
 /// Regression: the servo nuts' reflected mass (298 kg each) once hung on the base laterally,
