@@ -248,7 +248,7 @@ pub(super) fn describe(
     serde_json::json!({
         "plant": "rapier",
         "twin": if compliant {
-            "rapier3d-f64 0.36, compliant machine (rail vertex springs, ball screws, link springs, rubber feet or anchored base, servo actuators with reflected inertia and friction); stiffnesses calibrated to six EMA modes, damping not calibrated"
+            "rapier3d-f64 0.36, compliant machine (rail vertex springs, ball screws, link springs, rubber feet or anchored base, servo actuators with reflected inertia and friction); stiffnesses calibrated to six EMA modes and the pitch's damping to its ζ 0.48, the other damping not"
         } else {
             "rapier3d-f64 0.36, rigid machine (ideal joints, position-driven sliders)"
         },
