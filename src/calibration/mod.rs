@@ -42,6 +42,12 @@ pub enum CalibrationError {
         found: f64,
         expected: &'static str,
     },
+    #[error("{path}: {key} is missing: {why}")]
+    Missing {
+        path: PathBuf,
+        key: String,
+        why: &'static str,
+    },
     #[error("{path}: {key}: `{name}` appears twice")]
     Duplicate {
         path: PathBuf,
@@ -490,9 +496,15 @@ fn provenance(targets: &Targets, cal: &Calibration, command: &str) -> String {
     s += &format!("# command: {command}\n");
     s += &format!("# targets: {} ({})\n", targets.path.display(), cal.source);
     s += &format!(
-        "# objective: ½ Σ (w ln(f_twin / f_target))² (+ the damping ratios' w w_ζ ln(ζ_twin / ζ_target)) = {:.3e} over {} targets (best of {} starts: start {})\n",
+        "# objective: ½ Σ (w ln(f_twin / f_target))² + ½ Σ (w w_ζ ln(ζ_twin / ζ_target))² = {:.3e} over {} targets, {} residuals (best of {} starts: start {})\n",
         cal.objective,
         cal.targets.len(),
+        cal.targets.len()
+            + cal
+                .targets
+                .iter()
+                .filter(|r| r.target_damping_ratio.is_some())
+                .count(),
         cal.starts.len(),
         cal.best_start
     );

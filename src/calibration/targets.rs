@@ -180,12 +180,11 @@ fn check(path: &Path, f: &TargetsFile) -> Result<(), CalibrationError> {
     match f.damping_rel_sd {
         Some(sd) => positive("damping_rel_sd".into(), sd)?,
         None if damped => {
-            return Err(bad(
-                path,
-                "damping_rel_sd".into(),
-                f64::NAN,
-                "a relative standard deviation (finite and > 0) when a target has damping_ratio",
-            ));
+            return Err(CalibrationError::Missing {
+                path: path.to_path_buf(),
+                key: "damping_rel_sd".into(),
+                why: "a target has damping_ratio: the relative standard deviation of its reading (finite and > 0)",
+            });
         }
         None => {}
     }

@@ -100,12 +100,14 @@ fn human(c: &Calibration, out: &Path) -> String {
         );
         if let Some(z) = r.target_damping_ratio {
             s += &format!(
-                "  {:<44}  zeta {z:.3} target; before {}, after {} ({:+.1} %)\n",
+                "  {:<44}  zeta {z:.3} target; before {}, after {}\n",
                 "",
                 r.before_damping_ratio
                     .map_or("—".into(), |d| format!("{d:.4}")),
-                r.damping_ratio.map_or("—".into(), |d| format!("{d:.4}")),
-                r.damping_ratio.map_or(f64::NAN, |d| 100.0 * (d / z - 1.0))
+                r.damping_ratio.map_or("— (unpaired)".into(), |d| format!(
+                    "{d:.4} ({:+.1} %)",
+                    100.0 * (d / z - 1.0)
+                )),
             );
         }
     }

@@ -224,6 +224,18 @@ fn design(a: &DesignArgs) -> Result<(LoadedScenario, DesignRequest, RunSettings)
         (true, None, true) if a.whatif.is_some() => {
             let list = a.whatif.as_deref().unwrap_or_default();
             let whatifs = study::whatif::parse_list(list, 1).map_err(CliError::input)?;
+            // Refused now, not after the other variants ran: the rigid design model has none of
+            // what these change (the runner refuses their keys on it).
+            if base.scenario.machine.overrides.rigid != Some(false)
+                && let Some(w) = whatifs.iter().find(|w| !w.compliant_only().is_empty())
+            {
+                return Err(CliError::input(anyhow::anyhow!(
+                    "--whatif `{}`: {} change(s) the compliant machine, and {} runs the rigid one; set `[machine.overrides] rigid = false` in the scenario (deltatwin whatif does)",
+                    w.name,
+                    w.compliant_only().join(", "),
+                    file.display()
+                )));
+            }
             DesignRequest::Named(
                 whatifs
                     .iter()

@@ -57,6 +57,8 @@ pub struct WhatIfArgs {
     /// Runs at once (default: one per core). The results do not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
+    /// Output folder; the two studies go into `<out>/<scenario>` (another list or duration
+    /// scale needs another folder: a study directory holds one plan).
     #[arg(long, default_value = "out/whatif")]
     pub out: PathBuf,
     #[arg(long)]
@@ -140,7 +142,8 @@ pub fn run(a: WhatIfArgs) -> CliResult {
 }
 
 /// The linear model's flags for a what-if: the model file, on its feet, unloaded, the servo,
-/// at the compliant twin's step (its numerical damping added, as in a run).
+/// at the compliant twin's step (its numerical damping added, as in a run). The scenario's
+/// `[machine.parameters]`, if any, are not applied here (the shipped scenarios have none).
 fn common(model: &Path, cardan_friction: Option<CardanFrictionArg>) -> CommonArgs {
     CommonArgs {
         model: model.to_path_buf(),
@@ -224,10 +227,13 @@ fn run_study(
     let dir = a.out.join(&base.scenario.scenario.name);
     let (r, summary) = super::study::run_local(base, &request, settings, &dir, a.threads, a.json)?;
     if !summary.complete {
-        return Err(CliError::internal(anyhow::anyhow!(
-            "{}: interrupted; run the same command again to resume",
+        // As `deltatwin run` and `study`: interrupted, what is finished is kept; the same
+        // command resumes.
+        eprintln!(
+            "interrupted: {} keeps the finished variants; run the same command again to resume",
             dir.display()
-        )));
+        );
+        std::process::exit(130);
     }
     let mut rows: Vec<RunRow> = Vec::new();
     for (k, v) in r.variants.iter().enumerate() {

@@ -456,6 +456,24 @@ impl Manifest {
                 ));
             }
         }
+        // A named design lists each variant's what-if: the same count and the same overrides.
+        if let Design::Named { whatif } = &self.design {
+            if whatif.len() != self.variants.len() {
+                return Err(format!(
+                    "{} named what-ifs for {} variants",
+                    whatif.len(),
+                    self.variants.len()
+                ));
+            }
+            for (w, v) in whatif.iter().zip(&self.variants) {
+                if !v.overrides.starts_with(&w.overrides) {
+                    return Err(format!(
+                        "variant {}: its overrides are not those of what-if `{}`",
+                        v.id, w.name
+                    ));
+                }
+            }
+        }
         for h in [
             &self.digest,
             &self.scenario.sha256,

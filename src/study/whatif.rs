@@ -16,12 +16,14 @@ use crate::scenario::Overrides;
 pub const OVERRIDES_PREFIX: &str = "machine.overrides.";
 
 /// A named what-if: its name, what it sets (thesis words), the `machine.overrides` keys it sets
-/// and their TOML values.
+/// and their TOML values, and whether only the compliant machine has what it changes (the rigid
+/// design model has no rails, screws, feet or link springs: the runner refuses those keys on it).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Preset {
     pub name: &'static str,
     pub sets: &'static str,
     pub overrides: &'static [(&'static str, &'static str)],
+    pub compliant_only: bool,
 }
 
 /// The presets; `baseline` (the model file as it is) first.
@@ -30,31 +32,37 @@ pub const PRESETS: [Preset; 6] = [
         name: "baseline",
         sets: "the model file as it is",
         overrides: &[],
+        compliant_only: false,
     },
     Preset {
         name: "anchored",
         sets: "base bolted to the ground",
         overrides: &[("anchored_base", "true")],
+        compliant_only: true,
     },
     Preset {
         name: "light-platform",
         sets: "2.4 kg composite sandwich platform (replaces platform + wedges, 16.8 kg)",
         overrides: &[("platform_mass_kg", "2.4")],
+        compliant_only: false,
     },
     Preset {
         name: "rails2",
         sets: "rail vertex stiffness × 2",
         overrides: &[("rail_stiffness_factor", "2.0")],
+        compliant_only: true,
     },
     Preset {
         name: "screw2",
         sets: "ball-screw axial stiffness × 2",
         overrides: &[("screw_stiffness_factor", "2.0")],
+        compliant_only: true,
     },
     Preset {
         name: "light-links",
         sets: "links and cardan crosses at half mass (assumption: the thesis gives no figure)",
         overrides: &[("link_mass_factor", "0.5")],
+        compliant_only: true,
     },
 ];
 
@@ -75,6 +83,15 @@ impl WhatIf {
     /// What it sets, thesis words, one entry per preset.
     pub fn sets(&self) -> Vec<&'static str> {
         self.parts.iter().map(|&p| PRESETS[p].sets).collect()
+    }
+
+    /// The presets it joins that only the compliant machine has.
+    pub fn compliant_only(&self) -> Vec<&'static str> {
+        self.parts
+            .iter()
+            .filter(|&&p| PRESETS[p].compliant_only)
+            .map(|&p| PRESETS[p].name)
+            .collect()
     }
 
     /// Its scenario-file keys and values (`machine.overrides.K = V`).
@@ -130,7 +147,7 @@ pub fn parse_list(list: &str, min_items: usize) -> Result<Vec<WhatIf>, StudyErro
         parts.dedup();
         // `baseline` sets nothing: joined with others it is those others.
         if parts.len() > 1 {
-            parts.retain(|&p| PRESETS[p].overrides.len() > 0);
+            parts.retain(|&p| !PRESETS[p].overrides.is_empty());
         }
         if out.iter().any(|w| w.parts == parts) {
             return Err(StudyError::WhatIfTwice {

@@ -187,6 +187,12 @@ fn study_refusals_exit_2_naming_what_is_wrong() {
         &run_deltatwin(&["study", s(&file), "--whatif", "baseline,stiff-base"]),
         &["stiff-base", "light-links"],
     );
+    // On a scenario that runs the rigid machine, a what-if of the compliant one is refused
+    // before anything runs.
+    exit_2(
+        &run_deltatwin(&["study", s(&file), "--whatif", "baseline,rails2"]),
+        &["rails2", "rigid = false"],
+    );
     exit_2(
         &run_deltatwin(&[
             "study",

@@ -35,13 +35,9 @@ fn whatif_linear_only_writes_the_mode_table_and_the_drive_frf_features() {
     let x_at_1hz = |k: usize| frf[k]["at_points"][0][0].as_f64().unwrap();
     let x_at_15hz = |k: usize| frf[k]["at_points"][0][3].as_f64().unwrap();
     // The drive tracks at 1 Hz whatever the what-if (Fig. 46: within 10 % to 15 Hz).
-    for k in 0..frf.len() {
-        assert!(
-            (x_at_1hz(k) - 1.0).abs() < 0.1,
-            "{}: {}",
-            names[k],
-            x_at_1hz(k)
-        );
+    assert_eq!(frf.len(), names.len());
+    for (k, name) in names.iter().enumerate() {
+        assert!((x_at_1hz(k) - 1.0).abs() < 0.1, "{name}: {}", x_at_1hz(k));
     }
     // The bolted base does not move on its feet: the drive tracks closer to ideal at 15 Hz.
     assert!(

@@ -433,3 +433,35 @@ fn regression_presliding_axis_reads_positions_not_late_velocities() {
     assert!(zeta.abs() < 1.0e-3, "ζ {zeta}");
     assert!((1.0 / period_s / f_expected - 1.0).abs() < 0.01);
 }
+
+/// The shipped model's cardans carry a viscous part beside their Dahl elements (the pitch's
+/// calibrated damping): the rapier world has a damping-only motor on each of the six outer axes,
+/// and the linear model reads it back in both friction regimes.
+#[test]
+fn the_viscous_part_sits_beside_the_dahl_elements_in_both_regimes() {
+    let m = crate::common::machine();
+    let c = m.params.compliance.as_ref().unwrap().cardan.clone();
+    assert!(c.outer_axis_friction_torque_nm > 0.0 && c.outer_axis_damping_nms_per_rad > 0.0);
+    for cardan_friction in [CardanFriction::PreSliding, CardanFriction::Sliding] {
+        let build = LinearBuild {
+            cardan_friction,
+            ..LinearBuild::default()
+        };
+        let s = twin_structure(&m, &no_payload(), build).unwrap();
+        let viscous: Vec<&deltatwin::linear::Spring> = s
+            .springs
+            .iter()
+            .filter(|sp| sp.name.starts_with("cardan") && sp.damping[3] > 0.0)
+            .collect();
+        assert_eq!(viscous.len(), 6, "{cardan_friction:?}");
+        for sp in viscous {
+            assert_eq!(sp.stiffness[3], 0.0, "{}", sp.name);
+            assert!(
+                (sp.damping[3] / c.outer_axis_damping_nms_per_rad - 1.0).abs() < 1e-12,
+                "{}: {}",
+                sp.name,
+                sp.damping[3]
+            );
+        }
+    }
+}

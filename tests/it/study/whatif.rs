@@ -107,3 +107,71 @@ fn a_named_study_runs_each_what_if_and_lists_it_by_name() {
     assert_ne!(column(0), column(1));
     assert_ne!(column(0), column(2));
 }
+
+/// The presets set each key once (joined, a key set twice would be ambiguous), and a preset is
+/// marked compliant-only exactly when the runner refuses it on the rigid machine.
+#[test]
+fn preset_keys_are_unique_and_compliant_only_matches_the_runner() {
+    let mut keys: Vec<&str> = PRESETS
+        .iter()
+        .flat_map(|p| p.overrides.iter().map(|(k, _)| *k))
+        .collect();
+    let n = keys.len();
+    keys.sort_unstable();
+    keys.dedup();
+    assert_eq!(keys.len(), n, "{keys:?}");
+    let dir = tempfile::tempdir().unwrap();
+    let base = load(&quick_scenario(dir.path()));
+    assert_ne!(base.scenario.machine.overrides.rigid, Some(false));
+    for p in &PRESETS {
+        let w = &parse_list(p.name, 1).unwrap()[0];
+        let (sc, _) = study::variation::apply(&base, &w.overrides()).unwrap();
+        let machine = deltatwin::job::scenario_machine(&sc).unwrap();
+        let refused = deltatwin::sim::scenario_plant(&machine, &sc).is_err();
+        assert_eq!(refused, p.compliant_only, "{}", p.name);
+    }
+}
+
+/// Regression: a named manifest whose what-if list does not match its variants (edited by hand,
+/// digest recomputed) would label the variants wrongly; it is refused on load.
+#[test]
+fn regression_a_named_manifest_whose_whatifs_do_not_match_its_variants_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = load(&quick_scenario(tmp.path()));
+    let ws = parse_list("baseline,light-platform", 2).unwrap();
+    let request = DesignRequest::Named(
+        ws.iter()
+            .map(|w| NamedVariant {
+                name: w.name.clone(),
+                overrides: w.overrides(),
+            })
+            .collect(),
+    );
+    let good = plan::plan(&base, &request, LINEAR).unwrap();
+    let study_dir = tmp.path().join("study");
+    for edit in [
+        |m: &mut deltatwin::study::Manifest| {
+            if let Design::Named { whatif } = &mut m.design {
+                whatif.pop();
+            }
+        },
+        |m: &mut deltatwin::study::Manifest| {
+            if let Design::Named { whatif } = &mut m.design {
+                whatif.swap(0, 1);
+            }
+        },
+    ] {
+        let mut m = good.clone();
+        edit(&mut m);
+        m.digest = m.content_digest();
+        let _ = std::fs::remove_dir_all(&study_dir);
+        std::fs::create_dir_all(&study_dir).unwrap();
+        std::fs::write(
+            study_dir.join(plan::MANIFEST_FILE),
+            serde_json::to_string(&m).unwrap(),
+        )
+        .unwrap();
+        let e = deltatwin::study::Manifest::load(&study_dir).unwrap_err();
+        assert!(e.is_input() && e.to_string().contains("what-if"), "{e}");
+    }
+}
