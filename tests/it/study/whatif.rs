@@ -7,6 +7,18 @@ use deltatwin::study::plan::{self, Design, NamedVariant, WHATIF_KEY};
 use deltatwin::study::whatif::{PRESETS, parse_list};
 use deltatwin::study::{self, DesignRequest, StudyError};
 
+/// The named design of these what-ifs.
+fn named(ws: &[deltatwin::study::whatif::WhatIf]) -> DesignRequest {
+    DesignRequest::Named(
+        ws.iter()
+            .map(|w| NamedVariant {
+                name: w.name.clone(),
+                overrides: w.overrides(),
+            })
+            .collect(),
+    )
+}
+
 /// Each preset's keys, applied to a scenario file as a study applies them, give the same
 /// `[machine.overrides]` as the preset read directly (the mode table's path).
 #[test]
@@ -72,14 +84,7 @@ fn a_named_study_runs_each_what_if_and_lists_it_by_name() {
     let tmp = tempfile::tempdir().unwrap();
     let base = load(&quick_scenario(tmp.path()));
     let ws = parse_list("baseline,light-platform,anchored", 2).unwrap();
-    let request = DesignRequest::Named(
-        ws.iter()
-            .map(|w| NamedVariant {
-                name: w.name.clone(),
-                overrides: w.overrides(),
-            })
-            .collect(),
-    );
+    let request = named(&ws);
     let m = plan::plan(&base, &request, LINEAR).unwrap();
     assert!(matches!(&m.design, Design::Named { whatif } if whatif.len() == 3));
     assert_eq!(m.keys(), [WHATIF_KEY]);
@@ -138,15 +143,7 @@ fn preset_keys_are_unique_and_compliant_only_matches_the_runner() {
 fn regression_a_named_manifest_whose_whatifs_do_not_match_its_variants_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let base = load(&quick_scenario(tmp.path()));
-    let ws = parse_list("baseline,light-platform", 2).unwrap();
-    let request = DesignRequest::Named(
-        ws.iter()
-            .map(|w| NamedVariant {
-                name: w.name.clone(),
-                overrides: w.overrides(),
-            })
-            .collect(),
-    );
+    let request = named(&parse_list("baseline,light-platform", 2).unwrap());
     let good = plan::plan(&base, &request, LINEAR).unwrap();
     let study_dir = tmp.path().join("study");
     for edit in [
