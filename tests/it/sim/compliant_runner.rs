@@ -32,8 +32,8 @@ fn rows(path: &Path) -> Vec<Vec<String>> {
 
 /// Thesis 3.2.2a: under horizontal drive the vertical accelerometers on opposite edges are
 /// more than 150° apart (mean 150°, sd 46°): the platform rocks. The compliant twin rocks in
-/// phase opposition (|Δφ| > 150° at every frequency); the platform centre's RMS grows with
-/// frequency on the uncompensated compliant machine.
+/// phase opposition (|Δφ| > 150° at every frequency); uncompensated, the platform centre's RMS
+/// at 5 Hz is within 10 % of the commanded 1 m/s² (Fig. 46: near ideal to 15 Hz).
 #[test]
 #[ignore = "long check (~42 s on the 2-core machine): cargo test --release --test it -- --ignored"]
 fn compliant_twin_rocks_under_horizontal_sines() {
@@ -66,5 +66,8 @@ fn compliant_twin_rocks_under_horizontal_sines() {
         rms("5."),
         rms("20.")
     );
-    assert!(rms("20.") > rms("5."));
+    // Fig. 46: the drive is near ideal up to 15 Hz. (With the pitch lightly damped, before its
+    // damping was calibrated, the centre's RMS grew with frequency: 1.04 at 5 Hz, 2.24 at 20 Hz;
+    // now 0.999 and 0.965.)
+    assert!((rms("5.") - 1.0).abs() < 0.1, "{}", rms("5."));
 }
