@@ -1,6 +1,6 @@
 //! The merge: complete and partial sets, a sampled study's distributions and sensitivities.
 
-use super::{LINEAR, grid, load, make_plant, no_pending, quick_scenario, quiet};
+use super::{LINEAR, grid, load, local_linear, make_plant, no_pending, quick_scenario, quiet};
 use deltatwin::study::plan;
 use deltatwin::study::shard;
 use deltatwin::study::{self, DesignRequest, Sampling, Shard, SpreadSpec, StudyError};
@@ -75,16 +75,7 @@ fn sampled_study_reports_distributions_and_sensitivities() {
     );
     std::fs::write(&base.path, text).unwrap();
     let base = load(&base.path);
-    let (r, summary) = study::local(
-        &base,
-        &request,
-        LINEAR,
-        &dir,
-        &make_plant,
-        &quiet,
-        &mut no_pending,
-    )
-    .unwrap();
+    let (r, summary) = local_linear(&base, &request, &dir);
     assert!(summary.complete && r.complete());
     assert!(!r.stats.is_empty());
     for s in &r.stats {

@@ -64,6 +64,27 @@ pub fn quiet(_: usize, _: Progress) -> ControlFlow<()> {
 
 pub fn no_pending(_: &deltatwin::study::Manifest, _: &[usize]) {}
 
+/// The local study of `request` on the linear plant into `dir`, quietly.
+pub fn local_linear(
+    base: &LoadedScenario,
+    request: &DesignRequest,
+    dir: &Path,
+) -> (
+    deltatwin::study::StudyReport,
+    deltatwin::study::ShardSummary,
+) {
+    deltatwin::study::local(
+        base,
+        request,
+        LINEAR,
+        dir,
+        &make_plant,
+        &quiet,
+        &mut no_pending,
+    )
+    .unwrap()
+}
+
 /// The bytes of the merged report's files.
 pub fn report_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
     [

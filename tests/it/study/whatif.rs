@@ -2,7 +2,7 @@
 //! (`study::plan::Design::Named`): one table of presets read the same way by the mode table and
 //! the scenario path; the list's refusals; a named study planned, run and merged.
 
-use super::{LINEAR, load, make_plant, no_pending, quick_scenario, quiet};
+use super::{LINEAR, load, local_linear, quick_scenario};
 use deltatwin::study::plan::{self, Design, NamedVariant, WHATIF_KEY};
 use deltatwin::study::whatif::{PRESETS, parse_list};
 use deltatwin::study::{self, DesignRequest, StudyError};
@@ -91,16 +91,7 @@ fn a_named_study_runs_each_what_if_and_lists_it_by_name() {
     assert_eq!(m.variants[0].overrides, []);
     assert_eq!(m.variants[1].overrides, ws[1].overrides());
     let dir = tmp.path().join("named");
-    let (r, summary) = study::local(
-        &base,
-        &request,
-        LINEAR,
-        &dir,
-        &make_plant,
-        &quiet,
-        &mut no_pending,
-    )
-    .unwrap();
+    let (r, summary) = local_linear(&base, &request, &dir);
     assert!(summary.complete);
     let names: Vec<&str> = r.variants.iter().map(|v| v.values[0].as_str()).collect();
     assert_eq!(names, ["baseline", "light-platform", "anchored"]);
