@@ -114,9 +114,10 @@ pub fn run(a: WhatIfArgs) -> CliResult {
     let stepped = Scenario::load(&a.stepped_sine).map_err(CliError::input)?;
     let model = crosstalk.resolve(&crosstalk.scenario.machine.model);
     let modes = modal_compare::comparison(&common(&model, None), &whatifs)?;
+    let jacobian = home_jacobian(&model)?;
     let drive_frf = whatifs
         .iter()
-        .map(|w| frf_features(&model, w))
+        .map(|w| frf_features(&model, &jacobian, w))
         .collect::<Result<Vec<_>, _>>()?;
     let mut runs = Vec::new();
     if !a.linear_only {
@@ -157,7 +158,24 @@ fn common(model: &Path, cardan_friction: Option<CardanFrictionArg>) -> CommonArg
     }
 }
 
-fn frf_features(model: &Path, w: &WhatIf) -> Result<FrfFeatures, CliError> {
+/// The inverse kinematics' Jacobian at home (`u = J d`), as complex numbers for the FRF
+/// product: the geometry the what-ifs share (none changes it).
+fn home_jacobian(model: &Path) -> Result<Matrix3<Complex<f64>>, CliError> {
+    let machine = Machine::load(model)
+        .with_context(|| format!("model {}", model.display()))
+        .map_err(CliError::input)?;
+    Ok(machine
+        .geometry
+        .jacobian(&machine.home_platform_m)
+        .map_err(CliError::internal)?
+        .map(|v| Complex::new(v, 0.0)))
+}
+
+fn frf_features(
+    model: &Path,
+    j: &Matrix3<Complex<f64>>,
+    w: &WhatIf,
+) -> Result<FrfFeatures, CliError> {
     let c = common(model, Some(CardanFrictionArg::Sliding));
     let lm = build_variant(&c, &w.machine_overrides())?;
     let n = ((FRF_TO_HZ - FRF_POINTS_HZ[0]) / FRF_STEP_HZ).round() as usize + 1;
@@ -168,14 +186,6 @@ fn frf_features(model: &Path, w: &WhatIf) -> Result<FrfFeatures, CliError> {
     // The model's inputs are the sliders' set-points `u = J d` (J the inverse kinematics'
     // Jacobian at home): the Cartesian drive FRF, set-point d → TCP acceleration, is `H J`, and
     // its diagonal over ω² is 1 for an ideal drive.
-    let machine = Machine::load(model)
-        .with_context(|| format!("model {}", model.display()))
-        .map_err(CliError::input)?;
-    let j = machine
-        .geometry
-        .jacobian(&machine.home_platform_m)
-        .map_err(CliError::internal)?
-        .map(|v| Complex::new(v, 0.0));
     let cartesian: Vec<Matrix3<Complex<f64>>> =
         h.iter().map(|hk| hk.fixed_view::<3, 3>(0, 0) * j).collect();
     let ratio = |k: usize, axis: usize| {
