@@ -18,7 +18,7 @@ fn drive_frfs() -> FrfSet {
         "/models/delta_shaker.toml"
     ))
     .unwrap();
-    let mut cfg = TwinConfig::full(RigidPayload::block(0.0, 0.5));
+    let mut cfg = TwinConfig::full(&m, RigidPayload::block(0.0, 0.5)).unwrap();
     cfg.payload = None;
     let s = twin_structure(&m, &cfg, LinearBuild::default()).unwrap();
     let opts = LinearOptions {

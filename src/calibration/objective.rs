@@ -33,7 +33,7 @@ pub fn twin_modes(
     max_freq_hz: f64,
 ) -> Result<TwinModes, CalibrationError> {
     let machine = source.machine_with(values)?;
-    let mut cfg = TwinConfig::full(RigidPayload::block(0.0, 0.5));
+    let mut cfg = TwinConfig::full(&machine, RigidPayload::block(0.0, 0.5))?;
     cfg.payload = None;
     cfg.base = base;
     let s = twin_structure(&machine, &cfg, LinearBuild::default())?;

@@ -135,7 +135,8 @@ pub(super) fn build_variant(c: &CommonArgs, o: &Overrides) -> Result<LinearModel
     let m = Machine::load(&c.model)
         .with_context(|| format!("model {}", c.model.display()))
         .map_err(CliError::input)?;
-    let mut cfg = TwinConfig::full(Payload::block(c.payload_kg, 0.5));
+    let mut cfg =
+        TwinConfig::full(&m, Payload::block(c.payload_kg, 0.5)).map_err(CliError::input)?;
     if c.payload_kg == 0.0 {
         cfg.payload = None;
     }

@@ -345,7 +345,8 @@ fn ema(a: EmaArgs) -> CliResult {
     use deltatwin::sim::{BaseSupport, DriveMode, ServoParams};
     use deltatwin::thesis::EMA_MODES;
     let m = Machine::load(&a.model).map_err(CliError::input)?;
-    let mut cfg = TwinConfig::full(RigidPayload::block(a.payload_kg, a.com_height_m));
+    let mut cfg = TwinConfig::full(&m, RigidPayload::block(a.payload_kg, a.com_height_m))
+        .map_err(CliError::input)?;
     if a.payload_kg == 0.0 {
         cfg.payload = None;
     }

@@ -354,6 +354,26 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
             c.cardan.outer_axis_friction_torque_nm,
             NonNegative,
         ),
+        (
+            "servo.position_gain_per_s",
+            c.servo.position_gain_per_s,
+            Positive,
+        ),
+        (
+            "servo.velocity_gain_rad_per_s",
+            c.servo.velocity_gain_rad_per_s,
+            Positive,
+        ),
+        (
+            "servo.coulomb_friction_n",
+            c.servo.coulomb_friction_n,
+            NonNegative,
+        ),
+        (
+            "servo.viscous_friction_nspm",
+            c.servo.viscous_friction_nspm,
+            NonNegative,
+        ),
     ];
     for (key, v, kind) in values {
         let (range, expected) = kind.range();

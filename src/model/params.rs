@@ -95,6 +95,26 @@ pub struct ComplianceParams {
     pub link: LinkParams,
     pub cardan: CardanParams,
     pub feet: FeetParams,
+    pub servo: ServoSection,
+}
+
+/// The servo actuators of the compliant machine (thesis 2.2: Omron 1S servo motors on Rollon
+/// TV-110 ball-screw axes; the thesis gives no controller or friction data, so every value is an
+/// assumption or a calibration): the position/velocity cascade each nut is driven by, and the
+/// friction of screw + rail per actuator. The rigid design model of 2.2 drives the nuts
+/// kinematically and ignores this section.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ServoSection {
+    /// Position loop gain, 1/s (velocity command per metre of position error).
+    pub position_gain_per_s: f64,
+    /// Velocity loop bandwidth on the nut's reflected mass, rad/s (force = reflected mass ×
+    /// gain × velocity error).
+    pub velocity_gain_rad_per_s: f64,
+    /// Coulomb friction of screw + rail per actuator, N (0: none).
+    pub coulomb_friction_n: f64,
+    /// Viscous friction of screw + rail per actuator, N·s/m.
+    pub viscous_friction_nspm: f64,
 }
 
 /// The cardans' outer axes (the cross shafts on their preloaded 32912 pairs, thesis 2.2 Table 6,

@@ -58,7 +58,7 @@ fn thread_cpu_s() -> Option<f64> {
 impl TwinWorkload {
     /// The workload on `machine` for a multisine of `duration_s`.
     pub fn compliant(machine: Machine, duration_s: f64) -> Result<Self, SimError> {
-        let config = TwinConfig::full(RigidPayload::block(PAYLOAD_KG, PAYLOAD_COM_M));
+        let config = TwinConfig::full(&machine, RigidPayload::block(PAYLOAD_KG, PAYLOAD_COM_M))?;
         let sig = Multisine::design_2_2(SEED, duration_s, BAND_HZ.0, BAND_HZ.1);
         let dt = config.solver.dt_s;
         let steps = (duration_s / dt).round() as usize;

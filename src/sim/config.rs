@@ -7,9 +7,12 @@
 //! (`super::plant`) turns it into a [`RigidPayload`], a standing body
 //! ([`TwinConfig::standing_body`]) or the feet ([`super::payload::FeetPayload`]).
 //!
-//! May use: [`super::SolverSettings`], [`crate::body::standing`] (the standing body's data).
+//! May use: [`super::SolverSettings`], [`super::SimError`], [`crate::model`] (the servo section
+//! of the machine's parameter file), [`crate::body::standing`] (the standing body's data).
 
-use super::SolverSettings;
+use super::{SimError, SolverSettings};
+use crate::model::Machine;
+use crate::model::params::ServoSection;
 use serde::Serialize;
 
 /// A rigid payload on the platform (thesis 2.2: 200 kg, the apparent mass of a 100 kg person at
@@ -105,8 +108,9 @@ pub enum DriveMode {
     Servo(ServoParams),
 }
 
-/// Servo loop and friction. All values are assumptions (documented guesses, calibration targets
-/// of a later issue): the thesis gives no controller data.
+/// Servo loop and friction: the model file's `[compliance.servo]` section
+/// ([`crate::model::params::ServoSection`], every value an assumption: the thesis gives no
+/// controller data).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ServoParams {
     /// Position loop gain, 1/s (velocity command per metre of error).
@@ -119,17 +123,22 @@ pub struct ServoParams {
     pub viscous_friction_nspm: f64,
 }
 
-impl Default for ServoParams {
-    /// Assumptions: position loop 2π·40 rad/s, velocity loop 2π·200 rad/s (a stiff industrial
-    /// servo on a direct-coupled screw); Coulomb friction 40 N (≈ 0.2 N·m at the motor through
-    /// the 32 mm lead: preloaded nut + guide seals), viscous 200 N·s/m.
-    fn default() -> Self {
+impl ServoParams {
+    /// The model file's servo section.
+    pub fn from_section(s: &ServoSection) -> Self {
         Self {
-            position_gain_per_s: std::f64::consts::TAU * 40.0,
-            velocity_gain_rad_per_s: std::f64::consts::TAU * 200.0,
-            coulomb_friction_n: 40.0,
-            viscous_friction_nspm: 200.0,
+            position_gain_per_s: s.position_gain_per_s,
+            velocity_gain_rad_per_s: s.velocity_gain_rad_per_s,
+            coulomb_friction_n: s.coulomb_friction_n,
+            viscous_friction_nspm: s.viscous_friction_nspm,
         }
+    }
+
+    /// The servo of `machine`'s `[compliance.servo]` section.
+    pub fn of(machine: &Machine) -> Result<Self, SimError> {
+        let c = machine.params.compliance.as_ref();
+        c.map(|c| Self::from_section(&c.servo))
+            .ok_or(SimError::MissingCompliance)
     }
 }
 
@@ -166,17 +175,18 @@ impl TwinConfig {
         }
     }
 
-    /// The full twin: compliant rails and screws, servo actuators with friction, the model's
-    /// own masses, payload `payload`.
-    pub fn full(payload: RigidPayload) -> Self {
-        Self {
+    /// The full twin of `machine`: compliant rails and screws, servo actuators with friction
+    /// (its `[compliance.servo]` section), the model's own masses, payload `payload`. Refused
+    /// for a model file without a `[compliance]` section (the rigid design model only).
+    pub fn full(machine: &Machine, payload: RigidPayload) -> Result<Self, SimError> {
+        Ok(Self {
             solver: SolverSettings::compliant(),
             payload: Some(payload),
-            drive: DriveMode::Servo(ServoParams::default()),
+            drive: DriveMode::Servo(ServoParams::of(machine)?),
             compliant: true,
             base: BaseSupport::RubberFeet,
             ..Self::rigid()
-        }
+        })
     }
 
     /// The design model of 2.2: moving parts only, rigid, platform 20 kg, payload `payload`.

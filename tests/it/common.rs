@@ -45,6 +45,16 @@ pub fn machine_with_free_cardans() -> Machine {
     m
 }
 
+/// The full compliant twin of the shipped machine (its servo section) with payload `payload`.
+pub fn full_twin(payload: deltatwin::sim::RigidPayload) -> deltatwin::sim::TwinConfig {
+    deltatwin::sim::TwinConfig::full(&machine(), payload).unwrap()
+}
+
+/// The shipped machine's servo (`[compliance.servo]`).
+pub fn servo() -> deltatwin::sim::ServoParams {
+    deltatwin::sim::ServoParams::of(&machine()).unwrap()
+}
+
 // ---------------------------------------------------------------------------------------------
 // The binary
 // ---------------------------------------------------------------------------------------------

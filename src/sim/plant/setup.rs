@@ -132,7 +132,8 @@ pub(crate) fn compliant_config(
             value: "false".into(),
         }));
     }
-    let mut c = TwinConfig::full(RigidPayload::block(0.0, 0.0));
+    let mut c =
+        TwinConfig::full(machine, RigidPayload::block(0.0, 0.0)).map_err(super::error::sim_err)?;
     apply_overrides(machine, &mut c, o);
     Ok(c)
 }

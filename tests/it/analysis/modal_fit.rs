@@ -228,10 +228,10 @@ fn frf_set_refuses_nan_non_increasing_and_too_few_lines() {
 fn poles_of_the_linear_models_exact_frfs_match_its_modes() {
     use deltatwin::linear::{LinearOptions, assemble, frf, modes};
     use deltatwin::sim::linear::{LinearBuild, twin_structure};
-    use deltatwin::sim::{BaseSupport, RigidPayload, SolverSettings, TwinConfig};
+    use deltatwin::sim::{BaseSupport, RigidPayload, SolverSettings};
     let m = crate::common::machine();
     for base in [BaseSupport::Anchored, BaseSupport::RubberFeet] {
-        let mut cfg = TwinConfig::full(RigidPayload::block(0.0, 0.5));
+        let mut cfg = crate::common::full_twin(RigidPayload::block(0.0, 0.5));
         cfg.payload = None;
         cfg.base = base;
         let s = twin_structure(&m, &cfg, LinearBuild::default()).unwrap();

@@ -185,7 +185,7 @@ fn regression_implausible_models_are_refused_by_model_check() {
         let (_d, p) = broken_model(|u| u.replacen(from, to, 1), |t| t);
         refused(&["model", "check", p.to_str().unwrap()], &[word]);
     }
-    let toml_cases: [(&str, &str, &str); 4] = [
+    let toml_cases: [(&str, &str, &str); 7] = [
         ("stroke_m = 0.200", "stroke_m = 1e9", "stroke_m"),
         (
             "vertex_stiffness_n_per_m = 5.5e6",
@@ -198,6 +198,21 @@ fn regression_implausible_models_are_refused_by_model_check() {
             "damping_ratio",
         ),
         ("count = 7 ", "count = 100000000 ", "feet.count"),
+        (
+            "position_gain_per_s = 251.32741228718345",
+            "position_gain_per_s = 0.0",
+            "servo.position_gain_per_s",
+        ),
+        (
+            "coulomb_friction_n = 40.0",
+            "coulomb_friction_n = -1.0",
+            "servo.coulomb_friction_n",
+        ),
+        (
+            "viscous_friction_nspm = 200.0",
+            "viscous_friction_nspm = nan",
+            "servo.viscous_friction_nspm",
+        ),
     ];
     for (from, to, word) in toml_cases {
         let (_d, p) = broken_model(|u| u, |t| t.replacen(from, to, 1));

@@ -6,13 +6,13 @@ mod state_space;
 use deltatwin::linear::state_space::{ForceInput, Output, Quantity, Signal, StateSpaceSpec};
 use deltatwin::linear::{LinearModel, LinearOptions, assemble};
 use deltatwin::sim::linear::{LinearBuild, twin_structure};
-use deltatwin::sim::{BaseSupport, RigidPayload, SolverSettings, TwinConfig};
+use deltatwin::sim::{BaseSupport, RigidPayload, SolverSettings};
 use nalgebra::Vector3;
 
 /// The linear model `deltatwin modal` builds by default (servo, no payload, numerical damping
 /// at the compliant step), on `base`.
 pub fn twin_model(base: BaseSupport) -> LinearModel {
-    let mut cfg = TwinConfig::full(RigidPayload::block(0.0, 0.0));
+    let mut cfg = crate::common::full_twin(RigidPayload::block(0.0, 0.0));
     cfg.payload = None;
     cfg.base = base;
     let build = LinearBuild::default();

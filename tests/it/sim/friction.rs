@@ -208,7 +208,7 @@ fn machine_with_cardan(stiffness: f64, level: f64) -> Machine {
 }
 
 fn no_payload() -> TwinConfig {
-    let mut cfg = TwinConfig::full(RigidPayload::block(0.0, 0.5));
+    let mut cfg = crate::common::full_twin(RigidPayload::block(0.0, 0.5));
     cfg.payload = None;
     cfg
 }

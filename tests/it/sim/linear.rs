@@ -52,12 +52,12 @@ fn machine() -> Machine {
 
 /// The EMA's twin: compliant, servo without Coulomb friction, no payload.
 fn config(base: BaseSupport) -> TwinConfig {
-    let mut cfg = TwinConfig::full(deltatwin::sim::RigidPayload::block(0.0, 0.0));
+    let mut cfg = crate::common::full_twin(deltatwin::sim::RigidPayload::block(0.0, 0.0));
     cfg.payload = None;
     cfg.base = base;
     cfg.drive = DriveMode::Servo(ServoParams {
         coulomb_friction_n: 0.0,
-        ..ServoParams::default()
+        ..crate::common::servo()
     });
     cfg
 }

@@ -10,7 +10,7 @@
 
 use crate::common::machine;
 use deltatwin::sim::modal::{Hit, ModalOptions, ModalTest, virtual_ema};
-use deltatwin::sim::{BaseSupport, DriveMode, ServoParams, TwinConfig};
+use deltatwin::sim::{BaseSupport, DriveMode, ServoParams};
 
 /// The virtual EMA on the feet, run once for all tests of this file.
 fn on_feet() -> &'static ModalTest {
@@ -20,12 +20,12 @@ fn on_feet() -> &'static ModalTest {
 
 fn ema(base: BaseSupport) -> ModalTest {
     let m = machine();
-    let mut cfg = TwinConfig::full(deltatwin::sim::RigidPayload::block(0.0, 0.0));
+    let mut cfg = crate::common::full_twin(deltatwin::sim::RigidPayload::block(0.0, 0.0));
     cfg.payload = None;
     cfg.base = base;
     cfg.drive = DriveMode::Servo(ServoParams {
         coulomb_friction_n: 0.0,
-        ..ServoParams::default()
+        ..crate::common::servo()
     });
     let opts = ModalOptions {
         record_s: 1.5,
@@ -121,7 +121,7 @@ fn reflected_mass_does_not_load_the_structure_laterally() {
 #[test]
 fn virtual_ema_is_bit_identical_across_thread_counts() {
     let m = machine();
-    let mut cfg = TwinConfig::full(deltatwin::sim::RigidPayload::block(0.0, 0.0));
+    let mut cfg = crate::common::full_twin(deltatwin::sim::RigidPayload::block(0.0, 0.0));
     cfg.payload = None;
     let opts = ModalOptions {
         settle_s: 0.02,

@@ -417,7 +417,7 @@ fn regression_the_twin_has_no_default_multibody_damping() {
     let m = crate::common::machine();
     let twin = deltatwin::sim::Twin::new(
         &m,
-        &deltatwin::sim::TwinConfig::full(deltatwin::sim::RigidPayload::block(200.0, 0.5)),
+        &crate::common::full_twin(deltatwin::sim::RigidPayload::block(200.0, 0.5)),
     )
     .unwrap();
     let mut n = 0;

@@ -17,11 +17,11 @@ use nalgebra::Vector3;
 #[test]
 fn servo_twin_at_rest_equals_hand_statics_and_the_rigid_twin_sensors() {
     let m = machine();
-    let mut cfg = TwinConfig::full(Payload::block(200.0, 0.5));
+    let mut cfg = crate::common::full_twin(Payload::block(200.0, 0.5));
     cfg.drive = DriveMode::Servo(ServoParams {
         coulomb_friction_n: 0.0,
         viscous_friction_nspm: 0.0,
-        ..ServoParams::default()
+        ..crate::common::servo()
     });
     let mut twin = Twin::new(&m, &cfg).unwrap();
     // 1 s to settle.
@@ -136,7 +136,7 @@ fn servo_twin_at_rest_equals_hand_statics_and_the_rigid_twin_sensors() {
 #[test]
 fn full_twin_tracks_a_5_hz_sine_within_5_percent_on_every_axis() {
     let m = machine();
-    let mut cfg = TwinConfig::full(Payload::block(0.0, 0.0));
+    let mut cfg = crate::common::full_twin(Payload::block(0.0, 0.0));
     cfg.payload = None;
     for f in [5.0, 10.0, 20.0, 40.0] {
         let mut line = format!("full twin, unloaded, sine {f:4.1} Hz, 2 m/s²:");
@@ -163,7 +163,7 @@ fn full_twin_tracks_a_5_hz_sine_within_5_percent_on_every_axis() {
 #[test]
 fn compliant_twin_is_converged_at_its_pgs_iterations() {
     let m = machine();
-    let base = TwinConfig::full(Payload::block(200.0, 0.5));
+    let base = crate::common::full_twin(Payload::block(200.0, 0.5));
     let dt = base.solver.dt_s;
     let sig = Multisine::design_2_2(22, 10.0, 0.5, 30.0);
     let traj = faded_in_trajectory(&m, &sig, 0.3, dt, 0.6);

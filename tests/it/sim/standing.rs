@@ -88,7 +88,7 @@ fn standing_body_apparent_mass_on_the_rigid_twin_equals_model_2a() {
 
 #[test]
 fn standing_body_apparent_mass_on_the_compliant_twin_equals_model_2a() {
-    let mut c = TwinConfig::full(Payload::block(0.0, 0.0));
+    let mut c = crate::common::full_twin(Payload::block(0.0, 0.0));
     c.solver.dt_s = DT_S;
     let (e, f) = apparent_mass_error(&c);
     println!("compliant twin: apparent mass 1–30 Hz, max complex error {e:.3e} at {f} Hz");
