@@ -364,6 +364,7 @@ fn ema(a: EmaArgs) -> CliResult {
     if let DriveMode::Servo(sp) = &mut cfg.drive {
         *sp = ServoParams {
             coulomb_friction_n: 0.0,
+            presliding_range_m: 0.0,
             ..*sp
         };
     }

@@ -374,6 +374,11 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
             c.servo.viscous_friction_nspm,
             NonNegative,
         ),
+        (
+            "servo.presliding_range_m",
+            c.servo.presliding_range_m,
+            NonNegative,
+        ),
     ];
     for (key, v, kind) in values {
         let (range, expected) = kind.range();

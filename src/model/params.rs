@@ -115,6 +115,10 @@ pub struct ServoSection {
     pub coulomb_friction_n: f64,
     /// Viscous friction of screw + rail per actuator, N·s/m.
     pub viscous_friction_nspm: f64,
+    /// Pre-sliding (pre-rolling) range of the nut and its guide, m: above 0 the Coulomb level
+    /// is a Dahl element's level (`sim::friction`) with pre-sliding stiffness
+    /// `coulomb_friction_n / presliding_range_m`; 0 keeps a pure Coulomb friction (stick-slip).
+    pub presliding_range_m: f64,
 }
 
 /// The cardans' outer axes (the cross shafts on their preloaded 32912 pairs, thesis 2.2 Table 6,

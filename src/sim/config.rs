@@ -10,6 +10,7 @@
 //! May use: [`super::SolverSettings`], [`super::SimError`], [`crate::model`] (the servo section
 //! of the machine's parameter file), [`crate::body::standing`] (the standing body's data).
 
+use super::friction::Dahl;
 use super::{SimError, SolverSettings};
 use crate::model::Machine;
 use crate::model::params::ServoSection;
@@ -121,6 +122,9 @@ pub struct ServoParams {
     pub coulomb_friction_n: f64,
     /// Viscous friction per actuator, N·s/m.
     pub viscous_friction_nspm: f64,
+    /// Pre-sliding range of the nut's friction, m (0: pure Coulomb; see
+    /// [`ServoParams::nut_dahl`]).
+    pub presliding_range_m: f64,
 }
 
 impl ServoParams {
@@ -131,7 +135,20 @@ impl ServoParams {
             velocity_gain_rad_per_s: s.velocity_gain_rad_per_s,
             coulomb_friction_n: s.coulomb_friction_n,
             viscous_friction_nspm: s.viscous_friction_nspm,
+            presliding_range_m: s.presliding_range_m,
         }
+    }
+
+    /// The nut's friction as a Dahl element (level `coulomb_friction_n`, pre-sliding stiffness
+    /// `coulomb_friction_n / presliding_range_m`) when both are above 0; `None` for a pure
+    /// Coulomb friction (a rapier velocity motor, `sim::build::drive`) or none.
+    pub fn nut_dahl(&self) -> Option<Dahl> {
+        (self.coulomb_friction_n > 0.0 && self.presliding_range_m > 0.0).then(|| {
+            Dahl::new(
+                self.coulomb_friction_n / self.presliding_range_m,
+                self.coulomb_friction_n,
+            )
+        })
     }
 
     /// The servo of `machine`'s `[compliance.servo]` section.

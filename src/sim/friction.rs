@@ -11,9 +11,10 @@
 //! drive), and a hysteresis loop in between (damping that grows with amplitude). It is
 //! rate-independent: the torque depends on the path of the angle only.
 //!
-//! Owns: [`Dahl`] (the element, pure) and [`PreSlidingAxis`] (one element between two rapier
+//! Owns: [`Dahl`] (the element, pure), [`PreSlidingAxis`] (one element between two rapier
 //! bodies about a joint axis: reads their relative rotation from their positions, applies the
-//! torque pair).
+//! torque pair) and [`PreSlidingNut`] (one element between a servo nut and the base along the
+//! screw; the servo loop in `super::twin` applies its force with the motor's).
 //!
 //! May use: rapier (bodies), nalgebra, [`crate::sim::convert`].
 
@@ -150,5 +151,42 @@ impl PreSlidingAxis {
         self.previous_relative = now;
         self.dahl
             .advance(increment.scaled_axis().dot(&self.axis_in_body1));
+    }
+}
+
+/// A Dahl element between a servo nut and the base along the screw (issue 14 item 1): the
+/// pre-rolling friction of the preloaded ball nut and of the carriage's guide, lumped at the
+/// nut. A pure Coulomb friction sticks and slips (a rapier velocity motor); this one has a
+/// stiffness `Fc / range` inside its pre-sliding range and its level `Fc` beyond, so its
+/// harmonics fall with the amplitude more slowly than a Coulomb friction's (issue 14: 54–64 %
+/// less relative distortion for 5× the amplitude at 2–3 pre-sliding ranges, Coulomb 80 %).
+///
+/// The displacement is the nut's height above its home point on the base (what the encoder
+/// reads), taken from positions after each step like [`PreSlidingAxis`]; the force acts the
+/// next step, on the nut (`−F`) and on the base at the nut's point (`+F`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PreSlidingNut {
+    pub dahl: Dahl,
+    previous_m: f64,
+}
+
+impl PreSlidingNut {
+    /// An unloaded element at the nut's displacement `displacement_m` now.
+    pub fn new(dahl: Dahl, displacement_m: f64) -> Self {
+        Self {
+            dahl,
+            previous_m: displacement_m,
+        }
+    }
+
+    /// Advance to the nut's displacement after the step just taken.
+    pub fn update(&mut self, displacement_m: f64) {
+        self.dahl.advance(displacement_m - self.previous_m);
+        self.previous_m = displacement_m;
+    }
+
+    /// The friction force now, N (the nut feels `−force_n` along +z).
+    pub fn force_n(&self) -> f64 {
+        self.dahl.force()
     }
 }

@@ -56,10 +56,11 @@ pub enum DriveModel {
     Servo,
 }
 
-/// How the outer cardan axes' pre-sliding friction (`sim::friction`, a Dahl element when the
-/// model file gives it a level) enters the model. Its linearisation depends on the amplitude:
-/// well inside the pre-sliding range (`Tc / σ0`, ≈ 0.5 mrad) the element is the spring `σ0`;
-/// far beyond it, it is a constant torque that a linear model leaves out.
+/// How the pre-sliding friction elements (`sim::friction`: the outer cardan axes' Dahl elements
+/// when the model file gives them a level, and the nuts' when the servo's `presliding_range_m`
+/// is above 0) enter the model. Their linearisation depends on the amplitude: well inside the
+/// pre-sliding range (`Tc / σ0`: ≈ 0.5 mrad on the cardans, 5 µm at the nuts) each element is
+/// the spring `σ0`; far beyond it, a constant force that a linear model leaves out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CardanFriction {
@@ -68,8 +69,8 @@ pub enum CardanFriction {
     /// σ0 (1 − |T|/Tc) going on, so this is the linearisation about rest.
     #[default]
     PreSliding,
-    /// Large amplitude (the drive's swing of milliradians): the elements slide, no spring
-    /// (friction off, like the nuts' Coulomb friction).
+    /// Large amplitude (the drive's swing of milliradians and tens of micrometres): the
+    /// elements slide, no spring (friction off, like a pure Coulomb friction).
     Sliding,
 }
 
@@ -413,6 +414,16 @@ fn read_structure(
             s.springs
                 .push(presliding_spring(cardans, axis, world, &map));
         }
+        // The nuts' Dahl elements as their tangent springs base → nut along z (with the servo
+        // model only: without it the nuts are not bodies of the model).
+        if servo.is_some() {
+            for (i, nut) in twin.nut_presliding().iter().enumerate() {
+                let anchor = v_na(world.bodies[nuts[i]].translation());
+                let (b2, k) = (map.index(nuts[i]), nut.dahl.stiffness());
+                s.springs
+                    .push(nut_presliding_spring(i, anchor, base_i, b2, k));
+            }
+        }
     }
     Ok((s, map.handles))
 }
@@ -444,6 +455,34 @@ fn presliding_spring(
         frame: JointFrame {
             anchor_m: axis.anchor_home_m,
             axes: Matrix3::from_columns(&[a, b, c]),
+        },
+        stiffness,
+        damping: [0.0; 6],
+        numerical_stiffness: [0.0; 6],
+        input: None,
+        input_inertia_kg: 0.0,
+        reroute_body1: None,
+    }
+}
+
+/// Nut `i`'s pre-sliding friction as its tangent spring `σ0` base → nut along z (see
+/// [`CardanFriction::PreSliding`]); an explicit force in the twin, so no numerical part.
+fn nut_presliding_spring(
+    i: usize,
+    anchor_m: Vector3<f64>,
+    base: Option<usize>,
+    nut: Option<usize>,
+    stiffness_n_per_m: f64,
+) -> Spring {
+    let mut stiffness = [0.0; 6];
+    stiffness[2] = stiffness_n_per_m;
+    Spring {
+        name: format!("nut friction {}", i + 1),
+        body1: base,
+        body2: nut,
+        frame: JointFrame {
+            anchor_m,
+            axes: Matrix3::identity(),
         },
         stiffness,
         damping: [0.0; 6],

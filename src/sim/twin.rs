@@ -79,6 +79,8 @@ pub struct Twin {
     pub(super) platform_forces: Vec<PointForce>,
     /// The outer cardan axes' pre-sliding friction (empty unless the model file sets it).
     pub(super) presliding: Vec<super::friction::PreSlidingAxis>,
+    /// The nuts' pre-sliding friction (empty unless the servo's `presliding_range_m` > 0).
+    pub(super) nut_presliding: Vec<super::friction::PreSlidingNut>,
     pub(super) standing: Option<StandingState>,
 }
 
@@ -94,6 +96,26 @@ pub(super) struct StandingState {
 }
 
 impl Twin {
+    /// Nut `i` relative to its home point on the base (which may stand on rubber feet), as the
+    /// encoder reads it: the height above that point (m), its rate (m/s), and the point in the
+    /// world (where the motor's and the friction's reactions act on the base).
+    pub(super) fn nut_on_base(&self, i: usize) -> (f64, f64, Vector) {
+        let base = &self.world.bodies[self.base];
+        let base_pt = base.position() * to_rapier_vec(&self.nut_in_base_m[i]);
+        let base_v = base.velocity_at_point(base_pt).z;
+        let nut = &self.world.bodies[self.nuts[i]];
+        (
+            nut.translation().z - base_pt.z,
+            nut.linvel().z - base_v,
+            base_pt,
+        )
+    }
+
+    /// The nuts' pre-sliding friction elements (empty with a pure Coulomb friction).
+    pub fn nut_presliding(&self) -> &[super::friction::PreSlidingNut] {
+        &self.nut_presliding
+    }
+
     /// The link spring of the compliant twin (`None` when rigid).
     pub fn link_spring(&self) -> Option<&LinkSpring> {
         self.link_spring.as_ref()
@@ -163,17 +185,9 @@ impl Twin {
                 // force has its reaction on the base at the nut's home point (added to the
                 // external base forces set above).
                 for i in 0..3 {
-                    let base = &self.world.bodies[self.base];
-                    // The encoder measures the nut relative to the base (which may stand on
-                    // rubber feet): the slider position is the nut's height above its home point
-                    // on the base.
-                    let anchor = to_rapier_vec(&self.nut_in_base_m[i]);
-                    let base_pt = base.position() * anchor;
-                    let base_v = base.velocity_at_point(base_pt).z;
-                    let nut = &self.world.bodies[self.nuts[i]];
-                    let q = nut.translation().z - base_pt.z + self.home_slider_m[i];
-                    let v = nut.linvel().z - base_v;
-                    let m_r = nut.mass();
+                    let (rel_m, v, base_pt) = self.nut_on_base(i);
+                    let q = rel_m + self.home_slider_m[i];
+                    let m_r = self.world.bodies[self.nuts[i]].mass();
                     // Cascade: position error → velocity command (+ velocity feedforward);
                     // velocity error → force; acceleration and load feedforward.
                     let v_cmd = v_mps[i] + sp.position_gain_per_s * (q_m[i] - q);
@@ -183,12 +197,15 @@ impl Twin {
                     let fl = f.clamp(-self.peak_force_n, self.peak_force_n);
                     self.saturated[i] = fl != f;
                     self.motor_force_n[i] = fl;
+                    // The nut's pre-sliding friction acts between nut and base with the motor.
+                    let friction = self.nut_presliding.get(i).map_or(0.0, |n| n.force_n());
                     let nut = &mut self.world.bodies[self.nuts[i]];
                     nut.reset_forces(false);
-                    nut.add_force(Vector::new(0.0, 0.0, fl), true);
+                    nut.add_force(Vector::new(0.0, 0.0, fl - friction), true);
                     let base = &mut self.world.bodies[self.base];
                     if base.is_dynamic() {
-                        base.add_force_at_point(Vector::new(0.0, 0.0, -fl), base_pt, true);
+                        let on_base = Vector::new(0.0, 0.0, friction - fl);
+                        base.add_force_at_point(on_base, base_pt, true);
                     }
                 }
             }
@@ -201,6 +218,10 @@ impl Twin {
         self.steps += 1;
         for axis in &mut self.presliding {
             axis.update(&self.world);
+        }
+        for i in 0..self.nut_presliding.len() {
+            let (rel_m, _, _) = self.nut_on_base(i);
+            self.nut_presliding[i].update(rel_m);
         }
         if let Some(s) = self.standing.as_mut() {
             // Newton on the body: the contact force is what changed its momentum besides gravity

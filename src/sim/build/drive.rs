@@ -4,8 +4,10 @@
 //!
 //! Owns: the nut bodies and their joints. Kinematic drive: kinematic nuts that follow the
 //! set-points exactly. Servo drive: dynamic nuts of the reflected mass `J_s (2π/p)²` (eq 2.47
-//! data) on a prismatic guide to the ground, with Coulomb friction as a capped velocity motor
-//! to the base. The servo loop itself runs in [`crate::sim::Twin::step_with`].
+//! data) on a prismatic guide to the ground, with a pure Coulomb friction to the base as a
+//! capped velocity motor when the servo section gives no pre-sliding range (otherwise the
+//! nut's friction is a Dahl element, [`crate::sim::friction::PreSlidingNut`], which the servo
+//! loop applies). The servo loop itself runs in [`crate::sim::Twin::step_with`].
 //!
 //! May use: rapier, [`crate::model`], [`crate::sim::config`], [`crate::sim::convert`].
 
@@ -174,7 +176,7 @@ fn insert_servo_nut(
         .build()
         .into();
     world.insert_impulse_joint(d.ground, nut, guide);
-    if sp.coulomb_friction_n > 0.0 {
+    if sp.coulomb_friction_n > 0.0 && sp.nut_dahl().is_none() {
         // Coulomb friction (`docs/engine.md`): a velocity motor towards 0, capped at the
         // friction force; it sticks and slips. On a joint to the base that is free on every
         // other axis.

@@ -25,7 +25,8 @@ mod mass_groups;
 mod oracle;
 mod payloads;
 
-use super::config::{BaseSupport, TwinConfig};
+use super::config::{BaseSupport, DriveMode, TwinConfig};
+use super::friction::PreSlidingNut;
 use super::twin::{StandingState, Twin};
 use super::{GRAVITY_MPS2, SimError, SolverSettings};
 use crate::model::Machine;
@@ -162,7 +163,7 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
     let roles = &machine.roles;
     let lower_cardan = |i: usize| &machine.joints[roles.lower_cardans[i][0]];
     let base_home_inv = groups.body_home[roles.base].inverse();
-    Ok(Twin {
+    let mut twin = Twin {
         world,
         config: config.clone(),
         platform: bodies.group(groups.platform_group),
@@ -206,5 +207,14 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
         joint_of: joints.joint_of,
         presliding: joints.presliding,
         platform_forces: Vec::new(),
-    })
+        nut_presliding: Vec::new(),
+    };
+    if let DriveMode::Servo(sp) = config.drive
+        && let Some(dahl) = sp.nut_dahl()
+    {
+        twin.nut_presliding = (0..3)
+            .map(|i| PreSlidingNut::new(dahl, twin.nut_on_base(i).0))
+            .collect();
+    }
+    Ok(twin)
 }

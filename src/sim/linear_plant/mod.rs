@@ -269,7 +269,7 @@ impl Plant for LinearPlant<'_> {
 
     fn check_limits(&self, drive: &DriveTrajectory) -> Result<Vec<String>, RunError> {
         let mut warnings = vec![
-            "linear plant: the compliant twin's linear model, friction off (the nuts' Coulomb friction, and the cardans' Dahl friction, which slides under the drive); stiffnesses calibrated to six EMA modes and the pitch's damping to its ζ 0.48, the other damping not (README, modal calibration)".to_string(),
+            "linear plant: the compliant twin's linear model, friction off (the nuts' and the cardans' Dahl friction, which slide under the drive); stiffnesses calibrated to six EMA modes and the pitch's damping to its ζ 0.48, the other damping not (README, modal calibration)".to_string(),
         ];
         warnings.extend(check_drive_limits(&self.machine, drive)?);
         Ok(warnings)

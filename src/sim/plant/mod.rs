@@ -220,7 +220,7 @@ impl Plant for TwinPlant<'_> {
         let mut warnings = Vec::new();
         if self.config.compliant {
             warnings.push(
-                "compliant twin: its stiffnesses are calibrated to six EMA modes and its pitch damping to the EMA pitch (thesis 3.1, pitch read as 48 Hz, ζ 0.48), not its friction levels or the feet's damping (assumptions: feet loss factor, cardan Dahl friction 1 N·m, nut Coulomb friction); README, modal calibration".to_string(),
+                "compliant twin: its stiffnesses are calibrated to six EMA modes and its pitch damping to the EMA pitch (thesis 3.1, pitch read as 48 Hz, ζ 0.48), not its friction levels or the feet's damping (assumptions: feet loss factor, cardan Dahl friction 1 N·m, nut Dahl friction 40 N over 5 µm); README, modal calibration".to_string(),
             );
         }
         warnings.extend(check_drive_limits(&self.machine, drive)?);

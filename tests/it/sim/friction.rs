@@ -218,7 +218,10 @@ fn frequencies_hz(m: &Machine, cardan_friction: CardanFriction) -> Vec<f64> {
         cardan_friction,
         ..LinearBuild::default()
     };
-    let s = twin_structure(m, &no_payload(), build).unwrap();
+    // The servo (and its nut friction) of `m`'s own servo section.
+    let mut cfg = TwinConfig::full(m, RigidPayload::block(0.0, 0.5)).unwrap();
+    cfg.payload = None;
+    let s = twin_structure(m, &cfg, build).unwrap();
     let model = assemble(&s, LinearOptions::default()).unwrap();
     let mut f: Vec<f64> = modes(&model, Some(150.0))
         .unwrap()
@@ -233,7 +236,14 @@ fn frequencies_hz(m: &Machine, cardan_friction: CardanFriction) -> Vec<f64> {
 fn presliding_cardans_linearise_to_the_elastic_spring_of_their_stiffness() {
     let elastic = machine_with_cardan(SIGMA0, 0.0);
     let dahl = machine_with_cardan(SIGMA0, LEVEL);
-    let free = machine_with_cardan(0.0, 0.0);
+    // Free pins and no nut Dahl elements (which the sliding regime also drops).
+    let mut free = machine_with_cardan(0.0, 0.0);
+    free.params
+        .compliance
+        .as_mut()
+        .unwrap()
+        .servo
+        .presliding_range_m = 0.0;
     let twin = Twin::new(&dahl, &no_payload()).unwrap();
     assert_eq!(
         twin.presliding_axes()
@@ -462,6 +472,92 @@ fn the_viscous_part_sits_beside_the_dahl_elements_in_both_regimes() {
                 sp.name,
                 sp.damping[3]
             );
+        }
+    }
+}
+
+/// The servo section's nut friction (issue 14 item 1): a Dahl element of level
+/// `coulomb_friction_n` and pre-sliding stiffness `coulomb_friction_n / presliding_range_m`
+/// when both are above 0, else none (a pure Coulomb friction, or no friction).
+#[test]
+fn the_servo_sections_nut_friction_is_a_dahl_element_when_it_has_a_range() {
+    let sp = crate::common::servo();
+    let dahl = sp
+        .nut_dahl()
+        .expect("the shipped model's nuts have a pre-sliding range");
+    let sigma0 = sp.coulomb_friction_n / sp.presliding_range_m;
+    assert_eq!(dahl.stiffness(), sigma0);
+    assert!((dahl.presliding_range() - sp.presliding_range_m).abs() < 1e-18);
+    let coulomb = deltatwin::sim::ServoParams {
+        presliding_range_m: 0.0,
+        ..sp
+    };
+    assert!(coulomb.nut_dahl().is_none());
+    let none = deltatwin::sim::ServoParams {
+        coulomb_friction_n: 0.0,
+        ..sp
+    };
+    assert!(none.nut_dahl().is_none());
+}
+
+/// The nuts' Dahl elements in the twin: three of them; under a vertical slider sine of 0.2 mm
+/// at 5 Hz (40 pre-sliding ranges) each force stays within the level and reaches it (slides),
+/// and the motor carries it (the nuts track the set-point). With a pure Coulomb friction the
+/// twin has none.
+#[test]
+fn the_nuts_dahl_friction_slides_within_its_level_under_a_slider_sine() {
+    let m = machine();
+    let cfg = no_payload();
+    let fc = crate::common::servo().coulomb_friction_n;
+    let mut twin = Twin::new(&m, &cfg).unwrap();
+    assert_eq!(twin.nut_presliding().len(), 3);
+    let (amp_m, w) = (2.0e-4, std::f64::consts::TAU * 5.0);
+    let dt = cfg.solver.dt_s;
+    let mut peak = [0.0f64; 3];
+    for k in 1..=(0.4 / dt).round() as usize {
+        let t = k as f64 * dt;
+        let q = m.home_slider_m.map(|h| h + amp_m * (w * t).sin());
+        let v = [amp_m * w * (w * t).cos(); 3];
+        let a = [-amp_m * w * w * (w * t).sin(); 3];
+        twin.step_with(&q, &v, &a);
+        for (p, n) in peak.iter_mut().zip(twin.nut_presliding()) {
+            *p = p.max(n.force_n().abs());
+        }
+    }
+    println!("nut Dahl friction, 0.2 mm at 5 Hz: peak forces {peak:?} N (level {fc} N)");
+    assert!(peak.iter().all(|&p| p <= fc && p > 0.95 * fc), "{peak:?}");
+    let mut coulomb = cfg.clone();
+    if let deltatwin::sim::DriveMode::Servo(sp) = &mut coulomb.drive {
+        sp.presliding_range_m = 0.0;
+    }
+    assert!(Twin::new(&m, &coulomb).unwrap().nut_presliding().is_empty());
+}
+
+/// The linear model takes each nut's Dahl element as its tangent spring σ0 base → nut in the
+/// pre-sliding regime (the hammer's) and leaves it out in the sliding one (the drive's).
+#[test]
+fn the_linear_model_takes_the_nuts_dahl_springs_in_the_presliding_regime_only() {
+    let m = machine();
+    let sp = crate::common::servo();
+    let sigma0 = sp.coulomb_friction_n / sp.presliding_range_m;
+    for (regime, expected) in [
+        (CardanFriction::PreSliding, 3),
+        (CardanFriction::Sliding, 0),
+    ] {
+        let build = LinearBuild {
+            cardan_friction: regime,
+            ..LinearBuild::default()
+        };
+        let s = twin_structure(&m, &no_payload(), build).unwrap();
+        let nut_springs: Vec<_> = s
+            .springs
+            .iter()
+            .filter(|sp| sp.name.starts_with("nut friction"))
+            .collect();
+        assert_eq!(nut_springs.len(), expected, "{regime:?}");
+        for spring in nut_springs {
+            assert_eq!(spring.stiffness, [0.0, 0.0, sigma0, 0.0, 0.0, 0.0]);
+            assert!(spring.body1.is_some() && spring.body2.is_some());
         }
     }
 }
