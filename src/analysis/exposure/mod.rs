@@ -394,27 +394,3 @@ pub fn assess_standing(
         },
     ))
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_weighting_designs_at_the_lowest_rate_and_far_above() {
-        for w in Weighting::ALL {
-            for fs in [min_sample_rate_hz(w), 1024.0, 48_000.0] {
-                let d = DigitalWeighting::design(w, fs).unwrap();
-                let (lo, hi) = w.nominal_range_hz();
-                let f = (lo * hi).sqrt();
-                let db = 20.0 * (d.gain(f) / w.analogue_gain(f)).log10();
-                assert!(db.abs() < 0.5, "{w:?} at {fs} Hz: {db} dB at {f} Hz");
-            }
-        }
-    }
-
-    #[test]
-    fn too_low_a_rate_is_refused() {
-        let e = DigitalWeighting::design(Weighting::Wk, 200.0).unwrap_err();
-        assert!(matches!(e, ExposureError::SampleRateTooLow { min_hz, .. } if min_hz == 250.0));
-    }
-}

@@ -46,7 +46,8 @@ pub const LANES: usize = 32;
 /// the singularity at `s = −1` is then 12.6 half-widths away: 12 terms reach the rounding floor,
 /// ~1.5e-15).
 const FAR_TERMS: usize = 12;
-const FAR_LO: f64 = std::f64::consts::FRAC_1_SQRT_2;
+/// The lower end of the far root's interpolation range, `1/√2`.
+pub const FAR_LO: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
 pub(super) fn far_coefficients() -> &'static [f64; FAR_TERMS] {
     static COEF: OnceLock<[f64; FAR_TERMS]> = OnceLock::new();
@@ -504,24 +505,5 @@ impl Simd {
             }
         }
         extremes_generic(g, px, py)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn chebyshev_root_matches_trigonometric_form() {
-        let mut worst_far: f64 = 0.0;
-        for k in 0..=100_000 {
-            let s = FAR_LO + (1.0 - FAR_LO) * k as f64 / 100_000.0;
-            let exact = (2.0 * s.min(1.0).acos() / 3.0).cos();
-            worst_far = worst_far.max((far_root(s) - exact).abs());
-            // It is a root of 4t³ − 3t = 2s² − 1.
-            let t = far_root(s);
-            assert!((4.0 * t * t * t - 3.0 * t - (2.0 * s * s - 1.0)).abs() < 2e-14);
-        }
-        assert!(worst_far < 2e-15, "worst far {worst_far}");
     }
 }

@@ -14,7 +14,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 /// An accelerometer channel: second differences of a position sampled every step, streamed
 /// into the anti-alias decimator. As in a batch second difference, the first sample is 0 and
 /// the last copies its neighbour.
-struct AccelChannel {
+pub struct AccelChannel {
     dt: f64,
     /// The two previous positions (older first) and how many were pushed.
     prev: [f64; 2],
@@ -24,7 +24,8 @@ struct AccelChannel {
 }
 
 impl AccelChannel {
-    fn new(dec: &Decimator, dt: f64) -> Self {
+    /// An empty channel of step `dt` (s) into `dec`.
+    pub fn new(dec: &Decimator, dt: f64) -> Self {
         Self {
             dt,
             prev: [0.0; 2],
@@ -34,7 +35,8 @@ impl AccelChannel {
         }
     }
 
-    fn push(&mut self, x: f64) {
+    /// The position at the next step.
+    pub fn push(&mut self, x: f64) {
         if self.n == 0 {
             self.out.push(0.0);
         } else if self.n >= 2 {
@@ -46,7 +48,8 @@ impl AccelChannel {
         self.n += 1;
     }
 
-    fn finish(mut self) -> StreamingDecimator {
+    /// The last sample, and the decimator with the whole channel.
+    pub fn finish(mut self) -> StreamingDecimator {
         if self.n >= 2 {
             // Sample n − 1 copies n − 2 (0 when only two samples exist).
             self.out
@@ -300,38 +303,5 @@ pub(super) fn finish(
         body_poses,
         pose_rate_hz: fs_hz * os as f64 / poses.every as f64,
         samples: done_lab,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The streamed accelerometer equals the batch computation (second differences of the whole
-    /// record, end samples copied, then decimated) bit for bit.
-    #[test]
-    fn accel_channel_equals_batch_second_difference() {
-        let dt = 1.0 / 16384.0;
-        let dec = Decimator::new(16).unwrap();
-        for n in [1usize, 2, 3, 17, 1000, 4097] {
-            let x: Vec<f64> = (0..n)
-                .map(|i| (i as f64 * dt * 37.0).sin() * 1e-3 + 1e-9 * (i % 5) as f64)
-                .collect();
-            let mut a = vec![0.0; n];
-            for j in 1..n.saturating_sub(1) {
-                a[j] = (x[j + 1] - 2.0 * x[j] + x[j - 1]) / (dt * dt);
-            }
-            if n >= 3 {
-                a[n - 1] = a[n - 2];
-            }
-            let batch = dec.apply(&a);
-            let mut ch = AccelChannel::new(&dec, dt);
-            x.iter().for_each(|&v| ch.push(v));
-            let streamed = ch.finish().finish();
-            assert_eq!(batch.len(), streamed.len(), "n = {n}");
-            for (u, v) in batch.iter().zip(&streamed) {
-                assert_eq!(u.to_bits(), v.to_bits(), "n = {n}");
-            }
-        }
     }
 }

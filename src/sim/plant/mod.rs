@@ -32,7 +32,7 @@
 //! as two rapier bodies on implicit springs, built by the twin (`TwinConfig::standing_body`);
 //! recorded as `payload/standing/M1`, `payload/standing/M2`.
 
-mod channels;
+pub mod channels;
 mod error;
 pub(crate) mod setup;
 pub mod step_convergence;

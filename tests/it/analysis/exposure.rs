@@ -967,3 +967,28 @@ fn sections_match_scipy_sosfreqz_sosfilt_and_beat_the_prewarped_bilinear_design(
         }
     }
 }
+
+/// The unit tests of `src/analysis/exposure/mod.rs`, moved here so that the crate's tests are one binary
+/// (issue 11); they use its public API.
+mod unit {
+    use deltatwin::analysis::exposure::*;
+
+    #[test]
+    fn every_weighting_designs_at_the_lowest_rate_and_far_above() {
+        for w in Weighting::ALL {
+            for fs in [min_sample_rate_hz(w), 1024.0, 48_000.0] {
+                let d = DigitalWeighting::design(w, fs).unwrap();
+                let (lo, hi) = w.nominal_range_hz();
+                let f = (lo * hi).sqrt();
+                let db = 20.0 * (d.gain(f) / w.analogue_gain(f)).log10();
+                assert!(db.abs() < 0.5, "{w:?} at {fs} Hz: {db} dB at {f} Hz");
+            }
+        }
+    }
+
+    #[test]
+    fn too_low_a_rate_is_refused() {
+        let e = DigitalWeighting::design(Weighting::Wk, 200.0).unwrap_err();
+        assert!(matches!(e, ExposureError::SampleRateTooLow { min_hz, .. } if min_hz == 250.0));
+    }
+}

@@ -4,3 +4,5 @@ mod exposure;
 mod modal_fit;
 mod oracles;
 mod scipy;
+mod spectrum;
+mod window;

@@ -162,7 +162,7 @@ fn regression_compensation_on_a_sine_test_is_refused_not_ignored() {
 
 #[test]
 fn regression_implausible_models_are_refused_by_model_check() {
-    let urdf_cases: [(&str, &str, &str); 5] = [
+    let urdf_cases: [(&str, &str, &str); 6] = [
         ("<mass value=\"4.2\"/>", "<mass value=\"1e300\"/>", "mass"),
         (
             "<inertia ixx=\"0.01008\" ixy=\"0\" ixz=\"0\" iyy=\"0.007875\" iyz=\"0\" izz=\"0.007875\"/>",
@@ -175,6 +175,13 @@ fn regression_implausible_models_are_refused_by_model_check() {
             "origin xyz",
         ),
         ("effort=\"14058.6271\"", "effort=\"NaN\"", "limit effort"),
+        // A principal moment above the sum of the other two (moved from the model's unit test
+        // of the inertia check).
+        (
+            "<inertia ixx=\"18.01125\" ixy=\"0\" ixz=\"0\" iyy=\"18.01125\" iyz=\"0\" izz=\"36\"/>",
+            "<inertia ixx=\"18.01125\" ixy=\"0\" ixz=\"0\" iyy=\"18.01125\" iyz=\"0\" izz=\"37\"/>",
+            "triangle inequality",
+        ),
         (
             "<geometry><box size=\"0.11 0.11 0.75\"/></geometry>",
             "<geometry><box size=\"NaN 0.11 0.75\"/></geometry>",

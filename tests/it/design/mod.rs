@@ -2,3 +2,6 @@
 
 mod atlas;
 mod atlas_laws;
+mod bearing;
+mod drive;
+mod synthesis;

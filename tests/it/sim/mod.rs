@@ -10,6 +10,7 @@ mod linear;
 mod linear_plant;
 mod modal;
 mod payload;
+mod plant;
 mod precheck;
 mod rapier_contract;
 mod sensors;

@@ -112,3 +112,6 @@ fn pruned_search_gives_the_same_bits_as_every_position() {
         }
     }
 }
+mod contour;
+mod fit;
+mod kernel;

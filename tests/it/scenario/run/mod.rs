@@ -1097,3 +1097,4 @@ fn regression_a_refused_run_leaves_the_older_result_untouched() {
     let left = std::fs::read_dir(parent.path()).unwrap().count();
     assert_eq!(left, 1, "no staging directory is left");
 }
+mod white_noise;

@@ -1,0 +1,2 @@
+//! Tests of `src/sim/plant/` (`deltatwin::sim::plant`).
+mod channels;
