@@ -57,13 +57,13 @@ pub struct CommonArgs {
     /// default: the compliant twin's step).
     #[arg(long, default_value_t = SolverSettings::COMPLIANT_DT_S, allow_negative_numbers = true)]
     pub step_s: f64,
-    /// The nuts: the twin's servo (reflected mass, loop, load feedforward) or exact
-    /// displacement sources on the base.
+    /// The nuts: the twin's servo (reflected mass, loop, the load feedforward if the model
+    /// file's servo has one) or exact displacement sources on the base.
     #[arg(long, value_enum, default_value = "servo")]
     pub drive: DriveArg,
-    /// The cardans' pre-sliding friction: `presliding` (small amplitude, a hammer test: each
-    /// element its tangent spring; the default) or `sliding` (the drive's swing: no spring; the
-    /// default of `modal frf`, a drive FRF).
+    /// The pre-sliding friction elements (the cardans' outer axes and the nuts): `presliding`
+    /// (small amplitude, a hammer test: each element its tangent spring; the default) or
+    /// `sliding` (the drive's swing: no spring; the default of `modal frf`, a drive FRF).
     #[arg(long, value_enum)]
     pub cardan_friction: Option<CardanFrictionArg>,
     /// Highest mode listed, Hz.

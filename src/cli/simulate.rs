@@ -359,12 +359,14 @@ fn ema(a: EmaArgs) -> CliResult {
         BaseArg::Feet => BaseSupport::RubberFeet,
         BaseArg::Anchored => BaseSupport::Anchored,
     };
-    // At rest the friction would stick the nuts: the servo holds them either way, so the EMA
-    // runs without Coulomb friction (a stuck friction joint is a rigid lock, hiding nothing).
-    if let DriveMode::Servo(sp) = &mut cfg.drive {
+    // A pure Coulomb friction would stick the nuts at rest (a stuck velocity motor is a rigid
+    // lock, hiding nothing), so the EMA runs without it; a Dahl element stays: its pre-sliding
+    // stiffness is what a hammer's small amplitude sees, and the linear model has it too.
+    if let DriveMode::Servo(sp) = &mut cfg.drive
+        && sp.nut_dahl().is_none()
+    {
         *sp = ServoParams {
             coulomb_friction_n: 0.0,
-            presliding_range_m: 0.0,
             ..*sp
         };
     }

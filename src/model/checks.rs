@@ -218,6 +218,14 @@ pub mod ranges {
     pub const FACTOR: [f64; 2] = [1e-3, 1e3];
     /// Rubber feet under the base.
     pub const FEET_COUNT: [usize; 2] = [3, 64];
+    /// A servo loop gain, 1/s or rad/s: the loop is explicit, so above ≈ 2 / dt (6.4e4 at the
+    /// compliant twin's 1/32000 s) it is unstable; 3e4 leaves a margin.
+    pub const SERVO_GAIN: [f64; 2] = [1e-3, 3e4];
+    /// A friction element's pre-sliding range, m (or 0: a pure Coulomb friction). Below 10 nm
+    /// the element flips between ±level every step (noise, not friction).
+    pub const PRESLIDING_RANGE_M: [f64; 2] = [1e-8, 1e-3];
+    /// A friction force, N (the motor's peak thrust is 14 kN).
+    pub const FRICTION_N: [f64; 2] = [0.0, 1e4];
 }
 
 /// What a compliance value is, for its plausible range.
@@ -235,6 +243,10 @@ enum Kind {
     Factor,
     /// A value that may be zero (an optional spring or damper).
     NonNegative,
+    /// A servo loop gain.
+    ServoGain,
+    /// A friction level, N.
+    Friction,
 }
 
 impl Kind {
@@ -248,6 +260,11 @@ impl Kind {
             Kind::Rotational => (ranges::ROTATIONAL_NM_PER_RAD, "between 1 and 1e10 N·m/rad"),
             Kind::Factor => (ranges::FACTOR, "between 0.001 and 1000"),
             Kind::NonNegative => ([0.0, f64::MAX], "finite and ≥ 0"),
+            Kind::ServoGain => (
+                ranges::SERVO_GAIN,
+                "between 1e-3 and 3e4 (the explicit loop is unstable above ≈ 2 / dt)",
+            ),
+            Kind::Friction => (ranges::FRICTION_N, "between 0 and 1e4 N"),
         }
     }
 }
@@ -357,17 +374,17 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
         (
             "servo.position_gain_per_s",
             c.servo.position_gain_per_s,
-            Positive,
+            ServoGain,
         ),
         (
             "servo.velocity_gain_rad_per_s",
             c.servo.velocity_gain_rad_per_s,
-            Positive,
+            ServoGain,
         ),
         (
             "servo.coulomb_friction_n",
             c.servo.coulomb_friction_n,
-            NonNegative,
+            Friction,
         ),
         (
             "servo.viscous_friction_nspm",
@@ -401,6 +418,16 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
             "cardan.outer_axis_stiffness_nm_per_rad",
             c.cardan.outer_axis_stiffness_nm_per_rad,
             "> 0 when cardan.outer_axis_friction_torque_nm > 0 (the friction's pre-sliding stiffness)",
+        ));
+    }
+    let range = c.servo.presliding_range_m;
+    let [r_lo, r_hi] = ranges::PRESLIDING_RANGE_M;
+    if range != 0.0 && !(r_lo..=r_hi).contains(&range) {
+        return Err(cp.bad(
+            "compliance",
+            "servo.presliding_range_m",
+            range,
+            "0 (a pure Coulomb friction) or between 1e-8 and 1e-3 m",
         ));
     }
     let [lo, hi] = ranges::FEET_COUNT;

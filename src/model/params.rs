@@ -119,6 +119,10 @@ pub struct ServoSection {
     /// is a Dahl element's level (`sim::friction`) with pre-sliding stiffness
     /// `coulomb_friction_n / presliding_range_m`; 0 keeps a pure Coulomb friction (stick-slip).
     pub presliding_range_m: f64,
+    /// Whether the servo adds the screw's measured force to its command (load feedforward):
+    /// the nut is then a displacement source whatever the load. A real drive measures no
+    /// screw force; without it the nut is held by the loop's stiffness and damping alone.
+    pub load_feedforward: bool,
 }
 
 /// The cardans' outer axes (the cross shafts on their preloaded 32912 pairs, thesis 2.2 Table 6,

@@ -121,8 +121,9 @@ pub struct Overrides {
     pub screw_stiffness_factor: Option<f64>,
     /// Base bolted to the ground instead of standing on its rubber feet (thesis 3.1: 25 → 34 Hz).
     pub anchored_base: Option<bool>,
-    /// Friction level per slider, N (the servo section's `coulomb_friction_n`: a Dahl element's
-    /// level when the section gives a pre-sliding range).
+    /// Friction level per slider, N: replaces the servo section's `coulomb_friction_n`. With a
+    /// pre-sliding range in the section it is a Dahl element's level and the range is kept, so
+    /// the pre-sliding stiffness `level / range` scales with it.
     pub coulomb_friction_n: Option<f64>,
     /// Multiplies the mass and inertia of the links and their cardan crosses (and the links'
     /// twist inertia): thesis 3.1.3, "lightening links/cardan parts".

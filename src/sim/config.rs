@@ -104,8 +104,10 @@ pub enum DriveMode {
     /// Rigid design model of 2.2: the nuts follow the set-points exactly (kinematic bodies).
     Kinematic,
     /// Servo actuators: each nut carries the reflected motor + coupling + screw inertia
-    /// `J_s (2π/p)²` (eq 2.47 data) on a prismatic joint to the base, driven by a
-    /// position/velocity cascade with feedforward, torque-limited, with Coulomb + viscous friction.
+    /// `J_s (2π/p)²` (eq 2.47 data) on a prismatic guide, driven by a position/velocity cascade
+    /// with velocity and acceleration feedforward (and the screw force's, if the model file says
+    /// so), torque-limited, with friction to the base (a Dahl element or a pure Coulomb one) and
+    /// viscous friction: the model file's `[compliance.servo]`.
     Servo(ServoParams),
 }
 
@@ -125,6 +127,8 @@ pub struct ServoParams {
     /// Pre-sliding range of the nut's friction, m (0: pure Coulomb; see
     /// [`ServoParams::nut_dahl`]).
     pub presliding_range_m: f64,
+    /// Whether the screw's force is fed forward (the model file's `load_feedforward`).
+    pub load_feedforward: bool,
 }
 
 impl ServoParams {
@@ -136,6 +140,7 @@ impl ServoParams {
             coulomb_friction_n: s.coulomb_friction_n,
             viscous_friction_nspm: s.viscous_friction_nspm,
             presliding_range_m: s.presliding_range_m,
+            load_feedforward: s.load_feedforward,
         }
     }
 

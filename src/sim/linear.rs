@@ -13,14 +13,14 @@
 //!   motors on their revolutes: springs named `cardan N`); the cardans' Dahl friction elements,
 //!   explicit torques in the twin, enter through [`CardanFriction`] (their tangent spring σ0 or
 //!   nothing), read from `Twin::presliding_axes`;
-//! - the nuts: the servo (position loop on the nut's height above its home point on the base,
-//!   load feedforward) makes each nut a displacement source relative to the base, so the screw
-//!   spring nut → carriage becomes a spring base → carriage whose base end moves by the
-//!   set-point `u_i` along world z; the nut's guide to the ground and its friction joint are
-//!   dropped (friction off, as in the virtual EMA). The servo's own dynamics (a 40 Hz position
-//!   loop on the nut's reflected mass) are not modelled: with the load feedforward the nut does
-//!   not feel the screw force, so for hammer modes it is an exact position source; for the
-//!   drive FRF the set-point is the nut's displacement (the servo's transfer is left out).
+//! - the nuts ([`DriveModel`]): with the servo model (the default) each nut is a body of its
+//!   reflected mass on its guide to the ground, held to the base by the loop as a spring-damper
+//!   (`m Kv Kp`, `m Kv + c_visc`) whose base end moves by the set-point; the screw's force on
+//!   the nut is passed to the base when the model file's servo has a load feedforward (`load_
+//!   feedforward = true`: non-symmetric K, C), and the nut's Dahl friction element enters as its
+//!   tangent spring σ0 in the pre-sliding regime ([`CardanFriction`]); a pure Coulomb friction
+//!   joint is dropped (friction off). With [`DriveModel::DisplacementSource`] the nuts are left
+//!   out and the screw spring's base end moves by the set-point `u_i` along world z.
 //!
 //! rapier 0.36.1's generic solver path (an impulse joint that touches a multibody link, e.g. the
 //! rail bushings; `docs/engine.md`, "Generic path") applies an angular motor with stored (k, c)
@@ -49,9 +49,9 @@ pub enum DriveModel {
     /// Each nut an exact displacement source on the base (the set-point): no servo dynamics.
     DisplacementSource,
     /// The twin's servo: the nut's reflected mass on its guide, the position/velocity cascade
-    /// as a spring-damper to the base (`m Kv Kp`, `m Kv + c_visc`), the load feedforward (the
-    /// screw's force on the nut passed to the base: non-symmetric K, C) and the acceleration
-    /// and velocity feedforward of the set-point.
+    /// as a spring-damper to the base (`m Kv Kp`, `m Kv + c_visc`), the load feedforward when
+    /// the servo has it (the screw's force on the nut passed to the base: non-symmetric K, C)
+    /// and the acceleration and velocity feedforward of the set-point.
     #[default]
     Servo,
 }
@@ -328,7 +328,11 @@ fn read_structure(
         if let Some(i) = nuts.iter().position(|&n| n == h1) {
             let name = format!("screw {}", i + 1);
             let (b1, input, reroute) = match (servo, config.drive) {
-                (Some(_), _) => (map.index(h1), None, Some(Reroute { body: base_i })),
+                (Some(sp), _) => {
+                    // The load feedforward passes the screw's force on the nut to the base.
+                    let reroute = sp.load_feedforward.then_some(Reroute { body: base_i });
+                    (map.index(h1), None, reroute)
+                }
                 // Kinematic nuts follow the set-point in the world; servo nuts on the base.
                 (None, DriveMode::Kinematic) => (None, Some(i), None),
                 (None, DriveMode::Servo(_)) => (base_i, Some(i), None),

@@ -61,6 +61,9 @@ pub struct Twin {
     pub(super) motor_force_n: [f64; 3],
     pub(super) saturated: [bool; 3],
     pub(super) peak_force_n: f64,
+    /// The nuts' reflected mass `J_s (2π/p)²`, kg: the servo's gain scale. Not read from the
+    /// rapier body, whose mass is 0 until the world's first step computes it.
+    pub(super) nut_mass_kg: f64,
     pub(super) home_slider_m: [f64; 3],
     pub(super) links: [usize; 3],
     pub(super) carriage_bodies: [RigidBodyHandle; 3],
@@ -180,16 +183,21 @@ impl Twin {
                 }
             }
             DriveMode::Servo(sp) => {
-                let load = self.actuator_forces_n();
+                // The screw's force, fed forward only if the model file says the drive has it.
+                let load = if sp.load_feedforward {
+                    self.actuator_forces_n()
+                } else {
+                    [0.0; 3]
+                };
                 // The motor stator and the screw's support bearing sit on the base: each motor
                 // force has its reaction on the base at the nut's home point (added to the
                 // external base forces set above).
                 for i in 0..3 {
                     let (rel_m, v, base_pt) = self.nut_on_base(i);
                     let q = rel_m + self.home_slider_m[i];
-                    let m_r = self.world.bodies[self.nuts[i]].mass();
+                    let m_r = self.nut_mass_kg;
                     // Cascade: position error → velocity command (+ velocity feedforward);
-                    // velocity error → force; acceleration and load feedforward.
+                    // velocity error → force; acceleration (and load) feedforward.
                     let v_cmd = v_mps[i] + sp.position_gain_per_s * (q_m[i] - q);
                     let f =
                         m_r * a_mps2[i] + load[i] + m_r * sp.velocity_gain_rad_per_s * (v_cmd - v)

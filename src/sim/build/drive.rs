@@ -143,7 +143,8 @@ fn insert_nut(world: &mut PhysicsWorld, d: &DriveInputs, frame: &SliderFrame) ->
 }
 
 /// A servo nut: a dynamic body of the reflected mass (no weight: the reflected mass is rotary
-/// inertia), guided along z, with the Coulomb friction to the base.
+/// inertia), guided along z, with a pure Coulomb friction to the base when the servo has no
+/// pre-sliding range (otherwise the servo loop applies the nut's Dahl element).
 ///
 /// The reflected mass resists the nut's motion along the screw only. Guiding the nut laterally
 /// by the base would load the base with 3 × 298 kg in every horizontal direction (measured:

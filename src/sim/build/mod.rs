@@ -181,6 +181,7 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
             .map(|h| (base_home_inv * Point3::from(h)).coords),
         motor_force_n: [0.0; 3],
         saturated: [false; 3],
+        nut_mass_kg: machine.drive.reflected_mass_kg(),
         peak_force_n: machine
             .drive
             .force_from_torque_n(machine.drive.peak_torque_nm),

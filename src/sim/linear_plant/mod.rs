@@ -14,8 +14,8 @@
 //! own (not second differences): exact at each step.
 //!
 //! The model is the rapier twin's, the one `deltatwin modal` tabulates: every body, spring and
-//! ideal joint of the compliant world; the servo nuts with their loop, load and acceleration
-//! feedforward ([`DriveModel::Servo`]); the numerical damping `k h` rapier adds at the rapier
+//! ideal joint of the compliant world; the servo nuts with their loop, acceleration feedforward
+//! and, if the model file's servo has it, load feedforward ([`DriveModel::Servo`]); the numerical damping `k h` rapier adds at the rapier
 //! plant's step for the same scenario, so both plants integrate the same equations. Not
 //! modelled (refused by the scenario's validation): friction, the standing body and the feet,
 //! the rigid machine, the design-force study. Its state is the deviation from the static
@@ -238,7 +238,7 @@ fn describe(
 ) -> serde_json::Value {
     serde_json::json!({
         "plant": "linear",
-        "twin": "linear model of the compliant rapier twin (same world: bodies, springs, ideal joints, servo nuts with load and acceleration feedforward), exact discretisation (matrix exponential, quintic hold on the set-points); friction off",
+        "twin": "linear model of the compliant rapier twin (same world: bodies, springs, ideal joints, servo nuts with their loop and feedforward as in the model file), exact discretisation (matrix exponential, quintic hold on the set-points); friction off",
         "dof_reduced": model.dof_r(),
         "state_len": discrete.state_len(),
         "step_s": discrete.step_s,

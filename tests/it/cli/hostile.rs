@@ -192,7 +192,7 @@ fn regression_implausible_models_are_refused_by_model_check() {
         let (_d, p) = broken_model(|u| u.replacen(from, to, 1), |t| t);
         refused(&["model", "check", p.to_str().unwrap()], &[word]);
     }
-    let toml_cases: [(&str, &str, &str); 7] = [
+    let toml_cases: [(&str, &str, &str); 9] = [
         ("stroke_m = 0.200", "stroke_m = 1e9", "stroke_m"),
         (
             "vertex_stiffness_n_per_m = 5.5e6",
@@ -219,6 +219,16 @@ fn regression_implausible_models_are_refused_by_model_check() {
             "viscous_friction_nspm = 200.0",
             "viscous_friction_nspm = nan",
             "servo.viscous_friction_nspm",
+        ),
+        (
+            "velocity_gain_rad_per_s = 1256.6370614359173",
+            "velocity_gain_rad_per_s = 1e6",
+            "servo.velocity_gain_rad_per_s",
+        ),
+        (
+            "presliding_range_m = 5.0e-6",
+            "presliding_range_m = 1e-300",
+            "servo.presliding_range_m",
         ),
     ];
     for (from, to, word) in toml_cases {

@@ -514,18 +514,36 @@ fn the_nuts_dahl_friction_slides_within_its_level_under_a_slider_sine() {
     let (amp_m, w) = (2.0e-4, std::f64::consts::TAU * 5.0);
     let dt = cfg.solver.dt_s;
     let mut peak = [0.0f64; 3];
+    let (_, _, nuts) = twin.body_handles();
+    let m_r = m.drive.reflected_mass_kg();
+    // Newton on each nut over each step: m Δv / dt = motor − friction − screw (the friction
+    // applied is the element's force before the step); a missing, doubled or reversed friction
+    // force leaves a residual of the friction's size.
+    let mut worst_residual = 0.0f64;
     for k in 1..=(0.4 / dt).round() as usize {
         let t = k as f64 * dt;
         let q = m.home_slider_m.map(|h| h + amp_m * (w * t).sin());
         let v = [amp_m * w * (w * t).cos(); 3];
         let a = [-amp_m * w * w * (w * t).sin(); 3];
+        let friction: Vec<f64> = twin.nut_presliding().iter().map(|n| n.force_n()).collect();
+        let v0 = nuts.map(|n| twin.world().bodies[n].linvel().z);
         twin.step_with(&q, &v, &a);
+        let (motor, _) = twin.motor_forces_n();
+        let screw = twin.actuator_forces_n();
+        for i in 0..3 {
+            let dv = twin.world().bodies[nuts[i]].linvel().z - v0[i];
+            let residual = m_r * dv / dt - (motor[i] - friction[i] - screw[i]);
+            worst_residual = worst_residual.max(residual.abs());
+        }
         for (p, n) in peak.iter_mut().zip(twin.nut_presliding()) {
             *p = p.max(n.force_n().abs());
         }
     }
-    println!("nut Dahl friction, 0.2 mm at 5 Hz: peak forces {peak:?} N (level {fc} N)");
+    println!(
+        "nut Dahl friction, 0.2 mm at 5 Hz: peak forces {peak:?} N (level {fc} N); Newton on the nuts: worst residual {worst_residual:.3e} N"
+    );
     assert!(peak.iter().all(|&p| p <= fc && p > 0.95 * fc), "{peak:?}");
+    assert!(worst_residual < 0.01 * fc, "{worst_residual} N");
     let mut coulomb = cfg.clone();
     if let deltatwin::sim::DriveMode::Servo(sp) = &mut coulomb.drive {
         sp.presliding_range_m = 0.0;
@@ -555,9 +573,13 @@ fn the_linear_model_takes_the_nuts_dahl_springs_in_the_presliding_regime_only() 
             .filter(|sp| sp.name.starts_with("nut friction"))
             .collect();
         assert_eq!(nut_springs.len(), expected, "{regime:?}");
-        for spring in nut_springs {
+        for (k, spring) in nut_springs.iter().enumerate() {
             assert_eq!(spring.stiffness, [0.0, 0.0, sigma0, 0.0, 0.0, 0.0]);
-            assert!(spring.body1.is_some() && spring.body2.is_some());
+            // Base → nut k, at the nut (where the twin's force pair acts along z).
+            assert_eq!(spring.body1, s.structure.body, "body 1 is the base");
+            let nut = spring.body2.expect("the nut is a body of the servo model");
+            assert_eq!(s.bodies[nut].name, format!("nut {}", k + 1));
+            assert!((spring.frame.anchor_m - s.bodies[nut].com_m).norm() < 1e-12);
         }
     }
 }

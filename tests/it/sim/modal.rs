@@ -10,7 +10,7 @@
 
 use crate::common::machine;
 use deltatwin::sim::modal::{Hit, ModalOptions, ModalTest, virtual_ema};
-use deltatwin::sim::{BaseSupport, DriveMode, ServoParams};
+use deltatwin::sim::{BaseSupport, DriveMode};
 
 /// The virtual EMA on the feet, run once for all tests of this file.
 fn on_feet() -> &'static ModalTest {
@@ -23,10 +23,9 @@ fn ema(base: BaseSupport) -> ModalTest {
     let mut cfg = crate::common::full_twin(deltatwin::sim::RigidPayload::block(0.0, 0.0));
     cfg.payload = None;
     cfg.base = base;
-    cfg.drive = DriveMode::Servo(ServoParams {
-        coulomb_friction_n: 0.0,
-        ..crate::common::servo()
-    });
+    // The shipped servo: its nut friction is a Dahl element, whose pre-sliding stiffness the
+    // hammer sees and the linear model has (a pure Coulomb friction would be dropped here).
+    assert!(matches!(cfg.drive, DriveMode::Servo(sp) if sp.nut_dahl().is_some()));
     let opts = ModalOptions {
         record_s: 1.5,
         ..ModalOptions::default()

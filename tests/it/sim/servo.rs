@@ -201,3 +201,49 @@ fn compliant_twin_is_converged_at_its_pgs_iterations() {
     );
     assert!(ep < 1e-5 && ef < 1e-4, "position {ep}, force {ef}");
 }
+
+/// The servo without the measured-load feedforward (the shipped model's `load_feedforward =
+/// false`: a real drive measures no screw force): at rest the nut gives way by the static screw
+/// force over the loop's stiffness `m Kv Kp` (the P–P cascade), within 2 %; with the load fed
+/// forward it holds its set-point (within 1 % of that sag). Base bolted, no friction, 200 kg
+/// payload, so the sag is the loop's alone.
+#[test]
+fn without_load_feedforward_the_nut_gives_way_by_the_screw_force_over_the_loop_stiffness() {
+    let m = machine();
+    let sag = |load_feedforward: bool| {
+        let mut cfg = crate::common::full_twin(Payload::block(200.0, 0.5));
+        cfg.base = deltatwin::sim::BaseSupport::Anchored;
+        let sp = ServoParams {
+            coulomb_friction_n: 0.0,
+            viscous_friction_nspm: 0.0,
+            load_feedforward,
+            ..crate::common::servo()
+        };
+        cfg.drive = DriveMode::Servo(sp);
+        let mut twin = Twin::new(&m, &cfg).unwrap();
+        let (_, _, nuts) = twin.body_handles();
+        let z0 = nuts.map(|n| twin.world().bodies[n].translation().z);
+        for _ in 0..(1.0 / cfg.solver.dt_s).round() as usize {
+            twin.step(&m.home_slider_m);
+        }
+        let f = twin.actuator_forces_n();
+        let k = twin.world().bodies[nuts[0]].mass()
+            * sp.velocity_gain_rad_per_s
+            * sp.position_gain_per_s;
+        let moved: Vec<f64> = (0..3)
+            .map(|i| twin.world().bodies[nuts[i]].translation().z - z0[i])
+            .collect();
+        let expected: Vec<f64> = f.iter().map(|fi| fi / k).collect();
+        (moved, expected)
+    };
+    let (moved, expected) = sag(false);
+    println!("no load feedforward: nut sag {moved:?} m, screw force / (m Kv Kp) {expected:?} m");
+    for (d, e) in moved.iter().zip(&expected) {
+        assert!((d.abs() / e.abs() - 1.0).abs() < 0.02, "{d} vs {e}");
+    }
+    let (held, _) = sag(true);
+    println!("load feedforward: nut sag {held:?} m");
+    for (d, e) in held.iter().zip(&expected) {
+        assert!(d.abs() < 0.01 * e.abs(), "{d} vs {e}");
+    }
+}
