@@ -103,7 +103,7 @@ pub struct ComplianceParams {
 /// assumption or a calibration): the position/velocity cascade each nut is driven by, and the
 /// friction of screw + rail per actuator. The rigid design model of 2.2 drives the nuts
 /// kinematically and ignores this section.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Copy, Deserialize, serde::Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ServoSection {
     /// Position loop gain, 1/s (velocity command per metre of position error).

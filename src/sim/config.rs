@@ -13,7 +13,6 @@
 use super::friction::Dahl;
 use super::{SimError, SolverSettings};
 use crate::model::Machine;
-use crate::model::params::ServoSection;
 use serde::Serialize;
 
 /// A rigid payload on the platform (thesis 2.2: 200 kg, the apparent mass of a 100 kg person at
@@ -111,39 +110,11 @@ pub enum DriveMode {
     Servo(ServoParams),
 }
 
-/// Servo loop and friction: the model file's `[compliance.servo]` section
-/// ([`crate::model::params::ServoSection`], every value an assumption: the thesis gives no
-/// controller data).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct ServoParams {
-    /// Position loop gain, 1/s (velocity command per metre of error).
-    pub position_gain_per_s: f64,
-    /// Velocity loop bandwidth, rad/s (force = reflected mass × gain × velocity error).
-    pub velocity_gain_rad_per_s: f64,
-    /// Coulomb friction of screw + rail per actuator, N.
-    pub coulomb_friction_n: f64,
-    /// Viscous friction per actuator, N·s/m.
-    pub viscous_friction_nspm: f64,
-    /// Pre-sliding range of the nut's friction, m (0: pure Coulomb; see
-    /// [`ServoParams::nut_dahl`]).
-    pub presliding_range_m: f64,
-    /// Whether the screw's force is fed forward (the model file's `load_feedforward`).
-    pub load_feedforward: bool,
-}
+/// Servo loop and friction: the model file's `[compliance.servo]` section, used as it is (every
+/// value an assumption: the thesis gives no controller data).
+pub use crate::model::params::ServoSection as ServoParams;
 
 impl ServoParams {
-    /// The model file's servo section.
-    pub fn from_section(s: &ServoSection) -> Self {
-        Self {
-            position_gain_per_s: s.position_gain_per_s,
-            velocity_gain_rad_per_s: s.velocity_gain_rad_per_s,
-            coulomb_friction_n: s.coulomb_friction_n,
-            viscous_friction_nspm: s.viscous_friction_nspm,
-            presliding_range_m: s.presliding_range_m,
-            load_feedforward: s.load_feedforward,
-        }
-    }
-
     /// The nut's friction as a Dahl element (level `coulomb_friction_n`, pre-sliding stiffness
     /// `coulomb_friction_n / presliding_range_m`) when both are above 0; `None` for a pure
     /// Coulomb friction (a rapier velocity motor, `sim::build::drive`) or none.
@@ -159,8 +130,7 @@ impl ServoParams {
     /// The servo of `machine`'s `[compliance.servo]` section.
     pub fn of(machine: &Machine) -> Result<Self, SimError> {
         let c = machine.params.compliance.as_ref();
-        c.map(|c| Self::from_section(&c.servo))
-            .ok_or(SimError::MissingCompliance)
+        c.map(|c| c.servo).ok_or(SimError::MissingCompliance)
     }
 }
 

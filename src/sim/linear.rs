@@ -469,8 +469,39 @@ fn presliding_spring(
     }
 }
 
+/// A spring-damper `k`, `c` along world z between `body1` and `body2` at `anchor_m`, an explicit
+/// force in the twin (no implicit-integration damping), without input.
+fn axial_z_spring(
+    name: String,
+    anchor_m: Vector3<f64>,
+    body1: Option<usize>,
+    body2: Option<usize>,
+    k_n_per_m: f64,
+    c_ns_per_m: f64,
+) -> Spring {
+    let mut stiffness = [0.0; 6];
+    let mut damping = [0.0; 6];
+    stiffness[2] = k_n_per_m;
+    damping[2] = c_ns_per_m;
+    Spring {
+        name,
+        body1,
+        body2,
+        frame: JointFrame {
+            anchor_m,
+            axes: Matrix3::identity(),
+        },
+        stiffness,
+        damping,
+        numerical_stiffness: [0.0; 6],
+        input: None,
+        input_inertia_kg: 0.0,
+        reroute_body1: None,
+    }
+}
+
 /// Nut `i`'s pre-sliding friction as its tangent spring `σ0` base → nut along z (see
-/// [`CardanFriction::PreSliding`]); an explicit force in the twin, so no numerical part.
+/// [`CardanFriction::PreSliding`]).
 fn nut_presliding_spring(
     i: usize,
     anchor_m: Vector3<f64>,
@@ -478,23 +509,8 @@ fn nut_presliding_spring(
     nut: Option<usize>,
     stiffness_n_per_m: f64,
 ) -> Spring {
-    let mut stiffness = [0.0; 6];
-    stiffness[2] = stiffness_n_per_m;
-    Spring {
-        name: format!("nut friction {}", i + 1),
-        body1: base,
-        body2: nut,
-        frame: JointFrame {
-            anchor_m,
-            axes: Matrix3::identity(),
-        },
-        stiffness,
-        damping: [0.0; 6],
-        numerical_stiffness: [0.0; 6],
-        input: None,
-        input_inertia_kg: 0.0,
-        reroute_body1: None,
-    }
+    let name = format!("nut friction {}", i + 1);
+    axial_z_spring(name, anchor_m, base, nut, stiffness_n_per_m, 0.0)
 }
 
 /// The servo of nut `i` as a spring-damper base → nut along z with the set-point as input
@@ -510,27 +526,15 @@ fn servo_spring(
     sp: &super::ServoParams,
 ) -> Spring {
     let kv = sp.velocity_gain_rad_per_s;
-    let mut stiffness = [0.0; 6];
-    let mut damping = [0.0; 6];
-    stiffness[2] = m * kv * sp.position_gain_per_s;
-    damping[2] = m * kv + sp.viscous_friction_nspm;
+    let k = m * kv * sp.position_gain_per_s;
+    let c = m * kv + sp.viscous_friction_nspm;
+    let name = format!("servo {}", i + 1);
     Spring {
-        name: format!("servo {}", i + 1),
-        body1: base,
-        body2: nut_index,
-        frame: JointFrame {
-            anchor_m,
-            axes: Matrix3::identity(),
-        },
-        stiffness,
-        damping,
-        // An explicit force in the twin: no implicit-integration damping.
-        numerical_stiffness: [0.0; 6],
         input: Some(SpringInput {
             index: i,
             direction: Vector3::z(),
         }),
         input_inertia_kg: m,
-        reroute_body1: None,
+        ..axial_z_spring(name, anchor_m, base, nut_index, k, c)
     }
 }
