@@ -35,13 +35,7 @@ pub(super) fn fit_cmd(a: FitArgs) -> CliResult {
     Limit::Iterations
         .check("--generations", g, g as f64, "generations")
         .map_err(CliError::input)?;
-    let template = build_model(
-        a.model.params.as_deref(),
-        &a.model.set,
-        &a.model.convention,
-        a.model.geometric_stiffness,
-        None,
-    )?;
+    let template = a.model.build(None)?;
     let data = MeasuredData::load(&a.data).map_err(CliError::input)?;
     let weighting = if a.transmissibility_only {
         Weighting::TransmissibilityOnly

@@ -134,7 +134,20 @@ pub fn run(args: FootArgs) -> CliResult {
     }
 }
 
-/// Load the parameter file and build the model.
+impl ModelArgs {
+    /// The model these arguments name, with `insole` under the feet if any.
+    pub(super) fn build(&self, insole: Option<Insole>) -> Result<FootAnkleModel, CliError> {
+        build_model(
+            self.params.as_deref(),
+            &self.set,
+            &self.convention,
+            self.geometric_stiffness,
+            insole,
+        )
+    }
+}
+
+/// Load the parameter file `params` (default: the built-in one) and build the model.
 pub(super) fn build_model(
     params: Option<&Path>,
     set: &str,

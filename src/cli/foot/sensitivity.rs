@@ -33,13 +33,7 @@ pub(super) fn sensitivity_cmd(a: SensitivityArgs) -> CliResult {
             a.relative_sd
         )));
     }
-    let model = build_model(
-        a.model.params.as_deref(),
-        &a.model.set,
-        &a.model.convention,
-        a.model.geometric_stiffness,
-        None,
-    )?;
+    let model = a.model.build(None)?;
     let settings = MonteCarloSettings {
         sets: a.sets,
         relative_sd: a.relative_sd,
