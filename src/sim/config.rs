@@ -115,6 +115,13 @@ pub enum DriveMode {
 pub use crate::model::params::ServoSection as ServoParams;
 
 impl ServoParams {
+    /// The P–P cascade on a nut of reflected mass `m_kg` as the spring-damper towards the
+    /// set-point it is: stiffness `m Kv Kp` (N/m) and damping `m Kv` (N·s/m).
+    pub fn loop_spring(&self, m_kg: f64) -> (f64, f64) {
+        let c = m_kg * self.velocity_gain_rad_per_s;
+        (c * self.position_gain_per_s, c)
+    }
+
     /// The nut's friction as a Dahl element (level `coulomb_friction_n`, pre-sliding stiffness
     /// `coulomb_friction_n / presliding_range_m`) when both are above 0; `None` for a pure
     /// Coulomb friction (a rapier velocity motor, `sim::build::drive`) or none.

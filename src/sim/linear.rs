@@ -303,7 +303,11 @@ fn read_structure(
     let on_multibody = |h: RigidBodyHandle| world.multibody_joints.rigid_body_link(h).is_some();
     let (mut rails, mut feet, mut links, mut cardans, mut other) = (0, 0, 0, 0, 0);
     let base_i = map.index(base);
-    for (_, j) in world.impulse_joints.iter() {
+    for (handle, j) in world.impulse_joints.iter() {
+        // The servo loops' motors are the `servo_spring`s below (with the set-point input).
+        if twin.servo_joints().contains(&handle) {
+            continue;
+        }
         let (h1, h2) = (j.body1(), j.body2());
         let touches_mb = on_multibody(h1) || on_multibody(h2);
         let pose1 = world.bodies[h1].position();
@@ -357,8 +361,13 @@ fn read_structure(
                 let nut_i = map.index(h1);
                 let m = nut_i.map_or(0.0, |k| s.bodies[k].mass_kg);
                 let anchor = v_na(world.bodies[h1].translation());
-                s.springs
-                    .push(servo_spring(i, anchor, m, base_i, nut_i, &sp));
+                s.springs.push(servo_spring(
+                    i,
+                    anchor,
+                    (m, base_i, nut_i),
+                    &sp,
+                    &config.solver,
+                ));
             }
             continue;
         }
@@ -513,23 +522,27 @@ fn nut_presliding_spring(
     axial_z_spring(name, anchor_m, base, nut, stiffness_n_per_m, 0.0)
 }
 
-/// The servo of nut `i` as a spring-damper base → nut along z with the set-point as input
-/// (see [`DriveModel::Servo`]). The viscous friction is on the nut's velocity relative to the
-/// base like the loop's damping, so it is lumped with it (the twin does not feed it forward:
-/// the input's damping is high by `c_visc / (m Kv)` ≈ 5e-4).
+/// The servo of nut `i` (reflected mass `m`, between the model's `base` and `nut` bodies) as
+/// a spring-damper base → nut along z with the set-point as input (see [`DriveModel::Servo`]).
+/// The twin's loop is a motor spring (`build::drive::insert_servo_loop`): its damping is
+/// stored under the solver's numerical-damping law and its numerical part `k h` added by the
+/// model's switch, as for every other motor spring. The viscous friction is on the nut's
+/// velocity relative to the base like the loop's damping, so it is lumped with it (the twin
+/// does not feed it forward: the input's damping is high by `c_visc / (m Kv)` ≈ 5e-4).
 fn servo_spring(
     i: usize,
     anchor_m: Vector3<f64>,
-    m: f64,
-    base: Option<usize>,
-    nut_index: Option<usize>,
+    (m, base, nut_index): (f64, Option<usize>, Option<usize>),
     sp: &super::ServoParams,
+    solver: &super::SolverSettings,
 ) -> Spring {
-    let kv = sp.velocity_gain_rad_per_s;
-    let k = m * kv * sp.position_gain_per_s;
-    let c = m * kv + sp.viscous_friction_nspm;
+    let (k, c_loop) = sp.loop_spring(m);
+    let c = super::scheme_damping(k, c_loop, solver) + sp.viscous_friction_nspm;
     let name = format!("servo {}", i + 1);
+    let mut numerical_stiffness = [0.0; 6];
+    numerical_stiffness[2] = k;
     Spring {
+        numerical_stiffness,
         input: Some(SpringInput {
             index: i,
             direction: Vector3::z(),

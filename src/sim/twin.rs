@@ -18,7 +18,7 @@ use super::payload::PointForce;
 use crate::kinematics::dynamics::RigidDelta;
 use nalgebra::{Isometry3, Vector3};
 use rapier3d_f64::math::Vector;
-use rapier3d_f64::prelude::{ImpulseJointHandle, PhysicsWorld, RigidBodyHandle};
+use rapier3d_f64::prelude::{ImpulseJointHandle, JointAxis, PhysicsWorld, RigidBodyHandle};
 use serde::Serialize;
 
 pub use super::config::{
@@ -60,6 +60,8 @@ pub struct Twin {
     /// Force on each nut from the servo last step, N, and whether it hit the torque limit.
     pub(super) motor_force_n: [f64; 3],
     pub(super) saturated: [bool; 3],
+    /// The servo loops' motor joints base → nut (servo drive only).
+    pub(super) servo_joints: Vec<ImpulseJointHandle>,
     pub(super) peak_force_n: f64,
     /// The nuts' reflected mass `J_s (2π/p)²`, kg: the servo's gain scale. Not read from the
     /// rapier body, whose mass is 0 until the world's first step computes it.
@@ -141,6 +143,11 @@ impl Twin {
         (self.platform, self.base, self.nuts)
     }
 
+    /// The servo loops' motor joints base → nut (empty with the kinematic drive).
+    pub(crate) fn servo_joints(&self) -> &[ImpulseJointHandle] {
+        &self.servo_joints
+    }
+
     /// The configuration the twin was built with (solver settings included).
     pub fn config(&self) -> &TwinConfig {
         &self.config
@@ -193,26 +200,37 @@ impl Twin {
                 // force has its reaction on the base at the nut's home point (added to the
                 // external base forces set above).
                 for i in 0..3 {
-                    let (rel_m, v, base_pt) = self.nut_on_base(i);
-                    let q = rel_m + self.home_slider_m[i];
-                    let m_r = self.nut_mass_kg;
-                    // Cascade: position error → velocity command (+ velocity feedforward);
-                    // velocity error → force; acceleration (and load) feedforward.
-                    let v_cmd = v_mps[i] + sp.position_gain_per_s * (q_m[i] - q);
-                    let f =
-                        m_r * a_mps2[i] + load[i] + m_r * sp.velocity_gain_rad_per_s * (v_cmd - v)
-                            - sp.viscous_friction_nspm * v;
-                    let fl = f.clamp(-self.peak_force_n, self.peak_force_n);
-                    self.saturated[i] = fl != f;
-                    self.motor_force_n[i] = fl;
+                    let (_, v, base_pt) = self.nut_on_base(i);
+                    // The loop (position error → velocity command, velocity error → force) is
+                    // the implicit motor spring of `servo_joints` towards this step's end
+                    // set-point (`build::drive::insert_servo_loop`); the feedforward and the
+                    // friction are explicit forces.
+                    // rapier's force-based motor acts as `k (p_t + h v_t − x⁺) + c (v_t − v⁺)`
+                    // (its velocity row's right-hand side is `erp (x − p_t) − v_t` with the
+                    // gain `h k + c`: `dynamics/solver/joint_constraint/joint_constraint_
+                    // helper.rs`, `motor_linear`), a lead of one step; the target position is
+                    // set back by `h v_t` so that the spring pulls towards the end set-point.
+                    let h_s = self.config.solver.dt_s / self.config.solver.substeps as f64;
+                    if let Some(j) = self
+                        .world
+                        .impulse_joints
+                        .get_mut(self.servo_joints[i], false)
+                    {
+                        let motor = &mut j.data.motors[JointAxis::LinZ as usize];
+                        motor.target_pos = q_m[i] - self.home_slider_m[i] - h_s * v_mps[i];
+                        motor.target_vel = v_mps[i];
+                    }
+                    let ff = self.nut_mass_kg * a_mps2[i] + load[i] - sp.viscous_friction_nspm * v;
+                    let ff = ff.clamp(-self.peak_force_n, self.peak_force_n);
+                    self.motor_force_n[i] = ff;
                     // The nut's pre-sliding friction acts between nut and base with the motor.
                     let friction = self.nut_presliding.get(i).map_or(0.0, |n| n.force_n());
                     let nut = &mut self.world.bodies[self.nuts[i]];
                     nut.reset_forces(false);
-                    nut.add_force(Vector::new(0.0, 0.0, fl - friction), true);
+                    nut.add_force(Vector::new(0.0, 0.0, ff - friction), true);
                     let base = &mut self.world.bodies[self.base];
                     if base.is_dynamic() {
-                        let on_base = Vector::new(0.0, 0.0, friction - fl);
+                        let on_base = Vector::new(0.0, 0.0, friction - ff);
                         base.add_force_at_point(on_base, base_pt, true);
                     }
                 }
@@ -224,6 +242,7 @@ impl Twin {
         self.apply_body_loads();
         self.world.step();
         self.steps += 1;
+        self.add_servo_loop_forces();
         for axis in &mut self.presliding {
             axis.update(&self.world);
         }
@@ -246,6 +265,21 @@ impl Twin {
         for i in 0..3 {
             self.vel[0][i] = to_na_vec(self.world.bodies[self.carriage_bodies[i]].linvel());
             self.vel[1][i] = to_na_vec(self.world.bodies[self.lower_cross_bodies[i]].linvel());
+        }
+    }
+
+    /// The servo loops' forces of the last step (their motors' impulses / dt; the force on
+    /// the nut, body 2, is the negated impulse as for every joint) added to the feedforward in
+    /// `motor_force_n`; a loop at its cap saturates the drive.
+    fn add_servo_loop_forces(&mut self) {
+        let inv_dt = self.config.solver.substeps as f64 / self.config.solver.dt_s;
+        for (i, &h) in self.servo_joints.iter().enumerate() {
+            let Some(j) = self.world.impulse_joints.get(h) else {
+                continue;
+            };
+            let f = -j.data.motors[JointAxis::LinZ as usize].impulse * inv_dt;
+            self.saturated[i] = f.abs() >= self.peak_force_n * (1.0 - 1e-9);
+            self.motor_force_n[i] += f;
         }
     }
 

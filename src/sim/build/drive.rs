@@ -58,6 +58,8 @@ pub(super) struct Drive {
     pub(super) rail_joints: Vec<ImpulseJointHandle>,
     /// Each nut's home point, world, m.
     pub(super) nut_home_m: [Vector3<f64>; 3],
+    /// The servo loops' joints base → nut (servo drive only; empty when kinematic).
+    pub(super) servo_joints: Vec<ImpulseJointHandle>,
 }
 
 /// The environment of the drive: the machine's bodies and the ground.
@@ -79,6 +81,7 @@ pub(super) fn insert_drive(world: &mut PhysicsWorld, d: &DriveInputs) -> Drive {
     let mut nut_joints = Vec::with_capacity(3);
     let mut nut_home = Vec::with_capacity(3);
     let mut rail_joints = Vec::with_capacity(3);
+    let mut servo_joints = Vec::with_capacity(3);
     // In the multibody topology the carriages are multibody links: their screw and rail joints
     // take rapier's generic solver path (`docs/engine.md`, "Generic path").
     let generic = match d.config.topology {
@@ -88,7 +91,8 @@ pub(super) fn insert_drive(world: &mut PhysicsWorld, d: &DriveInputs) -> Drive {
     for &s_idx in &m.roles.sliders {
         let j = &m.joints[s_idx];
         let frame = SliderFrame::new(m, d.groups, s_idx);
-        let nut = insert_nut(world, d, &frame);
+        let (nut, servo) = insert_nut(world, d, &frame);
+        servo_joints.extend(servo);
         let carriage = d.bodies.of_link[j.child];
         let data: GenericJoint = match d.compliance {
             None => FixedJointBuilder::new()
@@ -126,20 +130,69 @@ pub(super) fn insert_drive(world: &mut PhysicsWorld, d: &DriveInputs) -> Drive {
         nut_joints: [nut_joints[0], nut_joints[1], nut_joints[2]],
         rail_joints,
         nut_home_m: [nut_home[0], nut_home[1], nut_home[2]],
+        servo_joints,
     }
 }
 
-/// One nut at the slider origin: kinematic (design model) or servo-driven.
-fn insert_nut(world: &mut PhysicsWorld, d: &DriveInputs, frame: &SliderFrame) -> RigidBodyHandle {
+/// One nut at the slider origin: kinematic (design model) or servo-driven (with its loop's
+/// joint to the base).
+fn insert_nut(
+    world: &mut PhysicsWorld,
+    d: &DriveInputs,
+    frame: &SliderFrame,
+) -> (RigidBodyHandle, Option<ImpulseJointHandle>) {
     let nut_pose = Pose::from_translation(to_rapier_vec(&frame.origin.translation.vector));
     match d.config.drive {
-        DriveMode::Kinematic => world.insert_body(
-            RigidBodyBuilder::kinematic_position_based()
-                .pose(nut_pose)
-                .can_sleep(false),
+        DriveMode::Kinematic => (
+            world.insert_body(
+                RigidBodyBuilder::kinematic_position_based()
+                    .pose(nut_pose)
+                    .can_sleep(false),
+            ),
+            None,
         ),
-        DriveMode::Servo(sp) => insert_servo_nut(world, d, frame, nut_pose, &sp),
+        DriveMode::Servo(sp) => {
+            let nut = insert_servo_nut(world, d, frame, nut_pose, &sp);
+            (nut, Some(insert_servo_loop(world, d, frame, nut, &sp)))
+        }
     }
+}
+
+/// The servo's P–P cascade as a force-based motor spring base → nut along z:
+/// `f = m Kv (v_set − v) + m Kv Kp (q_set − q)` is the spring-damper `k = m Kv Kp`,
+/// `c = m Kv` towards the set-point. Why a rapier motor and not an explicit force: the motor
+/// is implicit like every other spring of the twin (`f` at the step's end), so under the
+/// compensated numerical-damping law it acts as stated at any step; an explicit loop force
+/// has an error of order `Kv h` (the drive FRF and the screw forces then change with the step:
+/// 1.5 % at 98 Hz at 1/32768 s against 1/65536 s, `deltatwin bench step`). Capped at the
+/// drive's peak force. The set-point is written every step ([`crate::sim::Twin::step_with`]);
+/// the frame's z is the base's (its tilt is micro-radians).
+fn insert_servo_loop(
+    world: &mut PhysicsWorld,
+    d: &DriveInputs,
+    frame: &SliderFrame,
+    nut: RigidBodyHandle,
+    sp: &ServoParams,
+) -> ImpulseJointHandle {
+    let m = d.machine.drive.reflected_mass_kg();
+    let (k, c) = sp.loop_spring(m);
+    let peak_n = d
+        .machine
+        .drive
+        .force_from_torque_n(d.machine.drive.peak_torque_nm);
+    let mut j = GenericJoint::new(JointAxesMask::empty());
+    j.set_local_anchor1(to_rapier_vec(&frame.in_base.translation.vector));
+    j.set_local_anchor2(Vector::ZERO);
+    j.set_motor(
+        JointAxis::LinZ,
+        0.0,
+        0.0,
+        k,
+        crate::sim::scheme_damping(k, c, &d.config.solver),
+    );
+    j.set_motor_model(JointAxis::LinZ, MotorModel::ForceBased);
+    j.set_motor_max_force(JointAxis::LinZ, peak_n);
+    world.insert_impulse_joint(d.base, nut, j)
 }
 
 /// A servo nut: a dynamic body of the reflected mass (no weight: the reflected mass is rotary

@@ -175,6 +175,7 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
         nuts: drive.nuts,
         nut_joints: drive.nut_joints,
         rail_joints: drive.rail_joints,
+        servo_joints: drive.servo_joints,
         nut_home_m: drive.nut_home_m,
         nut_in_base_m: drive
             .nut_home_m

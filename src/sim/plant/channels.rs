@@ -59,6 +59,41 @@ impl AccelChannel {
     }
 }
 
+/// A force channel read from rapier's impulses: the impulses of step `n` change the velocities
+/// from `v_{n−1}` to `v_n`, i.e. they realise the acceleration `(x_n − 2 x_{n−1} + x_{n−2})/dt²`
+/// at `t_{n−1}` (symplectic Euler; [`crate::sim::periodic`]), so the force read after step `n`
+/// is sample `n − 1`, and the last sample copies its neighbour. (Stamping it `t_n`, as this
+/// recorder did, delayed every force channel by one step against the accelerometers: 1.2 % at
+/// 100 Hz at 1/32768 s, the step study.)
+pub struct ForceChannel {
+    last: Option<f64>,
+    out: StreamingDecimator,
+}
+
+impl ForceChannel {
+    /// An empty channel into `dec`.
+    pub fn new(dec: &Decimator) -> Self {
+        Self {
+            last: None,
+            out: StreamingDecimator::new(dec),
+        }
+    }
+
+    /// The force read after a step (sample `step − 1`).
+    pub fn push_after_step(&mut self, f: f64) {
+        self.out.push(f);
+        self.last = Some(f);
+    }
+
+    /// The last sample, and the decimator with the whole channel.
+    pub fn finish(mut self) -> StreamingDecimator {
+        if let Some(f) = self.last {
+            self.out.push(f);
+        }
+        self.out
+    }
+}
+
 /// World positions of the accelerometer mounting points at one step.
 struct Probe {
     centre: Vector3<f64>,
@@ -96,9 +131,9 @@ pub(super) struct ChannelRecorder {
     carriage_acc: [AccelChannel; 3],
     /// The mean of the two ankles, world x/y/z (with the feet only; see [`Self::record`]).
     ankle_acc: Option<[AccelChannel; 3]>,
-    force: [StreamingDecimator; 3],
-    link_force: [StreamingDecimator; 3],
-    cardan: [[StreamingDecimator; 6]; 3],
+    force: [ForceChannel; 3],
+    link_force: [ForceChannel; 3],
+    cardan: [[ForceChannel; 6]; 3],
     /// The cardans' friction torques by joint (empty until the first step shows which there are).
     cardan_friction: Vec<(String, StreamingDecimator)>,
     dec: Decimator,
@@ -125,7 +160,7 @@ impl ChannelRecorder {
         feet: bool,
     ) -> Self {
         let acc = || AccelChannel::new(dec, dt);
-        let dec3 = || std::array::from_fn::<_, 3, _>(|_| StreamingDecimator::new(dec));
+        let dec3 = || std::array::from_fn::<_, 3, _>(|_| ForceChannel::new(dec));
         Self {
             centre_acc: std::array::from_fn(|_| acc()),
             edge_acc: std::array::from_fn(|_| std::array::from_fn(|_| acc())),
@@ -133,7 +168,7 @@ impl ChannelRecorder {
             ankle_acc: feet.then(|| std::array::from_fn(|_| acc())),
             force: dec3(),
             link_force: dec3(),
-            cardan: std::array::from_fn(|_| std::array::from_fn(|_| StreamingDecimator::new(dec))),
+            cardan: std::array::from_fn(|_| std::array::from_fn(|_| ForceChannel::new(dec))),
             cardan_friction: Vec::new(),
             dec: dec.clone(),
             frames: std::array::from_fn(|i| m.geometry.actuator_frame(i)),
@@ -177,18 +212,11 @@ impl ChannelRecorder {
                 ch[i].push(p.edges[e][i]);
             }
         }
-        let f = twin.actuator_forces_n();
-        let rc = twin.lower_cardan_reactions();
-        let fl = twin.link_axial_forces_from(&rc);
-        for i in 0..3 {
-            self.force[i].push(f[i]);
-            self.link_force[i].push(fl[i]);
-            let (fv, tv) = (Vector3::from(rc[i].force_n), Vector3::from(rc[i].torque_nm));
-            for (a, axis) in self.frames[i].iter().enumerate() {
-                self.cardan[i][a].push(fv.dot(axis));
-                self.cardan[i][3 + a].push(tv.dot(axis));
-            }
+        if step > 0 {
+            self.record_forces(twin);
         }
+        // The Dahl torques are explicit forces of the positions at this step (applied over the
+        // next): sample `step`.
         let axes = twin.presliding_axes();
         if self.cardan_friction.len() != axes.len() {
             self.cardan_friction = axes
@@ -203,6 +231,24 @@ impl ChannelRecorder {
             for (i, q_m) in q.iter().enumerate() {
                 self.slider_position_m[i].push(p.carriages[i] - self.home_slider_m[i]);
                 self.slider_setpoint_m[i].push(q_m - self.q_home[i]);
+            }
+        }
+    }
+}
+
+impl ChannelRecorder {
+    /// The impulse-based forces of the last step: sample `step − 1` ([`ForceChannel`]).
+    fn record_forces(&mut self, twin: &Twin) {
+        let f = twin.actuator_forces_n();
+        let rc = twin.lower_cardan_reactions();
+        let fl = twin.link_axial_forces_from(&rc);
+        for i in 0..3 {
+            self.force[i].push_after_step(f[i]);
+            self.link_force[i].push_after_step(fl[i]);
+            let (fv, tv) = (Vector3::from(rc[i].force_n), Vector3::from(rc[i].torque_nm));
+            for (a, axis) in self.frames[i].iter().enumerate() {
+                self.cardan[i][a].push_after_step(fv.dot(axis));
+                self.cardan[i][3 + a].push_after_step(tv.dot(axis));
             }
         }
     }
@@ -290,9 +336,9 @@ pub(super) fn finish(
         edge_accel_mps2,
         actuator_accel_mps2: c.carriage_acc.map(|ch| lab(ch.finish())),
         ankle_accel_mps2: c.ankle_acc.map(|a| a.map(|ch| lab(ch.finish()))),
-        actuator_force_n: c.force.map(lab),
-        link_axial_force_n: c.link_force.map(lab),
-        cardan_reaction: c.cardan.map(|x| x.map(lab)),
+        actuator_force_n: c.force.map(|ch| lab(ch.finish())),
+        link_axial_force_n: c.link_force.map(|ch| lab(ch.finish())),
+        cardan_reaction: c.cardan.map(|x| x.map(|ch| lab(ch.finish()))),
         cardan_friction_torque_nm: c
             .cardan_friction
             .into_iter()

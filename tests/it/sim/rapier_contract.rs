@@ -122,6 +122,23 @@ fn force_based_motor_spring_law_on_the_rigid_path() {
     }
 }
 
+/// docs/engine.md "Force-based motor springs", a moving target: with a target position `p`
+/// and a target velocity `v_t` the motor acts as `k (p + h v_t − x⁺) + c (v_t − v⁺)`
+/// (`x⁺ = x + h v⁺`): the spring's target leads by one step of the target velocity. The servo
+/// loop sets its target back by `h v_t` for it (`Twin::step_with`).
+#[test]
+fn a_moving_motor_target_leads_by_one_step_of_its_velocity() {
+    let (x0, p, v_t) = (0.01, 0.004, 0.3);
+    let mut joint = single_axis_spring(0, K, C);
+    joint.set_motor(JointAxis::LinX, p, v_t, K, C);
+    let (f, v) = one_step(0, x0, false, H, joint);
+    let x1 = x0 + H * v;
+    let law = K * (p + H * v_t - x1) + C * (v_t - v);
+    let without_lead = K * (p - x1) + C * (v_t - v);
+    println!("moving target: f {f:.9}, law {law:.9}, without the lead {without_lead:.9}");
+    assert!((f / law - 1.0).abs() < 1e-9, "{f} vs {law}");
+}
+
 /// docs/engine.md "Generic path: angular springs at half stiffness": an impulse joint touching
 /// a multibody link measures an angular motor's error as `sin(θ/2)`, so `f = −k sin(θ/2) −
 /// (c + k h) v⁺` (half the stiffness, the full damping); the linear axes keep the rigid law.

@@ -247,3 +247,73 @@ fn without_load_feedforward_the_nut_gives_way_by_the_screw_force_over_the_loop_s
         assert!(d.abs() < 0.01 * e.abs(), "{d} vs {e}");
     }
 }
+
+/// Regression, two bugs of the servo loop that each made the drive's response change with the
+/// step (the step study's drive-FRF error against 1/65536 s: 0.91 % at 100 Hz at 1/32768 s,
+/// 6.5 % at 1/8192 s): (1) the explicit loop compared the state at a step's start with the
+/// set-point of its end, a loop force `m Kv h (a + Kp v)` on perfect tracking that the loop
+/// cancelled by lagging one step; (2) as an implicit rapier motor, the loop pulled towards
+/// `p_t + h v_t` (rapier's force-based motor leads by one step of its target velocity). The
+/// rigid machine, servo without friction, a 40 Hz vertical slider sine of 0.5 mm with the
+/// runner's backward-difference feedforward, at 1/4096 and 1/32768 s: the platform's heights
+/// agree within 0.1 % of the amplitude. Measured: 0.012 % (explicit loop: 7.3 %; implicit
+/// without the lead's correction: 4.3 %, its amplitude 1.041 against 1.0026 at 1/65536 s).
+#[test]
+fn the_servo_adds_no_step_dependent_delay() {
+    let m = machine();
+    let (f_hz, amp_m, t_end_s) = (40.0, 5e-4, 0.25);
+    let run = |steps_per_s: usize| {
+        let mut cfg = TwinConfig::rigid();
+        cfg.drive = DriveMode::Servo(ServoParams {
+            coulomb_friction_n: 0.0,
+            viscous_friction_nspm: 0.0,
+            presliding_range_m: 0.0,
+            ..crate::common::servo()
+        });
+        cfg.solver.dt_s = 1.0 / steps_per_s as f64;
+        cfg.solver.numerical_damping = deltatwin::sim::NumericalDamping::Compensated;
+        let mut twin = Twin::new(&m, &cfg).unwrap();
+        let w = std::f64::consts::TAU * f_hz;
+        let dt = cfg.solver.dt_s;
+        // The slider set-point at step n, its velocity and acceleration by backward
+        // differences (the runner's feedforward, `TwinPlant::setpoint`).
+        let q = |n: usize| amp_m * (w * n as f64 * dt).sin();
+        let sp = |n: usize| {
+            let v = |n: usize| (q(n) - q(n - 1)) / dt;
+            let a = if n > 1 {
+                (v(n) - v(n - 1)) / dt
+            } else {
+                v(n) / dt
+            };
+            let qn = m.home_slider_m.map(|h| h + q(n));
+            (qn, [v(n); 3], [a; 3])
+        };
+        // Settle at home under gravity, then track; the heights sampled every 1/4096 s.
+        for _ in 0..(0.5 / dt) as usize {
+            twin.step(&m.home_slider_m);
+        }
+        let z0 = twin.platform_position_m().z;
+        let every = steps_per_s / 4096;
+        let mut z = Vec::new();
+        for n in 1..=(t_end_s / dt) as usize {
+            let (q, v, a) = sp(n);
+            twin.step_with(&q, &v, &a);
+            // After the start's velocity step has died out (the loop's 1/Kp = 4 ms, 25 times).
+            if n % every == 0 && n as f64 * dt > 0.1 {
+                z.push(twin.platform_position_m().z - z0);
+            }
+        }
+        z
+    };
+    let (coarse, fine) = (run(4096), run(32768));
+    let worst = coarse
+        .iter()
+        .zip(&fine)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "servo, 40 Hz slider sine: platform height at 1/4096 s vs 1/32768 s, worst difference {:.3} % of the amplitude",
+        100.0 * worst / amp_m
+    );
+    assert!(worst < 1e-3 * amp_m, "worst {worst:.3e} m");
+}
