@@ -218,14 +218,17 @@ pub mod ranges {
     pub const FACTOR: [f64; 2] = [1e-3, 1e3];
     /// Rubber feet under the base.
     pub const FEET_COUNT: [usize; 2] = [3, 64];
-    /// A servo loop gain, 1/s or rad/s: the loop is explicit, so above ≈ 2 / dt (6.4e4 at the
-    /// compliant twin's 1/32000 s) it is unstable; 3e4 leaves a margin.
+    /// A servo loop gain, 1/s or rad/s. The loop is an implicit motor spring (stable at any
+    /// gain), but a loop much faster than the step is not resolved by it: 3e4 rad/s is ≈ 5 kHz,
+    /// under the runner's 8–32 kHz steps.
     pub const SERVO_GAIN: [f64; 2] = [1e-3, 3e4];
     /// A friction element's pre-sliding range, m (or 0: a pure Coulomb friction). Below 10 nm
     /// the element flips between ±level every step (noise, not friction).
     pub const PRESLIDING_RANGE_M: [f64; 2] = [1e-8, 1e-3];
     /// A friction force, N (the motor's peak thrust is 14 kN).
     pub const FRICTION_N: [f64; 2] = [0.0, 1e4];
+    /// A stiffness-proportional damping β, s (ζ = π f β: 0.01 s is ζ 1.4 at 43 Hz).
+    pub const STRUCTURAL_DAMPING_S: [f64; 2] = [0.0, 1e-2];
 }
 
 /// What a compliance value is, for its plausible range.
@@ -247,6 +250,8 @@ enum Kind {
     ServoGain,
     /// A friction level, N.
     Friction,
+    /// A stiffness-proportional damping, s.
+    DampingTime,
 }
 
 impl Kind {
@@ -262,9 +267,10 @@ impl Kind {
             Kind::NonNegative => ([0.0, f64::MAX], "finite and ≥ 0"),
             Kind::ServoGain => (
                 ranges::SERVO_GAIN,
-                "between 1e-3 and 3e4 (the explicit loop is unstable above ≈ 2 / dt)",
+                "between 1e-3 and 3e4 (a loop faster than ≈ 5 kHz is not resolved at the twin's step)",
             ),
             Kind::Friction => (ranges::FRICTION_N, "between 0 and 1e4 N"),
+            Kind::DampingTime => (ranges::STRUCTURAL_DAMPING_S, "between 0 and 0.01 s"),
         }
     }
 }
@@ -395,6 +401,11 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
             "servo.presliding_range_m",
             c.servo.presliding_range_m,
             NonNegative,
+        ),
+        (
+            "structure.stiffness_proportional_damping_s",
+            c.structure.stiffness_proportional_damping_s,
+            DampingTime,
         ),
     ];
     for (key, v, kind) in values {

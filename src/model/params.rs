@@ -96,6 +96,20 @@ pub struct ComplianceParams {
     pub cardan: CardanParams,
     pub feet: FeetParams,
     pub servo: ServoSection,
+    pub structure: StructureParams,
+}
+
+/// The structure's own damping (bolted steel and aluminium joints, bearings' rolling contacts;
+/// the thesis gives none): stiffness-proportional (Rayleigh β) on every spring of the
+/// structure (rails, screws, links, feet), `c += β k`, so each mode takes `ζ = π f β` from the
+/// springs that carry it. Why this form: rapier's implicit springs add exactly this law with
+/// `β = h` (the step); a stated `β ≥ h` lets the compensated scheme take the numerical part
+/// out entirely (`sim::scheme_damping`), so the model's damping does not change with the step.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StructureParams {
+    /// β, s.
+    pub stiffness_proportional_damping_s: f64,
 }
 
 /// The servo actuators of the compliant machine (thesis 2.2: Omron 1S servo motors on Rollon

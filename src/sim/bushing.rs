@@ -113,6 +113,15 @@ impl Bushing {
         }
     }
 
+    /// The same bushing with the structure's stiffness-proportional damping `beta_s` added on
+    /// every axis (`c += β k`; `[compliance.structure]`).
+    pub fn with_structural_damping(&self, beta_s: f64) -> Self {
+        Self {
+            stiffness: self.stiffness,
+            damping: std::array::from_fn(|a| self.damping[a] + beta_s * self.stiffness[a]),
+        }
+    }
+
     /// The same bushing with stiffness and damping times `factor`.
     pub fn scaled(&self, factor: f64) -> Self {
         Self {

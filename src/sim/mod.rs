@@ -284,13 +284,11 @@ impl SolverSettings {
     /// The compliant twin's settings: step [`COMPLIANT_DT_S`](Self::COMPLIANT_DT_S),
     /// [`COMPLIANT_PGS_ITERATIONS`](Self::COMPLIANT_PGS_ITERATIONS) PGS iterations.
     ///
-    /// Why 1/32000 s (the runner: 1/32768 s, 32 steps per 1024 Hz lab sample): the in-band rule
-    /// (`deltatwin bench step`, README "The runner's step") admits no longer step. The drive
-    /// FRF moves 17 % at the 47 Hz line from 1/65536 to 1/32768 s and 116 % at 1/8192 s,
-    /// because the platform modes' damping is ζ ≈ 0.05 % physical plus the springs' numerical
-    /// π f h; compensating it (`NumericalDamping::Compensated`) removes little there (most
-    /// springs' stated damping is below their `k h`). Below 20 Hz 1/16384 s stays within 0.5 %.
-    /// The earlier rule, pick the step for the stiffest spring: the carriage's
+    /// Why 1/32000 s: the twin's own checks (EMA, linear model, bench) were made at it; the
+    /// runner takes 1/16384 s ([`crate::sim::plant::COMPLIANT_OVERSAMPLING`], chosen by the
+    /// in-band rule of `deltatwin bench step` once the structure's damping β ≥ the step made
+    /// the model's damping step-independent). Before that, the platform modes' damping was
+    /// mostly the springs' numerical π f h and no step met the rule. The earlier rule, pick the step for the stiffest spring: the carriage's
     /// tilt on its rail (929 Hz) is within 1 % of `sqrt(k/m)` at 1/32000 (−0.02 %) and not at
     /// 1/16000 (−3.2 %; `tests/sim_bushing.rs`). In band it halves the step error as well: the
     /// implicit springs' numerical damping ζ ≈ π f dt is 0.4 % at 40 Hz instead of 0.8 %, and

@@ -80,8 +80,14 @@ pub(super) fn link_spring_joint(
     let u_body = groups.body_home[groups.link_of_chain[i]].rotation.inverse() * u;
     let half = &groups.link_halves[i];
     let j_axial = u_body.dot(&(half.inertia_kgm2 * u_body));
+    let beta_s = machine
+        .params
+        .compliance
+        .as_ref()
+        .map_or(0.0, |c| c.structure.stiffness_proportional_damping_s);
     let mut joint = spring
         .bushing(half.mass_kg, j_axial)
+        .with_structural_damping(beta_s)
         .for_scheme(solver)
         .joint(Vector::ZERO, Vector::ZERO);
     joint.lock_axes(
@@ -105,7 +111,9 @@ pub(super) fn insert_feet(
     base: RigidBodyHandle,
     solver: &SolverSettings,
 ) {
-    let foot = Bushing::foot(&c.feet).for_scheme(solver);
+    let foot = Bushing::foot(&c.feet)
+        .with_structural_damping(c.structure.stiffness_proportional_damping_s)
+        .for_scheme(solver);
     let foot_1 = foot.scaled(c.feet.foot_1_stiffness_factor);
     let roles = &machine.roles;
     let base_link_home = machine.bodies[roles.base].home;
@@ -142,6 +150,7 @@ pub(super) fn screw_joint(
     solver: &SolverSettings,
 ) -> GenericJoint {
     Bushing::screw(&c.screw, carriage_kg)
+        .with_structural_damping(c.structure.stiffness_proportional_damping_s)
         .for_scheme(solver)
         .joint_on(
             Vector::ZERO,
@@ -164,8 +173,9 @@ pub(super) fn insert_rail(
     path: SolverPath,
     solver: &SolverSettings,
 ) -> ImpulseJointHandle {
-    let rail =
-        Bushing::rail(&c.rail, carriage.mass_kg, carriage.inertia_kgm2[(0, 0)]).for_scheme(solver);
+    let rail = Bushing::rail(&c.rail, carriage.mass_kg, carriage.inertia_kgm2[(0, 0)])
+        .with_structural_damping(c.structure.stiffness_proportional_damping_s)
+        .for_scheme(solver);
     let rj = rail.joint_on(
         to_rapier_vec(&frame.in_base.translation.vector),
         to_rapier_vec(&frame.in_carriage.translation.vector),

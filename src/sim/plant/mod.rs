@@ -11,7 +11,8 @@
 //! ([`StreamingDecimator`], bit-identical to the batch filter), so a run holds lab-rate data
 //! only. Force channels go through the same filter: actuator forces, link axial forces and the
 //! slider-side cardan reactions in the actuator frame (x radial, y tangential, z vertical).
-//! Oversampling: 16 on the rigid machine, 32 on the compliant one (its stiffest spring).
+//! Oversampling: 16 on the rigid machine and on the compliant one ([`COMPLIANT_OVERSAMPLING`]:
+//! the longest step within 1 % in band).
 //!
 //! Sensor positions (Fig. 48 is not in the text — **assumption**): the centre triaxial
 //! accelerometer on the platform's top surface above the TCP; single-axis edge accelerometers
@@ -61,10 +62,13 @@ use std::ops::ControlFlow;
 /// Simulation steps per lab sample on the rigid machine (1024 Hz × 16 = 16384 Hz, `dt` ≈ 61 µs,
 /// the step the rigid twin's checks were made at).
 pub const OVERSAMPLING: usize = 16;
-/// Simulation steps per lab sample on the compliant machine (1024 Hz × 32 = 32768 Hz, at least
-/// the compliant twin's rate: its stiffest spring needs it, see
-/// [`SolverSettings::compliant`](super::SolverSettings::compliant)).
-pub const COMPLIANT_OVERSAMPLING: usize = 32;
+/// Simulation steps per lab sample on the compliant machine (1024 Hz × 16 = 16384 Hz): the
+/// longest step at which the drive FRF and the actuator forces stay within 1 % of 1/65536 s
+/// from 1 to 100 Hz (`deltatwin bench step`: 0.45 % / 0.46 % worst at 93 Hz; 1/8192 s: 1.04 %
+/// / 1.06 %; README, "The runner's step"). It needs the structure's damping β
+/// (`[compliance.structure]`) at least the step, so that the model's damping is the same at
+/// any step the rule compares.
+pub const COMPLIANT_OVERSAMPLING: usize = 16;
 /// Distance of the edge accelerometers from the centre, m (assumption, see the module doc).
 pub const EDGE_RADIUS_M: f64 = 0.28;
 /// Body poses are recorded at this rate, Hz.

@@ -192,7 +192,7 @@ fn regression_implausible_models_are_refused_by_model_check() {
         let (_d, p) = broken_model(|u| u.replacen(from, to, 1), |t| t);
         refused(&["model", "check", p.to_str().unwrap()], &[word]);
     }
-    let toml_cases: [(&str, &str, &str); 9] = [
+    let toml_cases: [(&str, &str, &str); 10] = [
         ("stroke_m = 0.200", "stroke_m = 1e9", "stroke_m"),
         (
             "vertex_stiffness_n_per_m = 5.5e6",
@@ -229,6 +229,11 @@ fn regression_implausible_models_are_refused_by_model_check() {
             "presliding_range_m = 5.0e-6",
             "presliding_range_m = 1e-300",
             "servo.presliding_range_m",
+        ),
+        (
+            "stiffness_proportional_damping_s = 1.220703125e-4",
+            "stiffness_proportional_damping_s = 0.5",
+            "structure.stiffness_proportional_damping_s",
         ),
     ];
     for (from, to, word) in toml_cases {

@@ -334,6 +334,61 @@ fn single_spring_closed_form() {
     assert_eq!(md.label.label, "platform translation z");
 }
 
+/// The model's damping does not change with the step (issue 14 item 1): with the structure's
+/// stiffness-proportional damping β (`[compliance.structure]`) at least the step, the
+/// compensated scheme takes rapier's numerical part `k h` out of every spring, so the linear
+/// model of what rapier integrates (numerical part added at the build step) is the same at
+/// 1/8192 and 1/32768 s: every mode below 150 Hz within 1e-6 in frequency and damping
+/// (measured ≤ 3e-7: the two twins' built states). Without β (printed) the lightly damped
+/// springs keep `k h` and the yaw's ζ follows the step (0.0285 against 0.0175).
+#[test]
+fn the_models_damping_does_not_change_with_the_step() {
+    let modes_at = |m: &Machine, h: f64| {
+        let mut cfg = config(BaseSupport::RubberFeet);
+        cfg.solver.dt_s = h;
+        let s = twin_structure(m, &cfg, LinearBuild::default()).unwrap();
+        let opts = LinearOptions {
+            numerical_damping_step_s: Some(h),
+        };
+        let model = assemble(&s, opts).unwrap();
+        let md = modes(&model, None).unwrap();
+        md.into_iter()
+            .filter(|x| x.freq_hz < 150.0)
+            .map(|x| (x.freq_hz, x.damping_ratio))
+            .collect::<Vec<_>>()
+    };
+    let m = machine();
+    let beta = m
+        .params
+        .compliance
+        .as_ref()
+        .unwrap()
+        .structure
+        .stiffness_proportional_damping_s;
+    assert!(beta >= 1.0 / 8192.0, "β {beta} s below the step checked");
+    let (a, b) = (modes_at(&m, 1.0 / 8192.0), modes_at(&m, 1.0 / 32768.0));
+    assert_eq!(a.len(), b.len());
+    for ((fa, za), (fb, zb)) in a.iter().zip(&b) {
+        println!(
+            "β {beta:.3e} s: {fa:.4} Hz ζ {za:.5} at 1/8192 s, {fb:.4} Hz ζ {zb:.5} at 1/32768 s ({:.1e}, {:.1e})",
+            fa / fb - 1.0,
+            za / zb - 1.0
+        );
+        assert!((fa / fb - 1.0).abs() < 1e-6 && (za / zb - 1.0).abs() < 1e-6);
+    }
+    let mut m0 = machine();
+    m0.params
+        .compliance
+        .as_mut()
+        .unwrap()
+        .structure
+        .stiffness_proportional_damping_s = 0.0;
+    let (a0, b0) = (modes_at(&m0, 1.0 / 8192.0), modes_at(&m0, 1.0 / 32768.0));
+    for ((fa, za), (fb, zb)) in a0.iter().zip(&b0) {
+        println!("β 0: {fa:.4} Hz ζ {za:.5} at 1/8192 s, {fb:.4} Hz ζ {zb:.5} at 1/32768 s");
+    }
+}
+
 /// The drive FRF at low frequency is the delta's kinematics: at home each slider lifts the
 /// platform by 1/3 of its own travel, and equal travel of the three translates it vertically
 /// only (accelerance / ω² → displacement gain; the servo's feedforward makes the nut follow).
