@@ -226,11 +226,11 @@ fn design(a: &DesignArgs) -> Result<(LoadedScenario, DesignRequest, RunSettings)
             let whatifs = study::whatif::parse_list(list, 1).map_err(CliError::input)?;
             // Refused now, not after the other variants ran: the rigid design model has none of
             // what these change (the runner refuses their keys on it).
-            if base.scenario.machine.overrides.rigid != Some(false)
+            if !base.scenario.machine.overrides.compliant()
                 && let Some(w) = whatifs.iter().find(|w| !w.compliant_only().is_empty())
             {
                 return Err(CliError::input(anyhow::anyhow!(
-                    "--whatif `{}`: {} change(s) the compliant machine, and {} runs the rigid one; set `[machine.overrides] rigid = false` in the scenario (deltatwin whatif does)",
+                    "--whatif `{}`: {} change(s) the compliant machine, and {} runs the rigid one; drop `rigid = true` from the scenario (the compliant machine is the default)",
                     w.name,
                     w.compliant_only().join(", "),
                     file.display()

@@ -89,7 +89,7 @@ pub struct MachineSpec {
 #[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum PlantKind {
-    /// The rapier twin (rigid machine unless `overrides.rigid = false`).
+    /// The rapier twin (the compliant machine unless `overrides.rigid = true`).
     #[default]
     Rapier,
     /// The compliant machine's linear model, discretised exactly (no friction; no standing or
@@ -111,7 +111,8 @@ impl PlantKind {
 #[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Overrides {
-    /// Ideal rigid machine of the 2.2 design model (no compliance, ideal actuators).
+    /// `true`: the ideal rigid machine of the 2.2 design model (no compliance, ideal
+    /// actuators). Unset or `false`: the calibrated compliant machine, the default.
     pub rigid: Option<bool>,
     /// Platform + wedges mass, kg (thesis: 16.8 kg milled; 2.4 kg sandwich platform).
     pub platform_mass_kg: Option<f64>,
@@ -128,6 +129,15 @@ pub struct Overrides {
     /// Multiplies the mass and inertia of the links and their cardan crosses (and the links'
     /// twist inertia): thesis 3.1.3, "lightening links/cardan parts".
     pub link_mass_factor: Option<f64>,
+}
+
+impl Overrides {
+    /// Whether the scenario runs the compliant machine (the calibrated twin: rails, screws,
+    /// links, cardans, rubber feet, servo with friction): the default; `rigid = true` asks for
+    /// the 2.2 design model.
+    pub fn compliant(&self) -> bool {
+        self.rigid != Some(true)
+    }
 }
 
 /// What stands on the platform.

@@ -113,6 +113,24 @@ pub fn sine_edges_x_with_overrides(overrides: &str, file_name: &str) -> LoadedSc
     }
 }
 
+/// A scenario's text on the rigid design model (`[machine.overrides] rigid = true`; the
+/// compliant machine is the runner's default): for the checks of what the machine carries,
+/// not of the machine.
+pub fn on_the_rigid_machine(text: String) -> String {
+    assert!(
+        text.contains(MODEL_LINE),
+        "no {MODEL_LINE:?} in the scenario"
+    );
+    assert!(
+        !text.contains("[machine.overrides]"),
+        "overrides already set"
+    );
+    text.replace(
+        MODEL_LINE,
+        &format!("{MODEL_LINE}\n[machine.overrides]\nrigid = true\n"),
+    )
+}
+
 /// `plant` driven along `drive` to the end (never interrupted).
 pub fn simulate_to_end(plant: &mut impl Plant, stage: &str, drive: &DriveTrajectory) -> Channels {
     plant

@@ -119,9 +119,8 @@ impl<'m> TwinPlant<'m> {
     ) -> Result<Self, RunError> {
         let s = &scenario.scenario;
         // The compliant machine (rails, screws, link springs, rubber feet, servo with friction)
-        // runs on request only: it is calibrated on one EMA mode (platform yaw 43 Hz) and its
-        // damping is not (see the README's EMA table); the rigid design model stays the default.
-        let compliant = s.machine.overrides.rigid == Some(false);
+        // is the default; `rigid = true` runs the 2.2 design model.
+        let compliant = s.machine.overrides.compliant();
         refuse_unsupported(scenario, compliant)?;
         let payload = PayloadParts::new(scenario);
         let mut machine = Cow::Borrowed(machine);

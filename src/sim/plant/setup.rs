@@ -129,7 +129,10 @@ pub(crate) fn compliant_config(
         return Err(RunError::plant_input(PlantError::MissingCompliance {
             file: scenario.path.clone(),
             key: "machine.overrides.rigid",
-            value: "false".into(),
+            value: match o.rigid {
+                Some(false) => "false".into(),
+                _ => "unset (the compliant machine is the default; set it true for the rigid design model)".into(),
+            },
         }));
     }
     let mut c =
@@ -249,7 +252,7 @@ pub(super) fn describe(
     serde_json::json!({
         "plant": "rapier",
         "twin": if compliant {
-            "rapier3d-f64 0.36, compliant machine (rail vertex springs, ball screws, link springs, rubber feet or anchored base, servo actuators with reflected inertia and friction); stiffnesses calibrated to six EMA modes and the pitch's damping to its ζ 0.48, the other damping not"
+            "rapier3d-f64 0.36, compliant machine (rail vertex springs, ball screws, link springs, rubber feet or anchored base, servo actuators with reflected inertia and friction); stiffnesses calibrated to six EMA modes and the pitch's damping to its ζ 0.48; the structure's stiffness-proportional damping, the feet's loss factor and the friction levels assumed"
         } else {
             "rapier3d-f64 0.36, rigid machine (ideal joints, position-driven sliders)"
         },

@@ -43,14 +43,16 @@ const TOL: f64 = 0.02;
 /// `scenarios/sine_edges_z.toml` with the two feet standing on the platform: [`RMS_MPS2`] at
 /// [`LOW_HZ`] and [`HIGH_HZ`], 1 s each after the 1 s fade-in, no recording or figures.
 fn feet_on_a_vertical_sine(dir: &std::path::Path) -> RunReport {
+    // The rigid machine: the check is of the feet's model, not of the machine under them.
     let path = shortened_scenario("scenarios/sine_edges_z.toml", dir, |s| {
-        s.replace(
-            "freq_hz = [5.0, 10.0, 15.0, 20.0]",
-            &format!("freq_hz = [{LOW_HZ:?}, {HIGH_HZ:?}]"),
-        )
-        .replace("duration_s = 10.0", "duration_s = 1.0")
-        .replace("rms_mps2 = 1.0", &format!("rms_mps2 = {RMS_MPS2:?}"))
-        .replace("rate_hz = 1024.0", &format!("rate_hz = {RATE_HZ:?}"))
+        crate::common::on_the_rigid_machine(s)
+            .replace(
+                "freq_hz = [5.0, 10.0, 15.0, 20.0]",
+                &format!("freq_hz = [{LOW_HZ:?}, {HIGH_HZ:?}]"),
+            )
+            .replace("duration_s = 10.0", "duration_s = 1.0")
+            .replace("rms_mps2 = 1.0", &format!("rms_mps2 = {RMS_MPS2:?}"))
+            .replace("rate_hz = 1024.0", &format!("rate_hz = {RATE_HZ:?}"))
             + &format!(
                 "\n[payload]\nkind = \"two_feet\"\nmass_kg = {BODY_KG:?}\n\
                  params = \"../models/foot_ankle.toml\"\nset = \"table25\"\n\

@@ -92,10 +92,31 @@ fn regression_unknown_excitation_kind_lists_the_kinds() {
     );
 }
 
+/// Issue 14 item 3: a scenario that names no machine variant runs the calibrated compliant
+/// machine at the runner's compliant step; `rigid = true` runs the 2.2 design model.
+#[test]
+fn the_compliant_machine_is_the_runners_default() {
+    use deltatwin::scenario::run::Plant;
+    use deltatwin::sim::plant::{COMPLIANT_OVERSAMPLING, OVERSAMPLING, TwinPlant};
+    let machine = machine();
+    let twin = |overrides: &str, file: &str| {
+        let sc = sine_edges_x_with_overrides(overrides, file);
+        TwinPlant::new(&machine, &sc).unwrap().settings()
+    };
+    let default = twin("", "default.toml");
+    let rigid = twin("rigid = true\n", "rigid.toml");
+    let text = |v: &serde_json::Value| v["twin"].as_str().unwrap().to_string();
+    assert!(text(&default).contains("compliant machine"), "{default}");
+    assert!(text(&rigid).contains("rigid machine"), "{rigid}");
+    assert_eq!(default["oversampling"], COMPLIANT_OVERSAMPLING, "{default}");
+    assert_eq!(rigid["oversampling"], OVERSAMPLING, "{rigid}");
+}
+
 #[test]
 fn regression_unmodelled_variant_is_refused_as_input_naming_the_key() {
     use deltatwin::sim::plant::TwinPlant;
-    let anchored = sine_edges_x_with_overrides("anchored_base = true\n", "anchored.toml");
+    let anchored =
+        sine_edges_x_with_overrides("rigid = true\nanchored_base = true\n", "anchored.toml");
     let machine = machine();
     let e = match TwinPlant::new(&machine, &anchored) {
         Ok(_) => panic!("an anchored base on the rigid machine must be refused"),

@@ -359,7 +359,7 @@ fn the_plant_records_the_cardan_friction_torques() {
         assert_eq!(v.len(), ch.samples);
         assert!(name.starts_with("cardan_"), "{name}");
     }
-    assert!(run("").cardan_friction_torque_nm.is_empty());
+    assert!(run("rigid = true\n").cardan_friction_torque_nm.is_empty());
 }
 
 /// Regression: the element once read its increment from `angvel()`, which rapier's multibody

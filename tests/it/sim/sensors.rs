@@ -26,7 +26,11 @@ fn run(
     period_s: f64,
     periods: usize,
 ) -> Channels {
-    let overrides = if compliant { "rigid = false\n" } else { "" };
+    let overrides = if compliant {
+        "rigid = false\n"
+    } else {
+        "rigid = true\n"
+    };
     let sc = sine_edges_x_with_overrides(overrides, "sensors.toml");
     let mut plant = TwinPlant::new(m, &sc).unwrap();
     let fs = sc.scenario.sensors.rate_hz;

@@ -117,8 +117,12 @@ fn preset_keys_are_unique_and_compliant_only_matches_the_runner() {
     keys.dedup();
     assert_eq!(keys.len(), n, "{keys:?}");
     let dir = tempfile::tempdir().unwrap();
-    let base = load(&quick_scenario(dir.path()));
-    assert_ne!(base.scenario.machine.overrides.rigid, Some(false));
+    // On the rigid machine (the compliant one, the default, takes every preset).
+    let file = quick_scenario(dir.path());
+    let text = std::fs::read_to_string(&file).unwrap() + "\n[machine.overrides]\nrigid = true\n";
+    std::fs::write(&file, text).unwrap();
+    let base = load(&file);
+    assert_eq!(base.scenario.machine.overrides.rigid, Some(true));
     for p in &PRESETS {
         let w = &parse_list(p.name, 1).unwrap()[0];
         let (sc, _) = study::variation::apply(&base, &w.overrides()).unwrap();
