@@ -47,8 +47,8 @@ pub struct WhatIfArgs {
     /// The harmonic scenario (X stepped sine at 1 m/s², 3.2.2b).
     #[arg(long, default_value = "scenarios/stepped_sine_x_1.toml")]
     pub stepped_sine: PathBuf,
-    /// Scale the two runs' durations, 0 < F ≤ 1 (the compliant twin runs at ≈ 0.2× real time:
-    /// at 1 the runs take about an hour per what-if).
+    /// Scale the two runs' durations, 0 < F ≤ 1 (the compliant twin runs at ≈ 0.3–0.5× real
+    /// time at the runner's step: at 1 the runs take about half an hour per what-if).
     #[arg(long)]
     pub duration_scale: Option<f64>,
     /// The mode table and the drive FRF only (the linear model; no rapier run).
@@ -143,7 +143,8 @@ pub fn run(a: WhatIfArgs) -> CliResult {
 }
 
 /// The linear model's flags for a what-if: the model file, on its feet, unloaded, the servo,
-/// at the compliant twin's step (its numerical damping added, as in a run). The scenario's
+/// at the compliant twin's own step, 1/32000 s (its numerical damping added; with the
+/// structure's β above the step the model is the same at the runner's 1/16384 s). The scenario's
 /// `[machine.parameters]`, if any, are not applied here (the shipped scenarios have none).
 fn common(model: &Path, cardan_friction: Option<CardanFrictionArg>) -> CommonArgs {
     CommonArgs {

@@ -220,7 +220,7 @@ pub mod ranges {
     pub const FEET_COUNT: [usize; 2] = [3, 64];
     /// A servo loop gain, 1/s or rad/s. The loop is an implicit motor spring (stable at any
     /// gain), but a loop much faster than the step is not resolved by it: 3e4 rad/s is ≈ 5 kHz,
-    /// under the runner's 8–32 kHz steps.
+    /// under the runner's 16 kHz step.
     pub const SERVO_GAIN: [f64; 2] = [1e-3, 3e4];
     /// A friction element's pre-sliding range, m (or 0: a pure Coulomb friction). Below 10 nm
     /// the element flips between ±level every step (noise, not friction).

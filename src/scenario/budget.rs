@@ -11,8 +11,8 @@ use super::run::compensation::MIN_IDENTIFICATION_PERIODS;
 use super::*;
 use crate::limits::Limit;
 
-/// Sensor (lab) rates the plants are built for, Hz. The rapier plant steps at 16–32 × the lab
-/// rate: below 100 Hz that step (≥ 1/1600 s) is longer than any step the twin was checked at;
+/// Sensor (lab) rates the plants are built for, Hz. The rapier plant steps at 16 × the lab
+/// rate (the compliant machine at least at 16384 Hz): below 100 Hz that step (≥ 1/1600 s) is longer than any step the twin was checked at;
 /// above 16 384 Hz it is below 2 µs and a second of test costs minutes.
 pub const RATE_RANGE_HZ: [f64; 2] = [100.0, 16_384.0];
 
@@ -61,7 +61,7 @@ impl Scenario {
                 "sensors.rate_hz",
                 rate.to_string(),
                 format!(
-                    "a lab rate in {} … {} Hz (the plants step at 16–32 × this rate)",
+                    "a lab rate in {} … {} Hz (the plants step at ≥ 16 × this rate)",
                     RATE_RANGE_HZ[0], RATE_RANGE_HZ[1]
                 ),
             ));

@@ -318,6 +318,19 @@ impl Scenario {
         if *sets == 0 {
             return Err(v.err("excitation.sets", sets, "at least 1"));
         }
+        // The design-force study of 2.2 is the rigid design model's; the compliant machine is
+        // the default, so the scenario has to ask for it (`deltatwin scenario check` sees this).
+        if self.machine.overrides.compliant() {
+            let found = match self.machine.overrides.rigid {
+                Some(r) => r.to_string(),
+                None => "unset (the compliant machine, the default)".to_string(),
+            };
+            return Err(v.err(
+                "machine.overrides.rigid",
+                found,
+                "true with excitation.kind = \"design_sets\" (the design-force study of 2.2 runs on the rigid design model)",
+            ));
+        }
         Ok(())
     }
 

@@ -196,9 +196,10 @@ impl Twin {
                 } else {
                     [0.0; 3]
                 };
-                // The motor stator and the screw's support bearing sit on the base: each motor
-                // force has its reaction on the base at the nut's home point (added to the
-                // external base forces set above).
+                // The motor stator and the screw's support bearing sit on the base: the loop's
+                // force has its reaction on the base through its joint, the feedforward's and
+                // the friction's are applied at the nut's home point (added to the external base
+                // forces set above).
                 for i in 0..3 {
                     let (_, v, base_pt) = self.nut_on_base(i);
                     // The loop (position error → velocity command, velocity error → force) is
@@ -210,6 +211,13 @@ impl Twin {
                     // gain `h k + c`: `dynamics/solver/joint_constraint/joint_constraint_
                     // helper.rs`, `motor_linear`), a lead of one step; the target position is
                     // set back by `h v_t` so that the spring pulls towards the end set-point.
+                    // The drive's torque limit caps the sum: the feedforward first, the loop
+                    // with what is left (flagged saturated in `add_servo_loop_forces`).
+                    let ff_wanted =
+                        self.nut_mass_kg * a_mps2[i] + load[i] - sp.viscous_friction_nspm * v;
+                    let ff = ff_wanted.clamp(-self.peak_force_n, self.peak_force_n);
+                    self.saturated[i] = ff != ff_wanted;
+                    self.motor_force_n[i] = ff;
                     let h_s = self.config.solver.dt_s / self.config.solver.substeps as f64;
                     if let Some(j) = self
                         .world
@@ -219,10 +227,8 @@ impl Twin {
                         let motor = &mut j.data.motors[JointAxis::LinZ as usize];
                         motor.target_pos = q_m[i] - self.home_slider_m[i] - h_s * v_mps[i];
                         motor.target_vel = v_mps[i];
+                        motor.max_force = self.peak_force_n - ff.abs();
                     }
-                    let ff = self.nut_mass_kg * a_mps2[i] + load[i] - sp.viscous_friction_nspm * v;
-                    let ff = ff.clamp(-self.peak_force_n, self.peak_force_n);
-                    self.motor_force_n[i] = ff;
                     // The nut's pre-sliding friction acts between nut and base with the motor.
                     let friction = self.nut_presliding.get(i).map_or(0.0, |n| n.force_n());
                     let nut = &mut self.world.bodies[self.nuts[i]];
@@ -270,15 +276,17 @@ impl Twin {
 
     /// The servo loops' forces of the last step (their motors' impulses / dt; the force on
     /// the nut, body 2, is the negated impulse as for every joint) added to the feedforward in
-    /// `motor_force_n`; a loop at its cap saturates the drive.
+    /// `motor_force_n`; a loop at its cap (the peak force less the feedforward) saturates the
+    /// drive, as does a clamped feedforward.
     fn add_servo_loop_forces(&mut self) {
         let inv_dt = self.config.solver.substeps as f64 / self.config.solver.dt_s;
         for (i, &h) in self.servo_joints.iter().enumerate() {
             let Some(j) = self.world.impulse_joints.get(h) else {
                 continue;
             };
-            let f = -j.data.motors[JointAxis::LinZ as usize].impulse * inv_dt;
-            self.saturated[i] = f.abs() >= self.peak_force_n * (1.0 - 1e-9);
+            let motor = &j.data.motors[JointAxis::LinZ as usize];
+            let f = -motor.impulse * inv_dt;
+            self.saturated[i] |= f.abs() >= motor.max_force * (1.0 - 1e-9);
             self.motor_force_n[i] += f;
         }
     }

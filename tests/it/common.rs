@@ -283,7 +283,7 @@ const FUZZ_TOKENS: &[&str] = &[
     "kind = \"sine\"",
     "kind = \"multisine\"",
     "kind = \"design_sets\"",
-    "rigid = false",
+    "rigid = true",
     "\u{feff}",
     "\u{0}",
     "é",

@@ -202,7 +202,7 @@ fn insert_servo_loop(
 /// The reflected mass resists the nut's motion along the screw only. Guiding the nut laterally
 /// by the base would load the base with 3 × 298 kg in every horizontal direction (measured:
 /// structure modes on the feet at 11–13 Hz instead of ≈ 26 Hz), so the nut is guided by a
-/// prismatic joint to the ground, and only the motor force (reaction on the base, `step_with`)
+/// prismatic joint to the ground, and only the servo's forces (the loop's joint, the feedforward in `step_with`)
 /// and the friction act between nut and base.
 fn insert_servo_nut(
     world: &mut PhysicsWorld,

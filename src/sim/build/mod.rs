@@ -37,6 +37,15 @@ use rapier3d_f64::prelude::{PhysicsWorld, RigidBodyBuilder, SpringCoefficients};
 /// Check the configuration's numbers before anything is built.
 fn validate(config: &TwinConfig) -> Result<(), SimError> {
     config.solver.validate()?;
+    // The servo loop's motor target is set once a step and read back from the last substep
+    // only (`Twin::step_with`): with substeps it would lead the set-point and misreport.
+    if matches!(config.drive, DriveMode::Servo(_)) && config.solver.substeps > 1 {
+        return Err(SimError::InvalidSetting {
+            name: "substeps",
+            value: config.solver.substeps as f64,
+            expected: "1 with the servo drive (its loop is set once a step)",
+        });
+    }
     if let Some(m) = config.platform_mass_kg
         && !(m.is_finite() && m > 0.0)
     {

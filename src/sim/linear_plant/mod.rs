@@ -36,7 +36,7 @@ mod outputs;
 use super::config::{DriveMode, TwinConfig};
 use super::linear::{CardanFriction, DriveModel, LinearBuild, twin_linear};
 use super::plant::setup::{PayloadParts, compliant_config};
-use super::plant::{COMPLIANT_OVERSAMPLING, POSE_RATE_HZ, check_drive_limits, sim_err};
+use super::plant::{POSE_RATE_HZ, check_drive_limits, compliant_oversampling, sim_err};
 use super::{GRAVITY_MPS2, SimError};
 use crate::linear::{DiscreteModel, LinearModel, LinearOptions, assemble, sample_len};
 use crate::model::Machine;
@@ -85,7 +85,7 @@ impl<'m> LinearPlant<'m> {
         }
         let fs_hz = s.sensors.rate_hz;
         // The rapier plant's step for this scenario: its numerical damping is in the model.
-        let rapier_dt_s = 1.0 / (COMPLIANT_OVERSAMPLING as f64 * fs_hz);
+        let rapier_dt_s = 1.0 / (compliant_oversampling(fs_hz) as f64 * fs_hz);
         config.solver.dt_s = rapier_dt_s;
         config.solver.validate().map_err(sim_err)?;
         // The drive swings the cardans by milliradians, far beyond their pre-sliding range:

@@ -64,7 +64,10 @@ impl AccelChannel {
 /// at `t_{n−1}` (symplectic Euler; [`crate::sim::periodic`]), so the force read after step `n`
 /// is sample `n − 1`, and the last sample copies its neighbour. (Stamping it `t_n`, as this
 /// recorder did, delayed every force channel by one step against the accelerometers: 1.2 % at
-/// 100 Hz at 1/32768 s, the step study.)
+/// 100 Hz at 1/32768 s, the step study.) Exact for the actuator forces (impulses only); the
+/// cardan reactions and link forces add the carriages' and crosses' inertia from their
+/// multibody velocities, which rapier writes a step late (`docs/engine.md`, "Multibody
+/// joints"), so their inertial part keeps half a step to a step of lag.
 pub struct ForceChannel {
     last: Option<f64>,
     out: StreamingDecimator,
@@ -85,11 +88,11 @@ impl ForceChannel {
         self.last = Some(f);
     }
 
-    /// The last sample, and the decimator with the whole channel.
+    /// The last sample (copying its neighbour; 0 when no step was taken, as the accelerometers'
+    /// single sample), and the decimator with the whole channel: one sample per step and one
+    /// for the start, as the accelerometers.
     pub fn finish(mut self) -> StreamingDecimator {
-        if let Some(f) = self.last {
-            self.out.push(f);
-        }
+        self.out.push(self.last.unwrap_or(0.0));
         self.out
     }
 }

@@ -62,13 +62,25 @@ use std::ops::ControlFlow;
 /// Simulation steps per lab sample on the rigid machine (1024 Hz × 16 = 16384 Hz, `dt` ≈ 61 µs,
 /// the step the rigid twin's checks were made at).
 pub const OVERSAMPLING: usize = 16;
-/// Simulation steps per lab sample on the compliant machine (1024 Hz × 16 = 16384 Hz): the
-/// longest step at which the drive FRF and the actuator forces stay within 1 % of 1/65536 s
-/// from 1 to 100 Hz (`deltatwin bench step`: 0.45 % / 0.46 % worst at 93 Hz; 1/8192 s: 1.04 %
-/// / 1.06 %; README, "The runner's step"). It needs the structure's damping β
-/// (`[compliance.structure]`) at least the step, so that the model's damping is the same at
-/// any step the rule compares.
+/// Simulation steps per lab sample on the compliant machine at the thesis's 1024 Hz
+/// (× 16 = 16384 Hz): the longest step at which the drive FRF and the actuator forces stay
+/// within 1 % of 1/65536 s from 1 to 100 Hz (`deltatwin bench step`: 0.45 % / 0.46 % worst at
+/// 93 Hz; 1/8192 s: 1.04 % / 1.06 %; README, "The runner's step"). It needs the structure's
+/// damping β (`[compliance.structure]`) at least the step, so that the model's damping is the
+/// same at any step the rule compares. Other lab rates: [`compliant_oversampling`].
 pub const COMPLIANT_OVERSAMPLING: usize = 16;
+
+/// The compliant runner's step rate, Hz: the step the in-band rule admits
+/// ([`COMPLIANT_OVERSAMPLING`] at 1024 Hz).
+pub const COMPLIANT_STEP_RATE_HZ: f64 = 16384.0;
+
+/// Simulation steps per lab sample of the compliant machine at lab rate `rate_hz`: at least
+/// [`COMPLIANT_OVERSAMPLING`] (the anti-alias decimator's margin) and a step no longer than
+/// `1 / COMPLIANT_STEP_RATE_HZ` (a slower lab rate would otherwise stretch the step beyond the
+/// one the rule admits, and beyond the structure's β).
+pub fn compliant_oversampling(rate_hz: f64) -> usize {
+    ((COMPLIANT_STEP_RATE_HZ / rate_hz).ceil() as usize).max(COMPLIANT_OVERSAMPLING)
+}
 /// Distance of the edge accelerometers from the centre, m (assumption, see the module doc).
 pub const EDGE_RADIUS_M: f64 = 0.28;
 /// Body poses are recorded at this rate, Hz.
@@ -134,7 +146,7 @@ impl<'m> TwinPlant<'m> {
         config.standing_body = payload.standing;
         let oversampling = step.map_or(
             if compliant {
-                COMPLIANT_OVERSAMPLING
+                compliant_oversampling(s.sensors.rate_hz)
             } else {
                 OVERSAMPLING
             },
@@ -210,6 +222,30 @@ impl TwinPlant<'_> {
     }
 }
 
+impl TwinPlant<'_> {
+    /// What a compliant run's report should say about the model: what is calibrated and what
+    /// assumed, and whether the step is longer than the structure's damping β (then the
+    /// springs' numerical damping `k h` exceeds `β k` and the damping changes with the step).
+    fn compliant_warnings(&self) -> Vec<String> {
+        let beta_s = self
+            .machine
+            .params
+            .compliance
+            .as_ref()
+            .map_or(0.0, |c| c.structure.stiffness_proportional_damping_s);
+        let mut w = vec![format!(
+            "compliant twin: its stiffnesses are calibrated to six EMA modes and its pitch damping to the EMA pitch (thesis 3.1, pitch read as 48 Hz, ζ 0.48), not its friction levels, the feet's or the structure's damping (assumptions: feet loss factor, structural damping β = {beta_s:.3e} s, cardan and nut Dahl friction); README, modal calibration"
+        )];
+        let h = self.config.solver.dt_s / self.config.solver.substeps as f64;
+        if h > beta_s * (1.0 + 1e-12) {
+            w.push(format!(
+                "compliant twin: the step {h:.3e} s is longer than the structure's damping β = {beta_s:.3e} s (`compliance.structure.stiffness_proportional_damping_s`): the springs' numerical damping k·h exceeds β·k, so the response depends on the step (README, \"The runner's step\")"
+            ));
+        }
+        w
+    }
+}
+
 impl Plant for TwinPlant<'_> {
     fn settings(&self) -> serde_json::Value {
         self.description.clone()
@@ -222,9 +258,7 @@ impl Plant for TwinPlant<'_> {
     fn check_limits(&self, drive: &DriveTrajectory) -> Result<Vec<String>, RunError> {
         let mut warnings = Vec::new();
         if self.config.compliant {
-            warnings.push(
-                "compliant twin: its stiffnesses are calibrated to six EMA modes and its pitch damping to the EMA pitch (thesis 3.1, pitch read as 48 Hz, ζ 0.48), not its friction levels or the feet's damping (assumptions: feet loss factor, cardan Dahl friction 1 N·m, nut Dahl friction 40 N over 5 µm); README, modal calibration".to_string(),
-            );
+            warnings.extend(self.compliant_warnings());
         }
         warnings.extend(check_drive_limits(&self.machine, drive)?);
         Ok(warnings)

@@ -44,7 +44,7 @@ pub(super) fn refuse_unsupported(
             return Err(invalid(
                 scenario,
                 "machine.overrides.rigid".into(),
-                "false with excitation.kind = \"design_sets\"",
+                "unset or false (the compliant machine) with excitation.kind = \"design_sets\"",
                 "true: the design-force study of 2.2 runs on the rigid design model",
             ));
         }

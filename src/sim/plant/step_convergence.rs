@@ -13,9 +13,10 @@
 //! interleaved over the axes (line k on axis (k − 1) mod 3), so one run gives the three direct
 //! FRFs; Schroeder phases per axis; `rms_mps2` per axis; faded in over `lead_in_periods`
 //! periods, then three periods run and the first one read (the last keeps the decimator's and
-//! the accelerometer's end handling out of the first two). Why 12 s of fade-in: the 40 Hz platform modes
-//! are damped ζ ≈ 0.25 % at the 1/65536 s reference (0.05 % physical + π f h), a decay time
-//! 1/(ζω) ≈ 1.6 s, so the fade-in's transient falls to e⁻⁷·⁵; what is left of it is reported
+//! the accelerometer's end handling out of the first two). Why 12 s of fade-in: chosen when the 40 Hz platform
+//! modes were damped ζ ≈ 0.25 % at the 1/65536 s reference (a decay time 1/(ζω) ≈ 1.6 s, the
+//! transient down to e⁻⁷·⁵); with the structure's damping β the yaw's ζ is 3 % (decay 0.12 s)
+//! and 12 s is ample; kept so that the tables compare. What is left of the transient is reported
 //! ([`StepStudy::reference_settling`]: the reference's two periods compared, line by line) as
 //! the floor under which differences between steps are not resolved.
 //! Per line: the platform-centre accelerometer over the commanded acceleration (the drive FRF

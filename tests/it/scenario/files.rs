@@ -92,12 +92,29 @@ fn regression_unknown_excitation_kind_lists_the_kinds() {
     );
 }
 
+/// With the compliant machine the runner's default, a design-force study (2.2) that does not
+/// ask for the rigid design model is refused by `check`, naming the key, not only when it runs.
+#[test]
+fn regression_design_sets_without_rigid_true_is_refused_by_check() {
+    refused_in(
+        "scenarios/design_forces.toml",
+        |s| s.replacen("rigid = true", "", 1),
+        &["machine.overrides.rigid", "unset", "design_sets"],
+    );
+    refused_in(
+        "scenarios/design_forces.toml",
+        |s| s.replacen("rigid = true", "rigid = false", 1),
+        &["machine.overrides.rigid", "false"],
+    );
+}
+
 /// Issue 14 item 3: a scenario that names no machine variant runs the calibrated compliant
 /// machine at the runner's compliant step; `rigid = true` runs the 2.2 design model.
 #[test]
 fn the_compliant_machine_is_the_runners_default() {
     use deltatwin::scenario::run::Plant;
-    use deltatwin::sim::plant::{COMPLIANT_OVERSAMPLING, OVERSAMPLING, TwinPlant};
+    use deltatwin::sim::plant::TwinPlant;
+    use deltatwin::sim::{DriveMode, SolverSettings};
     let machine = machine();
     let twin = |overrides: &str, file: &str| {
         let sc = sine_edges_x_with_overrides(overrides, file);
@@ -108,8 +125,22 @@ fn the_compliant_machine_is_the_runners_default() {
     let text = |v: &serde_json::Value| v["twin"].as_str().unwrap().to_string();
     assert!(text(&default).contains("compliant machine"), "{default}");
     assert!(text(&rigid).contains("rigid machine"), "{rigid}");
-    assert_eq!(default["oversampling"], COMPLIANT_OVERSAMPLING, "{default}");
-    assert_eq!(rigid["oversampling"], OVERSAMPLING, "{rigid}");
+    // The compliant twin's solver (4 PGS iterations, compensated springs) at 1/16384 s, the
+    // servo drive; the rigid twin's position-driven sliders.
+    let solver = &default["solver"];
+    assert_eq!(
+        solver["pgs_iterations"],
+        SolverSettings::COMPLIANT_PGS_ITERATIONS,
+        "{default}"
+    );
+    assert_eq!(solver["dt_s"], 1.0 / 16384.0, "{default}");
+    assert_eq!(solver["numerical_damping"], "compensated", "{default}");
+    assert!(default["drive"].get("servo").is_some(), "{default}");
+    assert_eq!(
+        rigid["drive"],
+        serde_json::to_value(DriveMode::Kinematic).unwrap(),
+        "{rigid}"
+    );
 }
 
 #[test]

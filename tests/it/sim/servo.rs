@@ -317,3 +317,30 @@ fn the_servo_adds_no_step_dependent_delay() {
     );
     assert!(worst < 1e-3 * amp_m, "worst {worst:.3e} m");
 }
+
+/// The drive's torque limit caps the servo's whole force (feedforward + loop), and the drive
+/// reports it: a 10 mm set-point jump (the loop alone would push ≈ 1e6 N) with a small
+/// acceleration feedforward, then a feedforward beyond the peak by itself. Regression: with
+/// the loop as a motor capped at the peak on its own, the sum reached twice the peak and the
+/// flag missed a clamped feedforward.
+#[test]
+fn the_torque_limit_caps_feedforward_and_loop_together() {
+    let m = machine();
+    let peak = m.drive.force_from_torque_n(m.drive.peak_torque_nm);
+    for a_ff in [10.0, 1.0e3] {
+        let mut cfg = TwinConfig::rigid();
+        cfg.drive = DriveMode::Servo(crate::common::servo());
+        let mut twin = Twin::new(&m, &cfg).unwrap();
+        let q = m.home_slider_m.map(|h| h + 0.01);
+        twin.step_with(&q, &[0.0; 3], &[a_ff; 3]);
+        let (f, sat) = twin.motor_forces_n();
+        println!(
+            "set-point jump, feedforward {a_ff} m/s²: motor forces {f:?} N (peak {peak:.0} N), saturated {sat:?}"
+        );
+        for i in 0..3 {
+            assert!(sat[i], "nut {i}");
+            assert!(f[i].abs() <= peak * (1.0 + 1e-9), "nut {i}: {} N", f[i]);
+            assert!(f[i] > 0.99 * peak, "nut {i}: {} N", f[i]);
+        }
+    }
+}
