@@ -481,10 +481,12 @@ fn drive_frf_matches_a_rapier_multisine() {
             let ar = dft(t, &a, *f);
             let pred: nalgebra::Complex<f64> =
                 (0..3).map(|i| h[k][(axis, i)] * dft(t, &q[i], *f)).sum();
-            // The run's recorded acceleration leads the set-points' time stamps by 1.5 steps
+            // The run's recorded acceleration leads the set-points' time stamps by half a step
             // (the step convention of the set-points vs the second difference's stamp): a
-            // pure phase slope on z, measured (0.029 rad at 100 Hz), removed here.
-            let delay = nalgebra::Complex::from_polar(1.0, std::f64::consts::TAU * f * 1.5 * dt);
+            // pure phase slope, removed here. It was 1.5 steps (0.029 rad at 100 Hz on z)
+            // until the servo loop's one-step delay was fixed (`sim::servo::the_servo_adds_no_
+            // step_dependent_delay`); with 1.5 now, z reads −0.019 rad at 100 Hz, one step.
+            let delay = nalgebra::Complex::from_polar(1.0, std::f64::consts::TAU * f * 0.5 * dt);
             let pred = pred * delay;
             let e = (ar - pred).norm() / pred.norm();
             if k % 10 == 9 || (37..44).contains(&k) {
@@ -515,10 +517,11 @@ fn drive_frf_matches_a_rapier_multisine() {
             "axis {axis}: worst line away from 33–72 Hz (x) {:.2} %",
             100.0 * worst_away
         );
-        // z: every line within 1 % (measured 0.28 %). x: 2 % away from the platform modes
-        // (measured 1.28 %, on the modes' flanks; 2.0 % before rapier's default multibody
-        // damping was zeroed); on the 38–44 Hz lines 0.7–2.5 %, the 38 and 39 Hz lines beside the
-        // 38.4 Hz pitch pair (ζ 0.0043) 12 % and 7.6 % (up to 47 % before), printed.
+        // z: every line within 1 % (measured 0.91 % at 100 Hz; 0.28 % with the last round's
+        // delay-compensated servo). x: 2 % away from the platform modes (measured 0.86 %; every
+        // line 1–100 Hz within 0.99 %, the worst at 58 Hz, since the servo's timing fix and
+        // the structural damping; before them 1.28 % away from the modes and 7.6–12 % on the
+        // 38–39 Hz lines beside the lightly damped pitch pair), printed.
         let tol = if axis == 2 { 0.01 } else { 0.02 };
         assert!(
             worst_away < tol,

@@ -159,12 +159,20 @@ fn full_twin_tracks_a_5_hz_sine_within_5_percent_on_every_axis() {
 /// ([`SolverSettings::compliant`](deltatwin::sim::SolverSettings::compliant)): with the bench's
 /// load (200 kg at 0.5 m, three-axis 2.2 multisine) the twin at its default iterations agrees
 /// with 8× as many in platform position (relative RMS of the difference ≤ 1e-5) and actuator
-/// forces (≤ 1e-4). Measured: 3.6e-9 and 5.8e-7 (printed).
+/// forces (≤ 1e-4), at the twin's own step (1/32000 s) and at the runner's (1/16384 s).
+/// Measured: 6.2e-8 and 1.3e-6 at 1/32000 s, 1.9e-6 and 3.8e-5 at 1/16384 s (printed; the
+/// servo loop's motor joints are PGS rows since this round: 3.6e-9 and 5.8e-7 before).
 #[test]
 fn compliant_twin_is_converged_at_its_pgs_iterations() {
+    for dt in [deltatwin::sim::SolverSettings::COMPLIANT_DT_S, 1.0 / 16384.0] {
+        pgs_convergence_at(dt);
+    }
+}
+
+fn pgs_convergence_at(dt: f64) {
     let m = machine();
-    let base = crate::common::full_twin(Payload::block(200.0, 0.5));
-    let dt = base.solver.dt_s;
+    let mut base = crate::common::full_twin(Payload::block(200.0, 0.5));
+    base.solver.dt_s = dt;
     let sig = Multisine::design_2_2(22, 10.0, 0.5, 30.0);
     let traj = faded_in_trajectory(&m, &sig, 0.3, dt, 0.6);
     let run = |iterations: usize| {
@@ -196,10 +204,11 @@ fn compliant_twin_is_converged_at_its_pgs_iterations() {
     };
     let (ep, ef) = (rel(&p_a, &p_b, false), rel(&f_a, &f_b, true));
     println!(
-        "compliant twin, {default} vs {} PGS iterations: position {ep:.2e}, force {ef:.2e} (relative RMS)",
+        "compliant twin at dt 1/{:.0} s, {default} vs {} PGS iterations: position {ep:.2e}, force {ef:.2e} (relative RMS)",
+        1.0 / dt,
         8 * default
     );
-    assert!(ep < 1e-5 && ef < 1e-4, "position {ep}, force {ef}");
+    assert!(ep < 1e-5 && ef < 1e-4, "dt {dt}: position {ep}, force {ef}");
 }
 
 /// The servo without the measured-load feedforward (the shipped model's `load_feedforward =
