@@ -669,3 +669,52 @@ fn generic_joint_local_axis1_adds_the_anchor() {
     let a = j.local_axis1();
     assert!((a - Vector::new(0.0, 1.0, 0.5)).length() < 1e-15, "{a:?}");
 }
+
+/// docs/engine.md "Force-based motor springs", the first-order error left after compensation:
+/// the implicit spring's stiffness acts at `x⁺` (backward Euler; its `k h` taken out by the
+/// compensated law) but its damping at `v⁺`, the velocity over the step, half a step ahead of
+/// the acceleration the step realises. The recurrence is
+/// `m (x_n − 2x_{n−1} + x_{n−2})/h² = −k x_{n−1} − c (x_n − x_{n−1})/h`, whose damped frequency
+/// is low by ≈ ζ ω h / 2: a heavily damped mode's frequency depends on the step to first order
+/// (what is left of `deltatwin bench step`'s error, README "The runner's step"). A 93 Hz, ζ 0.3
+/// oscillator under the compensated law: the measured frequency at 1/8192 s against 1/65536 s
+/// within 10 % of the recurrence's pole ratio (−0.80 %).
+#[test]
+fn compensated_damper_leads_by_half_a_step_and_lowers_a_damped_frequency() {
+    let (m, f_hz, zeta) = (1.0, 93.0, 0.3);
+    let w = std::f64::consts::TAU * f_hz;
+    let (k, c) = (m * w * w, 2.0 * zeta * m * w);
+    let b = Bushing {
+        stiffness: [k, 0.0, 0.0, 0.0, 0.0, 0.0],
+        damping: [c, 0.0, 0.0, 0.0, 0.0, 0.0],
+    };
+    // The damped frequency of the recurrence's pole, Hz.
+    let pole_hz = |h: f64| {
+        let (a2, a1, a0) = (m / (h * h) + c / h, k - 2.0 * m / (h * h) - c / h, m / (h * h));
+        let disc = a1 * a1 - 4.0 * a2 * a0;
+        assert!(disc < 0.0);
+        let (re, im) = (-a1 / (2.0 * a2), (-disc).sqrt() / (2.0 * a2));
+        im.atan2(re) / (std::f64::consts::TAU * h)
+    };
+    let measured = |h: f64| {
+        let solver = SolverSettings {
+            dt_s: h,
+            pgs_iterations: 4,
+            numerical_damping: deltatwin::sim::NumericalDamping::Compensated,
+            ..SolverSettings::default()
+        };
+        free_vibration(&b, 0, m, 1.0, 1e-3, &solver, 4)
+            .unwrap()
+            .measured_hz
+    };
+    let (h1, h0) = (1.0 / 8192.0, 1.0 / 65536.0);
+    let predicted = pole_hz(h1) / pole_hz(h0) - 1.0;
+    let got = measured(h1) / measured(h0) - 1.0;
+    println!(
+        "93 Hz, ζ 0.3, compensated: frequency at 1/8192 s vs 1/65536 s {:+.3} % (recurrence {:+.3} %, ζωΔh/2 {:+.3} %)",
+        100.0 * got,
+        100.0 * predicted,
+        -100.0 * zeta * w * (h1 - h0) / 2.0
+    );
+    assert!((got / predicted - 1.0).abs() < 0.1, "{got} vs {predicted}");
+}
