@@ -437,8 +437,10 @@ fn dft(t_s: &[f64], x: &[f64], freq_hz: f64) -> nalgebra::Complex<f64> {
 /// Drive FRF vs a rapier run (anchored, friction off): a 0.1 m/s² RMS Schroeder multisine,
 /// 1–100 Hz on 1 Hz lines, one axis at a time; at each line the linear prediction
 /// `Σᵢ H_i(f) Q_i(f)` (H from [`deltatwin::linear::frf`], Q the DFT of the set-points the run
-/// used) against the DFT of rapier's TCP acceleration on the driven axis. The model is built
-/// as rapier integrates the twin (k·h at the twin's step).
+/// used) against the DFT of rapier's TCP acceleration on the driven axis, and the time
+/// history: rapier's recorded period against the sum of the predicted lines, RMS difference
+/// ≤ 1 % of the linear RMS (issue 12). The model is built as rapier integrates the twin (k·h at
+/// the twin's step).
 #[test]
 #[ignore = "long check (~46 s on the 2-core machine): cargo test --release --test it -- --ignored"]
 fn drive_frf_matches_a_rapier_multisine() {
@@ -477,6 +479,7 @@ fn drive_frf_matches_a_rapier_multisine() {
         let (mut worst, mut worst_f, mut sum2, mut ref2) = (0.0f64, 0.0, 0.0, 0.0);
         // Lines away from the 40 Hz platform modes and the 60–65 Hz antiresonance of x.
         let mut worst_away = 0.0f64;
+        let mut predicted_lines = Vec::with_capacity(lines.len());
         for (k, f) in lines.iter().enumerate() {
             let ar = dft(t, &a, *f);
             let pred: nalgebra::Complex<f64> =
@@ -488,6 +491,7 @@ fn drive_frf_matches_a_rapier_multisine() {
             // step_dependent_delay`); with 1.5 now, z reads −0.019 rad at 100 Hz, one step.
             let delay = nalgebra::Complex::from_polar(1.0, std::f64::consts::TAU * f * 0.5 * dt);
             let pred = pred * delay;
+            predicted_lines.push(pred);
             let e = (ar - pred).norm() / pred.norm();
             if k % 10 == 9 || (37..44).contains(&k) {
                 println!(
@@ -508,6 +512,30 @@ fn drive_frf_matches_a_rapier_multisine() {
             }
         }
         let rms = (sum2 / ref2).sqrt();
+        // The time history (issue 12: RMS difference ≤ 1 %): rapier's recorded acceleration
+        // against the linear model's, the sum of its predicted lines, over the recorded
+        // period; whatever rapier puts between the lines (its nonlinearity) counts too.
+        let (mut d2, mut p2) = (0.0, 0.0);
+        for (ti, ai) in t.iter().zip(&a) {
+            let p: f64 = lines
+                .iter()
+                .zip(&predicted_lines)
+                .map(|(f, c)| {
+                    (c * nalgebra::Complex::from_polar(1.0, std::f64::consts::TAU * f * ti)).re
+                })
+                .sum();
+            d2 += (ai - p).powi(2);
+            p2 += p * p;
+        }
+        let history = (d2 / p2).sqrt();
+        println!(
+            "axis {axis}: time history, rapier vs linear: RMS difference {:.3} % of the linear RMS",
+            100.0 * history
+        );
+        assert!(
+            history < 0.01,
+            "axis {axis}: time-history RMS difference {history}"
+        );
         println!(
             "axis {axis}: drive FRF linear vs rapier, 1–100 Hz: worst line {:.2} % at {worst_f} Hz, RMS over lines {:.3} %",
             100.0 * worst,

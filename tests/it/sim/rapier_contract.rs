@@ -690,7 +690,11 @@ fn compensated_damper_leads_by_half_a_step_and_lowers_a_damped_frequency() {
     };
     // The damped frequency of the recurrence's pole, Hz.
     let pole_hz = |h: f64| {
-        let (a2, a1, a0) = (m / (h * h) + c / h, k - 2.0 * m / (h * h) - c / h, m / (h * h));
+        let (a2, a1, a0) = (
+            m / (h * h) + c / h,
+            k - 2.0 * m / (h * h) - c / h,
+            m / (h * h),
+        );
         let disc = a1 * a1 - 4.0 * a2 * a0;
         assert!(disc < 0.0);
         let (re, im) = (-a1 / (2.0 * a2), (-disc).sqrt() / (2.0 * a2));

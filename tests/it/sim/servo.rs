@@ -164,7 +164,10 @@ fn full_twin_tracks_a_5_hz_sine_within_5_percent_on_every_axis() {
 /// servo loop's motor joints are PGS rows since this round: 3.6e-9 and 5.8e-7 before).
 #[test]
 fn compliant_twin_is_converged_at_its_pgs_iterations() {
-    for dt in [deltatwin::sim::SolverSettings::COMPLIANT_DT_S, 1.0 / 16384.0] {
+    for dt in [
+        deltatwin::sim::SolverSettings::COMPLIANT_DT_S,
+        1.0 / 16384.0,
+    ] {
         pgs_convergence_at(dt);
     }
 }
