@@ -25,6 +25,16 @@ pub struct Params {
     pub compliance: Option<ComplianceParams>,
 }
 
+impl Params {
+    /// The structure's stiffness-proportional damping β, s (`[compliance.structure]`; 0 for the
+    /// rigid design model, which has no springs).
+    pub fn structural_damping_s(&self) -> f64 {
+        self.compliance
+            .as_ref()
+            .map_or(0.0, |c| c.structure.stiffness_proportional_damping_s)
+    }
+}
+
 /// URDF names of the machine's kinematic roles.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]

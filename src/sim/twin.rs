@@ -189,58 +189,7 @@ impl Twin {
                         .set_next_kinematic_translation(to_rapier_vec(&target));
                 }
             }
-            DriveMode::Servo(sp) => {
-                // The screw's force, fed forward only if the model file says the drive has it.
-                let load = if sp.load_feedforward {
-                    self.actuator_forces_n()
-                } else {
-                    [0.0; 3]
-                };
-                // The motor stator and the screw's support bearing sit on the base: the loop's
-                // force has its reaction on the base through its joint, the feedforward's and
-                // the friction's are applied at the nut's home point (added to the external base
-                // forces set above).
-                for i in 0..3 {
-                    let (_, v, base_pt) = self.nut_on_base(i);
-                    // The loop (position error → velocity command, velocity error → force) is
-                    // the implicit motor spring of `servo_joints` towards this step's end
-                    // set-point (`build::drive::insert_servo_loop`); the feedforward and the
-                    // friction are explicit forces.
-                    // rapier's force-based motor acts as `k (p_t + h v_t − x⁺) + c (v_t − v⁺)`
-                    // (its velocity row's right-hand side is `erp (x − p_t) − v_t` with the
-                    // gain `h k + c`: `dynamics/solver/joint_constraint/joint_constraint_
-                    // helper.rs`, `motor_linear`), a lead of one step; the target position is
-                    // set back by `h v_t` so that the spring pulls towards the end set-point.
-                    // The drive's torque limit caps the sum: the feedforward first, the loop
-                    // with what is left (flagged saturated in `add_servo_loop_forces`).
-                    let ff_wanted =
-                        self.nut_mass_kg * a_mps2[i] + load[i] - sp.viscous_friction_nspm * v;
-                    let ff = ff_wanted.clamp(-self.peak_force_n, self.peak_force_n);
-                    self.saturated[i] = ff != ff_wanted;
-                    self.motor_force_n[i] = ff;
-                    let h_s = self.config.solver.dt_s / self.config.solver.substeps as f64;
-                    if let Some(j) = self
-                        .world
-                        .impulse_joints
-                        .get_mut(self.servo_joints[i], false)
-                    {
-                        let motor = &mut j.data.motors[JointAxis::LinZ as usize];
-                        motor.target_pos = q_m[i] - self.home_slider_m[i] - h_s * v_mps[i];
-                        motor.target_vel = v_mps[i];
-                        motor.max_force = self.peak_force_n - ff.abs();
-                    }
-                    // The nut's pre-sliding friction acts between nut and base with the motor.
-                    let friction = self.nut_presliding.get(i).map_or(0.0, |n| n.force_n());
-                    let nut = &mut self.world.bodies[self.nuts[i]];
-                    nut.reset_forces(false);
-                    nut.add_force(Vector::new(0.0, 0.0, ff - friction), true);
-                    let base = &mut self.world.bodies[self.base];
-                    if base.is_dynamic() {
-                        let on_base = Vector::new(0.0, 0.0, friction - ff);
-                        base.add_force_at_point(on_base, base_pt, true);
-                    }
-                }
-            }
+            DriveMode::Servo(sp) => self.drive_servo(&sp, q_m, v_mps, a_mps2),
         }
         if let Some(s) = self.standing.as_mut() {
             s.prev_vz_mps = s.bodies.map(|b| self.world.bodies[b].linvel().z);
@@ -271,6 +220,67 @@ impl Twin {
         for i in 0..3 {
             self.vel[0][i] = to_na_vec(self.world.bodies[self.carriage_bodies[i]].linvel());
             self.vel[1][i] = to_na_vec(self.world.bodies[self.lower_cross_bodies[i]].linvel());
+        }
+    }
+
+    /// The servo's forces for the coming step: the loop's motor targets (the set-point of the
+    /// step's end), the feedforward and the nuts' friction as explicit forces, their reactions
+    /// on the base.
+    fn drive_servo(
+        &mut self,
+        sp: &ServoParams,
+        q_m: &[f64; 3],
+        v_mps: &[f64; 3],
+        a_mps2: &[f64; 3],
+    ) {
+        // The screw's force, fed forward only if the model file says the drive has it.
+        let load = if sp.load_feedforward {
+            self.actuator_forces_n()
+        } else {
+            [0.0; 3]
+        };
+        // The motor stator and the screw's support bearing sit on the base: the loop's
+        // force has its reaction on the base through its joint, the feedforward's and
+        // the friction's are applied at the nut's home point (added to the external base
+        // forces `step_with` has set).
+        let h_s = self.config.solver.dt_s / self.config.solver.substeps as f64;
+        for i in 0..3 {
+            let (_, v, base_pt) = self.nut_on_base(i);
+            // The loop (position error → velocity command, velocity error → force) is
+            // the implicit motor spring of `servo_joints` towards this step's end
+            // set-point (`build::drive::insert_servo_loop`); the feedforward and the
+            // friction are explicit forces.
+            // rapier's force-based motor acts as `k (p_t + h v_t − x⁺) + c (v_t − v⁺)`
+            // (its velocity row's right-hand side is `erp (x − p_t) − v_t` with the
+            // gain `h k + c`: `dynamics/solver/joint_constraint/joint_constraint_
+            // helper.rs`, `motor_linear`), a lead of one step; the target position is
+            // set back by `h v_t` so that the spring pulls towards the end set-point.
+            // The drive's torque limit caps the sum: the feedforward first, the loop
+            // with what is left (flagged saturated in `add_servo_loop_forces`).
+            let ff_wanted = self.nut_mass_kg * a_mps2[i] + load[i] - sp.viscous_friction_nspm * v;
+            let ff = ff_wanted.clamp(-self.peak_force_n, self.peak_force_n);
+            self.saturated[i] = ff != ff_wanted;
+            self.motor_force_n[i] = ff;
+            if let Some(j) = self
+                .world
+                .impulse_joints
+                .get_mut(self.servo_joints[i], false)
+            {
+                let motor = &mut j.data.motors[JointAxis::LinZ as usize];
+                motor.target_pos = q_m[i] - self.home_slider_m[i] - h_s * v_mps[i];
+                motor.target_vel = v_mps[i];
+                motor.max_force = self.peak_force_n - ff.abs();
+            }
+            // The nut's pre-sliding friction acts between nut and base with the motor.
+            let friction = self.nut_presliding.get(i).map_or(0.0, |n| n.force_n());
+            let nut = &mut self.world.bodies[self.nuts[i]];
+            nut.reset_forces(false);
+            nut.add_force(Vector::new(0.0, 0.0, ff - friction), true);
+            let base = &mut self.world.bodies[self.base];
+            if base.is_dynamic() {
+                let on_base = Vector::new(0.0, 0.0, friction - ff);
+                base.add_force_at_point(on_base, base_pt, true);
+            }
         }
     }
 

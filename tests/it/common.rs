@@ -113,22 +113,21 @@ pub fn sine_edges_x_with_overrides(overrides: &str, file_name: &str) -> LoadedSc
     }
 }
 
-/// A scenario's text on the rigid design model (`[machine.overrides] rigid = true`; the
-/// compliant machine is the runner's default): for the checks of what the machine carries,
-/// not of the machine.
+/// A scenario's text on the rigid design model (`[machine.overrides] rigid = true`, appended:
+/// the compliant machine is the runner's default): for the checks of what the machine
+/// carries, or of what the rigid machine refuses.
 pub fn on_the_rigid_machine(text: String) -> String {
-    assert!(
-        text.contains(MODEL_LINE),
-        "no {MODEL_LINE:?} in the scenario"
-    );
     assert!(
         !text.contains("[machine.overrides]"),
         "overrides already set"
     );
-    text.replace(
-        MODEL_LINE,
-        &format!("{MODEL_LINE}\n[machine.overrides]\nrigid = true\n"),
-    )
+    text + "\n[machine.overrides]\nrigid = true\n"
+}
+
+/// The scenario file `path` rewritten on the rigid design model ([`on_the_rigid_machine`]).
+pub fn make_rigid(path: &Path) {
+    let text = std::fs::read_to_string(path).unwrap();
+    std::fs::write(path, on_the_rigid_machine(text)).unwrap();
 }
 
 /// `plant` driven along `drive` to the end (never interrupted).

@@ -80,14 +80,9 @@ pub(super) fn link_spring_joint(
     let u_body = groups.body_home[groups.link_of_chain[i]].rotation.inverse() * u;
     let half = &groups.link_halves[i];
     let j_axial = u_body.dot(&(half.inertia_kgm2 * u_body));
-    let beta_s = machine
-        .params
-        .compliance
-        .as_ref()
-        .map_or(0.0, |c| c.structure.stiffness_proportional_damping_s);
     let mut joint = spring
         .bushing(half.mass_kg, j_axial)
-        .with_structural_damping(beta_s)
+        .with_structural_damping(machine.params.structural_damping_s())
         .for_scheme(solver)
         .joint(Vector::ZERO, Vector::ZERO);
     joint.lock_axes(

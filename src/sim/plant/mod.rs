@@ -227,12 +227,7 @@ impl TwinPlant<'_> {
     /// assumed, and whether the step is longer than the structure's damping β (then the
     /// springs' numerical damping `k h` exceeds `β k` and the damping changes with the step).
     fn compliant_warnings(&self) -> Vec<String> {
-        let beta_s = self
-            .machine
-            .params
-            .compliance
-            .as_ref()
-            .map_or(0.0, |c| c.structure.stiffness_proportional_damping_s);
+        let beta_s = self.machine.params.structural_damping_s();
         let mut w = vec![format!(
             "compliant twin: its stiffnesses are calibrated to six EMA modes and its pitch damping to the EMA pitch (thesis 3.1, pitch read as 48 Hz, ζ 0.48), not its friction levels, the feet's or the structure's damping (assumptions: feet loss factor, structural damping β = {beta_s:.3e} s, cardan and nut Dahl friction); README, modal calibration"
         )];

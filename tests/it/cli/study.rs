@@ -190,8 +190,8 @@ fn study_refusals_exit_2_naming_what_is_wrong() {
     // On a scenario that runs the rigid machine, a what-if of the compliant one is refused
     // before anything runs.
     let rigid = tmp.path().join("rigid.toml");
-    let text = std::fs::read_to_string(&file).unwrap() + "\n[machine.overrides]\nrigid = true\n";
-    std::fs::write(&rigid, text).unwrap();
+    std::fs::copy(&file, &rigid).unwrap();
+    crate::common::make_rigid(&rigid);
     exit_2(
         &run_deltatwin(&["study", s(&rigid), "--whatif", "baseline,rails2"]),
         &["rails2", "rigid = true"],

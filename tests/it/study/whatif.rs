@@ -119,8 +119,7 @@ fn preset_keys_are_unique_and_compliant_only_matches_the_runner() {
     let dir = tempfile::tempdir().unwrap();
     // On the rigid machine (the compliant one, the default, takes every preset).
     let file = quick_scenario(dir.path());
-    let text = std::fs::read_to_string(&file).unwrap() + "\n[machine.overrides]\nrigid = true\n";
-    std::fs::write(&file, text).unwrap();
+    crate::common::make_rigid(&file);
     let base = load(&file);
     assert_eq!(base.scenario.machine.overrides.rigid, Some(true));
     for p in &PRESETS {
