@@ -31,143 +31,27 @@
 //!   response of a quadratic nonlinearity (the hit on rapier's finite rotations), not a mode,
 //!   and is left out of the modes (it stays in the fit). Until issue 12 the modes were peaks picked on a sum
 //!   of |H| with half-power damping (limited by the 1/record bins).
+//!
+//! Files: [`protocol`] (the hits, the options, the response coordinates and one simulated test),
+//! [`modes`] (a mode from a fitted pole: participation, shape, label; the intermodulation
+//! poles left out); here the test end to end: the runs in parallel, the FRFs relative to the
+//! structure, the fit.
 
-use super::payload::PointForce;
-use super::{SimError, Twin, TwinConfig};
-use crate::analysis::modal_fit::{
-    self, FitOptions, FittedMode, FrfChannel, FrfKind, FrfSet, ModalFit,
-};
+mod modes;
+mod protocol;
+
+pub use modes::{KINDS, Mode};
+pub use protocol::{COORDINATES, Hit, ModalOptions, Struck};
+
+use super::{SimError, TwinConfig};
+use crate::analysis::modal_fit::{self, FitOptions, FrfChannel, FrfKind, FrfSet, ModalFit};
 use crate::analysis::{ImpactWindows, frf_impact};
 use crate::model::Machine;
+use modes::{is_intermodulation, mode_of};
 use nalgebra::Vector3;
+use protocol::{run_one, steps_of};
 use rayon::prelude::*;
 use serde::Serialize;
-
-/// The struck body.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Struck {
-    Platform,
-    Base,
-}
-
-/// One hammer hit.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Hit {
-    pub name: String,
-    pub body: Struck,
-    /// Impact point, world, at home, m.
-    pub point_m: [f64; 3],
-    /// Force direction, world (normalised before use).
-    pub direction: [f64; 3],
-}
-
-impl Hit {
-    /// The default hit set: two oblique hits at the platform edge (they excite its six rigid-body
-    /// motions), and two on the structure (at the top of actuator 1's column and on a base corner).
-    pub fn default_set(machine: &Machine) -> Vec<Hit> {
-        let p = machine.home_platform_m;
-        vec![
-            Hit {
-                name: "platform edge +x, oblique".into(),
-                body: Struck::Platform,
-                point_m: [p.x + 0.25, p.y + 0.10, p.z],
-                direction: [0.4, 1.0, -0.8],
-            },
-            Hit {
-                name: "platform edge +y, oblique".into(),
-                body: Struck::Platform,
-                point_m: [p.x - 0.10, p.y + 0.25, p.z],
-                direction: [1.0, -0.3, -0.6],
-            },
-            Hit {
-                name: "structure, column top".into(),
-                body: Struck::Base,
-                point_m: [0.51, 0.05, 0.70],
-                direction: [0.3, 1.0, -0.2],
-            },
-            Hit {
-                name: "structure, base corner".into(),
-                body: Struck::Base,
-                point_m: [-0.55, -0.55, 0.03],
-                direction: [1.0, 0.6, -0.5],
-            },
-        ]
-    }
-}
-
-/// Protocol settings.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ModalOptions {
-    pub peak_force_n: f64,
-    pub pulse_s: f64,
-    /// Rest before the hit (the static sag on the feet and the servo settle), s.
-    pub settle_s: f64,
-    /// Record after the hit, s (resolution 1/record).
-    pub record_s: f64,
-    /// Band searched for peaks, Hz.
-    pub band_hz: [f64; 2],
-    /// Characteristic radius converting rotations to displacements for peak picking and
-    /// labels, m (the platform edge accelerometers sit at 0.30 m).
-    pub radius_m: f64,
-    /// Highest LSCF model order of the fit (80: the band's dozen modes, repeated pairs
-    /// included, need about 30; on the feet the heavily damped 25–39 Hz cluster separates
-    /// only above order 60 on the linear model's exact FRFs).
-    pub max_order: usize,
-}
-
-impl Default for ModalOptions {
-    fn default() -> Self {
-        Self {
-            peak_force_n: 200.0,
-            pulse_s: 5.0e-4,
-            settle_s: 0.6,
-            record_s: 2.0,
-            band_hz: [5.0, 200.0],
-            radius_m: 0.30,
-            max_order: 80,
-        }
-    }
-}
-
-/// Response coordinates, in this order.
-pub const COORDINATES: [&str; 12] = [
-    "platform x",
-    "platform y",
-    "platform z",
-    "platform rx",
-    "platform ry",
-    "platform rz",
-    "structure x",
-    "structure y",
-    "structure z",
-    "structure rx",
-    "structure ry",
-    "structure rz",
-];
-
-/// One identified mode.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Mode {
-    /// Natural frequency of the fitted pole, Hz.
-    pub freq_hz: f64,
-    /// Damping ratio of the fitted pole (includes the integrator's numerical damping).
-    pub damping_ratio: f64,
-    /// Consecutive model orders the pole stayed stable over.
-    pub stable_orders: usize,
-    /// Share of each coordinate in the mode (|residue| × radius for rotations, platform
-    /// coordinates relative to the structure; max over hits), normalised to a maximum of 1.
-    pub participation: [f64; 12],
-    /// Complex shape on the 12 coordinates from the residues of hit `reference` (platform
-    /// relative to the structure, rotations × [`crate::linear::SHAPE_RADIUS_M`]), largest
-    /// component 1.
-    pub shape: [nalgebra::Complex<f64>; 12],
-    /// The hit (index in [`ModalTest::hits`]) whose residues give the shape.
-    pub reference: usize,
-    /// Thesis-table words for the mode: the kind of motion ([`KINDS`]) holding the largest share
-    /// of the participation.
-    pub label: String,
-}
 
 /// The result of a virtual EMA.
 #[derive(Debug, Clone, Serialize)]
@@ -190,84 +74,6 @@ pub struct ModalTest {
     /// The modal fit the modes come from (channels: hit-major, [`COORDINATES`] within a hit),
     /// with its stabilisation diagram's data.
     pub fit: ModalFit,
-}
-
-/// Rigid-body coordinates of the twin now: platform TCP, platform rotation, base CoM, base
-/// rotation (world).
-fn coordinates(twin: &Twin) -> [f64; 12] {
-    let p = twin.platform_position_m();
-    let r = twin.platform_rotation_rad();
-    let b = twin.base_position_m();
-    let rb = twin.base_rotation_rad();
-    [
-        p.x, p.y, p.z, r.x, r.y, r.z, b.x, b.y, b.z, rb.x, rb.y, rb.z,
-    ]
-}
-
-/// Run one test: `hit = None` is the reference run. Returns (force, coordinates per step) over
-/// the record.
-/// Steps of one test (settling and record).
-fn steps_of(options: &ModalOptions, dt: f64) -> (usize, usize) {
-    (
-        (options.settle_s / dt).round() as usize,
-        (options.record_s / dt).round() as usize,
-    )
-}
-
-/// Steps between two progress reports.
-const PROGRESS_EVERY_STEPS: usize = 4096;
-
-fn run_one(
-    machine: &Machine,
-    config: &TwinConfig,
-    options: &ModalOptions,
-    hit: Option<&Hit>,
-    stepped: &dyn Fn(usize),
-) -> Result<(Vec<f64>, Vec<[f64; 12]>), SimError> {
-    let mut twin = Twin::new(machine, config)?;
-    let dt = config.solver.dt_s;
-    let (settle, record) = steps_of(options, dt);
-    let q = machine.home_slider_m;
-    let zero = [0.0; 3];
-    for k in 0..settle {
-        twin.step_with(&q, &zero, &zero);
-        if (k + 1) % PROGRESS_EVERY_STEPS == 0 {
-            stepped(PROGRESS_EVERY_STEPS);
-        }
-    }
-    stepped(settle % PROGRESS_EVERY_STEPS);
-    let dir = hit.map(|h| Vector3::from(h.direction).normalize());
-    let mut force = Vec::with_capacity(record);
-    let mut coords = Vec::with_capacity(record);
-    for n in 0..record {
-        // Force at the middle of the step (the step integrates it over [t, t + dt]).
-        let t = (n as f64 + 0.5) * dt;
-        let f = if t < options.pulse_s {
-            options.peak_force_n * (std::f64::consts::PI * t / options.pulse_s).sin()
-        } else {
-            0.0
-        };
-        if let (Some(h), Some(d)) = (hit, dir) {
-            let pf = [PointForce {
-                point_m: Vector3::from(h.point_m),
-                force_n: d * f,
-            }];
-            match h.body {
-                Struck::Platform => twin.apply_platform_forces(if f != 0.0 { &pf } else { &[] }),
-                Struck::Base => twin.apply_base_forces(if f != 0.0 { &pf } else { &[] }),
-            }
-            force.push(f);
-        } else {
-            force.push(0.0);
-        }
-        twin.step_with(&q, &zero, &zero);
-        coords.push(coordinates(&twin));
-        if (n + 1) % PROGRESS_EVERY_STEPS == 0 {
-            stepped(PROGRESS_EVERY_STEPS);
-        }
-    }
-    stepped(record % PROGRESS_EVERY_STEPS);
-    Ok((force, coords))
 }
 
 /// Run the virtual EMA (see the module doc). The runs are independent and deterministic, so
@@ -465,89 +271,4 @@ pub fn virtual_ema_observed(
         modes,
         fit,
     })
-}
-
-/// The kinds of motion a mode is labelled by (the thesis EMA table's words) and the
-/// coordinates (of [`COORDINATES`]) spanning each.
-pub const KINDS: [(&str, &[usize]); 8] = [
-    ("platform horizontal translation", &[0, 1]),
-    ("platform vertical translation", &[2]),
-    ("platform pitch", &[3, 4]),
-    ("platform rotation about vertical", &[5]),
-    ("structure translation on supports", &[6, 7]),
-    ("structure vertical translation on supports", &[8]),
-    ("structure roto-translation", &[9, 10]),
-    ("structure rotation on supports", &[11]),
-];
-
-/// Whether the pole of `c` is the sum of two lower poles (within 0.5 % of |λ|): the response
-/// of a quadratic nonlinearity to two modes (the 200 N hit on rapier's finite rotations puts
-/// stable, noise-free poles at 2·λ_pitch, λ_pitch + λ_yaw, 2·λ_yaw), not a mode.
-fn is_intermodulation(c: &FittedMode, all: &[FittedMode]) -> bool {
-    let lower: Vec<&FittedMode> = all
-        .iter()
-        .filter(|a| a.freq_hz < 0.75 * c.freq_hz)
-        .collect();
-    lower.iter().any(|a| {
-        lower
-            .iter()
-            .any(|b| (a.pole + b.pole - c.pole).norm() < 0.005 * c.pole.norm())
-    })
-}
-
-/// A twin mode from a fitted one: participation (max over hits of |residue| × scale), the
-/// shape of the hit that excites it most (rotations × [`crate::linear::SHAPE_RADIUS_M`], as the
-/// linear model's shapes, so that the two compare by MAC) and the label of the kind holding
-/// the largest share of the participation's square norm.
-fn mode_of(m: &FittedMode, hits: usize, scale: &dyn Fn(usize) -> f64) -> Mode {
-    let mut part = [0.0f64; 12];
-    let mut best = (0, -1.0);
-    for h in 0..hits {
-        let r = &m.residues[12 * h..12 * h + 12];
-        let mut energy = 0.0;
-        for c in 0..12 {
-            let v = r[c].norm() * scale(c);
-            part[c] = part[c].max(v);
-            energy += v * v;
-        }
-        if energy > best.1 {
-            best = (h, energy);
-        }
-    }
-    let top = part.iter().cloned().fold(0.0, f64::max);
-    if top > 0.0 {
-        part.iter_mut().for_each(|p| *p /= top);
-    }
-    let total: f64 = part.iter().map(|p| p * p).sum::<f64>().max(1e-300);
-    let (label, _) = KINDS
-        .iter()
-        .map(|(name, cs)| {
-            (
-                *name,
-                cs.iter().map(|&c| part[c] * part[c]).sum::<f64>() / total,
-            )
-        })
-        .fold(("other", 0.0), |b, k| if k.1 > b.1 { k } else { b });
-    let radius = crate::linear::SHAPE_RADIUS_M;
-    let r = &m.residues[12 * best.0..12 * best.0 + 12];
-    let big = r
-        .iter()
-        .enumerate()
-        .map(|(c, v)| v * if c % 6 >= 3 { radius } else { 1.0 })
-        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
-        .unwrap_or(nalgebra::Complex::new(1.0, 0.0));
-    let turn = if big.norm() > 0.0 {
-        big.conj() / big.norm().powi(2)
-    } else {
-        nalgebra::Complex::new(1.0, 0.0)
-    };
-    Mode {
-        freq_hz: m.freq_hz,
-        damping_ratio: m.damping_ratio,
-        stable_orders: m.stable_orders,
-        participation: part,
-        shape: std::array::from_fn(|c| r[c] * turn * if c % 6 >= 3 { radius } else { 1.0 }),
-        reference: best.0,
-        label: label.to_string(),
-    }
 }

@@ -1,0 +1,195 @@
+//! The virtual EMA's protocol (thesis 3.1.3; the lab's EMA of 2.3/3.1): the hammer hits, the
+//! settings, the response coordinates (the platform's and the structure's rigid-body
+//! coordinates) and one simulated test: the machine at rest under the servo's home set-points,
+//! then a half-sine force pulse at a point of the platform or the base (see [`super`] for how the
+//! protocol differs from the lab's).
+//!
+//! Owns the hit set, [`ModalOptions`] and the steps of one run. Uses [`super::super::Twin`] and
+//! [`super::super::payload::PointForce`].
+
+use super::super::payload::PointForce;
+use super::super::{SimError, Twin, TwinConfig};
+use crate::model::Machine;
+use nalgebra::Vector3;
+use serde::Serialize;
+
+/// The struck body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Struck {
+    Platform,
+    Base,
+}
+
+/// One hammer hit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Hit {
+    pub name: String,
+    pub body: Struck,
+    /// Impact point, world, at home, m.
+    pub point_m: [f64; 3],
+    /// Force direction, world (normalised before use).
+    pub direction: [f64; 3],
+}
+
+impl Hit {
+    /// The default hit set: two oblique hits at the platform edge (they excite its six rigid-body
+    /// motions), and two on the structure (at the top of actuator 1's column and on a base corner).
+    pub fn default_set(machine: &Machine) -> Vec<Hit> {
+        let p = machine.home_platform_m;
+        vec![
+            Hit {
+                name: "platform edge +x, oblique".into(),
+                body: Struck::Platform,
+                point_m: [p.x + 0.25, p.y + 0.10, p.z],
+                direction: [0.4, 1.0, -0.8],
+            },
+            Hit {
+                name: "platform edge +y, oblique".into(),
+                body: Struck::Platform,
+                point_m: [p.x - 0.10, p.y + 0.25, p.z],
+                direction: [1.0, -0.3, -0.6],
+            },
+            Hit {
+                name: "structure, column top".into(),
+                body: Struck::Base,
+                point_m: [0.51, 0.05, 0.70],
+                direction: [0.3, 1.0, -0.2],
+            },
+            Hit {
+                name: "structure, base corner".into(),
+                body: Struck::Base,
+                point_m: [-0.55, -0.55, 0.03],
+                direction: [1.0, 0.6, -0.5],
+            },
+        ]
+    }
+}
+
+/// Protocol settings.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModalOptions {
+    pub peak_force_n: f64,
+    pub pulse_s: f64,
+    /// Rest before the hit (the static sag on the feet and the servo settle), s.
+    pub settle_s: f64,
+    /// Record after the hit, s (resolution 1/record).
+    pub record_s: f64,
+    /// Band searched for peaks, Hz.
+    pub band_hz: [f64; 2],
+    /// Characteristic radius converting rotations to displacements for peak picking and
+    /// labels, m (the platform edge accelerometers sit at 0.30 m).
+    pub radius_m: f64,
+    /// Highest LSCF model order of the fit (80: the band's dozen modes, repeated pairs
+    /// included, need about 30; on the feet the heavily damped 25–39 Hz cluster separates
+    /// only above order 60 on the linear model's exact FRFs).
+    pub max_order: usize,
+}
+
+impl Default for ModalOptions {
+    fn default() -> Self {
+        Self {
+            peak_force_n: 200.0,
+            pulse_s: 5.0e-4,
+            settle_s: 0.6,
+            record_s: 2.0,
+            band_hz: [5.0, 200.0],
+            radius_m: 0.30,
+            max_order: 80,
+        }
+    }
+}
+
+/// Response coordinates, in this order.
+pub const COORDINATES: [&str; 12] = [
+    "platform x",
+    "platform y",
+    "platform z",
+    "platform rx",
+    "platform ry",
+    "platform rz",
+    "structure x",
+    "structure y",
+    "structure z",
+    "structure rx",
+    "structure ry",
+    "structure rz",
+];
+
+/// Rigid-body coordinates of the twin now: platform TCP, platform rotation, base CoM, base
+/// rotation (world).
+fn coordinates(twin: &Twin) -> [f64; 12] {
+    let p = twin.platform_position_m();
+    let r = twin.platform_rotation_rad();
+    let b = twin.base_position_m();
+    let rb = twin.base_rotation_rad();
+    [
+        p.x, p.y, p.z, r.x, r.y, r.z, b.x, b.y, b.z, rb.x, rb.y, rb.z,
+    ]
+}
+
+/// Steps of one test (settling and record).
+pub(super) fn steps_of(options: &ModalOptions, dt: f64) -> (usize, usize) {
+    (
+        (options.settle_s / dt).round() as usize,
+        (options.record_s / dt).round() as usize,
+    )
+}
+
+/// Steps between two progress reports.
+const PROGRESS_EVERY_STEPS: usize = 4096;
+
+/// Run one test: `hit = None` is the reference run. Returns (force, coordinates per step) over
+/// the record.
+pub(super) fn run_one(
+    machine: &Machine,
+    config: &TwinConfig,
+    options: &ModalOptions,
+    hit: Option<&Hit>,
+    stepped: &dyn Fn(usize),
+) -> Result<(Vec<f64>, Vec<[f64; 12]>), SimError> {
+    let mut twin = Twin::new(machine, config)?;
+    let dt = config.solver.dt_s;
+    let (settle, record) = steps_of(options, dt);
+    let q = machine.home_slider_m;
+    let zero = [0.0; 3];
+    for k in 0..settle {
+        twin.step_with(&q, &zero, &zero);
+        if (k + 1) % PROGRESS_EVERY_STEPS == 0 {
+            stepped(PROGRESS_EVERY_STEPS);
+        }
+    }
+    stepped(settle % PROGRESS_EVERY_STEPS);
+    let dir = hit.map(|h| Vector3::from(h.direction).normalize());
+    let mut force = Vec::with_capacity(record);
+    let mut coords = Vec::with_capacity(record);
+    for n in 0..record {
+        // Force at the middle of the step (the step integrates it over [t, t + dt]).
+        let t = (n as f64 + 0.5) * dt;
+        let f = if t < options.pulse_s {
+            options.peak_force_n * (std::f64::consts::PI * t / options.pulse_s).sin()
+        } else {
+            0.0
+        };
+        if let (Some(h), Some(d)) = (hit, dir) {
+            let pf = [PointForce {
+                point_m: Vector3::from(h.point_m),
+                force_n: d * f,
+            }];
+            match h.body {
+                Struck::Platform => twin.apply_platform_forces(if f != 0.0 { &pf } else { &[] }),
+                Struck::Base => twin.apply_base_forces(if f != 0.0 { &pf } else { &[] }),
+            }
+            force.push(f);
+        } else {
+            force.push(0.0);
+        }
+        twin.step_with(&q, &zero, &zero);
+        coords.push(coordinates(&twin));
+        if (n + 1) % PROGRESS_EVERY_STEPS == 0 {
+            stepped(PROGRESS_EVERY_STEPS);
+        }
+    }
+    stepped(record % PROGRESS_EVERY_STEPS);
+    Ok((force, coords))
+}
