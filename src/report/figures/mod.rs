@@ -18,13 +18,24 @@
 //!   frequency at the platform centre and on the three actuators (Figs. 56–61).
 //!
 //! The design-force study has no figure here (its plots belong to the design module).
+//!
+//! Files: [`spectrum`] (Fig. 47), [`edges`] (Tables 21–23 and the rocking phase of 3.2.2a),
+//! [`harmonics`] (Figs. 56–61); here the choice of figures per excitation (with the small
+//! compensation, crosstalk and FRF sheets), the shared colours and helpers, and the writing.
+
+mod edges;
+mod harmonics;
+mod spectrum;
 
 use super::plot::{
     AxisScale, BarGroup, BarPanel, Cell, Panel, PlotError, Series, Sheet, render_sheet_png,
 };
 use super::{ReportError, write_atomic};
-use crate::scenario::run::{Results, RunReport, SineStepResult, SteppedStepResult};
+use crate::scenario::run::{Results, RunReport, SteppedStepResult};
 use crate::thesis;
+use edges::edges_sheet;
+use harmonics::harmonics_sheet;
+use spectrum::spectrum_sheet;
 use std::path::Path;
 
 /// What the figures need from the scenario that the report does not carry.
@@ -252,277 +263,6 @@ pub fn figures(report: &RunReport, settings: &FigureSettings) -> Vec<(String, Sh
         Results::DesignForces { .. } => {}
     }
     out
-}
-
-fn spectrum_sheet(report: &RunReport, settings: &FigureSettings) -> Sheet {
-    let Results::Multisine { axes, .. } = &report.results else {
-        unreachable!("spectrum_sheet is called for multisine reports only")
-    };
-    let up = 10f64.powf(settings.tolerance_db / 20.0);
-    let cells = axes
-        .iter()
-        .map(|a| {
-            let f = &a.spectrum_freq_hz;
-            // Up to 1.5 × the band's top, so that the roll-off above it shows.
-            let f_max = freq_max(settings, f, 1.5);
-            let in_band = |fr: f64| settings.band_hz.is_none_or(|b| fr >= b[0] && fr <= b[1]);
-            let line = |v: &[f64], k: f64, only_band: bool| -> Vec<(f64, f64)> {
-                f.iter()
-                    .zip(v)
-                    .filter(|(fr, _)| **fr <= f_max && (!only_band || in_band(**fr)))
-                    .map(|(fr, v)| (*fr, v * k))
-                    .collect()
-            };
-            let tol = format!("±{} dB", settings.tolerance_db);
-            let mut s = vec![
-                series("measured", line(&a.spectrum_mps2, 1.0, false), TWIN),
-                series("reference", line(&a.reference_mps2, 1.0, false), REFERENCE),
-            ];
-            // The band is drawn only where the reference has lines (an undriven axis has none).
-            if a.reference_mps2.iter().any(|v| *v > 0.0) {
-                s.push(series(&tol, line(&a.reference_mps2, up, true), BAND));
-                s.push(series("", line(&a.reference_mps2, 1.0 / up, true), BAND));
-            }
-            // A linear modulus axis from zero, as the lab's plots: the ±3 dB band is then a
-            // visible corridor and the content above the band sits near zero.
-            let top = s
-                .iter()
-                .flat_map(|s| s.points.iter().map(|p| p.1))
-                .filter(|v| v.is_finite())
-                .fold(0.0f64, f64::max);
-            Cell::Lines(Panel {
-                title: format!(
-                    "{}: RMS {:.3} m/s² (target {:.3}), {} bins out of ±{} dB",
-                    upper(&a.axis),
-                    a.rms_mps2,
-                    a.target_rms_mps2,
-                    a.bins_out_of_tolerance,
-                    settings.tolerance_db
-                ),
-                x_label: "frequency [Hz]".into(),
-                y_label: "spectrum modulus [m/s²]".into(),
-                x_range: Some((0.0, f_max)),
-                y_range: Some((0.0, if top > 0.0 { 1.3 * top } else { 1.0 })),
-                series: s,
-                ..Default::default()
-            })
-        })
-        .collect::<Vec<_>>();
-    Sheet {
-        title: format!(
-            "{}: platform-centre spectrum vs reference (Fig. 47)",
-            report.scenario
-        ),
-        rows: cells.len().max(1),
-        cols: 1,
-        cells,
-        width_px: 1000,
-        height_px: 330 * axes.len().max(1) as u32,
-    }
-}
-
-fn edges_sheet(report: &RunReport, steps: &[SineStepResult]) -> Option<Sheet> {
-    // Channels in order of appearance, frequencies likewise.
-    let mut channels: Vec<String> = Vec::new();
-    let mut freqs: Vec<f64> = Vec::new();
-    for s in steps {
-        for d in &s.rms_differences {
-            if !channels.contains(&d.channel) {
-                channels.push(d.channel.clone());
-            }
-        }
-        if !freqs.contains(&s.freq_hz) {
-            freqs.push(s.freq_hz);
-        }
-    }
-    if channels.is_empty() {
-        return None;
-    }
-    let mut cells: Vec<Cell> = channels
-        .iter()
-        .map(|ch| {
-            let twin: Vec<f64> = freqs
-                .iter()
-                .map(|f| {
-                    steps
-                        .iter()
-                        .filter(|s| s.freq_hz == *f)
-                        .flat_map(|s| &s.rms_differences)
-                        .find(|d| &d.channel == ch)
-                        .map_or(f64::NAN, |d| d.difference_pct)
-                })
-                .collect();
-            let col = thesis::EDGE_CHANNELS.iter().position(|c| c == ch);
-            let th: Vec<f64> = freqs
-                .iter()
-                .map(|f| {
-                    let row = thesis::EDGE_FREQS_HZ
-                        .iter()
-                        .position(|x| (x - f).abs() < 1e-9);
-                    match (row, col) {
-                        (Some(r), Some(c)) => thesis::EDGE_DIFF_PCT[r][c],
-                        _ => f64::NAN,
-                    }
-                })
-                .collect();
-            let mut groups = vec![BarGroup {
-                name: "twin".into(),
-                values: twin,
-                color: Some(TWIN),
-            }];
-            if th.iter().any(|v| v.is_finite()) {
-                groups.push(BarGroup {
-                    name: "thesis (Tables 21–23)".into(),
-                    values: th,
-                    color: Some(THESIS),
-                });
-            }
-            Cell::Bars(BarPanel {
-                title: format!("{ch}: RMS difference vs the centre"),
-                x_label: "frequency".into(),
-                y_label: "difference [%]".into(),
-                categories: freqs.iter().map(|f| format!("{f} Hz")).collect(),
-                groups,
-                y_range: None,
-            })
-        })
-        .collect();
-    cells.extend(rocking_cells(steps, &freqs));
-    let cols = cells.len().min(2);
-    let rows = cells.len().div_ceil(cols);
-    Some(Sheet {
-        title: format!(
-            "{}: edge accelerometers, RMS difference vs the centre (Tables 21–23)",
-            report.scenario
-        ),
-        rows,
-        cols,
-        cells,
-        width_px: 600 * cols as u32,
-        height_px: 380 * rows as u32,
-    })
-}
-
-/// Per driven axis: |phase difference| between opposite vertical edge accelerometers per
-/// frequency (3.2.2a: > 150° on average under horizontal drive, the platform rocks; ≤ 15° under
-/// vertical drive), the thesis's figure as a bar beside the twin's.
-fn rocking_cells(steps: &[SineStepResult], freqs: &[f64]) -> Vec<Cell> {
-    let mut axes: Vec<&str> = Vec::new();
-    for s in steps {
-        if !s.vertical_edge_phase.is_empty() && !axes.contains(&s.axis.as_str()) {
-            axes.push(&s.axis);
-        }
-    }
-    axes.iter()
-        .map(|&axis| {
-            let mut pairs: Vec<&str> = Vec::new();
-            for s in steps.iter().filter(|s| s.axis == axis) {
-                for (p, _) in &s.vertical_edge_phase {
-                    if !pairs.contains(&p.as_str()) {
-                        pairs.push(p);
-                    }
-                }
-            }
-            let mut groups: Vec<BarGroup> = pairs
-                .iter()
-                .enumerate()
-                .map(|(k, pair)| BarGroup {
-                    name: format!("twin {pair}"),
-                    values: freqs
-                        .iter()
-                        .map(|f| {
-                            steps
-                                .iter()
-                                .filter(|s| s.axis == axis && s.freq_hz == *f)
-                                .flat_map(|s| &s.vertical_edge_phase)
-                                .find(|(p, _)| p == pair)
-                                .map_or(f64::NAN, |(_, d)| d.difference_deg.abs())
-                        })
-                        .collect(),
-                    color: Some(AXIS_COLORS[k % AXIS_COLORS.len()]),
-                })
-                .collect();
-            let (thesis_deg, what) = if axis == "z" {
-                (thesis::ROCKING_PHASE_VERTICAL_MAX_DEG, "thesis max")
-            } else {
-                (thesis::ROCKING_PHASE_HORIZONTAL_DEG.0, "thesis mean")
-            };
-            groups.push(BarGroup {
-                name: what.into(),
-                values: vec![thesis_deg; freqs.len()],
-                color: Some(THESIS),
-            });
-            Cell::Bars(BarPanel {
-                title: format!(
-                    "{} drive: |phase| between opposite vertical edges",
-                    upper(axis)
-                ),
-                x_label: "frequency".into(),
-                y_label: "|Δφ| [deg]".into(),
-                categories: freqs.iter().map(|f| format!("{f} Hz")).collect(),
-                groups,
-                y_range: Some((0.0, 230.0)),
-            })
-        })
-        .collect()
-}
-
-fn harmonics_sheet(report: &RunReport, axis: &str, steps: &[&SteppedStepResult]) -> Sheet {
-    let orders = steps
-        .iter()
-        .map(|s| {
-            s.centre
-                .len()
-                .max(s.actuators.iter().map(Vec::len).max().unwrap_or(0))
-        })
-        .max()
-        .unwrap_or(0);
-    let panel = |name: String, pick: &dyn Fn(&SteppedStepResult) -> &Vec<f64>| {
-        Cell::Lines(Panel {
-            title: name,
-            x_label: "frequency [Hz]".into(),
-            y_label: "modulus / centre 1X [-]".into(),
-            series: (0..orders)
-                .map(|k| {
-                    series(
-                        &format!("{}X", k + 1),
-                        steps
-                            .iter()
-                            .filter_map(|s| pick(s).get(k).map(|v| (s.freq_hz, *v)))
-                            .collect(),
-                        ORDER_COLORS[k % ORDER_COLORS.len()],
-                    )
-                })
-                .collect(),
-            ..Default::default()
-        })
-    };
-    let mut cells = vec![panel(
-        format!("platform centre, {}", upper(axis)),
-        &|s: &SteppedStepResult| &s.centre,
-    )];
-    for i in 0..3 {
-        cells.push(panel(
-            format!("actuator {}, vertical", i + 1),
-            &move |s: &SteppedStepResult| &s.actuators[i],
-        ));
-    }
-    let amp = steps
-        .iter()
-        .map(|s| s.amplitude_mps2)
-        .fold(0.0f64, f64::max);
-    Sheet {
-        title: format!(
-            "{}: stepped sine on {} (up to {amp} m/s²), harmonics normalised by the centre's 1X (Figs. 56–61)",
-            report.scenario,
-            upper(axis)
-        ),
-        rows: 2,
-        cols: 2,
-        cells,
-        width_px: 1200,
-        height_px: 800,
-    }
 }
 
 fn plot_err(dir: &Path, name: &str, e: PlotError) -> ReportError {
