@@ -6,7 +6,9 @@
 //! model file written with its provenance.
 //!
 //! Owns: [`targets`] (the targets file), [`objective`] (model → paired residuals), [`lsq`] (the
-//! bounded Levenberg–Marquardt), and here the starts, the statistics and the output file.
+//! bounded Levenberg–Marquardt), [`result`] (the result types), [`statistics`] (the Jacobian's
+//! SVD and the parameter covariance), [`provenance`] (the calibrated model file and its
+//! provenance block), and here the errors, the starts and the search.
 //!
 //! May use: [`crate::model`] (named parameters), [`crate::sim`] (the linear model's builder),
 //! [`crate::linear`], [`crate::report`] (atomic writes). Deterministic: one thread, a fixed
@@ -14,8 +16,13 @@
 
 pub mod lsq;
 pub mod objective;
+mod provenance;
+mod result;
+mod statistics;
 pub mod targets;
 
+pub use provenance::calibrated_text;
+pub use result::{Calibration, FittedParameter, StartRow, TargetRow, ValidationRow};
 pub use targets::{ModeTarget, ParameterSpec, Targets, TargetsFile, Validation};
 
 use crate::model::ModelError;
@@ -23,7 +30,7 @@ use crate::model::named::{ModelSource, NamedValue};
 use crate::sim::BaseSupport;
 use nalgebra::DMatrix;
 use objective::{pair, residuals, twin_modes};
-use serde::Serialize;
+use statistics::statistics;
 use std::cell::RefCell;
 use std::path::PathBuf;
 use thiserror::Error;
@@ -91,89 +98,6 @@ impl CalibrationError {
         !matches!(self, Self::Linear(_) | Self::Report(_) | Self::Sim(_))
     }
 }
-
-/// A fitted parameter.
-#[derive(Debug, Clone, Serialize)]
-pub struct FittedParameter {
-    pub key: String,
-    /// The model file's value before the fit.
-    pub before: f64,
-    pub value: f64,
-    pub lower: f64,
-    pub upper: f64,
-    /// Within 1e-6 (relative) of a bound.
-    pub at_bound: Option<&'static str>,
-    /// Standard deviation of ln(value) from the covariance (relative standard deviation).
-    pub rel_sd: f64,
-}
-
-/// One target after the fit (and before it, at the model file's values).
-#[derive(Debug, Clone, Serialize)]
-pub struct TargetRow {
-    pub name: String,
-    pub template: String,
-    pub target_hz: f64,
-    pub before_hz: Option<f64>,
-    pub before_mac: f64,
-    pub twin_hz: Option<f64>,
-    /// MAC with the template on the template's subsystem (`objective::template_mac`).
-    pub mac: f64,
-    /// Share of the paired mode's strain energy in the rubber feet.
-    pub feet_share: f64,
-    /// The paired mode's own label (by its best template).
-    pub label: Option<&'static str>,
-    pub damping_ratio: Option<f64>,
-    pub before_damping_ratio: Option<f64>,
-    /// The thesis's damping ratio, when the target gives one.
-    pub target_damping_ratio: Option<f64>,
-    /// Weighted log residual of the frequency.
-    pub residual: f64,
-    /// Weighted log residual of the damping ratio (targets with one).
-    pub damping_residual: Option<f64>,
-}
-
-/// A validation figure: never in the objective.
-#[derive(Debug, Clone, Serialize)]
-pub struct ValidationRow {
-    pub name: String,
-    pub base: String,
-    pub thesis_hz: f64,
-    pub before_hz: Option<f64>,
-    pub twin_hz: Option<f64>,
-    pub label: Option<&'static str>,
-}
-
-/// One start's outcome.
-#[derive(Debug, Clone, Serialize)]
-pub struct StartRow {
-    pub start: Vec<f64>,
-    pub cost: f64,
-    pub iterations: usize,
-    pub evaluations: usize,
-}
-
-/// The calibration's result.
-#[derive(Debug, Clone, Serialize)]
-pub struct Calibration {
-    pub targets_path: PathBuf,
-    pub model_path: PathBuf,
-    pub source: String,
-    /// ½ Σ r² at the best start.
-    pub objective: f64,
-    pub best_start: usize,
-    pub starts: Vec<StartRow>,
-    pub parameters: Vec<FittedParameter>,
-    pub targets: Vec<TargetRow>,
-    /// Singular values of the Jacobian of the residuals w.r.t. the log-parameters, descending.
-    pub singular_values: Vec<f64>,
-    /// Right singular vectors (columns, same order as `singular_values`) on the parameters.
-    pub singular_vectors: Vec<Vec<f64>>,
-    /// Covariance of the log-parameters, `σ² (JᵀJ)⁺` with σ the frequencies' relative sd (the
-    /// damping residuals are weighted to the same sd).
-    pub covariance: Vec<Vec<f64>>,
-    pub validations: Vec<ValidationRow>,
-}
-
 /// The named values for log-parameters `x`.
 fn named(specs: &[ParameterSpec], x: &[f64]) -> Vec<NamedValue> {
     specs
@@ -406,133 +330,4 @@ fn validate(
         });
     }
     Ok(out)
-}
-
-struct Statistics {
-    singular_values: Vec<f64>,
-    vectors: DMatrix<f64>,
-    covariance: DMatrix<f64>,
-}
-
-/// SVD of the Jacobian; covariance `σ² V S⁻² Vᵀ` over the singular values above 1e-10 of the
-/// largest (the others are directions the data do not identify: left out, and their
-/// singular values printed near zero).
-fn statistics(j: &DMatrix<f64>, rel_sd: f64) -> Statistics {
-    let n = j.ncols();
-    let svd = j.clone().svd(false, true);
-    let vt = svd.v_t.expect("v_t requested");
-    let mut idx: Vec<usize> = (0..svd.singular_values.len()).collect();
-    idx.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
-    let mut sv: Vec<f64> = idx.iter().map(|&i| svd.singular_values[i]).collect();
-    sv.resize(n, 0.0);
-    let mut vectors = DMatrix::zeros(n, n);
-    for (c, &i) in idx.iter().enumerate() {
-        vectors.set_column(c, &vt.row(i).transpose());
-    }
-    let smax = sv.first().copied().unwrap_or(0.0);
-    let mut cov = DMatrix::zeros(n, n);
-    for (c, &s) in sv.iter().enumerate() {
-        if s > 1e-10 * smax && c < idx.len() {
-            let v = vectors.column(c);
-            cov += (v * v.transpose()) * (rel_sd * rel_sd / (s * s));
-        }
-    }
-    Statistics {
-        singular_values: sv,
-        vectors,
-        covariance: cov,
-    }
-}
-
-/// The calibrated model file's text: the model file with the fitted values (each with its
-/// calibration comment) and a provenance block on top (targets file, command, objective).
-pub fn calibrated_text(
-    targets: &Targets,
-    cal: &Calibration,
-    command: &str,
-    urdf: Option<&str>,
-) -> Result<String, CalibrationError> {
-    let source = ModelSource::read(&targets.model_path)?;
-    let values: Vec<NamedValue> = cal
-        .parameters
-        .iter()
-        .zip(&targets.file.parameters)
-        .map(|(p, spec)| NamedValue {
-            key: p.key.clone(),
-            value: p.value,
-            comment: Some(format!(
-                "calibration: {} (`{}`){}; {}",
-                cal.source,
-                command,
-                p.at_bound
-                    .map_or(String::new(), |b| format!(", at its {b} bound")),
-                spec.why
-            )),
-        })
-        .collect();
-    let body = source.text_with(&values, urdf)?;
-    Ok(format!(
-        "{}{}",
-        provenance(targets, cal, command),
-        strip_provenance(&body)
-    ))
-}
-
-const BEGIN: &str = "# --- calibration provenance ---";
-const END: &str = "# --- end of calibration provenance ---";
-
-fn strip_provenance(text: &str) -> String {
-    match (text.find(BEGIN), text.find(END)) {
-        (Some(a), Some(b)) if b > a => {
-            let tail = &text[b + END.len()..];
-            format!("{}{}", &text[..a], tail.trim_start_matches('\n'))
-        }
-        _ => text.to_string(),
-    }
-}
-
-fn provenance(targets: &Targets, cal: &Calibration, command: &str) -> String {
-    let mut s = format!("{BEGIN}\n");
-    s += &format!("# command: {command}\n");
-    s += &format!("# targets: {} ({})\n", targets.path.display(), cal.source);
-    s += &format!(
-        "# objective: ½ Σ (w ln(f_twin / f_target))² + ½ Σ (w w_ζ ln(ζ_twin / ζ_target))² = {:.3e} over {} targets, {} residuals (best of {} starts: start {})\n",
-        cal.objective,
-        cal.targets.len(),
-        cal.targets.len()
-            + cal
-                .targets
-                .iter()
-                .filter(|r| r.target_damping_ratio.is_some())
-                .count(),
-        cal.starts.len(),
-        cal.best_start
-    );
-    for r in &cal.targets {
-        s += &format!(
-            "#   {:<44} target {:7.2} Hz  twin {}  MAC {:.2}\n",
-            r.name,
-            r.target_hz,
-            r.twin_hz.map_or("—".to_string(), |f| format!("{f:7.2} Hz")),
-            r.mac
-        );
-        if let Some(z) = r.target_damping_ratio {
-            s += &format!(
-                "#   {:<44} target ζ {z:.3}     twin ζ {}\n",
-                "",
-                r.damping_ratio
-                    .map_or("—".to_string(), |d| format!("{d:.3}"))
-            );
-        }
-    }
-    s += &format!(
-        "# singular values of the Jacobian (log-parameters): {}\n",
-        cal.singular_values
-            .iter()
-            .map(|v| format!("{v:.3e}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    s += &format!("{END}\n");
-    s
 }

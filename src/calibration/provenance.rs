@@ -1,0 +1,103 @@
+//! The calibrated model file: the model file's text with the fitted values (each with its
+//! calibration comment) and a provenance block on top (targets file, command, objective, the
+//! targets before and after, the Jacobian's singular values); an earlier provenance block is
+//! replaced, not stacked.
+//!
+//! Uses [`crate::model::named`] (the model file's text with named values replaced) and the
+//! result types of [`super`].
+
+use super::{Calibration, CalibrationError, Targets};
+use crate::model::named::{ModelSource, NamedValue};
+
+/// The calibrated model file's text: the model file with the fitted values (each with its
+/// calibration comment) and a provenance block on top (targets file, command, objective).
+pub fn calibrated_text(
+    targets: &Targets,
+    cal: &Calibration,
+    command: &str,
+    urdf: Option<&str>,
+) -> Result<String, CalibrationError> {
+    let source = ModelSource::read(&targets.model_path)?;
+    let values: Vec<NamedValue> = cal
+        .parameters
+        .iter()
+        .zip(&targets.file.parameters)
+        .map(|(p, spec)| NamedValue {
+            key: p.key.clone(),
+            value: p.value,
+            comment: Some(format!(
+                "calibration: {} (`{}`){}; {}",
+                cal.source,
+                command,
+                p.at_bound
+                    .map_or(String::new(), |b| format!(", at its {b} bound")),
+                spec.why
+            )),
+        })
+        .collect();
+    let body = source.text_with(&values, urdf)?;
+    Ok(format!(
+        "{}{}",
+        provenance(targets, cal, command),
+        strip_provenance(&body)
+    ))
+}
+
+const BEGIN: &str = "# --- calibration provenance ---";
+const END: &str = "# --- end of calibration provenance ---";
+
+fn strip_provenance(text: &str) -> String {
+    match (text.find(BEGIN), text.find(END)) {
+        (Some(a), Some(b)) if b > a => {
+            let tail = &text[b + END.len()..];
+            format!("{}{}", &text[..a], tail.trim_start_matches('\n'))
+        }
+        _ => text.to_string(),
+    }
+}
+
+fn provenance(targets: &Targets, cal: &Calibration, command: &str) -> String {
+    let mut s = format!("{BEGIN}\n");
+    s += &format!("# command: {command}\n");
+    s += &format!("# targets: {} ({})\n", targets.path.display(), cal.source);
+    s += &format!(
+        "# objective: ½ Σ (w ln(f_twin / f_target))² + ½ Σ (w w_ζ ln(ζ_twin / ζ_target))² = {:.3e} over {} targets, {} residuals (best of {} starts: start {})\n",
+        cal.objective,
+        cal.targets.len(),
+        cal.targets.len()
+            + cal
+                .targets
+                .iter()
+                .filter(|r| r.target_damping_ratio.is_some())
+                .count(),
+        cal.starts.len(),
+        cal.best_start
+    );
+    for r in &cal.targets {
+        s += &format!(
+            "#   {:<44} target {:7.2} Hz  twin {}  MAC {:.2}\n",
+            r.name,
+            r.target_hz,
+            r.twin_hz.map_or("—".to_string(), |f| format!("{f:7.2} Hz")),
+            r.mac
+        );
+        if let Some(z) = r.target_damping_ratio {
+            s += &format!(
+                "#   {:<44} target ζ {z:.3}     twin ζ {}\n",
+                "",
+                r.damping_ratio
+                    .map_or("—".to_string(), |d| format!("{d:.3}"))
+            );
+        }
+    }
+    s += &format!(
+        "# singular values of the Jacobian (log-parameters): {}\n",
+        cal.singular_values
+            .iter()
+            .map(|v| format!("{v:.3e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    s += &format!("{END}\n");
+    s
+}
