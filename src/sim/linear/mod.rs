@@ -31,16 +31,24 @@
 //! (`SolverSettings::numerical_damping`: compensated, `c − min(c, k h)`); a caller adding the
 //! numerical part `k h` (`LinearOptions::numerical_damping_step_s`) builds at that same step
 //! (`deltatwin modal --step-s` does), so the model's total is `max(c, k h)` as rapier's.
+//!
+//! Files: [`read`] (the bodies and the joints read from the world: locked axes → constraints,
+//! force-based motors → springs), [`springs`] (the springs the world does not hold as joints:
+//! the pre-sliding elements' tangent springs and the servo loops); here the builds' options
+//! and the walk over the world's joints.
+
+mod read;
+mod springs;
 
 use super::DriveMode;
 use super::{SimError, Twin, TwinConfig};
-use crate::linear::{Body, Constraint, JointFrame, Point, Reroute, Spring, SpringInput, Structure};
+use crate::linear::{Point, Reroute, SpringInput, Structure};
 use crate::model::Machine;
-use nalgebra::{Matrix3, Vector3};
-use rapier3d_f64::dynamics::RigidBodyAdditionalMassProps;
-use rapier3d_f64::math::{Pose, Vector};
-use rapier3d_f64::prelude::{GenericJoint, MotorModel, PhysicsWorld, RigidBodyHandle};
+use nalgebra::Vector3;
+use rapier3d_f64::prelude::RigidBodyHandle;
+use read::{add_joint, read_bodies, v_na};
 use serde::Serialize;
+use springs::{nut_presliding_spring, presliding_spring, servo_spring};
 
 /// How the servo-driven nuts enter the model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -79,146 +87,6 @@ pub enum CardanFriction {
 pub struct LinearBuild {
     pub drive: DriveModel,
     pub cardan_friction: CardanFriction,
-}
-
-fn v_na(v: Vector) -> Vector3<f64> {
-    Vector3::new(v.x, v.y, v.z)
-}
-
-/// World rotation matrix of a pose (columns = the pose's axes).
-fn axes_of(p: &Pose) -> Matrix3<f64> {
-    let c = |v: Vector| Vector3::new(v.x, v.y, v.z);
-    let r = p.rotation;
-    Matrix3::from_columns(&[c(r * Vector::X), c(r * Vector::Y), c(r * Vector::Z)])
-}
-
-/// The bodies of the linear model: every dynamic rapier body but the nuts.
-struct BodyMap {
-    handles: Vec<RigidBodyHandle>,
-    bodies: Vec<Body>,
-}
-
-impl BodyMap {
-    fn index(&self, h: RigidBodyHandle) -> Option<usize> {
-        self.handles.iter().position(|&x| x == h)
-    }
-}
-
-fn read_bodies(
-    world: &PhysicsWorld,
-    skip: &[RigidBodyHandle],
-    platform: RigidBodyHandle,
-    base: RigidBodyHandle,
-) -> Result<BodyMap, SimError> {
-    let mut map = BodyMap {
-        handles: Vec::new(),
-        bodies: Vec::new(),
-    };
-    for (h, rb) in world.bodies.iter() {
-        if !rb.is_dynamic() || skip.contains(&h) {
-            continue;
-        }
-        let mp = match rb.mass_properties().additional_local_mprops.as_deref() {
-            Some(RigidBodyAdditionalMassProps::MassProps(mp)) => *mp,
-            _ => {
-                return Err(SimError::NoMassProperties {
-                    body: format!("{:?}", h),
-                });
-            }
-        };
-        let pose = rb.position();
-        let r = axes_of(pose);
-        let i_local = mp.reconstruct_inertia_matrix();
-        let i_local = Matrix3::from_columns(&[
-            v_na(i_local.x_axis),
-            v_na(i_local.y_axis),
-            v_na(i_local.z_axis),
-        ]);
-        let name = if h == platform {
-            "platform".to_string()
-        } else if h == base {
-            "base".to_string()
-        } else {
-            format!("body {}", map.bodies.len())
-        };
-        map.handles.push(h);
-        map.bodies.push(Body {
-            name,
-            mass_kg: mp.mass(),
-            com_m: v_na(*pose * mp.local_com),
-            inertia_kgm2: r * i_local * r.transpose(),
-        });
-    }
-    Ok(map)
-}
-
-/// Split a rapier joint into its constraint (locked axes) and its spring (motors).
-#[allow(clippy::too_many_arguments)]
-fn add_joint(
-    out: &mut Structure,
-    name: String,
-    data: &GenericJoint,
-    pose1: &Pose,
-    b1: Option<usize>,
-    b2: Option<usize>,
-    generic_path_substep_s: Option<f64>,
-    input: Option<SpringInput>,
-    reroute_body1: Option<Reroute>,
-) {
-    let f1 = *pose1 * data.local_frame1;
-    let frame = JointFrame {
-        anchor_m: v_na(f1.translation),
-        axes: axes_of(&f1),
-    };
-    let bits = data.locked_axes.bits();
-    let locked: [bool; 6] = std::array::from_fn(|a| bits & (1 << a) != 0);
-    if locked.iter().any(|&l| l) {
-        out.constraints.push(Constraint {
-            name: name.clone(),
-            body1: b1,
-            body2: b2,
-            frame,
-            locked,
-        });
-    }
-    let motor_bits = data.motor_axes.bits();
-    let mut stiffness = [0.0; 6];
-    let mut damping = [0.0; 6];
-    let mut numerical = [0.0; 6];
-    for a in 0..6 {
-        let m = &data.motors[a];
-        if locked[a] || motor_bits & (1 << a) == 0 || m.model != MotorModel::ForceBased {
-            continue;
-        }
-        // A pure velocity motor with a force cap is friction, not a spring: skipped.
-        if m.stiffness == 0.0 && m.max_force < 1.0e30 {
-            continue;
-        }
-        // The law rapier applies: on the generic path an angular motor acts with k/2 and the
-        // damping c + k h; the physical part is what remains after the numerical k_eff h that
-        // the model adds back with its switch (as on every other spring).
-        let (k, c) = match generic_path_substep_s {
-            Some(h) if a >= 3 => (0.5 * m.stiffness, m.damping + 0.5 * m.stiffness * h),
-            _ => (m.stiffness, m.damping),
-        };
-        stiffness[a] = k;
-        damping[a] = c;
-        numerical[a] = k;
-    }
-    if stiffness.iter().chain(&damping).any(|&v| v != 0.0) {
-        out.springs.push(Spring {
-            name,
-            body1: b1,
-            body2: b2,
-            frame,
-            stiffness,
-            damping,
-            numerical_stiffness: numerical,
-            input,
-            input_inertia_kg: 0.0,
-            reroute_body1,
-        });
-    }
 }
 
 /// The linear structure of the twin built from `machine` with `config` (compliant): the
@@ -439,115 +307,4 @@ fn read_structure(
         }
     }
     Ok((s, map.handles))
-}
-
-/// A pre-sliding friction element as its tangent spring about its axis (see
-/// [`CardanFriction::PreSliding`]). The twin applies it as an explicit torque: no implicit
-/// integration damping.
-fn presliding_spring(
-    n: usize,
-    axis: &super::friction::PreSlidingAxis,
-    world: &PhysicsWorld,
-    map: &BodyMap,
-) -> Spring {
-    let a = axis.axis_world(world).normalize();
-    // Any orthonormal frame whose x is the axis: only its x rotation carries stiffness.
-    let helper = if a.x.abs() < 0.9 {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
-    let b = a.cross(&helper).normalize();
-    let c = a.cross(&b);
-    let mut stiffness = [0.0; 6];
-    stiffness[3] = axis.dahl.stiffness();
-    Spring {
-        name: format!("cardan {n}"),
-        body1: map.index(axis.body1),
-        body2: map.index(axis.body2),
-        frame: JointFrame {
-            anchor_m: axis.anchor_home_m,
-            axes: Matrix3::from_columns(&[a, b, c]),
-        },
-        stiffness,
-        damping: [0.0; 6],
-        numerical_stiffness: [0.0; 6],
-        input: None,
-        input_inertia_kg: 0.0,
-        reroute_body1: None,
-    }
-}
-
-/// A spring-damper `k`, `c` along world z between `body1` and `body2` at `anchor_m`, an explicit
-/// force in the twin (no implicit-integration damping), without input.
-fn axial_z_spring(
-    name: String,
-    anchor_m: Vector3<f64>,
-    body1: Option<usize>,
-    body2: Option<usize>,
-    k_n_per_m: f64,
-    c_ns_per_m: f64,
-) -> Spring {
-    let mut stiffness = [0.0; 6];
-    let mut damping = [0.0; 6];
-    stiffness[2] = k_n_per_m;
-    damping[2] = c_ns_per_m;
-    Spring {
-        name,
-        body1,
-        body2,
-        frame: JointFrame {
-            anchor_m,
-            axes: Matrix3::identity(),
-        },
-        stiffness,
-        damping,
-        numerical_stiffness: [0.0; 6],
-        input: None,
-        input_inertia_kg: 0.0,
-        reroute_body1: None,
-    }
-}
-
-/// Nut `i`'s pre-sliding friction as its tangent spring `σ0` base → nut along z (see
-/// [`CardanFriction::PreSliding`]).
-fn nut_presliding_spring(
-    i: usize,
-    anchor_m: Vector3<f64>,
-    base: Option<usize>,
-    nut: Option<usize>,
-    stiffness_n_per_m: f64,
-) -> Spring {
-    let name = format!("nut friction {}", i + 1);
-    axial_z_spring(name, anchor_m, base, nut, stiffness_n_per_m, 0.0)
-}
-
-/// The servo of nut `i` (reflected mass `m`, between the model's `base` and `nut` bodies) as
-/// a spring-damper base → nut along z with the set-point as input (see [`DriveModel::Servo`]).
-/// The twin's loop is a motor spring (`build::drive::insert_servo_loop`): its damping is
-/// stored under the solver's numerical-damping law and its numerical part `k h` added by the
-/// model's switch, as for every other motor spring. The viscous friction is on the nut's
-/// velocity relative to the base like the loop's damping, so it is lumped with it (the twin
-/// does not feed it forward: the input's damping is high by `c_visc / (m Kv)` ≈ 5e-4).
-fn servo_spring(
-    i: usize,
-    anchor_m: Vector3<f64>,
-    (m, base, nut_index): (f64, Option<usize>, Option<usize>),
-    sp: &super::ServoParams,
-    solver: &super::SolverSettings,
-) -> Spring {
-    let (k, c_loop) = sp.loop_spring(m);
-    let c = super::scheme_damping(k, c_loop, solver) + sp.viscous_friction_nspm;
-    let name = format!("servo {}", i + 1);
-    let mut numerical_stiffness = [0.0; 6];
-    numerical_stiffness[2] = k;
-    Spring {
-        numerical_stiffness,
-        input: Some(SpringInput {
-            index: i,
-            direction: Vector3::z(),
-        }),
-        input_inertia_kg: m,
-        ..axial_z_spring(name, anchor_m, base, nut_index, k, c)
-    }
 }

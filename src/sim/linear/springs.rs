@@ -1,0 +1,124 @@
+//! The linear model's springs that are no joint of the rapier world: the pre-sliding friction
+//! elements (the outer cardan axes' and the nuts' Dahl elements, explicit forces in the twin) as
+//! their tangent springs σ0 ([`super::CardanFriction::PreSliding`]), and each nut's servo loop
+//! as a spring-damper base → nut with the set-point as input ([`super::DriveModel::Servo`]).
+//!
+//! May use rapier (the world the axes are read from), [`crate::linear`] (the spring type) and
+//! the twin's friction and servo parameters ([`super::super::friction`],
+//! [`super::super::ServoParams`]).
+
+use super::read::BodyMap;
+use crate::linear::{JointFrame, Spring, SpringInput};
+use nalgebra::{Matrix3, Vector3};
+use rapier3d_f64::prelude::PhysicsWorld;
+
+/// A pre-sliding friction element as its tangent spring about its axis (see
+/// [`CardanFriction::PreSliding`]). The twin applies it as an explicit torque: no implicit
+/// integration damping.
+pub(super) fn presliding_spring(
+    n: usize,
+    axis: &super::super::friction::PreSlidingAxis,
+    world: &PhysicsWorld,
+    map: &BodyMap,
+) -> Spring {
+    let a = axis.axis_world(world).normalize();
+    // Any orthonormal frame whose x is the axis: only its x rotation carries stiffness.
+    let helper = if a.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let b = a.cross(&helper).normalize();
+    let c = a.cross(&b);
+    let mut stiffness = [0.0; 6];
+    stiffness[3] = axis.dahl.stiffness();
+    Spring {
+        name: format!("cardan {n}"),
+        body1: map.index(axis.body1),
+        body2: map.index(axis.body2),
+        frame: JointFrame {
+            anchor_m: axis.anchor_home_m,
+            axes: Matrix3::from_columns(&[a, b, c]),
+        },
+        stiffness,
+        damping: [0.0; 6],
+        numerical_stiffness: [0.0; 6],
+        input: None,
+        input_inertia_kg: 0.0,
+        reroute_body1: None,
+    }
+}
+
+/// A spring-damper `k`, `c` along world z between `body1` and `body2` at `anchor_m`, an explicit
+/// force in the twin (no implicit-integration damping), without input.
+fn axial_z_spring(
+    name: String,
+    anchor_m: Vector3<f64>,
+    body1: Option<usize>,
+    body2: Option<usize>,
+    k_n_per_m: f64,
+    c_ns_per_m: f64,
+) -> Spring {
+    let mut stiffness = [0.0; 6];
+    let mut damping = [0.0; 6];
+    stiffness[2] = k_n_per_m;
+    damping[2] = c_ns_per_m;
+    Spring {
+        name,
+        body1,
+        body2,
+        frame: JointFrame {
+            anchor_m,
+            axes: Matrix3::identity(),
+        },
+        stiffness,
+        damping,
+        numerical_stiffness: [0.0; 6],
+        input: None,
+        input_inertia_kg: 0.0,
+        reroute_body1: None,
+    }
+}
+
+/// Nut `i`'s pre-sliding friction as its tangent spring `σ0` base → nut along z (see
+/// [`CardanFriction::PreSliding`]).
+pub(super) fn nut_presliding_spring(
+    i: usize,
+    anchor_m: Vector3<f64>,
+    base: Option<usize>,
+    nut: Option<usize>,
+    stiffness_n_per_m: f64,
+) -> Spring {
+    let name = format!("nut friction {}", i + 1);
+    axial_z_spring(name, anchor_m, base, nut, stiffness_n_per_m, 0.0)
+}
+
+/// The servo of nut `i` (reflected mass `m`, between the model's `base` and `nut` bodies) as
+/// a spring-damper base → nut along z with the set-point as input (see [`DriveModel::Servo`]).
+/// The twin's loop is a motor spring (`build::drive::insert_servo_loop`): its damping is
+/// stored under the solver's numerical-damping law and its numerical part `k h` added by the
+/// model's switch, as for every other motor spring. The viscous friction is on the nut's
+/// velocity relative to the base like the loop's damping, so it is lumped with it (the twin
+/// does not feed it forward: the input's damping is high by `c_visc / (m Kv)` ≈ 5e-4).
+pub(super) fn servo_spring(
+    i: usize,
+    anchor_m: Vector3<f64>,
+    (m, base, nut_index): (f64, Option<usize>, Option<usize>),
+    sp: &super::super::ServoParams,
+    solver: &super::super::SolverSettings,
+) -> Spring {
+    let (k, c_loop) = sp.loop_spring(m);
+    let c = super::super::scheme_damping(k, c_loop, solver) + sp.viscous_friction_nspm;
+    let name = format!("servo {}", i + 1);
+    let mut numerical_stiffness = [0.0; 6];
+    numerical_stiffness[2] = k;
+    Spring {
+        numerical_stiffness,
+        input: Some(SpringInput {
+            index: i,
+            direction: Vector3::z(),
+        }),
+        input_inertia_kg: m,
+        ..axial_z_spring(name, anchor_m, base, nut_index, k, c)
+    }
+}
