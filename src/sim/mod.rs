@@ -30,7 +30,7 @@
 //! - rigid design model (2.2): each carriage is held by a fixed joint to a kinematic "nut" body
 //!   that follows the slider set-point; the actuator force is that joint's vertical impulse / dt
 //!   (substeps = 1, because rapier only writes back the last substep's impulses);
-//! - compliant machine ([`SolverSettings::compliant`]: dt 1/32000 s, 4 PGS iterations): rail
+//! - compliant machine ([`SolverSettings::compliant`]: dt 1/32000 s, 6 PGS iterations): rail
 //!   bushings and screw springs between base, nuts and carriages, seven rubber feet, servo nuts
 //!   with the reflected rotor inertia, each link split in two halves joined by a link spring
 //!   (see [`build`] and [`bushing`]);
@@ -275,8 +275,9 @@ impl Default for SolverSettings {
 }
 
 impl SolverSettings {
-    /// PGS iterations of the compliant twin ([`SolverSettings::compliant`]).
-    pub const COMPLIANT_PGS_ITERATIONS: usize = 4;
+    /// PGS iterations of the compliant twin ([`SolverSettings::compliant`]): 6 since the
+    /// runner's step became 1/9216 s (4 before; the docs of [`SolverSettings::compliant`]).
+    pub const COMPLIANT_PGS_ITERATIONS: usize = 6;
 
     /// Step of the compliant twin, s.
     pub const COMPLIANT_DT_S: f64 = 1.0 / 32000.0;
@@ -285,7 +286,7 @@ impl SolverSettings {
     /// [`COMPLIANT_PGS_ITERATIONS`](Self::COMPLIANT_PGS_ITERATIONS) PGS iterations.
     ///
     /// Why 1/32000 s: the twin's own checks (EMA, linear model, bench) were made at it; the
-    /// runner takes 1/16384 s ([`crate::sim::plant::COMPLIANT_OVERSAMPLING`], chosen by the
+    /// runner takes 1/9216 s ([`crate::sim::plant::COMPLIANT_OVERSAMPLING`], chosen by the
     /// in-band rule of `deltatwin bench step` once the structure's damping β ≥ the step made
     /// the model's damping step-independent). Before that, the platform modes' damping was
     /// mostly the springs' numerical π f h and no step met the rule. The earlier rule, pick the step for the stiffest spring: the carriage's
@@ -302,7 +303,12 @@ impl SolverSettings {
     /// relative RMS difference from 64 iterations in platform position and actuator force:
     /// 4 it. ≤ 1e-8 and ≤ 5e-7, 2 it. ≤ 7e-6 and ≤ 2.5e-4, 1 it. ≤ 4.8e-3 and ≤ 9.8e-3; the step
     /// cost falls from ≈ 410 to ≈ 220 µs (the rest is rapier's dense multibody mass matrix).
-    /// Guarded by `tests/sim_servo.rs::compliant_twin_is_converged_at_its_pgs_iterations`.
+    /// The convergence is slower at longer steps: re-measured at the runner's 1/9216 s (the
+    /// test's 200 kg block, against 32 iterations), 4 it. 2.0e-5 and 4.1e-4, 5 it. 3.1e-6 and
+    /// 5.8e-5, 6 it. 3.2e-7 and 4.3e-6, 8 it. 3.3e-8 and 5.8e-7 (at 1/16384 s 4 it. 1.9e-6 and
+    /// 3.8e-5): 6, so that the solver's residue stays two orders below the step's in-band
+    /// 0.9 %; an iteration costs ≈ 1.5 % of the step. Guarded by
+    /// `sim::servo::compliant_twin_is_converged_at_its_pgs_iterations`.
     ///
     /// Numerical damping [`NumericalDamping::Compensated`] (ENGINE-NOTES: subtract `k h` where
     /// `c ≥ k h`): the springs whose stated damping exceeds the step's numerical part (the rubber

@@ -11,7 +11,7 @@
 //! ([`StreamingDecimator`], bit-identical to the batch filter), so a run holds lab-rate data
 //! only. Force channels go through the same filter: actuator forces, link axial forces and the
 //! slider-side cardan reactions in the actuator frame (x radial, y tangential, z vertical).
-//! Oversampling: 16 on the rigid machine and on the compliant one ([`COMPLIANT_OVERSAMPLING`]:
+//! Oversampling: 16 on the rigid machine, 9 on the compliant one ([`COMPLIANT_OVERSAMPLING`]:
 //! the longest step within 1 % in band).
 //!
 //! Sensor positions (Fig. 48 is not in the text — **assumption**): the centre triaxial
@@ -63,21 +63,23 @@ use std::ops::ControlFlow;
 /// the step the rigid twin's checks were made at).
 pub const OVERSAMPLING: usize = 16;
 /// Simulation steps per lab sample on the compliant machine at the thesis's 1024 Hz
-/// (× 16 = 16384 Hz): the longest step at which the drive FRF and the actuator forces stay
-/// within 1 % of 1/65536 s from 1 to 100 Hz (`deltatwin bench step`: 0.45 % / 0.46 % worst at
-/// 93 Hz; 1/8192 s: 1.04 % / 1.06 %; README, "The runner's step"). It needs the structure's
-/// damping β (`[compliance.structure]`) at least the step, so that the model's damping is the
-/// same at any step the rule compares. Other lab rates: [`compliant_oversampling`].
-pub const COMPLIANT_OVERSAMPLING: usize = 16;
+/// (× 9 = 9216 Hz, dt ≈ 109 µs): the longest step at which the drive FRF and the actuator forces
+/// stay within 1 % of 1/65536 s from 1 to 100 Hz (`deltatwin bench step`, worst lines at 93 Hz:
+/// 0.91 % / 0.93 % on the main job's unloaded machine, 0.91 % / 0.94 % loaded with the standing
+/// person; 8 steps, 1/8192 s: 1.04 % / 1.06 %; README, "The runner's step"). It needs the
+/// structure's damping β (`[compliance.structure]`) at least the step, so that the model's
+/// damping is the same at any step the rule compares. Other lab rates: [`compliant_oversampling`].
+pub const COMPLIANT_OVERSAMPLING: usize = 9;
 
 /// The compliant runner's step rate, Hz: the step the in-band rule admits
 /// ([`COMPLIANT_OVERSAMPLING`] at 1024 Hz).
-pub const COMPLIANT_STEP_RATE_HZ: f64 = 16384.0;
+pub const COMPLIANT_STEP_RATE_HZ: f64 = 9216.0;
 
 /// Simulation steps per lab sample of the compliant machine at lab rate `rate_hz`: at least
-/// [`COMPLIANT_OVERSAMPLING`] (the anti-alias decimator's margin) and a step no longer than
-/// `1 / COMPLIANT_STEP_RATE_HZ` (a slower lab rate would otherwise stretch the step beyond the
-/// one the rule admits, and beyond the structure's β).
+/// [`COMPLIANT_OVERSAMPLING`] and a step no longer than `1 / COMPLIANT_STEP_RATE_HZ` (a slower
+/// lab rate would otherwise stretch the step beyond the one the rule admits, and beyond the
+/// structure's β). The anti-alias decimator's cut-off is the lab rate's Nyquist frequency
+/// whatever the factor, so any factor ≥ 2 leaves it its margin.
 pub fn compliant_oversampling(rate_hz: f64) -> usize {
     ((COMPLIANT_STEP_RATE_HZ / rate_hz).ceil() as usize).max(COMPLIANT_OVERSAMPLING)
 }

@@ -31,7 +31,10 @@ fn bench_twin_reports_solver_settings() {
     assert_eq!(v["workload"], "twin");
     assert_eq!(v["settings"]["dt_s"], 1.0 / 32000.0);
     assert_eq!(v["settings"]["substeps"], 1);
-    assert_eq!(v["settings"]["pgs_iterations"], 4);
+    assert_eq!(
+        v["settings"]["pgs_iterations"],
+        deltatwin::sim::SolverSettings::COMPLIANT_PGS_ITERATIONS
+    );
     assert_eq!(v["settings"]["payload_kg"], 200.0);
     assert!(v["result"]["steps"].as_u64().unwrap() > 300);
     assert!(v["result"]["us_per_step"].as_f64().unwrap() > 0.0);

@@ -159,14 +159,16 @@ fn full_twin_tracks_a_5_hz_sine_within_5_percent_on_every_axis() {
 /// ([`SolverSettings::compliant`](deltatwin::sim::SolverSettings::compliant)): with the bench's
 /// load (200 kg at 0.5 m, three-axis 2.2 multisine) the twin at its default iterations agrees
 /// with 8× as many in platform position (relative RMS of the difference ≤ 1e-5) and actuator
-/// forces (≤ 1e-4), at the twin's own step (1/32000 s) and at the runner's (1/16384 s).
-/// Measured: 6.2e-8 and 1.3e-6 at 1/32000 s, 1.9e-6 and 3.8e-5 at 1/16384 s (printed; the
-/// servo loop's motor joints are PGS rows since this round: 3.6e-9 and 5.8e-7 before).
+/// forces (≤ 1e-4), at the twin's own step (1/32000 s), at the runner's former 1/16384 s and at
+/// its step (1/9216 s, `sim::plant::COMPLIANT_STEP_RATE_HZ`). Measured: 6.2e-8 and 1.3e-6 at
+/// 1/32000 s, 1.9e-6 and 3.8e-5 at 1/16384 s (printed; the servo loop's motor joints are PGS
+/// rows since the stop before: 3.6e-9 and 5.8e-7 before).
 #[test]
 fn compliant_twin_is_converged_at_its_pgs_iterations() {
     for dt in [
         deltatwin::sim::SolverSettings::COMPLIANT_DT_S,
         1.0 / 16384.0,
+        1.0 / deltatwin::sim::plant::COMPLIANT_STEP_RATE_HZ,
     ] {
         pgs_convergence_at(dt);
     }
