@@ -74,6 +74,27 @@ pub struct TwinConfig {
     /// centre, as two rapier bodies on implicit spring-dampers (see [`super::build::payloads`]); its weight
     /// is carried by the platform. Multibody topology only.
     pub standing_body: Option<crate::body::standing::TwoDofParams>,
+    /// Where the compliant links' twist and axial compliance sit (compliant machine only).
+    pub links: LinkCompliance,
+}
+
+/// Where the compliant machine's link spring (`[compliance.link]`: twist about the link axis,
+/// axial along it) sits in the twin (issue 13 item 2: fewer multibody DOFs where the physics
+/// allows).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LinkCompliance {
+    /// Each link two rapier bodies joined by the link spring (free along and about the link
+    /// axis): two multibody DOFs and one body a chain.
+    Split,
+    /// Each link one body; its twist compliance in series with the rail bushing's rotation about
+    /// the link axis, its axial compliance in series with the screw (the vertical path it loads).
+    /// Why this is allowed: with rigid cardans a twist of the link turns the carriage with it
+    /// (the cardans carry torque about the link axis), so the twist spring and the rail's
+    /// rotational spring act in series about that axis; only the link's own small axial inertia
+    /// (≈ 1e-3 of the platform's) moves to the carriage's side of the spring. Six multibody DOFs
+    /// (24 → 18) and three bodies fewer: the step costs 0.62× (README, "The runner's step").
+    Folded,
 }
 
 /// Height of the platform's top surface above the TCP, m (the URDF plate: 25 mm thick, 45 mm
@@ -171,6 +192,7 @@ impl TwinConfig {
             compliant: false,
             base: BaseSupport::Anchored,
             standing_body: None,
+            links: LinkCompliance::Split,
         }
     }
 
@@ -184,6 +206,7 @@ impl TwinConfig {
             drive: DriveMode::Servo(ServoParams::of(machine)?),
             compliant: true,
             base: BaseSupport::RubberFeet,
+            links: LinkCompliance::Folded,
             ..Self::rigid()
         })
     }

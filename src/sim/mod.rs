@@ -32,8 +32,10 @@
 //!   (substeps = 1, because rapier only writes back the last substep's impulses);
 //! - compliant machine ([`SolverSettings::compliant`]: dt 1/32000 s, 6 PGS iterations): rail
 //!   bushings and screw springs between base, nuts and carriages, seven rubber feet, servo nuts
-//!   with the reflected rotor inertia, each link split in two halves joined by a link spring
-//!   (see [`build`] and [`bushing`]);
+//!   with the reflected rotor inertia, each link's spring (twist, axial) folded into the drive
+//!   ([`LinkCompliance::Folded`]: in series with the rail's rotation about the link axis and
+//!   with the screw) or, as before issue 13 item 2, each link split in two halves joined by it
+//!   ([`LinkCompliance::Split`]; see [`build`] and [`bushing`]);
 //! - standing body (model 2a): M1 and M2 as multibody children of the platform on implicit
 //!   force-based motor springs (an explicit co-simulation diverged on the compliant machine).
 //!
@@ -64,7 +66,8 @@ pub mod trajectory;
 pub mod twin;
 
 pub use config::{
-    BaseSupport, DriveMode, RigidPayload, ServoParams, TOP_SURFACE_M, Topology, TwinConfig,
+    BaseSupport, DriveMode, LinkCompliance, RigidPayload, ServoParams, TOP_SURFACE_M, Topology,
+    TwinConfig,
 };
 pub use design_forces::{DesignForceOptions, DesignForceReport, design_force_study};
 pub use linear_plant::LinearPlant;

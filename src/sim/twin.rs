@@ -53,7 +53,7 @@ pub struct Twin {
     pub(super) nuts: [RigidBodyHandle; 3],
     pub(super) nut_joints: [ImpulseJointHandle; 3],
     /// Rail bushings base → carriage (compliant machine only; empty when rigid).
-    pub(super) rail_joints: Vec<ImpulseJointHandle>,
+    pub(super) rail_joints: Vec<Vec<ImpulseJointHandle>>,
     pub(super) nut_home_m: [Vector3<f64>; 3],
     /// Each nut's home point in the base body's frame, m.
     pub(super) nut_in_base_m: [Vector3<f64>; 3],
@@ -443,7 +443,7 @@ impl Twin {
             // rail bushing do not carry of its weight and inertia goes through the cardan. Both
             // joints have their anchor at the slider joint origin `o`.
             let mut nut = self.reaction(self.nut_joints[i]);
-            if let Some(&rail) = self.rail_joints.get(i) {
+            for &rail in self.rail_joints.get(i).into_iter().flatten() {
                 let r = self.reaction(rail);
                 for k in 0..3 {
                     nut.force_n[k] += r.force_n[k];

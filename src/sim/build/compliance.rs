@@ -1,6 +1,8 @@
 //! The compliant machine's springs (thesis 2.3, calibrated on the EMA of 3.1): rail bushings
-//! carriage → base, screw springs nut → carriage, each link split in two halves joined by the
-//! link spring, and the seven rubber feet base → ground. Every spring is a [`Bushing`]
+//! carriage → base, screw springs nut → carriage, the link spring — each link split in two
+//! halves joined by it ([`LinkCompliance::Split`]), or folded in series into the rail bushing's
+//! rotation about the link axis and into the screw ([`LinkCompliance::Folded`], the compliant
+//! twin's default) — and the seven rubber feet base → ground. Every spring is a [`Bushing`]
 //! (force-based motors: implicit, see [`crate::sim::bushing`]).
 //!
 //! Owns: where each spring is anchored and on which axes it acts. The spring constants come from
@@ -10,13 +12,13 @@
 
 use super::drive::SliderFrame;
 use super::mass_groups::{MassGroups, dynamic_body};
-use crate::model::params::ComplianceParams;
+use crate::model::params::{ComplianceParams, ScrewParams};
 use crate::model::{Body, Machine};
 use crate::sim::bushing::{Bushing, LinkSpring, SolverPath};
-use crate::sim::config::{Topology, TwinConfig};
-use crate::sim::convert::to_rapier_vec;
+use crate::sim::config::{LinkCompliance, Topology, TwinConfig};
+use crate::sim::convert::{to_rapier_pose, to_rapier_vec};
 use crate::sim::{SimError, SolverSettings};
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, SymmetricEigen, UnitQuaternion, Vector3};
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::{
     GenericJoint, ImpulseJointHandle, JointAxesMask, PhysicsWorld, RigidBodyHandle,
@@ -93,6 +95,83 @@ pub(super) fn link_spring_joint(
     Ok(joint)
 }
 
+/// A chain's link spring folded into its drive ([`crate::sim::LinkCompliance::Folded`]).
+pub(super) struct FoldedLink {
+    /// The link's unit vector at home (slider side → platform side), world.
+    pub(super) u: Vector3<f64>,
+    pub(super) spring: LinkSpring,
+}
+
+/// The three chains' folded link springs when the twin is compliant with
+/// [`crate::sim::LinkCompliance::Folded`] links (`None` otherwise).
+pub(super) fn folded_links(
+    machine: &Machine,
+    config: &TwinConfig,
+    compliance: Option<&ComplianceParams>,
+) -> Result<Option<[FoldedLink; 3]>, SimError> {
+    let Some(c) = compliance.filter(|_| config.links == LinkCompliance::Folded) else {
+        return Ok(None);
+    };
+    let spring = LinkSpring::new(&c.link, &c.bearings);
+    let mut u = [Vector3::zeros(); 3];
+    for (i, ui) in u.iter_mut().enumerate() {
+        *ui = machine.geometry.link_unit(&machine.home_platform_m, i)?;
+    }
+    Ok(Some(u.map(|u| FoldedLink { u, spring })))
+}
+
+/// The screw's axial stiffness with the link's axial compliance in series, N/m. A vertical
+/// slider force `F` loads the link with `F / cos φ` along it (φ: the link's angle from the
+/// vertical), and the link's stretch `F / (k_a cos φ)` moves the slider's end by `1 / cos φ` of
+/// it: in the slider coordinate the link is the spring `k_a cos² φ`.
+pub(super) fn screw_with_link(c: &ComplianceParams, link: &FoldedLink) -> ScrewParams {
+    let cos_phi = link.u.z.abs();
+    let k_link = link.spring.axial_n_per_m * cos_phi * cos_phi;
+    let k = 1.0 / (1.0 / c.screw.axial_stiffness_n_per_m + 1.0 / k_link);
+    ScrewParams {
+        axial_stiffness_n_per_m: k,
+        ..c.screw.clone()
+    }
+}
+
+/// The rail bushing's rotational springs with the link's twist compliance in series about the
+/// link axis `u`: `K = (K_rail⁻¹ + u uᵀ / k_twist)⁻¹`, returned as its principal stiffnesses and
+/// axes (a proper rotation whose columns are the joint frame's x, y, z). Damping: the rail's
+/// ratio on each principal spring with the carriage's inertia, as [`Bushing::rail`] does.
+pub(super) fn rail_rotation_with_link(
+    rail: &Bushing,
+    link: &FoldedLink,
+    carriage_inertia_kgm2: f64,
+    damping_ratio: f64,
+) -> (Bushing, Rotation3<f64>) {
+    let k_rail = Matrix3::from_diagonal(&Vector3::new(
+        rail.stiffness[3],
+        rail.stiffness[4],
+        rail.stiffness[5],
+    ));
+    let compliance = k_rail.try_inverse().unwrap_or_else(Matrix3::zeros)
+        + link.u * link.u.transpose() / link.spring.twist_nm_per_rad;
+    let k = compliance
+        .try_inverse()
+        .unwrap_or_else(Matrix3::zeros)
+        .symmetric_part();
+    let eig = SymmetricEigen::new(k);
+    let mut axes = eig.eigenvectors;
+    if axes.determinant() < 0.0 {
+        axes.set_column(2, &(-axes.column(2)));
+    }
+    let mut b = Bushing {
+        stiffness: [0.0; 6],
+        damping: [0.0; 6],
+    };
+    for a in 0..3 {
+        let ka = eig.eigenvalues[a].max(0.0);
+        b.stiffness[3 + a] = ka;
+        b.damping[3 + a] = 2.0 * damping_ratio * (ka * carriage_inertia_kgm2).sqrt();
+    }
+    (b, Rotation3::from_matrix_unchecked(axes))
+}
+
 /// The rubber feet (parameter file): one under the base centre, the others on a circle, in the
 /// floor plane z = 0 of the base link; each a point spring-damper base → ground. Ring foot 1
 /// (on the base link's +x axis) carries the levelling asymmetry `feet.foot_1_stiffness_factor`
@@ -141,10 +220,12 @@ pub(super) fn screw_joint(
     c: &ComplianceParams,
     carriage_kg: f64,
     frame: &SliderFrame,
+    link: Option<&FoldedLink>,
     path: SolverPath,
     solver: &SolverSettings,
 ) -> GenericJoint {
-    Bushing::screw(&c.screw, carriage_kg)
+    let screw = link.map_or_else(|| c.screw.clone(), |l| screw_with_link(c, l));
+    Bushing::screw(&screw, carriage_kg)
         .with_structural_damping(c.structure.stiffness_proportional_damping_s)
         .for_scheme(solver)
         .joint_on(
@@ -159,22 +240,48 @@ pub(super) fn screw_joint(
 /// isotropic in the horizontal plane, so world axes serve. The carriage is a link of the
 /// platform's multibody: rapier's generic path (`path`), whose angular springs the bushing
 /// compensates (`docs/engine.md`, "Generic path").
+///
+/// With a folded link (`link`) the bushing's rotations go to a second joint at the same anchor
+/// whose frame is the principal frame of the rotational springs with the link's twist in
+/// series ([`rail_rotation_with_link`]); the first joint keeps the translations. Returns the
+/// joints (one, or two with a folded link).
 pub(super) fn insert_rail(
     world: &mut PhysicsWorld,
     c: &ComplianceParams,
     carriage: &Body,
     bodies: (RigidBodyHandle, RigidBodyHandle),
-    frame: &SliderFrame,
+    (frame, link): (&SliderFrame, Option<&FoldedLink>),
     path: SolverPath,
     solver: &SolverSettings,
-) -> ImpulseJointHandle {
-    let rail = Bushing::rail(&c.rail, carriage.mass_kg, carriage.inertia_kgm2[(0, 0)])
-        .with_structural_damping(c.structure.stiffness_proportional_damping_s)
-        .for_scheme(solver);
-    let rj = rail.joint_on(
-        to_rapier_vec(&frame.in_base.translation.vector),
-        to_rapier_vec(&frame.in_carriage.translation.vector),
-        path,
-    );
-    world.insert_impulse_joint(bodies.0, bodies.1, rj)
+) -> Vec<ImpulseJointHandle> {
+    let inertia = carriage.inertia_kgm2[(0, 0)];
+    let rail = Bushing::rail(&c.rail, carriage.mass_kg, inertia);
+    let finish = |b: &Bushing| {
+        b.with_structural_damping(c.structure.stiffness_proportional_damping_s)
+            .for_scheme(solver)
+    };
+    let (a1, a2) = (&frame.in_base.translation, &frame.in_carriage.translation);
+    let Some(link) = link else {
+        let rj = finish(&rail).joint_on(to_rapier_vec(&a1.vector), to_rapier_vec(&a2.vector), path);
+        return vec![world.insert_impulse_joint(bodies.0, bodies.1, rj)];
+    };
+    let mut translations = rail;
+    for a in 3..6 {
+        translations.stiffness[a] = 0.0;
+        translations.damping[a] = 0.0;
+    }
+    let tj =
+        finish(&translations).joint_on(to_rapier_vec(&a1.vector), to_rapier_vec(&a2.vector), path);
+    let (rotations, axes) = rail_rotation_with_link(&rail, link, inertia, c.rail.damping_ratio);
+    let mut rj = finish(&rotations).joint_on(Vector::ZERO, Vector::ZERO, path);
+    // The frames' axes are the principal axes (world at home) in each body's frame.
+    let in_base = frame.in_base.rotation * frame.origin.rotation.inverse();
+    let in_carriage = frame.in_carriage.rotation * frame.origin.rotation.inverse();
+    let q = UnitQuaternion::from_rotation_matrix(&axes);
+    rj.local_frame1 = to_rapier_pose(&Isometry3::from_parts(*a1, in_base * q));
+    rj.local_frame2 = to_rapier_pose(&Isometry3::from_parts(*a2, in_carriage * q));
+    vec![
+        world.insert_impulse_joint(bodies.0, bodies.1, tj),
+        world.insert_impulse_joint(bodies.0, bodies.1, rj),
+    ]
 }

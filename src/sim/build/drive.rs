@@ -11,7 +11,7 @@
 //!
 //! May use: rapier, [`crate::model`], [`crate::sim::config`], [`crate::sim::convert`].
 
-use super::compliance::{insert_rail, screw_joint};
+use super::compliance::{FoldedLink, insert_rail, screw_joint};
 use super::mass_groups::{Bodies, MassGroups};
 use crate::model::Machine;
 use crate::model::params::ComplianceParams;
@@ -55,7 +55,9 @@ impl SliderFrame {
 pub(super) struct Drive {
     pub(super) nuts: [RigidBodyHandle; 3],
     pub(super) nut_joints: [ImpulseJointHandle; 3],
-    pub(super) rail_joints: Vec<ImpulseJointHandle>,
+    /// Per chain the rail bushing's joints (compliant only): one, or two with a folded link
+    /// (translations, rotations).
+    pub(super) rail_joints: Vec<Vec<ImpulseJointHandle>>,
     /// Each nut's home point, world, m.
     pub(super) nut_home_m: [Vector3<f64>; 3],
     /// The servo loops' joints base → nut (servo drive only; empty when kinematic).
@@ -69,6 +71,8 @@ pub(super) struct DriveInputs<'a> {
     pub(super) groups: &'a MassGroups,
     pub(super) bodies: &'a Bodies,
     pub(super) compliance: Option<&'a ComplianceParams>,
+    /// The link springs folded into the drive, chain by chain (`None`: split links or rigid).
+    pub(super) folded: Option<&'a [FoldedLink; 3]>,
     pub(super) ground: RigidBodyHandle,
     pub(super) base: RigidBodyHandle,
     pub(super) softness: SpringCoefficients<f64>,
@@ -88,8 +92,9 @@ pub(super) fn insert_drive(world: &mut PhysicsWorld, d: &DriveInputs) -> Drive {
         Topology::Multibody => SolverPath::touching_multibody(&d.config.solver),
         Topology::ImpulseJoints => SolverPath::RigidBodies,
     };
-    for &s_idx in &m.roles.sliders {
+    for (i, &s_idx) in m.roles.sliders.iter().enumerate() {
         let j = &m.joints[s_idx];
+        let folded = d.folded.map(|f| &f[i]);
         let frame = SliderFrame::new(m, d.groups, s_idx);
         let (nut, servo) = insert_nut(world, d, &frame);
         servo_joints.extend(servo);
@@ -105,6 +110,7 @@ pub(super) fn insert_drive(world: &mut PhysicsWorld, d: &DriveInputs) -> Drive {
                 c,
                 m.bodies[j.child].mass_kg,
                 &frame,
+                folded,
                 generic,
                 &d.config.solver,
             ),
@@ -117,7 +123,7 @@ pub(super) fn insert_drive(world: &mut PhysicsWorld, d: &DriveInputs) -> Drive {
                 c,
                 cb,
                 (d.base, carriage),
-                &frame,
+                (&frame, folded),
                 generic,
                 &d.config.solver,
             ));

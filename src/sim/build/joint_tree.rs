@@ -5,7 +5,7 @@
 //! Owns: the joint frames and axes from the URDF (body 1 = the `from` side of an edge), and the
 //! two topologies ([`Topology`]): all `ImpulseJoint`s, or the multibody tree rooted at the
 //! platform (the chains hang from the platform in reduced coordinates; on the compliant twin
-//! each link is two halves joined by the link spring of [`super::compliance`]).
+//! with split links each link is two halves joined by the link spring of [`super::compliance`]).
 //!
 //! May use: rapier joints, [`crate::model`], [`crate::sim::convert`].
 

@@ -12,7 +12,8 @@
 //! - [`mass_groups`]: merged links, mass properties, body frames, the group bodies;
 //! - [`joint_tree`]: revolutes and loop closures, impulse or multibody topology;
 //! - [`drive`]: nuts, servo guides, friction;
-//! - [`compliance`]: rail bushings, screw springs, link springs, rubber feet;
+//! - [`compliance`]: rail bushings, screw springs, link springs (split links) or the links'
+//!   compliance folded into the rail bushings and screws (folded links), rubber feet;
 //! - [`payloads`]: the rigid payload and the standing body;
 //! - [`oracle`]: the same parts for the independent rigid inverse dynamics.
 //!
@@ -25,7 +26,7 @@ mod mass_groups;
 mod oracle;
 mod payloads;
 
-use super::config::{BaseSupport, DriveMode, TwinConfig};
+use super::config::{BaseSupport, DriveMode, LinkCompliance, TwinConfig};
 use super::friction::PreSlidingNut;
 use super::twin::{StandingState, Twin};
 use super::{GRAVITY_MPS2, SimError, SolverSettings};
@@ -121,10 +122,13 @@ impl Twin {
 fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> {
     validate(config)?;
     let compliance = compliance::compliance(machine, config)?;
-    let groups = mass_groups::mass_groups(machine, config, compliance.is_some())?;
+    // The links are split in two around their spring only when it is not folded into the drive.
+    let split = compliance.is_some() && config.links == LinkCompliance::Split;
+    let groups = mass_groups::mass_groups(machine, config, split)?;
     let mut world = new_world(&config.solver);
     let bodies = mass_groups::insert_bodies(&mut world, config, &groups);
-    let halves = compliance::insert_link_halves(&mut world, compliance.as_ref(), &groups);
+    let halves =
+        compliance::insert_link_halves(&mut world, compliance.as_ref().filter(|_| split), &groups);
     let softness = SpringCoefficients::new(
         config.solver.joint_natural_frequency_hz,
         config.solver.joint_damping_ratio,
@@ -154,6 +158,7 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
             &config.solver,
         );
     }
+    let folded = compliance::folded_links(machine, config, compliance.as_ref())?;
     let drive = drive::insert_drive(
         &mut world,
         &drive::DriveInputs {
@@ -162,6 +167,7 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
             groups: &groups,
             bodies: &bodies,
             compliance: compliance.as_ref(),
+            folded: folded.as_ref(),
             ground,
             base,
             softness,

@@ -104,6 +104,61 @@ fn link_springs(s: &Structure, m: &Machine) -> [Option<(usize, Vector3<f64>)>; 3
     })
 }
 
+/// Tension of chain `i`'s folded link (tension positive) as an output map, its forces' part
+/// alone (for the static tension: the carriage at rest) and the weight term `m g u_z`, N. Newton on the carriage and the slider-side cross together (mass `m`, the carriage's
+/// acceleration `a`), projected on the link's unit `u` (slider to platform, at home), as the
+/// rapier twin reads its links (`Twin::link_axial_forces_from`):
+/// `T = m (a − g)·u − F_screw u_z − F_rail·u`, with the screw's and the rail's forces on the
+/// carriage. The projection leaves out the link's shear, which the outer cardan axes' springs
+/// make (their moments over the link's length) and which a vertical balance alone would count.
+fn folded_link_tension(
+    m: &Machine,
+    model: &LinearModel,
+    dm: &DiscreteModel,
+    twin: &crate::sim::linear::TwinLinear,
+    i: usize,
+    screw: &OutputMap,
+) -> Option<(OutputMap, OutputMap, f64)> {
+    let s = &model.structure;
+    let carriage = m.joints[m.roles.sliders[i]].child;
+    let cross = m.joints[m.roles.lower_cardans[i][0]].child;
+    let mut bodies: Vec<usize> = [carriage, cross]
+        .iter()
+        .filter_map(|&l| twin.body_of_link(l))
+        .collect();
+    bodies.dedup();
+    let mass: f64 = bodies.iter().map(|&b| s.bodies[b].mass_kg).sum();
+    let u = m.geometry.link_unit(&m.home_platform_m, i).ok()?;
+    let radial = m.geometry.radial(i);
+    let rail = s
+        .springs
+        .iter()
+        .enumerate()
+        .filter(|(_, sp)| {
+            sp.name.starts_with("rail ") && sp.stiffness[..3].iter().any(|&k| k > 0.0)
+        })
+        .max_by(|(_, a), (_, b)| {
+            let da = a.frame.anchor_m.xy().dot(&radial);
+            let db = b.frame.anchor_m.xy().dot(&radial);
+            da.total_cmp(&db)
+        })
+        .map(|(k, _)| k)?;
+    let f_rail = spring_force_along(model, dm, rail, &u);
+    let p = twin.twin.link_pose(carriage).translation.vector;
+    let rows = s.point_rows(twin.body_of_link(carriage), &p);
+    let along_u = rows.rows(0, 1) * u.x + rows.rows(1, 1) * u.y + rows.rows(2, 1) * u.z;
+    let a_u = dm.acceleration(&along_u);
+    let forces = OutputMap {
+        state: -(&screw.state * u.z) - f_rail.state,
+        input: -(&screw.input * u.z) - f_rail.input,
+    };
+    let map = OutputMap {
+        state: a_u.state * mass + &forces.state,
+        input: a_u.input * mass + &forces.input,
+    };
+    Some((map, forces, mass * crate::sim::GRAVITY_MPS2 * u.z))
+}
+
 impl Probes {
     pub(super) fn new(
         m: &Machine,
@@ -133,7 +188,8 @@ impl Probes {
                 .row_mut(i)
                 .copy_from(&s.point_rows(body, &p).row(2));
         }
-        maps.push(dm.acceleration(&carriage_rows));
+        let carriage_accel = dm.acceleration(&carriage_rows);
+        maps.push(carriage_accel.clone());
         let screws: Vec<usize> = (0..3)
             .map(|i| {
                 let name = format!("screw {}", i + 1);
@@ -145,24 +201,36 @@ impl Probes {
             state: DMatrix::zeros(1, dm.state_len()),
             input: DMatrix::zeros(1, 3 * dm.inputs),
         };
-        for &k in &screws {
-            maps.push(if k == usize::MAX {
-                zero()
-            } else {
-                spring_force_along(model, dm, k, &Vector3::z())
-            });
+        let screw_maps: Vec<Option<OutputMap>> = screws
+            .iter()
+            .map(|&k| (k != usize::MAX).then(|| spring_force_along(model, dm, k, &Vector3::z())))
+            .collect();
+        for f in &screw_maps {
+            maps.push(f.clone().unwrap_or_else(zero));
         }
-        for l in link_springs(s, m) {
-            // Tension: the force on body 2 pulls it back towards body 1.
-            maps.push(match l {
-                Some((k, e)) => {
+        // Per folded chain the forces' part of its link's tension and its weight term, for the
+        // static tension below.
+        let mut link_weight_n: [Option<(OutputMap, f64)>; 3] = [None, None, None];
+        for (i, l) in link_springs(s, m).into_iter().enumerate() {
+            let folded = match (&l, &screw_maps[i]) {
+                (None, Some(screw)) => folded_link_tension(m, model, dm, twin, i, screw),
+                _ => None,
+            };
+            maps.push(match (l, folded) {
+                // Tension: the force on body 2 pulls it back towards body 1.
+                (Some((k, e)), _) => {
                     let f = spring_force_along(model, dm, k, &e);
                     OutputMap {
                         state: -f.state,
                         input: -f.input,
                     }
                 }
-                None => zero(),
+                // A folded link (no link spring): Newton on the carriage and its cross.
+                (None, Some((map, forces, weight))) => {
+                    link_weight_n[i] = Some((forces, weight));
+                    map
+                }
+                (None, None) => zero(),
             });
         }
         let slider = dm.position(&carriage_rows);
@@ -175,6 +243,16 @@ impl Probes {
         map.eval_into(&x_s, &DVector::zeros(3 * dm.inputs), &mut static_out);
         for v in static_out.rows_mut(0, 9).iter_mut() {
             *v = 0.0;
+        }
+        // A folded link's static tension: the carriage at rest (the acceleration rows' value at
+        // the gravity state is not zero, hence left out), its forces at the gravity state plus
+        // the weight term.
+        for (i, w) in link_weight_n.iter().enumerate() {
+            if let Some((forces, weight)) = w {
+                let mut f = DVector::zeros(1);
+                forces.eval_into(&x_s, &DVector::zeros(3 * dm.inputs), &mut f);
+                static_out[STREAMED - 3 + i] = f[0] + weight;
+            }
         }
         let links = (0..m.bodies.len())
             .map(|b| {

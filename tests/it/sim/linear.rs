@@ -557,3 +557,62 @@ fn drive_frf_matches_a_rapier_multisine() {
         );
     }
 }
+
+/// Issue 13 item 2: the links' spring folded into the drive (`LinkCompliance::Folded`: each
+/// link one body, its twist in series with the rail's rotation about the link axis, its axial
+/// compliance in series with the screw; 24 → 18 multibody DOFs) keeps every mode of the split
+/// model below 100 Hz within 1 % in frequency, paired by MAC on the 12 rigid-body coordinates
+/// (≥ 0.9), anchored and on the feet. Printed: each pair to 250 Hz, its damping ratios and MAC.
+#[test]
+fn folded_links_keep_the_modes_below_100_hz() {
+    use deltatwin::sim::LinkCompliance;
+    let m = machine();
+    for base in [BaseSupport::Anchored, BaseSupport::RubberFeet] {
+        let modes_of = |links: LinkCompliance| {
+            let mut cfg = config(base);
+            cfg.links = links;
+            let s = twin_structure(&m, &cfg, LinearBuild::default()).unwrap();
+            let opts = LinearOptions {
+                numerical_damping_step_s: Some(SolverSettings::COMPLIANT_DT_S),
+            };
+            (
+                modes(&assemble(&s, opts).unwrap(), Some(250.0)).unwrap(),
+                s.dof(),
+            )
+        };
+        let (split, n_split) = modes_of(LinkCompliance::Split);
+        let (folded, n_folded) = modes_of(LinkCompliance::Folded);
+        println!("{base:?}: {n_split} coordinates split, {n_folded} folded");
+        let mac = |a: &[f64; 12], b: &[f64; 12]| {
+            let ab: f64 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+            let aa: f64 = a.iter().map(|x| x * x).sum();
+            let bb: f64 = b.iter().map(|x| x * x).sum();
+            ab * ab / (aa * bb)
+        };
+        for s in split.iter().filter(|s| s.freq_hz < 250.0) {
+            let best = folded
+                .iter()
+                .filter(|f| (f.freq_hz / s.freq_hz - 1.0).abs() < 0.05)
+                .max_by(|a, b| mac(&s.shape, &a.shape).total_cmp(&mac(&s.shape, &b.shape)))
+                .unwrap_or_else(|| panic!("{base:?}: no folded mode near {:.2} Hz", s.freq_hz));
+            let (e, q) = (best.freq_hz / s.freq_hz - 1.0, mac(&s.shape, &best.shape));
+            println!(
+                "  {:7.3} Hz ζ {:.4} → {:7.3} Hz ζ {:.4}: {:+.3} %, MAC {q:.3}",
+                s.freq_hz,
+                s.damping_ratio,
+                best.freq_hz,
+                best.damping_ratio,
+                100.0 * e
+            );
+            // Above the band (the vertical mode near 180 Hz, the pitch pair near 220 Hz):
+            // printed, not asserted.
+            if s.freq_hz < 100.0 {
+                assert!(
+                    e.abs() < 0.01 && q >= 0.9,
+                    "{base:?} {:.2} Hz: {e:+.4}, MAC {q:.3}",
+                    s.freq_hz
+                );
+            }
+        }
+    }
+}
