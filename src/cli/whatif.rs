@@ -47,8 +47,8 @@ pub struct WhatIfArgs {
     /// The harmonic scenario (X stepped sine at 1 m/s², 3.2.2b).
     #[arg(long, default_value = "scenarios/stepped_sine_x_1.toml")]
     pub stepped_sine: PathBuf,
-    /// Scale the two runs' durations, 0 < F ≤ 1 (the compliant twin runs at ≈ 0.3–0.5× real
-    /// time at the runner's step: at 1 the runs take about half an hour per what-if).
+    /// Scale the two runs' durations, 0 < F ≤ 1 (the compliant twin runs at ≈ 1.4× real time
+    /// at the runner's step: at 1 the two runs take about ten minutes per what-if and core).
     #[arg(long)]
     pub duration_scale: Option<f64>,
     /// The mode table and the drive FRF only (the linear model; no rapier run).

@@ -93,7 +93,13 @@ pub enum LinkCompliance {
     /// (the cardans carry torque about the link axis), so the twist spring and the rail's
     /// rotational spring act in series about that axis; only the link's own small axial inertia
     /// (≈ 1e-3 of the platform's) moves to the carriage's side of the spring. Six multibody DOFs
-    /// (24 → 18) and three bodies fewer: the step costs 0.62× (README, "The runner's step").
+    /// (24 → 18) and three bodies fewer: the step costs 0.64× (README, "The runner's step").
+    ///
+    /// Limits: the link axis, its angle and the principal frame are taken at home, so at the
+    /// workspace's edge (±20 mm) the series stiffnesses are off by up to ≈ 15 % (φ moves by
+    /// ≈ 4°); the damping of the folded springs is the rail's and the screw's ratio on the
+    /// series stiffness with the carriage's mass and inertia (the link's own ratio is not used):
+    /// the yaw's ζ rose 0.031 → 0.036 at the same frequencies.
     Folded,
 }
 
@@ -192,7 +198,9 @@ impl TwinConfig {
             compliant: false,
             base: BaseSupport::Anchored,
             standing_body: None,
-            links: LinkCompliance::Split,
+            // Ignored by the rigid machine; set so that a compliant machine built from any
+            // constructor gets the twin's default.
+            links: LinkCompliance::Folded,
         }
     }
 
@@ -206,7 +214,6 @@ impl TwinConfig {
             drive: DriveMode::Servo(ServoParams::of(machine)?),
             compliant: true,
             base: BaseSupport::RubberFeet,
-            links: LinkCompliance::Folded,
             ..Self::rigid()
         })
     }

@@ -431,7 +431,8 @@ impl Twin {
     /// Reactions at the slider-side cardans' outer revolute (carriage → cross): force and torque
     /// the carriage applies to the cross, about the cardan centre, world axes.
     ///
-    /// Newton–Euler on the carriage, which only translates: `F = F_nut + m_c (g − a_c)`,
+    /// Newton–Euler on the carriage, taken as translating only (with folded links it also turns
+    /// with the link's twist, by µrad; its `J α` is left out): `F = F_nut + m_c (g − a_c)`,
     /// `T = T_nut + (c − o) × m_c (g − a_c)`, with `F_nut, T_nut` the nut joint's reaction (its
     /// anchor is the cardan centre `o`), `a_c` the carriage's acceleration over the last step.
     /// This works for both topologies (multibody joints have no read-back).

@@ -144,16 +144,17 @@ pub(super) fn rail_rotation_with_link(
     carriage_inertia_kgm2: f64,
     damping_ratio: f64,
 ) -> (Bushing, Rotation3<f64>) {
+    // The rail's rotational springs are about world x, y, z (the base and carriage frames are
+    // parallel to the world at home, as `Bushing::rail` assumes).
     let k_rail = Matrix3::from_diagonal(&Vector3::new(
         rail.stiffness[3],
         rail.stiffness[4],
         rail.stiffness[5],
     ));
-    let compliance = k_rail.try_inverse().unwrap_or_else(Matrix3::zeros)
-        + link.u * link.u.transpose() / link.spring.twist_nm_per_rad;
-    let k = compliance
-        .try_inverse()
-        .unwrap_or_else(Matrix3::zeros)
+    // (K⁻¹ + u uᵀ / k_t)⁻¹ in its stiffness form (Sherman–Morrison): no inverse, so a free rail
+    // axis (a zero stiffness) stays free instead of voiding the inversion.
+    let ku = k_rail * link.u;
+    let k = (k_rail - ku * ku.transpose() / (link.spring.twist_nm_per_rad + link.u.dot(&ku)))
         .symmetric_part();
     let eig = SymmetricEigen::new(k);
     let mut axes = eig.eigenvectors;

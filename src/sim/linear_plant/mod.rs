@@ -24,8 +24,10 @@
 //!
 //! Channels it cannot give: the cardan reactions (the ideal joints are eliminated by the
 //! null-space reduction, so their constraint forces are not computed): left empty. The link
-//! axial force is the link spring's (mid-link), where the rapier plant reads it at the
-//! slider-side cardan; they differ by the inertia of the lower half-link and cross.
+//! axial force: with folded links (the default) Newton on the carriage and the slider-side
+//! cross projected on the link axis, where the rapier plant reads it; with split links the link
+//! spring's (mid-link), which differs from the rapier plant's by the inertia of the lower
+//! half-link and cross.
 //!
 //! Why the step is long: the discretisation is exact at any step, so the oversampling serves
 //! the decimator only; 2 (2048 Hz at 1024 Hz) keeps everything the model does below 1 kHz
@@ -249,7 +251,11 @@ fn describe(
         "platform_mass_kg": config.platform_mass_kg,
         "payload": config.payload,
         "channels_not_modelled": ["cardan_reaction", "cardan_friction_torque_nm"],
-        "link_axial_force": "the link spring's force (mid-link), not at the slider-side cardan",
+        "links": config.links,
+        "link_axial_force": match config.links {
+            crate::sim::LinkCompliance::Split => "the link spring's force (mid-link), not at the slider-side cardan",
+            crate::sim::LinkCompliance::Folded => "Newton on the carriage and the slider-side cross, projected on the link axis (at the slider-side cardan, as the rapier plant reads it)",
+        },
         "sensors": {
             "centre_height_above_tcp_m": crate::sim::TOP_SURFACE_M,
             "edge_radius_m": super::plant::EDGE_RADIUS_M,

@@ -14,7 +14,7 @@ use crate::linear::{DiscreteModel, LinearModel, OutputMap, Structure};
 use crate::model::Machine;
 use crate::scenario::run::Channels;
 use crate::signal::resample::{Decimator, StreamingDecimator};
-use crate::sim::TOP_SURFACE_M;
+use crate::sim::{LinkCompliance, TOP_SURFACE_M};
 use nalgebra::{DMatrix, DVector, Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 /// A model link's structure body (index, CoM) if it has one, and its home pose.
@@ -212,8 +212,10 @@ impl Probes {
         // static tension below.
         let mut link_weight_n: [Option<(OutputMap, f64)>; 3] = [None, None, None];
         for (i, l) in link_springs(s, m).into_iter().enumerate() {
-            let folded = match (&l, &screw_maps[i]) {
-                (None, Some(screw)) => folded_link_tension(m, model, dm, twin, i, screw),
+            let folded = match (&screw_maps[i], twin.twin.config().links) {
+                (Some(screw), LinkCompliance::Folded) if l.is_none() => {
+                    folded_link_tension(m, model, dm, twin, i, screw)
+                }
                 _ => None,
             };
             maps.push(match (l, folded) {

@@ -64,16 +64,16 @@ use std::ops::ControlFlow;
 pub const OVERSAMPLING: usize = 16;
 /// Simulation steps per lab sample on the compliant machine at the thesis's 1024 Hz
 /// (× 9 = 9216 Hz, dt ≈ 109 µs): the longest step at which the drive FRF and the actuator forces
-/// stay within 1 % of 1/65536 s from 1 to 100 Hz (`deltatwin bench step`, worst lines at 93 Hz:
-/// 0.91 % / 0.93 % on the main job's unloaded machine, 0.91 % / 0.94 % loaded with the standing
-/// person; 8 steps, 1/8192 s: 1.04 % / 1.06 %; README, "The runner's step"). It needs the
+/// stay within 1 % of 1/65536 s from 1 to 100 Hz (`deltatwin bench step`, worst lines at 93 Hz,
+/// folded links, 6 PGS iterations: 0.93 % / 0.94 % on the main job's unloaded machine and loaded
+/// with two feet; 8 steps, 1/8192 s: 1.06 % / 1.07 %; README, "The runner's step"). It needs the
 /// structure's damping β (`[compliance.structure]`) at least the step, so that the model's
 /// damping is the same at any step the rule compares. Other lab rates: [`compliant_oversampling`].
 pub const COMPLIANT_OVERSAMPLING: usize = 9;
 
 /// The compliant runner's step rate, Hz: the step the in-band rule admits
 /// ([`COMPLIANT_OVERSAMPLING`] at 1024 Hz).
-pub const COMPLIANT_STEP_RATE_HZ: f64 = 9216.0;
+pub const COMPLIANT_STEP_RATE_HZ: f64 = COMPLIANT_OVERSAMPLING as f64 * 1024.0;
 
 /// Simulation steps per lab sample of the compliant machine at lab rate `rate_hz`: at least
 /// [`COMPLIANT_OVERSAMPLING`] and a step no longer than `1 / COMPLIANT_STEP_RATE_HZ` (a slower

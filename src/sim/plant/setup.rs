@@ -252,12 +252,13 @@ pub(super) fn describe(
     serde_json::json!({
         "plant": "rapier",
         "twin": if compliant {
-            "rapier3d-f64 0.36, compliant machine (rail vertex springs, ball screws, link springs, rubber feet or anchored base, servo actuators with reflected inertia and friction); stiffnesses calibrated to six EMA modes and the pitch's damping to its ζ 0.48; the structure's stiffness-proportional damping, the feet's loss factor and the friction levels assumed"
+            "rapier3d-f64 0.36, compliant machine (rail vertex springs, ball screws, the links' springs (`links`: folded into the rail and the screw, or split links), rubber feet or anchored base, servo actuators with reflected inertia and friction); stiffnesses calibrated to six EMA modes and the pitch's damping to its ζ 0.48; the structure's stiffness-proportional damping, the feet's loss factor and the friction levels assumed"
         } else {
             "rapier3d-f64 0.36, rigid machine (ideal joints, position-driven sliders)"
         },
         "drive": serde_json::to_value(config.drive).ok(),
         "base": config.base,
+        "links": config.compliant.then_some(config.links),
         "solver": config.solver,
         "oversampling": oversampling,
         "platform_mass_kg": config.platform_mass_kg,

@@ -561,8 +561,9 @@ fn drive_frf_matches_a_rapier_multisine() {
 /// Issue 13 item 2: the links' spring folded into the drive (`LinkCompliance::Folded`: each
 /// link one body, its twist in series with the rail's rotation about the link axis, its axial
 /// compliance in series with the screw; 24 → 18 multibody DOFs) keeps every mode of the split
-/// model below 100 Hz within 1 % in frequency, paired by MAC on the 12 rigid-body coordinates
-/// (≥ 0.9), anchored and on the feet. Printed: each pair to 250 Hz, its damping ratios and MAC.
+/// model below 100 Hz within 1 % in frequency, paired one to one by MAC on the 12 rigid-body
+/// coordinates (≥ 0.98; measured ≥ 0.993), as many modes below 100 Hz in each, anchored and on
+/// the feet (measured: ≤ 0.9 %). Printed: each pair to 250 Hz, its damping ratios and MAC.
 #[test]
 fn folded_links_keep_the_modes_below_100_hz() {
     use deltatwin::sim::LinkCompliance;
@@ -589,12 +590,25 @@ fn folded_links_keep_the_modes_below_100_hz() {
             let bb: f64 = b.iter().map(|x| x * x).sum();
             ab * ab / (aa * bb)
         };
+        // As many modes in the band, no folded mode paired twice.
+        let in_band =
+            |v: &[deltatwin::linear::Mode]| v.iter().filter(|x| x.freq_hz < 100.0).count();
+        assert_eq!(
+            in_band(&split),
+            in_band(&folded),
+            "{base:?}: modes below 100 Hz"
+        );
+        let mut paired = vec![false; folded.len()];
         for s in split.iter().filter(|s| s.freq_hz < 250.0) {
-            let best = folded
+            let (k, best) = folded
                 .iter()
-                .filter(|f| (f.freq_hz / s.freq_hz - 1.0).abs() < 0.05)
-                .max_by(|a, b| mac(&s.shape, &a.shape).total_cmp(&mac(&s.shape, &b.shape)))
+                .enumerate()
+                .filter(|(k, f)| !paired[*k] && (f.freq_hz / s.freq_hz - 1.0).abs() < 0.05)
+                .max_by(|(_, a), (_, b)| {
+                    mac(&s.shape, &a.shape).total_cmp(&mac(&s.shape, &b.shape))
+                })
                 .unwrap_or_else(|| panic!("{base:?}: no folded mode near {:.2} Hz", s.freq_hz));
+            paired[k] = true;
             let (e, q) = (best.freq_hz / s.freq_hz - 1.0, mac(&s.shape, &best.shape));
             println!(
                 "  {:7.3} Hz ζ {:.4} → {:7.3} Hz ζ {:.4}: {:+.3} %, MAC {q:.3}",
@@ -608,7 +622,7 @@ fn folded_links_keep_the_modes_below_100_hz() {
             // printed, not asserted.
             if s.freq_hz < 100.0 {
                 assert!(
-                    e.abs() < 0.01 && q >= 0.9,
+                    e.abs() < 0.01 && q >= 0.98,
                     "{base:?} {:.2} Hz: {e:+.4}, MAC {q:.3}",
                     s.freq_hz
                 );

@@ -160,9 +160,10 @@ fn full_twin_tracks_a_5_hz_sine_within_5_percent_on_every_axis() {
 /// load (200 kg at 0.5 m, three-axis 2.2 multisine) the twin at its default iterations agrees
 /// with 8× as many in platform position (relative RMS of the difference ≤ 1e-5) and actuator
 /// forces (≤ 1e-4), at the twin's own step (1/32000 s), at the runner's former 1/16384 s and at
-/// its step (1/9216 s, `sim::plant::COMPLIANT_STEP_RATE_HZ`). Measured: 6.2e-8 and 1.3e-6 at
-/// 1/32000 s, 1.9e-6 and 3.8e-5 at 1/16384 s (printed; the servo loop's motor joints are PGS
-/// rows since the stop before: 3.6e-9 and 5.8e-7 before).
+/// its step (1/9216 s, `sim::plant::COMPLIANT_STEP_RATE_HZ`). Measured with split links and 4
+/// iterations: 6.2e-8 and 1.3e-6 at 1/32000 s, 1.9e-6 and 3.8e-5 at 1/16384 s, 2.0e-5 and
+/// 4.1e-4 at 1/9216 s (hence 6); with the folded links and 6 iterations (printed): 2.4e-13 and
+/// 6.4e-11, 1.2e-11 and 3.8e-10, 1.4e-9 and 8.5e-8.
 #[test]
 fn compliant_twin_is_converged_at_its_pgs_iterations() {
     for dt in [
