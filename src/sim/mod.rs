@@ -309,8 +309,9 @@ impl SolverSettings {
     /// The convergence is slower at longer steps: re-measured at the runner's 1/9216 s (the
     /// test's 200 kg block, against 32 iterations), 4 it. 2.0e-5 and 4.1e-4, 5 it. 3.1e-6 and
     /// 5.8e-5, 6 it. 3.2e-7 and 4.3e-6, 8 it. 3.3e-8 and 5.8e-7 (at 1/16384 s 4 it. 1.9e-6 and
-    /// 3.8e-5): 6, so that the solver's residue stays two orders below the step's in-band
-    /// 0.9 %; an iteration costs ≈ 1.5 % of the step. Guarded by
+    /// 3.8e-5; all with split links): 6, so that the solver's residue stays two orders below
+    /// the step's in-band 0.9 %; an iteration costs ≈ 1.5 % of the step. With the links folded
+    /// into the drive it converges faster (6 against 48 it.: 1.4e-9 and 8.5e-8). Guarded by
     /// `sim::servo::compliant_twin_is_converged_at_its_pgs_iterations`.
     ///
     /// Numerical damping [`NumericalDamping::Compensated`] (ENGINE-NOTES: subtract `k h` where
