@@ -89,23 +89,35 @@ fn spring_force_along(
 /// unit points from the platform cardan down to the slider cardan.
 fn link_springs(s: &Structure, m: &Machine) -> [Option<(usize, Vector3<f64>)>; 3] {
     std::array::from_fn(|i| {
-        let radial = m.geometry.radial(i);
         let down = -m.geometry.link_unit(&m.home_platform_m, i).ok()?;
-        s.springs
-            .iter()
-            .enumerate()
-            .filter(|(_, sp)| sp.name.starts_with("link "))
-            .max_by(|(_, a), (_, b)| {
-                let da = a.frame.anchor_m.xy().dot(&radial);
-                let db = b.frame.anchor_m.xy().dot(&radial);
-                da.total_cmp(&db)
-            })
-            .map(|(k, _)| (k, down))
+        chain_spring(s, m, i, |sp| sp.name.starts_with("link ")).map(|k| (k, down))
     })
 }
 
+/// The spring of chain `i` among those `pick` accepts: the one whose anchor lies furthest in the
+/// direction of the chain's actuator (the chains are 120° apart).
+fn chain_spring(
+    s: &Structure,
+    m: &Machine,
+    i: usize,
+    pick: impl Fn(&crate::linear::Spring) -> bool,
+) -> Option<usize> {
+    let radial = m.geometry.radial(i);
+    s.springs
+        .iter()
+        .enumerate()
+        .filter(|(_, sp)| pick(sp))
+        .max_by(|(_, a), (_, b)| {
+            let da = a.frame.anchor_m.xy().dot(&radial);
+            let db = b.frame.anchor_m.xy().dot(&radial);
+            da.total_cmp(&db)
+        })
+        .map(|(k, _)| k)
+}
+
 /// Tension of chain `i`'s folded link (tension positive) as an output map, its forces' part
-/// alone (for the static tension: the carriage at rest) and the weight term `m g u_z`, N. Newton on the carriage and the slider-side cross together (mass `m`, the carriage's
+/// alone (for the static tension: the carriage at rest) and the weight term `m g u_z`, N.
+/// Newton on the carriage and the slider-side cross together (mass `m`, the carriage's
 /// acceleration `a`), projected on the link's unit `u` (slider to platform, at home), as the
 /// rapier twin reads its links (`Twin::link_axial_forces_from`):
 /// `T = m (a − g)·u − F_screw u_z − F_rail·u`, with the screw's and the rail's forces on the
@@ -129,20 +141,10 @@ fn folded_link_tension(
     bodies.dedup();
     let mass: f64 = bodies.iter().map(|&b| s.bodies[b].mass_kg).sum();
     let u = m.geometry.link_unit(&m.home_platform_m, i).ok()?;
-    let radial = m.geometry.radial(i);
-    let rail = s
-        .springs
-        .iter()
-        .enumerate()
-        .filter(|(_, sp)| {
-            sp.name.starts_with("rail ") && sp.stiffness[..3].iter().any(|&k| k > 0.0)
-        })
-        .max_by(|(_, a), (_, b)| {
-            let da = a.frame.anchor_m.xy().dot(&radial);
-            let db = b.frame.anchor_m.xy().dot(&radial);
-            da.total_cmp(&db)
-        })
-        .map(|(k, _)| k)?;
+    // The rail's translations joint (its rotations joint has no linear spring).
+    let rail = chain_spring(s, m, i, |sp| {
+        sp.name.starts_with("rail ") && sp.stiffness[..3].iter().any(|&k| k > 0.0)
+    })?;
     let f_rail = spring_force_along(model, dm, rail, &u);
     let p = twin.twin.link_pose(carriage).translation.vector;
     let rows = s.point_rows(twin.body_of_link(carriage), &p);
