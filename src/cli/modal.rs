@@ -11,8 +11,9 @@ use clap::{Args, Subcommand};
 use deltatwin::linear::{LinearModel, LinearOptions, Mode, assemble, frf, modes};
 use deltatwin::model::Machine;
 use deltatwin::scenario::Overrides;
-use deltatwin::sim::linear::{CardanFriction, DriveModel, LinearBuild, twin_structure};
+use deltatwin::sim::linear::{CardanFriction, DriveModel, LinearBuild, twin_structure_at};
 use deltatwin::sim::plant::apply_overrides;
+use deltatwin::sim::pose::{PoseMove, pose_setpoints};
 use deltatwin::sim::{BaseSupport, RigidPayload as Payload, SolverSettings, TwinConfig};
 use serde::Serialize;
 use std::io::Write;
@@ -66,6 +67,16 @@ pub struct CommonArgs {
     /// `sliding` (the drive's swing: no spring; the default of `modal frf`, a drive FRF).
     #[arg(long, value_enum)]
     pub cardan_friction: Option<CardanFrictionArg>,
+    /// The pose linearised about: the platform's offset from home, m, as `X,Y,Z`, inside the
+    /// model file's nominal workspace (±0.02 / ±0.02 / ±0.03 m); the twin is moved there by its
+    /// servo and held 0.5 s before it is read. Default: home.
+    #[arg(
+        long,
+        value_name = "X,Y,Z",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    pub pose_m: Option<Vec<f64>>,
     /// Highest mode listed, Hz.
     #[arg(long, default_value_t = 200.0)]
     pub max_freq_hz: f64,
@@ -166,11 +177,33 @@ pub(super) fn build_variant(c: &CommonArgs, o: &Overrides) -> Result<LinearModel
         drive,
         cardan_friction,
     };
-    let s = twin_structure(&m, &cfg, build).map_err(CliError::input)?;
+    let pose = pose_move(c, &m)?;
+    let s = twin_structure_at(&m, &cfg, build, &pose).map_err(CliError::input)?;
     let opts = LinearOptions {
         numerical_damping_step_s: (c.step_s > 0.0).then_some(c.step_s),
     };
     assemble(&s, opts).map_err(CliError::internal)
+}
+
+/// The offset of `--pose-m`, m (home without it).
+fn pose_offset_m(c: &CommonArgs) -> Result<[f64; 3], CliError> {
+    match c.pose_m.as_deref() {
+        None => Ok([0.0; 3]),
+        Some(&[x, y, z]) => Ok([x, y, z]),
+        Some(v) => Err(CliError::input(anyhow::anyhow!(
+            "--pose-m: expected three numbers X,Y,Z (m from home), found {} ({v:?})",
+            v.len()
+        ))),
+    }
+}
+
+/// The move to `--pose-m` (home without it), checked against the workspace and the hard limits.
+fn pose_move(c: &CommonArgs, m: &Machine) -> Result<PoseMove, CliError> {
+    let offset_m = pose_offset_m(c)?;
+    pose_setpoints(m, offset_m)
+        .with_context(|| format!("--pose-m {},{},{}", offset_m[0], offset_m[1], offset_m[2]))
+        .map_err(CliError::input)?;
+    Ok(PoseMove::to(offset_m))
 }
 
 #[derive(Serialize)]
@@ -198,6 +231,8 @@ struct ThesisRow {
 #[derive(Serialize)]
 struct ModalSummary {
     base: &'static str,
+    /// The pose linearised about: the platform's offset from home, m.
+    pose_offset_m: [f64; 3],
     numerical_damping_step_s: Option<f64>,
     dof: usize,
     modes: Vec<ModeRow>,
@@ -288,14 +323,21 @@ fn table(c: &CommonArgs) -> CliResult {
             BaseArg::Feet => "rubber feet",
             BaseArg::Anchored => "anchored",
         },
+        pose_offset_m: pose_offset_m(c)?,
         numerical_damping_step_s: model.options.numerical_damping_step_s,
         dof: model.dof_r(),
         modes: rows,
         thesis,
     };
     emit(c.json, &s, || {
+        let [x, y, z] = s.pose_offset_m.map(|v| v * 1e3);
+        let pose = if s.pose_offset_m == [0.0; 3] {
+            "at home".to_string()
+        } else {
+            format!("about the pose {x:+.1}, {y:+.1}, {z:+.1} mm from home")
+        };
         let mut out = format!(
-            "linear model of the compliant twin, base {}, {} DOF:\n",
+            "linear model of the compliant twin, base {}, {pose}, {} DOF:\n",
             s.base, s.dof
         );
         out += "  f (Hz)  fd (Hz) zeta    label                               MAC   holder (share)     dominant\n";

@@ -153,6 +153,7 @@ fn common(model: &Path, cardan_friction: Option<CardanFrictionArg>) -> CommonArg
         payload_kg: 0.0,
         step_s: SolverSettings::COMPLIANT_DT_S,
         drive: DriveArg::Servo,
+        pose_m: None,
         cardan_friction,
         max_freq_hz: 200.0,
         json: false,

@@ -48,6 +48,12 @@ pub struct Mode {
     /// × [`SHAPE_RADIUS_M`]), real part after turning the largest component real, largest
     /// |value| = 1.
     pub shape: [f64; 12],
+    /// The complex shape on the same 12 coordinates, before the real part is kept (the same
+    /// turn and scale as [`Mode::shape`]): what a test's residues measure of a mode whose
+    /// damping is not proportional (the structure's modes on the feet, ζ 6–8 %), so the MAC
+    /// with an identified complex shape is taken on it.
+    #[serde(skip)]
+    pub complex_shape: [Complex<f64>; 12],
     /// The same shape on the absolute coordinates (TCP m, rad; structure m, rad), unscaled.
     pub coordinates: [f64; 12],
     /// Strain-energy share of each spring (order of `Structure::springs`).
@@ -134,6 +140,7 @@ pub fn modes(model: &LinearModel, max_freq_hz: Option<f64>) -> Result<Vec<Mode>,
             .unwrap_or(Complex::new(1.0, 0.0));
         let turn = big.conj() / big.norm().max(1e-300);
         let full: DVector<f64> = full_c.map(|v| (v * turn).re);
+        let full_im: DVector<f64> = full_c.map(|v| (v * turn).im);
         let energies: Vec<f64> = springs
             .iter()
             .zip(&t_springs)
@@ -144,6 +151,7 @@ pub fn modes(model: &LinearModel, max_freq_hz: Option<f64>) -> Result<Vec<Mode>,
             .collect();
         let total: f64 = energies.iter().sum::<f64>().max(1e-300);
         let shape_raw = relative_shape(model, &full);
+        let shape_im = relative_shape(model, &full_im);
         let peak = shape_raw
             .iter()
             .fold(0.0f64, |m, v| m.max(v.abs()))
@@ -158,6 +166,7 @@ pub fn modes(model: &LinearModel, max_freq_hz: Option<f64>) -> Result<Vec<Mode>,
                 .copied()
                 .min_by(|p, q| (p - freq_hz).abs().total_cmp(&(q - freq_hz).abs())),
             shape: shape_raw.map(|v| v / peak),
+            complex_shape: std::array::from_fn(|k| Complex::new(shape_raw[k], shape_im[k]) / peak),
             coordinates: std::array::from_fn(|k| c[k]),
             energy_share: energies.iter().map(|e| e / total).collect(),
             label: label(&shape_raw),

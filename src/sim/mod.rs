@@ -43,7 +43,7 @@
 //! and read-backs), [`stepping`] (the one stepping loop, shared by the runner's [`plant`] and
 //! the design-force study's [`periodic`] runs), [`convert`] (nalgebra ↔ rapier, the only place),
 //! [`trajectory`] (set-points and the pre-check), [`design_forces`] (2.2), [`modal`] (3.1.3),
-//! [`payload`] (the feet's co-simulation), [`bushing`] (spring-dampers), [`bench`] (the speed
+//! [`payload`] (the feet's co-simulation), [`pose`] (the twin moved to a pose of its workspace), [`bushing`] (spring-dampers), [`bench`] (the speed
 //! workload of `cargo bench --bench twin` and `deltatwin bench twin`), [`linear_plant`] (the
 //! linear model as the runner's plant, `machine.plant = "linear"`).
 
@@ -61,6 +61,7 @@ pub mod modal;
 pub mod payload;
 pub mod periodic;
 pub mod plant;
+pub mod pose;
 pub mod stepping;
 pub mod trajectory;
 pub mod twin;
@@ -72,7 +73,7 @@ pub use config::{
 pub use design_forces::{DesignForceOptions, DesignForceReport, design_force_study};
 pub use linear_plant::LinearPlant;
 pub use payload::{FeetLayout, FeetPayload, PayloadError, PointForce};
-pub use periodic::{PeriodicRecord, record_periodic};
+pub use periodic::{PeriodicRecord, record_periodic, record_periodic_at};
 pub use plant::PlantError;
 pub use trajectory::{Multisine, SliderTrajectory};
 pub use twin::{JointReaction, Twin};
@@ -191,6 +192,16 @@ pub enum SimError {
         torque_nm: f64,
         limit_nm: f64,
     },
+    #[error(
+        "pose {axis} = {offset_m} m from home is outside the nominal workspace ±{half_m} m (model file `limits.workspace_half_m`)"
+    )]
+    PoseOutsideWorkspace {
+        axis: &'static str,
+        offset_m: f64,
+        half_m: f64,
+    },
+    #[error("move to a pose: ramp {ramp_s} s must be > 0 and rest {hold_s} s ≥ 0, both finite")]
+    InvalidPoseMove { ramp_s: f64, hold_s: f64 },
     #[error("kinematics: {0}")]
     Kinematics(#[from] crate::kinematics::KinematicsError),
     #[error(

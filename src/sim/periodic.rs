@@ -68,6 +68,32 @@ pub fn record_periodic(
     periods: usize,
     lead_in_s: f64,
 ) -> Result<PeriodicRecord, SimError> {
+    record_periodic_at(
+        machine, config, signal, period_s, periods, lead_in_s, [0.0; 3],
+    )
+}
+
+/// [`record_periodic`] about the pose `offset_m` (the platform's offset from home, m, inside
+/// the nominal workspace, [`super::pose`]): the offset fades in with the signal over the
+/// lead-in (which must then be > 0), so the signal plays about the pose. The record's
+/// displacements stay measured from home.
+pub fn record_periodic_at(
+    machine: &Machine,
+    config: &TwinConfig,
+    signal: &Multisine,
+    period_s: f64,
+    periods: usize,
+    lead_in_s: f64,
+    offset_m: [f64; 3],
+) -> Result<PeriodicRecord, SimError> {
+    super::pose::pose_setpoints(machine, offset_m)?;
+    if offset_m != [0.0; 3] && !(lead_in_s > 0.0) {
+        return Err(SimError::InvalidPoseMove {
+            ramp_s: lead_in_s,
+            hold_s: 0.0,
+        });
+    }
+    let offset = Vector3::from(offset_m);
     let dt = config.solver.dt_s;
     let lead_steps = (lead_in_s / dt).round() as usize;
     let rec_steps = (period_s * periods as f64 / dt).round() as usize;
@@ -81,7 +107,7 @@ pub fn record_periodic(
         }
     };
     let traj = SliderTrajectory::from_fn(
-        |t| signal.displacement_m(t) * fade(t),
+        |t| (offset + signal.displacement_m(t)) * fade(t),
         &machine.geometry,
         &machine.limits,
         dt,
@@ -130,7 +156,7 @@ pub fn record_periodic(
 /// Set-point of step `n` from the IK samples `qs`: velocity and acceleration (servo
 /// feedforward) by central differences (second order; the trajectory is smooth), one-sided at
 /// the last sample.
-fn central_difference_setpoint(qs: &[[f64; 3]], n: usize, dt: f64) -> SliderSetpoint {
+pub(super) fn central_difference_setpoint(qs: &[[f64; 3]], n: usize, dt: f64) -> SliderSetpoint {
     let last = qs.len() - 1;
     let (np, nn) = (n.saturating_sub(1), (n + 1).min(last));
     let v_mps = std::array::from_fn(|i| (qs[nn][i] - qs[np][i]) / ((nn - np) as f64 * dt));

@@ -1,5 +1,7 @@
 //! The compliant twin's linear model (issue 12 item 2): the plain [`Structure`] of
-//! [`crate::linear`] read from the rapier world that [`Twin::new`] builds from a [`Machine`].
+//! [`crate::linear`] read from the rapier world that [`Twin::new`] builds from a [`Machine`],
+//! at home or about a pose of the workspace the twin was moved to by its drive
+//! ([`twin_structure_at`], [`super::pose`]).
 //!
 //! Why read the built world instead of re-deriving the bodies from the model: the twin's mass
 //! grouping (fixed-joint merges, link halves, payload, the link twist inertia), its body frames
@@ -41,6 +43,7 @@ mod read;
 mod springs;
 
 use super::DriveMode;
+use super::pose::PoseMove;
 use super::{SimError, Twin, TwinConfig};
 use crate::linear::{Point, Reroute, SpringInput, Structure};
 use crate::model::Machine;
@@ -99,7 +102,7 @@ pub fn twin_structure(
     Ok(twin_linear(machine, config, build)?.structure)
 }
 
-/// The linear structure with the twin (at rest, at home) it was read from and the rapier body
+/// The linear structure with the twin (at rest at its pose: home unless moved) it was read from and the rapier body
 /// of each of the structure's bodies (to place the model's links and sensors on them).
 pub struct TwinLinear {
     pub structure: Structure,
@@ -122,7 +125,30 @@ pub fn twin_linear(
     config: &TwinConfig,
     build: LinearBuild,
 ) -> Result<TwinLinear, SimError> {
-    let twin = Twin::new(machine, config)?;
+    twin_linear_at(machine, config, build, &PoseMove::to([0.0; 3]))
+}
+
+/// The linear structure about a pose of the workspace: the twin moved there by its drive and
+/// held ([`super::pose`]), then read as at home (every body's pose, every joint frame and
+/// spring as they stand). Home takes no step: the same structure as [`twin_linear`].
+pub fn twin_structure_at(
+    machine: &Machine,
+    config: &TwinConfig,
+    build: LinearBuild,
+    pose: &PoseMove,
+) -> Result<Structure, SimError> {
+    Ok(twin_linear_at(machine, config, build, pose)?.structure)
+}
+
+/// [`twin_structure_at`] with the twin and the body map.
+pub fn twin_linear_at(
+    machine: &Machine,
+    config: &TwinConfig,
+    build: LinearBuild,
+    pose: &PoseMove,
+) -> Result<TwinLinear, SimError> {
+    let mut twin = Twin::new(machine, config)?;
+    super::pose::move_to_pose(&mut twin, machine, pose)?;
     let (structure, handles) = read_structure(&twin, config, build)?;
     Ok(TwinLinear {
         structure,
@@ -178,7 +204,7 @@ fn read_structure(
         }
         let (h1, h2) = (j.body1(), j.body2());
         let touches_mb = on_multibody(h1) || on_multibody(h2);
-        let pose1 = world.bodies[h1].position();
+        let poses = (world.bodies[h1].position(), world.bodies[h2].position());
         if let Some(i) = nuts.iter().position(|&n| n == h2) {
             // The nut's guide to the ground (kept with the servo model) or its friction joint.
             if servo.is_some() && !world.bodies[h1].is_dynamic() {
@@ -187,7 +213,7 @@ fn read_structure(
                     &mut s,
                     name,
                     &j.data,
-                    pose1,
+                    poses,
                     None,
                     map.index(h2),
                     None,
@@ -218,7 +244,7 @@ fn read_structure(
                 &mut s,
                 name,
                 &j.data,
-                pose1,
+                poses,
                 b1,
                 b2,
                 touches_mb.then_some(substep_s),
@@ -254,7 +280,7 @@ fn read_structure(
             &mut s,
             name,
             &j.data,
-            pose1,
+            poses,
             b1,
             b2,
             touches_mb.then_some(substep_s),
@@ -285,9 +311,9 @@ fn read_structure(
             other += 1;
             format!("joint {other}")
         };
-        let pose1 = world.bodies[h1].position();
+        let poses = (world.bodies[h1].position(), world.bodies[h2].position());
         let (b1, b2) = (map.index(h1), map.index(h2));
-        add_joint(&mut s, name, data, pose1, b1, b2, None, None, None);
+        add_joint(&mut s, name, data, poses, b1, b2, None, None, None);
     }
     if build.cardan_friction == CardanFriction::PreSliding {
         for axis in twin.presliding_axes() {

@@ -84,26 +84,47 @@ pub(super) fn read_bodies(
     Ok(map)
 }
 
+/// Where rapier applies a joint's force on both bodies (`JointConstraintHelper::new`,
+/// `joint_constraint_helper.rs`): frame 2's origin, with its components along frame 1's locked
+/// linear axes taken from frame 1 ("snapping free axes to the second frame's center"). At home
+/// the two frames coincide; at a pose a carriage that slid up its rail (a free axis) carries
+/// the rail's forces at its own height, not at the rail frame's home height (the lever of the
+/// rail's lateral springs about the carriage: 1.4 % of the platform's lateral compliance at a
+/// workspace corner when the model took frame 1's origin).
+fn force_point(f1: &Pose, f2: &Pose, locked: &[bool; 6]) -> Vector3<f64> {
+    let (o1, o2) = (v_na(f1.translation), v_na(f2.translation));
+    let axes = axes_of(f1);
+    let mut p = o2;
+    for i in 0..3 {
+        if locked[i] {
+            let a = axes.column(i);
+            p -= a * (o2 - o1).dot(&a);
+        }
+    }
+    p
+}
+
 /// Split a rapier joint into its constraint (locked axes) and its spring (motors).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn add_joint(
     out: &mut Structure,
     name: String,
     data: &GenericJoint,
-    pose1: &Pose,
+    poses: (&Pose, &Pose),
     b1: Option<usize>,
     b2: Option<usize>,
     generic_path_substep_s: Option<f64>,
     input: Option<SpringInput>,
     reroute_body1: Option<Reroute>,
 ) {
-    let f1 = *pose1 * data.local_frame1;
-    let frame = JointFrame {
-        anchor_m: v_na(f1.translation),
-        axes: axes_of(&f1),
-    };
+    let f1 = *poses.0 * data.local_frame1;
+    let f2 = *poses.1 * data.local_frame2;
     let bits = data.locked_axes.bits();
     let locked: [bool; 6] = std::array::from_fn(|a| bits & (1 << a) != 0);
+    let frame = JointFrame {
+        anchor_m: force_point(&f1, &f2, &locked),
+        axes: axes_of(&f1),
+    };
     if locked.iter().any(|&l| l) {
         out.constraints.push(Constraint {
             name: name.clone(),

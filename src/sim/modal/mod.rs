@@ -111,6 +111,8 @@ pub fn virtual_ema_observed(
             options: Box::new(options.clone()),
         });
     }
+    // A pose outside the workspace is refused before any run starts.
+    super::pose::pose_setpoints(machine, options.pose_offset_m)?;
     let jobs: Vec<Option<&Hit>> = std::iter::once(None).chain(hits.iter().map(Some)).collect();
     let (settle, record) = steps_of(options, config.solver.dt_s);
     let total = jobs.len() * (settle + record);

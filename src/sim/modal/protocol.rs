@@ -2,12 +2,14 @@
 //! settings, the response coordinates (the platform's and the structure's rigid-body
 //! coordinates) and one simulated test: the machine at rest under the servo's home set-points,
 //! then a half-sine force pulse at a point of the platform or the base (see [`super`] for how the
-//! protocol differs from the lab's).
+//! protocol differs from the lab's); at home or at a pose of the workspace
+//! ([`ModalOptions::pose_offset_m`]).
 //!
 //! Owns the hit set, [`ModalOptions`] and the steps of one run. Uses [`super::super::Twin`] and
 //! [`super::super::payload::PointForce`].
 
 use super::super::payload::PointForce;
+use super::super::pose::{PoseMove, move_to_pose};
 use super::super::{SimError, Twin, TwinConfig};
 use crate::model::Machine;
 use nalgebra::Vector3;
@@ -80,6 +82,10 @@ pub struct ModalOptions {
     /// Characteristic radius converting rotations to displacements for peak picking and
     /// labels, m (the platform edge accelerometers sit at 0.30 m).
     pub radius_m: f64,
+    /// The pose tested: the platform's offset from home, m (inside the nominal workspace).
+    /// Away from home the settling time is spent moving there (a quintic ramp over its first
+    /// half, [`super::super::pose`]) and resting; the platform hits move with the platform.
+    pub pose_offset_m: [f64; 3],
     /// Highest LSCF model order of the fit (80: the band's dozen modes, repeated pairs
     /// included, need about 30; on the feet the heavily damped 25–39 Hz cluster separates
     /// only above order 60 on the linear model's exact FRFs).
@@ -95,6 +101,7 @@ impl Default for ModalOptions {
             record_s: 2.0,
             band_hz: [5.0, 200.0],
             radius_m: 0.30,
+            pose_offset_m: [0.0; 3],
             max_order: 80,
         }
     }
@@ -151,16 +158,29 @@ pub(super) fn run_one(
     let mut twin = Twin::new(machine, config)?;
     let dt = config.solver.dt_s;
     let (settle, record) = steps_of(options, dt);
-    let q = machine.home_slider_m;
     let zero = [0.0; 3];
-    for k in 0..settle {
-        twin.step_with(&q, &zero, &zero);
-        if (k + 1) % PROGRESS_EVERY_STEPS == 0 {
-            stepped(PROGRESS_EVERY_STEPS);
+    let pose = PoseMove {
+        offset_m: options.pose_offset_m,
+        ramp_s: 0.5 * options.settle_s,
+        hold_s: 0.5 * options.settle_s,
+    };
+    let q = if pose.is_home() {
+        let q = machine.home_slider_m;
+        for k in 0..settle {
+            twin.step_with(&q, &zero, &zero);
+            if (k + 1) % PROGRESS_EVERY_STEPS == 0 {
+                stepped(PROGRESS_EVERY_STEPS);
+            }
         }
-    }
-    stepped(settle % PROGRESS_EVERY_STEPS);
+        stepped(settle % PROGRESS_EVERY_STEPS);
+        q
+    } else {
+        let q = move_to_pose(&mut twin, machine, &pose)?;
+        stepped(settle);
+        q
+    };
     let dir = hit.map(|h| Vector3::from(h.direction).normalize());
+    let offset = Vector3::from(options.pose_offset_m);
     let mut force = Vec::with_capacity(record);
     let mut coords = Vec::with_capacity(record);
     for n in 0..record {
@@ -172,8 +192,9 @@ pub(super) fn run_one(
             0.0
         };
         if let (Some(h), Some(d)) = (hit, dir) {
+            let moves = h.body == Struck::Platform;
             let pf = [PointForce {
-                point_m: Vector3::from(h.point_m),
+                point_m: Vector3::from(h.point_m) + if moves { offset } else { Vector3::zeros() },
                 force_n: d * f,
             }];
             match h.body {

@@ -136,3 +136,51 @@ fn modal_cardan_friction_regimes_move_the_pitch() {
     let bad = run_deltatwin(&["modal", "--cardan-friction", "stuck"]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+/// `deltatwin modal --pose-m X,Y,Z`: the model about a workspace pose (issue 12 item 2) names
+/// its pose; a pose outside the nominal box, a wrong count or a non-number exits 2 naming the
+/// flag, the axis and the value.
+#[test]
+fn modal_about_a_pose_names_it_and_refuses_poses_outside_the_workspace() {
+    let j = stdout_json(&run_deltatwin(&[
+        "modal",
+        "--pose-m",
+        "0.02,-0.02,0.03",
+        "--json",
+    ]));
+    let pose: Vec<f64> = j["pose_offset_m"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(pose, [0.02, -0.02, 0.03]);
+    let home = stdout_json(&run_deltatwin(&["modal", "--json"]));
+    assert_eq!(home["pose_offset_m"], serde_json::json!([0.0, 0.0, 0.0]));
+    // The vertical mode moves by more than 1 Hz between home and the corner.
+    let vertical = |j: &serde_json::Value| {
+        j["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| m["freq_hz"].as_f64().unwrap())
+            .filter(|f| *f > 140.0 && *f < 200.0)
+            .fold(f64::NAN, f64::min)
+    };
+    assert!((vertical(&j) - vertical(&home)).abs() > 1.0, "{j}");
+    for (arg, words) in [
+        ("0.05,0,0", &["--pose-m", "x", "0.05", "0.02"][..]),
+        ("0,0,-0.04", &["--pose-m", "z", "-0.04", "0.03"][..]),
+        ("0.01,0", &["--pose-m", "three", "2"][..]),
+    ] {
+        let out = run_deltatwin(&["modal", "--pose-m", arg]);
+        assert_eq!(out.status.code(), Some(2), "{arg}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        for w in words {
+            assert!(err.contains(w), "{arg}: `{w}` not in {err}");
+        }
+    }
+    let out = run_deltatwin(&["modal", "--pose-m", "0.01,a,0"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--pose-m"));
+}

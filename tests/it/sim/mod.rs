@@ -11,6 +11,7 @@ mod linear_plant;
 mod modal;
 mod payload;
 mod plant;
+mod pose;
 mod precheck;
 mod rapier_contract;
 mod sensors;

@@ -1,0 +1,139 @@
+//! `deltatwin::sim::pose`: the twin moved to a pose of its workspace by its drive (issue 12
+//! item 2, the linear model about any pose). The linear model's agreement with rapier there is
+//! in `sim::linear` (statics at a corner by default; the EMA and the drive FRF at two corners
+//! among the long checks).
+
+use deltatwin::sim::linear::{LinearBuild, twin_structure, twin_structure_at};
+use deltatwin::sim::pose::{PoseMove, move_to_pose, pose_setpoints};
+use deltatwin::sim::{RigidPayload, SimError, Twin};
+use nalgebra::Vector3;
+
+fn config() -> deltatwin::sim::TwinConfig {
+    let mut cfg = crate::common::full_twin(RigidPayload::block(0.0, 0.0));
+    cfg.payload = None;
+    cfg
+}
+
+/// Where the drive puts the platform. The rigid machine (kinematic nuts): exactly at home +
+/// offset (measured 1.4e-9 m: the move is the IK's). The compliant twin: at the pose's offset
+/// from where it rests at home after as long a rest, within 50 µm (measured 26 µm at
+/// (+20, +20, +30) mm, the same with the links split: the machine's static deflection under
+/// its own weight changes with the pose, which a position loop on the motor side does not see).
+#[test]
+fn move_to_pose_brings_the_platform_to_the_pose() {
+    let m = crate::common::machine();
+    let cfg = config();
+    let steps = ((PoseMove::RAMP_S + PoseMove::HOLD_S) / cfg.solver.dt_s).round() as usize;
+    let mut rest = Twin::new(&m, &cfg).unwrap();
+    for _ in 0..steps {
+        rest.step_with(&m.home_slider_m, &[0.0; 3], &[0.0; 3]);
+    }
+    let settled_home = rest.platform_position_m();
+    for offset in [[0.020, 0.020, 0.030], [-0.020, 0.010, -0.030]] {
+        let mut rigid = Twin::new(&m, &deltatwin::sim::TwinConfig::rigid()).unwrap();
+        move_to_pose(&mut rigid, &m, &PoseMove::to(offset)).unwrap();
+        let exact = rigid.platform_position_m() - m.home_platform_m - Vector3::from(offset);
+        let mut t = Twin::new(&m, &cfg).unwrap();
+        let q = move_to_pose(&mut t, &m, &PoseMove::to(offset)).unwrap();
+        assert_eq!(q, pose_setpoints(&m, offset).unwrap());
+        let moved = t.platform_position_m() - settled_home;
+        let err = (moved - Vector3::from(offset)).norm();
+        println!(
+            "pose {offset:?} m: rigid off by {:.2e} m; compliant moved {moved:?} m, off by {err:.3e} m",
+            exact.norm()
+        );
+        assert!(
+            exact.norm() < 1e-8,
+            "rigid machine {exact:?} m from the pose"
+        );
+        assert!(err < 5e-5, "platform {err:.3e} m from the pose");
+        let r = t.platform_rotation_rad().norm();
+        assert!(r < 1e-3, "platform turned {r:.3e} rad at the pose");
+    }
+}
+
+/// A home pose takes no step: the model read "about home" is the home model, bit for bit.
+#[test]
+fn a_home_pose_takes_no_step_and_reads_the_home_model() {
+    let m = crate::common::machine();
+    let cfg = config();
+    let mut t = Twin::new(&m, &cfg).unwrap();
+    move_to_pose(&mut t, &m, &PoseMove::to([0.0; 3])).unwrap();
+    assert_eq!(t.steps(), 0);
+    let home = twin_structure(&m, &cfg, LinearBuild::default()).unwrap();
+    let at = twin_structure_at(&m, &cfg, LinearBuild::default(), &PoseMove::to([0.0; 3])).unwrap();
+    assert_eq!(format!("{home:?}"), format!("{at:?}"));
+}
+
+/// Poses outside the nominal box (±20 / ±20 / ±30 mm) or not finite are refused, naming the
+/// axis; the box's own corner is inside.
+#[test]
+fn poses_outside_the_workspace_are_refused_naming_the_axis() {
+    let m = crate::common::machine();
+    assert!(pose_setpoints(&m, [0.020, -0.020, 0.030]).is_ok());
+    for (offset, axis) in [
+        ([0.0201, 0.0, 0.0], "x"),
+        ([0.0, -0.0201, 0.0], "y"),
+        ([0.0, 0.0, -0.0301], "z"),
+        ([0.0, f64::NAN, 0.0], "y"),
+    ] {
+        match pose_setpoints(&m, offset) {
+            Err(SimError::PoseOutsideWorkspace { axis: a, .. }) => assert_eq!(a, axis),
+            other => panic!("{offset:?}: expected a refusal on {axis}, got {other:?}"),
+        }
+    }
+    let mut t = Twin::new(&m, &config()).unwrap();
+    let bad = PoseMove {
+        ramp_s: 0.0,
+        ..PoseMove::to([0.01, 0.0, 0.0])
+    };
+    assert!(matches!(
+        move_to_pose(&mut t, &m, &bad),
+        Err(SimError::InvalidPoseMove { .. })
+    ));
+    assert_eq!(t.steps(), 0, "a refused move takes no step");
+}
+
+/// The linear model about a pose is another machine than at home where the link angles change
+/// (a lateral offset: the platform's stiffness changes; measured at (+20, +20, 0) mm: see the
+/// printout, some mode moves by more than 1 %), and nearly the same one under a pure vertical
+/// offset, which moves the three sliders alike and leaves every link angle as it was (only the
+/// carriages' height on their rails changes: every mode within 0.5 %, measured 0.24 % at
+/// +30 mm). Guards against a pose that is not read, or read without its geometry.
+#[test]
+fn the_linear_model_changes_with_the_pose() {
+    use deltatwin::linear::{LinearOptions, assemble, modes};
+    let m = crate::common::machine();
+    let cfg = config();
+    let freqs = |offset: [f64; 3]| -> Vec<f64> {
+        let s = twin_structure_at(&m, &cfg, LinearBuild::default(), &PoseMove::to(offset)).unwrap();
+        let model = assemble(&s, LinearOptions::default()).unwrap();
+        modes(&model, Some(250.0))
+            .unwrap()
+            .iter()
+            .map(|md| md.freq_hz)
+            .collect()
+    };
+    let largest_move = |a: &[f64], b: &[f64]| {
+        assert_eq!(a.len(), b.len());
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (y / x - 1.0).abs())
+            .fold(0.0, f64::max)
+    };
+    let home = freqs([0.0; 3]);
+    let up = freqs([0.0, 0.0, 0.030]);
+    let aside = freqs([0.020, 0.020, 0.0]);
+    println!("home  {home:.2?}\nup    {up:.2?}\naside {aside:.2?}");
+    let (d_up, d_aside) = (largest_move(&home, &up), largest_move(&home, &aside));
+    println!(
+        "largest move: up {:.3} %, aside {:.3} %",
+        100.0 * d_up,
+        100.0 * d_aside
+    );
+    assert!(d_up < 0.005, "a vertical offset moved a mode by {d_up}");
+    assert!(
+        d_aside > 0.01,
+        "no mode moved by 1 % at (+20, +20, 0) mm: {d_aside}"
+    );
+}
