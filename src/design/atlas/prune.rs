@@ -260,54 +260,77 @@ impl Cells {
         );
         let (r_lo, r_hi) = (&mut s.r_lo[cells.clone()], &mut s.r_hi[cells]);
         let l2 = g.link_sq;
-        for b in 0..m {
-            let mut eps = 0.0;
+        // Cells in groups of `BOUND_LANES`, each step's arithmetic written lane by lane on
+        // arrays so that it compiles to packed instructions (the bounds' square roots and
+        // divisions were scalar: ≈ 44 % of the atlas's time). The last group repeats the
+        // column's last cell and writes only the cells that exist. Same operations in the
+        // same order as one cell at a time: the same bounds, bit for bit.
+        for b0 in (0..m).step_by(BOUND_LANES) {
+            let idx: [usize; BOUND_LANES] = std::array::from_fn(|k| (b0 + k).min(m - 1));
+            let ld = |v: &[f64]| -> [f64; BOUND_LANES] { std::array::from_fn(|k| v[idx[k]]) };
+            let (cxb, cyb, rb) = (ld(cx), ld(cy), ld(rho));
+            let mut eps = [0.0; BOUND_LANES];
             for (i, h) in hs.iter().enumerate() {
-                let h_min_sq = h[0][b].min(h[1][b]).min(h[2][b]).min(h[3][b]);
-                let (dx, dy) = (cx[b] - g.axis_x[i], cy[b] - g.axis_y[i]);
-                let hc_sq = l2 - (dx * dx + dy * dy);
-                let ih = 1.0 / hc_sq.sqrt();
-                // t_i = ρ L²/h_c³; e_i = 1.5 ρ² d_max L²/h_min⁵ = 1.5 ρ² d_max q⁵/L³ with
-                // q = L/h_min.
-                let t = rho[b] * l2 * ih * ih * ih;
-                let q = (l2 / h_min_sq).sqrt();
-                let q2 = q * q;
-                let d_max = (l2 - h_min_sq).max(0.0).sqrt();
-                let e = 1.5 * rho[b] * rho[b] * d_max * q2 * q2 * q / (l2 * link);
-                eps += 2.0 * link * ih * e + (t + e) * (t + e);
+                let hq = [ld(h[0]), ld(h[1]), ld(h[2]), ld(h[3])];
+                for k in 0..BOUND_LANES {
+                    let h_min_sq = hq[0][k].min(hq[1][k]).min(hq[2][k]).min(hq[3][k]);
+                    let (dx, dy) = (cxb[k] - g.axis_x[i], cyb[k] - g.axis_y[i]);
+                    let hc_sq = l2 - (dx * dx + dy * dy);
+                    let ih = 1.0 / hc_sq.sqrt();
+                    // t_i = ρ L²/h_c³; e_i = 1.5 ρ² d_max L²/h_min⁵ = 1.5 ρ² d_max q⁵/L³
+                    // with q = L/h_min.
+                    let t = rb[k] * l2 * ih * ih * ih;
+                    let q = (l2 / h_min_sq).sqrt();
+                    let q2 = q * q;
+                    let d_max = (l2 - h_min_sq).max(0.0).sqrt();
+                    let e = 1.5 * rb[k] * rb[k] * d_max * q2 * q2 * q / (l2 * link);
+                    eps[k] += 2.0 * link * ih * e + (t + e) * (t + e);
+                }
             }
-            // Rounding of the bound itself.
-            let eps2 = 2.0 * eps * (1.0 + 1e-9);
-            let uu = [u[0][b], u[1][b], u[2][b]];
-            let ww = [w[0][b], w[1][b], w[2][b]];
+            let uu: [[f64; BOUND_LANES]; 3] = std::array::from_fn(|q| ld(u[q]));
+            let ww: [[f64; BOUND_LANES]; 3] = std::array::from_fn(|q| ld(w[q]));
             let mut sum = eps;
-            let (mut lmin_lo, mut lmax_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            let (mut qu_hi, mut qw_lo) = (f64::NEG_INFINITY, f64::INFINITY);
+            let mut lmin_lo = [f64::INFINITY; BOUND_LANES];
+            let mut lmax_hi = [f64::NEG_INFINITY; BOUND_LANES];
+            let mut qu_hi = [f64::NEG_INFINITY; BOUND_LANES];
+            let mut qw_lo = [f64::INFINITY; BOUND_LANES];
             for c in 0..4 {
-                let ac = [
-                    am[0][c][b],
-                    am[1][c][b],
-                    am[2][c][b],
-                    am[3][c][b],
-                    am[4][c][b],
-                ];
-                let (qu, qw) = (quadratic_form(&ac, &uu), quadratic_form(&ac, &ww));
-                // `min`/`max` drop a NaN, so every input also enters a sum that keeps it.
-                sum += lmin[c][b] + lmax[c][b] + qu + qw;
-                lmin_lo = lmin_lo.min(lmin[c][b]);
-                lmax_hi = lmax_hi.max(lmax[c][b]);
-                qu_hi = qu_hi.max(qu);
-                qw_lo = qw_lo.min(qw);
+                let ac: [[f64; BOUND_LANES]; 5] = std::array::from_fn(|q| ld(am[q][c]));
+                let (lmn, lmx) = (ld(lmin[c]), ld(lmax[c]));
+                for k in 0..BOUND_LANES {
+                    let a5 = [ac[0][k], ac[1][k], ac[2][k], ac[3][k], ac[4][k]];
+                    let qu = quadratic_form(&a5, &[uu[0][k], uu[1][k], uu[2][k]]);
+                    let qw = quadratic_form(&a5, &[ww[0][k], ww[1][k], ww[2][k]]);
+                    // `min`/`max` drop a NaN, so every input also enters a sum that keeps it.
+                    sum[k] += lmn[k] + lmx[k] + qu + qw;
+                    lmin_lo[k] = lmin_lo[k].min(lmn[k]);
+                    lmax_hi[k] = lmax_hi[k].max(lmx[k]);
+                    qu_hi[k] = qu_hi[k].max(qu);
+                    qw_lo[k] = qw_lo[k].min(qw);
+                }
             }
-            let (nu, nw) = (dot(&uu, &uu), dot(&ww, &ww));
-            let lo = (lmin_lo - eps2).max(0.0) / (lmax_hi + eps2);
-            let hi = ((qu_hi / nu + eps2) / (qw_lo / nw - eps2).max(3.0)).min(1.0);
-            let ok = sum.is_finite() && nu > 0.0 && nw > 0.0 && lo.is_finite() && hi.is_finite();
-            r_lo[b] = if ok { lo } else { f64::NAN };
-            r_hi[b] = if ok { hi } else { f64::NAN };
+            for k in 0..BOUND_LANES {
+                if b0 + k >= m {
+                    break;
+                }
+                // Rounding of the bound itself.
+                let eps2 = 2.0 * eps[k] * (1.0 + 1e-9);
+                let vu = [uu[0][k], uu[1][k], uu[2][k]];
+                let vw = [ww[0][k], ww[1][k], ww[2][k]];
+                let (nu, nw) = (dot(&vu, &vu), dot(&vw, &vw));
+                let lo = (lmin_lo[k] - eps2).max(0.0) / (lmax_hi[k] + eps2);
+                let hi = ((qu_hi[k] / nu + eps2) / (qw_lo[k] / nw - eps2).max(3.0)).min(1.0);
+                let ok =
+                    sum[k].is_finite() && nu > 0.0 && nw > 0.0 && lo.is_finite() && hi.is_finite();
+                r_lo[b0 + k] = if ok { lo } else { f64::NAN };
+                r_hi[b0 + k] = if ok { hi } else { f64::NAN };
+            }
         }
     }
 }
+
+/// Cells whose bounds are computed together (one AVX2 register of `f64`).
+const BOUND_LANES: usize = 4;
 
 /// The corner data of cells `0..m` of a column: corners `(a, b)`, `(a, b + 1)`, `(a + 1, b)`,
 /// `(a + 1, b + 1)` start at `c0`, `c0 + 1`, `c1`, `c1 + 1`.
