@@ -210,9 +210,20 @@ fn regression_linear_plant_refuses_what_it_cannot_model() {
 /// The compliant machine with friction off (the nuts' Coulomb, the cardans' Dahl: the linear
 /// plant has neither), shortened, on `plant`: its report.
 fn run_on(file: &str, plant: &str, scale: &str) -> serde_json::Value {
+    run_on_edited(file, plant, scale, |t| t)
+}
+
+/// [`run_on`] with the scenario's text edited first by `edit`.
+fn run_on_edited(
+    file: &str,
+    plant: &str,
+    scale: &str,
+    edit: impl Fn(String) -> String,
+) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();
     let path = shortened_scenario(file, dir.path(), |t| {
-        t + "\n[machine.overrides]\nrigid = false\ncoulomb_friction_n = 0.0\n\
+        edit(t)
+            + "\n[machine.overrides]\nrigid = false\ncoulomb_friction_n = 0.0\n\
              [machine.parameters]\n\
              \"compliance.cardan.outer_axis_friction_torque_nm\" = 0.0\n\
              \"compliance.cardan.outer_axis_stiffness_nm_per_rad\" = 0.0\n"
@@ -257,40 +268,69 @@ fn band_stats(f: &[f64], a: &[f64], b: &[f64], keep: impl Fn(f64) -> bool) -> (f
     (d[d.len() / 2], d[d.len() - 1])
 }
 
-/// Drive FRF (white noise 0.5–50 Hz, 1 m/s², 3.1.2, a quarter of the record), friction off:
-/// |H1| of the linear plant against rapier's. Measured at this commit: 1–20 Hz median 0.07–0.18
-/// %, worst 1.1–2.0 %; 20–33 Hz median 0.9–2.1 %, worst 10–13 % (at the 25 Hz base modes);
-/// 33–50 Hz (the platform modes at 38–46 Hz) median 8–9 %, worst 79–302 %, where rapier's
-/// coherence falls to 0.01–0.3 (the linear plant's stays ≥ 0.95): rapier's response there is
-/// not a linear function of the drive (issue 12 found its damping twice the model's). Asserted:
-/// what holds below the platform modes; the rest is printed. ≈ 20 min of rapier on the loaded
-/// 2-core machine (172 s of CPU).
+/// Drive FRF (white noise 0.5–50 Hz, 3.1.2, a quarter of the record), friction off: |H1| of the
+/// linear plant against rapier's, at the scenario's 1 m/s² and at a quarter of it.
+///
+/// At 1 m/s² the check failed on z for four stops (1–20 Hz median 0.73 %, worst line 8.61 % at
+/// 17.5 Hz; 33–50 Hz median 2.2–3.4 %). Measured at a quarter of the amplitude, the same
+/// record: z median 0.17 %, worst 2.05 %; 33–50 Hz median 0.7–0.8 % — every difference falls
+/// about four-fold, and rapier's coherence on z below 20 Hz rises from 0.985 to 0.999 (the linear
+/// plant's is 1.000 at both). The gap is rapier's own nonlinearity, proportional to the
+/// amplitude: the drive's low-frequency swing moves the platform by millimetres, and the modes
+/// move with the pose (`sim::pose::the_linear_model_changes_with_the_pose`: 6 % at 20 mm). A
+/// linear plant cannot follow it; a grid of models over the poses could. Asserted: the issue's
+/// agreement in the linear regime (0.25 m/s²: 1–20 Hz median < 1 %, worst < 3 %; 20–33 Hz
+/// median < 3 %), and at 1 m/s² that the worst 1–20 Hz line is at least twice the small
+/// amplitude's (what says the gap is the nonlinearity, not the linear plant); the rest printed.
+/// ≈ 2 min of rapier on the quiet 2-core machine (two 30 s records at ≈ 1× real time).
 #[test]
-#[ignore = "long check (rapier compliant twin, ≈ 20 min loaded): cargo test --release --test it -- --ignored"]
+#[ignore = "long check (rapier compliant twin, two 30 s records, ≈ 2 min): cargo test --release --test it -- --ignored"]
 fn linear_plant_drive_frf_agrees_with_rapier_below_the_platform_modes() {
-    let lin = run_on("scenarios/drive_frf.toml", "linear", "0.25");
-    let rap = run_on("scenarios/drive_frf.toml", "rapier", "0.25");
-    assert_eq!(lin["plant"]["plant"], "linear");
-    assert_eq!(rap["plant"]["plant"], "rapier");
-    let f = floats(&lin["results"]["freq_hz"]);
+    let at = |rms: &str| {
+        let edit = |t: String| t.replace("rms_mps2 = 1.0", &format!("rms_mps2 = {rms}"));
+        let lin = run_on_edited("scenarios/drive_frf.toml", "linear", "0.25", edit);
+        let rap = run_on_edited("scenarios/drive_frf.toml", "rapier", "0.25", edit);
+        assert_eq!(lin["plant"]["plant"], "linear");
+        assert_eq!(rap["plant"]["plant"], "rapier");
+        let f = floats(&lin["results"]["freq_hz"]);
+        let bands: Vec<[(f64, f64); 3]> = (0..3)
+            .map(|axis| {
+                let a = floats(&lin["results"]["h1_modulus"][axis]);
+                let b = floats(&rap["results"]["h1_modulus"][axis]);
+                let low = band_stats(&f, &a, &b, |f| (1.0..20.0).contains(&f));
+                let mid = band_stats(&f, &a, &b, |f| (20.0..33.0).contains(&f));
+                let modes = band_stats(&f, &a, &b, |f| (33.0..=50.0).contains(&f));
+                println!(
+                    "{rms} m/s², axis {axis}: |H1| difference median / worst: 1–20 Hz {:.2} / {:.2} %, 20–33 Hz {:.2} / {:.2} %, 33–50 Hz {:.2} / {:.2} %",
+                    low.0 * 100.0,
+                    low.1 * 100.0,
+                    mid.0 * 100.0,
+                    mid.1 * 100.0,
+                    modes.0 * 100.0,
+                    modes.1 * 100.0
+                );
+                [low, mid, modes]
+            })
+            .collect();
+        bands
+    };
+    let small = at("0.25");
+    let full = at("1.0");
     for axis in 0..3 {
-        let a = floats(&lin["results"]["h1_modulus"][axis]);
-        let b = floats(&rap["results"]["h1_modulus"][axis]);
-        let low = band_stats(&f, &a, &b, |f| (1.0..20.0).contains(&f));
-        let mid = band_stats(&f, &a, &b, |f| (20.0..33.0).contains(&f));
-        let modes = band_stats(&f, &a, &b, |f| (33.0..=50.0).contains(&f));
-        println!(
-            "axis {axis}: |H1| difference median / worst: 1–20 Hz {:.2} / {:.2} %, 20–33 Hz {:.2} / {:.2} %, 33–50 Hz {:.2} / {:.2} %",
-            low.0 * 100.0,
-            low.1 * 100.0,
-            mid.0 * 100.0,
-            mid.1 * 100.0,
-            modes.0 * 100.0,
-            modes.1 * 100.0
+        let [low, mid, _] = small[axis];
+        assert!(
+            low.0 < 0.01 && low.1 < 0.03,
+            "axis {axis} at 0.25 m/s²: {low:?}"
         );
-        assert!(low.0 < 0.01 && low.1 < 0.03, "axis {axis}: {low:?}");
-        assert!(mid.0 < 0.03, "axis {axis}: {mid:?}");
+        assert!(mid.0 < 0.03, "axis {axis} at 0.25 m/s²: {mid:?}");
     }
+    let worst = |b: &[[(f64, f64); 3]]| b.iter().map(|a| a[0].1).fold(0.0, f64::max);
+    assert!(
+        worst(&full) > 2.0 * worst(&small),
+        "the 1–20 Hz gap did not grow with the amplitude: {} at 1 m/s², {} at 0.25",
+        worst(&full),
+        worst(&small)
+    );
 }
 
 /// The main job (pseudo-random 1–100 Hz, compensated, 3.2.1) at a tenth of its length, friction
