@@ -69,12 +69,14 @@ pub struct CommonArgs {
     pub cardan_friction: Option<CardanFrictionArg>,
     /// The pose linearised about: the platform's offset from home, m, as `X,Y,Z`, inside the
     /// model file's nominal workspace (±0.02 / ±0.02 / ±0.03 m); the twin is moved there by its
-    /// servo and held 0.5 s before it is read. Default: home.
+    /// servo (a 0.25 s ramp, a 0.25 s rest) before it is read. Default: home. The pre-sliding
+    /// elements enter as their tangent springs σ0 as at home; after the move they have slid
+    /// (their tangent is 0 one way and 2σ0 the other), so at a pose σ0 is the average.
     #[arg(
         long,
         value_name = "X,Y,Z",
         value_delimiter = ',',
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub pose_m: Option<Vec<f64>>,
     /// Highest mode listed, Hz.
@@ -116,6 +118,10 @@ pub fn run(a: ModalArgs) -> CliResult {
         (None, Some(list)) => super::modal_compare::compare(&a.common, &list),
         (Some(_), Some(_)) => Err(CliError::input(anyhow::anyhow!(
             "--compare compares the mode tables: give it without `frf`, `export` or `fit`"
+        ))),
+        // The subcommands take their own model flags: a pose given before one would be dropped.
+        (Some(_), None) if a.common.pose_m.is_some() => Err(CliError::input(anyhow::anyhow!(
+            "--pose-m before a subcommand is not used: give it after `frf`, `export` or `fit`"
         ))),
         (Some(ModalCommand::Frf(f)), None) => drive_frf(&f),
         (Some(ModalCommand::Export(e)), None) => super::modal_export::export(&e),
@@ -200,10 +206,19 @@ fn pose_offset_m(c: &CommonArgs) -> Result<[f64; 3], CliError> {
 /// The move to `--pose-m` (home without it), checked against the workspace and the hard limits.
 fn pose_move(c: &CommonArgs, m: &Machine) -> Result<PoseMove, CliError> {
     let offset_m = pose_offset_m(c)?;
+    let flag = || format!("--pose-m {},{},{}", offset_m[0], offset_m[1], offset_m[2]);
     pose_setpoints(m, offset_m)
-        .with_context(|| format!("--pose-m {},{},{}", offset_m[0], offset_m[1], offset_m[2]))
+        .with_context(flag)
         .map_err(CliError::input)?;
-    Ok(PoseMove::to(offset_m))
+    let pose = PoseMove::to(offset_m);
+    // The move is stepped at `--step-s`: bound its steps (a tiny step would not end).
+    if !pose.is_home() {
+        let steps = (PoseMove::RAMP_S + PoseMove::HOLD_S) / c.step_s.max(f64::MIN_POSITIVE);
+        deltatwin::limits::Limit::RunSamples
+            .check("--step-s", c.step_s, steps, "steps of the move to --pose-m")
+            .map_err(CliError::input)?;
+    }
+    Ok(pose)
 }
 
 #[derive(Serialize)]
@@ -414,15 +429,17 @@ fn drive_frf(a: &FrfArgs) -> CliResult {
         }
         write(&mut w, &line)?;
     }
+    let pose = pose_offset_m(&a.common)?;
     if a.common.json {
-        println!(
-            "{{\"csv\": {:?}, \"lines\": {}}}",
-            path.display().to_string(),
-            f.len()
-        );
+        let summary = serde_json::json!({
+            "csv": path.display().to_string(),
+            "lines": f.len(),
+            "pose_offset_m": pose,
+        });
+        println!("{summary}");
     } else {
         println!(
-            "drive FRF (set-points → TCP acceleration, (m/s²)/m) on {} lines: {}",
+            "drive FRF (set-points → TCP acceleration, (m/s²)/m) on {} lines, pose {pose:?} m from home: {}",
             f.len(),
             path.display()
         );

@@ -139,6 +139,8 @@ fn sim_err(e: SimError) -> CliError {
         | SimError::InvalidPayload { .. }
         | SimError::InvalidStudy { .. }
         | SimError::InvalidModalOptions { .. }
+        | SimError::PoseOutsideWorkspace { .. }
+        | SimError::InvalidPoseMove { .. }
         | SimError::InvalidLinkTwistInertia { .. }
         | SimError::MissingCompliance
         | SimError::NeedsMultibody { .. }

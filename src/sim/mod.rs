@@ -200,8 +200,12 @@ pub enum SimError {
         offset_m: f64,
         half_m: f64,
     },
-    #[error("move to a pose: ramp {ramp_s} s must be > 0 and rest {hold_s} s ≥ 0, both finite")]
-    InvalidPoseMove { ramp_s: f64, hold_s: f64 },
+    #[error("move to a pose (ramp {ramp_s} s, rest {hold_s} s): {reason}")]
+    InvalidPoseMove {
+        ramp_s: f64,
+        hold_s: f64,
+        reason: &'static str,
+    },
     #[error("kinematics: {0}")]
     Kinematics(#[from] crate::kinematics::KinematicsError),
     #[error(

@@ -75,7 +75,8 @@ pub fn record_periodic(
 
 /// [`record_periodic`] about the pose `offset_m` (the platform's offset from home, m, inside
 /// the nominal workspace, [`super::pose`]): the offset fades in with the signal over the
-/// lead-in (which must then be > 0), so the signal plays about the pose. The record's
+/// lead-in (which must then be long enough for [`super::pose::PoseMove::MAX_ACCEL_MPS2`]), so
+/// the signal plays about the pose. The record's
 /// displacements stay measured from home.
 pub fn record_periodic_at(
     machine: &Machine,
@@ -87,14 +88,16 @@ pub fn record_periodic_at(
     offset_m: [f64; 3],
 ) -> Result<PeriodicRecord, SimError> {
     super::pose::pose_setpoints(machine, offset_m)?;
-    if offset_m != [0.0; 3] && !(lead_in_s > 0.0) {
-        return Err(SimError::InvalidPoseMove {
-            ramp_s: lead_in_s,
-            hold_s: 0.0,
-        });
-    }
-    let offset = Vector3::from(offset_m);
     let dt = config.solver.dt_s;
+    // The offset fades in with the signal over the lead-in: the lead-in is the pose's ramp
+    // (the signal's own fade-in does not need a bound).
+    super::pose::PoseMove {
+        offset_m,
+        ramp_s: (lead_in_s / dt).round() * dt,
+        hold_s: 0.0,
+    }
+    .check(dt)?;
+    let offset = Vector3::from(offset_m);
     let lead_steps = (lead_in_s / dt).round() as usize;
     let rec_steps = (period_s * periods as f64 / dt).round() as usize;
     // Set-points from t0 = −lead_in (two extra samples for the second difference's stamp).

@@ -46,9 +46,10 @@ impl PoseMove {
     /// Ramp of the linear model's reads: 0.25 s takes the platform 20 mm at a peak 1.85 m/s²
     /// (5.77 d / T²), well inside the servo's reach.
     pub const RAMP_S: f64 = 0.25;
-    /// Rest of the linear model's reads: the platform's 43 Hz yaw (ζ ≈ 0.036, the most lightly
-    /// damped mode in band) decays by e^−2.4 in 0.25 s; what is left of the ramp's excitation,
-    /// micrometres, moves no frame the linear model reads by a measurable amount.
+    /// Rest of the linear model's reads: the platform's 43 Hz yaw on the feet (ζ ≈ 0.036)
+    /// decays by e^−2.4 in 0.25 s, the anchored one (ζ ≈ 0.018) by e^−1.2; what is left of the
+    /// ramp's excitation, micrometres, moves no frame the linear model reads by a measurable
+    /// amount (`sim::pose::move_to_pose_brings_the_platform_to_the_pose`).
     pub const HOLD_S: f64 = 0.25;
 
     /// The move to `offset_m` with the linear model's ramp and rest.
@@ -64,6 +65,45 @@ impl PoseMove {
     /// one without a pose, bit for bit).
     pub fn is_home(&self) -> bool {
         self.offset_m == [0.0; 3]
+    }
+
+    /// The largest platform acceleration the allowed moves take, m/s² (assumption: the
+    /// thesis's highest test level, 5 m/s² in 3.2.2, well inside the drive's reach). The
+    /// linear model's move to the box's far corner (41 mm in 0.25 s) takes 3.8.
+    pub const MAX_ACCEL_MPS2: f64 = 5.0;
+
+    /// Peak acceleration of the quintic ramp, `(10/√3) |d| / T²`, m/s².
+    pub fn peak_accel_mps2(&self) -> f64 {
+        10.0 / 3f64.sqrt() * Vector3::from(self.offset_m).norm() / (self.ramp_s * self.ramp_s)
+    }
+
+    /// Check the ramp and the rest at step `dt_s` (home: nothing to check): a ramp too short
+    /// for [`Self::MAX_ACCEL_MPS2`], a rest that is negative or not finite, or more steps than
+    /// the run-sample limit ([`crate::limits::Limit::RunSamples`]) are refused.
+    pub fn check(&self, dt_s: f64) -> Result<(), SimError> {
+        if self.is_home() {
+            return Ok(());
+        }
+        let refuse = |reason: &'static str| SimError::InvalidPoseMove {
+            ramp_s: self.ramp_s,
+            hold_s: self.hold_s,
+            reason,
+        };
+        if !(self.ramp_s.is_finite() && self.hold_s.is_finite() && self.hold_s >= 0.0) {
+            return Err(refuse("the ramp and the rest must be finite, the rest ≥ 0"));
+        }
+        if !(self.peak_accel_mps2() <= Self::MAX_ACCEL_MPS2) {
+            return Err(refuse(
+                "the ramp is too short: its peak acceleration exceeds 5 m/s²",
+            ));
+        }
+        let steps = (self.ramp_s + self.hold_s) / dt_s;
+        if !(steps <= crate::limits::Limit::RunSamples.value()) {
+            return Err(refuse(
+                "the move takes more steps than the run-sample limit (README \"Limits\")",
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -97,13 +137,8 @@ pub fn move_to_pose(
     if pose.is_home() {
         return Ok(machine.home_slider_m);
     }
-    if !(pose.ramp_s > 0.0 && pose.hold_s >= 0.0 && (pose.ramp_s + pose.hold_s).is_finite()) {
-        return Err(SimError::InvalidPoseMove {
-            ramp_s: pose.ramp_s,
-            hold_s: pose.hold_s,
-        });
-    }
     let dt = twin.config().solver.dt_s;
+    pose.check(dt)?;
     let ramp = (pose.ramp_s / dt).round().max(1.0) as usize;
     let steps = ramp + (pose.hold_s / dt).round() as usize;
     let offset = Vector3::from(pose.offset_m);

@@ -101,6 +101,8 @@ pub fn virtual_ema_observed(
             && options.pulse_s > 0.0
             && options.record_s > options.pulse_s
             && options.settle_s >= 0.0
+            && options.settle_s.is_finite()
+            && options.record_s.is_finite()
             && options.band_hz[0] >= 0.0
             && options.band_hz[1] > options.band_hz[0]
             && options.radius_m > 0.0
@@ -111,8 +113,10 @@ pub fn virtual_ema_observed(
             options: Box::new(options.clone()),
         });
     }
-    // A pose outside the workspace is refused before any run starts.
+    // A pose outside the workspace, or a settling time too short to reach it, is refused
+    // before any run starts.
     super::pose::pose_setpoints(machine, options.pose_offset_m)?;
+    protocol::pose_move(options).check(config.solver.dt_s)?;
     let jobs: Vec<Option<&Hit>> = std::iter::once(None).chain(hits.iter().map(Some)).collect();
     let (settle, record) = steps_of(options, config.solver.dt_s);
     let total = jobs.len() * (settle + record);

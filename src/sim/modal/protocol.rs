@@ -143,6 +143,16 @@ pub(super) fn steps_of(options: &ModalOptions, dt: f64) -> (usize, usize) {
     )
 }
 
+/// The move to the tested pose: a ramp over the first half of the settling time, a rest over
+/// the second.
+pub(super) fn pose_move(options: &ModalOptions) -> PoseMove {
+    PoseMove {
+        offset_m: options.pose_offset_m,
+        ramp_s: 0.5 * options.settle_s,
+        hold_s: 0.5 * options.settle_s,
+    }
+}
+
 /// Steps between two progress reports.
 const PROGRESS_EVERY_STEPS: usize = 4096;
 
@@ -159,11 +169,7 @@ pub(super) fn run_one(
     let dt = config.solver.dt_s;
     let (settle, record) = steps_of(options, dt);
     let zero = [0.0; 3];
-    let pose = PoseMove {
-        offset_m: options.pose_offset_m,
-        ramp_s: 0.5 * options.settle_s,
-        hold_s: 0.5 * options.settle_s,
-    };
+    let pose = pose_move(options);
     let q = if pose.is_home() {
         let q = machine.home_slider_m;
         for k in 0..settle {

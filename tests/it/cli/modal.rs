@@ -183,4 +183,25 @@ fn modal_about_a_pose_names_it_and_refuses_poses_outside_the_workspace() {
     let out = run_deltatwin(&["modal", "--pose-m", "0.01,a,0"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--pose-m"));
+    // A pose with a leading minus sign (half the box's corners) is a value, not a flag.
+    let low = run_deltatwin(&["modal", "--pose-m", "-0.02,-0.02,-0.03", "--json"]);
+    assert!(
+        low.status.success(),
+        "{}",
+        String::from_utf8_lossy(&low.stderr)
+    );
+    // The move is stepped at --step-s: a step that would make it endless is refused by name.
+    let tiny = run_deltatwin(&["modal", "--pose-m", "0.01,0,0", "--step-s", "1e-12"]);
+    assert_eq!(tiny.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&tiny.stderr).contains("--step-s"));
+    // A pose before a subcommand would be dropped: refused; after it, used and reported.
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().to_str().unwrap();
+    let before = run_deltatwin(&["modal", "--pose-m", "0.02,0,0", "frf", "--out", out_dir]);
+    assert_eq!(before.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&before.stderr).contains("--pose-m"));
+    let after = stdout_json(&run_deltatwin(&[
+        "modal", "frf", "--pose-m", "0.02,0,0", "--out", out_dir, "--lines", "10", "--json",
+    ]));
+    assert_eq!(after["pose_offset_m"], serde_json::json!([0.02, 0.0, 0.0]));
 }

@@ -3,7 +3,7 @@
 //! in `sim::linear` (statics at a corner by default; the EMA and the drive FRF at two corners
 //! among the long checks).
 
-use deltatwin::sim::linear::{LinearBuild, twin_structure, twin_structure_at};
+use deltatwin::sim::linear::{LinearBuild, twin_structure_at};
 use deltatwin::sim::pose::{PoseMove, move_to_pose, pose_setpoints};
 use deltatwin::sim::{RigidPayload, SimError, Twin};
 use nalgebra::Vector3;
@@ -52,17 +52,41 @@ fn move_to_pose_brings_the_platform_to_the_pose() {
     }
 }
 
-/// A home pose takes no step: the model read "about home" is the home model, bit for bit.
+/// A home pose takes no step, and the model at home is the one before poses existed: the
+/// mode table `deltatwin modal` printed at 5d8cb6c (on the feet, servo, pre-sliding tangents,
+/// k·h at 1/32000 s), to its printed 0.01 Hz. Guards the home model against the joints' force
+/// point rule (`sim::linear::read::force_point`: frame 2's origin snapped onto frame 1's locked
+/// axes, equal to frame 1's origin at home only to rounding).
 #[test]
-fn a_home_pose_takes_no_step_and_reads_the_home_model() {
+fn a_home_pose_takes_no_step_and_the_home_model_is_unchanged() {
+    use deltatwin::linear::{LinearOptions, assemble, modes};
+    use deltatwin::sim::SolverSettings;
     let m = crate::common::machine();
     let cfg = config();
     let mut t = Twin::new(&m, &cfg).unwrap();
     move_to_pose(&mut t, &m, &PoseMove::to([0.0; 3])).unwrap();
     assert_eq!(t.steps(), 0);
-    let home = twin_structure(&m, &cfg, LinearBuild::default()).unwrap();
-    let at = twin_structure_at(&m, &cfg, LinearBuild::default(), &PoseMove::to([0.0; 3])).unwrap();
-    assert_eq!(format!("{home:?}"), format!("{at:?}"));
+    let s = twin_structure_at(&m, &cfg, LinearBuild::default(), &PoseMove::to([0.0; 3])).unwrap();
+    let opts = LinearOptions {
+        numerical_damping_step_s: Some(SolverSettings::COMPLIANT_DT_S),
+    };
+    let model = assemble(&s, opts).unwrap();
+    let f: Vec<f64> = modes(&model, Some(200.0))
+        .unwrap()
+        .iter()
+        .map(|md| md.freq_hz)
+        .collect();
+    let at_5d8cb6c = [
+        25.00, 30.00, 37.60, 43.00, 48.00, 48.03, 76.58, 85.00, 120.78, 181.80,
+    ];
+    println!("home modes {f:.3?}");
+    assert_eq!(f.len(), at_5d8cb6c.len(), "{f:?}");
+    for (a, b) in f.iter().zip(at_5d8cb6c) {
+        assert!(
+            (a - b).abs() <= 0.005 + 1e-9,
+            "{a} Hz against {b} Hz at 5d8cb6c"
+        );
+    }
 }
 
 /// Poses outside the nominal box (±20 / ±20 / ±30 mm) or not finite are refused, naming the
@@ -82,16 +106,50 @@ fn poses_outside_the_workspace_are_refused_naming_the_axis() {
             other => panic!("{offset:?}: expected a refusal on {axis}, got {other:?}"),
         }
     }
+    // Moves that would jump: a ramp of 0 s or of one step (peak acceleration beyond
+    // `PoseMove::MAX_ACCEL_MPS2`), a rest that is not finite; none takes a step.
     let mut t = Twin::new(&m, &config()).unwrap();
-    let bad = PoseMove {
-        ramp_s: 0.0,
-        ..PoseMove::to([0.01, 0.0, 0.0])
-    };
-    assert!(matches!(
-        move_to_pose(&mut t, &m, &bad),
-        Err(SimError::InvalidPoseMove { .. })
-    ));
+    for (ramp_s, hold_s) in [
+        (0.0, 0.25),
+        (1e-4, 0.25),
+        (0.25, f64::INFINITY),
+        (0.25, -1.0),
+    ] {
+        let bad = PoseMove {
+            ramp_s,
+            hold_s,
+            ..PoseMove::to([0.01, 0.0, 0.0])
+        };
+        assert!(
+            matches!(
+                move_to_pose(&mut t, &m, &bad),
+                Err(SimError::InvalidPoseMove { .. })
+            ),
+            "ramp {ramp_s} s, rest {hold_s} s"
+        );
+    }
     assert_eq!(t.steps(), 0, "a refused move takes no step");
+    // The same bound on the periodic runs' lead-in (the pose's ramp there) and on the EMA's
+    // settling time (its first half is the ramp), checked before any step.
+    let sig = deltatwin::sim::Multisine::schroeder(2, 1.0, 10, 0.1);
+    let cfg = config();
+    let short = deltatwin::sim::record_periodic_at(&m, &cfg, &sig, 1.0, 1, 1e-5, [0.01, 0.0, 0.0]);
+    assert!(
+        matches!(short, Err(SimError::InvalidPoseMove { .. })),
+        "{short:?}"
+    );
+    let opts = deltatwin::sim::modal::ModalOptions {
+        pose_offset_m: [0.02, 0.0, 0.0],
+        settle_s: 0.0,
+        ..Default::default()
+    };
+    let hits = deltatwin::sim::modal::Hit::default_set(&m);
+    let ema = deltatwin::sim::modal::virtual_ema(&m, &cfg, &hits, &opts);
+    assert!(
+        matches!(ema, Err(SimError::InvalidPoseMove { .. })),
+        "{:?}",
+        ema.err()
+    );
 }
 
 /// The linear model about a pose is another machine than at home where the link angles change
