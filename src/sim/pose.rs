@@ -92,13 +92,16 @@ impl PoseMove {
         if !(self.ramp_s.is_finite() && self.hold_s.is_finite() && self.hold_s >= 0.0) {
             return Err(refuse("the ramp and the rest must be finite, the rest ≥ 0"));
         }
-        if !(self.peak_accel_mps2() <= Self::MAX_ACCEL_MPS2) {
+        // Written so that a NaN acceleration is refused too.
+        let within = self.peak_accel_mps2() <= Self::MAX_ACCEL_MPS2;
+        if !within {
             return Err(refuse(
                 "the ramp is too short: its peak acceleration exceeds 5 m/s²",
             ));
         }
         let steps = (self.ramp_s + self.hold_s) / dt_s;
-        if !(steps <= crate::limits::Limit::RunSamples.value()) {
+        let bounded = steps <= crate::limits::Limit::RunSamples.value();
+        if !bounded {
             return Err(refuse(
                 "the move takes more steps than the run-sample limit (README \"Limits\")",
             ));

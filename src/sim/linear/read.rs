@@ -95,11 +95,9 @@ fn force_point(f1: &Pose, f2: &Pose, locked: &[bool; 6]) -> Vector3<f64> {
     let (o1, o2) = (v_na(f1.translation), v_na(f2.translation));
     let axes = axes_of(f1);
     let mut p = o2;
-    for i in 0..3 {
-        if locked[i] {
-            let a = axes.column(i);
-            p -= a * (o2 - o1).dot(&a);
-        }
+    for (i, _) in locked[..3].iter().enumerate().filter(|(_, l)| **l) {
+        let a = axes.column(i);
+        p -= a * (o2 - o1).dot(&a);
     }
     p
 }

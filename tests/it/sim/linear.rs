@@ -34,7 +34,7 @@ use deltatwin::sim::pose::PoseMove;
 use deltatwin::sim::{
     BaseSupport, DriveMode, PointForce, ServoParams, SolverSettings, Twin, TwinConfig,
 };
-use nalgebra::{Complex, DVector, Vector3};
+use nalgebra::{DVector, Vector3};
 
 /// The model file's machine with the cardans' Dahl friction replaced by the elastic spring of
 /// its pre-sliding stiffness: these checks hold the linear model against rapier as an oracle

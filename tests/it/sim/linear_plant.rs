@@ -316,8 +316,8 @@ fn linear_plant_drive_frf_agrees_with_rapier_below_the_platform_modes() {
     };
     let small = at("0.25");
     let full = at("1.0");
-    for axis in 0..3 {
-        let [low, mid, _] = small[axis];
+    for (axis, bands) in small.iter().enumerate() {
+        let [low, mid, _] = *bands;
         assert!(
             low.0 < 0.01 && low.1 < 0.03,
             "axis {axis} at 0.25 m/s²: {low:?}"
