@@ -76,8 +76,7 @@ pub fn record_periodic(
 /// [`record_periodic`] about the pose `offset_m` (the platform's offset from home, m, inside
 /// the nominal workspace, [`super::pose`]): the offset fades in with the signal over the
 /// lead-in (which must then be long enough for [`super::pose::PoseMove::MAX_ACCEL_MPS2`]), so
-/// the signal plays about the pose. The record's
-/// displacements stay measured from home.
+/// the signal plays about the pose. The record's displacements stay measured from home.
 pub fn record_periodic_at(
     machine: &Machine,
     config: &TwinConfig,
