@@ -119,14 +119,56 @@ pub fn run(a: ModalArgs) -> CliResult {
         (Some(_), Some(_)) => Err(CliError::input(anyhow::anyhow!(
             "--compare compares the mode tables: give it without `frf`, `export` or `fit`"
         ))),
-        // The subcommands take their own model flags: a pose given before one would be dropped.
-        (Some(_), None) if a.common.pose_m.is_some() => Err(CliError::input(anyhow::anyhow!(
-            "--pose-m before a subcommand is not used: give it after `frf`, `export` or `fit`"
-        ))),
+        // The subcommands take their own model flags: flags given before one would be dropped.
+        (Some(_), None) if !parent_flags(&a.common).is_empty() => {
+            Err(CliError::input(anyhow::anyhow!(
+                "{} before a subcommand {} not used: give the model flags after `frf` or `export`",
+                parent_flags(&a.common).join(", "),
+                if parent_flags(&a.common).len() > 1 {
+                    "are"
+                } else {
+                    "is"
+                }
+            )))
+        }
         (Some(ModalCommand::Frf(f)), None) => drive_frf(&f),
         (Some(ModalCommand::Export(e)), None) => super::modal_export::export(&e),
         (Some(ModalCommand::Fit(f)), None) => super::modal_fit::run(&f),
     }
+}
+
+/// The model flags set away from their defaults (the flags `modal` takes before a subcommand
+/// would otherwise drop without a word).
+fn parent_flags(c: &CommonArgs) -> Vec<&'static str> {
+    let mut set = Vec::new();
+    if c.model != std::path::Path::new("models/delta_shaker.toml") {
+        set.push("--model");
+    }
+    if !matches!(c.base, BaseArg::Feet) {
+        set.push("--base");
+    }
+    if c.payload_kg != 0.0 {
+        set.push("--payload-kg");
+    }
+    if c.step_s != SolverSettings::COMPLIANT_DT_S {
+        set.push("--step-s");
+    }
+    if !matches!(c.drive, DriveArg::Servo) {
+        set.push("--drive");
+    }
+    if c.cardan_friction.is_some() {
+        set.push("--cardan-friction");
+    }
+    if c.pose_m.is_some() {
+        set.push("--pose-m");
+    }
+    if c.max_freq_hz != 200.0 {
+        set.push("--max-freq-hz");
+    }
+    if c.json {
+        set.push("--json");
+    }
+    set
 }
 
 /// The linear model of the twin the common flags describe.
@@ -183,7 +225,7 @@ pub(super) fn build_variant(c: &CommonArgs, o: &Overrides) -> Result<LinearModel
         drive,
         cardan_friction,
     };
-    let pose = pose_move(c, &m)?;
+    let pose = pose_move(c, &m, cfg.solver.dt_s)?;
     let s = twin_structure_at(&m, &cfg, build, &pose).map_err(CliError::input)?;
     let opts = LinearOptions {
         numerical_damping_step_s: (c.step_s > 0.0).then_some(c.step_s),
@@ -192,7 +234,7 @@ pub(super) fn build_variant(c: &CommonArgs, o: &Overrides) -> Result<LinearModel
 }
 
 /// The offset of `--pose-m`, m (home without it).
-fn pose_offset_m(c: &CommonArgs) -> Result<[f64; 3], CliError> {
+pub(super) fn pose_offset_m(c: &CommonArgs) -> Result<[f64; 3], CliError> {
     match c.pose_m.as_deref() {
         None => Ok([0.0; 3]),
         Some(&[x, y, z]) => Ok([x, y, z]),
@@ -204,16 +246,17 @@ fn pose_offset_m(c: &CommonArgs) -> Result<[f64; 3], CliError> {
 }
 
 /// The move to `--pose-m` (home without it), checked against the workspace and the hard limits.
-fn pose_move(c: &CommonArgs, m: &Machine) -> Result<PoseMove, CliError> {
+fn pose_move(c: &CommonArgs, m: &Machine, dt_s: f64) -> Result<PoseMove, CliError> {
     let offset_m = pose_offset_m(c)?;
     let flag = || format!("--pose-m {},{},{}", offset_m[0], offset_m[1], offset_m[2]);
     pose_setpoints(m, offset_m)
         .with_context(flag)
         .map_err(CliError::input)?;
     let pose = PoseMove::to(offset_m);
-    // The move is stepped at `--step-s`: bound its steps (a tiny step would not end).
+    // The move is stepped at the build's step (`--step-s`, or the twin's own with `--step-s 0`):
+    // bound its steps (a tiny step would not end).
     if !pose.is_home() {
-        let steps = (PoseMove::RAMP_S + PoseMove::HOLD_S) / c.step_s.max(f64::MIN_POSITIVE);
+        let steps = (PoseMove::RAMP_S + PoseMove::HOLD_S) / dt_s;
         deltatwin::limits::Limit::RunSamples
             .check("--step-s", c.step_s, steps, "steps of the move to --pose-m")
             .map_err(CliError::input)?;

@@ -143,6 +143,8 @@ pub(super) struct Prediction {
 #[derive(Serialize)]
 pub(super) struct Comparison {
     pub reference: String,
+    /// The pose every variant is linearised about: the platform's offset from home, m.
+    pub pose_offset_m: [f64; 3],
     pub min_mac: f64,
     pub max_ratio: f64,
     pub variants: Vec<VariantModes>,
@@ -193,6 +195,7 @@ pub(super) fn comparison(c: &CommonArgs, whatifs: &[WhatIf]) -> Result<Compariso
     let predictions = predictions(&all, &rows);
     let s = Comparison {
         reference: all[0].0.clone(),
+        pose_offset_m: super::modal::pose_offset_m(c)?,
         min_mac: MIN_MAC,
         max_ratio: MAX_RATIO,
         variants: all
@@ -280,8 +283,8 @@ fn predictions(all: &[(String, Vec<usize>, Vec<Mode>)], rows: &[Row]) -> Vec<Pre
 
 pub(super) fn text(s: &Comparison) -> String {
     let mut out = format!(
-        "linear model, modes paired to `{}` by MAC on the 12 rigid-body coordinates (unpaired: MAC below {} or frequency ratio beyond {}):\n",
-        s.reference, s.min_mac, s.max_ratio
+        "linear model about the pose {:?} m from home, modes paired to `{}` by MAC on the 12 rigid-body coordinates (unpaired: MAC below {} or frequency ratio beyond {}):\n",
+        s.pose_offset_m, s.reference, s.min_mac, s.max_ratio
     );
     out += &format!("  {:<34} {:>8}", "mode", s.reference);
     for v in s.variants.iter().skip(1) {

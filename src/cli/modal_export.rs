@@ -200,6 +200,8 @@ struct ExportSummary {
     frfs: usize,
     lines: usize,
     modes: usize,
+    /// The pose the model is linearised about: the platform's offset from home, m.
+    pose_offset_m: [f64; 3],
     /// Largest relative difference between the state-space FRF (× −ω²) and `linear::frf` on
     /// the TCP accelerations per set-point, over the grid.
     check_max_rel_diff: f64,
@@ -280,11 +282,13 @@ pub fn export(a: &ExportArgs) -> CliResult {
         frfs: frfs.len(),
         lines: f.len(),
         modes: if a.uff.is_some() { ms.len() } else { 0 },
+        pose_offset_m: super::modal::pose_offset_m(&a.common)?,
         check_max_rel_diff: check,
     };
     emit(a.common.json, &s, || {
         format!(
-            "state space: {} states, {} inputs, {} outputs{}{}\nUFF: {} FRFs on {} lines, {} modes{}\nstate-space FRF vs linear::frf: max relative difference {:.1e}\n",
+            "state space about the pose {:?} m from home: {} states, {} inputs, {} outputs{}{}\nUFF: {} FRFs on {} lines, {} modes{}\nstate-space FRF vs linear::frf: max relative difference {:.1e}\n",
+            s.pose_offset_m,
             s.states,
             s.inputs.len(),
             s.outputs.len(),

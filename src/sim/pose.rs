@@ -89,8 +89,11 @@ impl PoseMove {
             hold_s: self.hold_s,
             reason,
         };
-        if !(self.ramp_s.is_finite() && self.hold_s.is_finite() && self.hold_s >= 0.0) {
-            return Err(refuse("the ramp and the rest must be finite, the rest ≥ 0"));
+        let finite = self.ramp_s.is_finite() && self.hold_s.is_finite() && dt_s.is_finite();
+        if !(finite && self.ramp_s > 0.0 && self.hold_s >= 0.0 && dt_s > 0.0) {
+            return Err(refuse(
+                "the ramp must be > 0 s, the rest ≥ 0 s and the step > 0 s, all finite",
+            ));
         }
         // Written so that a NaN acceleration is refused too.
         let within = self.peak_accel_mps2() <= Self::MAX_ACCEL_MPS2;

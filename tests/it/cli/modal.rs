@@ -200,6 +200,17 @@ fn modal_about_a_pose_names_it_and_refuses_poses_outside_the_workspace() {
     let before = run_deltatwin(&["modal", "--pose-m", "0.02,0,0", "frf", "--out", out_dir]);
     assert_eq!(before.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&before.stderr).contains("--pose-m"));
+    // So is any model flag before a subcommand (it would be dropped without a word).
+    let drive = run_deltatwin(&["modal", "--drive", "source", "frf", "--out", out_dir]);
+    assert_eq!(drive.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&drive.stderr).contains("--drive"));
+    // `--step-s 0` (no numerical part: the model built at the twin's own step) with a pose.
+    let no_step = run_deltatwin(&["modal", "--pose-m", "0.01,0,0", "--step-s", "0", "--json"]);
+    assert!(
+        no_step.status.success(),
+        "{}",
+        String::from_utf8_lossy(&no_step.stderr)
+    );
     let after = stdout_json(&run_deltatwin(&[
         "modal", "frf", "--pose-m", "0.02,0,0", "--out", out_dir, "--lines", "10", "--json",
     ]));

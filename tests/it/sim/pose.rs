@@ -111,6 +111,7 @@ fn poses_outside_the_workspace_are_refused_naming_the_axis() {
     let mut t = Twin::new(&m, &config()).unwrap();
     for (ramp_s, hold_s) in [
         (0.0, 0.25),
+        (-0.25, 0.25),
         (1e-4, 0.25),
         (0.25, f64::INFINITY),
         (0.25, -1.0),
@@ -133,11 +134,15 @@ fn poses_outside_the_workspace_are_refused_naming_the_axis() {
     // settling time (its first half is the ramp), checked before any step.
     let sig = deltatwin::sim::Multisine::schroeder(2, 1.0, 10, 0.1);
     let cfg = config();
-    let short = deltatwin::sim::record_periodic_at(&m, &cfg, &sig, 1.0, 1, 1e-5, [0.01, 0.0, 0.0]);
-    assert!(
-        matches!(short, Err(SimError::InvalidPoseMove { .. })),
-        "{short:?}"
-    );
+    for lead_in_s in [1e-5, -0.5] {
+        let short =
+            deltatwin::sim::record_periodic_at(&m, &cfg, &sig, 1.0, 1, lead_in_s, [0.01, 0.0, 0.0]);
+        assert!(
+            matches!(short, Err(SimError::InvalidPoseMove { .. })),
+            "lead-in {lead_in_s} s: {:?}",
+            short.err()
+        );
+    }
     let opts = deltatwin::sim::modal::ModalOptions {
         pose_offset_m: [0.02, 0.0, 0.0],
         settle_s: 0.0,
