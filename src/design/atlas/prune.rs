@@ -259,7 +259,6 @@ impl Cells {
             &self.rho[cells.clone()],
         );
         let (r_lo, r_hi) = (&mut s.r_lo[cells.clone()], &mut s.r_hi[cells]);
-        let l2 = g.link_sq;
         // Cells in groups of `BOUND_LANES`, each step's arithmetic written lane by lane on
         // arrays so that it compiles to packed instructions (the bounds' square roots and
         // divisions were scalar: ≈ 44 % of the atlas's time). The last group repeats the
@@ -269,24 +268,9 @@ impl Cells {
             let idx: [usize; BOUND_LANES] = std::array::from_fn(|k| (b0 + k).min(m - 1));
             let ld = |v: &[f64]| -> [f64; BOUND_LANES] { std::array::from_fn(|k| v[idx[k]]) };
             let (cxb, cyb, rb) = (ld(cx), ld(cy), ld(rho));
-            let mut eps = [0.0; BOUND_LANES];
-            for (i, h) in hs.iter().enumerate() {
-                let hq = [ld(h[0]), ld(h[1]), ld(h[2]), ld(h[3])];
-                for k in 0..BOUND_LANES {
-                    let h_min_sq = hq[0][k].min(hq[1][k]).min(hq[2][k]).min(hq[3][k]);
-                    let (dx, dy) = (cxb[k] - g.axis_x[i], cyb[k] - g.axis_y[i]);
-                    let hc_sq = l2 - (dx * dx + dy * dy);
-                    let ih = 1.0 / hc_sq.sqrt();
-                    // t_i = ρ L²/h_c³; e_i = 1.5 ρ² d_max L²/h_min⁵ = 1.5 ρ² d_max q⁵/L³
-                    // with q = L/h_min.
-                    let t = rb[k] * l2 * ih * ih * ih;
-                    let q = (l2 / h_min_sq).sqrt();
-                    let q2 = q * q;
-                    let d_max = (l2 - h_min_sq).max(0.0).sqrt();
-                    let e = 1.5 * rb[k] * rb[k] * d_max * q2 * q2 * q / (l2 * link);
-                    eps[k] += 2.0 * link * ih * e + (t + e) * (t + e);
-                }
-            }
+            let hq: [[[f64; BOUND_LANES]; 4]; 3] =
+                std::array::from_fn(|i| std::array::from_fn(|c| ld(hs[i][c])));
+            let eps = remainder(g, link, &hq, (&cxb, &cyb), &rb);
             let uu: [[f64; BOUND_LANES]; 3] = std::array::from_fn(|q| ld(u[q]));
             let ww: [[f64; BOUND_LANES]; 3] = std::array::from_fn(|q| ld(w[q]));
             let mut sum = eps;
@@ -327,6 +311,39 @@ impl Cells {
             }
         }
     }
+}
+
+/// The bound `ε` on `‖A − Lin‖` of [`BOUND_LANES`] cells (the module doc's formula), from the
+/// squared heights `h²` at each cell's four corners (`hq[i][c]`, per actuator `i`), the cells'
+/// centres and half-diagonals `rho`. Lane by lane on arrays, the operations in the order of the
+/// one-cell formula (so the same bits).
+#[inline(always)]
+fn remainder(
+    g: &PairGeometry,
+    link: f64,
+    hq: &[[[f64; BOUND_LANES]; 4]; 3],
+    (cx, cy): (&[f64; BOUND_LANES], &[f64; BOUND_LANES]),
+    rho: &[f64; BOUND_LANES],
+) -> [f64; BOUND_LANES] {
+    let l2 = g.link_sq;
+    let mut eps = [0.0; BOUND_LANES];
+    for (i, h) in hq.iter().enumerate() {
+        for k in 0..BOUND_LANES {
+            let h_min_sq = h[0][k].min(h[1][k]).min(h[2][k]).min(h[3][k]);
+            let (dx, dy) = (cx[k] - g.axis_x[i], cy[k] - g.axis_y[i]);
+            let hc_sq = l2 - (dx * dx + dy * dy);
+            let ih = 1.0 / hc_sq.sqrt();
+            // t_i = ρ L²/h_c³; e_i = 1.5 ρ² d_max L²/h_min⁵ = 1.5 ρ² d_max q⁵/L³ with
+            // q = L/h_min.
+            let t = rho[k] * l2 * ih * ih * ih;
+            let q = (l2 / h_min_sq).sqrt();
+            let q2 = q * q;
+            let d_max = (l2 - h_min_sq).max(0.0).sqrt();
+            let e = 1.5 * rho[k] * rho[k] * d_max * q2 * q2 * q / (l2 * link);
+            eps[k] += 2.0 * link * ih * e + (t + e) * (t + e);
+        }
+    }
+    eps
 }
 
 /// Cells whose bounds are computed together (one AVX2 register of `f64`).
