@@ -5,8 +5,8 @@
 //! protocol differs from the lab's); at home or at a pose of the workspace
 //! ([`ModalOptions::pose_offset_m`]).
 //!
-//! Owns the hit set, [`ModalOptions`] and the steps of one run. Uses [`super::super::Twin`] and
-//! [`super::super::payload::PointForce`].
+//! Owns the hit set, [`ModalOptions`] and the steps of one run. Uses [`super::super::Twin`],
+//! [`super::super::payload::PointForce`] and [`super::super::pose`] (the move to a pose).
 
 use super::super::payload::PointForce;
 use super::super::pose::{PoseMove, move_to_pose};
