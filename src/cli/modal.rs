@@ -113,24 +113,19 @@ pub struct FrfArgs {
 }
 
 pub fn run(a: ModalArgs) -> CliResult {
+    // The subcommands take their own model flags: flags given before one would be dropped.
+    let dropped = parent_flags(&a.common);
     match (a.command, a.compare) {
         (None, None) => table(&a.common),
         (None, Some(list)) => super::modal_compare::compare(&a.common, &list),
         (Some(_), Some(_)) => Err(CliError::input(anyhow::anyhow!(
             "--compare compares the mode tables: give it without `frf`, `export` or `fit`"
         ))),
-        // The subcommands take their own model flags: flags given before one would be dropped.
-        (Some(_), None) if !parent_flags(&a.common).is_empty() => {
-            Err(CliError::input(anyhow::anyhow!(
-                "{} before a subcommand {} not used: give the model flags after `frf` or `export`",
-                parent_flags(&a.common).join(", "),
-                if parent_flags(&a.common).len() > 1 {
-                    "are"
-                } else {
-                    "is"
-                }
-            )))
-        }
+        (Some(_), None) if !dropped.is_empty() => Err(CliError::input(anyhow::anyhow!(
+            "{} before a subcommand {} not used: give the model flags after `frf` or `export`",
+            dropped.join(", "),
+            if dropped.len() > 1 { "are" } else { "is" }
+        ))),
         (Some(ModalCommand::Frf(f)), None) => drive_frf(&f),
         (Some(ModalCommand::Export(e)), None) => super::modal_export::export(&e),
         (Some(ModalCommand::Fit(f)), None) => super::modal_fit::run(&f),
