@@ -434,7 +434,7 @@ fn ema(a: EmaArgs) -> CliResult {
         .collect();
     let s = EmaSummary {
         max_order: a.max_order,
-        min_stable_orders: test.fit.options.thresholds.min_stable_orders,
+        min_stable_orders: opts.min_stable_orders,
         base: match a.base {
             BaseArg::Feet => "rubber feet",
             BaseArg::Anchored => "anchored",

@@ -38,6 +38,8 @@ use thiserror::Error;
 pub enum LinearError {
     #[error("body `{name}`: mass {mass_kg} kg and inertia must be finite and > 0")]
     BadBody { name: String, mass_kg: f64 },
+    #[error("spring `{name}`: inertance {inertance:?} must be finite and ≥ 0 on every axis")]
+    BadInertance { name: String, inertance: [f64; 6] },
     #[error("element `{name}` refers to body {index}, but there are {count} bodies")]
     BadIndex {
         name: String,
@@ -109,6 +111,10 @@ pub struct Spring {
     /// along the input direction on body 2 and `−m ü` on body 1 (a servo's acceleration
     /// feedforward acting between its stator and its mover).
     pub input_inertia_kg: f64,
+    /// Per joint axis an inerter, kg (linear) and kg·m² (rotations): a force `−b (a₂ − a₁)`
+    /// on the relative acceleration along the axis, i.e. `Tᵀ B T` added to the mass matrix (a
+    /// servo rotor's inertia, which belongs to the nut's motion relative to the stator).
+    pub inertance: [f64; 6],
     /// When set, the force of this spring on body 1 is carried by this body instead (at the
     /// same anchor): a servo with load feedforward cancels the spring's force on its mover and
     /// passes it to its stator. This makes K and C non-symmetric.
@@ -194,6 +200,14 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 
 impl Structure {
     fn check(&self) -> Result<(), LinearError> {
+        for s in &self.springs {
+            if !s.inertance.iter().all(|b| b.is_finite() && *b >= 0.0) {
+                return Err(LinearError::BadInertance {
+                    name: s.name.clone(),
+                    inertance: s.inertance,
+                });
+            }
+        }
         for b in &self.bodies {
             let ok = b.mass_kg.is_finite()
                 && b.mass_kg > 0.0
@@ -350,6 +364,11 @@ pub fn assemble(structure: &Structure, options: LinearOptions) -> Result<LinearM
         let c = DMatrix::from_diagonal(&DVector::from_vec(c_axes));
         stiffness += tf.transpose() * &k * &t;
         damping += tf.transpose() * &c * &t;
+        if s.inertance.iter().any(|&b| b != 0.0) {
+            // An inerter is not rerouted: its reaction is on its own ends.
+            let b = DMatrix::from_diagonal(&DVector::from_row_slice(&s.inertance));
+            mass += t.transpose() * &b * &t;
+        }
         if let Some(inp) = s.input
             && inp.index < nu
         {

@@ -130,7 +130,8 @@ pub enum DriveMode {
     /// Rigid design model of 2.2: the nuts follow the set-points exactly (kinematic bodies).
     Kinematic,
     /// Servo actuators: each nut carries the reflected motor + coupling + screw inertia
-    /// `J_s (2π/p)²` (eq 2.47 data) on a prismatic guide, driven by a position/velocity cascade
+    /// `J_s (2π/p)²` (eq 2.47 data) relative to the base (a light body on a prismatic guide and
+    /// the rotor's inerter, `build::drive::NUT_BODY_FRACTION`), driven by a position/velocity cascade
     /// with velocity and acceleration feedforward (and the screw force's, if the model file says
     /// so), torque-limited, with friction to the base (a Dahl element or a pure Coulomb one) and
     /// viscous friction: the model file's `[compliance.servo]`.

@@ -3,11 +3,14 @@
 //! spring (compliant machine, [`super::compliance`]).
 //!
 //! Owns: the nut bodies and their joints. Kinematic drive: kinematic nuts that follow the
-//! set-points exactly. Servo drive: dynamic nuts of the reflected mass `J_s (2π/p)²` (eq 2.47
-//! data) on a prismatic guide to the ground, with a pure Coulomb friction to the base as a
-//! capped velocity motor when the servo section gives no pre-sliding range (otherwise the
-//! nut's friction is a Dahl element, [`crate::sim::friction::PreSlidingNut`], which the servo
-//! loop applies). The servo loop itself runs in [`crate::sim::Twin::step_with`].
+//! set-points exactly. Servo drive: dynamic nuts on a prismatic guide to the ground carrying
+//! the rotor's reflected mass `J_s (2π/p)²` (eq 2.47 data) relative to the base — a light body
+//! plus an inerter base → nut in the loop's motor row ([`NUT_BODY_FRACTION`]). The friction
+//! of each screw + rail: a Dahl element when the servo section gives a pre-sliding range
+//! ([`crate::sim::friction::PreSlidingNut`], which the servo loop applies), else a pure
+//! Coulomb friction as a capped velocity motor, on the rail's slide of the compliant machine
+//! and between nut and base on the rigid one. The servo loop itself runs in
+//! [`crate::sim::Twin::step_with`].
 //!
 //! May use: rapier, [`crate::model`], [`crate::sim::config`], [`crate::sim::convert`].
 
@@ -118,7 +121,7 @@ pub(super) fn insert_drive(world: &mut PhysicsWorld, d: &DriveInputs) -> Drive {
         nut_joints.push(world.insert_impulse_joint(nut, carriage, data));
         if let Some(c) = d.compliance {
             let cb = &m.bodies[j.child];
-            rail_joints.push(insert_rail(
+            let rail = insert_rail(
                 world,
                 c,
                 cb,
@@ -126,7 +129,11 @@ pub(super) fn insert_drive(world: &mut PhysicsWorld, d: &DriveInputs) -> Drive {
                 (&frame, folded),
                 generic,
                 &d.config.solver,
-            ));
+            );
+            if let DriveMode::Servo(sp) = d.config.drive {
+                add_rail_coulomb_friction(world, rail[0], &sp);
+            }
+            rail_joints.push(rail);
         }
         nuts.push(nut);
         nut_home.push(frame.origin.translation.vector);
@@ -141,7 +148,7 @@ pub(super) fn insert_drive(world: &mut PhysicsWorld, d: &DriveInputs) -> Drive {
 }
 
 /// One nut at the slider origin: kinematic (design model) or servo-driven (with its loop's
-/// joint to the base).
+/// joint to the base, which also carries the rotor's inerter).
 fn insert_nut(
     world: &mut PhysicsWorld,
     d: &DriveInputs,
@@ -170,9 +177,21 @@ fn insert_nut(
 /// is implicit like every other spring of the twin (`f` at the step's end), so under the
 /// compensated numerical-damping law it acts as stated at any step; an explicit loop force
 /// has an error of order `Kv h` (the drive FRF and the screw forces then change with the step:
-/// 1.5 % at 98 Hz at 1/32768 s against 1/65536 s, `deltatwin bench step`). Capped at the
-/// drive's peak force. The set-point is written every step ([`crate::sim::Twin::step_with`]);
+/// 1.5 % at 98 Hz at 1/32768 s against 1/65536 s, `deltatwin bench step`). The set-point is written every step ([`crate::sim::Twin::step_with`]);
 /// the frame's z is the base's (its tilt is micro-radians).
+///
+/// The same motor carries the rotor's inertia as an inerter base → nut, `f = −b (a_nut −
+/// a_base)` with `b` = [`rotor_inertance_kg`]. rapier has no inerter; a force-based velocity
+/// motor of damping `b/h` towards the relative velocity `v₀` of the step's start applies
+/// `(b/h)(v₀ − v⁺) = −b (v⁺ − v₀)/h`, implicit in the step's end velocity `v⁺`: an exact
+/// inertia under rapier's symplectic Euler (`(M + b)(v⁺ − v₀)/h = F`) at any step. Being
+/// linear in `v⁺` it merges with the loop into one row (damping `c + b/h`, target velocity the
+/// gains' mean of the set-point's and `v₀`: `step_with` writes it). Why one row and not a
+/// joint of its own: two rows on the same light nut leave rapier's PGS far from converged at
+/// the twin's 6 iterations (measured with a separate inerter joint: 1.3e-5 in position against
+/// 48 iterations, and a 6 % error in the loop's static sag), one row converges as the heavy
+/// nut did. The drive's torque limit is then not the row's cap (the row carries the rotor's
+/// `b q̈` too): `Twin::step_with` decides it per step and applies a saturated loop explicitly.
 fn insert_servo_loop(
     world: &mut PhysicsWorld,
     d: &DriveInputs,
@@ -180,12 +199,9 @@ fn insert_servo_loop(
     nut: RigidBodyHandle,
     sp: &ServoParams,
 ) -> ImpulseJointHandle {
-    let m = d.machine.drive.reflected_mass_kg();
-    let (k, c) = sp.loop_spring(m);
-    let peak_n = d
-        .machine
-        .drive
-        .force_from_torque_n(d.machine.drive.peak_torque_nm);
+    let servo = servo_loop_coefficients(d.machine, sp, &d.config.solver);
+    let (k, c) = (servo.stiffness_n_per_m, servo.damping_ns_per_m);
+    let h = d.config.solver.dt_s / d.config.solver.substeps as f64;
     let mut j = GenericJoint::new(JointAxesMask::empty());
     j.set_local_anchor1(to_rapier_vec(&frame.in_base.translation.vector));
     j.set_local_anchor2(Vector::ZERO);
@@ -194,22 +210,84 @@ fn insert_servo_loop(
         0.0,
         0.0,
         k,
-        crate::sim::scheme_damping(k, c, &d.config.solver),
+        c + rotor_inertance_kg(d.machine) / h,
     );
     j.set_motor_model(JointAxis::LinZ, MotorModel::ForceBased);
-    j.set_motor_max_force(JointAxis::LinZ, peak_n);
     world.insert_impulse_joint(d.base, nut, j)
 }
 
-/// A servo nut: a dynamic body of the reflected mass (no weight: the reflected mass is rotary
-/// inertia), guided along z, with a pure Coulomb friction to the base when the servo has no
-/// pre-sliding range (otherwise the servo loop applies the nut's Dahl element).
+/// The nut body's share of the rotor's reflected mass `m_r = J_s (2π/p)²` (an assumption of the
+/// twin's numerics, not of the machine: see below); the rest is the rotor's inerter, which the
+/// servo loop's joint carries ([`insert_servo_loop`]).
+///
+/// Why split (issue 14): the rotor's inertia belongs to the nut's motion *relative to the base*
+/// (the screw turns with the rotor, its thrust bearing and the stator sit on the base), so a
+/// ball-screw axis's frame feels the screw's thrust only, not `m_r ẍ_nut`. A nut body of the
+/// whole `m_r` on a ground guide gave the base `m_r ẍ_nut` through the loop's joint and made it
+/// carry 3 × 298 kg in every vertical motion (the calibration absorbed it in a 4.8e7 N/m feet
+/// stiffness). With the inerter `b = m_r (1 − f)` between base and nut the relative inertia is
+/// `m_r` again and the base carries only the bodies' `f m_r` (3 × 6.0 kg at 2 %).
+/// Why 2 %: the body's own absolute inertia is an artefact (the real machine has no such body:
+/// the ball nut is part of the slider), so as small as rapier's PGS allows. The light body sits
+/// between two stiff rows (the loop's with the inerter, the screw's) and the PGS converges
+/// worse as it gets lighter: at the runner's step (1/9216 s) 6 against 48 iterations differ by
+/// 1.2e-7 / 4.0e-6 in position / force at 2 %, 7.5e-6 / 5.9e-4 at 1 % (the guard's limits
+/// 1e-5 / 1e-4: `sim::servo::compliant_twin_is_converged_at_its_pgs_iterations`). What 2 % still
+/// weighs: under a 20 Hz vertical drive of the unloaded machine the base moves 1.55× what it
+/// would with ideal displacement sources (1 %: 1.28×, 5 %: 2.39×, the whole reflected mass on
+/// the body as before: 32.8×; `sim::servo::servo_nuts_do_not_load_the_base_with_their_
+/// reflected_mass`).
+pub(crate) const NUT_BODY_FRACTION: f64 = 0.02;
+
+/// The servo section's pure Coulomb friction (a level without a pre-sliding range) on the
+/// compliant machine: a velocity motor towards 0 capped at the level on the rail joint's free
+/// slide (its z, the screw's axis), carriage → base, where a profile-rail guide's friction
+/// acts. Why not on the nut: a second row on the light nut body (the loop's row carries the
+/// rotor's inerter, [`NUT_BODY_FRACTION`]) left the PGS at 1.2e-3 in force against 48
+/// iterations at the runner's step (limit 1e-4); on the heavy multibody carriage it converges.
+fn add_rail_coulomb_friction(world: &mut PhysicsWorld, rail: ImpulseJointHandle, sp: &ServoParams) {
+    if !(sp.coulomb_friction_n > 0.0 && sp.nut_dahl().is_none()) {
+        return;
+    }
+    if let Some(j) = world.impulse_joints.get_mut(rail, false) {
+        j.data
+            .set_motor_velocity(JointAxis::LinZ, 0.0, FRICTION_MOTOR_GAIN_NSPM);
+        j.data
+            .set_motor_model(JointAxis::LinZ, MotorModel::ForceBased);
+        j.data
+            .set_motor_max_force(JointAxis::LinZ, sp.coulomb_friction_n);
+    }
+}
+
+/// The servo loop's motor spring `k = m Kv Kp` and damping `m Kv` under the solver's
+/// numerical-damping law (`m` the reflected mass), without the rotor's inerter.
+pub(crate) fn servo_loop_coefficients(
+    machine: &Machine,
+    sp: &ServoParams,
+    solver: &crate::sim::SolverSettings,
+) -> crate::sim::twin::ServoLoop {
+    let (k, c) = sp.loop_spring(machine.drive.reflected_mass_kg());
+    crate::sim::twin::ServoLoop {
+        stiffness_n_per_m: k,
+        damping_ns_per_m: crate::sim::scheme_damping(k, c, solver),
+    }
+}
+
+/// The rotor's inerter `b = m_r (1 − NUT_BODY_FRACTION)`, kg.
+pub(crate) fn rotor_inertance_kg(machine: &Machine) -> f64 {
+    machine.drive.reflected_mass_kg() * (1.0 - NUT_BODY_FRACTION)
+}
+
+/// A servo nut: a dynamic body of [`NUT_BODY_FRACTION`] of the reflected mass (no weight: the
+/// reflected mass is rotary inertia), guided along z, with a pure Coulomb friction to the base
+/// when the servo has no pre-sliding range (otherwise the servo loop applies the nut's Dahl
+/// element).
 ///
 /// The reflected mass resists the nut's motion along the screw only. Guiding the nut laterally
-/// by the base would load the base with 3 × 298 kg in every horizontal direction (measured:
-/// structure modes on the feet at 11–13 Hz instead of ≈ 26 Hz), so the nut is guided by a
-/// prismatic joint to the ground, and only the servo's forces (the loop's joint, the feedforward in `step_with`)
-/// and the friction act between nut and base.
+/// by the base would load the base with the nuts' mass in every horizontal direction, so the
+/// nut is guided by a prismatic joint to the ground, and only the servo's forces (the loop's
+/// joint, the rotor's inerter, the feedforward in `step_with`) and the friction act between
+/// nut and base.
 fn insert_servo_nut(
     world: &mut PhysicsWorld,
     d: &DriveInputs,
@@ -217,7 +295,7 @@ fn insert_servo_nut(
     nut_pose: Pose,
     sp: &ServoParams,
 ) -> RigidBodyHandle {
-    let reflected_kg = d.machine.drive.reflected_mass_kg();
+    let body_kg = d.machine.drive.reflected_mass_kg() * NUT_BODY_FRACTION;
     let nut = world.insert_body(
         RigidBodyBuilder::dynamic()
             .pose(nut_pose)
@@ -225,7 +303,7 @@ fn insert_servo_nut(
             .gravity_scale(0.0)
             .additional_mass_properties(MassProperties::new(
                 Vector::ZERO,
-                reflected_kg,
+                body_kg,
                 Vector::splat(1.0),
             )),
     );
@@ -236,7 +314,9 @@ fn insert_servo_nut(
         .build()
         .into();
     world.insert_impulse_joint(d.ground, nut, guide);
-    if sp.coulomb_friction_n > 0.0 && sp.nut_dahl().is_none() {
+    // On the compliant machine a pure Coulomb friction acts on the rail's slide instead
+    // (`add_rail_coulomb_friction`): a second row on the light nut would not converge.
+    if sp.coulomb_friction_n > 0.0 && sp.nut_dahl().is_none() && d.compliance.is_none() {
         // Coulomb friction (`docs/engine.md`): a velocity motor towards 0, capped at the
         // friction force; it sticks and slips. On a joint to the base that is free on every
         // other axis.

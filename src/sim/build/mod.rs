@@ -44,7 +44,7 @@ fn validate(config: &TwinConfig) -> Result<(), SimError> {
         return Err(SimError::InvalidSetting {
             name: "substeps",
             value: config.solver.substeps as f64,
-            expected: "1 with the servo drive (its loop is set once a step)",
+            expected: "1 with the servo drive (its loop and the rotor's inerter are set once a step)",
         });
     }
     if let Some(m) = config.platform_mass_kg
@@ -191,13 +191,23 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
         nut_joints: drive.nut_joints,
         rail_joints: drive.rail_joints,
         servo_joints: drive.servo_joints,
+        rotor_v0_mps: [0.0; 3],
         nut_home_m: drive.nut_home_m,
         nut_in_base_m: drive
             .nut_home_m
             .map(|h| (base_home_inv * Point3::from(h)).coords),
         motor_force_n: [0.0; 3],
         saturated: [false; 3],
-        nut_mass_kg: machine.drive.reflected_mass_kg(),
+        reflected_mass_kg: machine.drive.reflected_mass_kg(),
+        rotor_inertance_kg: match config.drive {
+            DriveMode::Servo(_) => drive::rotor_inertance_kg(machine),
+            DriveMode::Kinematic => 0.0,
+        },
+        servo_loop: match config.drive {
+            DriveMode::Servo(sp) => drive::servo_loop_coefficients(machine, &sp, &config.solver),
+            DriveMode::Kinematic => Default::default(),
+        },
+        loop_explicit: [false; 3],
         peak_force_n: machine
             .drive
             .force_from_torque_n(machine.drive.peak_torque_nm),

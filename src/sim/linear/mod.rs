@@ -15,8 +15,11 @@
 //!   motors on their revolutes: springs named `cardan N`); the cardans' Dahl friction elements,
 //!   explicit torques in the twin, enter through [`CardanFriction`] (their tangent spring σ0 or
 //!   nothing), read from `Twin::presliding_axes`;
-//! - the nuts ([`DriveModel`]): with the servo model (the default) each nut is a body of its
-//!   reflected mass on its guide to the ground, held to the base by the loop as a spring-damper
+//! - the nuts ([`DriveModel`]): with the servo model (the default) each nut is a body on its
+//!   guide to the ground with the rotor's inerter to the base (together the reflected mass,
+//!   relative to the base: `build::drive::NUT_BODY_FRACTION`; the loop's joint carries the
+//!   inerter as a damping `b/h`, which the model takes as the servo spring's `inertance`
+//!   from `Twin::rotor_inertance_kg`, not from the joint), held to the base by the loop as a spring-damper
 //!   (`m Kv Kp`, `m Kv + c_visc`) whose base end moves by the set-point; the screw's force on
 //!   the nut is passed to the base when the model file's servo has a load feedforward (`load_
 //!   feedforward = true`: non-symmetric K, C), and the nut's Dahl friction element enters as its
@@ -59,7 +62,7 @@ use springs::{nut_presliding_spring, presliding_spring, servo_spring};
 pub enum DriveModel {
     /// Each nut an exact displacement source on the base (the set-point): no servo dynamics.
     DisplacementSource,
-    /// The twin's servo: the nut's reflected mass on its guide, the position/velocity cascade
+    /// The twin's servo: the nut's reflected mass (body and rotor inerter), the position/velocity cascade
     /// as a spring-damper to the base (`m Kv Kp`, `m Kv + c_visc`), the load feedforward when
     /// the servo has it (the screw's force on the nut passed to the base: non-symmetric K, C)
     /// and the acceleration and velocity feedforward of the set-point.
@@ -252,13 +255,12 @@ fn read_structure(
                 reroute,
             );
             if let Some(sp) = servo {
-                let nut_i = map.index(h1);
-                let m = nut_i.map_or(0.0, |k| s.bodies[k].mass_kg);
                 let anchor = v_na(world.bodies[h1].translation());
                 s.springs.push(servo_spring(
                     i,
                     anchor,
-                    (m, base_i, nut_i),
+                    (twin.reflected_mass_kg(), twin.rotor_inertance_kg()),
+                    (base_i, map.index(h1)),
                     &sp,
                     &config.solver,
                 ));

@@ -167,6 +167,7 @@ pub(super) fn add_joint(
             numerical_stiffness: numerical,
             input,
             input_inertia_kg: 0.0,
+            inertance: [0.0; 6],
             reroute_body1,
         });
     }

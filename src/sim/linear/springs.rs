@@ -45,6 +45,7 @@ pub(super) fn presliding_spring(
         numerical_stiffness: [0.0; 6],
         input: None,
         input_inertia_kg: 0.0,
+        inertance: [0.0; 6],
         reroute_body1: None,
     }
 }
@@ -76,6 +77,7 @@ fn axial_z_spring(
         numerical_stiffness: [0.0; 6],
         input: None,
         input_inertia_kg: 0.0,
+        inertance: [0.0; 6],
         reroute_body1: None,
     }
 }
@@ -93,8 +95,11 @@ pub(super) fn nut_presliding_spring(
     axial_z_spring(name, anchor_m, base, nut, stiffness_n_per_m, 0.0)
 }
 
-/// The servo of nut `i` (reflected mass `m`, between the model's `base` and `nut` bodies) as
-/// a spring-damper base → nut along z with the set-point as input (see [`DriveModel::Servo`]).
+/// The servo of nut `i` (between the model's `base` and `nut` bodies) as a spring-damper
+/// base → nut along z with the set-point as input (see [`DriveModel::Servo`]), with the rotor's
+/// inerter `rotor_kg` beside it (`build::drive::insert_servo_loop`); the reflected mass
+/// `reflected_kg` (the nut body's and the inerter's together) scales the loop's gains and the
+/// acceleration feedforward.
 /// The twin's loop is a motor spring (`build::drive::insert_servo_loop`): its damping is
 /// stored under the solver's numerical-damping law and its numerical part `k h` added by the
 /// model's switch, as for every other motor spring. The viscous friction is on the nut's
@@ -103,11 +108,12 @@ pub(super) fn nut_presliding_spring(
 pub(super) fn servo_spring(
     i: usize,
     anchor_m: Vector3<f64>,
-    (m, base, nut_index): (f64, Option<usize>, Option<usize>),
+    (reflected_kg, rotor_kg): (f64, f64),
+    (base, nut_index): (Option<usize>, Option<usize>),
     sp: &super::super::ServoParams,
     solver: &super::super::SolverSettings,
 ) -> Spring {
-    let (k, c_loop) = sp.loop_spring(m);
+    let (k, c_loop) = sp.loop_spring(reflected_kg);
     let c = super::super::scheme_damping(k, c_loop, solver) + sp.viscous_friction_nspm;
     let name = format!("servo {}", i + 1);
     let mut numerical_stiffness = [0.0; 6];
@@ -118,7 +124,8 @@ pub(super) fn servo_spring(
             index: i,
             direction: Vector3::z(),
         }),
-        input_inertia_kg: m,
+        input_inertia_kg: reflected_kg,
+        inertance: [0.0, 0.0, rotor_kg, 0.0, 0.0, 0.0],
         ..axial_z_spring(name, anchor_m, base, nut_index, k, c)
     }
 }

@@ -106,7 +106,8 @@ pub fn virtual_ema_observed(
             && options.band_hz[0] >= 0.0
             && options.band_hz[1] > options.band_hz[0]
             && options.radius_m > 0.0
-            && options.max_order >= 2)
+            && options.max_order >= 2
+            && options.min_stable_orders >= 1)
     {
         return Err(SimError::InvalidModalOptions {
             hits: hits.len(),
@@ -254,6 +255,10 @@ pub fn virtual_ema_observed(
         .modes
         .iter()
         .filter(|c| !is_intermodulation(c, &fit.modes))
+        // The fit's shorter-lived poles stay in its LSFD (residual terms for the ζ 0.48
+        // pitch's broad response: without them the residues of the modes absorb it and the
+        // 25 / 30 Hz translations read as pitch) but are not modes.
+        .filter(|c| c.stable_orders >= options.min_stable_orders)
         .map(|m| mode_of(m, hits.len(), &scale))
         .collect();
     let hit_frf = mag

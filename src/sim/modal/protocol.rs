@@ -90,6 +90,15 @@ pub struct ModalOptions {
     /// included, need about 30; on the feet the heavily damped 25–39 Hz cluster separates
     /// only above order 60 on the linear model's exact FRFs).
     pub max_order: usize,
+    /// Consecutive stable orders a pole needs to be a mode (10, over 20 model orders; the
+    /// estimator's selection keeps its default 4 and the poles stable over 4–9 orders stay in
+    /// its LSFD as residual terms). Why longer here: the virtual EMA's FRFs are noise-free, so a
+    /// physical pole stays put over most of the orders (measured 25–30 on the calibrated
+    /// feet), while the poles the estimator places in the broad response of the ζ 0.48 pitch
+    /// wander and last 4–8 (54, 62, 67, 76 and 119 Hz, ζ 0.02–0.08, all with the pitch's
+    /// shape: none is a mode of the linear model, which matches every physical pole within
+    /// 0.2 %).
+    pub min_stable_orders: usize,
 }
 
 impl Default for ModalOptions {
@@ -103,6 +112,7 @@ impl Default for ModalOptions {
             radius_m: 0.30,
             pose_offset_m: [0.0; 3],
             max_order: 80,
+            min_stable_orders: 10,
         }
     }
 }

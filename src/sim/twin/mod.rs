@@ -3,8 +3,8 @@
 //! axial forces, joint reactions; the forces in [`forces`]). The world itself is built by
 //! `super::build` (which holds [`Twin::new`]).
 //!
-//! Owns: the servo loop (position/velocity cascade with feedforward, torque limit, viscous
-//! friction), the read-back conventions (impulses / dt with rapier's sign, only the last
+//! Owns: the servo loop (position/velocity cascade with feedforward, viscous friction, the
+//! rotor's inerter in the loop's motor row, and the torque limit decided per step), the read-back conventions (impulses / dt with rapier's sign, only the last
 //! substep's impulses; see `docs/engine.md`), the Newton–Euler reconstruction of the
 //! slider-side cardan reactions and link forces, and the standing body's contact force.
 //!
@@ -64,10 +64,21 @@ pub struct Twin {
     pub(super) saturated: [bool; 3],
     /// The servo loops' motor joints base → nut (servo drive only).
     pub(super) servo_joints: Vec<ImpulseJointHandle>,
+    /// Each nut's velocity relative to the base at the last step's start, m/s: the rotor's
+    /// inerter's reference (`build::drive::insert_servo_loop`).
+    pub(super) rotor_v0_mps: [f64; 3],
     pub(super) peak_force_n: f64,
-    /// The nuts' reflected mass `J_s (2π/p)²`, kg: the servo's gain scale. Not read from the
-    /// rapier body, whose mass is 0 until the world's first step computes it.
-    pub(super) nut_mass_kg: f64,
+    /// The nuts' reflected mass `J_s (2π/p)²`, kg: the servo's gain scale and the acceleration
+    /// feedforward's mass (the nut's inertia relative to the base: body plus inerter). Not read
+    /// from the rapier body, whose mass is 0 until the world's first step computes it.
+    pub(super) reflected_mass_kg: f64,
+    /// The rotors' inerter, kg (the part of `reflected_mass_kg` not on the nut body).
+    pub(super) rotor_inertance_kg: f64,
+    /// The servo loop's motor spring as built (without the inerter's `b/h`).
+    pub(super) servo_loop: ServoLoop,
+    /// Whether nut `i`'s loop is the explicit force at the torque limit this step (its row
+    /// the rotor's inerter alone: `set_servo_motor`).
+    pub(super) loop_explicit: [bool; 3],
     pub(super) home_slider_m: [f64; 3],
     pub(super) links: [usize; 3],
     pub(super) carriage_bodies: [RigidBodyHandle; 3],
@@ -89,6 +100,23 @@ pub struct Twin {
     /// The nuts' pre-sliding friction (empty unless the servo's `presliding_range_m` > 0).
     pub(super) nut_presliding: Vec<super::friction::PreSlidingNut>,
     pub(super) standing: Option<StandingState>,
+}
+
+/// The servo loop's motor spring `k = m Kv Kp`, `c = m Kv` (`m` the reflected mass), its
+/// damping under the solver's numerical-damping law (`build::drive::servo_loop_coefficients`).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct ServoLoop {
+    pub(crate) stiffness_n_per_m: f64,
+    pub(crate) damping_ns_per_m: f64,
+}
+
+/// A servo loop's target for one step: the motor's target position (set back by `h v_t`) and
+/// velocity, and the nut's other forces at the step's start (feedforward − friction − screw),
+/// for the torque limit's prediction.
+struct LoopTarget {
+    pos_m: f64,
+    vel_mps: f64,
+    other_forces_n: f64,
 }
 
 /// The standing body's rapier bodies and the contact force of the last step.
@@ -118,9 +146,32 @@ impl Twin {
         )
     }
 
+    /// Nut `i`'s velocity relative to the base along the base's z as rapier's motor row on
+    /// the base → nut joints measures it (frame 1 snapped onto the nut's origin, the base's
+    /// axes: `JointConstraintHelper::new`), m/s. The rotor's inerter must hold exactly this
+    /// value: its gain `b/h` (2.7e6 N·s/m at 1/9216 s) turns any mismatch into a force.
+    fn rotor_relative_velocity_mps(&self, i: usize) -> f64 {
+        let base = &self.world.bodies[self.base];
+        let nut = &self.world.bodies[self.nuts[i]];
+        let axis = base.rotation() * Vector::Z;
+        (nut.linvel() - base.velocity_at_point(nut.translation())).dot(axis)
+    }
+
     /// The nuts' pre-sliding friction elements (empty with a pure Coulomb friction).
     pub fn nut_presliding(&self) -> &[super::friction::PreSlidingNut] {
         &self.nut_presliding
+    }
+
+    /// The nuts' reflected mass `J_s (2π/p)²`, kg: their inertia relative to the base (the
+    /// servo loop's gain scale).
+    pub fn reflected_mass_kg(&self) -> f64 {
+        self.reflected_mass_kg
+    }
+
+    /// The rotors' inerter base → nut, kg (the reflected mass less the nut body's; 0 with the
+    /// kinematic drive).
+    pub fn rotor_inertance_kg(&self) -> f64 {
+        self.rotor_inertance_kg
     }
 
     /// The link spring of the compliant twin (`None` when rigid).
@@ -246,6 +297,7 @@ impl Twin {
         // the friction's are applied at the nut's home point (added to the external base
         // forces `step_with` has set).
         let h_s = self.config.solver.dt_s / self.config.solver.substeps as f64;
+        let screw = self.actuator_forces_n();
         for i in 0..3 {
             let (_, v, base_pt) = self.nut_on_base(i);
             // The loop (position error → velocity command, velocity error → force) is
@@ -259,22 +311,20 @@ impl Twin {
             // set back by `h v_t` so that the spring pulls towards the end set-point.
             // The drive's torque limit caps the sum: the feedforward first, the loop
             // with what is left (flagged saturated in `add_servo_loop_forces`).
-            let ff_wanted = self.nut_mass_kg * a_mps2[i] + load[i] - sp.viscous_friction_nspm * v;
+            let ff_wanted =
+                self.reflected_mass_kg * a_mps2[i] + load[i] - sp.viscous_friction_nspm * v;
             let ff = ff_wanted.clamp(-self.peak_force_n, self.peak_force_n);
             self.saturated[i] = ff != ff_wanted;
-            self.motor_force_n[i] = ff;
-            if let Some(j) = self
-                .world
-                .impulse_joints
-                .get_mut(self.servo_joints[i], false)
-            {
-                let motor = &mut j.data.motors[JointAxis::LinZ as usize];
-                motor.target_pos = q_m[i] - self.home_slider_m[i] - h_s * v_mps[i];
-                motor.target_vel = v_mps[i];
-                motor.max_force = self.peak_force_n - ff.abs();
-            }
             // The nut's pre-sliding friction acts between nut and base with the motor.
             let friction = self.nut_presliding.get(i).map_or(0.0, |n| n.force_n());
+            let target = LoopTarget {
+                pos_m: q_m[i] - self.home_slider_m[i] - h_s * v_mps[i],
+                vel_mps: v_mps[i],
+                other_forces_n: ff - friction - screw[i],
+            };
+            let explicit_loop = self.set_servo_motor(i, &target, self.peak_force_n - ff.abs());
+            let ff = ff + explicit_loop;
+            self.motor_force_n[i] = ff;
             let nut = &mut self.world.bodies[self.nuts[i]];
             nut.reset_forces(false);
             nut.add_force(Vector::new(0.0, 0.0, ff - friction), true);
@@ -286,10 +336,70 @@ impl Twin {
         }
     }
 
+    /// Write nut `i`'s loop motor for the coming step (towards `target`) with the rotor's
+    /// inerter in it (`build::drive::insert_servo_loop`); returns the loop's force when it is
+    /// applied explicitly instead, N.
+    ///
+    /// The torque limit `cap_n` (the peak less the feedforward) caps the motor's force, not
+    /// the row's (the row carries the rotor's inertia too), so it is decided on the loop's
+    /// force predicted for the step: beyond the cap (or not finite) the drive is a force
+    /// source at the cap (a current-limited servo) and the row is the inerter alone; otherwise
+    /// the row is the loop and the inerter, uncapped. The prediction is the loop's implicit
+    /// force on the nut alone (its relative inertia `m_r`, the other forces on it as at the
+    /// step's start): `f = [k (p − x) + G (v_t − v₀ − h R/m_r)] / (1 + G h/m_r)`, `G = h k + c`,
+    /// `R` the feedforward less the friction and the screw. A prediction within the cap whose
+    /// step ends beyond it (the base's or the screw's motion in the step) is flagged saturated
+    /// by `add_servo_loop_forces`.
+    fn set_servo_motor(&mut self, i: usize, target: &LoopTarget, cap_n: f64) -> f64 {
+        let h_s = self.config.solver.dt_s / self.config.solver.substeps as f64;
+        let (rel_m, _, _) = self.nut_on_base(i);
+        let v0 = self.rotor_relative_velocity_mps(i);
+        self.rotor_v0_mps[i] = v0;
+        let (k, c) = (
+            self.servo_loop.stiffness_n_per_m,
+            self.servo_loop.damping_ns_per_m,
+        );
+        let (m_r, b_per_h) = (self.reflected_mass_kg, self.rotor_inertance_kg / h_s);
+        let gain = h_s * k + c;
+        let drift = v0 + h_s * target.other_forces_n / m_r;
+        let predicted_n = (k * (target.pos_m - rel_m) + gain * (target.vel_mps - drift))
+            / (1.0 + gain * h_s / m_r);
+        let explicit = predicted_n.is_nan() || predicted_n.abs() > cap_n;
+        self.saturated[i] |= explicit;
+        self.loop_explicit[i] = explicit;
+        let Some(j) = self
+            .world
+            .impulse_joints
+            .get_mut(self.servo_joints[i], false)
+        else {
+            return 0.0;
+        };
+        let motor = &mut j.data.motors[JointAxis::LinZ as usize];
+        motor.max_force = f64::MAX;
+        motor.target_pos = target.pos_m;
+        if explicit {
+            (motor.stiffness, motor.damping, motor.target_vel) = (0.0, b_per_h, v0);
+            let sign = if predicted_n.is_nan() {
+                0.0
+            } else {
+                predicted_n.signum()
+            };
+            sign * cap_n.max(0.0)
+        } else {
+            // The loop's gain `h k + c` towards the set-point's velocity and the rotor's
+            // `b/h` towards the step's start: one damping `c + b/h`, so the target is
+            // their weighted mean.
+            motor.stiffness = k;
+            motor.damping = c + b_per_h;
+            motor.target_vel = (gain * target.vel_mps + b_per_h * v0) / (gain + b_per_h);
+            0.0
+        }
+    }
+
     /// The servo loops' forces of the last step (their motors' impulses / dt; the force on
     /// the nut, body 2, is the negated impulse as for every joint) added to the feedforward in
-    /// `motor_force_n`; a loop at its cap (the peak force less the feedforward) saturates the
-    /// drive, as does a clamped feedforward.
+    /// `motor_force_n` (and to an explicit loop force at the cap); a force beyond the peak
+    /// saturates the drive, as do a clamped feedforward and a loop at its cap.
     fn add_servo_loop_forces(&mut self) {
         let inv_dt = self.config.solver.substeps as f64 / self.config.solver.dt_s;
         for (i, &h) in self.servo_joints.iter().enumerate() {
@@ -297,9 +407,16 @@ impl Twin {
                 continue;
             };
             let motor = &j.data.motors[JointAxis::LinZ as usize];
-            let f = -motor.impulse * inv_dt;
-            self.saturated[i] |= f.abs() >= motor.max_force * (1.0 - 1e-9);
-            self.motor_force_n[i] += f;
+            // A saturated loop is the explicit force at the cap (`set_servo_motor`); its row
+            // is the rotor's inerter alone, whose force is not the motor's.
+            if self.loop_explicit[i] {
+                continue;
+            }
+            // The joint's force less the rotor's inerter `−b q̈` is the loop's.
+            let q_ddot = (self.rotor_relative_velocity_mps(i) - self.rotor_v0_mps[i]) * inv_dt;
+            let f_loop = -motor.impulse * inv_dt + self.rotor_inertance_kg * q_ddot;
+            self.motor_force_n[i] += f_loop;
+            self.saturated[i] |= self.motor_force_n[i].abs() > self.peak_force_n * (1.0 + 1e-9);
         }
     }
 

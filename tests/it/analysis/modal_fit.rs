@@ -220,9 +220,10 @@ fn frf_set_refuses_nan_non_increasing_and_too_few_lines() {
 }
 
 /// Check of issue 12 item 4: on the linear model's exact drive FRFs (set-points → the 12
-/// rigid-body coordinates' accelerations, 2000 lines in each of two bands, 5–100 Hz and
-/// 100–250 Hz, orders to 60) every mode in 10–95 Hz and 105–240 Hz comes back within 0.1 % in
-/// frequency and 2 % in damping. One band 5–250 Hz misses the heavily damped structure modes
+/// rigid-body coordinates' accelerations, 2000 lines in each of two bands, 5–160 Hz and
+/// 60–300 Hz, orders to 60) every mode below 200 Hz damped no more than the selection takes
+/// (ζ ≤ 0.3) in 10–120 Hz and 120–240 Hz comes back within 0.1 % in frequency and 2 % in
+/// damping (the feet's 85 / 91 Hz modes, ζ 0.21 / 0.22, included: measured ≤ 1e-6 / 1e-5). One band 5–250 Hz misses the heavily damped structure modes
 /// on the feet at order 60 (the band's top decade holds three modes, the bottom one nine).
 #[test]
 fn poles_of_the_linear_models_exact_frfs_match_its_modes() {
@@ -244,7 +245,9 @@ fn poles_of_the_linear_models_exact_frfs_match_its_modes() {
             // The first band reaches well past the calibrated feet's heavily damped rocking
             // mode (85 Hz, ζ 0.33: its half-power width is ≈ 56 Hz), so that the fit sees it whole.
             ([5.0, 160.0], [10.0, 120.0]),
-            ([100.0, 250.0], [120.0, 240.0]),
+            // The second sees the feet's heavily damped pitch-bounce mode whole (147 Hz,
+            // ζ 0.32: half-power width ≈ 95 Hz).
+            ([60.0, 300.0], [120.0, 240.0]),
         ] {
             let freq: Vec<f64> = (0..2000)
                 .map(|k| lo + k as f64 * (hi - lo) / 1999.0)
@@ -297,12 +300,15 @@ fn poles_of_the_linear_models_exact_frfs_match_its_modes() {
                     100.0 * ef,
                     100.0 * ez
                 );
-                // The calibrated feet's two heavily damped modes (75 Hz ζ 0.30, 85 Hz ζ 0.33,
-                // half-power widths ≈ 45–55 Hz, 10 Hz apart) come back as one pole: printed, not
-                // asserted (a known limit of this single-reference LSCF, README "Pole fitting").
-                // On the calibrated model the 224 Hz pitch pair (ζ 0.058) comes back at
-                // +0.17 % / −2.6 %, just outside: printed, not asserted, and said in the README.
-                if md.damping_ratio < 0.2 && md.freq_hz < 200.0 {
+                // Modes more damped than the selection takes (`StabilityThresholds::
+                // max_damping_ratio`, 0.3: the platform pitch pair at 48 Hz, ζ 0.48, and the
+                // feet's 148 Hz mode, ζ 0.31) are printed, not asserted: the estimator does not
+                // report them (a known limit, README "Pole fitting"). In 100–250 Hz the missed
+                // 148 Hz mode pulled the 190 Hz one to −0.14 % / −2.4 %; the 60–300 Hz band
+                // gives +0.001 % / +0.007 %.
+                let selectable =
+                    md.damping_ratio <= FitOptions::default().thresholds.max_damping_ratio;
+                if selectable && md.freq_hz < 200.0 {
                     assert!(
                         ef.abs() < 1e-3 && ez.abs() < 0.02,
                         "{base:?}: {md:?} vs {best:?}"

@@ -163,8 +163,8 @@ fn modal_about_a_pose_names_it_and_refuses_poses_outside_the_workspace() {
             .as_array()
             .unwrap()
             .iter()
+            .filter(|m| m["label"] == "platform translation z")
             .map(|m| m["freq_hz"].as_f64().unwrap())
-            .filter(|f| *f > 140.0 && *f < 200.0)
             .fold(f64::NAN, f64::min)
     };
     assert!((vertical(&j) - vertical(&home)).abs() > 1.0, "{j}");

@@ -514,11 +514,22 @@ fn the_nuts_dahl_friction_slides_within_its_level_under_a_slider_sine() {
     let (amp_m, w) = (2.0e-4, std::f64::consts::TAU * 5.0);
     let dt = cfg.solver.dt_s;
     let mut peak = [0.0f64; 3];
-    let (_, _, nuts) = twin.body_handles();
-    let m_r = m.drive.reflected_mass_kg();
-    // Newton on each nut over each step: m Δv / dt = motor − friction − screw (the friction
-    // applied is the element's force before the step); a missing, doubled or reversed friction
-    // force leaves a residual of the friction's size.
+    // The nut's inertia: its rapier body's (read after the first step, which computes it) and
+    // the rotor's inerter on the nut's velocity relative to the base.
+    let b = twin.rotor_inertance_kg();
+    let mut m_body = 0.0;
+    let velocities = |twin: &Twin| {
+        let (_, base, nuts) = twin.body_handles();
+        let base = &twin.world().bodies[base];
+        nuts.map(|n| {
+            let nut = &twin.world().bodies[n];
+            let rel = nut.linvel().z - base.velocity_at_point(nut.translation()).z;
+            (nut.linvel().z, rel)
+        })
+    };
+    // Newton on each nut over each step: m Δv / dt + b Δv_rel / dt = motor − friction − screw
+    // (the friction applied is the element's force before the step); a missing, doubled or
+    // reversed friction force leaves a residual of the friction's size.
     let mut worst_residual = 0.0f64;
     for k in 1..=(0.4 / dt).round() as usize {
         let t = k as f64 * dt;
@@ -526,13 +537,25 @@ fn the_nuts_dahl_friction_slides_within_its_level_under_a_slider_sine() {
         let v = [amp_m * w * (w * t).cos(); 3];
         let a = [-amp_m * w * w * (w * t).sin(); 3];
         let friction: Vec<f64> = twin.nut_presliding().iter().map(|n| n.force_n()).collect();
-        let v0 = nuts.map(|n| twin.world().bodies[n].linvel().z);
+        let before = velocities(&twin);
         twin.step_with(&q, &v, &a);
+        if k == 1 {
+            let (_, _, nuts) = twin.body_handles();
+            m_body = twin.world().bodies[nuts[0]].mass();
+            let expected = m.drive.reflected_mass_kg() - b;
+            assert!(
+                (m_body / expected - 1.0).abs() < 1e-9,
+                "{m_body} vs {expected} kg"
+            );
+            continue;
+        }
         let (motor, _) = twin.motor_forces_n();
         let screw = twin.actuator_forces_n();
+        let after = velocities(&twin);
         for i in 0..3 {
-            let dv = twin.world().bodies[nuts[i]].linvel().z - v0[i];
-            let residual = m_r * dv / dt - (motor[i] - friction[i] - screw[i]);
+            let (dv, dv_rel) = (after[i].0 - before[i].0, after[i].1 - before[i].1);
+            let inertia = m_body * dv / dt + b * dv_rel / dt;
+            let residual = inertia - (motor[i] - friction[i] - screw[i]);
             worst_residual = worst_residual.max(residual.abs());
         }
         for (p, n) in peak.iter_mut().zip(twin.nut_presliding()) {

@@ -370,6 +370,7 @@ fn single_spring_closed_form() {
             numerical_stiffness: [0.0, 0.0, 4.0e4, 0.0, 0.0, 0.0],
             input: None,
             input_inertia_kg: 0.0,
+            inertance: [0.0; 6],
             reroute_body1: None,
         }],
         constraints: vec![Constraint {

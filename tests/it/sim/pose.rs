@@ -52,8 +52,8 @@ fn move_to_pose_brings_the_platform_to_the_pose() {
     }
 }
 
-/// A home pose takes no step, and the model at home is the one before poses existed: the
-/// mode table `deltatwin modal` printed at 5d8cb6c (on the feet, servo, pre-sliding tangents,
+/// A home pose takes no step, and the model at home is the one without poses: the mode table
+/// `deltatwin modal` printed (on the feet, servo, pre-sliding tangents,
 /// k·h at 1/32000 s), to its printed 0.01 Hz. Guards the home model against the joints' force
 /// point rule (`sim::linear::read::force_point`: frame 2's origin snapped onto frame 1's locked
 /// axes, equal to frame 1's origin at home only to rounding).
@@ -76,15 +76,17 @@ fn a_home_pose_takes_no_step_and_the_home_model_is_unchanged() {
         .iter()
         .map(|md| md.freq_hz)
         .collect();
-    let at_5d8cb6c = [
-        25.00, 30.00, 37.60, 43.00, 48.00, 48.03, 76.58, 85.00, 120.78, 181.80,
+    // Printed at 5d8cb6c; re-read (not recomputed by this code) when the rotor inerter of
+    // issue 14 changed the machine and its calibration.
+    let golden = [
+        25.00, 30.00, 37.60, 43.00, 48.00, 48.06, 85.00, 90.98, 148.08, 189.95,
     ];
     println!("home modes {f:.3?}");
-    assert_eq!(f.len(), at_5d8cb6c.len(), "{f:?}");
-    for (a, b) in f.iter().zip(at_5d8cb6c) {
+    assert_eq!(f.len(), golden.len(), "{f:?}");
+    for (a, b) in f.iter().zip(golden) {
         assert!(
             (a - b).abs() <= 0.005 + 1e-9,
-            "{a} Hz against {b} Hz at 5d8cb6c"
+            "{a} Hz against the golden {b} Hz"
         );
     }
 }
@@ -161,8 +163,11 @@ fn poses_outside_the_workspace_are_refused_naming_the_axis() {
 /// (a lateral offset: the platform's stiffness changes; measured at (+20, +20, 0) mm: see the
 /// printout, some mode moves by more than 1 %), and nearly the same one under a pure vertical
 /// offset, which moves the three sliders alike and leaves every link angle as it was (only the
-/// carriages' height on their rails changes: every mode within 0.5 %, measured 0.24 % at
-/// +30 mm). Guards against a pose that is not read, or read without its geometry.
+/// heights change: the carriages' on their rails, the platform's above the feet): every mode
+/// within 1 %, measured 0.84 % at +30 mm on the structure's 85 Hz rocking on its feet, whose
+/// inertia grows with the platform's height (before the rotor inerter of issue 14 the nuts'
+/// reactionless 3 × 298 kg rode in that mode and the largest move was 0.24 %). Guards against a
+/// pose that is not read, or read without its geometry.
 #[test]
 fn the_linear_model_changes_with_the_pose() {
     use deltatwin::linear::{LinearOptions, assemble, modes};
@@ -171,15 +176,19 @@ fn the_linear_model_changes_with_the_pose() {
     let freqs = |offset: [f64; 3]| -> Vec<f64> {
         let s = twin_structure_at(&m, &cfg, LinearBuild::default(), &PoseMove::to(offset)).unwrap();
         let model = assemble(&s, LinearOptions::default()).unwrap();
-        modes(&model, Some(250.0))
+        modes(&model, Some(300.0))
             .unwrap()
             .iter()
             .map(|md| md.freq_hz)
             .collect()
     };
+    // The modes below 250 Hz at home against as many at the pose (a pose may move one across
+    // 250 Hz: the 242 Hz pitch to 258 Hz at (+20, +20, 0) mm).
     let largest_move = |a: &[f64], b: &[f64]| {
-        assert_eq!(a.len(), b.len());
-        a.iter()
+        let n = a.iter().filter(|&&f| f < 250.0).count();
+        assert!(b.len() >= n, "{a:?} against {b:?}");
+        a[..n]
+            .iter()
             .zip(b)
             .map(|(x, y)| (y / x - 1.0).abs())
             .fold(0.0, f64::max)
@@ -188,13 +197,19 @@ fn the_linear_model_changes_with_the_pose() {
     let up = freqs([0.0, 0.0, 0.030]);
     let aside = freqs([0.020, 0.020, 0.0]);
     println!("home  {home:.2?}\nup    {up:.2?}\naside {aside:.2?}");
+    let moves: Vec<f64> = home
+        .iter()
+        .zip(&up)
+        .map(|(a, b)| 100.0 * (b / a - 1.0))
+        .collect();
+    println!("up, per mode (%): {moves:.3?}");
     let (d_up, d_aside) = (largest_move(&home, &up), largest_move(&home, &aside));
     println!(
         "largest move: up {:.3} %, aside {:.3} %",
         100.0 * d_up,
         100.0 * d_aside
     );
-    assert!(d_up < 0.005, "a vertical offset moved a mode by {d_up}");
+    assert!(d_up < 0.01, "a vertical offset moved a mode by {d_up}");
     assert!(
         d_aside > 0.01,
         "no mode moved by 1 % at (+20, +20, 0) mm: {d_aside}"

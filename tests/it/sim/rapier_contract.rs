@@ -722,3 +722,73 @@ fn compensated_damper_leads_by_half_a_step_and_lowers_a_damped_frequency() {
     );
     assert!((got / predicted - 1.0).abs() < 0.1, "{got} vs {predicted}");
 }
+
+/// docs/engine.md "An inerter from a velocity motor": a force-based motor with the damping
+/// `c + b/h` and the target velocity `(v_t (h k + c) + v₀ b/h) / (h k + c + b/h)` (`v₀` the
+/// relative velocity at the step's start) acts as the spring `(k, c)` towards `(p, v_t)` plus an
+/// inerter `b`: a 1 kg body on a 1e5 N/m spring with `b` = 9 kg oscillates at
+/// `√(k / (m + b))` (15.9 Hz; the scheme's own error (ωh)²/12 and the damping's shift are
+/// below 1e-4 at h = 1e-4 s), not at `√(k/m)` (50.3 Hz); and one step of it is the law
+/// `f = k (p − x) − (h k + c)(v⁺ − v_t) − b (v⁺ − v₀)/h` to 1e-9. The servo loop's joint carries
+/// the rotor's inertia this way (`build::drive::insert_servo_loop`, `Twin::set_servo_motor`).
+#[test]
+fn a_velocity_motor_towards_the_start_velocity_is_an_inerter() {
+    // c = 0 for the oscillation (its frequency is then the inertia's alone); the one-step law
+    // is checked with a damping too.
+    let (k, b, m, h) = (1.0e5, 9.0, 1.0, 1.0e-4);
+    let merged = |joint: &mut GenericJoint, c: f64, p: f64, v_t: f64, v0: f64| {
+        let (gain, b_per_h) = (h * k + c, b / h);
+        joint.set_motor(
+            JointAxis::LinX,
+            p,
+            (gain * v_t + b_per_h * v0) / (gain + b_per_h),
+            k,
+            c + b_per_h,
+        );
+    };
+    // One step from x0 at v0 towards (p, v_t): the law.
+    let (x0, v0, p, v_t, c) = (0.002, 0.05, 0.001, -0.02, 300.0);
+    let mut w = world(h, 1, 0.0);
+    let ground = w.insert_body(RigidBodyBuilder::fixed());
+    let body_h = body(&mut w, displaced(0, x0), m, 1.0);
+    w.bodies[body_h].set_linvel(Vector::new(v0, 0.0, 0.0), true);
+    let mut joint = single_axis_spring(0, k, c);
+    merged(&mut joint, c, p, v_t, v0);
+    let jh = w.insert_impulse_joint(ground, body_h, joint);
+    w.step();
+    let f = -w.impulse_joints.get(jh).unwrap().data.motors[0].impulse / h;
+    let v1 = w.bodies[body_h].linvel().x;
+    let law = k * (p + h * v_t - (x0 + h * v1)) + c * (v_t - v1) - b * (v1 - v0) / h;
+    println!("inerter step: f {f:.9} N, law {law:.9} N");
+    assert!((f / law - 1.0).abs() < 1e-9, "{f} vs {law}");
+    // Free oscillation: the period from the upward zero crossings over 10 periods.
+    let mut w = world(h, 1, 0.0);
+    let ground = w.insert_body(RigidBodyBuilder::fixed());
+    let body_h = body(&mut w, displaced(0, 1e-3), m, 1.0);
+    let jh = w.insert_impulse_joint(ground, body_h, single_axis_spring(0, k, 0.0));
+    let (mut crossings, mut prev) = (Vec::new(), 1e-3);
+    for n in 1..=(0.7 / h) as usize {
+        let v0 = w.bodies[body_h].linvel().x;
+        merged(
+            &mut w.impulse_joints.get_mut(jh, false).unwrap().data,
+            0.0,
+            0.0,
+            0.0,
+            v0,
+        );
+        w.step();
+        let x = w.bodies[body_h].translation().x;
+        if prev < 0.0 && x >= 0.0 {
+            crossings.push((n as f64 - x / (x - prev)) * h);
+        }
+        prev = x;
+    }
+    let periods = (crossings.len() - 1) as f64;
+    let f_hz = periods / (crossings[crossings.len() - 1] - crossings[0]);
+    let expected = (k / (m + b)).sqrt() / std::f64::consts::TAU;
+    println!(
+        "inerter oscillation: {f_hz:.5} Hz against √(k/(m+b)) {expected:.5} Hz (√(k/m) {:.3} Hz)",
+        (k / m).sqrt() / std::f64::consts::TAU
+    );
+    assert!((f_hz / expected - 1.0).abs() < 1e-3, "{f_hz} vs {expected}");
+}

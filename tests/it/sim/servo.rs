@@ -161,9 +161,10 @@ fn full_twin_tracks_a_5_hz_sine_within_5_percent_on_every_axis() {
 /// with 8× as many in platform position (relative RMS of the difference ≤ 1e-5) and actuator
 /// forces (≤ 1e-4), at the twin's own step (1/32000 s), at the runner's former 1/16384 s and at
 /// its step (1/9216 s, `sim::plant::COMPLIANT_STEP_RATE_HZ`). Measured with split links and 4
-/// iterations: 6.2e-8 and 1.3e-6 at 1/32000 s, 1.9e-6 and 3.8e-5 at 1/16384 s, 2.0e-5 and
-/// 4.1e-4 at 1/9216 s (hence 6); with the folded links and 6 iterations (printed): 2.4e-13 and
-/// 6.4e-11, 1.2e-11 and 3.8e-10, 1.4e-9 and 8.5e-8.
+/// iterations (the nuts' whole reflected mass on their bodies): 6.2e-8 and 1.3e-6 at 1/32000 s,
+/// 2.0e-5 and 4.1e-4 at 1/9216 s (hence 6); since the rotor inerter (issue 14: light nut
+/// bodies, `build::drive::NUT_BODY_FRACTION`), 6 iterations (printed): 3.0e-10 and 1.3e-8,
+/// 7.6e-9 and 1.5e-7, 1.2e-7 and 3.8e-6.
 #[test]
 fn compliant_twin_is_converged_at_its_pgs_iterations() {
     for dt in [
@@ -171,14 +172,25 @@ fn compliant_twin_is_converged_at_its_pgs_iterations() {
         1.0 / 16384.0,
         1.0 / deltatwin::sim::plant::COMPLIANT_STEP_RATE_HZ,
     ] {
-        pgs_convergence_at(dt);
+        pgs_convergence_at(dt, crate::common::servo(), 1e-4);
     }
+    // The pure Coulomb friction (no pre-sliding range): a capped velocity motor on the rails'
+    // slides (`build::drive::add_rail_coulomb_friction`; on the light nut body it read 8.2e-6
+    // / 1.2e-3). Its stick–slip switching converges worse than the Dahl element: measured
+    // 4.5e-7 / 2.3e-4, hence its own force limit.
+    let coulomb = ServoParams {
+        presliding_range_m: 0.0,
+        ..crate::common::servo()
+    };
+    let dt = 1.0 / deltatwin::sim::plant::COMPLIANT_STEP_RATE_HZ;
+    pgs_convergence_at(dt, coulomb, 5e-4);
 }
 
-fn pgs_convergence_at(dt: f64) {
+fn pgs_convergence_at(dt: f64, servo: ServoParams, force_limit: f64) {
     let m = machine();
     let mut base = crate::common::full_twin(Payload::block(200.0, 0.5));
     base.solver.dt_s = dt;
+    base.drive = DriveMode::Servo(servo);
     let sig = Multisine::design_2_2(22, 10.0, 0.5, 30.0);
     let traj = faded_in_trajectory(&m, &sig, 0.3, dt, 0.6);
     let run = |iterations: usize| {
@@ -210,11 +222,19 @@ fn pgs_convergence_at(dt: f64) {
     };
     let (ep, ef) = (rel(&p_a, &p_b, false), rel(&f_a, &f_b, true));
     println!(
-        "compliant twin at dt 1/{:.0} s, {default} vs {} PGS iterations: position {ep:.2e}, force {ef:.2e} (relative RMS)",
+        "compliant twin at dt 1/{:.0} s, nut friction {}, {default} vs {} PGS iterations: position {ep:.2e}, force {ef:.2e} (relative RMS)",
         1.0 / dt,
+        if servo.nut_dahl().is_some() {
+            "Dahl"
+        } else {
+            "Coulomb"
+        },
         8 * default
     );
-    assert!(ep < 1e-5 && ef < 1e-4, "dt {dt}: position {ep}, force {ef}");
+    assert!(
+        ep < 1e-5 && ef < force_limit,
+        "dt {dt}: position {ep}, force {ef}"
+    );
 }
 
 /// The servo without the measured-load feedforward (the shipped model's `load_feedforward =
@@ -242,9 +262,7 @@ fn without_load_feedforward_the_nut_gives_way_by_the_screw_force_over_the_loop_s
             twin.step(&m.home_slider_m);
         }
         let f = twin.actuator_forces_n();
-        let k = twin.world().bodies[nuts[0]].mass()
-            * sp.velocity_gain_rad_per_s
-            * sp.position_gain_per_s;
+        let k = twin.reflected_mass_kg() * sp.velocity_gain_rad_per_s * sp.position_gain_per_s;
         let moved: Vec<f64> = (0..3)
             .map(|i| twin.world().bodies[nuts[i]].translation().z - z0[i])
             .collect();
@@ -358,4 +376,94 @@ fn the_torque_limit_caps_feedforward_and_loop_together() {
             assert!(f[i] > 0.99 * peak, "nut {i}: {} N", f[i]);
         }
     }
+    // A jump whose loop force stays within the limit: not saturated, the implicit loop (and
+    // the rotor's inerter in its row) reported as the motor's force, below the peak.
+    let sp = crate::common::servo();
+    let (k, _) = sp.loop_spring(m.drive.reflected_mass_kg());
+    let mut cfg = TwinConfig::rigid();
+    cfg.drive = DriveMode::Servo(sp);
+    let mut twin = Twin::new(&m, &cfg).unwrap();
+    let q = m.home_slider_m.map(|h| h + 0.5 * peak / k);
+    twin.step_with(&q, &[0.0; 3], &[0.0; 3]);
+    let (f, sat) = twin.motor_forces_n();
+    println!("set-point jump within the limit: motor forces {f:?} N, saturated {sat:?}");
+    for i in 0..3 {
+        assert!(!sat[i], "nut {i}");
+        assert!(f[i] > 0.2 * peak && f[i] < peak, "nut {i}: {} N", f[i]);
+    }
+}
+
+/// Regression (issue 14): the servo nuts' reflected mass (the rotor's inertia, 298 kg per
+/// nut) does not load the base. The three sliders' vertical sine of 0.1 mm at 20 Hz (below the
+/// loop's ≈ 89 Hz and the feet's rocking), base on its feet, no payload, friction off: the
+/// base's vertical displacement per the sliders' is (1) what the linear model of the same twin
+/// says (within 1 %: the rotor's inerter in rapier, a damping `b/h` towards the step's start,
+/// is the linear model's inertance), and (2) within a factor 2 of the linear model's with the
+/// nuts as displacement sources, where the base feels the screws' thrust only. Measured: 0.04 %
+/// and 1.55× — the rest is the nut bodies' own 2 % of the reflected mass (3 × 6 kg against
+/// the unloaded machine's light moving parts; 1 % gives 1.28×, 5 % 2.39×, before recalibration:
+/// `build::drive::NUT_BODY_FRACTION`). Before the inerter each nut body carried the whole
+/// reflected mass on its ground guide, the loop gave the base `m_r ẍ_nut` too, and the ratio
+/// was 32.8×.
+#[test]
+fn servo_nuts_do_not_load_the_base_with_their_reflected_mass() {
+    use deltatwin::linear::{LinearOptions, assemble, frf};
+    use deltatwin::sim::linear::{DriveModel, LinearBuild, twin_structure};
+    let m = machine();
+    let mut cfg = crate::common::full_twin(Payload::block(0.0, 0.0));
+    cfg.payload = None;
+    cfg.drive = DriveMode::Servo(ServoParams {
+        coulomb_friction_n: 0.0,
+        presliding_range_m: 0.0,
+        ..crate::common::servo()
+    });
+    let (f_hz, amp_m) = (20.0, 1.0e-4);
+    let dt = cfg.solver.dt_s;
+    let w = std::f64::consts::TAU * f_hz;
+    let rapier = {
+        let mut twin = Twin::new(&m, &cfg).unwrap();
+        let (settle, record) = ((0.3 / dt).round() as usize, (0.2 / dt).round() as usize);
+        let (mut t, mut base_z) = (Vec::new(), Vec::new());
+        for n in 1..=settle + record {
+            let tn = n as f64 * dt;
+            let q = m.home_slider_m.map(|h| h + amp_m * (w * tn).sin());
+            let v = [amp_m * w * (w * tn).cos(); 3];
+            let a = [-amp_m * w * w * (w * tn).sin(); 3];
+            twin.step_with(&q, &v, &a);
+            if n > settle {
+                t.push(tn);
+                base_z.push(twin.base_position_m().z);
+            }
+        }
+        amplitude_at(&t, &base_z, f_hz) / amp_m
+    };
+    // The structure's z (coordinate 8) per the three set-points driven alike (inputs 0–2),
+    // from its accelerance.
+    let linear = |drive: DriveModel| {
+        let build = LinearBuild {
+            drive,
+            ..LinearBuild::default()
+        };
+        let s = twin_structure(&m, &cfg, build).unwrap();
+        let opts = LinearOptions {
+            numerical_damping_step_s: Some(dt),
+        };
+        let h = &frf(&assemble(&s, opts).unwrap(), &[f_hz]).unwrap()[0];
+        (0..3)
+            .map(|i| h[(8, i)])
+            .sum::<nalgebra::Complex<f64>>()
+            .norm()
+            / (w * w)
+    };
+    let (servo, sources) = (
+        linear(DriveModel::Servo),
+        linear(DriveModel::DisplacementSource),
+    );
+    println!(
+        "20 Hz vertical slider sine, base z per slider z: rapier {rapier:.4e}, linear {servo:.4e} ({:+.3} %), displacement sources {sources:.4e} (rapier {:.3}×)",
+        100.0 * (rapier / servo - 1.0),
+        rapier / sources
+    );
+    assert!((rapier / servo - 1.0).abs() < 0.01, "{rapier} vs {servo}");
+    assert!(rapier / sources < 2.0, "{rapier} vs {sources}");
 }
