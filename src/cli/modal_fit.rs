@@ -1,4 +1,5 @@
 //! `deltatwin modal fit FRF.csv [--out DIR] [--json] [--band-hz LO:HI] [--max-order N]
+//! [--poly-reference] [--max-damping-ratio Z]
 //! [--kind receptance|mobility|accelerance]`: poles, damping and residues of imported FRFs by
 //! [`deltatwin::analysis::modal_fit`] (LSCF, stabilisation, LSFD), and the stabilisation
 //! diagram.
@@ -14,7 +15,7 @@ use super::{CliError, CliResult, emit};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use deltatwin::analysis::modal_fit::{
-    FitOptions, FrfChannel, FrfKind, FrfSet, MIN_LINES, ModalFit, fit,
+    FitOptions, FrfChannel, FrfKind, FrfSet, MIN_LINES, ModalFit, StabilityThresholds, fit,
 };
 use nalgebra::Complex;
 use serde::Serialize;
@@ -38,6 +39,14 @@ pub struct FitArgs {
     /// What the FRFs measure per unit input (sets the residual terms and the residues' form).
     #[arg(long, value_enum, default_value = "accelerance")]
     pub kind: KindArg,
+    /// Poles by the poly-reference estimator (a matrix denominator over the references; every
+    /// response needs every reference: `<response>/<reference>` column names or UFF 58
+    /// reference nodes).
+    #[arg(long)]
+    pub poly_reference: bool,
+    /// Most damped pole selected as a mode (default: the estimator's 0.3).
+    #[arg(long)]
+    pub max_damping_ratio: Option<f64>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -261,11 +270,21 @@ pub fn run(a: &FitArgs) -> CliResult {
         KindArg::Accelerance => FrfKind::Accelerance,
     };
     let band_hz = a.band_hz.as_deref().map(parse_band).transpose()?;
+    if let Some(z) = a.max_damping_ratio.filter(|z| !(*z > 0.0 && *z < 1.0)) {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--max-damping-ratio {z} must be above 0 and below 1"
+        )));
+    }
     let set = read_frf_csv(&a.file, kind).map_err(CliError::input)?;
+    let defaults = StabilityThresholds::default();
     let options = FitOptions {
         band_hz,
         max_order: a.max_order as usize,
-        ..FitOptions::default()
+        poly_reference: a.poly_reference,
+        thresholds: StabilityThresholds {
+            max_damping_ratio: a.max_damping_ratio.unwrap_or(defaults.max_damping_ratio),
+            ..defaults
+        },
     };
     // Every refusal of the fit (band without lines, order above the lines, all-zero data) is
     // about the file or the flags.
@@ -337,12 +356,17 @@ fn write_outputs(dir: &Path, set: &FrfSet, names: &[String], f: &ModalFit) -> Cl
 fn human(o: &FitOutput) -> String {
     let f = &o.fit;
     let mut s = format!(
-        "modal fit of {}: {} FRFs, {} lines in {:.3}–{:.3} Hz, LSCF orders 2–{}, stable over ≥ {} orders\n",
+        "modal fit of {}: {} FRFs, {} lines in {:.3}–{:.3} Hz, {} orders 2–{}, stable over ≥ {} orders\n",
         o.file,
         o.channels.len(),
         f.lines,
         f.band_hz[0],
         f.band_hz[1],
+        if f.options.poly_reference {
+            "poly-reference LSCF"
+        } else {
+            "LSCF"
+        },
         f.options.max_order,
         f.options.thresholds.min_stable_orders
     );

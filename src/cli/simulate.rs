@@ -57,9 +57,17 @@ pub struct EmaArgs {
     /// PGS iterations of the solver (default: the twin's default).
     #[arg(long)]
     pub pgs_iterations: Option<usize>,
-    /// Highest model order of the LSCF pole fit.
-    #[arg(long, default_value_t = 80)]
-    pub max_order: usize,
+    /// Highest model order (denominator degree) of the pole fit (default: 44 poly-reference,
+    /// 80 with `--scalar`; at most 200).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(2..=200))]
+    pub max_order: Option<u32>,
+    /// Fit the poles with the scalar common-denominator LSCF instead of the poly-reference
+    /// estimator (a matrix denominator over the four hits).
+    #[arg(long)]
+    pub scalar: bool,
+    /// Most damped pole reported as a mode (default: 0.7 poly-reference, 0.3 with `--scalar`).
+    #[arg(long)]
+    pub max_damping_ratio: Option<f64>,
     /// Write the full result (FRF curve, modes, the fit and its stabilisation data) as JSON here.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -332,8 +340,9 @@ struct EmaRow {
 #[derive(Serialize)]
 struct EmaSummary {
     base: &'static str,
-    /// Highest LSCF order and the stable orders a selected pole needs.
+    /// Highest model order, the estimator and the stable orders a selected pole needs.
     max_order: usize,
+    estimator: &'static str,
     min_stable_orders: usize,
     solver: SolverSettings,
     link_spring: Option<deltatwin::sim::bushing::LinkSpring>,
@@ -372,10 +381,9 @@ fn ema(a: EmaArgs) -> CliResult {
             ..*sp
         };
     }
-    if a.max_order < 2 {
+    if let Some(z) = a.max_damping_ratio.filter(|z| !(*z > 0.0 && *z < 1.0)) {
         return Err(CliError::input(anyhow::anyhow!(
-            "--max-order {} must be at least 2",
-            a.max_order
+            "--max-damping-ratio {z} must be above 0 and below 1"
         )));
     }
     // Each hit records `record_s / dt` steps of 13 channels: bound them before simulating.
@@ -385,8 +393,16 @@ fn ema(a: EmaArgs) -> CliResult {
         .map_err(CliError::input)?;
     let opts = ModalOptions {
         record_s: a.record_s,
-        max_order: a.max_order,
-        ..ModalOptions::default()
+        ..if a.scalar {
+            ModalOptions::scalar()
+        } else {
+            ModalOptions::default()
+        }
+    };
+    let opts = ModalOptions {
+        max_order: a.max_order.map_or(opts.max_order, |o| o as usize),
+        max_damping_ratio: a.max_damping_ratio.unwrap_or(opts.max_damping_ratio),
+        ..opts
     };
     let shown = super::progress::CountProgress::new(a.json, "EMA steps");
     let test = virtual_ema_observed(&m, &cfg, &Hit::default_set(&m), &opts, &|d, t| {
@@ -433,7 +449,12 @@ fn ema(a: EmaArgs) -> CliResult {
         })
         .collect();
     let s = EmaSummary {
-        max_order: a.max_order,
+        max_order: opts.max_order,
+        estimator: if opts.poly_reference {
+            "poly-reference LSCF"
+        } else {
+            "LSCF"
+        },
         min_stable_orders: opts.min_stable_orders,
         base: match a.base {
             BaseArg::Feet => "rubber feet",
@@ -446,8 +467,8 @@ fn ema(a: EmaArgs) -> CliResult {
     };
     emit(a.json, &s, || {
         let mut out = format!(
-            "virtual EMA, base on {}; poles by LSCF (orders 2–{}), stable over ≥ {} orders:\n",
-            s.base, s.max_order, s.min_stable_orders
+            "virtual EMA, base on {}; poles by {} (orders 2–{}), stable over ≥ {} orders:\n",
+            s.base, s.estimator, s.max_order, s.min_stable_orders
         );
         out += "  f (Hz)  zeta    label                                   px   py   pz   prx  pry  prz | sx   sy   sz   srx  sry  srz\n";
         for md in &s.modes {

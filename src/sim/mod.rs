@@ -294,7 +294,8 @@ impl Default for SolverSettings {
 
 impl SolverSettings {
     /// PGS iterations of the compliant twin ([`SolverSettings::compliant`]): 6 since the
-    /// runner's step became 1/9216 s (4 before; the docs of [`SolverSettings::compliant`]).
+    /// runner's step became 1/9216 s (4 before; the docs of [`SolverSettings::compliant`]);
+    /// kept at the runner's 1/16384 s since the rotor inerter (issue 14).
     pub const COMPLIANT_PGS_ITERATIONS: usize = 6;
 
     /// Step of the compliant twin, s.
@@ -304,8 +305,8 @@ impl SolverSettings {
     /// [`COMPLIANT_PGS_ITERATIONS`](Self::COMPLIANT_PGS_ITERATIONS) PGS iterations.
     ///
     /// Why 1/32000 s: the twin's own checks (EMA, linear model, bench) were made at it; the
-    /// runner takes 1/9216 s ([`crate::sim::plant::COMPLIANT_OVERSAMPLING`], chosen by the
-    /// in-band rule of `deltatwin bench step` once the structure's damping β ≥ the step made
+    /// runner takes 1/16384 s ([`crate::sim::plant::COMPLIANT_OVERSAMPLING`], chosen by the
+    /// in-band rule of `deltatwin bench step`; 1/9216 s before the rotor inerter) once the structure's damping β ≥ the step made
     /// the model's damping step-independent). Before that, the platform modes' damping was
     /// mostly the springs' numerical π f h and no step met the rule. The earlier rule, pick the step for the stiffest spring: the carriage's
     /// tilt on its rail (929 Hz) is within 1 % of `sqrt(k/m)` at 1/32000 (−0.02 %) and not at
@@ -326,7 +327,8 @@ impl SolverSettings {
     /// 5.8e-5, 6 it. 3.2e-7 and 4.3e-6, 8 it. 3.3e-8 and 5.8e-7 (at 1/16384 s 4 it. 1.9e-6 and
     /// 3.8e-5; all with split links): 6, so that the solver's residue stays two orders below
     /// the step's in-band 0.9 %; an iteration costs ≈ 1.5 % of the step. With the links folded
-    /// into the drive it converges faster (6 against 48 it.: 1.4e-9 and 8.5e-8). Guarded by
+    /// into the drive it converges faster (6 against 48 it.: 1.4e-9 and 8.5e-8; with the light
+    /// nut bodies of the rotor inerter 1.2e-7 and 3.8e-6 at 1/9216 s). Guarded by
     /// `sim::servo::compliant_twin_is_converged_at_its_pgs_iterations`.
     ///
     /// Numerical damping [`NumericalDamping::Compensated`] (ENGINE-NOTES: subtract `k h` where

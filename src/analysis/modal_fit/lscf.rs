@@ -17,8 +17,10 @@ pub struct Pole {
     pub pole: Complex<f64>,
     pub freq_hz: f64,
     pub damping_ratio: f64,
-    /// The numerators at the root, per channel: the residue vector up to a common factor (for
-    /// the stabilisation's MAC). Not serialised (channels × poles × orders).
+    /// Per channel the pole's vector for the stabilisation's MAC: the scalar fit's numerators at
+    /// the root (the residue vector up to a common factor); the poly-reference fit's mode
+    /// shape `N_o(z) v`, repeated over each response's channels. Not serialised (channels ×
+    /// poles × orders).
     #[serde(skip)]
     pub vector: Vec<Complex<f64>>,
 }
@@ -94,6 +96,37 @@ fn lags(set: &FrfSet, lines: &[usize], x: &[f64], max_order: usize) -> Lags {
     Lags { r, t, s, w }
 }
 
+/// The z-domain basis of a fit on the band lines: `Δt = 1/(2 f_max)` and `x_k = ω_k Δt`, with
+/// the band's edges (shared by [`lscf`] and [`super::plscf`]).
+pub(super) struct ZBasis {
+    pub(super) dt: f64,
+    pub(super) x: Vec<f64>,
+    pub(super) band_hz: [f64; 2],
+}
+
+impl ZBasis {
+    /// The basis for `max_order` on `lines`, refusing an order below 2 or not below the lines.
+    pub(super) fn new(
+        set: &FrfSet,
+        lines: &[usize],
+        max_order: usize,
+    ) -> Result<Self, ModalFitError> {
+        if max_order < 2 || max_order >= lines.len() {
+            return Err(ModalFitError::Order {
+                max_order,
+                lines: lines.len(),
+            });
+        }
+        let band_hz = [set.freq_hz[lines[0]], set.freq_hz[lines[lines.len() - 1]]];
+        let dt = 0.5 / band_hz[1];
+        let x = lines
+            .iter()
+            .map(|&k| std::f64::consts::TAU * set.freq_hz[k] * dt)
+            .collect();
+        Ok(Self { dt, x, band_hz })
+    }
+}
+
 /// Poles of the common-denominator model for the orders 2, 4, …, `max_order` on the band
 /// lines `lines` of `set` (see [`FrfSet::band_lines`]).
 pub fn lscf(
@@ -101,29 +134,31 @@ pub fn lscf(
     lines: &[usize],
     max_order: usize,
 ) -> Result<Vec<OrderPoles>, ModalFitError> {
-    if max_order < 2 || max_order >= lines.len() {
-        return Err(ModalFitError::Order {
-            max_order,
-            lines: lines.len(),
-        });
-    }
-    let f_lo = set.freq_hz[lines[0]];
-    let f_hi = set.freq_hz[lines[lines.len() - 1]];
-    let dt = 0.5 / f_hi;
-    let x: Vec<f64> = lines
-        .iter()
-        .map(|&k| std::f64::consts::TAU * set.freq_hz[k] * dt)
-        .collect();
-    let lg = lags(set, lines, &x, max_order);
+    let z = ZBasis::new(set, lines, max_order)?;
+    let lg = lags(set, lines, &z.x, max_order);
     if lg.w.iter().all(|&w| w == 0.0) {
         return Err(ModalFitError::AllZero);
     }
     let mut out = Vec::new();
     for order in (2..=max_order).step_by(2) {
-        let poles = order_poles(&lg, order, dt, [f_lo, f_hi]).unwrap_or_default();
+        let poles = order_poles(&lg, order, z.dt, z.band_hz).unwrap_or_default();
         out.push(OrderPoles { order, poles });
     }
     Ok(out)
+}
+
+/// The pole `λ = −ln z / Δt` of a root `z`, with its frequency and damping, if it is physical:
+/// upper half plane, stable, inside the band (shared with [`super::plscf`]).
+pub(super) fn physical_pole(
+    z: Complex<f64>,
+    dt: f64,
+    band_hz: [f64; 2],
+) -> Option<(Complex<f64>, f64, f64)> {
+    let lambda = -z.ln() / dt;
+    let (freq_hz, damping_ratio) = pole_freq_damping(lambda);
+    let physical =
+        lambda.im > 0.0 && lambda.re < 0.0 && freq_hz >= band_hz[0] && freq_hz <= band_hz[1];
+    physical.then_some((lambda, freq_hz, damping_ratio))
 }
 
 /// The physical poles of one order (`None` when its normal equations are singular).
@@ -180,13 +215,8 @@ fn order_poles(lg: &Lags, order: usize, dt: f64, band_hz: [f64; 2]) -> Option<Ve
     let mut poles: Vec<Pole> = roots
         .iter()
         .filter_map(|z| {
-            let lambda = -z.ln() / dt;
-            let (freq_hz, damping_ratio) = pole_freq_damping(lambda);
-            let physical = lambda.im > 0.0
-                && lambda.re < 0.0
-                && freq_hz >= band_hz[0]
-                && freq_hz <= band_hz[1];
-            physical.then(|| {
+            let (lambda, freq_hz, damping_ratio) = physical_pole(*z, dt, band_hz)?;
+            Some({
                 let mut vector = vec![Complex::new(0.0, 0.0); lg.w.len()];
                 for (b, &o) in used.iter().enumerate() {
                     vector[o] = betas[b]

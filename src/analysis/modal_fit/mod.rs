@@ -3,7 +3,7 @@
 //! Owns: the FRF data set a fit reads ([`FrfSet`]: one frequency grid, named channels, each a
 //! response / reference pair; the CSV reader of `deltatwin modal fit` and a UFF 58 reader both
 //! produce it), the least-squares complex-frequency estimator ([`lscf`]: poles for a range of
-//! model orders), the stabilisation test and the selection of stable poles
+//! model orders; [`plscf`], its poly-reference variant), the stabilisation test and the selection of stable poles
 //! ([`stabilisation`]), least-squares residues with lower and upper residual terms ([`lsfd`]),
 //! and the modal assurance criterion ([`mac()`]). [`fit`] runs the chain.
 //!
@@ -41,18 +41,25 @@
 //!   kind's factor `(iω)^k` applied (receptance 0, mobility 1, accelerance 2):
 //!   `H(ω) = (iω)^k [Σ_r A_r/(iω − λ_r) + Ā_r/(iω − λ̄_r) + L/(iω)² + U]`.
 //!
-//! A scalar common denominator cannot separate repeated poles (the platform's pitch pair of the
-//! twin, 0.05 % apart): they come back as one pole. The poly-reference variant (a matrix
-//! denominator per reference) would; it is not implemented.
+//! A scalar common denominator returns exactly repeated poles as one, and nearly repeated ones
+//! (the twin's pitch pairs, 0.01–0.13 % apart, heavily damped) merged or not at all on the
+//! twin's FRFs. The poly-reference variant ([`plscf`], [`FitOptions::poly_reference`]: a matrix
+//! denominator over the references) separates them; it needs at least as many responses as
+//! references (a right matrix fraction with more references than responses is
+//! over-parametrised), each (response, reference) pair once. Two poles of a pair selected
+//! from different orders within 1 % are still taken as one ([`select`]), and LSFD splits a near
+//! pair's residues poorly (their single-mode shapes are not reliable, the pair's sum is).
 
 mod lscf;
 mod lsfd;
 mod mac;
+mod plscf;
 mod stabilisation;
 
 pub use lscf::{OrderPoles, Pole, lscf};
 pub use lsfd::{Residues, lsfd, synthesize};
 pub use mac::{mac, mac_matrix};
+pub use plscf::{plscf, reference_grid};
 pub use stabilisation::{
     PoleStatus, SelectedPole, Stabilisation, StabilityThresholds, select, stabilise,
 };
@@ -103,6 +110,18 @@ pub enum ModalFitError {
     AllZero,
     #[error("the normal equations are singular at model order {order}")]
     Singular { order: usize },
+    #[error(
+        "poly-reference fit: no channel for response `{response}` and reference `{reference}` (every response needs every reference)"
+    )]
+    IncompleteGrid { response: String, reference: String },
+    #[error(
+        "poly-reference fit: channel `{channel}` appears twice (each response and reference once)"
+    )]
+    DuplicateChannel { channel: String },
+    #[error(
+        "poly-reference fit: {references} references for {responses} responses (need at most as many references as responses; the scalar fit takes any)"
+    )]
+    TooManyReferences { references: usize, responses: usize },
     #[error("vectors of lengths {a_len} and {b_len} cannot be compared")]
     LengthMismatch { a_len: usize, b_len: usize },
 }
@@ -235,6 +254,10 @@ pub struct FitOptions {
     /// Highest model order (denominator degree; the orders 2, 4, …, max are computed).
     pub max_order: usize,
     pub thresholds: StabilityThresholds,
+    /// The poles from the poly-reference estimator ([`plscf`]: a matrix denominator over the
+    /// references, which separates repeated poles; the channels must form a complete response
+    /// × reference grid) instead of the common scalar denominator ([`lscf`]).
+    pub poly_reference: bool,
 }
 
 impl Default for FitOptions {
@@ -243,6 +266,7 @@ impl Default for FitOptions {
             band_hz: None,
             max_order: 40,
             thresholds: StabilityThresholds::default(),
+            poly_reference: false,
         }
     }
 }
@@ -283,7 +307,11 @@ pub struct ModalFit {
 /// The whole chain: LSCF poles for orders 2…max, stabilisation, selection, LSFD residues.
 pub fn fit(set: &FrfSet, options: &FitOptions) -> Result<ModalFit, ModalFitError> {
     let lines = set.band_lines(options.band_hz)?;
-    let orders = lscf(set, &lines, options.max_order)?;
+    let orders = if options.poly_reference {
+        plscf(set, &lines, options.max_order)?
+    } else {
+        lscf(set, &lines, options.max_order)?
+    };
     let stab = stabilise(orders, &options.thresholds);
     let selected = select(&stab, &options.thresholds);
     let poles: Vec<Complex<f64>> = selected.iter().map(|p| p.pole).collect();

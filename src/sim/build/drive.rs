@@ -177,8 +177,9 @@ fn insert_nut(
 /// is implicit like every other spring of the twin (`f` at the step's end), so under the
 /// compensated numerical-damping law it acts as stated at any step; an explicit loop force
 /// has an error of order `Kv h` (the drive FRF and the screw forces then change with the step:
-/// 1.5 % at 98 Hz at 1/32768 s against 1/65536 s, `deltatwin bench step`). The set-point is written every step ([`crate::sim::Twin::step_with`]);
-/// the frame's z is the base's (its tilt is micro-radians).
+/// 1.5 % at 98 Hz at 1/32768 s against 1/65536 s, `deltatwin bench step`). The set-point is
+/// written every step ([`crate::sim::Twin::step_with`]); the frame's z is the base's (its tilt
+/// is micro-radians).
 ///
 /// The same motor carries the rotor's inertia as an inerter base → nut, `f = −b (a_nut −
 /// a_base)` with `b` = [`rotor_inertance_kg`]. rapier has no inerter; a force-based velocity
@@ -230,7 +231,8 @@ fn insert_servo_loop(
 /// Why 2 %: the body's own absolute inertia is an artefact (the real machine has no such body:
 /// the ball nut is part of the slider), so as small as rapier's PGS allows. The light body sits
 /// between two stiff rows (the loop's with the inerter, the screw's) and the PGS converges
-/// worse as it gets lighter: at the runner's step (1/9216 s) 6 against 48 iterations differ by
+/// worse as it gets lighter: at 1/9216 s (the runner's step when this was chosen; it is
+/// 1/16384 s now) 6 against 48 iterations differ by
 /// 1.2e-7 / 4.0e-6 in position / force at 2 %, 7.5e-6 / 5.9e-4 at 1 % (the guard's limits
 /// 1e-5 / 1e-4: `sim::servo::compliant_twin_is_converged_at_its_pgs_iterations`). What 2 % still
 /// weighs: under a 20 Hz vertical drive of the unloaded machine the base moves 1.55× what it

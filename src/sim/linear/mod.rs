@@ -15,17 +15,17 @@
 //!   motors on their revolutes: springs named `cardan N`); the cardans' Dahl friction elements,
 //!   explicit torques in the twin, enter through [`CardanFriction`] (their tangent spring σ0 or
 //!   nothing), read from `Twin::presliding_axes`;
-//! - the nuts ([`DriveModel`]): with the servo model (the default) each nut is a body on its
-//!   guide to the ground with the rotor's inerter to the base (together the reflected mass,
-//!   relative to the base: `build::drive::NUT_BODY_FRACTION`; the loop's joint carries the
-//!   inerter as a damping `b/h`, which the model takes as the servo spring's `inertance`
-//!   from `Twin::rotor_inertance_kg`, not from the joint), held to the base by the loop as a spring-damper
-//!   (`m Kv Kp`, `m Kv + c_visc`) whose base end moves by the set-point; the screw's force on
-//!   the nut is passed to the base when the model file's servo has a load feedforward (`load_
-//!   feedforward = true`: non-symmetric K, C), and the nut's Dahl friction element enters as its
-//!   tangent spring σ0 in the pre-sliding regime ([`CardanFriction`]); a pure Coulomb friction
-//!   joint is dropped (friction off). With [`DriveModel::DisplacementSource`] the nuts are left
-//!   out and the screw spring's base end moves by the set-point `u_i` along world z.
+//! - the nuts ([`DriveModel`]): with the servo model (the default) each nut is a body on its guide
+//!   to the ground with the rotor's inerter to the base (together the reflected mass, relative to
+//!   the base: `build::drive::NUT_BODY_FRACTION`; the loop's joint carries the inerter as a damping
+//!   `b/h`, which the model takes as the servo spring's `inertance` from
+//!   `Twin::rotor_inertance_kg`, not from the joint), held to the base by the loop as a
+//!   spring-damper (`m Kv Kp`, `m Kv + c_visc`) whose base end moves by the set-point; the screw's
+//!   force on the nut is passed to the base when the model file's servo has a load feedforward
+//!   (`load_feedforward = true`: non-symmetric K, C), and the nut's Dahl friction element enters
+//!   as its tangent spring σ0 in the pre-sliding regime ([`CardanFriction`]); a pure Coulomb
+//!   friction joint is dropped (friction off). With [`DriveModel::DisplacementSource`] the nuts are
+//!   left out and the screw spring's base end moves by the set-point `u_i` along world z.
 //!
 //! rapier 0.36.1's generic solver path (an impulse joint that touches a multibody link, e.g. the
 //! rail bushings; `docs/engine.md`, "Generic path") applies an angular motor with stored (k, c)
@@ -62,9 +62,9 @@ use springs::{nut_presliding_spring, presliding_spring, servo_spring};
 pub enum DriveModel {
     /// Each nut an exact displacement source on the base (the set-point): no servo dynamics.
     DisplacementSource,
-    /// The twin's servo: the nut's reflected mass (body and rotor inerter), the position/velocity cascade
-    /// as a spring-damper to the base (`m Kv Kp`, `m Kv + c_visc`), the load feedforward when
-    /// the servo has it (the screw's force on the nut passed to the base: non-symmetric K, C)
+    /// The twin's servo: the nut's reflected mass (body and rotor inerter), the position/velocity
+    /// cascade as a spring-damper to the base (`m Kv Kp`, `m Kv + c_visc`), the load feedforward
+    /// when the servo has it (the screw's force on the nut passed to the base: non-symmetric K, C)
     /// and the acceleration and velocity feedforward of the set-point.
     #[default]
     Servo,
@@ -105,8 +105,9 @@ pub fn twin_structure(
     Ok(twin_linear(machine, config, build)?.structure)
 }
 
-/// The linear structure with the twin (at rest at its pose: home unless moved) it was read from and the rapier body
-/// of each of the structure's bodies (to place the model's links and sensors on them).
+/// The linear structure with the twin (at rest at its pose: home unless moved) it was read from and
+/// the rapier body of each of the structure's bodies (to place the model's links and sensors on
+/// them).
 pub struct TwinLinear {
     pub structure: Structure,
     pub twin: Twin,

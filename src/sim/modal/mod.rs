@@ -21,7 +21,8 @@
 //!   for these lightly damped modes. No exponential window: the record is long enough for the
 //!   responses to decay.
 //! - Modes: the complex receptances of every hit and coordinate (platform relative to the
-//!   structure) in the band are fitted together ([`crate::analysis::modal_fit`]: LSCF poles for
+//!   structure) in the band are fitted together ([`crate::analysis::modal_fit`]: poly-reference
+//!   LSCF poles over the hits by default, the scalar LSCF's with [`ModalOptions::scalar`], for
 //!   the orders 2…[`ModalOptions::max_order`], the stabilisation test, LSFD residues). Each
 //!   stable pole is a mode: natural frequency and damping ratio of the pole (the damping
 //!   includes the integrator's numerical part), participation from the residues, a complex
@@ -107,7 +108,9 @@ pub fn virtual_ema_observed(
             && options.band_hz[1] > options.band_hz[0]
             && options.radius_m > 0.0
             && options.max_order >= 2
-            && options.min_stable_orders >= 1)
+            && options.min_stable_orders >= 1
+            && options.max_damping_ratio > 0.0
+            && options.max_damping_ratio < 1.0)
     {
         return Err(SimError::InvalidModalOptions {
             hits: hits.len(),
@@ -244,11 +247,22 @@ pub fn virtual_ema_observed(
         channels,
     )
     .map_err(|source| SimError::ModalFit { source })?;
-    // A short record has few lines in the band: the order is capped below their number.
+    // A short record has few lines in the band: the order is capped below their number and,
+    // for the poly-reference fit (up to `order × hits / 2` physical poles of an order), so that
+    // LSFD keeps more lines than unknowns (2 per pole, 4 residual terms).
+    let cap = if options.poly_reference {
+        band.len().saturating_sub(4) / hits.len().max(1)
+    } else {
+        band.len().saturating_sub(1)
+    };
     let fit_options = FitOptions {
         band_hz: None,
-        max_order: options.max_order.min(band.len().saturating_sub(1)).max(2),
-        ..FitOptions::default()
+        max_order: options.max_order.min(cap).max(2),
+        poly_reference: options.poly_reference,
+        thresholds: modal_fit::StabilityThresholds {
+            max_damping_ratio: options.max_damping_ratio,
+            ..Default::default()
+        },
     };
     let fit = modal_fit::fit(&set, &fit_options).map_err(|source| SimError::ModalFit { source })?;
     let modes = fit

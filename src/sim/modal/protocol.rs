@@ -86,19 +86,32 @@ pub struct ModalOptions {
     /// Away from home the settling time is spent moving there (a quintic ramp over its first
     /// half, [`super::super::pose`]) and resting; the platform hits move with the platform.
     pub pose_offset_m: [f64; 3],
-    /// Highest LSCF model order of the fit (80: the band's dozen modes, repeated pairs
-    /// included, need about 30; on the feet the heavily damped 25–39 Hz cluster separates
-    /// only above order 60 on the linear model's exact FRFs).
+    /// Highest model order (denominator degree) of the fit: 44 with the poly-reference
+    /// estimator (four hits: 176 roots; on the calibrated feet the ζ 0.48 pitch pair is
+    /// stable over 16 orders at 44, not over 10 at 30), 80 with the scalar one
+    /// ([`ModalOptions::scalar`]; the heavily damped 25–39 Hz cluster separates only above
+    /// order 60 on the linear model's exact FRFs).
     pub max_order: usize,
     /// Consecutive stable orders a pole needs to be a mode (10, over 20 model orders; the
     /// estimator's selection keeps its default 4 and the poles stable over 4–9 orders stay in
     /// its LSFD as residual terms). Why longer here: the virtual EMA's FRFs are noise-free, so a
-    /// physical pole stays put over most of the orders (measured 25–30 on the calibrated
-    /// feet), while the poles the estimator places in the broad response of the ζ 0.48 pitch
-    /// wander and last 4–8 (54, 62, 67, 76 and 119 Hz, ζ 0.02–0.08, all with the pitch's
-    /// shape: none is a mode of the linear model, which matches every physical pole within
-    /// 0.2 %).
+    /// physical pole stays put over most of the orders (measured 16–19 of 22 with the
+    /// poly-reference fit, 25–30 of 40 with the scalar one on the calibrated feet), while the
+    /// poles the scalar fit places in the broad response of the ζ 0.48 pitch wander and last
+    /// 4–8 (54, 62, 67, 76 and 119 Hz, ζ 0.02–0.08, all with the pitch's shape: none is a mode
+    /// of the linear model, which matches every physical pole within 0.2 %).
     pub min_stable_orders: usize,
+    /// The poly-reference estimator (`FitOptions::poly_reference`: a matrix denominator over
+    /// the hits; the default) instead of the scalar common denominator. Why: it separates the
+    /// repeated pairs and holds the heavily damped modes — on the calibrated feet it finds the
+    /// pitch pair at 47.83 / 47.89 Hz, ζ 0.476 / 0.483 (the linear model 48.00 / 48.06 Hz,
+    /// ζ 0.480 / 0.477) and the 148 Hz mode (ζ 0.315), which the scalar fit missed or merged.
+    pub poly_reference: bool,
+    /// Most damped pole the fit selects (`StabilityThresholds::max_damping_ratio`): 0.7 with
+    /// the poly-reference estimator (the calibrated pitch is ζ 0.48; on the calibrated feet
+    /// every pole it then reports is a mode of the linear model, within 0.5 %), 0.3 with the
+    /// scalar one.
+    pub max_damping_ratio: f64,
 }
 
 impl Default for ModalOptions {
@@ -111,8 +124,23 @@ impl Default for ModalOptions {
             band_hz: [5.0, 200.0],
             radius_m: 0.30,
             pose_offset_m: [0.0; 3],
-            max_order: 80,
+            max_order: 44,
             min_stable_orders: 10,
+            poly_reference: true,
+            max_damping_ratio: 0.7,
+        }
+    }
+}
+
+impl ModalOptions {
+    /// The scalar common-denominator LSCF (the estimator before the poly-reference one):
+    /// orders to 80, poles damped at most 0.3 (above it its numerical poles gather).
+    pub fn scalar() -> Self {
+        Self {
+            max_order: 80,
+            poly_reference: false,
+            max_damping_ratio: 0.3,
+            ..Self::default()
         }
     }
 }

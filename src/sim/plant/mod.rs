@@ -63,13 +63,17 @@ use std::ops::ControlFlow;
 /// the step the rigid twin's checks were made at).
 pub const OVERSAMPLING: usize = 16;
 /// Simulation steps per lab sample on the compliant machine at the thesis's 1024 Hz
-/// (× 9 = 9216 Hz, dt ≈ 109 µs): the longest step at which the drive FRF and the actuator forces
-/// stay within 1 % of 1/65536 s from 1 to 100 Hz (`deltatwin bench step`, worst lines at 93 Hz,
-/// folded links, 6 PGS iterations: 0.93 % / 0.94 % on the main job's unloaded machine and loaded
-/// with two feet; 8 steps, 1/8192 s: 1.06 % / 1.07 %; README, "The runner's step"). It needs the
-/// structure's damping β (`[compliance.structure]`) at least the step, so that the model's
-/// damping is the same at any step the rule compares. Other lab rates: [`compliant_oversampling`].
-pub const COMPLIANT_OVERSAMPLING: usize = 9;
+/// (× 16 = 16384 Hz, dt ≈ 61 µs): the longest step at which the drive FRF and the actuator
+/// forces stay within 1 % of 1/65536 s from 1 to 100 Hz (`deltatwin bench step`; README, "The
+/// runner's step"). Since the rotor inerter (issue 14) the base on its softer feet takes part in
+/// the y drive and the worst line is y at 98 Hz: 0.87 % / 0.58 % at 16 steps, 0.95 % / 0.63 %
+/// at 15, 1.04 % at 14, 1.26 % at 12, 1.76 % / 1.18 % at 9 (the step before, when the nuts'
+/// mass pinned the base: 0.93 % at 93 Hz at 9); loaded with two feet 0.89 % at 16, 0.96 % at
+/// 15. Why 16 and not 15, the longest that passes: 15 leaves 0.04–0.05 % of margin, which a
+/// recalibration or another scenario can take. It needs the structure's damping β (`[compliance.structure]`) at least the step, so
+/// that the model's damping is the same at any step the rule compares. Other lab rates:
+/// [`compliant_oversampling`].
+pub const COMPLIANT_OVERSAMPLING: usize = 16;
 
 /// The compliant runner's step rate, Hz: the step the in-band rule admits
 /// ([`COMPLIANT_OVERSAMPLING`] at 1024 Hz).

@@ -3,10 +3,11 @@
 //! axial forces, joint reactions; the forces in [`forces`]). The world itself is built by
 //! `super::build` (which holds [`Twin::new`]).
 //!
-//! Owns: the servo loop (position/velocity cascade with feedforward, viscous friction, the
-//! rotor's inerter in the loop's motor row, and the torque limit decided per step), the read-back conventions (impulses / dt with rapier's sign, only the last
-//! substep's impulses; see `docs/engine.md`), the Newton–Euler reconstruction of the
-//! slider-side cardan reactions and link forces, and the standing body's contact force.
+//! Owns: the servo loop (position/velocity cascade with feedforward, viscous friction, the rotor's
+//! inerter in the loop's motor row, and the torque limit decided per step), the read-back
+//! conventions (impulses / dt with rapier's sign, only the last substep's impulses; see
+//! `docs/engine.md`), the Newton–Euler reconstruction of the slider-side cardan reactions and link
+//! forces, and the standing body's contact force.
 //!
 //! May use: rapier, [`crate::model`], [`crate::kinematics::dynamics`] (the oracle's data type),
 //! the rest of [`crate::sim`].
@@ -340,16 +341,15 @@ impl Twin {
     /// inerter in it (`build::drive::insert_servo_loop`); returns the loop's force when it is
     /// applied explicitly instead, N.
     ///
-    /// The torque limit `cap_n` (the peak less the feedforward) caps the motor's force, not
-    /// the row's (the row carries the rotor's inertia too), so it is decided on the loop's
-    /// force predicted for the step: beyond the cap (or not finite) the drive is a force
-    /// source at the cap (a current-limited servo) and the row is the inerter alone; otherwise
-    /// the row is the loop and the inerter, uncapped. The prediction is the loop's implicit
-    /// force on the nut alone (its relative inertia `m_r`, the other forces on it as at the
-    /// step's start): `f = [k (p − x) + G (v_t − v₀ − h R/m_r)] / (1 + G h/m_r)`, `G = h k + c`,
-    /// `R` the feedforward less the friction and the screw. A prediction within the cap whose
-    /// step ends beyond it (the base's or the screw's motion in the step) is flagged saturated
-    /// by `add_servo_loop_forces`.
+    /// The torque limit `cap_n` (the peak less the feedforward) caps the motor's force, not the
+    /// row's (the row carries the rotor's inertia too), so it is decided on the loop's force
+    /// predicted for the step: beyond the cap (or not finite) the drive is a force source at the
+    /// cap (a current-limited servo) and the row is the inerter alone; otherwise the row is the
+    /// loop and the inerter, uncapped. The prediction is the loop's implicit force on the nut alone
+    /// (its relative inertia `m_r`, the other forces on it as at the step's start):
+    /// `f = [k (p − x) + G (v_t − v₀ − h R/m_r)] / (1 + G h/m_r)` with `G = h k + c`, `R` the
+    /// feedforward less the friction and the screw. A prediction within the cap whose step ends beyond it (the base's or
+    /// the screw's motion in the step) is flagged saturated by `add_servo_loop_forces`.
     fn set_servo_motor(&mut self, i: usize, target: &LoopTarget, cap_n: f64) -> f64 {
         let h_s = self.config.solver.dt_s / self.config.solver.substeps as f64;
         let (rel_m, _, _) = self.nut_on_base(i);

@@ -4,8 +4,8 @@
 //! `cargo test --release --test it analysis::modal_fit -- --nocapture` (prints the errors).
 
 use deltatwin::analysis::modal_fit::{
-    FitOptions, FrfChannel, FrfKind, FrfSet, ModalFitError, fit, lsfd, mac, pole_freq_damping,
-    pole_from, synthesize,
+    FitOptions, FrfChannel, FrfKind, FrfSet, ModalFitError, StabilityThresholds, fit, lsfd, mac,
+    pole_freq_damping, pole_from, synthesize,
 };
 use nalgebra::Complex;
 use proptest::prelude::*;
@@ -221,12 +221,22 @@ fn frf_set_refuses_nan_non_increasing_and_too_few_lines() {
 
 /// Check of issue 12 item 4: on the linear model's exact drive FRFs (set-points → the 12
 /// rigid-body coordinates' accelerations, 2000 lines in each of two bands, 5–160 Hz and
-/// 60–300 Hz, orders to 60) every mode below 200 Hz damped no more than the selection takes
-/// (ζ ≤ 0.3) in 10–120 Hz and 120–240 Hz comes back within 0.1 % in frequency and 2 % in
-/// damping (the feet's 85 / 91 Hz modes, ζ 0.21 / 0.22, included: measured ≤ 1e-6 / 1e-5). One band 5–250 Hz misses the heavily damped structure modes
-/// on the feet at order 60 (the band's top decade holds three modes, the bottom one nine).
+/// 60–300 Hz) every mode below 200 Hz damped no more than the selection takes in 10–120 Hz
+/// and 120–240 Hz comes back within 0.1 % in frequency and 2 % in damping: with the scalar
+/// LSCF (orders to 60, ζ ≤ 0.3; the feet's 85 / 91 Hz modes, ζ 0.21 / 0.22, included) and
+/// with the poly-reference one (the three set-points as references, orders to 30, ζ ≤ 0.7:
+/// the ζ 0.48 pitch pairs and the 148 Hz mode, ζ 0.31, included, and the bolted base's
+/// 209.18 / 209.20 Hz pair as two poles, which the scalar fit merges at 209.06 Hz). One band
+/// 5–250 Hz misses the heavily damped structure modes on the feet at order 60 with the
+/// scalar fit (the band's top decade holds three modes, the bottom one nine).
 #[test]
 fn poles_of_the_linear_models_exact_frfs_match_its_modes() {
+    for poly_reference in [false, true] {
+        linear_model_poles_check(poly_reference);
+    }
+}
+
+fn linear_model_poles_check(poly_reference: bool) {
     use deltatwin::linear::{LinearOptions, assemble, frf, modes};
     use deltatwin::sim::linear::{LinearBuild, twin_structure};
     use deltatwin::sim::{BaseSupport, RigidPayload, SolverSettings};
@@ -267,12 +277,27 @@ fn poles_of_the_linear_models_exact_frfs_match_its_modes() {
             let f = fit(
                 &set,
                 &FitOptions {
-                    max_order: 60,
+                    max_order: if poly_reference { 30 } else { 60 },
+                    poly_reference,
+                    thresholds: StabilityThresholds {
+                        max_damping_ratio: if poly_reference { 0.7 } else { 0.3 },
+                        ..StabilityThresholds::default()
+                    },
                     ..FitOptions::default()
                 },
             )
             .unwrap();
-            println!("{base:?}, {lo}–{hi} Hz: linear mode → fitted pole");
+            println!(
+                "{base:?}, {lo}–{hi} Hz ({}): linear mode → fitted pole",
+                if poly_reference {
+                    "poly-reference"
+                } else {
+                    "scalar LSCF"
+                }
+            );
+            // One fitted pole per asserted mode: a pair merged into one pole fails here even
+            // when that pole sits within the tolerance of both.
+            let mut taken: Vec<f64> = Vec::new();
             for md in lin
                 .iter()
                 .filter(|md| (check_lo..=check_hi).contains(&md.freq_hz))
@@ -301,20 +326,125 @@ fn poles_of_the_linear_models_exact_frfs_match_its_modes() {
                     100.0 * ez
                 );
                 // Modes more damped than the selection takes (`StabilityThresholds::
-                // max_damping_ratio`, 0.3: the platform pitch pair at 48 Hz, ζ 0.48, and the
-                // feet's 148 Hz mode, ζ 0.31) are printed, not asserted: the estimator does not
-                // report them (a known limit, README "Pole fitting"). In 100–250 Hz the missed
-                // 148 Hz mode pulled the 190 Hz one to −0.14 % / −2.4 %; the 60–300 Hz band
-                // gives +0.001 % / +0.007 %.
-                let selectable =
-                    md.damping_ratio <= FitOptions::default().thresholds.max_damping_ratio;
-                if selectable && md.freq_hz < 200.0 {
+                // max_damping_ratio`: 0.3 for the scalar fit, which leaves out the platform
+                // pitch pair at 48 Hz, ζ 0.48, and the feet's 148 Hz mode, ζ 0.31; 0.7 for the
+                // poly-reference one) are printed, not asserted. The scalar fit is checked
+                // below 200 Hz, the poly-reference one below 250 Hz (the bolted base's
+                // 209.18 / 209.20 Hz pair included, which the scalar fit merges at 209.06 Hz).
+                // In 100–250 Hz the scalar fit's missed 148 Hz mode pulled the 190 Hz one to
+                // −0.14 % / −2.4 %; the 60–300 Hz band gives +0.001 % / +0.007 %.
+                let selectable = md.damping_ratio <= if poly_reference { 0.7 } else { 0.3 };
+                let top_hz = if poly_reference { 250.0 } else { 200.0 };
+                if selectable && md.freq_hz < top_hz {
                     assert!(
                         ef.abs() < 1e-3 && ez.abs() < 0.02,
                         "{base:?}: {md:?} vs {best:?}"
                     );
+                    assert!(
+                        !taken.contains(&best.freq_hz),
+                        "{base:?}: {:.3} Hz's pole {:.3} Hz also matched another mode",
+                        md.freq_hz,
+                        best.freq_hz
+                    );
+                    taken.push(best.freq_hz);
                 }
             }
+        }
+    }
+}
+
+/// Oracle for the poly-reference estimator (`FitOptions::poly_reference`): analytic FRFs of
+/// four responses × two references with a near pair (30.000 / 30.015 Hz, 0.05 % apart,
+/// ζ 0.02 / 0.021, each excited by its own reference mostly) and a single mode at 47 Hz. The
+/// poly-reference fit returns all three poles to 1e-6 in frequency and damping and LSFD their
+/// residues to 1e-4, and holds the pair stable over more orders than the scalar common
+/// denominator, which on these exact data resolves it too but only just (measured: the pair
+/// stable over 9 orders against 4, the selection's minimum; errors ≤ 4e-9 / 1.1e-7 against
+/// 1.3e-7 / 7e-6 on the pair).
+#[test]
+fn poly_reference_fit_separates_a_repeated_pair() {
+    let poles = [
+        pole_from(30.0, 0.02),
+        pole_from(30.015, 0.021),
+        pole_from(47.0, 0.03),
+    ];
+    // Residue of mode m at response o, reference r: shape ψ_om × participation L_rm.
+    let shapes = [
+        [1.0, 0.2, 0.5],
+        [-0.4, 1.0, -0.8],
+        [0.7, -0.6, 1.0],
+        [0.1, 0.9, 0.3],
+    ];
+    let participation = [[1.0, 0.15, 0.6], [-0.2, 1.0, 0.4]];
+    let residue =
+        |o: usize, r: usize, m: usize| Complex::new(0.0, -shapes[o][m] * participation[r][m]);
+    let freq: Vec<f64> = (1..=2000).map(|k| k as f64 * 0.04).collect();
+    let mut channels = Vec::new();
+    for o in 0..4 {
+        for r in 0..2 {
+            let a: Vec<Complex<f64>> = (0..3).map(|m| residue(o, r, m)).collect();
+            let zero = Complex::new(0.0, 0.0);
+            channels.push(FrfChannel {
+                response: format!("p{o}"),
+                reference: format!("r{r}"),
+                values: synthesize(&freq, FrfKind::Receptance, &poles, &a, zero, zero),
+            });
+        }
+    }
+    let set = FrfSet::new(freq, FrfKind::Receptance, channels).unwrap();
+    let fit_with = |poly_reference: bool| {
+        let opts = FitOptions {
+            band_hz: Some([10.0, 70.0]),
+            max_order: 20,
+            poly_reference,
+            ..FitOptions::default()
+        };
+        fit(&set, &opts).unwrap()
+    };
+    let (scalar, poly) = (fit_with(false), fit_with(true));
+    let list = |f: &deltatwin::analysis::modal_fit::ModalFit| {
+        f.modes
+            .iter()
+            .map(|m| (m.freq_hz, m.damping_ratio, m.stable_orders))
+            .collect::<Vec<_>>()
+    };
+    println!(
+        "scalar LSCF: {:?}\npoly-reference: {:?}",
+        list(&scalar),
+        list(&poly)
+    );
+    assert_eq!(poly.modes.len(), 3, "{:?}", list(&poly));
+    let pair_orders = |f: &deltatwin::analysis::modal_fit::ModalFit| {
+        f.modes
+            .iter()
+            .filter(|m| (m.freq_hz - 30.0).abs() < 0.1)
+            .map(|m| m.stable_orders)
+            .min()
+            .unwrap_or(0)
+    };
+    assert!(
+        pair_orders(&poly) > pair_orders(&scalar),
+        "{:?} against {:?}",
+        list(&poly),
+        list(&scalar)
+    );
+    for (r, (m, p)) in poly.modes.iter().zip(&poles).enumerate() {
+        let (fr, zr) = pole_freq_damping(*p);
+        let (ef, ez) = (
+            (m.freq_hz / fr - 1.0).abs(),
+            (m.damping_ratio / zr - 1.0).abs(),
+        );
+        println!("  mode {r}: frequency error {ef:.2e}, damping error {ez:.2e}");
+        assert!(ef < 1e-6 && ez < 1e-6, "mode {r}: {ef:e} {ez:e}");
+        for (c, ch) in set.channels.iter().enumerate() {
+            let (o, rf) = (c / 2, c % 2);
+            let want = residue(o, rf, r);
+            let e = (m.residues[c] - want).norm() / want.norm().max(1e-3);
+            assert!(
+                e < 1e-4,
+                "mode {r} channel {}: residue error {e:e}",
+                ch.name()
+            );
         }
     }
 }

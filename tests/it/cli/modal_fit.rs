@@ -115,3 +115,84 @@ fn regression_bad_frf_tables_exit_2_naming_file_line_and_value() {
     assert_eq!(missing.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("no/such/frf.csv"));
 }
+
+/// `--poly-reference`: a two-reference table (the analytic modes hit at two points, the same
+/// shapes, participations 1 and 0.4 / −0.7) gives the two modes; the original table, whose
+/// `centre` column has no reference, is refused (exit 2) naming a response and the reference it
+/// lacks; a flag out of range is refused before the file is read.
+#[test]
+fn modal_fit_poly_reference_fits_a_complete_grid_and_refuses_an_incomplete_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let poles = [pole_from(20.0, 0.02), pole_from(55.0, 0.01)];
+    let freq: Vec<f64> = (0..400).map(|k| 1.0 + k as f64 * 0.25).collect();
+    let z = Complex::new(0.0, 0.0);
+    let shapes = [[-1.0, 0.5], [-0.3, -2.0]];
+    let participation = [[1.0, 1.0], [0.4, -0.7]];
+    let mut header = String::from("freq_hz");
+    let mut columns = Vec::new();
+    for (o, name) in ["edge", "centre"].iter().enumerate() {
+        for (r, hit) in ["h1", "h2"].iter().enumerate() {
+            header += &format!(",{name}/{hit}_re,{name}/{hit}_im");
+            let a: Vec<Complex<f64>> = (0..2)
+                .map(|m| Complex::new(0.0, shapes[o][m] * participation[r][m]))
+                .collect();
+            columns.push(synthesize(&freq, FrfKind::Accelerance, &poles, &a, z, z));
+        }
+    }
+    let mut text = header + "\n";
+    for k in 0..freq.len() {
+        text += &freq[k].to_string();
+        for c in &columns {
+            text += &format!(",{},{}", c[k].re, c[k].im);
+        }
+        text += "\n";
+    }
+    let complete = dir.path().join("complete.csv");
+    std::fs::write(&complete, text).unwrap();
+    let args = |p: &Path, extra: &[&str]| {
+        let mut a = vec![
+            "modal",
+            "fit",
+            p.to_str().unwrap(),
+            "--json",
+            "--band-hz",
+            "5:90",
+            "--max-order",
+            "24",
+            "--poly-reference",
+        ];
+        a.extend_from_slice(extra);
+        run_deltatwin(&a)
+    };
+    let run = args(&complete, &[]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let j = stdout_json(&run);
+    assert_eq!(j["fit"]["options"]["poly_reference"], true);
+    let modes = j["fit"]["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 2, "{modes:?}");
+    for (m, (f, z)) in modes.iter().zip([(20.0, 0.02), (55.0, 0.01)]) {
+        assert!((m["freq_hz"].as_f64().unwrap() / f - 1.0).abs() < 1e-6);
+        assert!((m["damping_ratio"].as_f64().unwrap() / z - 1.0).abs() < 1e-5);
+    }
+    let incomplete = dir.path().join("incomplete.csv");
+    std::fs::write(&incomplete, table()).unwrap();
+    let run = args(&incomplete, &[]);
+    assert_eq!(run.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("every response needs every reference"),
+        "{err}"
+    );
+    assert!(err.contains("(no reference)"), "{err}");
+    let run = args(
+        Path::new("no/such/file.csv"),
+        &["--max-damping-ratio", "1.5"],
+    );
+    assert_eq!(run.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("--max-damping-ratio 1.5"), "{err}");
+}

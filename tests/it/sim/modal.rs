@@ -81,10 +81,12 @@ fn virtual_ema_on_feet_matches_the_thesis_table() {
     }
     // Platform pitch: calibrated on the linear model to the EMA's reading, f_n 48 Hz (−90°
     // phase) and ζ 0.48 (its accelerance peaks at 65 Hz), held by the cardans' Dahl pre-sliding
-    // stiffness and damped by their viscous part. A mode that damped is no stable LSCF pole
-    // (the thesis's EMA read only the 65 Hz peak); what the rapier twin must show is that the
-    // damping acts: no lightly damped pole between 40 and 60 Hz but the yaw (before the damping
-    // was calibrated this EMA found the pitch at 48.07 Hz, ζ 0.0079).
+    // stiffness and damped by their viscous part. The scalar LSCF found no stable pole that
+    // damped (the thesis's EMA read only the 65 Hz peak); the poly-reference fit (this EMA's
+    // default) finds the pair: a pole within 2 % of 48 Hz with ζ within 10 % of 0.48 (measured
+    // 47.83 / 47.89 Hz, ζ 0.476 / 0.483). And the damping acts: no lightly damped pole between
+    // 40 and 60 Hz but the yaw (before the damping was calibrated this EMA found the pitch at
+    // 48.07 Hz, ζ 0.0079).
     let light: Vec<(f64, f64, &str)> = t
         .modes
         .iter()
@@ -92,6 +94,16 @@ fn virtual_ema_on_feet_matches_the_thesis_table() {
         .map(|m| (m.freq_hz, m.damping_ratio, m.label.as_str()))
         .collect();
     println!("lightly damped poles 40–60 Hz: {light:?}");
+    let pitch: Vec<(f64, f64)> = t
+        .modes
+        .iter()
+        .filter(|m| {
+            (m.freq_hz / 48.0 - 1.0).abs() < 0.02 && (m.damping_ratio / 0.48 - 1.0).abs() < 0.1
+        })
+        .map(|m| (m.freq_hz, m.damping_ratio))
+        .collect();
+    println!("platform pitch (EMA reading f_n 48 Hz, ζ 0.48): {pitch:?}");
+    assert!(!pitch.is_empty(), "{:?}", t.modes);
     assert!(
         light
             .iter()
