@@ -118,6 +118,8 @@ struct LoopTarget {
     pos_m: f64,
     vel_mps: f64,
     other_forces_n: f64,
+    /// The nut's height above its home point on the base at the step's start, m.
+    rel_m: f64,
 }
 
 /// The standing body's rapier bodies and the contact force of the last step.
@@ -288,19 +290,15 @@ impl Twin {
         a_mps2: &[f64; 3],
     ) {
         // The screw's force, fed forward only if the model file says the drive has it.
-        let load = if sp.load_feedforward {
-            self.actuator_forces_n()
-        } else {
-            [0.0; 3]
-        };
+        let screw = self.actuator_forces_n();
+        let load = if sp.load_feedforward { screw } else { [0.0; 3] };
         // The motor stator and the screw's support bearing sit on the base: the loop's
         // force has its reaction on the base through its joint, the feedforward's and
         // the friction's are applied at the nut's home point (added to the external base
         // forces `step_with` has set).
         let h_s = self.config.solver.dt_s / self.config.solver.substeps as f64;
-        let screw = self.actuator_forces_n();
         for i in 0..3 {
-            let (_, v, base_pt) = self.nut_on_base(i);
+            let (rel_m, v, base_pt) = self.nut_on_base(i);
             // The loop (position error → velocity command, velocity error → force) is
             // the implicit motor spring of `servo_joints` towards this step's end
             // set-point (`build::drive::insert_servo_loop`); the feedforward and the
@@ -322,6 +320,7 @@ impl Twin {
                 pos_m: q_m[i] - self.home_slider_m[i] - h_s * v_mps[i],
                 vel_mps: v_mps[i],
                 other_forces_n: ff - friction - screw[i],
+                rel_m,
             };
             let explicit_loop = self.set_servo_motor(i, &target, self.peak_force_n - ff.abs());
             let ff = ff + explicit_loop;
@@ -352,7 +351,6 @@ impl Twin {
     /// the screw's motion in the step) is flagged saturated by `add_servo_loop_forces`.
     fn set_servo_motor(&mut self, i: usize, target: &LoopTarget, cap_n: f64) -> f64 {
         let h_s = self.config.solver.dt_s / self.config.solver.substeps as f64;
-        let (rel_m, _, _) = self.nut_on_base(i);
         let v0 = self.rotor_relative_velocity_mps(i);
         self.rotor_v0_mps[i] = v0;
         let (k, c) = (
@@ -362,7 +360,7 @@ impl Twin {
         let (m_r, b_per_h) = (self.reflected_mass_kg, self.rotor_inertance_kg / h_s);
         let gain = h_s * k + c;
         let drift = v0 + h_s * target.other_forces_n / m_r;
-        let predicted_n = (k * (target.pos_m - rel_m) + gain * (target.vel_mps - drift))
+        let predicted_n = (k * (target.pos_m - target.rel_m) + gain * (target.vel_mps - drift))
             / (1.0 + gain * h_s / m_r);
         let explicit = predicted_n.is_nan() || predicted_n.abs() > cap_n;
         self.saturated[i] |= explicit;
