@@ -50,7 +50,7 @@ except ImportError:  # pragma: no cover
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import mjcf  # noqa: E402
 
-STEP_RATE_HZ = 9 * 1024.0  # src/sim/plant/mod.rs COMPLIANT_STEP_RATE_HZ
+STEP_RATE_HZ = 9 * 1024.0  # the runner's step when this comparison was made (src/sim/plant/mod.rs COMPLIANT_STEP_RATE_HZ, 8 × 1024 since the feet's damper was centred; not re-run)
 BENCH_DT = 1.0 / 32000.0   # src/sim/mod.rs SolverSettings::COMPLIANT_DT_S (bench twin)
 STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 

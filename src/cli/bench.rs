@@ -41,6 +41,7 @@ pub enum Workload {
 pub enum Law {
     Added,
     Compensated,
+    Centred,
 }
 
 #[derive(Args, Debug)]
@@ -58,10 +59,11 @@ pub struct StepArgs {
     /// Highest line, Hz (lines every 1 Hz).
     #[arg(long, default_value_t = 100.0)]
     pub max_line_hz: f64,
-    /// The springs' numerical-damping law in the reference and the cases: `compensated` (the
-    /// compliant machine's: each spring acts with `max(c, k h)`) or `added` (rapier's own
+    /// The springs' numerical-damping law in the reference and the cases: `centred` (the
+    /// compliant machine's: each spring acts with `max(c, k h)`, the feet's damper centred,
+    /// half explicit), `compensated` (the same without the centring) or `added` (rapier's own
     /// `c + k h`).
-    #[arg(long, value_enum, default_value_t = Law::Compensated)]
+    #[arg(long, value_enum, default_value_t = Law::Centred)]
     pub numerical_damping: Law,
     #[arg(long)]
     pub json: bool,
@@ -268,6 +270,7 @@ fn step(a: StepArgs) -> CliResult {
         numerical_damping: match a.numerical_damping {
             Law::Compensated => deltatwin::sim::NumericalDamping::Compensated,
             Law::Added => deltatwin::sim::NumericalDamping::Added,
+            Law::Centred => deltatwin::sim::NumericalDamping::Centred,
         },
         ..StepStudyOptions::issue()
     };

@@ -144,7 +144,7 @@ pub fn run(a: WhatIfArgs) -> CliResult {
 
 /// The linear model's flags for a what-if: the model file, on its feet, unloaded, the servo,
 /// at the compliant twin's own step, 1/32000 s (its numerical damping added; with the
-/// structure's β above the step the model is the same at the runner's 1/16384 s). The scenario's
+/// structure's β at least the step the model is the same at the runner's 1/8192 s). The scenario's
 /// `[machine.parameters]`, if any, are not applied here (the shipped scenarios have none).
 fn common(model: &Path, cardan_friction: Option<CardanFrictionArg>) -> CommonArgs {
     CommonArgs {

@@ -50,6 +50,10 @@ pub enum LinearError {
     MassNotDefinite,
     #[error("the structure has no degree of freedom left after the constraints")]
     NoFreedom,
+    #[error(
+        "the constraints' null space is inaccurate: |G N| {residual:.1e} of |G| (limit 1e-5), |NᵀN − I| {orthogonality:.1e} (limit 1e-9)"
+    )]
+    NullSpaceInaccurate { residual: f64, orthogonality: f64 },
     #[error("frequency grid value {freq_hz} Hz at line {line} must be finite, ≥ 0 and increasing")]
     BadFrequency { freq_hz: f64, line: usize },
     #[error("time step {step_s} s must be finite and > 0")]
@@ -311,8 +315,28 @@ fn coordinate_rows(s: &Structure) -> DMatrix<f64> {
     c
 }
 
-/// Orthonormal basis of the null space of `g` (columns), from the SVD of `gᵀg`.
-fn null_space(g: &DMatrix<f64>, n: usize) -> DMatrix<f64> {
+/// Orthonormal basis of the null space of `g` (columns), from the SVD of `gᵀg`, checked:
+/// nalgebra 0.35's SVD can return a wrong decomposition when vectors are requested
+/// (dimforge/nalgebra#1172, open; seen here on a rank-deficient complex 6 × 3 matrix, whose
+/// reconstruction was 1.5e-3 off), so a basis that `g` does not annihilate to 1e-5 of its norm
+/// (the rank cut below admits directions with `|g n|` up to 1e-6 of it), or that is not
+/// orthonormal to 1e-9, is refused rather than used.
+fn null_space(g: &DMatrix<f64>, n: usize) -> Result<DMatrix<f64>, LinearError> {
+    let basis = null_space_unchecked(g, n);
+    let scale = g.norm().max(1e-300);
+    let residual = (g * &basis).norm() / scale;
+    let orthogonality =
+        (basis.transpose() * &basis - DMatrix::identity(basis.ncols(), basis.ncols())).norm();
+    if residual > 1e-5 || orthogonality > 1e-9 {
+        return Err(LinearError::NullSpaceInaccurate {
+            residual,
+            orthogonality,
+        });
+    }
+    Ok(basis)
+}
+
+fn null_space_unchecked(g: &DMatrix<f64>, n: usize) -> DMatrix<f64> {
     if g.nrows() == 0 {
         return DMatrix::identity(n, n);
     }
@@ -402,7 +426,7 @@ pub fn assemble(structure: &Structure, options: LinearOptions) -> Result<LinearM
     for (i, r) in rows.iter().enumerate() {
         g.set_row(i, &r.row(0));
     }
-    let basis = null_space(&g, n);
+    let basis = null_space(&g, n)?;
     if basis.ncols() == 0 {
         return Err(LinearError::NoFreedom);
     }

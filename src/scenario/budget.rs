@@ -12,7 +12,7 @@ use super::*;
 use crate::limits::Limit;
 
 /// Sensor (lab) rates the plants are built for, Hz. The rapier plant steps at 16 × the lab
-/// rate (the compliant machine at 16 × and at least at 16384 Hz): below 100 Hz the rigid
+/// rate (the compliant machine at 8 × and at least at 8192 Hz): below 100 Hz the rigid
 /// machine's step (≥ 1/1600 s) is longer than any step the twin was checked at;
 /// above 16 384 Hz it is below 4 µs and a second of test costs minutes.
 pub const RATE_RANGE_HZ: [f64; 2] = [100.0, 16_384.0];
@@ -62,7 +62,7 @@ impl Scenario {
                 "sensors.rate_hz",
                 rate.to_string(),
                 format!(
-                    "a lab rate in {} … {} Hz (the plants step at ≥ 16 × this rate)",
+                    "a lab rate in {} … {} Hz (the plants step at ≥ 8 × this rate)",
                     RATE_RANGE_HZ[0], RATE_RANGE_HZ[1]
                 ),
             ));

@@ -19,6 +19,29 @@ use rapier3d_f64::prelude::{
 };
 use serde::Serialize;
 
+/// The explicit half of a centred damper between a fixed point and a point of a rigid body
+/// (the rubber feet under [`NumericalDamping::Centred`](super::NumericalDamping::Centred)):
+/// a force `−c v` on the body at `point_in_body_m`, per world axis, from the velocity there at
+/// the step's start. The joint `joint` holds the spring and the rest of the damping.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExplicitDamper {
+    pub joint: rapier3d_f64::prelude::ImpulseJointHandle,
+    /// The damper's point in the body's frame, m.
+    pub point_in_body_m: Vector,
+    /// Damping along world x, y, z, N·s/m.
+    pub damping_nspm: [f64; 3],
+}
+
+impl ExplicitDamper {
+    /// The damper's force on `body` for the coming step and its point (world), N and m.
+    pub fn force_on(&self, body: &rapier3d_f64::prelude::RigidBody) -> (Vector, Vector) {
+        let point = body.position() * self.point_in_body_m;
+        let v = body.velocity_at_point(point);
+        let c = self.damping_nspm;
+        (Vector::new(-c[0] * v.x, -c[1] * v.y, -c[2] * v.z), point)
+    }
+}
+
 /// Stiffness and damping per joint axis (x, y, z linear in N/m and N·s/m; rotations about x, y,
 /// z in N·m/rad and N·m·s/rad), in the joint frame. A zero stiffness and damping leaves the
 /// axis free.

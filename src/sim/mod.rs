@@ -245,7 +245,7 @@ pub struct SolverSettings {
 /// rapier's force-based motor springs are implicit: `f = −k x − (c + k h) v⁺` with `h` the
 /// substep (`dynamics/joint/motor_model.rs`), a stiffness-proportional numerical damping that
 /// adds `ζ = π f h` to every mode (0.43 % at 43 Hz at 1/32000 s, 1.7 % at 1/8192 s). Which of
-/// two laws the twin's springs follow:
+/// three laws the twin's springs follow:
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum NumericalDamping {
@@ -258,6 +258,16 @@ pub enum NumericalDamping {
     /// plain backward Euler spring, unconditionally stable). The remaining step dependence is
     /// what `bench step` measures.
     Compensated,
+    /// [`Compensated`](Self::Compensated), and the rubber feet's damping centred: half of it
+    /// in rapier's implicit row (which acts on the step's end velocity, half a step late,
+    /// `docs/engine.md` "The damper leads by half a step"), half an explicit force on the
+    /// step's start velocity (`Twin`'s foot dampers), so the damper is the central difference
+    /// of the two, second order. Why the feet only: they carry the base's heavily damped modes
+    /// (ζ 0.2–0.3 at 85–148 Hz) whose first-order damper error `ζ ω h / 2` set the runner's
+    /// step (the bolted base met the step rule at 1/9216 s, the feet did not), and the base's
+    /// motion on them is slow for the step (ω h ≈ 0.07 at 1/9216 s), where an explicit damper
+    /// is stable with a wide margin; the stiff local springs (ω h ≈ 1–3) keep backward Euler.
+    Centred,
 }
 
 /// The damping to hand to rapier's law `−k x − (c′ + k h) v⁺` for a spring of stiffness `k`
@@ -265,7 +275,24 @@ pub enum NumericalDamping {
 pub fn scheme_damping(k: f64, c: f64, solver: &SolverSettings) -> f64 {
     match solver.numerical_damping {
         NumericalDamping::Added => c,
-        NumericalDamping::Compensated => c - c.min(k * solver.dt_s / solver.substeps as f64),
+        NumericalDamping::Compensated | NumericalDamping::Centred => {
+            c - c.min(k * solver.dt_s / solver.substeps as f64)
+        }
+    }
+}
+
+/// The part of a rubber foot's stated damping `c` (stiffness `k`) applied as an explicit force
+/// on the step's start velocity under `solver` (see [`NumericalDamping::Centred`]): `c/2`, or
+/// what the implicit row leaves above its own `k h` when that is less (`c − k h`, never below 0);
+/// 0 under the other laws and with substeps (the force would be held over the step). The row keeps `c` less this, compensated.
+pub fn explicit_foot_damping(k: f64, c: f64, solver: &SolverSettings) -> f64 {
+    match solver.numerical_damping {
+        // With substeps the explicit force would be held over the step: not centred.
+        NumericalDamping::Centred if solver.substeps == 1 => {
+            let kh = k * solver.dt_s;
+            (0.5 * c).min(c - kh).max(0.0)
+        }
+        _ => 0.0,
     }
 }
 
@@ -295,7 +322,9 @@ impl Default for SolverSettings {
 impl SolverSettings {
     /// PGS iterations of the compliant twin ([`SolverSettings::compliant`]): 6 since the
     /// runner's step became 1/9216 s (4 before; the docs of [`SolverSettings::compliant`]);
-    /// kept at the runner's 1/16384 s since the rotor inerter (issue 14).
+    /// kept at the runner's 1/16384 s since the rotor inerter (issue 14) and at its 1/8192 s
+    /// since the feet's centred damper (measured there: `sim::servo::compliant_twin_is_
+    /// converged_at_its_pgs_iterations`).
     pub const COMPLIANT_PGS_ITERATIONS: usize = 6;
 
     /// Step of the compliant twin, s.
@@ -305,8 +334,9 @@ impl SolverSettings {
     /// [`COMPLIANT_PGS_ITERATIONS`](Self::COMPLIANT_PGS_ITERATIONS) PGS iterations.
     ///
     /// Why 1/32000 s: the twin's own checks (EMA, linear model, bench) were made at it; the
-    /// runner takes 1/16384 s ([`crate::sim::plant::COMPLIANT_OVERSAMPLING`], chosen by the
-    /// in-band rule of `deltatwin bench step`; 1/9216 s before the rotor inerter) once the structure's damping β ≥ the step made
+    /// runner takes 1/8192 s ([`crate::sim::plant::COMPLIANT_OVERSAMPLING`], chosen by the
+    /// in-band rule of `deltatwin bench step`; 1/16384 s with the rotor inerter before the feet's
+    /// damper was centred, 1/9216 s before the rotor inerter) once the structure's damping β ≥ the step made
     /// the model's damping step-independent). Before that, the platform modes' damping was
     /// mostly the springs' numerical π f h and no step met the rule. The earlier rule, pick the step for the stiffest spring: the carriage's
     /// tilt on its rail (929 Hz) is within 1 % of `sqrt(k/m)` at 1/32000 (−0.02 %) and not at
@@ -331,15 +361,16 @@ impl SolverSettings {
     /// nut bodies of the rotor inerter 1.2e-7 and 3.8e-6 at 1/9216 s). Guarded by
     /// `sim::servo::compliant_twin_is_converged_at_its_pgs_iterations`.
     ///
-    /// Numerical damping [`NumericalDamping::Compensated`] (ENGINE-NOTES: subtract `k h` where
+    /// Numerical damping [`NumericalDamping::Centred`] (ENGINE-NOTES: subtract `k h` where
     /// `c ≥ k h`): the springs whose stated damping exceeds the step's numerical part (the rubber
     /// feet, damped by their loss factor; the standing body; a few others) act as stated at any
-    /// step; the others keep backward Euler's `k h`, as before.
+    /// step; the others keep backward Euler's `k h`, as before; the feet's damper is centred
+    /// (half explicit), which took the runner's step from 1/16384 to 1/8192 s.
     pub fn compliant() -> Self {
         Self {
             dt_s: Self::COMPLIANT_DT_S,
             pgs_iterations: Self::COMPLIANT_PGS_ITERATIONS,
-            numerical_damping: NumericalDamping::Compensated,
+            numerical_damping: NumericalDamping::Centred,
             ..Self::default()
         }
     }
@@ -364,6 +395,15 @@ impl SolverSettings {
                     expected: "at least 1",
                 });
             }
+        }
+        // The feet's explicit halves are held over the step: with substeps they would not be
+        // centred (and `explicit_foot_damping` would silently give none).
+        if self.numerical_damping == NumericalDamping::Centred && self.substeps > 1 {
+            return Err(SimError::InvalidSetting {
+                name: "substeps",
+                value: self.substeps as f64,
+                expected: "1 with the centred numerical-damping law (use `compensated` with substeps)",
+            });
         }
         if !(self.joint_natural_frequency_hz > 0.0 && self.joint_damping_ratio >= 0.0) {
             return Err(SimError::InvalidSetting {

@@ -23,6 +23,12 @@ pub struct Pole {
     /// poles × orders).
     #[serde(skip)]
     pub vector: Vec<Complex<f64>>,
+    /// Per channel the pole's participation: the poly-reference fit's left null vector of its
+    /// matrix denominator at the root, `wᵀ D(z) = 0`, over each response's references (0 on
+    /// the channels of a reference that excites nothing); the residue of channel `(o, r)` is
+    /// `ψ_o w_r` (PolyMAX's residue form). Empty for the scalar fit.
+    #[serde(skip)]
+    pub participation: Vec<Complex<f64>>,
 }
 
 /// The physical poles of one model order, ascending in frequency.
@@ -229,6 +235,7 @@ fn order_poles(lg: &Lags, order: usize, dt: f64, band_hz: [f64; 2]) -> Option<Ve
                     freq_hz,
                     damping_ratio,
                     vector,
+                    participation: Vec::new(),
                 }
             })
         })

@@ -57,8 +57,8 @@ mod plscf;
 mod stabilisation;
 
 pub use lscf::{OrderPoles, Pole, lscf};
-pub use lsfd::{Residues, lsfd, synthesize};
-pub use mac::{mac, mac_matrix};
+pub use lsfd::{Residues, lsfd, lsfd_with_participation, synthesize};
+pub use mac::{mac, mac_matrix, subspace_mac};
 pub use plscf::{plscf, reference_grid};
 pub use stabilisation::{
     PoleStatus, SelectedPole, Stabilisation, StabilityThresholds, select, stabilise,
@@ -297,6 +297,10 @@ pub struct ModalFit {
     pub lines: usize,
     pub modes: Vec<FittedMode>,
     pub stabilisation: Stabilisation,
+    /// Whether the residues were fitted with the poles' participations
+    /// ([`lsfd_with_participation`]: the poly-reference fit when every selected pole has one)
+    /// or channel by channel ([`lsfd`]).
+    pub residues_with_participation: bool,
     /// Lower and upper residual terms per channel.
     pub lower_residual: Vec<Complex<f64>>,
     pub upper_residual: Vec<Complex<f64>>,
@@ -315,7 +319,20 @@ pub fn fit(set: &FrfSet, options: &FitOptions) -> Result<ModalFit, ModalFitError
     let stab = stabilise(orders, &options.thresholds);
     let selected = select(&stab, &options.thresholds);
     let poles: Vec<Complex<f64>> = selected.iter().map(|p| p.pole).collect();
-    let res = lsfd(set, &lines, &poles)?;
+    // The poly-reference fit's residues take its participations (a repeated pair's shapes);
+    // the scalar fit's are fitted channel by channel.
+    let with_participation = options.poly_reference
+        && !selected.is_empty()
+        && selected
+            .iter()
+            .all(|p| p.participation.len() == set.channels.len());
+    let res = if with_participation {
+        let parts: Vec<Vec<Complex<f64>>> =
+            selected.iter().map(|p| p.participation.clone()).collect();
+        lsfd_with_participation(set, &lines, &poles, &parts, &reference_grid(set)?)?
+    } else {
+        lsfd(set, &lines, &poles)?
+    };
     let modes = selected
         .iter()
         .enumerate()
@@ -334,6 +351,7 @@ pub fn fit(set: &FrfSet, options: &FitOptions) -> Result<ModalFit, ModalFitError
         lines: lines.len(),
         modes,
         stabilisation: stab,
+        residues_with_participation: with_participation,
         lower_residual: res.lower,
         upper_residual: res.upper,
         relative_error: res.relative_error,

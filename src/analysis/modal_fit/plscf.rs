@@ -262,11 +262,78 @@ fn order_poles(
                 freq_hz,
                 damping_ratio,
                 vector: shape_vector(&alpha, &betas, grid, lg.s.len(), *z),
+                participation: participation(&alpha, grid, lg.s.len(), *z),
             })
         })
         .collect();
     poles.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
     Some(poles)
+}
+
+/// `Σ_j z^j C_j` for the coefficient blocks `C_j` (`rows × l`) stacked in `coef`.
+fn matrix_polynomial_at(
+    coef: &DMatrix<f64>,
+    rows: usize,
+    nl: usize,
+    z: Complex<f64>,
+) -> DMatrix<Complex<f64>> {
+    let mut acc = DMatrix::<Complex<f64>>::zeros(rows, nl);
+    for j in (0..coef.nrows() / rows).rev() {
+        let block = coef
+            .view((j * rows, 0), (rows, nl))
+            .map(|v| Complex::new(v, 0.0));
+        acc = acc * z + block;
+    }
+    acc
+}
+
+/// The unit null vector of a (numerically) singular square matrix `m` (`m x = 0`), by inverse
+/// iteration with a shift of 1e-12 of its norm (LU solves; not nalgebra's SVD, which can return
+/// a wrong decomposition of a rank-deficient complex matrix: dimforge/nalgebra#1172). `None`
+/// when a solve fails or the result leaves `|m x|` above 1e-6 of `|m|` (not a null vector).
+fn null_vector(m: &DMatrix<Complex<f64>>) -> Option<DVector<Complex<f64>>> {
+    let n = m.nrows();
+    let norm_m = m.norm().max(1e-300);
+    let mut shifted = m.clone();
+    for i in 0..n {
+        shifted[(i, i)] -= Complex::new(1e-12 * norm_m, 0.0);
+    }
+    let lu = shifted.lu();
+    let mut x = DVector::from_fn(n, |i, _| {
+        Complex::new(1.0 + 0.31 * i as f64, 0.17 * i as f64)
+    });
+    for _ in 0..3 {
+        let next = lu.solve(&x)?;
+        let norm = next.norm();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        x = next / Complex::new(norm, 0.0);
+    }
+    ((m * &x).norm() <= 1e-6 * norm_m).then_some(x)
+}
+
+/// The pole's participation over the channels ([`Pole::participation`]): the left null
+/// vector `w` of `D(z)` (`D(z)ᵀ w = 0`, [`null_vector`]), unit norm; channel `(o, r)` gets
+/// `w_r`. Empty when no null vector is found (the fit then takes its residues channel by
+/// channel, and says so: `ModalFit::residues_with_participation`).
+fn participation(
+    alpha: &DMatrix<f64>,
+    grid: &[Vec<usize>],
+    channels: usize,
+    z: Complex<f64>,
+) -> Vec<Complex<f64>> {
+    let nl = grid[0].len();
+    let Some(w) = null_vector(&matrix_polynomial_at(alpha, nl, nl, z).transpose()) else {
+        return Vec::new();
+    };
+    let mut out = vec![Complex::new(0.0, 0.0); channels];
+    for row in grid {
+        for (r, &c) in row.iter().enumerate() {
+            out[c] = w[r];
+        }
+    }
+    out
 }
 
 /// The pole's vector over the channels for the stabilisation's MAC: per response the
@@ -280,24 +347,10 @@ fn shape_vector(
     z: Complex<f64>,
 ) -> Vec<Complex<f64>> {
     let nl = grid[0].len();
-    let at = |coef: &DMatrix<f64>, rows: usize| -> DMatrix<Complex<f64>> {
-        let mut acc = DMatrix::<Complex<f64>>::zeros(rows, nl);
-        for j in (0..coef.nrows() / rows).rev() {
-            let block = coef
-                .view((j * rows, 0), (rows, nl))
-                .map(|v| Complex::new(v, 0.0));
-            acc = acc * z + block;
-        }
-        acc
-    };
-    let d = at(alpha, nl);
-    // The right null vector of D(z): the last right singular vector.
-    let svd = d.svd(false, true);
-    let v_t = svd.v_t.expect("asked for V");
-    let smallest = (0..nl)
-        .min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))
-        .unwrap_or(0);
-    let v: DVector<Complex<f64>> = v_t.row(smallest).transpose().map(|c| c.conj());
+    let at = |coef: &DMatrix<f64>, rows: usize| matrix_polynomial_at(coef, rows, nl, z);
+    // The right null vector of D(z) (a zero vector when none is found: the stabilisation's
+    // MAC then fails for this pole).
+    let v = null_vector(&at(alpha, nl)).unwrap_or_else(|| DVector::zeros(nl));
     let mut out = vec![Complex::new(0.0, 0.0); channels];
     for (o, beta) in betas {
         let psi = (at(beta, 1) * &v)[(0, 0)];

@@ -79,6 +79,10 @@ pub struct SelectedPole {
     pub damping_ratio: f64,
     pub order: usize,
     pub stable_orders: usize,
+    /// The pole's participation per channel ([`super::lscf::Pole::participation`]; empty
+    /// for the scalar fit).
+    #[serde(skip)]
+    pub participation: Vec<Complex<f64>>,
 }
 
 fn compare(
@@ -150,6 +154,7 @@ pub fn select(stab: &Stabilisation, th: &StabilityThresholds) -> Vec<SelectedPol
                     damping_ratio: p.damping_ratio,
                     order: o.order,
                     stable_orders: s.stable_orders,
+                    participation: p.participation.clone(),
                 });
             }
         }

@@ -14,7 +14,7 @@ use super::drive::SliderFrame;
 use super::mass_groups::{MassGroups, dynamic_body};
 use crate::model::params::{ComplianceParams, ScrewParams};
 use crate::model::{Body, Machine};
-use crate::sim::bushing::{Bushing, LinkSpring, SolverPath};
+use crate::sim::bushing::{Bushing, ExplicitDamper, LinkSpring, SolverPath};
 use crate::sim::config::{LinkCompliance, Topology, TwinConfig};
 use crate::sim::convert::{to_rapier_pose, to_rapier_vec};
 use crate::sim::{SimError, SolverSettings};
@@ -176,23 +176,23 @@ pub(super) fn rail_rotation_with_link(
 /// The rubber feet (parameter file): one under the base centre, the others on a circle, in the
 /// floor plane z = 0 of the base link; each a point spring-damper base → ground. Ring foot 1
 /// (on the base link's +x axis) carries the levelling asymmetry `feet.foot_1_stiffness_factor`
-/// on its stiffness and damping.
+/// on its stiffness and damping. Returns the feet's explicit dampers (empty unless the solver's
+/// law is [`NumericalDamping::Centred`](crate::sim::NumericalDamping::Centred)): each foot's
+/// joint keeps the damping less that part.
 pub(super) fn insert_feet(
     world: &mut PhysicsWorld,
     machine: &Machine,
     c: &ComplianceParams,
     groups: &MassGroups,
-    ground: RigidBodyHandle,
-    base: RigidBodyHandle,
+    (ground, base): (RigidBodyHandle, RigidBodyHandle),
     solver: &SolverSettings,
-) {
+) -> Vec<ExplicitDamper> {
     let foot = Bushing::foot(&c.feet)
-        .with_structural_damping(c.structure.stiffness_proportional_damping_s)
-        .for_scheme(solver);
-    let foot_1 = foot.scaled(c.feet.foot_1_stiffness_factor);
+        .with_structural_damping(c.structure.stiffness_proportional_damping_s);
     let roles = &machine.roles;
     let base_link_home = machine.bodies[roles.base].home;
     let n_ring = c.feet.count - 1;
+    let mut dampers = Vec::new();
     for k in 0..c.feet.count {
         let local = if k == 0 {
             Vector3::zeros()
@@ -202,16 +202,35 @@ pub(super) fn insert_feet(
         };
         let world_pt = base_link_home * Point3::from(local);
         let in_base = groups.body_home[roles.base].inverse() * world_pt;
-        let this = if k == 1 { &foot_1 } else { &foot };
-        world.insert_impulse_joint(
+        let stated = if k == 1 {
+            foot.scaled(c.feet.foot_1_stiffness_factor)
+        } else {
+            foot
+        };
+        let explicit: [f64; 3] = std::array::from_fn(|a| {
+            crate::sim::explicit_foot_damping(stated.stiffness[a], stated.damping[a], solver)
+        });
+        let mut implicit = stated;
+        for (d, e) in implicit.damping.iter_mut().zip(explicit) {
+            *d -= e;
+        }
+        let joint = world.insert_impulse_joint(
             ground,
             base,
-            this.joint(
+            implicit.for_scheme(solver).joint(
                 to_rapier_vec(&world_pt.coords),
                 to_rapier_vec(&in_base.coords),
             ),
         );
+        if explicit.iter().any(|&e| e > 0.0) {
+            dampers.push(ExplicitDamper {
+                joint,
+                point_in_body_m: to_rapier_vec(&in_base.coords),
+                damping_nspm: explicit,
+            });
+        }
     }
+    dampers
 }
 
 /// The screw spring nut → carriage (z only), anchored at the nut's origin and at the slider

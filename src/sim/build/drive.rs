@@ -232,7 +232,7 @@ fn insert_servo_loop(
 /// the ball nut is part of the slider), so as small as rapier's PGS allows. The light body sits
 /// between two stiff rows (the loop's with the inerter, the screw's) and the PGS converges
 /// worse as it gets lighter: at 1/9216 s (the runner's step when this was chosen; it is
-/// 1/16384 s now) 6 against 48 iterations differ by
+/// 1/8192 s now) 6 against 48 iterations differ by
 /// 1.2e-7 / 4.0e-6 in position / force at 2 %, 7.5e-6 / 5.9e-4 at 1 % (the guard's limits
 /// 1e-5 / 1e-4: `sim::servo::compliant_twin_is_converged_at_its_pgs_iterations`). What 2 % still
 /// weighs: under a 20 Hz vertical drive of the unloaded machine the base moves 1.55× what it

@@ -147,17 +147,17 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
     let base = bodies.group(groups.base_group);
     // The ground: the feet stand on it and the nuts' guides are fixed to it.
     let ground = world.insert_body(RigidBodyBuilder::fixed());
-    if let (Some(c), BaseSupport::RubberFeet) = (&compliance, config.base) {
-        compliance::insert_feet(
+    let foot_dampers = match (&compliance, config.base) {
+        (Some(c), BaseSupport::RubberFeet) => compliance::insert_feet(
             &mut world,
             machine,
             c,
             &groups,
-            ground,
-            base,
+            (ground, base),
             &config.solver,
-        );
-    }
+        ),
+        _ => Vec::new(),
+    };
     let folded = compliance::folded_links(machine, config, compliance.as_ref())?;
     let drive = drive::insert_drive(
         &mut world,
@@ -221,6 +221,7 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
         rigid_delta,
         link_spring: halves.spring,
         base_forces: Vec::new(),
+        foot_dampers,
         standing: standing
             .zip(config.standing_body)
             .map(|(b, p)| StandingState {

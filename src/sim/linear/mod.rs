@@ -33,7 +33,8 @@
 //! it, so the linear model is what rapier integrates; since the twin stores those springs
 //! compensated (`Bushing::motor_coefficients`: 2k and c − k h), that is the stated physics.
 //! Each spring's damping is stored under the build step's numerical-damping law
-//! (`SolverSettings::numerical_damping`: compensated, `c − min(c, k h)`); a caller adding the
+//! (`SolverSettings::numerical_damping`: compensated, `c − min(c, k h)`; with the centred law
+//! the feet's explicit halves, `Twin::foot_dampers`, are added back to their springs); a caller adding the
 //! numerical part `k h` (`LinearOptions::numerical_damping_step_s`) builds at that same step
 //! (`deltatwin modal --step-s` does), so the model's total is `max(c, k h)` as rapier's.
 //!
@@ -290,6 +291,18 @@ fn read_structure(
             None,
             None,
         );
+        // A centred foot's explicit half (`NumericalDamping::Centred`) acts on the same
+        // world axes as its joint (frame 1 on the ground, unrotated).
+        if let Some(d) = twin.foot_dampers().iter().find(|d| d.joint == handle)
+            && let Some(spring) = s
+                .springs
+                .last_mut()
+                .filter(|sp| sp.name == format!("foot {feet}"))
+        {
+            for (c, e) in spring.damping.iter_mut().zip(d.damping_nspm) {
+                *c += e;
+            }
+        }
     }
     for (_, _, mb, link) in world.multibody_joints.iter() {
         let Some(parent) = link.parent_id().and_then(|p| mb.link(p)) else {

@@ -21,10 +21,12 @@
 //!   for these lightly damped modes. No exponential window: the record is long enough for the
 //!   responses to decay.
 //! - Modes: the complex receptances of every hit and coordinate (platform relative to the
-//!   structure) in the band are fitted together ([`crate::analysis::modal_fit`]: poly-reference
-//!   LSCF poles over the hits by default, the scalar LSCF's with [`ModalOptions::scalar`], for
-//!   the orders 2…[`ModalOptions::max_order`], the stabilisation test, LSFD residues). Each
-//!   stable pole is a mode: natural frequency and damping ratio of the pole (the damping
+//!   structure) from the band's low edge to [`ModalOptions::fit_top_hz`] (past the band, so that
+//!   the heavily damped modes above it do not leak into the band's residues) are fitted together
+//!   ([`crate::analysis::modal_fit`]: poly-reference LSCF poles over the hits by default, with
+//!   residues from the poles' participations; the scalar LSCF's with [`ModalOptions::scalar`],
+//!   residues channel by channel; for the orders 2…[`ModalOptions::max_order`], the
+//!   stabilisation test). Each stable pole in the band is a mode: natural frequency and damping ratio of the pole (the damping
 //!   includes the integrator's numerical part), participation from the residues, a complex
 //!   shape on the 12 coordinates, and a label: the kind of motion (the thesis table's words,
 //!   [`KINDS`]) holding the largest share of the participation (rotations scaled by a radius
@@ -106,6 +108,8 @@ pub fn virtual_ema_observed(
             && options.record_s.is_finite()
             && options.band_hz[0] >= 0.0
             && options.band_hz[1] > options.band_hz[0]
+            && options.fit_top_hz >= options.band_hz[1]
+            && options.fit_top_hz.is_finite()
             && options.radius_m > 0.0
             && options.max_order >= 2
             && options.min_stable_orders >= 1
@@ -229,10 +233,16 @@ pub fn virtual_ema_observed(
     let band: Vec<usize> = (0..bins)
         .filter(|&k| freq_hz[k] >= options.band_hz[0] && freq_hz[k] <= options.band_hz[1])
         .collect();
+    // The fit reaches past the band (`ModalOptions::fit_top_hz`); its modes are reported
+    // within the band only.
+    let fit_lines: Vec<usize> = (0..bins)
+        .filter(|&k| freq_hz[k] >= options.band_hz[0] && freq_hz[k] <= options.fit_top_hz)
+        .collect();
     // The fit reads every hit's 12 relative coordinates as one channel each (receptances).
     let mut channels = Vec::with_capacity(12 * hits.len());
     for (h, hit) in frfs.iter().zip(hits) {
-        let rel: Vec<[nalgebra::Complex<f64>; 12]> = band.iter().map(|&k| relative(h, k)).collect();
+        let rel: Vec<[nalgebra::Complex<f64>; 12]> =
+            fit_lines.iter().map(|&k| relative(h, k)).collect();
         for (c, name) in COORDINATES.iter().enumerate() {
             channels.push(FrfChannel {
                 response: name.to_string(),
@@ -242,7 +252,7 @@ pub fn virtual_ema_observed(
         }
     }
     let set = FrfSet::new(
-        band.iter().map(|&k| freq_hz[k]).collect(),
+        fit_lines.iter().map(|&k| freq_hz[k]).collect(),
         FrfKind::Receptance,
         channels,
     )
@@ -251,9 +261,9 @@ pub fn virtual_ema_observed(
     // for the poly-reference fit (up to `order × hits / 2` physical poles of an order), so that
     // LSFD keeps more lines than unknowns (2 per pole, 4 residual terms).
     let cap = if options.poly_reference {
-        band.len().saturating_sub(4) / hits.len().max(1)
+        fit_lines.len().saturating_sub(4) / hits.len().max(1)
     } else {
-        band.len().saturating_sub(1)
+        fit_lines.len().saturating_sub(1)
     };
     let fit_options = FitOptions {
         band_hz: None,
@@ -265,7 +275,7 @@ pub fn virtual_ema_observed(
         },
     };
     let fit = modal_fit::fit(&set, &fit_options).map_err(|source| SimError::ModalFit { source })?;
-    let modes = fit
+    let kept: Vec<&modal_fit::FittedMode> = fit
         .modes
         .iter()
         .filter(|c| !is_intermodulation(c, &fit.modes))
@@ -273,6 +283,10 @@ pub fn virtual_ema_observed(
         // pitch's broad response: without them the residues of the modes absorb it and the
         // 25 / 30 Hz translations read as pitch) but are not modes.
         .filter(|c| c.stable_orders >= options.min_stable_orders)
+        .collect();
+    let modes = kept
+        .iter()
+        .filter(|c| c.freq_hz >= options.band_hz[0] && c.freq_hz <= options.band_hz[1])
         .map(|m| mode_of(m, hits.len(), &scale))
         .collect();
     let hit_frf = mag

@@ -77,8 +77,19 @@ pub struct ModalOptions {
     pub settle_s: f64,
     /// Record after the hit, s (resolution 1/record).
     pub record_s: f64,
-    /// Band searched for peaks, Hz.
+    /// Band of the modes reported, Hz.
     pub band_hz: [f64; 2],
+    /// Highest line of the modal fit, Hz (from `band_hz[0]`; at least `band_hz[1]`): the fit
+    /// reaches past the band so that the heavily damped modes above it are fitted as poles
+    /// instead of leaking into the residues of the band's own heavily damped modes. On the
+    /// calibrated feet the modes just above 200 Hz (240 / 243 Hz, ζ 0.15–0.19) are 40–50 Hz
+    /// wide. The rapier twin against its linear model (`sim::linear::modes_match_rapier_ema_on_
+    /// feet`), residues channel by channel: fitted to 200 Hz the rocking pair's shapes (85 /
+    /// 91 Hz, ζ 0.21) read MAC 0.48 / 0.07 and the 148 Hz mode's 0.66, with the same poles to
+    /// 1e-5; to 500 Hz 1.000 / 1.000 / 1.000. With the participations
+    /// (`modal_fit::lsfd_with_participation`, the default since): to 200 Hz 0.997 / 0.995 /
+    /// 0.901, to 500 Hz ≥ 0.998 for every mode below 150 Hz.
+    pub fit_top_hz: f64,
     /// Characteristic radius converting rotations to displacements for peak picking and
     /// labels, m (the platform edge accelerometers sit at 0.30 m).
     pub radius_m: f64,
@@ -122,6 +133,7 @@ impl Default for ModalOptions {
             settle_s: 0.6,
             record_s: 2.0,
             band_hz: [5.0, 200.0],
+            fit_top_hz: 500.0,
             radius_m: 0.30,
             pose_offset_m: [0.0; 3],
             max_order: 44,
@@ -140,6 +152,9 @@ impl ModalOptions {
             max_order: 80,
             poly_reference: false,
             max_damping_ratio: 0.3,
+            // Its order and damping limit were set on a fit to 200 Hz; the wider band is the
+            // poly-reference fit's (`fit_top_hz`).
+            fit_top_hz: 200.0,
             ..Self::default()
         }
     }

@@ -11,7 +11,7 @@
 //! ([`StreamingDecimator`], bit-identical to the batch filter), so a run holds lab-rate data
 //! only. Force channels go through the same filter: actuator forces, link axial forces and the
 //! slider-side cardan reactions in the actuator frame (x radial, y tangential, z vertical).
-//! Oversampling: 16 on the rigid machine, 9 on the compliant one ([`COMPLIANT_OVERSAMPLING`]:
+//! Oversampling: 16 on the rigid machine, 8 on the compliant one ([`COMPLIANT_OVERSAMPLING`]:
 //! the longest step within 1 % in band).
 //!
 //! Sensor positions (Fig. 48 is not in the text — **assumption**): the centre triaxial
@@ -63,17 +63,17 @@ use std::ops::ControlFlow;
 /// the step the rigid twin's checks were made at).
 pub const OVERSAMPLING: usize = 16;
 /// Simulation steps per lab sample on the compliant machine at the thesis's 1024 Hz
-/// (× 16 = 16384 Hz, dt ≈ 61 µs): the longest step at which the drive FRF and the actuator
+/// (× 8 = 8192 Hz, dt ≈ 122 µs): the longest step at which the drive FRF and the actuator
 /// forces stay within 1 % of 1/65536 s from 1 to 100 Hz (`deltatwin bench step`; README, "The
-/// runner's step"). Since the rotor inerter (issue 14) the base on its softer feet takes part in
-/// the y drive and the worst line is y at 98 Hz: 0.87 % / 0.58 % at 16 steps, 0.95 % / 0.63 %
-/// at 15, 1.04 % at 14, 1.26 % at 12, 1.76 % / 1.18 % at 9 (the step before, when the nuts'
-/// mass pinned the base: 0.93 % at 93 Hz at 9); loaded with two feet 0.89 % at 16, 0.96 % at
-/// 15. Why 16 and not 15, the longest that passes: 15 leaves 0.04–0.05 % of margin, which a
-/// recalibration or another scenario can take. It needs the structure's damping β (`[compliance.structure]`) at least the step, so
-/// that the model's damping is the same at any step the rule compares. Other lab rates:
-/// [`compliant_oversampling`].
-pub const COMPLIANT_OVERSAMPLING: usize = 16;
+/// runner's step") and the model's damping is the model file's (the structure's β,
+/// `[compliance.structure]`, is 1/8192 s: at a longer step the lightly damped springs would
+/// take rapier's `k h` instead, so the damping would follow the step). Since the feet's damper
+/// is centred (`NumericalDamping::Centred`) the worst line is the ζ 0.48 pitch's, y at 44 Hz:
+/// 0.60 % / 0.65 % at 8 steps, 0.52 % at 9, 0.26 % at 16; at 7 0.69 %, at 6 0.89 % (98 Hz),
+/// at 5 1.41 %; loaded with two feet 8 steps read 0.61 % (x at 46 Hz). Before the centring the base's
+/// heavily damped modes on the feet set the step at 16 (y at 98 Hz: 0.87 % at 16, 1.76 % at
+/// 9, 2.01 % at 8). Other lab rates: [`compliant_oversampling`].
+pub const COMPLIANT_OVERSAMPLING: usize = 8;
 
 /// The compliant runner's step rate, Hz: the step the in-band rule admits
 /// ([`COMPLIANT_OVERSAMPLING`] at 1024 Hz).

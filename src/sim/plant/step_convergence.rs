@@ -69,7 +69,7 @@ impl StepStudyOptions {
             max_line_hz: 100.0,
             rms_mps2: 1.0,
             lead_in_periods: 12,
-            numerical_damping: NumericalDamping::Compensated,
+            numerical_damping: NumericalDamping::Centred,
         }
     }
 }

@@ -94,6 +94,9 @@ pub struct Twin {
     pub(super) link_spring: Option<LinkSpring>,
     /// External forces on the base, re-applied every step (the servo resets the base's forces).
     pub(super) base_forces: Vec<PointForce>,
+    /// The rubber feet's explicit dampers (empty unless the solver's law is
+    /// `NumericalDamping::Centred`), applied on the base every step.
+    pub(super) foot_dampers: Vec<super::bushing::ExplicitDamper>,
     /// External forces on the platform (feet, standing body, hammer), re-applied every step.
     pub(super) platform_forces: Vec<PointForce>,
     /// The outer cardan axes' pre-sliding friction (empty unless the model file sets it).
@@ -158,6 +161,11 @@ impl Twin {
         let nut = &self.world.bodies[self.nuts[i]];
         let axis = base.rotation() * Vector::Z;
         (nut.linvel() - base.velocity_at_point(nut.translation())).dot(axis)
+    }
+
+    /// The rubber feet's explicit dampers (see `NumericalDamping::Centred`; empty otherwise).
+    pub fn foot_dampers(&self) -> &[super::bushing::ExplicitDamper] {
+        &self.foot_dampers
     }
 
     /// The nuts' pre-sliding friction elements (empty with a pure Coulomb friction).
@@ -235,6 +243,10 @@ impl Twin {
             base.reset_torques(false);
             for f in &self.base_forces {
                 base.add_force_at_point(to_rapier_vec(&f.force_n), to_rapier_vec(&f.point_m), true);
+            }
+            for d in &self.foot_dampers {
+                let (force, point) = d.force_on(base);
+                base.add_force_at_point(force, point, true);
             }
         }
         match self.config.drive {

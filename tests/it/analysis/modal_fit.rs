@@ -5,7 +5,7 @@
 
 use deltatwin::analysis::modal_fit::{
     FitOptions, FrfChannel, FrfKind, FrfSet, ModalFitError, StabilityThresholds, fit, lsfd, mac,
-    pole_freq_damping, pole_from, synthesize,
+    pole_freq_damping, pole_from, subspace_mac, synthesize,
 };
 use nalgebra::Complex;
 use proptest::prelude::*;
@@ -160,6 +160,56 @@ proptest! {
         let bs: Vec<Complex<f64>> = b.iter().map(|v| v * c).collect();
         prop_assert!((m - mac(&scaled, &bs).unwrap()).abs() < 1e-9);
     }
+}
+
+proptest! {
+    /// The subspace MAC: with one basis vector it is the MAC; any combination of two basis
+    /// vectors lies wholly in their span (1), whatever basis of that span is given (the pair
+    /// rotated); a dependent third vector adds no direction; in [0, 1] for any vector.
+    #[test]
+    fn subspace_mac_is_the_mac_for_one_vector_and_one_inside_the_span(
+        seed in prop::collection::vec((-10.0..10.0f64, -10.0..10.0f64), 48),
+        n in 3usize..16,
+        (cr, ci, dr, di) in (-5.0..5.0f64, -5.0..5.0f64, -5.0..5.0f64, -5.0..5.0f64),
+    ) {
+        let v = |k: usize| -> Vec<Complex<f64>> {
+            seed[16 * k..16 * k + n].iter().map(|&(x, y)| Complex::new(x, y)).collect()
+        };
+        let (a, b1, b2) = (v(0), v(1), v(2));
+        prop_assume!(b1.iter().chain(&b2).map(|c| c.norm_sqr()).sum::<f64>() > 1e-3);
+        prop_assert!((subspace_mac(&a, std::slice::from_ref(&b1)).unwrap() - mac(&a, &b1).unwrap()).abs() < 1e-9);
+        let (c, d) = (Complex::new(cr, ci), Complex::new(dr, di));
+        let combo: Vec<Complex<f64>> = b1.iter().zip(&b2).map(|(x, y)| c * x + d * y).collect();
+        prop_assume!(combo.iter().map(|z| z.norm_sqr()).sum::<f64>() > 1e-6);
+        let pair = [b1.clone(), b2.clone()];
+        prop_assert!((subspace_mac(&combo, &pair).unwrap() - 1.0).abs() < 1e-9);
+        // The same span from a rotated basis, and with a dependent third vector.
+        let rotated = [
+            b1.iter().zip(&b2).map(|(x, y)| x + y).collect::<Vec<_>>(),
+            b1.iter().zip(&b2).map(|(x, y)| x - y * Complex::new(0.0, 2.0)).collect(),
+            combo.clone(),
+        ];
+        let m2 = subspace_mac(&a, &pair).unwrap();
+        let mr = subspace_mac(&a, &rotated).unwrap();
+        prop_assert!((mr - m2).abs() < 1e-9, "rotated {mr} vs {m2}");
+        prop_assert!((0.0..=1.0).contains(&m2));
+        prop_assert!(m2 + 1e-12 >= mac(&a, &b1).unwrap().max(mac(&a, &b2).unwrap()));
+    }
+}
+
+/// An orthogonal vector has no share in a span; a basis vector of the wrong length is refused.
+#[test]
+fn subspace_mac_of_an_orthogonal_vector_is_zero_and_lengths_must_agree() {
+    let e = |k: usize| -> Vec<Complex<f64>> {
+        (0..3)
+            .map(|i| Complex::new(f64::from(u8::from(i == k)), 0.0))
+            .collect()
+    };
+    assert_eq!(subspace_mac(&e(2), &[e(0), e(1)]).unwrap(), 0.0);
+    assert_eq!(
+        subspace_mac(&e(2), &[e(0), vec![Complex::new(1.0, 0.0)]]),
+        Err(ModalFitError::LengthMismatch { a_len: 3, b_len: 1 })
+    );
 }
 
 #[test]

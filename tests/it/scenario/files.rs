@@ -125,7 +125,8 @@ fn the_compliant_machine_is_the_runners_default() {
     let text = |v: &serde_json::Value| v["twin"].as_str().unwrap().to_string();
     assert!(text(&default).contains("compliant machine"), "{default}");
     assert!(text(&rigid).contains("rigid machine"), "{rigid}");
-    // The compliant twin's solver (6 PGS iterations, compensated springs) at 1/16384 s (16 steps per 1024 Hz sample), the
+    // The compliant twin's solver (6 PGS iterations, compensated springs, the feet's damper
+    // centred) at 1/8192 s (8 steps per 1024 Hz sample), the
     // servo drive; the rigid twin's position-driven sliders.
     let solver = &default["solver"];
     assert_eq!(
@@ -133,8 +134,8 @@ fn the_compliant_machine_is_the_runners_default() {
         SolverSettings::COMPLIANT_PGS_ITERATIONS,
         "{default}"
     );
-    assert_eq!(solver["dt_s"], 1.0 / 16384.0, "{default}");
-    assert_eq!(solver["numerical_damping"], "compensated", "{default}");
+    assert_eq!(solver["dt_s"], 1.0 / 8192.0, "{default}");
+    assert_eq!(solver["numerical_damping"], "centred", "{default}");
     assert!(default["drive"].get("servo").is_some(), "{default}");
     assert_eq!(
         rigid["drive"],

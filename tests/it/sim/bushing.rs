@@ -199,3 +199,78 @@ fn compensated_spring_damping_does_not_change_with_the_step() {
     assert_eq!(scheme_damping(k, c_small, &solver), 0.0);
     assert_eq!(scheme_damping(k, c, &solver), c - k / 8192.0);
 }
+
+/// The rubber feet's centred damper (`NumericalDamping::Centred`) is applied by the twin's own
+/// step (`Twin::step_with`, the explicit halves `Twin::foot_dampers`): after a smooth vertical
+/// pulse on the base (10 ms, sin²) the free response's decay — the RMS over 30–80 ms against
+/// 10–30 ms, the heavily damped base modes on the feet — at the runner's 1/8192 s is nearer
+/// a 1/65536 s reference (compensated) than the compensated twin's at 1/8192 s: measured
+/// −0.86 % against +3.4 % (at 1/16384 s −0.64 % against +1.5 %). Without the explicit halves
+/// the centred twin would carry half the feet's damping and its tail would be far larger.
+/// (The response's own RMS difference is not the measure: it is first order in the step under
+/// both laws, 2.3e-2 centred and 1.4e-2 compensated at 1/8192 s, set by how the force's
+/// impulse meets rapier's symplectic step, not by the damper.)
+#[test]
+fn regression_the_twin_applies_the_centred_feet_dampers() {
+    use deltatwin::sim::{NumericalDamping, PointForce, RigidPayload, Twin};
+    use nalgebra::Vector3;
+    let m = crate::common::machine();
+    let duration_s = 0.08;
+    // Base height with the pulse less without it, sampled every 1/8192 s.
+    let response = |h: f64, law: NumericalDamping| -> Vec<f64> {
+        let mut cfg = crate::common::full_twin(RigidPayload::block(0.0, 0.0));
+        cfg.payload = None;
+        cfg.solver.dt_s = h;
+        cfg.solver.numerical_damping = law;
+        let run = |pulse: bool| -> Vec<f64> {
+            let mut twin = Twin::new(&m, &cfg).unwrap();
+            let steps = (duration_s / h).round() as usize;
+            let every = ((1.0 / 8192.0) / h).round() as usize;
+            let mut z = Vec::new();
+            for n in 0..steps {
+                // Sampled at each step's midpoint; its content lies below ≈ 200 Hz.
+                let t = (n as f64 + 0.5) * h;
+                let shape = if t < 0.01 {
+                    (std::f64::consts::PI * t / 0.01).sin().powi(2)
+                } else {
+                    0.0
+                };
+                let f = PointForce {
+                    point_m: twin.base_position_m(),
+                    force_n: Vector3::new(0.0, 0.0, if pulse { -5000.0 * shape } else { 0.0 }),
+                };
+                twin.apply_base_forces(&[f]);
+                twin.step(&m.home_slider_m);
+                if (n + 1) % every == 0 {
+                    z.push(twin.base_position_m().z);
+                }
+            }
+            z
+        };
+        let (with, without) = (run(true), run(false));
+        with.iter().zip(&without).map(|(a, b)| a - b).collect()
+    };
+    let decay = |x: &[f64]| {
+        let energy = |a: f64, b: f64| -> f64 {
+            x.iter()
+                .enumerate()
+                .filter(|(i, _)| (a..b).contains(&(*i as f64 / 8192.0)))
+                .map(|(_, v)| v * v)
+                .sum()
+        };
+        (energy(0.03, 0.08) / energy(0.01, 0.03)).sqrt()
+    };
+    let reference = decay(&response(1.0 / 65536.0, NumericalDamping::Compensated));
+    let centred = decay(&response(1.0 / 8192.0, NumericalDamping::Centred)) / reference - 1.0;
+    let compensated =
+        decay(&response(1.0 / 8192.0, NumericalDamping::Compensated)) / reference - 1.0;
+    println!(
+        "base's free decay after a pulse at 1/8192 s against 1/65536 s: centred {:+.2} %, compensated {:+.2} %",
+        100.0 * centred,
+        100.0 * compensated
+    );
+    assert!(
+        centred.abs() < 0.5 * compensated.abs(),
+        "{centred} vs {compensated}"
+    );
+}

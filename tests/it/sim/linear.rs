@@ -267,14 +267,18 @@ fn compare_with_ema_at(base: BaseSupport, offset_m: [f64; 3]) {
             macs[best]
         );
     }
-    // Every linear mode below 120 Hz, however damped (the structure's translations and
+    // Every linear mode below 150 Hz, however damped (the structure's translations and
     // rotation on the feet, ζ 0.06–0.08; the yaw; the ζ 0.48 pitch pair; the feet's 85 / 91 Hz
-    // rocking, ζ 0.21), has an EMA pole within 0.5 % and ζ within 10 %: the poly-reference fit
-    // (the EMA's default) finds them all. The feet's 148 Hz mode (ζ 0.31) is printed: +0.51 %
-    // at home, just outside. (The scalar LSCF merged the heavily damped ones or missed them:
-    // this check asked it for ζ < 0.05 only.)
+    // rocking, ζ 0.21; the feet's 148 Hz mode, ζ 0.31), has an EMA pole within 0.5 % and ζ
+    // within 10 %, and its shape MAC ≥ 0.98 with the linear modes within 1 % of it (a repeated
+    // pair as its span: the bolted base's pitch pair is 0.01 % apart, and inside it any
+    // combination is a shape). Measured: every single MAC ≥ 0.998 but the bolted pair's
+    // members (0.87 / 0.67), whose span reads 0.9999 / 0.9988. What made them pass: the fit's
+    // residues with the poles' participations (`lsfd_with_participation`) and a fit band to
+    // 500 Hz (`ModalOptions::fit_top_hz`); the feet's 148 Hz mode was +0.51 % until the feet's
+    // damper was centred. (The scalar LSCF merged the heavily damped ones or missed them.)
     let mut taken: Vec<f64> = Vec::new();
-    for l in lin.iter().filter(|l| l.freq_hz < 120.0) {
+    for l in lin.iter().filter(|l| l.freq_hz < 150.0) {
         let e = ema
             .modes
             .iter()
@@ -284,8 +288,36 @@ fn compare_with_ema_at(base: BaseSupport, offset_m: [f64; 3]) {
                     .abs()
                     .total_cmp(&(b.freq_hz - l.freq_hz).abs())
             })
-            .expect("the EMA found fewer modes than the linear model has below 120 Hz");
+            .expect("the EMA found fewer modes than the linear model has below 150 Hz");
         taken.push(e.freq_hz);
+        // The shape against the span of the linear modes within 1 % of this one (the pitch
+        // pair is 0.1 % apart: inside a repeated pair any combination is a shape).
+        let group: Vec<Vec<nalgebra::Complex<f64>>> = lin
+            .iter()
+            .filter(|o| (o.freq_hz / l.freq_hz - 1.0).abs() < 0.01)
+            .map(|o| o.complex_shape.to_vec())
+            .collect();
+        let mac_sub = deltatwin::analysis::modal_fit::subspace_mac(&e.shape, &group).unwrap();
+        println!(
+            "  linear {:7.2} Hz ζ {:.4} {:<34}: EMA {:7.2} Hz, MAC with the span of the {} linear mode(s) within 1 %: {:.4}",
+            l.freq_hz,
+            l.damping_ratio,
+            l.label.label,
+            e.freq_hz,
+            group.len(),
+            mac_sub
+        );
+        // The issue's MAC ≥ 0.98 on the 12 rigid-body coordinates.
+        if mac_sub < 0.98 {
+            failures.push(format!(
+                "linear {:.2} Hz ({}) vs EMA {:.2} Hz: MAC {:.4} with the span of {} mode(s)",
+                l.freq_hz,
+                l.label.label,
+                e.freq_hz,
+                mac_sub,
+                group.len()
+            ));
+        }
         let rel = l.freq_hz / e.freq_hz - 1.0;
         if rel.abs() >= 0.005 {
             failures.push(format!(
@@ -314,7 +346,7 @@ fn compare_with_ema_at(base: BaseSupport, offset_m: [f64; 3]) {
     }
     assert!(
         failures.is_empty(),
-        "{base:?} at {offset_m:?} m (tolerance 0.5 % and ζ 10 %): {failures:#?}"
+        "{base:?} at {offset_m:?} m (tolerance 0.5 %, ζ 10 %, MAC 0.98): {failures:#?}"
     );
 }
 
@@ -406,6 +438,65 @@ fn single_spring_closed_form() {
     assert!((md.freq_hz / (wn / std::f64::consts::TAU) - 1.0).abs() < 1e-9);
     assert!((md.damping_ratio / zeta - 1.0).abs() < 1e-9);
     assert_eq!(md.label.label, "platform translation z");
+}
+
+/// The rubber feet's centred damper (`NumericalDamping::Centred`, half of each foot's damping an
+/// explicit force on the base) changes how rapier integrates the feet, not the model: the
+/// linear model read from the centred twin has every foot's damping of the compensated twin's
+/// (the explicit halves added back, `sim::linear`), so every mode's frequency and damping agree
+/// to 1e-9; the centred twin holds seven explicit dampers, each half its foot's stated damping.
+#[test]
+fn regression_the_centred_feet_keep_their_damping_in_the_linear_model() {
+    use deltatwin::sim::NumericalDamping;
+    let m = machine();
+    let h = 1.0 / 9216.0;
+    let at = |law: NumericalDamping| {
+        let mut cfg = config(BaseSupport::RubberFeet);
+        cfg.solver.dt_s = h;
+        cfg.solver.numerical_damping = law;
+        let tl = deltatwin::sim::linear::twin_linear(&m, &cfg, LinearBuild::default()).unwrap();
+        let opts = LinearOptions {
+            numerical_damping_step_s: Some(h),
+        };
+        let md = modes(&assemble(&tl.structure, opts).unwrap(), None).unwrap();
+        (md, tl.twin.foot_dampers().to_vec())
+    };
+    let (centred, dampers) = at(NumericalDamping::Centred);
+    let (compensated, none) = at(NumericalDamping::Compensated);
+    assert!(none.is_empty());
+    assert_eq!(dampers.len(), 7);
+    let feet = &m.params.compliance.as_ref().unwrap().feet;
+    let c_stated = feet.loss_factor * feet.vertical_stiffness_n_per_m
+        / (std::f64::consts::TAU * feet.reference_frequency_hz)
+        + m.params
+            .compliance
+            .as_ref()
+            .unwrap()
+            .structure
+            .stiffness_proportional_damping_s
+            * feet.vertical_stiffness_n_per_m;
+    // Foot 0 is the centre foot (no levelling factor).
+    let c_e = dampers[0].damping_nspm[2];
+    assert!(
+        (c_e / (0.5 * c_stated) - 1.0).abs() < 1e-12,
+        "{c_e} vs {c_stated}/2"
+    );
+    assert_eq!(centred.len(), compensated.len());
+    for (a, b) in centred.iter().zip(&compensated) {
+        assert!(
+            (a.freq_hz / b.freq_hz - 1.0).abs() < 1e-9,
+            "{} vs {}",
+            a.freq_hz,
+            b.freq_hz
+        );
+        assert!(
+            (a.damping_ratio - b.damping_ratio).abs() < 1e-9,
+            "{} Hz: ζ {} vs {}",
+            a.freq_hz,
+            a.damping_ratio,
+            b.damping_ratio
+        );
+    }
 }
 
 /// The model's damping does not change with the step (issue 14 item 1): with the structure's

@@ -723,6 +723,75 @@ fn compensated_damper_leads_by_half_a_step_and_lowers_a_damped_frequency() {
     assert!((got / predicted - 1.0).abs() < 0.1, "{got} vs {predicted}");
 }
 
+/// docs/engine.md "The damper leads by half a step", its remedy: half the damping in the
+/// implicit row (compensated: rapier gets `c/2 − k h`), half an explicit force `−(c/2) v` from
+/// the step's start velocity (`sim::bushing::ExplicitDamper`, the rubber feet under
+/// `NumericalDamping::Centred`) make the damper the central difference of the two velocities:
+/// the recurrence `m (x_n − 2x_{n−1} + x_{n−2})/h² = −k x_{n−1} − (c/2)(x_n − x_{n−2})/h`,
+/// second order. The 93 Hz, ζ 0.3 oscillator of the test above: its discrete pole, fitted from
+/// the free response, is the recurrence's to 1e-6, and its damped frequency at 1/8192 s is
+/// within 0.1 % of the continuous one (the compensated law: −0.80 %).
+#[test]
+fn a_centred_damper_is_second_order_in_the_step() {
+    use deltatwin::sim::bushing::ExplicitDamper;
+    let (m, f_hz, zeta) = (1.0, 93.0, 0.3);
+    let w = std::f64::consts::TAU * f_hz;
+    let (k, c) = (m * w * w, 2.0 * zeta * m * w);
+    let h = 1.0 / 8192.0;
+    let mut world = world(h, 1, 0.0);
+    let ground = world.insert_body(RigidBodyBuilder::fixed());
+    let body_h = body(&mut world, displaced(0, 1e-3), m, 1.0);
+    let joint =
+        world.insert_impulse_joint(ground, body_h, single_axis_spring(0, k, 0.5 * c - k * h));
+    let damper = ExplicitDamper {
+        joint,
+        point_in_body_m: Vector::ZERO,
+        damping_nspm: [0.5 * c, 0.0, 0.0],
+    };
+    let mut x = Vec::new();
+    for _ in 0..60 {
+        let b = &mut world.bodies[body_h];
+        let (force, point) = damper.force_on(b);
+        b.reset_forces(false);
+        b.add_force_at_point(force, point, true);
+        world.step();
+        x.push(world.bodies[body_h].translation().x);
+    }
+    // The free response's own recurrence x_n = p x_{n−1} + q x_{n−2}, from two of its equations
+    // (exact for a linear scheme).
+    let det = x[1] * x[1] - x[0] * x[2];
+    let p = (x[2] * x[1] - x[0] * x[3]) / det;
+    let q = (x[1] * x[3] - x[2] * x[2]) / det;
+    let pole_hz = |p: f64, q: f64| {
+        let disc = p * p + 4.0 * q;
+        assert!(disc < 0.0, "an oscillating pole");
+        (-disc).sqrt().atan2(p) / (std::f64::consts::TAU * h)
+    };
+    let fitted = pole_hz(p, q);
+    // The centred recurrence: (m/h² + c/2h) x_n = (2m/h² − k) x_{n−1} − (m/h² − c/2h) x_{n−2}.
+    let a2 = m / (h * h) + c / (2.0 * h);
+    let predicted = pole_hz(
+        (2.0 * m / (h * h) - k) / a2,
+        -(m / (h * h) - c / (2.0 * h)) / a2,
+    );
+    let continuous = f_hz * (1.0 - zeta * zeta).sqrt();
+    // A later stretch of the response obeys the same recurrence.
+    let residual = (x[40] - p * x[39] - q * x[38]).abs() / x[38].abs().max(x[39].abs());
+    println!(
+        "93 Hz, ζ 0.3, centred at 1/8192 s: pole {fitted:.4} Hz (recurrence {predicted:.4}, continuous {continuous:.4}: {:+.4} %), residual {residual:.1e}",
+        100.0 * (fitted / continuous - 1.0)
+    );
+    assert!(
+        (fitted / predicted - 1.0).abs() < 1e-6,
+        "{fitted} vs {predicted}"
+    );
+    assert!(
+        (fitted / continuous - 1.0).abs() < 1e-3,
+        "{fitted} vs {continuous}"
+    );
+    assert!(residual < 1e-6, "{residual}");
+}
+
 /// docs/engine.md "An inerter from a velocity motor": a force-based motor with the damping
 /// `c + b/h` and the target velocity `(v_t (h k + c) + v₀ b/h) / (h k + c + b/h)` (`v₀` the
 /// relative velocity at the step's start) acts as the spring `(k, c)` towards `(p, v_t)` plus an

@@ -159,8 +159,8 @@ fn full_twin_tracks_a_5_hz_sine_within_5_percent_on_every_axis() {
 /// ([`SolverSettings::compliant`](deltatwin::sim::SolverSettings::compliant)): with the bench's
 /// load (200 kg at 0.5 m, three-axis 2.2 multisine) the twin at its default iterations agrees
 /// with 8× as many in platform position (relative RMS of the difference ≤ 1e-5) and actuator
-/// forces (≤ 1e-4), at the twin's own step (1/32000 s), at the runner's step (1/16384 s,
-/// `sim::plant::COMPLIANT_STEP_RATE_HZ`) and at its former, longer 1/9216 s. Measured with split links and 4
+/// forces (≤ 1e-4), at the twin's own step (1/32000 s), at the runner's step (1/8192 s,
+/// `sim::plant::COMPLIANT_STEP_RATE_HZ`) and at its former 1/16384 and 1/9216 s. Measured with split links and 4
 /// iterations (the nuts' whole reflected mass on their bodies): 6.2e-8 and 1.3e-6 at 1/32000 s,
 /// 2.0e-5 and 4.1e-4 at 1/9216 s (hence 6); since the rotor inerter (issue 14: light nut
 /// bodies, `build::drive::NUT_BODY_FRACTION`), 6 iterations (printed): 3.0e-10 and 1.3e-8,
@@ -170,6 +170,7 @@ fn compliant_twin_is_converged_at_its_pgs_iterations() {
     for dt in [
         deltatwin::sim::SolverSettings::COMPLIANT_DT_S,
         1.0 / deltatwin::sim::plant::COMPLIANT_STEP_RATE_HZ,
+        1.0 / 16384.0,
         1.0 / 9216.0,
     ] {
         pgs_convergence_at(dt, crate::common::servo(), 1e-4);
@@ -182,7 +183,11 @@ fn compliant_twin_is_converged_at_its_pgs_iterations() {
         presliding_range_m: 0.0,
         ..crate::common::servo()
     };
-    pgs_convergence_at(1.0 / 9216.0, coulomb, 5e-4);
+    pgs_convergence_at(
+        1.0 / deltatwin::sim::plant::COMPLIANT_STEP_RATE_HZ,
+        coulomb,
+        5e-4,
+    );
 }
 
 fn pgs_convergence_at(dt: f64, servo: ServoParams, force_limit: f64) {
