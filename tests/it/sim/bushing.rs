@@ -274,3 +274,23 @@ fn regression_the_twin_applies_the_centred_feet_dampers() {
         "{centred} vs {compensated}"
     );
 }
+
+/// The centred law needs one substep (the feet's explicit halves are held over the step, so
+/// with substeps they would not be centred): the settings refuse the combination, naming the
+/// setting; the compensated law takes substeps.
+#[test]
+fn centred_damping_with_substeps_is_refused() {
+    use deltatwin::sim::{NumericalDamping, SimError};
+    let with = |law: NumericalDamping| SolverSettings {
+        substeps: 2,
+        numerical_damping: law,
+        ..SolverSettings::compliant()
+    };
+    match with(NumericalDamping::Centred).validate() {
+        Err(SimError::InvalidSetting { name, value, .. }) => {
+            assert_eq!((name, value), ("substeps", 2.0));
+        }
+        other => panic!("expected the substeps refused, got {other:?}"),
+    }
+    assert!(with(NumericalDamping::Compensated).validate().is_ok());
+}
