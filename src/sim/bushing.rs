@@ -6,9 +6,11 @@
 //! rapier's generic solver path ([`SolverPath`]), whose angular springs would otherwise act at
 //! half stiffness (docs/engine.md "Generic path").
 //!
-//! Also owns the derivation of the bushings from the parameter file (`[compliance]`) and a free-
-//! vibration harness that measures a bushing's natural frequency and damping (the `sqrt(k/m)`
-//! check), on a plain rigid body or on a multibody link ([`Mount`]).
+//! Also owns the derivation of the bushings from the parameter file (`[compliance]`), the
+//! explicit halves of the centred dampers ([`ExplicitDamper`] at a point of a body,
+//! [`ExplicitAxisDamper`] about a multibody revolute's axis; docs/engine.md "Centring the
+//! damper") and a free-vibration harness that measures a bushing's natural frequency and
+//! damping (the `sqrt(k/m)` check), on a plain rigid body or on a multibody link ([`Mount`]).
 
 use super::{SimError, SolverSettings};
 use crate::model::params::{BearingCompliance, FeetParams, LinkParams, RailParams, ScrewParams};
@@ -543,4 +545,66 @@ pub fn backward_euler_damping_ratio(k: f64, c: f64, m: f64, h: f64) -> f64 {
     let phi = im.atan2(0.5 * trace);
     let re = 0.5 * det.ln();
     -re / (re * re + phi * phi).sqrt()
+}
+
+/// The explicit half of a centred damper about a multibody revolute's free axis (the outer
+/// cardan axes under [`NumericalDamping::Centred`](super::NumericalDamping::Centred)): a torque
+/// pair `∓c ω a` (body 2 gets `−c ω a`), `ω` the relative rate about the axis `a` over the last
+/// step, read from the two bodies' positions (rapier's multibody links report the velocity of
+/// the step before: `docs/engine.md` "Multibody joints"; the rate over the last step is the
+/// step's start velocity of the symplectic scheme). The joint's motor holds the rest.
+#[derive(Debug, Clone)]
+pub struct ExplicitAxisDamper {
+    /// The model joint it sits on.
+    pub joint: String,
+    pub body1: RigidBodyHandle,
+    pub body2: RigidBodyHandle,
+    /// The axis in body 1's frame (unit).
+    pub axis_in_body1: nalgebra::Vector3<f64>,
+    /// The joint centre in the world at home, m (where the linear model places it).
+    pub anchor_home_m: nalgebra::Vector3<f64>,
+    /// Damping about the axis, N·m·s/rad.
+    pub damping_nms: f64,
+    previous_relative: nalgebra::UnitQuaternion<f64>,
+    rate_radps: f64,
+}
+
+impl ExplicitAxisDamper {
+    /// A damper between `body1` and `body2` of `world` as they stand now, at rest.
+    pub fn new(
+        world: &PhysicsWorld,
+        joint: String,
+        (body1, body2): (RigidBodyHandle, RigidBodyHandle),
+        axis_in_body1: nalgebra::Vector3<f64>,
+        anchor_home_m: nalgebra::Vector3<f64>,
+        damping_nms: f64,
+    ) -> Self {
+        Self {
+            joint,
+            body1,
+            body2,
+            axis_in_body1,
+            anchor_home_m,
+            damping_nms,
+            previous_relative: super::friction::relative_rotation(world, body1, body2),
+            rate_radps: 0.0,
+        }
+    }
+
+    /// Read the relative rate of the step just taken (`dt_s` long) from the positions.
+    pub fn update(&mut self, world: &PhysicsWorld, dt_s: f64) {
+        let now = super::friction::relative_rotation(world, self.body1, self.body2);
+        let increment = now * self.previous_relative.inverse();
+        self.previous_relative = now;
+        self.rate_radps = increment.scaled_axis().dot(&self.axis_in_body1) / dt_s;
+    }
+
+    /// Add the torque pair for the coming step; the caller clears the bodies' torques first.
+    pub fn apply(&self, world: &mut PhysicsWorld) {
+        let r = *world.bodies[self.body1].rotation();
+        let axis = r * super::convert::to_rapier_vec(&self.axis_in_body1);
+        let t = axis * (self.damping_nms * self.rate_radps);
+        world.bodies[self.body2].add_torque(-t, true);
+        world.bodies[self.body1].add_torque(t, true);
+    }
 }

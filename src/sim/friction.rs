@@ -74,6 +74,17 @@ impl Dahl {
     }
 }
 
+/// Body `b2`'s rotation in body `b1`'s frame, from their positions.
+pub(crate) fn relative_rotation(
+    world: &PhysicsWorld,
+    b1: RigidBodyHandle,
+    b2: RigidBodyHandle,
+) -> UnitQuaternion<f64> {
+    let q1 = to_na_iso(world.bodies[b1].position()).rotation;
+    let q2 = to_na_iso(world.bodies[b2].position()).rotation;
+    q1.inverse() * q2
+}
+
 /// A Dahl element about a joint axis between two rapier bodies (the axis turns with body 1).
 #[derive(Debug, Clone)]
 pub struct PreSlidingAxis {
@@ -118,9 +129,7 @@ impl PreSlidingAxis {
 
     /// Body 2's rotation in body 1's frame.
     fn relative_rotation(&self, world: &PhysicsWorld) -> UnitQuaternion<f64> {
-        let q1 = to_na_iso(world.bodies[self.body1].position()).rotation;
-        let q2 = to_na_iso(world.bodies[self.body2].position()).rotation;
-        q1.inverse() * q2
+        relative_rotation(world, self.body1, self.body2)
     }
 
     /// The axis in world axes now.

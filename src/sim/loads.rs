@@ -46,9 +46,14 @@ impl Twin {
         let pb = &mut self.world.bodies[self.platform];
         pb.reset_forces(false);
         pb.reset_torques(false);
-        for axis in &self.presliding {
-            self.world.bodies[axis.body1].reset_torques(false);
-            self.world.bodies[axis.body2].reset_torques(false);
+        for (b1, b2) in self
+            .presliding
+            .iter()
+            .map(|a| (a.body1, a.body2))
+            .chain(self.axis_dampers.iter().map(|d| (d.body1, d.body2)))
+        {
+            self.world.bodies[b1].reset_torques(false);
+            self.world.bodies[b2].reset_torques(false);
         }
         let pb = &mut self.world.bodies[self.platform];
         for f in &self.platform_forces {
@@ -56,6 +61,9 @@ impl Twin {
         }
         for axis in &self.presliding {
             axis.apply(&mut self.world);
+        }
+        for d in &self.axis_dampers {
+            d.apply(&mut self.world);
         }
     }
 }

@@ -258,15 +258,17 @@ pub enum NumericalDamping {
     /// plain backward Euler spring, unconditionally stable). The remaining step dependence is
     /// what `bench step` measures.
     Compensated,
-    /// [`Compensated`](Self::Compensated), and the rubber feet's damping centred: half of it
-    /// in rapier's implicit row (which acts on the step's end velocity, half a step late,
-    /// `docs/engine.md` "The damper leads by half a step"), half an explicit force on the
-    /// step's start velocity (`Twin`'s foot dampers), so the damper is the central difference
-    /// of the two, second order. Why the feet only: they carry the base's heavily damped modes
-    /// (ζ 0.2–0.3 at 85–148 Hz) whose first-order damper error `ζ ω h / 2` set the runner's
-    /// step (the bolted base met the step rule at 1/9216 s, the feet did not), and the base's
-    /// motion on them is slow for the step (ω h ≈ 0.07 at 1/9216 s), where an explicit damper
-    /// is stable with a wide margin; the stiff local springs (ω h ≈ 1–3) keep backward Euler.
+    /// [`Compensated`](Self::Compensated), and the damping of the rubber feet and of the outer
+    /// cardan axes centred: half of it in rapier's implicit row (which acts on the step's end
+    /// velocity, half a step late, `docs/engine.md` "The damper leads by half a step"), half an
+    /// explicit force (torque) on the step's start velocity (`Twin`'s foot and axis dampers),
+    /// so the damper is the central difference of the two, second order. Why these: they carry
+    /// the machine's heavily damped modes (the feet the base's, ζ 0.2–0.3 at 85–148 Hz, which
+    /// set the runner's step before; the outer axes the ζ 0.48 pitch pair, the worst line
+    /// after), whose first-order damper error is `ζ ω h / 2`, and both move slowly for the step
+    /// (the base on its feet ω h ≈ 0.08 at 1/8192 s; an outer axis turns the link with its
+    /// cross), where an explicit damper is stable; the stiff local springs (ω h ≈ 1–3) keep
+    /// backward Euler.
     Centred,
 }
 
@@ -281,11 +283,12 @@ pub fn scheme_damping(k: f64, c: f64, solver: &SolverSettings) -> f64 {
     }
 }
 
-/// The part of a rubber foot's stated damping `c` (stiffness `k`) applied as an explicit force
-/// on the step's start velocity under `solver` (see [`NumericalDamping::Centred`]): `c/2`, or
-/// what the implicit row leaves above its own `k h` when that is less (`c − k h`, never below 0);
-/// 0 under the other laws and with substeps (the force would be held over the step). The row keeps `c` less this, compensated.
-pub fn explicit_foot_damping(k: f64, c: f64, solver: &SolverSettings) -> f64 {
+/// The part of a centred spring's stated damping `c` (stiffness `k`: a rubber foot, an outer
+/// cardan axis) applied as an explicit force on the step's start velocity under `solver` (see
+/// [`NumericalDamping::Centred`]): `c/2`, or what the implicit row leaves above its own `k h`
+/// when that is less (`c − k h`, never below 0); 0 under the other laws and with substeps (the
+/// force would be held over the step). The row keeps `c` less this, compensated.
+pub fn explicit_damping_share(k: f64, c: f64, solver: &SolverSettings) -> f64 {
     match solver.numerical_damping {
         // With substeps the explicit force would be held over the step: not centred.
         NumericalDamping::Centred if solver.substeps == 1 => {
@@ -397,7 +400,7 @@ impl SolverSettings {
             }
         }
         // The feet's explicit halves are held over the step: with substeps they would not be
-        // centred (and `explicit_foot_damping` would silently give none).
+        // centred (and `explicit_damping_share` would silently give none).
         if self.numerical_damping == NumericalDamping::Centred && self.substeps > 1 {
             return Err(SimError::InvalidSetting {
                 name: "substeps",

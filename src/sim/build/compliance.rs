@@ -208,7 +208,7 @@ pub(super) fn insert_feet(
             foot
         };
         let explicit: [f64; 3] = std::array::from_fn(|a| {
-            crate::sim::explicit_foot_damping(stated.stiffness[a], stated.damping[a], solver)
+            crate::sim::explicit_damping_share(stated.stiffness[a], stated.damping[a], solver)
         });
         let mut implicit = stated;
         for (d, e) in implicit.damping.iter_mut().zip(explicit) {

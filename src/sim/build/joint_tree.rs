@@ -13,6 +13,7 @@ use super::compliance::{LinkHalves, link_spring_joint};
 use super::mass_groups::{Bodies, MassGroups};
 use crate::model::params::CardanParams;
 use crate::model::{JointKind, Machine};
+use crate::sim::bushing::ExplicitAxisDamper;
 use crate::sim::config::{Topology, TwinConfig};
 use crate::sim::convert::{to_na_vec, to_rapier_vec};
 use crate::sim::friction::{Dahl, PreSlidingAxis};
@@ -97,9 +98,12 @@ fn is_outer_cardan_axis(machine: &Machine, k: usize) -> bool {
 /// axis (rapier's revolute frees AngX): a multibody joint measures its own coordinate, so the
 /// stated stiffness acts as stated (no generic-path correction; docs/engine.md). With a Dahl
 /// element on the axis the element is the stiffness (`k` = 0 here) and the motor is the
-/// viscous part beside it.
+/// viscous part beside it. Under the centred law the motor keeps the damping less the
+/// explicit half (`explicit_damping_share`; the axis's `ExplicitAxisDamper` applies it).
 fn add_outer_axis_motor(data: &mut GenericJoint, k: f64, damping: f64, solver: &SolverSettings) {
-    let c = crate::sim::scheme_damping(k, damping, solver);
+    // Under the centred law the explicit half is the axis's `ExplicitAxisDamper`.
+    let implicit = damping - crate::sim::explicit_damping_share(k, damping, solver);
+    let c = crate::sim::scheme_damping(k, implicit, solver);
     if k > 0.0 || c > 0.0 {
         data.set_motor(JointAxis::AngX, 0.0, 0.0, k, c);
         data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
@@ -112,6 +116,16 @@ fn add_outer_axis_motor(data: &mut GenericJoint, k: f64, damping: f64, solver: &
 pub(super) struct Joints {
     pub(super) joint_of: Vec<Option<ImpulseJointHandle>>,
     pub(super) presliding: Vec<PreSlidingAxis>,
+    /// The outer cardan axes' explicit damper halves (the centred law only).
+    pub(super) axis_dampers: Vec<ExplicitAxisDamper>,
+}
+
+/// What one tree edge adds besides its joint: the outer axis's pre-sliding element and its
+/// explicit damper half, if it has them.
+#[derive(Default)]
+struct EdgeElements {
+    presliding: Option<PreSlidingAxis>,
+    damper: Option<ExplicitAxisDamper>,
 }
 
 /// Insert the joints (see [`Joints`]).
@@ -131,16 +145,18 @@ pub(super) fn insert_joints(world: &mut PhysicsWorld, t: &TreeInputs) -> Result<
             }
         }
         Topology::Multibody => {
-            let presliding = insert_multibody_tree(world, t, &movable)?;
+            let (presliding, axis_dampers) = insert_multibody_tree(world, t, &movable)?;
             return Ok(Joints {
                 joint_of,
                 presliding,
+                axis_dampers,
             });
         }
     }
     Ok(Joints {
         joint_of,
         presliding: Vec::new(),
+        axis_dampers: Vec::new(),
     })
 }
 
@@ -150,10 +166,11 @@ fn insert_multibody_tree(
     world: &mut PhysicsWorld,
     t: &TreeInputs,
     movable: &[usize],
-) -> Result<Vec<PreSlidingAxis>, SimError> {
+) -> Result<(Vec<PreSlidingAxis>, Vec<ExplicitAxisDamper>), SimError> {
     let m = t.machine;
     let roots = &t.groups.roots;
     let mut presliding = Vec::new();
+    let mut dampers = Vec::new();
     let mut reached = vec![false; roots.len()];
     let mut frontier = vec![t.groups.platform_group];
     reached[t.groups.platform_group] = true;
@@ -179,7 +196,9 @@ fn insert_multibody_tree(
             }
             used[k] = true;
             reached[to] = true;
-            presliding.extend(insert_tree_edge(world, t, k, from, to, reversed)?);
+            let edge = insert_tree_edge(world, t, k, from, to, reversed)?;
+            presliding.extend(edge.presliding);
+            dampers.extend(edge.damper);
             frontier.push(to);
         }
     }
@@ -188,12 +207,12 @@ fn insert_multibody_tree(
             joint: m.joints[*k].name.clone(),
         });
     }
-    Ok(presliding)
+    Ok((presliding, dampers))
 }
 
 /// One multibody joint, model joint `k` from group `from` to group `to`. Compliant link: the
 /// slider-side cardan hangs from the link's lower half, which hangs from the upper half by the
-/// link spring. Returns the edge's pre-sliding friction element, if it has one.
+/// link spring. Returns the edge's pre-sliding friction element and explicit damper half, if it has them.
 fn insert_tree_edge(
     world: &mut PhysicsWorld,
     t: &TreeInputs,
@@ -201,14 +220,25 @@ fn insert_tree_edge(
     from: usize,
     to: usize,
     reversed: bool,
-) -> Result<Option<PreSlidingAxis>, SimError> {
+) -> Result<EdgeElements, SimError> {
     let m = t.machine;
     let j = &m.joints[k];
     let mut data = joint_data(m, &t.groups.body_home, t.softness, k, reversed)?;
     let mut friction = None;
+    let mut explicit_damping = 0.0;
     if let Some(p) = t.cardan
         && is_outer_cardan_axis(m, k)
     {
+        let elastic = if p.outer_axis_friction_torque_nm > 0.0 {
+            0.0
+        } else {
+            p.outer_axis_stiffness_nm_per_rad
+        };
+        explicit_damping = crate::sim::explicit_damping_share(
+            elastic,
+            p.outer_axis_damping_nms_per_rad,
+            &t.config.solver,
+        );
         if p.outer_axis_friction_torque_nm > 0.0 {
             friction = Some(Dahl::new(
                 p.outer_axis_stiffness_nm_per_rad,
@@ -255,15 +285,27 @@ fn insert_tree_edge(
     let anchor_home_m = (m.bodies[j.parent].home * j.frame_parent)
         .translation
         .vector;
-    Ok(friction.map(|dahl| {
-        PreSlidingAxis::new(
-            world,
-            j.name.clone(),
-            b1,
-            b2,
-            axis_in_body1,
-            anchor_home_m,
-            dahl,
-        )
-    }))
+    Ok(EdgeElements {
+        presliding: friction.map(|dahl| {
+            PreSlidingAxis::new(
+                world,
+                j.name.clone(),
+                b1,
+                b2,
+                axis_in_body1,
+                anchor_home_m,
+                dahl,
+            )
+        }),
+        damper: (explicit_damping > 0.0).then(|| {
+            ExplicitAxisDamper::new(
+                world,
+                j.name.clone(),
+                (b1, b2),
+                axis_in_body1,
+                anchor_home_m,
+                explicit_damping,
+            )
+        }),
+    })
 }

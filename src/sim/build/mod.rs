@@ -234,6 +234,7 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
         link_in_body: groups.link_in_body,
         joint_of: joints.joint_of,
         presliding: joints.presliding,
+        axis_dampers: joints.axis_dampers,
         platform_forces: Vec::new(),
         nut_presliding: Vec::new(),
     };

@@ -55,7 +55,7 @@ use nalgebra::Vector3;
 use rapier3d_f64::prelude::RigidBodyHandle;
 use read::{add_joint, read_bodies, v_na};
 use serde::Serialize;
-use springs::{nut_presliding_spring, presliding_spring, servo_spring};
+use springs::{axis_damper_spring, nut_presliding_spring, presliding_spring, servo_spring};
 
 /// How the servo-driven nuts enter the model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -330,6 +330,11 @@ fn read_structure(
         let poses = (world.bodies[h1].position(), world.bodies[h2].position());
         let (b1, b2) = (map.index(h1), map.index(h2));
         add_joint(&mut s, name, data, poses, b1, b2, None, None, None);
+    }
+    // The centred outer axes' explicit damper halves, in both friction regimes (the viscous
+    // part beside the Dahl element is always on).
+    for (n, d) in twin.axis_dampers().iter().enumerate() {
+        s.springs.push(axis_damper_spring(n + 1, d, world, &map));
     }
     if build.cardan_friction == CardanFriction::PreSliding {
         for axis in twin.presliding_axes() {

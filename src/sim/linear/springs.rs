@@ -12,6 +12,30 @@ use crate::linear::{JointFrame, Spring, SpringInput};
 use nalgebra::{Matrix3, Vector3};
 use rapier3d_f64::prelude::PhysicsWorld;
 
+/// A spring of elements the twin applies as explicit forces (no implicit-integration damping
+/// to add back, no input, no inertance): per joint axis `stiffness` and `damping` in `frame`.
+fn explicit_element(
+    name: String,
+    (body1, body2): (Option<usize>, Option<usize>),
+    frame: JointFrame,
+    stiffness: [f64; 6],
+    damping: [f64; 6],
+) -> Spring {
+    Spring {
+        name,
+        body1,
+        body2,
+        frame,
+        stiffness,
+        damping,
+        numerical_stiffness: [0.0; 6],
+        input: None,
+        input_inertia_kg: 0.0,
+        inertance: [0.0; 6],
+        reroute_body1: None,
+    }
+}
+
 /// A pre-sliding friction element as its tangent spring about its axis (see
 /// [`CardanFriction::PreSliding`]). The twin applies it as an explicit torque: no implicit
 /// integration damping.
@@ -21,8 +45,45 @@ pub(super) fn presliding_spring(
     world: &PhysicsWorld,
     map: &BodyMap,
 ) -> Spring {
-    let a = axis.axis_world(world).normalize();
-    // Any orthonormal frame whose x is the axis: only its x rotation carries stiffness.
+    let mut stiffness = [0.0; 6];
+    stiffness[3] = axis.dahl.stiffness();
+    explicit_element(
+        format!("cardan {n}"),
+        (map.index(axis.body1), map.index(axis.body2)),
+        axis_frame(axis.axis_world(world), axis.anchor_home_m),
+        stiffness,
+        [0.0; 6],
+    )
+}
+
+/// A centred outer axis's explicit damper half as a damping-only spring about its axis (see
+/// `NumericalDamping::Centred`): the twin applies it as an explicit torque pair, so no
+/// implicit-integration damping.
+pub(super) fn axis_damper_spring(
+    n: usize,
+    d: &super::super::bushing::ExplicitAxisDamper,
+    world: &PhysicsWorld,
+    map: &BodyMap,
+) -> Spring {
+    let r = *world.bodies[d.body1].rotation();
+    let axis = super::super::convert::to_na_vec(
+        r * super::super::convert::to_rapier_vec(&d.axis_in_body1),
+    );
+    let mut damping = [0.0; 6];
+    damping[3] = d.damping_nms;
+    explicit_element(
+        format!("cardan damper {n}"),
+        (map.index(d.body1), map.index(d.body2)),
+        axis_frame(axis, d.anchor_home_m),
+        [0.0; 6],
+        damping,
+    )
+}
+
+/// Any orthonormal joint frame at `anchor_m` whose x is `axis` (only its x rotation carries
+/// the element).
+fn axis_frame(axis: Vector3<f64>, anchor_m: Vector3<f64>) -> JointFrame {
+    let a = axis.normalize();
     let helper = if a.x.abs() < 0.9 {
         Vector3::x()
     } else {
@@ -30,23 +91,9 @@ pub(super) fn presliding_spring(
     };
     let b = a.cross(&helper).normalize();
     let c = a.cross(&b);
-    let mut stiffness = [0.0; 6];
-    stiffness[3] = axis.dahl.stiffness();
-    Spring {
-        name: format!("cardan {n}"),
-        body1: map.index(axis.body1),
-        body2: map.index(axis.body2),
-        frame: JointFrame {
-            anchor_m: axis.anchor_home_m,
-            axes: Matrix3::from_columns(&[a, b, c]),
-        },
-        stiffness,
-        damping: [0.0; 6],
-        numerical_stiffness: [0.0; 6],
-        input: None,
-        input_inertia_kg: 0.0,
-        inertance: [0.0; 6],
-        reroute_body1: None,
+    JointFrame {
+        anchor_m,
+        axes: Matrix3::from_columns(&[a, b, c]),
     }
 }
 
@@ -64,22 +111,11 @@ fn axial_z_spring(
     let mut damping = [0.0; 6];
     stiffness[2] = k_n_per_m;
     damping[2] = c_ns_per_m;
-    Spring {
-        name,
-        body1,
-        body2,
-        frame: JointFrame {
-            anchor_m,
-            axes: Matrix3::identity(),
-        },
-        stiffness,
-        damping,
-        numerical_stiffness: [0.0; 6],
-        input: None,
-        input_inertia_kg: 0.0,
-        inertance: [0.0; 6],
-        reroute_body1: None,
-    }
+    let frame = JointFrame {
+        anchor_m,
+        axes: Matrix3::identity(),
+    };
+    explicit_element(name, (body1, body2), frame, stiffness, damping)
 }
 
 /// Nut `i`'s pre-sliding friction as its tangent spring `σ0` base → nut along z (see

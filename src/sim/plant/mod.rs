@@ -72,7 +72,9 @@ pub const OVERSAMPLING: usize = 16;
 /// 0.60 % / 0.65 % at 8 steps, 0.52 % at 9, 0.26 % at 16; at 7 0.69 %, at 6 0.89 % (98 Hz),
 /// at 5 1.41 %; loaded with two feet 8 steps read 0.61 % (x at 46 Hz). Before the centring the base's
 /// heavily damped modes on the feet set the step at 16 (y at 98 Hz: 0.87 % at 16, 1.76 % at
-/// 9, 2.01 % at 8). Other lab rates: [`compliant_oversampling`].
+/// 9, 2.01 % at 8). With the outer cardan axes' damper centred too (the pitch's): 0.060 % at 8
+/// steps, 0.026 % at 16, 0.61 % at 6 (loaded 0.053 % at 8). Other lab rates:
+/// [`compliant_oversampling`].
 pub const COMPLIANT_OVERSAMPLING: usize = 8;
 
 /// The compliant runner's step rate, Hz: the step the in-band rule admits

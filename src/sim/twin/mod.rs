@@ -103,6 +103,9 @@ pub struct Twin {
     pub(super) presliding: Vec<super::friction::PreSlidingAxis>,
     /// The nuts' pre-sliding friction (empty unless the servo's `presliding_range_m` > 0).
     pub(super) nut_presliding: Vec<super::friction::PreSlidingNut>,
+    /// The outer cardan axes' explicit damper halves (empty unless the solver's law is
+    /// `NumericalDamping::Centred`), applied with the cardans' pre-sliding torques.
+    pub(super) axis_dampers: Vec<super::bushing::ExplicitAxisDamper>,
     pub(super) standing: Option<StandingState>,
 }
 
@@ -161,6 +164,12 @@ impl Twin {
         let nut = &self.world.bodies[self.nuts[i]];
         let axis = base.rotation() * Vector::Z;
         (nut.linvel() - base.velocity_at_point(nut.translation())).dot(axis)
+    }
+
+    /// The outer cardan axes' explicit damper halves (see `NumericalDamping::Centred`; empty
+    /// otherwise).
+    pub fn axis_dampers(&self) -> &[super::bushing::ExplicitAxisDamper] {
+        &self.axis_dampers
     }
 
     /// The rubber feet's explicit dampers (see `NumericalDamping::Centred`; empty otherwise).
@@ -268,6 +277,10 @@ impl Twin {
         self.add_servo_loop_forces();
         for axis in &mut self.presliding {
             axis.update(&self.world);
+        }
+        let h = self.config.solver.dt_s;
+        for d in &mut self.axis_dampers {
+            d.update(&self.world, h);
         }
         for i in 0..self.nut_presliding.len() {
             let (rel_m, _, _) = self.nut_on_base(i);

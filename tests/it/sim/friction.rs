@@ -445,8 +445,11 @@ fn regression_presliding_axis_reads_positions_not_late_velocities() {
 }
 
 /// The shipped model's cardans carry a viscous part beside their Dahl elements (the pitch's
-/// calibrated damping): the rapier world has a damping-only motor on each of the six outer axes,
-/// and the linear model reads it back in both friction regimes.
+/// calibrated damping): the rapier world has a damping-only motor on each of the six outer axes
+/// and, under the twin's centred law, an explicit damper half beside it
+/// (`sim::bushing::ExplicitAxisDamper`); the linear model reads both back in both friction
+/// regimes (`cardan N` and `cardan damper N`), each axis's two parts summing to the stated
+/// damping.
 #[test]
 fn the_viscous_part_sits_beside_the_dahl_elements_in_both_regimes() {
     let m = crate::common::machine();
@@ -463,14 +466,20 @@ fn the_viscous_part_sits_beside_the_dahl_elements_in_both_regimes() {
             .iter()
             .filter(|sp| sp.name.starts_with("cardan") && sp.damping[3] > 0.0)
             .collect();
-        assert_eq!(viscous.len(), 6, "{cardan_friction:?}");
-        for sp in viscous {
-            assert_eq!(sp.stiffness[3], 0.0, "{}", sp.name);
+        assert_eq!(viscous.len(), 12, "{cardan_friction:?}");
+        let (dampers, motors): (Vec<&&deltatwin::linear::Spring>, Vec<_>) = viscous
+            .iter()
+            .partition(|sp| sp.name.starts_with("cardan damper"));
+        assert_eq!((dampers.len(), motors.len()), (6, 6));
+        // Every axis has the same stated damping, so any pairing of the two lists sums to it.
+        for (d, mo) in dampers.iter().zip(&motors) {
+            assert_eq!((d.stiffness[3], mo.stiffness[3]), (0.0, 0.0), "{}", mo.name);
+            let total = d.damping[3] + mo.damping[3];
             assert!(
-                (sp.damping[3] / c.outer_axis_damping_nms_per_rad - 1.0).abs() < 1e-12,
-                "{}: {}",
-                sp.name,
-                sp.damping[3]
+                (total / c.outer_axis_damping_nms_per_rad - 1.0).abs() < 1e-12,
+                "{} + {}: {total}",
+                mo.name,
+                d.name
             );
         }
     }

@@ -440,8 +440,9 @@ fn single_spring_closed_form() {
     assert_eq!(md.label.label, "platform translation z");
 }
 
-/// The rubber feet's centred damper (`NumericalDamping::Centred`, half of each foot's damping an
-/// explicit force on the base) changes how rapier integrates the feet, not the model: the
+/// The centred dampers (`NumericalDamping::Centred`: half of each foot's damping an explicit
+/// force on the base, half of each outer cardan axis's an explicit torque pair) change how
+/// rapier integrates them, not the model: the
 /// linear model read from the centred twin has every foot's damping of the compensated twin's
 /// (the explicit halves added back, `sim::linear`), so every mode's frequency and damping agree
 /// to 1e-9; the centred twin holds seven explicit dampers, each half its foot's stated damping.
@@ -459,6 +460,16 @@ fn regression_the_centred_feet_keep_their_damping_in_the_linear_model() {
             numerical_damping_step_s: Some(h),
         };
         let md = modes(&assemble(&tl.structure, opts).unwrap(), None).unwrap();
+        // The outer cardan axes' explicit halves too (six axes).
+        let axes = tl.twin.axis_dampers().len();
+        assert_eq!(
+            axes,
+            if law == NumericalDamping::Centred {
+                6
+            } else {
+                0
+            }
+        );
         (md, tl.twin.foot_dampers().to_vec())
     };
     let (centred, dampers) = at(NumericalDamping::Centred);
