@@ -593,10 +593,13 @@ impl ExplicitAxisDamper {
 
     /// Read the relative rate of the step just taken (`dt_s` long) from the positions.
     pub fn update(&mut self, world: &PhysicsWorld, dt_s: f64) {
-        let now = super::friction::relative_rotation(world, self.body1, self.body2);
-        let increment = now * self.previous_relative.inverse();
-        self.previous_relative = now;
-        self.rate_radps = increment.scaled_axis().dot(&self.axis_in_body1) / dt_s;
+        let turn = super::friction::axis_increment(
+            world,
+            (self.body1, self.body2),
+            &mut self.previous_relative,
+            &self.axis_in_body1,
+        );
+        self.rate_radps = turn / dt_s;
     }
 
     /// Add the torque pair for the coming step; the caller clears the bodies' torques first.

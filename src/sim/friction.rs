@@ -85,6 +85,21 @@ pub(crate) fn relative_rotation(
     q1.inverse() * q2
 }
 
+/// The relative rotation of `b2` about `axis_in_body1` over the step just taken, rad: the
+/// increment `q_rel,now · q_rel,before⁻¹` (body 1's frame) as a rotation vector along the
+/// axis, from the bodies' positions; `previous` moves to now.
+pub(crate) fn axis_increment(
+    world: &PhysicsWorld,
+    (b1, b2): (RigidBodyHandle, RigidBodyHandle),
+    previous: &mut UnitQuaternion<f64>,
+    axis_in_body1: &Vector3<f64>,
+) -> f64 {
+    let now = relative_rotation(world, b1, b2);
+    let increment = now * previous.inverse();
+    *previous = now;
+    increment.scaled_axis().dot(axis_in_body1)
+}
+
 /// A Dahl element about a joint axis between two rapier bodies (the axis turns with body 1).
 #[derive(Debug, Clone)]
 pub struct PreSlidingAxis {
@@ -123,13 +138,8 @@ impl PreSlidingAxis {
             dahl,
             previous_relative: UnitQuaternion::identity(),
         };
-        axis.previous_relative = axis.relative_rotation(world);
+        axis.previous_relative = relative_rotation(world, axis.body1, axis.body2);
         axis
-    }
-
-    /// Body 2's rotation in body 1's frame.
-    fn relative_rotation(&self, world: &PhysicsWorld) -> UnitQuaternion<f64> {
-        relative_rotation(world, self.body1, self.body2)
     }
 
     /// The axis in world axes now.
@@ -155,11 +165,13 @@ impl PreSlidingAxis {
     /// EMA the pitch read ζ 0.0065 that way, 0.0079 from positions, the linear model 0.0076).
     /// With positions the explicit torque is symplectic Euler's: no numerical damping.
     pub fn update(&mut self, world: &PhysicsWorld) {
-        let now = self.relative_rotation(world);
-        let increment = now * self.previous_relative.inverse();
-        self.previous_relative = now;
-        self.dahl
-            .advance(increment.scaled_axis().dot(&self.axis_in_body1));
+        let turn = axis_increment(
+            world,
+            (self.body1, self.body2),
+            &mut self.previous_relative,
+            &self.axis_in_body1,
+        );
+        self.dahl.advance(turn);
     }
 }
 

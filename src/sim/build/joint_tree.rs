@@ -98,12 +98,10 @@ fn is_outer_cardan_axis(machine: &Machine, k: usize) -> bool {
 /// axis (rapier's revolute frees AngX): a multibody joint measures its own coordinate, so the
 /// stated stiffness acts as stated (no generic-path correction; docs/engine.md). With a Dahl
 /// element on the axis the element is the stiffness (`k` = 0 here) and the motor is the
-/// viscous part beside it. Under the centred law the motor keeps the damping less the
-/// explicit half (`explicit_damping_share`; the axis's `ExplicitAxisDamper` applies it).
+/// viscous part beside it. `damping` is the motor's part: under the centred law the stated
+/// damping less the explicit half that the axis's `ExplicitAxisDamper` applies.
 fn add_outer_axis_motor(data: &mut GenericJoint, k: f64, damping: f64, solver: &SolverSettings) {
-    // Under the centred law the explicit half is the axis's `ExplicitAxisDamper`.
-    let implicit = damping - crate::sim::explicit_damping_share(k, damping, solver);
-    let c = crate::sim::scheme_damping(k, implicit, solver);
+    let c = crate::sim::scheme_damping(k, damping, solver);
     if k > 0.0 || c > 0.0 {
         data.set_motor(JointAxis::AngX, 0.0, 0.0, k, c);
         data.set_motor_model(JointAxis::AngX, MotorModel::ForceBased);
@@ -234,30 +232,20 @@ fn insert_tree_edge(
         } else {
             p.outer_axis_stiffness_nm_per_rad
         };
-        explicit_damping = crate::sim::explicit_damping_share(
-            elastic,
-            p.outer_axis_damping_nms_per_rad,
-            &t.config.solver,
-        );
+        let stated = p.outer_axis_damping_nms_per_rad;
+        explicit_damping = crate::sim::explicit_damping_share(elastic, stated, &t.config.solver);
         if p.outer_axis_friction_torque_nm > 0.0 {
             friction = Some(Dahl::new(
                 p.outer_axis_stiffness_nm_per_rad,
                 p.outer_axis_friction_torque_nm,
             ));
-            add_outer_axis_motor(
-                &mut data,
-                0.0,
-                p.outer_axis_damping_nms_per_rad,
-                &t.config.solver,
-            );
-        } else {
-            add_outer_axis_motor(
-                &mut data,
-                p.outer_axis_stiffness_nm_per_rad,
-                p.outer_axis_damping_nms_per_rad,
-                &t.config.solver,
-            );
         }
+        add_outer_axis_motor(
+            &mut data,
+            elastic,
+            stated - explicit_damping,
+            &t.config.solver,
+        );
     }
     let mut b1 = t.bodies.group(from);
     if let Some(i) = m.roles.lower_cardans.iter().position(|c| c[1] == k)
