@@ -15,6 +15,10 @@
 //!
 //! (substitute: `ẏ = ż − Em u̇ = v + G u` and `v̇ = z̈ − Em ü − G u̇ = −M⁻¹K y − M⁻¹C v + H u`.)
 //!
+//! Integrators ([`super::Integrator`]: `ι̇ = R z − D u − Λ ι`, force `F ι`) append their states:
+//! `ξ = [y; v; ι]`, `v̇ += M⁻¹F ι`, `ι̇ = R y − Λ ι + (R Em − D) u`; their input row of B is
+//! `R Em − D`.
+//!
 //! Hold: over each step `[0, h]` the input is the quintic Hermite through `u, u̇, ü` at both
 //! ends, so u, u̇ and ü are one consistent function (the outputs' feedthrough uses the same
 //! samples). For a polynomial input `u(s) = Σ cⱼ sʲ/j!` the response is exact:
@@ -75,8 +79,10 @@ impl OutputMap {
 pub struct DiscreteModel {
     pub step_s: f64,
     pub inputs: usize,
-    /// Reduced coordinate count n (the state has 2n).
+    /// Reduced coordinate count n (the state has 2n + the integrators).
     pub dof_r: usize,
+    /// Integrator count p.
+    pub integrators: usize,
     pub phi: DMatrix<f64>,
     pub p0: DMatrix<f64>,
     pub p1: DMatrix<f64>,
@@ -128,11 +134,20 @@ impl DiscreteModel {
         let h = chol.solve(&(&bk - &model.stiffness_r * &em - &model.damping_r * &g));
         let mk = chol.solve(&model.stiffness_r);
         let mc = chol.solve(&model.damping_r);
-        let ns = 2 * n;
+        let p = model.integrator_count();
+        let ns = 2 * n + p;
         let mut a = DMatrix::zeros(ns, ns);
         a.view_mut((0, n), (n, n)).fill_with_identity();
         a.view_mut((n, 0), (n, n)).copy_from(&(-mk));
         a.view_mut((n, n), (n, n)).copy_from(&(-mc));
+        let (fy, ty) = model.integrators_r();
+        if p > 0 {
+            a.view_mut((n, 2 * n), (n, p)).copy_from(&chol.solve(&fy));
+            a.view_mut((2 * n, 0), (p, n)).copy_from(&ty);
+            for j in 0..p {
+                a[(2 * n + j, 2 * n + j)] = -model.integrator_leak[j];
+            }
+        }
         let a2 = a.rows(n, n).into_owned();
         // Augmented matrix: state, then the input and its derivatives 0..=5 (6 blocks of m).
         let na = ns + 6 * m;
@@ -140,6 +155,10 @@ impl DiscreteModel {
         z.view_mut((0, 0), (ns, ns)).copy_from(&a);
         z.view_mut((0, ns), (n, m)).copy_from(&g);
         z.view_mut((n, ns), (n, m)).copy_from(&h);
+        if p > 0 {
+            z.view_mut((2 * n, ns), (p, m))
+                .copy_from(&(&ty * &em - &model.integrator_input));
+        }
         for j in 0..5 {
             z.view_mut((ns + j * m, ns + (j + 1) * m), (m, m))
                 .fill_with_identity();
@@ -173,6 +192,7 @@ impl DiscreteModel {
             step_s,
             inputs: m,
             dof_r: n,
+            integrators: p,
             phi,
             p0,
             p1,
@@ -184,9 +204,9 @@ impl DiscreteModel {
         })
     }
 
-    /// State length (2n).
+    /// State length (2n + p).
     pub fn state_len(&self) -> usize {
-        2 * self.dof_r
+        2 * self.dof_r + self.integrators
     }
 
     /// One step: `x ← Φ x + P₀ s₀ + P₁ s₁` (`tmp` is scratch of the state's length).
@@ -203,15 +223,17 @@ impl DiscreteModel {
         std::mem::swap(x, tmp);
     }
 
-    /// The state of the full-coordinate displacement `q` at rest with inputs `u` (u̇ = ü = 0):
-    /// `y = z − Em u`, `v = −G u`, `z = Nᵀ q`.
-    pub fn state_at_rest(&self, q: &DVector<f64>, u: &[f64]) -> DVector<f64> {
+    /// The state of the full-coordinate displacement `q` and integrator states `iota` at rest
+    /// with inputs `u` (u̇ = ü = 0; [`LinearModel::static_state`]): `y = z − Em u`,
+    /// `v = −G u`, `z = Nᵀ q`.
+    pub fn state_at_rest(&self, q: &DVector<f64>, iota: &DVector<f64>, u: &[f64]) -> DVector<f64> {
         let n = self.dof_r;
         let u = DVector::from_row_slice(u);
         let z = self.basis.transpose() * q;
-        let mut x = DVector::zeros(2 * n);
+        let mut x = DVector::zeros(self.state_len());
         x.rows_mut(0, n).copy_from(&(z - &self.em * &u));
         x.rows_mut(n, n).copy_from(&(-(&self.g * &u)));
+        x.rows_mut(2 * n, self.integrators).copy_from(iota);
         x
     }
 

@@ -58,6 +58,13 @@ pub enum LinearError {
     BadFrequency { freq_hz: f64, line: usize },
     #[error("time step {step_s} s must be finite and > 0")]
     BadStep { step_s: f64 },
+    #[error("integrator `{name}`: {field} {found}, expected {expected}")]
+    BadIntegrator {
+        name: String,
+        field: &'static str,
+        found: String,
+        expected: String,
+    },
     #[error("the dynamic stiffness is singular at {freq_hz} Hz")]
     Singular { freq_hz: f64 },
     #[error("output `{name}`: row of {len} values, expected {expected} (the full coordinates)")]
@@ -125,6 +132,36 @@ pub struct Spring {
     pub reroute_body1: Option<Reroute>,
 }
 
+/// A first-order internal state (a servo's integral action, a Maxwell element's damper): `ẏ =
+/// d − λ y` with `d = r q − D u` a deformation (a row on the full coordinates less an input
+/// part), and a generalised force `F y` on the structure. `λ = 0` is a pure integrator (a PI
+/// servo: `y = ∫ d dt`, `d` the loop's spring deformation `−e`, `F = −g` on that axis); a leak
+/// `λ > 0` is a relaxation (a Maxwell branch `k_b` + `c_b`: its spring `k_b` in a spring of the
+/// structure, its damper's displacement `λ y`, `λ = k_b/c_b`, and `F = λ k_b` on its axis).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Integrator {
+    pub name: String,
+    /// `r`, on the full coordinates.
+    pub deformation_row: Vec<f64>,
+    /// `D`, one value per input.
+    pub input_row: Vec<f64>,
+    /// `F`, the generalised force per unit state (full coordinates).
+    pub force: Vec<f64>,
+    /// `λ`, 1/s (≥ 0).
+    pub leak_per_s: f64,
+    /// The spring axis whose force output includes `−gain · y` (a servo loop's integral
+    /// force), if any.
+    pub output: Option<SpringAxisGain>,
+}
+
+/// A spring's axis and the gain of an [`Integrator`] acting on it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SpringAxisGain {
+    pub spring: usize,
+    pub axis: usize,
+    pub gain: f64,
+}
+
 /// The body that carries a spring's body-1 force (`None` = the ground).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Reroute {
@@ -156,6 +193,9 @@ pub struct Structure {
     pub bodies: Vec<Body>,
     pub springs: Vec<Spring>,
     pub constraints: Vec<Constraint>,
+    /// First-order states (the servo loops' integrals on their springs' axes, the feet's
+    /// Maxwell branches on the base's coordinates).
+    pub integrators: Vec<Integrator>,
     /// Number of displacement inputs (the largest `SpringInput::index` + 1 at most).
     pub input_count: usize,
     /// The platform's reference point (TCP) and the structure's (base CoM) for the 12 rigid-body
@@ -192,6 +232,13 @@ pub struct LinearModel {
     pub input_mass: DMatrix<f64>,
     /// Whether K and C are symmetric (no rerouted spring).
     pub symmetric: bool,
+    /// The integrators (see [`Integrator`]): generalised force per unit state (full × p),
+    /// the deformation rows `d = R q − D u` (p × full) and their input part `D` (p × inputs),
+    /// and the leaks λ (p).
+    pub integrator_force: DMatrix<f64>,
+    pub integrator_rows: DMatrix<f64>,
+    pub integrator_input: DMatrix<f64>,
+    pub integrator_leak: DVector<f64>,
     /// The 12 rigid-body coordinates (platform TCP translation and rotation, structure
     /// translation and rotation) as rows on the full coordinates.
     pub coordinates: DMatrix<f64>,
@@ -211,6 +258,9 @@ impl Structure {
                     inertance: s.inertance,
                 });
             }
+        }
+        for i in &self.integrators {
+            self.check_integrator(i)?;
         }
         for b in &self.bodies {
             let ok = b.mass_kg.is_finite()
@@ -245,6 +295,88 @@ impl Structure {
             }
         }
         Ok(())
+    }
+
+    fn check_integrator(&self, i: &Integrator) -> Result<(), LinearError> {
+        let bad = |field, found: String, expected: String| LinearError::BadIntegrator {
+            name: i.name.clone(),
+            field,
+            found,
+            expected,
+        };
+        let lengths = [
+            ("deformation_row", i.deformation_row.len(), self.dof()),
+            ("input_row", i.input_row.len(), self.input_count),
+            ("force", i.force.len(), self.dof()),
+        ];
+        for (field, len, want) in lengths {
+            if len != want {
+                return Err(bad(field, format!("{len} values"), format!("{want}")));
+            }
+        }
+        let all = i.deformation_row.iter().chain(&i.input_row).chain(&i.force);
+        if let Some(v) = all.copied().find(|v| !v.is_finite()) {
+            return Err(bad("a value", v.to_string(), "finite".into()));
+        }
+        if !(i.leak_per_s.is_finite() && i.leak_per_s >= 0.0) {
+            return Err(bad(
+                "leak_per_s",
+                i.leak_per_s.to_string(),
+                "finite, ≥ 0".into(),
+            ));
+        }
+        if let Some(o) = i.output
+            && (o.spring >= self.springs.len() || o.axis >= 6 || !o.gain.is_finite())
+        {
+            let found = format!("spring {} axis {} gain {}", o.spring, o.axis, o.gain);
+            let expected = format!(
+                "a spring < {}, an axis < 6, a finite gain",
+                self.springs.len()
+            );
+            return Err(bad("output", found, expected));
+        }
+        Ok(())
+    }
+
+    /// An integrator on axis `axis` of spring `spring` with force `−gain · y` on that axis
+    /// (through the spring's force rows, rerouted as the spring is) and its deformation (the
+    /// spring's input subtracted) as `d`: a PI servo loop's integral.
+    pub fn spring_axis_integrator(
+        &self,
+        name: impl Into<String>,
+        spring: usize,
+        axis: usize,
+        gain: f64,
+    ) -> Result<Integrator, LinearError> {
+        let name = name.into();
+        let Some(sp) = self.springs.get(spring).filter(|_| axis < 6) else {
+            return Err(LinearError::BadIntegrator {
+                name,
+                field: "spring axis",
+                found: format!("spring {spring} axis {axis}"),
+                expected: format!("a spring < {}, an axis < 6", self.springs.len()),
+            });
+        };
+        let t = self.relative_rows(sp.body1, sp.body2, &sp.frame);
+        let tf = match sp.reroute_body1 {
+            Some(r) => self.relative_rows(r.body, sp.body2, &sp.frame),
+            None => t.clone(),
+        };
+        let mut input_row = vec![0.0; self.input_count];
+        if let Some(inp) = sp.input
+            && inp.index < self.input_count
+            && axis < 3
+        {
+            input_row[inp.index] = (sp.frame.axes.transpose() * inp.direction)[axis];
+        }
+        Ok(Integrator {
+            name,
+            deformation_row: t.row(axis).iter().copied().collect(),
+            input_row,
+            force: tf.row(axis).iter().map(|v| -gain * v).collect(),
+            leak_per_s: 0.0,
+            output: Some(SpringAxisGain { spring, axis, gain }),
+        })
     }
 
     /// Full coordinate count.
@@ -435,6 +567,7 @@ pub fn assemble(structure: &Structure, options: LinearOptions) -> Result<LinearM
     let stiffness_r = &bt * &stiffness * &basis;
     let damping_r = &bt * &damping * &basis;
     let coordinates = coordinate_rows(structure);
+    let (integrator_force, integrator_rows, integrator_input) = integrator_blocks(structure);
     Ok(LinearModel {
         structure: structure.clone(),
         options,
@@ -450,13 +583,49 @@ pub fn assemble(structure: &Structure, options: LinearOptions) -> Result<LinearM
         input_mass,
         symmetric: structure.springs.iter().all(|s| s.reroute_body1.is_none()),
         coordinates,
+        integrator_force,
+        integrator_rows,
+        integrator_input,
+        integrator_leak: DVector::from_iterator(
+            structure.integrators.len(),
+            structure.integrators.iter().map(|i| i.leak_per_s),
+        ),
     })
+}
+
+/// The integrators' force columns, deformation rows and input rows (see
+/// [`LinearModel::integrator_force`]), on the full coordinates.
+fn integrator_blocks(s: &Structure) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let (n, p) = (s.dof(), s.integrators.len());
+    let mut force = DMatrix::zeros(n, p);
+    let mut rows = DMatrix::zeros(p, n);
+    let mut input = DMatrix::zeros(p, s.input_count);
+    for (j, i) in s.integrators.iter().enumerate() {
+        force.set_column(j, &DVector::from_row_slice(&i.force));
+        rows.set_row(j, &DVector::from_row_slice(&i.deformation_row).transpose());
+        input.set_row(j, &DVector::from_row_slice(&i.input_row).transpose());
+    }
+    (force, rows, input)
 }
 
 impl LinearModel {
     /// Reduced coordinate count.
     pub fn dof_r(&self) -> usize {
         self.basis.ncols()
+    }
+
+    /// Number of integrator states.
+    pub fn integrator_count(&self) -> usize {
+        self.integrator_leak.len()
+    }
+
+    /// The integrators on the reduced coordinates: force columns `Nᵀ F` (n × p), deformation
+    /// rows `R N` (p × n).
+    pub fn integrators_r(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        (
+            self.basis.transpose() * &self.integrator_force,
+            &self.integrator_rows * &self.basis,
+        )
     }
 
     /// Static response (full coordinates) to a generalised force `f` (full) and input
@@ -466,21 +635,45 @@ impl LinearModel {
         f: &DVector<f64>,
         u: &[f64],
     ) -> Result<DVector<f64>, LinearError> {
+        self.static_state(f, u).map(|(q, _)| q)
+    }
+
+    /// Static state: the full displacement and the integrators' states. At rest `ẏ = 0`, so
+    /// `R N z − λ y = D u` joins `K z − F y = Nᵀ (f + Bk u)`: a pure integrator (λ = 0) holds its
+    /// axis's deformation at zero and carries the load in its state.
+    pub fn static_state(
+        &self,
+        f: &DVector<f64>,
+        u: &[f64],
+    ) -> Result<(DVector<f64>, DVector<f64>), LinearError> {
         let mut rhs = f.clone();
+        let mut du = DVector::zeros(self.integrator_count());
         for (i, ui) in u.iter().enumerate().take(self.input_stiffness.ncols()) {
             rhs += self.input_stiffness.column(i) * *ui;
+            du += self.integrator_input.column(i) * *ui;
         }
-        let z = self
-            .stiffness_r
-            .clone()
+        let (n, p) = (self.dof_r(), self.integrator_count());
+        let (fy, ty) = self.integrators_r();
+        let mut a = DMatrix::zeros(n + p, n + p);
+        a.view_mut((0, 0), (n, n)).copy_from(&self.stiffness_r);
+        a.view_mut((0, n), (n, p)).copy_from(&(-fy));
+        a.view_mut((n, 0), (p, n)).copy_from(&ty);
+        for j in 0..p {
+            a[(n + j, n + j)] = -self.integrator_leak[j];
+        }
+        let mut b = DVector::zeros(n + p);
+        b.rows_mut(0, n).copy_from(&(self.basis.transpose() * rhs));
+        b.rows_mut(n, p).copy_from(&du);
+        let x = a
             .lu()
-            .solve(&(self.basis.transpose() * rhs))
+            .solve(&b)
             .ok_or(LinearError::Singular { freq_hz: 0.0 })?;
-        Ok(&self.basis * z)
+        Ok((&self.basis * x.rows(0, n), x.rows(n, p).into_owned()))
     }
 
     /// Force in each spring per axis for the full displacement `q` and inputs `u` (joint frame;
-    /// the force of body 1 on body 2 is `−k d`), N or N·m.
+    /// the force of body 1 on body 2 is `−k d`), N or N·m: the springs' part alone, without
+    /// any integrator's force (a PI loop's integral, which at rest carries the servo's load).
     pub fn spring_forces(&self, q: &DVector<f64>, u: &[f64]) -> Vec<[f64; 6]> {
         self.structure
             .springs

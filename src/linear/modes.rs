@@ -42,7 +42,10 @@ pub struct Mode {
     pub damped_freq_hz: f64,
     /// −Re λ/|λ|.
     pub damping_ratio: f64,
-    /// The nearest undamped natural frequency of (M, K) when K is symmetric, Hz.
+    /// The nearest undamped natural frequency of (M, K) when K is symmetric, Hz. The
+    /// integrators ([`super::Integrator`]) are not in it: a PI loop's integral or a Maxwell
+    /// branch's relaxation has no undamped counterpart (the feet's springs enter at their
+    /// instantaneous stiffness).
     pub undamped_freq_hz: Option<f64>,
     /// Shape on the 12 rigid-body coordinates (platform relative to the structure; rotations
     /// × [`SHAPE_RADIUS_M`]), real part after turning the largest component real, largest
@@ -56,7 +59,8 @@ pub struct Mode {
     pub complex_shape: [Complex<f64>; 12],
     /// The same shape on the absolute coordinates (TCP m, rad; structure m, rad), unscaled.
     pub coordinates: [f64; 12],
-    /// Strain-energy share of each spring (order of `Structure::springs`).
+    /// Strain-energy share of each spring (order of `Structure::springs`; the integrators'
+    /// states hold no strain energy of their own and are left out).
     pub energy_share: Vec<f64>,
     pub label: ModeLabel,
 }
@@ -193,18 +197,27 @@ fn undamped_hz(
     Ok(f)
 }
 
-/// The state matrix [[0, I], [−M⁻¹K, −M⁻¹C]] on the reduced coordinates.
+/// The state matrix on `[z, ż, y]` (reduced coordinates, their rates, the integrators):
+/// `[[0, I, 0], [−M⁻¹K, −M⁻¹C, M⁻¹F], [R, 0, −Λ]]` (`F`, `R`: [`LinearModel::integrators_r`]).
 fn state_matrix(
     model: &LinearModel,
     chol: &nalgebra::Cholesky<f64, nalgebra::Dyn>,
 ) -> DMatrix<f64> {
-    let n = model.dof_r();
+    let (n, p) = (model.dof_r(), model.integrator_count());
     let mk = chol.solve(&model.stiffness_r);
     let mc = chol.solve(&model.damping_r);
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    let mut a = DMatrix::zeros(2 * n + p, 2 * n + p);
     a.view_mut((0, n), (n, n)).fill_with_identity();
     a.view_mut((n, 0), (n, n)).copy_from(&(-mk));
     a.view_mut((n, n), (n, n)).copy_from(&(-mc));
+    if p > 0 {
+        let (fy, ty) = model.integrators_r();
+        a.view_mut((n, 2 * n), (n, p)).copy_from(&chol.solve(&fy));
+        a.view_mut((2 * n, 0), (p, n)).copy_from(&ty);
+        for j in 0..p {
+            a[(2 * n + j, 2 * n + j)] = -model.integrator_leak[j];
+        }
+    }
     a
 }
 
@@ -264,13 +277,31 @@ pub fn frf(
     let bc = c(&(&bt * &model.input_damping));
     let bm = c(&(&bt * &model.input_mass));
     let out_rows = c(&(&model.coordinates * &model.basis));
+    let (fy, ty) = model.integrators_r();
+    let (fy, ty, dy) = (c(&fy), c(&ty), c(&model.integrator_input));
     freq_hz
         .iter()
         .map(|&f| {
             let w = std::f64::consts::TAU * f;
+            if w == 0.0 {
+                // An acceleration response is 0 at DC whatever the statics (and a pure
+                // integrator's `1/(iω)` is not defined there).
+                return Ok(DMatrix::zeros(out_rows.nrows(), bk.ncols()));
+            }
             let iw = Complex::new(0.0, w);
-            let z = &k + &d * iw - &m * Complex::new(w * w, 0.0);
-            let rhs = &bk + &bc * iw - &bm * Complex::new(w * w, 0.0);
+            let mut z = &k + &d * iw - &m * Complex::new(w * w, 0.0);
+            let mut rhs = &bk + &bc * iw - &bm * Complex::new(w * w, 0.0);
+            if !model.integrator_leak.is_empty() {
+                // y = (iω + Λ)⁻¹ (R z − D u): its force F y moves to the left-hand side.
+                let r = DMatrix::from_diagonal(
+                    &model
+                        .integrator_leak
+                        .map(|l| Complex::new(1.0, 0.0) / (iw + l)),
+                );
+                let fr = &fy * r;
+                z -= &fr * &ty;
+                rhs -= &fr * &dy;
+            }
             let x = z
                 .lu()
                 .solve(&rhs)

@@ -38,6 +38,11 @@
 //! For the same set-point history the state-space acceleration response equals [`super::frf`]
 //! divided by `−ω²` (tested to 1e-9).
 //!
+//! Integrators ([`super::Integrator`], a servo's integral action) append their states `y`:
+//! `ẏ = R N (w + G u) − D u − Λ y` (rows `[R N, 0, R N G − D, 0, −Λ]` of A) and their force
+//! `M⁻¹ F y` on the second block row; `G` stays `K⁻¹Bk` (any `G` is an exact change of
+//! variable; this one keeps the low-frequency digits of the springs' part).
+//!
 //! Discretisation: zero-order hold on `w`, `[Ad Bd; 0 I] = exp([A B; 0 0] dt)` (nalgebra's
 //! Padé matrix exponential); C and D unchanged.
 
@@ -77,8 +82,11 @@ pub enum Quantity {
     Acceleration(Vec<f64>),
     /// Displacement (or rotation) of a row on the full coordinates.
     Displacement(Vec<f64>),
-    /// Force of spring `spring` on its body 2 along joint axis `axis` (0–5), `−k d − c ḋ`,
-    /// with the damping the model was assembled with.
+    /// Force of spring `spring` on its body 2 along joint axis `axis` (0–5), `−k d − c ḋ`
+    /// with the damping the model was assembled with, and `−g y` of the integrators attributed
+    /// to that spring's axis ([`super::SpringAxisGain`]: a servo loop's integral). The feet's
+    /// Maxwell branches act on the base's coordinates for all feet at once and are attributed
+    /// to no foot: a foot spring's output is its instantaneous spring alone.
     SpringForce { spring: usize, axis: usize },
 }
 
@@ -106,7 +114,7 @@ pub struct StateSpace {
     pub inputs: Vec<Signal>,
     pub outputs: Vec<Signal>,
     /// Names of the states: `w1…` (the reduced coordinates minus their quasi-static following
-    /// of the set-points), their rates, the set-points and their rates.
+    /// of the set-points), their rates, the set-points and their rates, the integrators.
     pub states: Vec<String>,
     /// Sampling period of a zero-order-hold discretisation, s; `None`: continuous.
     pub dt_s: Option<f64>,
@@ -146,7 +154,8 @@ pub fn state_space(model: &LinearModel, spec: &StateSpaceSpec) -> Result<StateSp
     let mbc = minv(&(&bc - &model.damping_r * &g));
     let mbm = minv(&(&bm - &model.mass_r * &g));
     let mbf = minv(&bf);
-    let ns = 2 * n + 2 * nu;
+    let p = model.integrator_count();
+    let ns = 2 * n + 2 * nu + p;
     let mut a = DMatrix::zeros(ns, ns);
     a.view_mut((0, n), (n, n)).fill_with_identity();
     a.view_mut((n, 0), (n, n)).copy_from(&(-mk));
@@ -154,6 +163,18 @@ pub fn state_space(model: &LinearModel, spec: &StateSpaceSpec) -> Result<StateSp
     a.view_mut((n, 2 * n + nu), (n, nu)).copy_from(&mbc);
     a.view_mut((2 * n, 2 * n + nu), (nu, nu))
         .fill_with_identity();
+    if p > 0 {
+        // ẏ = R N (w + G u) − D u − Λ y; its force F y on the w equation.
+        let (fy, ty) = model.integrators_r();
+        let y0 = 2 * n + 2 * nu;
+        a.view_mut((n, y0), (n, p)).copy_from(&minv(&fy));
+        a.view_mut((y0, 0), (p, n)).copy_from(&ty);
+        a.view_mut((y0, 2 * n), (p, nu))
+            .copy_from(&(&ty * &g - &model.integrator_input));
+        for j in 0..p {
+            a[(y0 + j, y0 + j)] = -model.integrator_leak[j];
+        }
+    }
     let mut b = DMatrix::zeros(ns, nu + nf);
     b.view_mut((n, 0), (n, nu)).copy_from(&mbm);
     b.view_mut((n, nu), (n, nf)).copy_from(&mbf);
@@ -200,6 +221,7 @@ pub fn state_space(model: &LinearModel, spec: &StateSpaceSpec) -> Result<StateSp
     states.extend((1..=n).map(|k| format!("w{k} rate")));
     states.extend((1..=nu).map(|k| format!("set-point {k}")));
     states.extend((1..=nu).map(|k| format!("set-point {k} rate")));
+    states.extend(s.integrators.iter().map(|i| format!("{} state", i.name)));
     let mut inputs: Vec<Signal> = (1..=nu)
         .map(|k| Signal::new(format!("set-point {k} acceleration"), "m/s^2"))
         .collect();
@@ -216,8 +238,8 @@ pub fn state_space(model: &LinearModel, spec: &StateSpaceSpec) -> Result<StateSp
     })
 }
 
-/// The state row of a spring's force `−k d − c ḋ` on axis `axis`,
-/// `d = T N w + (T N G − D_s) u`.
+/// The state row of a spring's force `−k d − c ḋ − g y` on axis `axis` (`y` its integrators'
+/// states on that axis), `d = T N w + (T N G − D_s) u`.
 fn spring_force_row(
     model: &LinearModel,
     g: &DMatrix<f64>,
@@ -243,12 +265,22 @@ fn spring_force_row(
     {
         tu[(0, inp.index)] -= (s.frame.axes.transpose() * inp.direction)[axis];
     }
-    let mut row = DMatrix::zeros(1, 2 * n + 2 * nu);
+    let p = model.integrator_count();
+    let mut row = DMatrix::zeros(1, 2 * n + 2 * nu + p);
     row.view_mut((0, 0), (1, n)).copy_from(&(&tn * -k));
     row.view_mut((0, n), (1, n)).copy_from(&(&tn * -c));
     row.view_mut((0, 2 * n), (1, nu)).copy_from(&(&tu * -k));
     row.view_mut((0, 2 * n + nu), (1, nu))
         .copy_from(&(&tu * -c));
+    // The spring's integrators on this axis add their force `−g y`.
+    for (j, i) in model.structure.integrators.iter().enumerate() {
+        if let Some(o) = i.output
+            && o.spring == spring
+            && o.axis == axis
+        {
+            row[(0, 2 * n + 2 * nu + j)] = -o.gain;
+        }
+    }
     Some(row)
 }
 

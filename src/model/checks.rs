@@ -225,6 +225,13 @@ pub mod ranges {
     /// A friction element's pre-sliding range, m (or 0: a pure Coulomb friction). Below 10 nm
     /// the element flips between ±level every step (noise, not friction).
     pub const PRESLIDING_RANGE_M: [f64; 2] = [1e-8, 1e-3];
+    /// A PI velocity loop's integral time, s (or 0: a P loop). Below 1 ms the integral, an
+    /// explicit force in the twin, is faster than a few steps (`Kv Kp h²/Ti` of order 1 at the
+    /// runner's step); above 10 s it does nothing in the thesis's tests.
+    pub const INTEGRAL_TIME_S: [f64; 2] = [1e-3, 10.0];
+    /// Relaxation frequencies of a hysteretic rubber's Maxwell series: at most this many (each
+    /// adds six states to the linear model).
+    pub const RELAXATION_FREQUENCIES: usize = 8;
     /// A friction force, N (the motor's peak thrust is 14 kN).
     pub const FRICTION_N: [f64; 2] = [0.0, 1e4];
     /// A stiffness-proportional damping β, s (ζ = π f β: 0.01 s is ζ 1.4 at 43 Hz).
@@ -431,20 +438,60 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
             "> 0 when cardan.outer_axis_friction_torque_nm > 0 (the friction's pre-sliding stiffness)",
         ));
     }
-    let range = c.servo.presliding_range_m;
-    let [r_lo, r_hi] = ranges::PRESLIDING_RANGE_M;
-    if range != 0.0 && !(r_lo..=r_hi).contains(&range) {
-        return Err(cp.bad(
-            "compliance",
-            "servo.presliding_range_m",
-            range,
-            "0 (a pure Coulomb friction) or between 1e-8 and 1e-3 m",
-        ));
-    }
+    zero_or_within(
+        cp,
+        ("servo.presliding_range_m", c.servo.presliding_range_m),
+        ranges::PRESLIDING_RANGE_M,
+        "0 (a pure Coulomb friction) or between 1e-8 and 1e-3 m",
+    )?;
+    zero_or_within(
+        cp,
+        (
+            "servo.velocity_integral_time_s",
+            c.servo.velocity_integral_time_s,
+        ),
+        ranges::INTEGRAL_TIME_S,
+        "0 (a P velocity loop) or between 1e-3 and 10 s",
+    )?;
+    check_feet_damping(cp, &c.feet)?;
     let [lo, hi] = ranges::FEET_COUNT;
     if !(lo..=hi).contains(&c.feet.count) {
         let count = c.feet.count as f64;
         return Err(cp.bad("compliance", "feet.count", count, "3 to 64 feet"));
+    }
+    Ok(())
+}
+
+/// The hysteretic feet's relaxation frequencies: at most [`ranges::RELAXATION_FREQUENCIES`],
+/// then a fit with every branch positive (`model::rubber`); a viscous law ignores the list.
+fn check_feet_damping(cp: &Checker, feet: &super::params::FeetParams) -> Result<(), ModelError> {
+    use super::params::FeetDampingLaw;
+    let n = feet.relaxation_frequencies_hz.len();
+    if feet.damping_law == FeetDampingLaw::Hysteretic && n > ranges::RELAXATION_FREQUENCIES {
+        return Err(cp.bad(
+            "compliance",
+            "feet.relaxation_frequencies_hz",
+            n as f64,
+            "at most 8 frequencies (each adds 6 states to the linear model)",
+        ));
+    }
+    feet.maxwell()
+        .map(|_| ())
+        .map_err(|source| ModelError::FeetDamping {
+            path: cp.path.to_path_buf(),
+            source,
+        })
+}
+
+/// A compliance value that is 0 (the feature off) or within `[lo, hi]`.
+fn zero_or_within(
+    cp: &Checker,
+    (field, v): (&str, f64),
+    [lo, hi]: [f64; 2],
+    expected: &'static str,
+) -> Result<(), ModelError> {
+    if v != 0.0 && !(lo..=hi).contains(&v) {
+        return Err(cp.bad("compliance", field, v, expected));
     }
     Ok(())
 }

@@ -23,6 +23,7 @@ mod machine;
 pub mod named;
 pub mod params;
 mod roles;
+pub mod rubber;
 mod urdf;
 
 pub use components::{Bearing, DriveTrain};
@@ -36,6 +37,12 @@ use thiserror::Error;
 pub enum ModelError {
     #[error(transparent)]
     File(#[from] crate::limits::InputFileError),
+    #[error("{path}: [compliance.feet] damping_law = \"hysteretic\": {source}")]
+    FeetDamping {
+        path: PathBuf,
+        #[source]
+        source: rubber::RubberError,
+    },
     #[error("{path}: not a valid URDF: {message}")]
     Urdf { path: PathBuf, message: String },
     #[error("{path}: the root element is <{found}>, expected <robot>: not a URDF")]

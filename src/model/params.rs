@@ -135,6 +135,12 @@ pub struct ServoSection {
     /// Velocity loop bandwidth on the nut's reflected mass, rad/s (force = reflected mass ×
     /// gain × velocity error).
     pub velocity_gain_rad_per_s: f64,
+    /// Integral time of the velocity loop, s: a PI velocity loop `m Kv (e_v + ∫ e_v dt / Ti)`
+    /// (with `e_v = Kp e + ė`, `e` the position error, this is a spring `m Kv (Kp + 1/Ti)`, a
+    /// damper `m Kv` and an integral force `m Kv Kp/Ti ∫ e dt`). 0 (the default when absent):
+    /// a P velocity loop, the nut held by the loop's spring alone.
+    #[serde(default)]
+    pub velocity_integral_time_s: f64,
     /// Coulomb friction of screw + rail per actuator, N (0: none).
     pub coulomb_friction_n: f64,
     /// Viscous friction of screw + rail per actuator, N·s/m.
@@ -274,7 +280,49 @@ pub struct FeetParams {
     /// unequally). 1 = all feet alike; anything else breaks the three-fold symmetry that keeps
     /// the structure's two translation modes at one frequency.
     pub foot_1_stiffness_factor: f64,
-    /// Rubber loss factor η; viscous damping c = η k / (2π f_ref).
+    /// Rubber loss factor η: viscous damping `c = η k / (2π f_ref)` (exact at `f_ref` only), or
+    /// a constant η over the relaxation band (`damping_law = "hysteretic"`).
     pub loss_factor: f64,
+    /// The frequency at which the stated stiffnesses are the rubber's storage stiffness and, with
+    /// the viscous law, at which its damping matches η, Hz.
     pub reference_frequency_hz: f64,
+    /// How the rubber's damping is modelled (default: viscous).
+    #[serde(default)]
+    pub damping_law: FeetDampingLaw,
+    /// The hysteretic law's Maxwell branches' relaxation frequencies, Hz, increasing (about a
+    /// decade apart: η holds between the first and the last; [`crate::model::rubber`]).
+    #[serde(default)]
+    pub relaxation_frequencies_hz: Vec<f64>,
+}
+
+/// The feet's damping law.
+#[derive(Debug, Clone, Copy, Default, Deserialize, serde::Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum FeetDampingLaw {
+    /// A dashpot beside each spring, `c = η k / (2π f_ref)`: η at `f_ref` only (η f / f_ref
+    /// elsewhere: 3.4 × η at the 85 Hz rocking for a 25 Hz reference).
+    #[default]
+    Viscous,
+    /// A constant loss factor over the relaxation band: a generalised Maxwell series
+    /// ([`crate::model::rubber::MaxwellSeries`]), the stated stiffness the storage stiffness at
+    /// `f_ref`.
+    Hysteretic,
+}
+
+impl FeetParams {
+    /// The hysteretic law's series (`None` with the viscous law).
+    pub fn maxwell(
+        &self,
+    ) -> Result<Option<crate::model::rubber::MaxwellSeries>, crate::model::rubber::RubberError>
+    {
+        match self.damping_law {
+            FeetDampingLaw::Viscous => Ok(None),
+            FeetDampingLaw::Hysteretic => crate::model::rubber::MaxwellSeries::constant_loss(
+                self.loss_factor,
+                self.reference_frequency_hz,
+                &self.relaxation_frequencies_hz,
+            )
+            .map(Some),
+        }
+    }
 }

@@ -126,6 +126,16 @@ impl Bushing {
         }
     }
 
+    /// One rubber foot's springs alone (shear on x, y, vertical on z; no damping): the
+    /// stiffnesses the hysteretic law's series scales.
+    pub fn foot_spring(p: &FeetParams) -> Self {
+        let (ks, kv) = (p.shear_stiffness_n_per_m, p.vertical_stiffness_n_per_m);
+        Self {
+            stiffness: [ks, ks, kv, 0.0, 0.0, 0.0],
+            damping: [0.0; 6],
+        }
+    }
+
     /// The bushing whose damping rapier's motors get under `solver`'s
     /// [`NumericalDamping`](super::NumericalDamping) (see [`super::scheme_damping`]), before the
     /// solver path's own correction ([`Self::motor_coefficients`]).

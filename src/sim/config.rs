@@ -143,11 +143,31 @@ pub enum DriveMode {
 pub use crate::model::params::ServoSection as ServoParams;
 
 impl ServoParams {
-    /// The P–P cascade on a nut of reflected mass `m_kg` as the spring-damper towards the
-    /// set-point it is: stiffness `m Kv Kp` (N/m) and damping `m Kv` (N·s/m).
+    /// The cascade on a nut of reflected mass `m_kg` as the spring-damper towards the
+    /// set-point it is: stiffness `m Kv (Kp + 1/Ti)` (N/m; `m Kv Kp` with a P velocity loop)
+    /// and damping `m Kv` (N·s/m). The PI loop's integral force is [`Self::integral_gain`].
     pub fn loop_spring(&self, m_kg: f64) -> (f64, f64) {
         let c = m_kg * self.velocity_gain_rad_per_s;
-        (c * self.position_gain_per_s, c)
+        (
+            c * (self.position_gain_per_s + self.integral_rate_per_s()),
+            c,
+        )
+    }
+
+    /// `1/Ti`, 1/s (0 with a P velocity loop).
+    fn integral_rate_per_s(&self) -> f64 {
+        if self.velocity_integral_time_s > 0.0 {
+            1.0 / self.velocity_integral_time_s
+        } else {
+            0.0
+        }
+    }
+
+    /// The PI velocity loop's integral force per unit `∫ e dt` (`e` the position error),
+    /// `m Kv Kp / Ti`, N/(m·s); `None` with a P velocity loop.
+    pub fn integral_gain(&self, m_kg: f64) -> Option<f64> {
+        let r = self.integral_rate_per_s();
+        (r > 0.0).then_some(m_kg * self.velocity_gain_rad_per_s * self.position_gain_per_s * r)
     }
 
     /// The nut's friction as a Dahl element (level `coulomb_friction_n`, pre-sliding stiffness

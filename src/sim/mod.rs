@@ -54,6 +54,7 @@ pub mod config;
 mod convert;
 pub mod design_forces;
 pub mod friction;
+pub mod hysteretic;
 pub mod linear;
 pub mod linear_plant;
 mod loads;
@@ -124,6 +125,16 @@ pub enum SimError {
     #[error("free vibration: {found} zero crossings, at least two needed")]
     TooFewCrossings { found: usize },
     /// A body of the twin has no explicit mass properties (the linear model reads them).
+    #[error("the feet's hysteretic damping: {source}")]
+    FeetDamping {
+        #[source]
+        source: crate::model::rubber::RubberError,
+    },
+    #[error("linear model: {source}")]
+    LinearModel {
+        #[source]
+        source: crate::linear::LinearError,
+    },
     #[error("linear model: twin body `{body}` has no explicit mass properties")]
     NoMassProperties { body: String },
     #[error("invalid platform mass {mass_kg} kg: must be finite and > 0")]

@@ -121,6 +121,7 @@ pub(crate) fn compensation(
         mode == compensate::Mode::Mimo || driven.iter().any(|a| a.index() == i)
     });
     let mut history = Vec::new();
+    let mut best: Option<(f64, [Vec<f64>; 3])> = None;
     for it in 0..=c.iterations {
         let traj = DriveTrajectory::from_periodic(&d, fs, 1, 2)?;
         let ch = ctx.sim(plant, &format!("compensation {it}"), &traj)?;
@@ -131,14 +132,56 @@ pub(crate) fn compensation(
             &slice3(&ch.platform_accel_mps2, traj.lead_in_len + n, traj.len()),
             n,
         );
+        let rms_error_mps2 = compensate::rms_error(target, &m);
+        let total = rms_error_mps2.iter().map(|e| e * e).sum::<f64>();
+        if best.as_ref().is_none_or(|(b, _)| total < *b) {
+            best = Some((total, d.clone()));
+        }
         history.push(IterationError {
             iteration: it,
-            rms_error_mps2: compensate::rms_error(target, &m),
+            rms_error_mps2,
         });
         if it < c.iterations {
             let m = correctable(target, &m, fs, band_hz, correct);
             d = compensate::update(&d, target, &m, fs, &frf, mode, c.regularisation)?;
         }
     }
-    Ok((d, history))
+    if let Some(w) = divergence_warning(&history) {
+        ctx.warn(w);
+    }
+    // The drive of the iteration with the smallest error (the last one when the iterations
+    // converge): a lab controller whose update raised the error would not keep it.
+    Ok((best.map_or(d, |(_, d)| d), history))
+}
+
+/// A warning when an iteration's error (the root sum of squares over the axes) exceeds the one
+/// before: the update diverged (in per-axis mode, where crosstalk is comparable to the driven
+/// axis's own response, the per-axis inverse cannot correct it). Names the iterations, the
+/// errors and the one kept.
+fn divergence_warning(history: &[IterationError]) -> Option<String> {
+    let total = |e: &IterationError| e.rms_error_mps2.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let rose: Vec<String> = history
+        .windows(2)
+        .filter(|w| total(&w[1]) > total(&w[0]))
+        .map(|w| {
+            format!(
+                "iteration {} {:.3} → {} {:.3} m/s²",
+                w[0].iteration,
+                total(&w[0]),
+                w[1].iteration,
+                total(&w[1])
+            )
+        })
+        .collect();
+    let best = history
+        .iter()
+        .min_by(|a, b| total(a).total_cmp(&total(b)))?;
+    (!rose.is_empty()).then(|| {
+        format!(
+            "compensation: the error rose ({}); the drive of iteration {} ({:.3} m/s², the smallest) is kept. In per-axis mode crosstalk the per-axis inverse cannot correct makes the update diverge; `compensation.mode = \"mimo\"` corrects it (README, \"A PI velocity loop and hysteretic feet\")",
+            rose.join(", "),
+            best.iteration,
+            total(best)
+        )
+    })
 }

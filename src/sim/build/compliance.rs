@@ -17,6 +17,7 @@ use crate::model::{Body, Machine};
 use crate::sim::bushing::{Bushing, ExplicitDamper, LinkSpring, SolverPath};
 use crate::sim::config::{LinkCompliance, Topology, TwinConfig};
 use crate::sim::convert::{to_rapier_pose, to_rapier_vec};
+use crate::sim::hysteretic::{FootBranch, MaxwellFoot};
 use crate::sim::{SimError, SolverSettings};
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, SymmetricEigen, UnitQuaternion, Vector3};
 use rapier3d_f64::math::Vector;
@@ -186,13 +187,17 @@ pub(super) fn insert_feet(
     groups: &MassGroups,
     (ground, base): (RigidBodyHandle, RigidBodyHandle),
     solver: &SolverSettings,
-) -> Vec<ExplicitDamper> {
+) -> Result<FeetElements, SimError> {
+    let maxwell = c
+        .feet
+        .maxwell()
+        .map_err(|source| SimError::FeetDamping { source })?;
     let foot = Bushing::foot(&c.feet)
         .with_structural_damping(c.structure.stiffness_proportional_damping_s);
     let roles = &machine.roles;
     let base_link_home = machine.bodies[roles.base].home;
     let n_ring = c.feet.count - 1;
-    let mut dampers = Vec::new();
+    let mut out = FeetElements::default();
     for k in 0..c.feet.count {
         let local = if k == 0 {
             Vector3::zeros()
@@ -202,11 +207,33 @@ pub(super) fn insert_feet(
         };
         let world_pt = base_link_home * Point3::from(local);
         let in_base = groups.body_home[roles.base].inverse() * world_pt;
-        let stated = if k == 1 {
-            foot.scaled(c.feet.foot_1_stiffness_factor)
+        let factor = if k == 1 {
+            c.feet.foot_1_stiffness_factor
         } else {
-            foot
+            1.0
         };
+        // Hysteretic feet: explicit forces, no joint (`sim::hysteretic`: no numerical damping,
+        // the rubber's loss alone).
+        if let Some(series) = &maxwell {
+            let spring = Bushing::foot_spring(&c.feet).scaled(factor).stiffness;
+            let branches = series
+                .branches
+                .iter()
+                .map(|b| FootBranch {
+                    stiffness_npm: std::array::from_fn(|a| spring[a] * b.stiffness_ratio),
+                    relaxation_time_s: b.relaxation_time_s(),
+                    damper_m: [0.0; 3],
+                })
+                .collect();
+            out.maxwell.push(MaxwellFoot::new(
+                to_rapier_vec(&in_base.coords),
+                to_rapier_vec(&world_pt.coords),
+                std::array::from_fn(|a| spring[a] * series.instantaneous_ratio()),
+                branches,
+            ));
+            continue;
+        }
+        let stated = foot.scaled(factor);
         let explicit: [f64; 3] = std::array::from_fn(|a| {
             crate::sim::explicit_damping_share(stated.stiffness[a], stated.damping[a], solver)
         });
@@ -223,14 +250,22 @@ pub(super) fn insert_feet(
             ),
         );
         if explicit.iter().any(|&e| e > 0.0) {
-            dampers.push(ExplicitDamper {
+            out.dampers.push(ExplicitDamper {
                 joint,
                 point_in_body_m: to_rapier_vec(&in_base.coords),
                 damping_nspm: explicit,
             });
         }
     }
-    dampers
+    Ok(out)
+}
+
+/// The feet's explicit elements: the centred dampers' halves and the hysteretic law's Maxwell
+/// branches (each empty unless the solver's law or the model file's asks for it).
+#[derive(Debug, Default)]
+pub(super) struct FeetElements {
+    pub(super) dampers: Vec<ExplicitDamper>,
+    pub(super) maxwell: Vec<MaxwellFoot>,
 }
 
 /// The screw spring nut → carriage (z only), anchored at the nut's origin and at the slider

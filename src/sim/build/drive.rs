@@ -171,9 +171,10 @@ fn insert_nut(
     }
 }
 
-/// The servo's P–P cascade as a force-based motor spring base → nut along z:
-/// `f = m Kv (v_set − v) + m Kv Kp (q_set − q)` is the spring-damper `k = m Kv Kp`,
-/// `c = m Kv` towards the set-point. Why a rapier motor and not an explicit force: the motor
+/// The servo's cascade as a force-based motor spring base → nut along z:
+/// `f = m Kv (v_set − v) + m Kv (Kp + 1/Ti) (q_set − q)` is the spring-damper
+/// `k = m Kv (Kp + 1/Ti)` (`m Kv Kp` with a P velocity loop), `c = m Kv` towards the set-point
+/// (a PI loop's integral force is explicit: `Twin::step_with`). Why a rapier motor and not an explicit force: the motor
 /// is implicit like every other spring of the twin (`f` at the step's end), so under the
 /// compensated numerical-damping law it acts as stated at any step; an explicit loop force
 /// has an error of order `Kv h` (the drive FRF and the screw forces then change with the step:
@@ -261,17 +262,20 @@ fn add_rail_coulomb_friction(world: &mut PhysicsWorld, rail: ImpulseJointHandle,
     }
 }
 
-/// The servo loop's motor spring `k = m Kv Kp` and damping `m Kv` under the solver's
-/// numerical-damping law (`m` the reflected mass), without the rotor's inerter.
+/// The servo loop's motor spring `k = m Kv (Kp + 1/Ti)` and damping `m Kv` under the solver's
+/// numerical-damping law (`m` the reflected mass), without the rotor's inerter, and a PI
+/// loop's integral gain.
 pub(crate) fn servo_loop_coefficients(
     machine: &Machine,
     sp: &ServoParams,
     solver: &crate::sim::SolverSettings,
 ) -> crate::sim::twin::ServoLoop {
-    let (k, c) = sp.loop_spring(machine.drive.reflected_mass_kg());
+    let m = machine.drive.reflected_mass_kg();
+    let (k, c) = sp.loop_spring(m);
     crate::sim::twin::ServoLoop {
         stiffness_n_per_m: k,
         damping_ns_per_m: crate::sim::scheme_damping(k, c, solver),
+        integral_gain_n_per_m_s: sp.integral_gain(m).unwrap_or(0.0),
     }
 }
 

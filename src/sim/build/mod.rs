@@ -147,7 +147,7 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
     let base = bodies.group(groups.base_group);
     // The ground: the feet stand on it and the nuts' guides are fixed to it.
     let ground = world.insert_body(RigidBodyBuilder::fixed());
-    let foot_dampers = match (&compliance, config.base) {
+    let feet = match (&compliance, config.base) {
         (Some(c), BaseSupport::RubberFeet) => compliance::insert_feet(
             &mut world,
             machine,
@@ -155,8 +155,8 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
             &groups,
             (ground, base),
             &config.solver,
-        ),
-        _ => Vec::new(),
+        )?,
+        _ => Default::default(),
     };
     let folded = compliance::folded_links(machine, config, compliance.as_ref())?;
     let drive = drive::insert_drive(
@@ -207,6 +207,7 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
             DriveMode::Servo(sp) => drive::servo_loop_coefficients(machine, &sp, &config.solver),
             DriveMode::Kinematic => Default::default(),
         },
+        loop_integral: Default::default(),
         loop_explicit: [false; 3],
         peak_force_n: machine
             .drive
@@ -221,7 +222,8 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
         rigid_delta,
         link_spring: halves.spring,
         base_forces: Vec::new(),
-        foot_dampers,
+        foot_dampers: feet.dampers,
+        foot_maxwell: feet.maxwell,
         standing: standing
             .zip(config.standing_body)
             .map(|(b, p)| StandingState {

@@ -20,7 +20,7 @@
 //!   the base: `build::drive::NUT_BODY_FRACTION`; the loop's joint carries the inerter as a damping
 //!   `b/h`, which the model takes as the servo spring's `inertance` from
 //!   `Twin::rotor_inertance_kg`, not from the joint), held to the base by the loop as a
-//!   spring-damper (`m Kv Kp`, `m Kv + c_visc`) whose base end moves by the set-point; the screw's
+//!   spring-damper (`m Kv (Kp + 1/Ti)`, `m Kv + c_visc`; a PI loop's integral beside it) whose base end moves by the set-point; the screw's
 //!   force on the nut is passed to the base when the model file's servo has a load feedforward
 //!   (`load_feedforward = true`: non-symmetric K, C), and the nut's Dahl friction element enters
 //!   as its tangent spring σ0 in the pre-sliding regime ([`CardanFriction`]); a pure Coulomb
@@ -38,10 +38,16 @@
 //! numerical part `k h` (`LinearOptions::numerical_damping_step_s`) builds at that same step
 //! (`deltatwin modal --step-s` does), so the model's total is `max(c, k h)` as rapier's.
 //!
+//! A PI servo loop's integral is an [`crate::linear::Integrator`] on the servo spring's axis; the
+//! hysteretic feet (`Twin::foot_maxwell`: explicit forces in the twin, no joints) are springs
+//! of their instantaneous stiffness `k∞ + Σ k_b` ([`springs::hysteretic_foot_spring`]) and
+//! their Maxwell branches leaky integrators, six per branch for all seven feet
+//! ([`springs::feet_branch_integrators`]).
+//!
 //! Files: [`read`] (the bodies and the joints read from the world: locked axes → constraints,
 //! force-based motors → springs), [`springs`] (the springs the world does not hold as joints:
-//! the pre-sliding elements' tangent springs and the servo loops); here the builds' options
-//! and the walk over the world's joints.
+//! the pre-sliding elements' tangent springs and the servo loops; the feet's branches); here the
+//! builds' options and the walk over the world's joints.
 
 mod read;
 mod springs;
@@ -64,7 +70,8 @@ pub enum DriveModel {
     /// Each nut an exact displacement source on the base (the set-point): no servo dynamics.
     DisplacementSource,
     /// The twin's servo: the nut's reflected mass (body and rotor inerter), the position/velocity
-    /// cascade as a spring-damper to the base (`m Kv Kp`, `m Kv + c_visc`), the load feedforward
+    /// cascade as a spring-damper to the base (`m Kv (Kp + 1/Ti)`, `m Kv + c_visc`; a PI loop's
+    /// integral as an integrator), the load feedforward
     /// when the servo has it (the screw's force on the nut passed to the base: non-symmetric K, C)
     /// and the acceleration and velocity feedforward of the set-point.
     #[default]
@@ -181,6 +188,7 @@ fn read_structure(
         bodies: map.bodies.clone(),
         springs: Vec::new(),
         constraints: Vec::new(),
+        integrators: Vec::new(),
         input_count: 3,
         platform: Point {
             name: "platform TCP".into(),
@@ -266,6 +274,14 @@ fn read_structure(
                     &sp,
                     &config.solver,
                 ));
+                // A PI velocity loop's integral: `ẏ = d = −e`, force `−g y = g ∫ e dt`.
+                if let Some(gain) = sp.integral_gain(twin.reflected_mass_kg()) {
+                    let name = format!("servo {} integral", i + 1);
+                    let spring = s.springs.len() - 1;
+                    let integral = s.spring_axis_integrator(name, spring, 2, gain);
+                    s.integrators
+                        .push(integral.map_err(|source| SimError::LinearModel { source })?);
+                }
             }
             continue;
         }
@@ -304,6 +320,16 @@ fn read_structure(
             }
         }
     }
+    // The hysteretic feet (explicit forces in the twin, no joints): their springs, then their
+    // branches.
+    let mut maxwell_feet = Vec::new();
+    for (k, foot) in twin.foot_maxwell().iter().enumerate() {
+        maxwell_feet.push((s.springs.len(), foot));
+        s.springs
+            .push(springs::hysteretic_foot_spring(k, base_i, foot));
+    }
+    s.integrators
+        .extend(springs::feet_branch_integrators(&s, base_i, &maxwell_feet));
     for (_, _, mb, link) in world.multibody_joints.iter() {
         let Some(parent) = link.parent_id().and_then(|p| mb.link(p)) else {
             continue;

@@ -8,7 +8,7 @@
 //! [`super::super::ServoParams`]).
 
 use super::read::BodyMap;
-use crate::linear::{JointFrame, Spring, SpringInput};
+use crate::linear::{Integrator, JointFrame, Spring, SpringInput, Structure};
 use nalgebra::{Matrix3, Vector3};
 use rapier3d_f64::prelude::PhysicsWorld;
 
@@ -164,4 +164,83 @@ pub(super) fn servo_spring(
         inertance: [0.0, 0.0, rotor_kg, 0.0, 0.0, 0.0],
         ..axial_z_spring(name, anchor_m, base, nut_index, k, c)
     }
+}
+
+/// Hysteretic foot `k` (an explicit force in the twin, `sim::hysteretic`) as a spring ground →
+/// base at its point, world axes, of its instantaneous stiffness `k∞ + Σ k_b` and no damping (the
+/// branches are [`feet_branch_integrators`]; no numerical damping: the twin's force is explicit).
+pub(super) fn hysteretic_foot_spring(
+    k: usize,
+    base: Option<usize>,
+    foot: &crate::sim::hysteretic::MaxwellFoot,
+) -> Spring {
+    let a = foot.anchor_m;
+    let frame = JointFrame {
+        anchor_m: Vector3::new(a.x, a.y, a.z),
+        axes: Matrix3::identity(),
+    };
+    let [kx, ky, kz] = foot.spring_npm;
+    let stiffness = [kx, ky, kz, 0.0, 0.0, 0.0];
+    explicit_element(
+        format!("foot {}", k + 1),
+        (None, base),
+        frame,
+        stiffness,
+        [0.0; 6],
+    )
+}
+
+/// The hysteretic feet's Maxwell branches as leaky integrators: for branch `b` (relaxation
+/// `λ = 1/τ_b`, the same for every foot) six states `ŷ` on the base's six coordinates,
+/// `dŷ/dt = q_base − λ ŷ`, and the force `λ K_b ŷ` with `K_b = Σ_feet Tᵀ diag(k_b) T` (the
+/// branch's springs through each foot's rows `T`, ground → base). Why six and not one per foot
+/// and axis: every foot's deformation is `T q_base` and every branch shares `λ`, so the 21
+/// per-foot states are `T ŷ` exactly (same linear equation, same zero start); the twin steps
+/// them per foot (`sim::hysteretic`), the linear model keeps 6 per branch (18 for three) instead
+/// of 63. A foot's branch as a leaky integrator: `y = x_b / λ` (`x_b` the damper's
+/// displacement), force `−k_b (d − λ y)`, its `−k_b d` in the foot's spring (`k∞ + Σ k_b`,
+/// [`hysteretic_foot_spring`]).
+pub(super) fn feet_branch_integrators(
+    s: &Structure,
+    base: Option<usize>,
+    feet: &[(usize, &crate::sim::hysteretic::MaxwellFoot)],
+) -> Vec<Integrator> {
+    let (Some(base), Some((_, first))) = (base, feet.first()) else {
+        return Vec::new();
+    };
+    let n = s.dof();
+    (0..first.branches.len())
+        .flat_map(|b| {
+            let lambda = 1.0 / first.branches[b].relaxation_time_s;
+            let mut k_b = nalgebra::DMatrix::zeros(n, n);
+            for (spring, foot) in feet {
+                let sp = &s.springs[*spring];
+                let t = s
+                    .relative_rows(sp.body1, sp.body2, &sp.frame)
+                    .rows(0, 3)
+                    .into_owned();
+                // Per axis of the foot's spring, whose frame is the world's, as the twin's
+                // branches act along.
+                let k = nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(
+                    &foot.branches[b].stiffness_npm,
+                ));
+                k_b += t.transpose() * k * &t;
+            }
+            (0..6)
+                .map(move |j| {
+                    let col = 6 * base + j;
+                    let mut deformation_row = vec![0.0; n];
+                    deformation_row[col] = 1.0;
+                    Integrator {
+                        name: format!("feet branch {} state {}", b + 1, j + 1),
+                        deformation_row,
+                        input_row: vec![0.0; s.input_count],
+                        force: k_b.column(col).iter().map(|v| lambda * v).collect(),
+                        leak_per_s: lambda,
+                        output: None,
+                    }
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
 }

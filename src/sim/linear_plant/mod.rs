@@ -104,8 +104,8 @@ impl<'m> LinearPlant<'m> {
         let oversampling = LINEAR_OVERSAMPLING;
         let step_s = 1.0 / (oversampling as f64 * fs_hz);
         let discrete = DiscreteModel::new(&model, step_s).map_err(RunError::plant_failed)?;
-        let static_q = gravity_sag(&model)?;
-        let probes = Probes::new(&machine, &model, &discrete, &tl, &static_q);
+        let (static_q, static_iota) = gravity_sag(&model)?;
+        let probes = Probes::new(&machine, &model, &discrete, &tl, (&static_q, &static_iota));
         let q_home = machine
             .geometry
             .inverse(&machine.home_platform_m)
@@ -215,8 +215,9 @@ pub(crate) struct Kinematics {
 }
 
 /// Static displacement under gravity (every body but the nuts, which the twin builds without
-/// gravity: the servo carries their weight in the rapier twin too).
-fn gravity_sag(model: &LinearModel) -> Result<DVector<f64>, RunError> {
+/// gravity: the servo carries their weight in the rapier twin too) and the integrators' static
+/// states (a PI servo's integral holds the load).
+fn gravity_sag(model: &LinearModel) -> Result<(DVector<f64>, DVector<f64>), RunError> {
     let s = &model.structure;
     let mut f = DVector::zeros(s.dof());
     for (b, body) in s.bodies.iter().enumerate() {
@@ -227,7 +228,7 @@ fn gravity_sag(model: &LinearModel) -> Result<DVector<f64>, RunError> {
         f += s.point_force(Some(b), &body.com_m, &w);
     }
     model
-        .static_response(&f, &[0.0; 3])
+        .static_state(&f, &[0.0; 3])
         .map_err(RunError::plant_failed)
 }
 
@@ -306,7 +307,11 @@ impl Plant for LinearPlant<'_> {
         let ns = sample_len(dm.inputs);
         let (mut s0, mut s1) = (DVector::zeros(ns), DVector::zeros(ns));
         let k0 = self.sample(drive, 0, &mut s0)?;
-        let mut x = dm.state_at_rest(&DVector::zeros(self.static_q.len()), &[0.0; 3]);
+        let mut x = dm.state_at_rest(
+            &DVector::zeros(self.static_q.len()),
+            &DVector::zeros(dm.integrators),
+            &[0.0; 3],
+        );
         let mut tmp = x.clone();
         self.observe(&mut rec, &x, &s0, &k0, 0);
         let steps = (n_lab - 1) * os;

@@ -167,7 +167,7 @@ impl Probes {
         model: &LinearModel,
         dm: &DiscreteModel,
         twin: &crate::sim::linear::TwinLinear,
-        static_q: &DVector<f64>,
+        (static_q, static_iota): (&DVector<f64>, &DVector<f64>),
     ) -> Self {
         let s = &model.structure;
         let pl = twin.body_of_link(m.roles.platform);
@@ -242,7 +242,7 @@ impl Probes {
             &carriage_rows * static_q + DVector::from_column_slice(&carriage_offset_m);
         let map = OutputMap::stack(&maps);
         // The static part of the forces: the gravity state at rest, inputs 0.
-        let x_s = dm.state_at_rest(static_q, &[0.0; 3]);
+        let x_s = dm.state_at_rest(static_q, static_iota, &[0.0; 3]);
         let mut static_out = DVector::zeros(STREAMED);
         map.eval_into(&x_s, &DVector::zeros(3 * dm.inputs), &mut static_out);
         for v in static_out.rows_mut(0, 9).iter_mut() {

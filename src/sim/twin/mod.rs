@@ -3,8 +3,9 @@
 //! axial forces, joint reactions; the forces in [`forces`]). The world itself is built by
 //! `super::build` (which holds [`Twin::new`]).
 //!
-//! Owns: the servo loop (position/velocity cascade with feedforward, viscous friction, the rotor's
-//! inerter in the loop's motor row, and the torque limit decided per step), the read-back
+//! Owns: the servo loop (position/velocity cascade with feedforward, a PI velocity loop's
+//! integral as an explicit force, viscous friction, the rotor's inerter in the loop's motor row,
+//! and the torque limit decided per step), the read-back
 //! conventions (impulses / dt with rapier's sign, only the last substep's impulses; see
 //! `docs/engine.md`), the Newton–Euler reconstruction of the slider-side cardan reactions and link
 //! forces, and the standing body's contact force.
@@ -77,6 +78,8 @@ pub struct Twin {
     pub(super) rotor_inertance_kg: f64,
     /// The servo loop's motor spring as built (without the inerter's `b/h`).
     pub(super) servo_loop: ServoLoop,
+    /// Each loop's integral state (PI velocity loop; unused with a P loop).
+    pub(super) loop_integral: [LoopIntegral; 3],
     /// Whether nut `i`'s loop is the explicit force at the torque limit this step (its row
     /// the rotor's inerter alone: `set_servo_motor`).
     pub(super) loop_explicit: [bool; 3],
@@ -97,6 +100,9 @@ pub struct Twin {
     /// The rubber feet's explicit dampers (empty unless the solver's law is
     /// `NumericalDamping::Centred`), applied on the base every step.
     pub(super) foot_dampers: Vec<super::bushing::ExplicitDamper>,
+    /// The hysteretic rubber feet (empty unless the model file's feet are hysteretic): each
+    /// foot's whole force (its spring and its Maxwell branches) applied on the base every step.
+    pub(super) foot_maxwell: Vec<super::hysteretic::MaxwellFoot>,
     /// External forces on the platform (feet, standing body, hammer), re-applied every step.
     pub(super) platform_forces: Vec<PointForce>,
     /// The outer cardan axes' pre-sliding friction (empty unless the model file sets it).
@@ -109,12 +115,27 @@ pub struct Twin {
     pub(super) standing: Option<StandingState>,
 }
 
-/// The servo loop's motor spring `k = m Kv Kp`, `c = m Kv` (`m` the reflected mass), its
-/// damping under the solver's numerical-damping law (`build::drive::servo_loop_coefficients`).
+/// The servo loop's motor spring `k = m Kv (Kp + 1/Ti)` (`m Kv Kp` with a P velocity loop),
+/// `c = m Kv` (`m` the reflected mass), its damping under the solver's numerical-damping law
+/// (`build::drive::servo_loop_coefficients`), and a PI loop's integral gain.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct ServoLoop {
     pub(crate) stiffness_n_per_m: f64,
     pub(crate) damping_ns_per_m: f64,
+    /// A PI velocity loop's integral force per unit `∫ e dt`, `m Kv Kp / Ti`, N/(m·s); 0 with
+    /// a P velocity loop.
+    pub(crate) integral_gain_n_per_m_s: f64,
+}
+
+/// A PI loop's integral of the position error `∫ e dt` (m·s) and the error at the step's start
+/// (m). The twin applies `g (∫ e + h e₀ / 2)`, the integral at the step's middle, as an
+/// explicit force and updates the integral by the trapezoid `h (e₀ + e₁)/2` after the step:
+/// second order in the step like the linear model's continuous integrator it is compared with.
+/// A saturated drive does not integrate (conditional anti-windup).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct LoopIntegral {
+    pub(crate) integral_m_s: f64,
+    pub(crate) error_m: f64,
 }
 
 /// A servo loop's target for one step: the motor's target position (set back by `h v_t`) and
@@ -170,6 +191,11 @@ impl Twin {
     /// otherwise).
     pub fn axis_dampers(&self) -> &[super::bushing::ExplicitAxisDamper] {
         &self.axis_dampers
+    }
+
+    /// The rubber feet's Maxwell branches (hysteretic feet; empty with viscous feet).
+    pub fn foot_maxwell(&self) -> &[super::hysteretic::MaxwellFoot] {
+        &self.foot_maxwell
     }
 
     /// The rubber feet's explicit dampers (see `NumericalDamping::Centred`; empty otherwise).
@@ -257,6 +283,10 @@ impl Twin {
                 let (force, point) = d.force_on(base);
                 base.add_force_at_point(force, point, true);
             }
+            for m in &self.foot_maxwell {
+                let (force, point) = m.force_on(base);
+                base.add_force_at_point(force, point, true);
+            }
         }
         match self.config.drive {
             DriveMode::Kinematic => {
@@ -275,12 +305,18 @@ impl Twin {
         self.world.step();
         self.steps += 1;
         self.add_servo_loop_forces();
+        if matches!(self.config.drive, DriveMode::Servo(_)) {
+            self.update_loop_integrals(q_m);
+        }
         for axis in &mut self.presliding {
             axis.update(&self.world);
         }
         let h = self.config.solver.dt_s;
         for d in &mut self.axis_dampers {
             d.update(&self.world, h);
+        }
+        for m in &mut self.foot_maxwell {
+            m.update(&self.world.bodies[self.base], h);
         }
         for i in 0..self.nut_presliding.len() {
             let (rel_m, _, _) = self.nut_on_base(i);
@@ -335,8 +371,9 @@ impl Twin {
             // set back by `h v_t` so that the spring pulls towards the end set-point.
             // The drive's torque limit caps the sum: the feedforward first, the loop
             // with what is left (flagged saturated in `add_servo_loop_forces`).
-            let ff_wanted =
-                self.reflected_mass_kg * a_mps2[i] + load[i] - sp.viscous_friction_nspm * v;
+            let ff_wanted = self.reflected_mass_kg * a_mps2[i] + load[i]
+                - sp.viscous_friction_nspm * v
+                + self.loop_integral_force_n(i);
             let ff = ff_wanted.clamp(-self.peak_force_n, self.peak_force_n);
             self.saturated[i] = ff != ff_wanted;
             // The nut's pre-sliding friction acts between nut and base with the motor.
@@ -358,6 +395,34 @@ impl Twin {
                 let on_base = Vector::new(0.0, 0.0, friction - ff);
                 base.add_force_at_point(on_base, base_pt, true);
             }
+        }
+    }
+
+    /// The PI loop's integral force on nut `i` over the coming step, N (0 with a P loop).
+    fn loop_integral_force_n(&self, i: usize) -> f64 {
+        let g = self.servo_loop.integral_gain_n_per_m_s;
+        if g == 0.0 {
+            return 0.0;
+        }
+        let li = self.loop_integral[i];
+        g * (li.integral_m_s + 0.5 * self.config.solver.dt_s * li.error_m)
+    }
+
+    /// Advance the PI loops' integrals over the step just taken towards the set-points `q_m`
+    /// (see [`LoopIntegral`]).
+    fn update_loop_integrals(&mut self, q_m: &[f64; 3]) {
+        if self.servo_loop.integral_gain_n_per_m_s == 0.0 {
+            return;
+        }
+        let h = self.config.solver.dt_s;
+        for (i, q) in q_m.iter().enumerate() {
+            let (rel_m, _, _) = self.nut_on_base(i);
+            let e1 = q - self.home_slider_m[i] - rel_m;
+            let li = &mut self.loop_integral[i];
+            if !self.saturated[i] {
+                li.integral_m_s += 0.5 * h * (li.error_m + e1);
+            }
+            li.error_m = e1;
         }
     }
 

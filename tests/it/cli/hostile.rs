@@ -192,7 +192,7 @@ fn regression_implausible_models_are_refused_by_model_check() {
         let (_d, p) = broken_model(|u| u.replacen(from, to, 1), |t| t);
         refused(&["model", "check", p.to_str().unwrap()], &[word]);
     }
-    let toml_cases: [(&str, &str, &str); 10] = [
+    let toml_cases: [(&str, &str, &str); 14] = [
         ("stroke_m = 0.200", "stroke_m = 1e9", "stroke_m"),
         (
             "vertex_stiffness_n_per_m = 5.5e6",
@@ -234,6 +234,26 @@ fn regression_implausible_models_are_refused_by_model_check() {
             "stiffness_proportional_damping_s = 1.220703125e-4",
             "stiffness_proportional_damping_s = 0.5",
             "structure.stiffness_proportional_damping_s",
+        ),
+        (
+            "velocity_integral_time_s = 0.03",
+            "velocity_integral_time_s = 1e-300",
+            "servo.velocity_integral_time_s",
+        ),
+        (
+            "relaxation_frequencies_hz = [3.0, 30.0, 300.0]",
+            "relaxation_frequencies_hz = [30.0, 3.0]",
+            "relaxation frequencies",
+        ),
+        (
+            "relaxation_frequencies_hz = [3.0, 30.0, 300.0]",
+            "relaxation_frequencies_hz = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]",
+            "feet.relaxation_frequencies_hz",
+        ),
+        (
+            "damping_law = \"hysteretic\"",
+            "damping_law = \"elastic\"",
+            "damping_law",
         ),
     ];
     for (from, to, word) in toml_cases {

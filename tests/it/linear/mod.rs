@@ -1,6 +1,7 @@
 //! Tests of `deltatwin::linear` on the compliant twin's model (the model against rapier is in
 //! `sim::linear`).
 
+mod integrator;
 mod state_space;
 
 use deltatwin::linear::state_space::{ForceInput, Output, Quantity, Signal, StateSpaceSpec};
@@ -79,4 +80,65 @@ pub fn test_spec(model: &LinearModel) -> StateSpaceSpec {
         }
     }
     spec
+}
+
+/// A 4 kg body guided along z by an ideal joint (the other five axes locked) on a spring
+/// `k`, `c` to the ground along z; with `input`, the spring's ground end is set-point 0. The
+/// closed-form cases of the assembly and of its integrators.
+pub fn guided_mass(
+    k_npm: f64,
+    c_nspm: f64,
+    numerical_stiffness_npm: f64,
+    input: bool,
+) -> deltatwin::linear::Structure {
+    use deltatwin::linear::{Body, Constraint, JointFrame, Point, Spring, SpringInput, Structure};
+    use nalgebra::Matrix3;
+    let frame = JointFrame {
+        anchor_m: Vector3::new(0.1, 0.2, 0.3),
+        axes: Matrix3::identity(),
+    };
+    let on_z = |v: f64| [0.0, 0.0, v, 0.0, 0.0, 0.0];
+    Structure {
+        bodies: vec![Body {
+            name: "mass".into(),
+            mass_kg: 4.0,
+            com_m: frame.anchor_m,
+            inertia_kgm2: Matrix3::identity() * 0.1,
+        }],
+        springs: vec![Spring {
+            name: "k".into(),
+            body1: None,
+            body2: Some(0),
+            frame,
+            stiffness: on_z(k_npm),
+            damping: on_z(c_nspm),
+            numerical_stiffness: on_z(numerical_stiffness_npm),
+            input: input.then_some(SpringInput {
+                index: 0,
+                direction: Vector3::z(),
+            }),
+            input_inertia_kg: 0.0,
+            inertance: [0.0; 6],
+            reroute_body1: None,
+        }],
+        constraints: vec![Constraint {
+            name: "guide".into(),
+            body1: None,
+            body2: Some(0),
+            frame,
+            locked: [true, true, false, true, true, true],
+        }],
+        integrators: vec![],
+        input_count: usize::from(input),
+        platform: Point {
+            name: "p".into(),
+            body: Some(0),
+            point_m: frame.anchor_m,
+        },
+        structure: Point {
+            name: "s".into(),
+            body: None,
+            point_m: Vector3::zeros(),
+        },
+    }
 }

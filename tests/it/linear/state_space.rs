@@ -25,6 +25,20 @@ fn rel_per_row(a: &DMatrix<Complex<f64>>, b: &DMatrix<Complex<f64>>) -> f64 {
     worst
 }
 
+/// The integrators' part of the dynamic stiffness and of the set-points' forcing at `iω`,
+/// `F (iω + Λ)⁻¹ R` and `F (iω + Λ)⁻¹ D` (both subtracted), solved here from the model's blocks
+/// as the direct solves below need them (the twin's PI servo loops).
+fn integrator_terms(
+    model: &LinearModel,
+    iw: Complex<f64>,
+) -> (DMatrix<Complex<f64>>, DMatrix<Complex<f64>>) {
+    let c = |m: &DMatrix<f64>| m.map(|v| Complex::new(v, 0.0));
+    let (fy, ty) = model.integrators_r();
+    let r = DMatrix::from_diagonal(&model.integrator_leak.map(|l| (iw + l).inv()));
+    let fr = c(&fy) * r;
+    (&fr * c(&ty), &fr * c(&model.integrator_input))
+}
+
 fn drive_frf_agreement(model: &LinearModel) -> f64 {
     let ss = state_space(model, &test_spec(model)).unwrap();
     let f = grid(1.0, 100.0, 397);
@@ -52,6 +66,11 @@ fn state_space_drive_frf_equals_the_second_order_frf() {
 #[test]
 fn state_space_hammer_frf_equals_a_direct_second_order_solve() {
     let model = twin_model(BaseSupport::RubberFeet);
+    assert_eq!(
+        model.integrator_count(),
+        3 + 3 * 6,
+        "the shipped servo's PI loops and the hysteretic feet's three Maxwell branches"
+    );
     let spec = test_spec(&model);
     let ss = state_space(&model, &spec).unwrap();
     let f = grid(1.0, 200.0, 200);
@@ -65,7 +84,8 @@ fn state_space_hammer_frf_equals_a_direct_second_order_solve() {
     for (fk, hk) in f.iter().zip(&h) {
         let w = std::f64::consts::TAU * fk;
         let z = c(&model.stiffness_r) + c(&model.damping_r) * Complex::new(0.0, w)
-            - c(&model.mass_r) * Complex::new(w * w, 0.0);
+            - c(&model.mass_r) * Complex::new(w * w, 0.0)
+            - integrator_terms(&model, Complex::new(0.0, w)).0;
         let lu = z.lu();
         for (j, force) in spec.forces.iter().enumerate() {
             let g = &bt
@@ -107,10 +127,13 @@ fn state_space_displacement_and_force_outputs_equal_a_direct_solve() {
         let w = std::f64::consts::TAU * f;
         let iw = Complex::new(0.0, w);
         let h = &ss.freq_response(&[f]).unwrap()[0];
+        let (zi, ri) = integrator_terms(&model, iw);
         let z = c(&model.stiffness_r) + c(&model.damping_r) * iw
-            - c(&model.mass_r) * Complex::new(w * w, 0.0);
+            - c(&model.mass_r) * Complex::new(w * w, 0.0)
+            - zi;
         let rhs = c(&(&bt * &model.input_stiffness)) + c(&(&bt * &model.input_damping)) * iw
-            - c(&(&bt * &model.input_mass)) * Complex::new(w * w, 0.0);
+            - c(&(&bt * &model.input_mass)) * Complex::new(w * w, 0.0)
+            - ri;
         let q = c(&model.basis) * z.lu().solve(&rhs).unwrap();
         for (k, o) in spec.outputs.iter().enumerate() {
             let expected: Vec<Complex<f64>> = match &o.quantity {

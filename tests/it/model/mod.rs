@@ -3,6 +3,7 @@
 mod fuzz;
 mod named;
 mod params;
+mod rubber;
 
 /// The unit tests of `src/model/mod.rs`, moved here so that the crate's tests are one binary
 /// (issue 11); they use its public API.

@@ -205,20 +205,25 @@ fn compensated_spring_damping_does_not_change_with_the_step() {
 /// pulse on the base (10 ms, sin²) the free response's decay — the RMS over 30–80 ms against
 /// 10–30 ms, the heavily damped base modes on the feet — at the runner's 1/8192 s is nearer
 /// a 1/65536 s reference (compensated) than the compensated twin's at 1/8192 s: measured
-/// −0.86 % against +3.4 % (at 1/16384 s −0.64 % against +1.5 %). Without the explicit halves
+/// −0.86 % against +3.4 % (at 1/16384 s −0.64 % against +1.5 %); −0.16 % against +2.3 % on the
+/// viscous variant of the hysteretic calibration (the shipped feet have no dashpot since: this
+/// guards the mechanism for a model file with `damping_law = "viscous"`). Without the explicit halves
 /// the centred twin would carry half the feet's damping and its tail would be far larger.
 /// (The response's own RMS difference is not the measure: it is first order in the step under
 /// both laws, 2.3e-2 centred and 1.4e-2 compensated at 1/8192 s, set by how the force's
 /// impulse meets rapier's symplectic step, not by the damper.)
 #[test]
 fn regression_the_twin_applies_the_centred_feet_dampers() {
+    use deltatwin::model::params::FeetDampingLaw;
     use deltatwin::sim::{NumericalDamping, PointForce, RigidPayload, Twin};
     use nalgebra::Vector3;
-    let m = crate::common::machine();
+    // Viscous feet (the shipped ones are hysteretic: `sim::hysteretic`, no dashpot to centre).
+    let mut m = crate::common::machine();
+    m.params.compliance.as_mut().unwrap().feet.damping_law = FeetDampingLaw::Viscous;
     let duration_s = 0.08;
     // Base height with the pulse less without it, sampled every 1/8192 s.
     let response = |h: f64, law: NumericalDamping| -> Vec<f64> {
-        let mut cfg = crate::common::full_twin(RigidPayload::block(0.0, 0.0));
+        let mut cfg = deltatwin::sim::TwinConfig::full(&m, RigidPayload::block(0.0, 0.0)).unwrap();
         cfg.payload = None;
         cfg.solver.dt_s = h;
         cfg.solver.numerical_damping = law;

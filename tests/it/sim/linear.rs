@@ -378,51 +378,7 @@ fn modes_match_rapier_ema_on_feet() {
 /// other five axes locked by an ideal joint.
 #[test]
 fn single_spring_closed_form() {
-    use deltatwin::linear::{Body, Constraint, JointFrame, Point, Spring, Structure};
-    use nalgebra::Matrix3;
-    let frame = JointFrame {
-        anchor_m: Vector3::new(0.1, 0.2, 0.3),
-        axes: Matrix3::identity(),
-    };
-    let s = Structure {
-        bodies: vec![Body {
-            name: "mass".into(),
-            mass_kg: 4.0,
-            com_m: Vector3::new(0.1, 0.2, 0.3),
-            inertia_kgm2: Matrix3::identity() * 0.1,
-        }],
-        springs: vec![Spring {
-            name: "k".into(),
-            body1: None,
-            body2: Some(0),
-            frame,
-            stiffness: [0.0, 0.0, 4.0e4, 0.0, 0.0, 0.0],
-            damping: [0.0, 0.0, 8.0, 0.0, 0.0, 0.0],
-            numerical_stiffness: [0.0, 0.0, 4.0e4, 0.0, 0.0, 0.0],
-            input: None,
-            input_inertia_kg: 0.0,
-            inertance: [0.0; 6],
-            reroute_body1: None,
-        }],
-        constraints: vec![Constraint {
-            name: "guide".into(),
-            body1: None,
-            body2: Some(0),
-            frame,
-            locked: [true, true, false, true, true, true],
-        }],
-        input_count: 0,
-        platform: Point {
-            name: "p".into(),
-            body: Some(0),
-            point_m: frame.anchor_m,
-        },
-        structure: Point {
-            name: "s".into(),
-            body: None,
-            point_m: Vector3::zeros(),
-        },
-    };
+    let s = crate::linear::guided_mass(4.0e4, 8.0, 4.0e4, false);
     let h = 1.0e-4;
     let model = assemble(
         &s,
@@ -448,8 +404,11 @@ fn single_spring_closed_form() {
 /// to 1e-9; the centred twin holds seven explicit dampers, each half its foot's stated damping.
 #[test]
 fn regression_the_centred_feet_keep_their_damping_in_the_linear_model() {
+    use deltatwin::model::params::FeetDampingLaw;
     use deltatwin::sim::NumericalDamping;
-    let m = machine();
+    // Viscous feet (the shipped ones are hysteretic: no dashpot to centre).
+    let mut m = machine();
+    m.params.compliance.as_mut().unwrap().feet.damping_law = FeetDampingLaw::Viscous;
     let h = 1.0 / 9216.0;
     let at = |law: NumericalDamping| {
         let mut cfg = config(BaseSupport::RubberFeet);

@@ -5,6 +5,7 @@ mod compliant_runner;
 mod design_forces;
 mod feet;
 mod friction;
+mod hysteretic;
 mod inverse_dynamics;
 mod linear;
 mod linear_plant;

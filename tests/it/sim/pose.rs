@@ -77,9 +77,11 @@ fn a_home_pose_takes_no_step_and_the_home_model_is_unchanged() {
         .map(|md| md.freq_hz)
         .collect();
     // Printed at 5d8cb6c; re-read (not recomputed by this code) when the rotor inerter of
-    // issue 14 changed the machine and its calibration.
+    // issue 14 changed the machine and its calibration, and again when the servo's PI velocity
+    // loop and the hysteretic feet did (recalibrated: 48.06 → 47.96, 90.98 → 90.64, 148.08 →
+    // 143.74, 189.95 → 192.71 Hz; the feet's storage stiffness rises with frequency).
     let golden = [
-        25.00, 30.00, 37.60, 43.00, 48.00, 48.06, 85.00, 90.98, 148.08, 189.95,
+        25.00, 30.00, 37.60, 43.00, 47.96, 48.00, 85.00, 90.64, 143.74, 192.71,
     ];
     println!("home modes {f:.3?}");
     assert_eq!(f.len(), golden.len(), "{f:?}");

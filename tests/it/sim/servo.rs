@@ -97,6 +97,9 @@ fn servo_twin_at_rest_equals_hand_statics_and_the_rigid_twin_sensors() {
     let c = m.params.compliance.clone().unwrap();
     let total_kg = m.bodies.iter().map(|b| b.mass_kg).sum::<f64>() + 200.0;
     let feet = &c.feet;
+    // Hysteretic feet: at rest their Maxwell branches have relaxed, the equilibrium springs
+    // `k∞` hold the weight.
+    let static_ratio = feet.maxwell().unwrap().map_or(1.0, |s| s.equilibrium_ratio);
     let mut k = nalgebra::Matrix3::<f64>::zeros();
     for i in 0..feet.count {
         let (x, y) = if i == 0 {
@@ -109,6 +112,7 @@ fn servo_twin_at_rest_equals_hand_statics_and_the_rigid_twin_sensors() {
             )
         };
         let ki = feet.vertical_stiffness_n_per_m
+            * static_ratio
             * if i == 1 {
                 feet.foot_1_stiffness_factor
             } else {
@@ -242,20 +246,23 @@ fn pgs_convergence_at(dt: f64, servo: ServoParams, force_limit: f64) {
 }
 
 /// The servo without the measured-load feedforward (the shipped model's `load_feedforward =
-/// false`: a real drive measures no screw force): at rest the nut gives way by the static screw
-/// force over the loop's stiffness `m Kv Kp` (the P–P cascade), within 2 %; with the load fed
-/// forward it holds its set-point (within 1 % of that sag). Base bolted, no friction, 200 kg
-/// payload, so the sag is the loop's alone.
+/// false`: a real drive measures no screw force): at rest, with a P velocity loop, the nut gives
+/// way by the static screw force over the loop's stiffness `m Kv Kp` (the P–P cascade), within
+/// 2 %; with the load fed forward it holds its set-point (within 1 % of that sag); with the
+/// shipped PI velocity loop (`velocity_integral_time_s`) the integral takes the load: after 1 s
+/// (30 of its time constants `(Kp + 1/Ti) Ti / Kp`) the nut is within 1 % of that sag of its
+/// set-point. Base bolted, no friction, 200 kg payload, so the sag is the loop's alone.
 #[test]
 fn without_load_feedforward_the_nut_gives_way_by_the_screw_force_over_the_loop_stiffness() {
     let m = machine();
-    let sag = |load_feedforward: bool| {
+    let sag = |load_feedforward: bool, velocity_integral_time_s: f64| {
         let mut cfg = crate::common::full_twin(Payload::block(200.0, 0.5));
         cfg.base = deltatwin::sim::BaseSupport::Anchored;
         let sp = ServoParams {
             coulomb_friction_n: 0.0,
             viscous_friction_nspm: 0.0,
             load_feedforward,
+            velocity_integral_time_s,
             ..crate::common::servo()
         };
         cfg.drive = DriveMode::Servo(sp);
@@ -273,14 +280,21 @@ fn without_load_feedforward_the_nut_gives_way_by_the_screw_force_over_the_loop_s
         let expected: Vec<f64> = f.iter().map(|fi| fi / k).collect();
         (moved, expected)
     };
-    let (moved, expected) = sag(false);
+    let (moved, expected) = sag(false, 0.0);
     println!("no load feedforward: nut sag {moved:?} m, screw force / (m Kv Kp) {expected:?} m");
     for (d, e) in moved.iter().zip(&expected) {
         assert!((d.abs() / e.abs() - 1.0).abs() < 0.02, "{d} vs {e}");
     }
-    let (held, _) = sag(true);
+    let (held, _) = sag(true, 0.0);
     println!("load feedforward: nut sag {held:?} m");
     for (d, e) in held.iter().zip(&expected) {
+        assert!(d.abs() < 0.01 * e.abs(), "{d} vs {e}");
+    }
+    let ti = crate::common::servo().velocity_integral_time_s;
+    assert!(ti > 0.0, "the shipped servo has a PI velocity loop");
+    let (pi, _) = sag(false, ti);
+    println!("PI velocity loop (Ti {ti} s): nut sag {pi:?} m");
+    for (d, e) in pi.iter().zip(&expected) {
         assert!(d.abs() < 0.01 * e.abs(), "{d} vs {e}");
     }
 }

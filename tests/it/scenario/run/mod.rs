@@ -93,6 +93,10 @@ pub(crate) struct LinearPlant {
     /// When set, the plant also has feet: an ankle channel moving as the platform on x and y
     /// and as this gain times the platform on z.
     ankle_z_gain: Option<f64>,
+    /// When set, this output coupling instead of [`COUPLING`].
+    coupling: Option<[[f64; 3]; 3]>,
+    /// Each stage's commanded x acceleration and its sample rate.
+    drives_x: Vec<(f64, Vec<f64>)>,
 }
 
 impl Plant for LinearPlant {
@@ -104,6 +108,8 @@ impl Plant for LinearPlant {
     ) -> Result<Channels, RunError> {
         self.calls += 1;
         self.stages.push(stage.to_string());
+        self.drives_x
+            .push((drive.fs_hz, drive.accel_mps2[0].clone()));
         let fs = drive.fs_hz;
         let n = drive.len();
         let filters: Vec<Biquad> = RESONANCE
@@ -133,8 +139,9 @@ impl Plant for LinearPlant {
                 *s = [u, s[0], out, s[2]];
                 y[i] = out;
             }
+            let coupling = self.coupling.unwrap_or(COUPLING);
             let a: [f64; 3] = std::array::from_fn(|i| {
-                let c: f64 = (0..3).map(|j| COUPLING[i][j] * y[j]).sum();
+                let c: f64 = (0..3).map(|j| coupling[i][j] * y[j]).sum();
                 c + K3 * c * c * c
             });
             for i in 0..3 {
@@ -304,6 +311,78 @@ identification_s = 8.0
 // ---------------------------------------------------------------------------------------------
 // Tests
 // ---------------------------------------------------------------------------------------------
+
+/// Regression (the main job on the hysteretic-feet twin: the per-axis update raised the error
+/// at every iteration, 0.62 → 0.68 → 0.91 m/s², and the last, worst drive was the one
+/// measured): on a plant whose x and z cross-couple more strongly than they respond (1.3 both
+/// ways), the per-axis compensation's error rises; the run warns, naming the iterations and the
+/// kept drive, the one of the smallest error (measured: 1.69 → 2.03 → 2.55 → 3.17 m/s², the
+/// first kept); MIMO on the same plant lowers the error at every iteration (0.51 → 0.024), no
+/// warning.
+#[test]
+fn regression_a_diverging_per_axis_compensation_keeps_its_best_drive_and_warns() {
+    let coupled = [[1.0, 0.0, 1.3], [0.0, 1.0, 0.0], [1.3, 0.0, 1.0]];
+    let run_mode = |mode: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let ls = scenario("ms3c", &MULTISINE_3.replace("MODE", mode));
+        let mut plant = LinearPlant {
+            coupling: Some(coupled),
+            ..LinearPlant::default()
+        };
+        let r = go(&ls, &mut plant, dir.path(), &mut |_| {
+            ControlFlow::Continue(())
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        (r, plant)
+    };
+    // The root sum of squares over the axes of each iteration's error.
+    let errors_of = |r: &RunReport| -> Vec<f64> {
+        let Results::Multisine { compensation, .. } = &r.results else {
+            panic!("not a multisine report")
+        };
+        compensation
+            .iter()
+            .map(|c| c.rms_error_mps2.iter().map(|v| v * v).sum::<f64>().sqrt())
+            .collect()
+    };
+    let (r, plant) = run_mode("per_axis");
+    let errors = errors_of(&r);
+    println!("per axis: {errors:.3?}; warnings {:?}", r.warnings);
+    assert!(errors.windows(2).any(|w| w[1] > w[0]), "{errors:?}");
+    let best = errors
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap()
+        .0;
+    let w = r
+        .warnings
+        .iter()
+        .find(|w| w.starts_with("compensation: the error rose"))
+        .expect("a divergence warning");
+    assert!(
+        w.contains(&format!("the drive of iteration {best} ")),
+        "{w}"
+    );
+    // The measured test stage plays that iteration's drive: their last periods (1 s) agree
+    // sample for sample, and differ from the last iteration's.
+    let stage = |name: &str| {
+        let k = plant.stages.iter().position(|s| s == name).unwrap();
+        let (fs, x) = &plant.drives_x[k];
+        x[x.len() - fs.round() as usize..].to_vec()
+    };
+    let kept = stage(&format!("compensation {best}"));
+    let (_, last_stage) = plant.drives_x.last().unwrap();
+    let measured = &last_stage[last_stage.len() - kept.len()..];
+    assert_eq!(measured, kept.as_slice());
+    let last = format!("compensation {}", errors.len() - 1);
+    assert_ne!(measured, stage(&last).as_slice());
+    let (r, _) = run_mode("mimo");
+    let errors = errors_of(&r);
+    println!("MIMO: {errors:.3?}");
+    assert!(errors.windows(2).all(|w| w[1] < w[0]), "{errors:?}");
+    assert!(!r.warnings.iter().any(|w| w.starts_with("compensation:")));
+}
 
 #[test]
 fn compensated_three_axis_multisine_writes_every_output_and_lowers_the_error() {
