@@ -147,7 +147,7 @@ pub fn record_periodic_at(
         None,
         qs.len() - 1,
         check,
-        |n| Ok(central_difference_setpoint(qs, n, dt)),
+        |n| Ok(backward_difference_setpoint(qs, n, dt)),
         observe,
     )?;
     rec.max_anchor_error_m = out.max_anchor_error_m;
@@ -155,22 +155,26 @@ pub fn record_periodic_at(
     Ok(rec)
 }
 
-/// Set-point of step `n` from the IK samples `qs`: velocity and acceleration (servo
-/// feedforward) by central differences (second order; the trajectory is smooth), one-sided at
-/// the last sample.
-pub(super) fn central_difference_setpoint(qs: &[[f64; 3]], n: usize, dt: f64) -> SliderSetpoint {
-    let last = qs.len() - 1;
-    let (np, nn) = (n.saturating_sub(1), (n + 1).min(last));
-    let v_mps = std::array::from_fn(|i| (qs[nn][i] - qs[np][i]) / ((nn - np) as f64 * dt));
-    let a_mps2 = if nn > n {
-        std::array::from_fn(|i| (qs[nn][i] - 2.0 * qs[n][i] + qs[np][i]) / (dt * dt))
-    } else {
-        [0.0; 3]
-    };
+/// Set-point of step `n` from the IK samples `qs`: the runner's convention
+/// (`sim::plant::TwinPlant::setpoint`): the position of the step's end, velocity and
+/// acceleration (servo feedforward) by backward differences of the samples.
+///
+/// Why not central differences, though the trajectory is smooth: the servo loop's motor target
+/// and its timing were made for the runner's backward differences
+/// (`sim::servo::the_servo_adds_no_step_dependent_delay`); with central differences this
+/// harness's drive FRF had a first-order step error against the linear model, its magnitude low
+/// on z at 100 Hz by 0.50 / 1.00 / 1.92 / 3.9 % at 1/65536 / 1/32000 / 1/16384 / 1/8192 s,
+/// while the runner's path was within 0.046 % of 1/65536 s at 1/8192 s (`bench step`, anchored
+/// base); with backward differences the magnitude is within 0.08 % at 1/8192 s and the
+/// response lags the samples by one step, a pure delay (the checks' time stamps take it).
+pub(super) fn backward_difference_setpoint(qs: &[[f64; 3]], n: usize, dt: f64) -> SliderSetpoint {
+    let (n1, n2) = (n.saturating_sub(1), n.saturating_sub(2));
+    let v_mps: [f64; 3] = std::array::from_fn(|i| (qs[n][i] - qs[n1][i]) / dt);
+    let v_prev: [f64; 3] = std::array::from_fn(|i| (qs[n1][i] - qs[n2][i]) / dt);
     SliderSetpoint {
         q_m: qs[n],
         v_mps,
-        a_mps2,
+        a_mps2: std::array::from_fn(|i| (v_mps[i] - v_prev[i]) / dt),
     }
 }
 

@@ -167,7 +167,7 @@ pub fn move_to_pose(
         None,
         steps,
         check,
-        |n| Ok(super::periodic::central_difference_setpoint(qs, n, dt)),
+        |n| Ok(super::periodic::backward_difference_setpoint(qs, n, dt)),
         |_, _, _| ControlFlow::Continue(()),
     )?;
     Ok(q_pose)

@@ -635,13 +635,11 @@ fn drive_frf_check(offset_m: [f64; 3]) {
             let ar = dft(t, &a, *f);
             let pred: nalgebra::Complex<f64> =
                 (0..3).map(|i| h[k][(axis, i)] * dft(t, &q[i], *f)).sum();
-            // The run's recorded acceleration leads the set-points' time stamps by half a step
-            // (the step convention of the set-points vs the second difference's stamp): a
-            // pure phase slope, removed here. It was 1.5 steps (0.029 rad at 100 Hz on z)
-            // until the servo loop's one-step delay was fixed (`sim::servo::the_servo_adds_no_
-            // step_dependent_delay`); with 1.5 now, z reads −0.019 rad at 100 Hz, one step.
-            let delay = nalgebra::Complex::from_polar(1.0, std::f64::consts::TAU * f * 0.5 * dt);
-            let pred = pred * delay;
+            // No time-stamp correction: the second difference's stamp leads the set-points by
+            // half a step and the runner's backward-difference feedforward (`sim::periodic`)
+            // lags them by half a step; the two cancel (measured: z's phase at 100 Hz −0.0003
+            // rad at 1/32000 s). With central differences the lead was corrected here (half a
+            // step) and the magnitude was low by an O(h) 1.0 % at 100 Hz (3.9 % at 1/8192 s).
             predicted_lines.push(pred);
             let e = (ar - pred).norm() / pred.norm();
             if k % 10 == 9 || (37..44).contains(&k) {
