@@ -38,6 +38,24 @@ pub struct FootBranch {
     pub damper_m: [f64; 3],
 }
 
+/// A branch's exact update over one step of `h` s (see the module doc): `e^{−α}` and
+/// `h − τ (1 − e^{−α})`, computed once for the twin's fixed step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct StepCoefficients {
+    decay: f64,
+    ramp_s: f64,
+}
+
+impl StepCoefficients {
+    fn new(relaxation_time_s: f64, h: f64) -> Self {
+        let decay = (-h / relaxation_time_s).exp();
+        Self {
+            decay,
+            ramp_s: h - relaxation_time_s * (1.0 - decay),
+        }
+    }
+}
+
 /// A foot between a ground point and a point of the base: its spring and Maxwell branches.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MaxwellFoot {
@@ -49,22 +67,32 @@ pub struct MaxwellFoot {
     /// branches' releases `+k_b x_b`).
     pub spring_npm: [f64; 3],
     pub branches: Vec<FootBranch>,
+    /// Each branch's update over the twin's step, and the step, s.
+    coefficients: Vec<StepCoefficients>,
+    step_s: f64,
     /// The deformation at the last step's end, world, m.
     deformation_m: Vector,
 }
 
 impl MaxwellFoot {
+    /// A foot of the twin stepped at `step_s`.
     pub fn new(
-        point_in_body_m: Vector,
-        anchor_m: Vector,
+        (point_in_body_m, anchor_m): (Vector, Vector),
         spring_npm: [f64; 3],
         branches: Vec<FootBranch>,
+        step_s: f64,
     ) -> Self {
+        let coefficients = branches
+            .iter()
+            .map(|b| StepCoefficients::new(b.relaxation_time_s, step_s))
+            .collect();
         Self {
             point_in_body_m,
             anchor_m,
             spring_npm,
             branches,
+            coefficients,
+            step_s,
             deformation_m: Vector::ZERO,
         }
     }
@@ -90,17 +118,15 @@ impl MaxwellFoot {
         )
     }
 
-    /// Advance the dampers over the step of `h` s just taken (the base at its end).
-    pub fn update(&mut self, base: &RigidBody, h: f64) {
+    /// Advance the dampers over the step just taken (the base at its end).
+    pub fn update(&mut self, base: &RigidBody) {
         let d1 = self.deformation(base);
-        let (d0, d1a) = (self.deformation_m.to_array(), d1.to_array());
-        for b in &mut self.branches {
-            let alpha = h / b.relaxation_time_s;
-            let e = (-alpha).exp();
-            let ramp = h - b.relaxation_time_s * (1.0 - e);
+        let (d0, d1a, h) = (self.deformation_m.to_array(), d1.to_array(), self.step_s);
+        for (b, c) in self.branches.iter_mut().zip(&self.coefficients) {
             for a in 0..3 {
                 let slope = (d1a[a] - d0[a]) / h;
-                b.damper_m[a] = e * b.damper_m[a] + (1.0 - e) * d0[a] + slope * ramp;
+                b.damper_m[a] =
+                    c.decay * b.damper_m[a] + (1.0 - c.decay) * d0[a] + slope * c.ramp_s;
             }
         }
         self.deformation_m = d1;

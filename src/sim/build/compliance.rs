@@ -226,10 +226,13 @@ pub(super) fn insert_feet(
                 })
                 .collect();
             out.maxwell.push(MaxwellFoot::new(
-                to_rapier_vec(&in_base.coords),
-                to_rapier_vec(&world_pt.coords),
+                (
+                    to_rapier_vec(&in_base.coords),
+                    to_rapier_vec(&world_pt.coords),
+                ),
                 std::array::from_fn(|a| spring[a] * series.instantaneous_ratio()),
                 branches,
+                solver.dt_s,
             ));
             continue;
         }

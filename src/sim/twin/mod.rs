@@ -316,7 +316,7 @@ impl Twin {
             d.update(&self.world, h);
         }
         for m in &mut self.foot_maxwell {
-            m.update(&self.world.bodies[self.base], h);
+            m.update(&self.world.bodies[self.base]);
         }
         for i in 0..self.nut_presliding.len() {
             let (rel_m, _, _) = self.nut_on_base(i);
