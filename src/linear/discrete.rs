@@ -132,22 +132,10 @@ impl DiscreteModel {
         let em = chol.solve(&bm);
         let g = chol.solve(&(&bc - &model.damping_r * &em));
         let h = chol.solve(&(&bk - &model.stiffness_r * &em - &model.damping_r * &g));
-        let mk = chol.solve(&model.stiffness_r);
-        let mc = chol.solve(&model.damping_r);
-        let p = model.integrator_count();
-        let ns = 2 * n + p;
-        let mut a = DMatrix::zeros(ns, ns);
-        a.view_mut((0, n), (n, n)).fill_with_identity();
-        a.view_mut((n, 0), (n, n)).copy_from(&(-mk));
-        a.view_mut((n, n), (n, n)).copy_from(&(-mc));
-        let (fy, ty) = model.integrators_r();
-        if p > 0 {
-            a.view_mut((n, 2 * n), (n, p)).copy_from(&chol.solve(&fy));
-            a.view_mut((2 * n, 0), (p, n)).copy_from(&ty);
-            for j in 0..p {
-                a[(2 * n + j, 2 * n + j)] = -model.integrator_leak[j];
-            }
-        }
+        // The same state matrix as the modes' (`[y; v; ι]` has `[z; ż; y]`'s dynamics).
+        let a = super::modes::state_matrix(model, &chol);
+        let (p, ns) = (model.integrator_count(), a.nrows());
+        let (_, ty) = model.integrators_r();
         let a2 = a.rows(n, n).into_owned();
         // Augmented matrix: state, then the input and its derivatives 0..=5 (6 blocks of m).
         let na = ns + 6 * m;

@@ -199,7 +199,7 @@ fn undamped_hz(
 
 /// The state matrix on `[z, ż, y]` (reduced coordinates, their rates, the integrators):
 /// `[[0, I, 0], [−M⁻¹K, −M⁻¹C, M⁻¹F], [R, 0, −Λ]]` (`F`, `R`: [`LinearModel::integrators_r`]).
-fn state_matrix(
+pub(super) fn state_matrix(
     model: &LinearModel,
     chol: &nalgebra::Cholesky<f64, nalgebra::Dyn>,
 ) -> DMatrix<f64> {
