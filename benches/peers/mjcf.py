@@ -17,22 +17,36 @@ default), written for MuJoCo's reduced coordinates. What maps to what:
 - Base on its seven rubber feet: three slides and three hinges at the base group's CoM (small
   motions: micrometres, microradians); each foot is three fixed tendons (x, y, z displacement of
   the foot point, the small-motion kinematics of the base's six joint coordinates) with the
-  foot's stiffness and damping (`Bushing::foot`, loss factor at 25 Hz, + beta k; ring foot 1 x the
-  levelling factor). `base="anchored"`: no base joints, no feet.
+  foot's stiffness (ring foot 1 x the levelling factor). With the model file's hysteretic law
+  (`damping_law = "hysteretic"`, the default) the tendons carry the equilibrium spring k_inf
+  and the generalised Maxwell series of `model::rubber` (the same least-squares fit, redone
+  here) acts through auxiliary coordinates: for each branch b and each eigenvector v of the
+  feet's storage stiffness over the base's six coordinates, a coordinate z with the spring
+  w_b lam (v.q - z) and the damper w_b lam tau_b (exactly the twin's per-foot branches summed,
+  since every foot's branch is w_b times its storage stiffness); each z has an armature of its
+  damper x 1 us, a time constant far below tau_b (0.53 ms for the 300 Hz branch). With the
+  viscous law each tendon has the dashpot `Bushing::foot` (loss factor at 25 Hz, + beta k).
+  `base="anchored"`: no base joints, no feet.
 - Carriage on its rail: slides x, y (the rail's 4k, damping 2 zeta sqrt(k m) + beta k), slide z
   free (held by the screw), three hinges about the principal axes of the rail's rotational
   springs with the link's twist in series about the link axis (`compliance::rail_rotation_with_
   link`: K = (K_rail^-1 + u u^T / k_twist)^-1, damping 2 zeta sqrt(k_a J) + beta k_a), all at the
   slider origin (the bushing's anchor).
-- Nut: a body on a slide z to the world (the twin's prismatic guide to the ground), its reflected
-  mass J_s (2 pi / p)^2 as the slide's `armature` (inertia along the screw only, no weight: the
-  twin's `gravity_scale(0)`).
+- Nut (`sim::build::drive`): a body of NUT_BODY_FRACTION (2 %) of the reflected mass
+  J_s (2 pi / p)^2 on a slide z to the world (the twin's prismatic guide to the ground; no
+  weight, the twin's `gravity_scale(0)`), and the rotor's inerter base -> nut (the other 98 %)
+  as the `armature` of a "rotor" slide z relative to the base, held to the nut by a tendon
+  equality (nut z - base z at the slider - rotor = 0; soft, as the welds).
 - Screw (with the link's axial compliance in series, `compliance::screw_with_link`): a fixed
-  tendon nut z - carriage anchor z (carriage slide z + the base's motion at the anchor).
-- Servo loop: a `general` actuator on the fixed tendon nut z - base z at the nut (reaction on the
-  base), force = ctrl - k L - (c + c_visc) dL/dt with k = m Kv Kp, c = m Kv; the script sets
-  ctrl = k q_set + c v_set + m a_set (the twin's loop with its velocity and acceleration
-  feedforward; the viscous friction is not fed forward, as in the twin).
+  tendon rotor - carriage slide z (both relative to the base).
+- Servo loop (the model file's PI velocity + P position cascade, no load feedforward): on the
+  fixed tendon "servo" = the rotor's slide (the nut relative to the base; reaction on the
+  base), MuJoCo's `mujoco.pid` actuator plugin with kp = m Kv (Kp + 1/Ti), kd = m Kv,
+  ki = m Kv Kp / Ti (`ServoParams::loop_spring`, `integral_gain`), ctrl[0:3] = the set-points;
+  beside it a `general` actuator, ctrl[3:6] = c v_set + m a_set (the velocity and
+  acceleration feedforward) and the bias - c_visc dL/dt (the viscous friction, not fed
+  forward, as in the twin). The plugin's force is explicit and its integral a rectangle rule
+  (the twin: the trapezoid, the integral at the step's middle).
 - Cardans: the URDF revolutes as hinges; the six outer axes carry the model file's viscous part
   (19.4 N m s/rad) and, with `cardan_friction="presliding"` (the EMA's small amplitude, the
   default of `deltatwin modal`), the Dahl elements' tangent stiffness sigma0 as joint stiffness;
@@ -58,6 +72,8 @@ Not the same as the twin (each checked against `deltatwin modal`, see mujoco_pee
 - friction: none (modes and FRF as the linear model: tangent springs or nothing); in the speed
   workload, optionally MuJoCo's Coulomb `frictionloss` at the Dahl levels, not the Dahl law;
 - the servo's peak-force cap (14 kN) is not modelled (never reached here);
+- the nut's inerter: a rotor slide relative to the base joined to the nut by a soft equality,
+  where rapier has the inerter in the loop's motor row;
 - numerics: MuJoCo's integrators (Euler: explicit stiffness, explicit tendon and actuator damping,
   implicit joint damping) against rapier's implicit springs under the compensated law.
 """
@@ -70,6 +86,7 @@ import numpy as np
 
 # The twin's fixed facts that are not in the model file (src/sim/config.rs, src/sim/bench.rs).
 LINK_TWIST_INERTIA_KGM2 = 8.0e-4
+NUT_BODY_FRACTION = 0.02  # src/sim/build/drive.rs: the nut body's share of the reflected mass
 GRAVITY_MPS2 = 9.81
 
 
@@ -217,19 +234,47 @@ class Machine:
         return k, c
 
     def servo(self):
+        """The cascade as a PID on the position error (`ServoParams::loop_spring` and
+        `integral_gain`): k = m Kv (Kp + 1/Ti), c = m Kv, ki = m Kv Kp / Ti (0 with a P loop);
+        the viscous friction; the reflected mass (the acceleration feedforward's mass)."""
         sp = self.c["servo"]
         m = self.reflected_kg
         c = m * sp["velocity_gain_rad_per_s"]
-        k = c * sp["position_gain_per_s"]
-        return k, c, sp["viscous_friction_nspm"], m
+        ti = sp.get("velocity_integral_time_s", 0.0)
+        rate = 1.0 / ti if ti > 0 else 0.0
+        k = c * (sp["position_gain_per_s"] + rate)
+        ki = c * sp["position_gain_per_s"] * rate
+        assert not sp.get("load_feedforward", False), "the peer has no screw-force feedforward"
+        return k, c, sp["viscous_friction_nspm"], m, ki
+
+    def feet_series(self):
+        """The hysteretic feet's generalised Maxwell series (`model::rubber::MaxwellSeries::
+        constant_loss`, the same fit): (k_inf ratio, [(k_b ratio, tau_b s)]), every ratio to the
+        storage stiffness at the reference frequency; None with the viscous law."""
+        f = self.c["feet"]
+        if f.get("damping_law", "viscous") != "hysteretic":
+            return None
+        eta, f_ref, fb = f["loss_factor"], f["reference_frequency_hz"], f["relaxation_frequencies_hz"]
+        parts = lambda x: (x * x / (1 + x * x), x / (1 + x * x))
+        pts = fb[0] * (fb[-1] / fb[0]) ** (np.arange(60) / 59.0) if len(fb) > 1 else np.array(fb[:1])
+        A = np.array([[parts(f_ / b)[1] - eta * parts(f_ / b)[0] for b in fb] for f_ in pts])
+        kb = np.linalg.solve(A.T @ A, A.T @ np.full(len(pts), eta))
+        assert (kb > 0).all(), kb
+        storage = 1.0 + sum(k * parts(f_ref / b)[0] for k, b in zip(kb, fb))
+        return 1.0 / storage, [(k / storage, 1.0 / (2 * math.pi * b)) for k, b in zip(kb, fb)]
 
     def feet(self):
-        """[(point in the world, (kx, ky, kz), (cx, cy, cz))] for the seven feet."""
+        """[(point in the world, (kx, ky, kz), (cx, cy, cz))] for the seven feet: the stated
+        (storage) stiffness; the viscous law's dashpot + beta k, none with the hysteretic law
+        (its loss is the Maxwell branches', `sim::build::compliance::insert_feet`)."""
         f = self.c["feet"]
         w = 2 * math.pi * f["reference_frequency_hz"]
         ks, kv = f["shear_stiffness_n_per_m"], f["vertical_stiffness_n_per_m"]
         k = np.array([ks, ks, kv])
-        c = f["loss_factor"] * k / w + self.beta * k
+        if self.feet_series() is None:
+            c = f["loss_factor"] * k / w + self.beta * k
+        else:
+            c = 0.0 * k
         n_ring = f["count"] - 1
         out = []
         for n in range(f["count"]):
@@ -263,19 +308,50 @@ def _f(v):
     return " ".join(f"{x:.17g}" for x in np.atleast_1d(v))
 
 
+BASE_COORDS = [f"base_t{a}" for a in "xyz"] + [f"base_r{a}" for a in "xyz"]
+
+
+def base_point_terms(P, p, axis):
+    """Fixed-tendon terms of the small-motion displacement of base point p along `axis`:
+    t + theta x (p - P), theta about the base group's CoM P."""
+    d = p - P
+    e = np.eye(3)[axis]
+    # displacement . e = t_e + (theta x d) . e = t_e + theta . (d x e)
+    coef = np.cross(d, e)
+    terms = [(f"base_t{'xyz'[axis]}", 1.0)]
+    terms += [(f"base_r{'xyz'[a]}", coef[a]) for a in range(3) if abs(coef[a]) > 1e-15]
+    return terms
+
+
+def feet_stiffness(mach, P):
+    """The feet's storage stiffness over the base's six coordinates, sum_f J^T k J, and the
+    coordinates' names."""
+    K = np.zeros((6, 6))
+    for p, k, _ in mach.feet():
+        for a in range(3):
+            row = np.zeros(6)
+            for jn, co in base_point_terms(P, p, a):
+                row[BASE_COORDS.index(jn)] += co
+            K += k[a] * np.outer(row, row)
+    return K, BASE_COORDS
+
+
 def build_mjcf(mach, *, base="feet", cardan_friction="sliding", payload_kg=0.0,
-               payload_com_m=0.5, gravity=True, dt=1.0 / 9216, integrator="implicitfast",
+               payload_com_m=0.5, gravity=True, dt=1.0 / 8192, integrator="implicitfast",
                solver="Newton", iterations=100, tolerance=1e-10, friction=False,
                weld_timeconst=None):
     """The MJCF text (see the module doc). Returns (xml, info) with info the values used."""
     r = mach.roles
     presliding = cardan_friction == "presliding"
     car = mach.toml["compliance"]["cardan"]
-    servo_k, servo_c, c_visc, m_nut = mach.servo()
+    servo_k, servo_c, c_visc, m_nut, servo_ki = mach.servo()
     on_feet = base == "feet"
     P = mach.base_com()
     info = {"reflected_mass_kg": m_nut, "servo_k_n_per_m": servo_k, "servo_c_ns_per_m": servo_c,
-            "viscous_friction_ns_per_m": c_visc, "base_pivot_m": P.tolist(), "chains": []}
+            "servo_ki_n_per_m_s": servo_ki, "viscous_friction_ns_per_m": c_visc,
+            "nut_body_kg": NUT_BODY_FRACTION * m_nut,
+            "rotor_inertance_kg": (1 - NUT_BODY_FRACTION) * m_nut,
+            "base_pivot_m": P.tolist(), "chains": []}
 
     # Which joints are tree joints: every non-fixed URDF joint except the sliders (the carriage
     # gets its own six rail joints) and the fixed joints that close loops (platform_mount_2/3).
@@ -313,6 +389,12 @@ def build_mjcf(mach, *, base="feet", cardan_friction="sliding", payload_kg=0.0,
 
     mj = ET.Element("mujoco", model="delta_shaker_peer")
     ET.SubElement(mj, "compiler", angle="radian", autolimits="true")
+    if servo_ki > 0:
+        ext = ET.SubElement(ET.SubElement(mj, "extension"), "plugin", plugin="mujoco.pid")
+        for i in range(3):
+            inst = ET.SubElement(ext, "instance", name=f"pid{i+1}")
+            for key, v in (("kp", servo_k), ("ki", servo_ki), ("kd", servo_c)):
+                ET.SubElement(inst, "config", key=key, value=_f(v))
     opt = ET.SubElement(mj, "option", timestep=_f(dt), integrator=integrator, solver=solver,
                         iterations=str(iterations), tolerance=_f(tolerance),
                         gravity=_f([0, 0, -gravity_of(gravity)]), cone="pyramidal",
@@ -378,14 +460,43 @@ def build_mjcf(mach, *, base="feet", cardan_friction="sliding", payload_kg=0.0,
                 outer_joint(wb, cl["name"], axis / np.linalg.norm(axis))
         return b
 
-    add_body(world, r["base"], None, None)
+    base_el = add_body(world, r["base"], None, None)
     for i in range(3):
         slider = mach.joints[mach.chain(i)[0]]
         origin = mach.home[slider["parent"]] + slider["origin"]
+        # The twin's nut body (NUT_BODY_FRACTION of the reflected mass, no weight) on a guide
+        # to the ground, z only.
         nb = ET.SubElement(world, "body", name=f"nut_{i+1}", pos=_f(origin), gravcomp="1")
-        ET.SubElement(nb, "inertial", pos="0 0 0", mass="1e-3", diaginertia="1e-6 1e-6 1e-6")
-        ET.SubElement(nb, "joint", name=f"nut{i+1}", type="slide", axis="0 0 1",
-                      armature=_f(m_nut))
+        ET.SubElement(nb, "inertial", pos="0 0 0", mass=_f(NUT_BODY_FRACTION * m_nut),
+                      diaginertia="1e-6 1e-6 1e-6")
+        ET.SubElement(nb, "joint", name=f"nut{i+1}", type="slide", axis="0 0 1")
+        # The rotor's inerter base -> nut: the armature of a slide relative to the base (its
+        # kinetic energy b (v_nut - v_base)^2 / 2), held to the nut by a tendon equality.
+        rb = ET.SubElement(base_el, "body", name=f"rotor_{i+1}",
+                           pos=_f(origin - mach.home[r["base"]]), gravcomp="1")
+        ET.SubElement(rb, "inertial", pos="0 0 0", mass="1e-9", diaginertia="1e-12 1e-12 1e-12")
+        ET.SubElement(rb, "joint", name=f"rotor{i+1}", type="slide", axis="0 0 1",
+                      armature=_f((1 - NUT_BODY_FRACTION) * m_nut))
+    series = mach.feet_series() if on_feet else None
+    if series is not None:
+        # The feet's Maxwell branches, each an auxiliary coordinate z per eigenvector v of the
+        # feet's stiffness over the base's six coordinates: a spring w_b lam (v.q - z) and a
+        # damper w_b lam tau_b on z (exact: every foot's branch is w_b times its storage
+        # stiffness, so the branches' generalised forces share one shape). The coordinate's
+        # armature is its damper times 1 us: a time constant far below tau_b and 1/omega.
+        Kf, names = feet_stiffness(mach, P)
+        lam, V = np.linalg.eigh(Kf)
+        info["feet_branches"] = []
+        for b, (wb, tau) in enumerate(series[1]):
+            for n in range(6):
+                kz = wb * lam[n]
+                c = kz * tau
+                ab = ET.SubElement(world, "body", name=f"maxwell_{b}_{n}", pos="0 0 0")
+                ET.SubElement(ab, "inertial", pos="0 0 0", mass="1e-9",
+                              diaginertia="1e-12 1e-12 1e-12")
+                ET.SubElement(ab, "joint", name=f"maxwell{b}_{n}", type="slide", axis="0 0 1",
+                              damping=_f(c), armature=_f(c * 1e-6))
+            info["feet_branches"].append({"stiffness_ratio": wb, "relaxation_time_s": tau})
 
     eq = ET.SubElement(mj, "equality")
     for cl in mach.closures.values():
@@ -393,18 +504,11 @@ def build_mjcf(mach, *, base="feet", cardan_friction="sliding", payload_kg=0.0,
         rel = mach.home[w] - mach.home[r["platform"]]
         ET.SubElement(eq, "weld", name=f"close_{w}", body1=r["platform"], body2=w,
                       relpose=_f(list(rel) + [1, 0, 0, 0]))
+    for i in range(3):
+        ET.SubElement(eq, "tendon", name=f"rotor_on_nut{i+1}", tendon1=f"nutrel{i+1}")
 
-    # Fixed tendons: small-motion z (or x, y) displacement of a base point: t + theta x (p - P).
     def base_terms(p, axis):
-        if not on_feet:
-            return []
-        d = p - P
-        e = np.eye(3)[axis]
-        # displacement . e = t_e + (theta x d) . e = t_e + theta . (d x e)
-        coef = np.cross(d, e)
-        terms = [(f"base_t{'xyz'[axis]}", 1.0)]
-        terms += [(f"base_r{'xyz'[a]}", coef[a]) for a in range(3) if abs(coef[a]) > 1e-15]
-        return terms
+        return base_point_terms(P, p, axis) if on_feet else []
 
     ten = ET.SubElement(mj, "tendon")
 
@@ -417,27 +521,47 @@ def build_mjcf(mach, *, base="feet", cardan_friction="sliding", payload_kg=0.0,
             ET.SubElement(t, "joint", joint=jn, coef=_f(co))
 
     if on_feet:
+        scale = 1.0 if series is None else series[0]  # the equilibrium spring k_inf
         for n, (p, k, c) in enumerate(mach.feet()):
             for a in range(3):
-                fixed(f"foot{n+1}_{'xyz'[a]}", base_terms(p, a), k[a], c[a])
+                fixed(f"foot{n+1}_{'xyz'[a]}", base_terms(p, a), scale * k[a], c[a])
+        if series is not None:
+            for b, (wb, _) in enumerate(series[1]):
+                for n in range(6):
+                    terms = [(names[j], V[j, n]) for j in range(6) if abs(V[j, n]) > 1e-15]
+                    fixed(f"maxwell{b}_{n}", terms + [(f"maxwell{b}_{n}", -1.0)], wb * lam[n])
     sp = mach.c["servo"]
     for i in range(3):
         slider = mach.joints[mach.chain(i)[0]]
         s = mach.home[slider["parent"]] + slider["origin"]
         k, c = mach.screw(i)
-        screw_terms = [(f"nut{i+1}", 1.0), (f"rail{i+1}_tz", -1.0)]
-        screw_terms += [(jn, -co) for jn, co in base_terms(s, 2)]
-        fixed(f"screw{i+1}", screw_terms, k, c)
-        servo_terms = [(f"nut{i+1}", 1.0)] + [(jn, -co) for jn, co in base_terms(s, 2)]
+        # The nut's absolute z less the base's at the slider less the rotor's relative slide.
+        fixed(f"nutrel{i+1}", [(f"nut{i+1}", 1.0), (f"rotor{i+1}", -1.0)]
+              + [(jn, -co) for jn, co in base_terms(s, 2)])
+        # The screw and the servo act on the nut's motion relative to the base (the rotor's
+        # slide; equal to the nut's under the equality).
+        fixed(f"screw{i+1}", [(f"rotor{i+1}", 1.0), (f"rail{i+1}_tz", -1.0)], k, c)
+        servo_terms = [(f"rotor{i+1}", 1.0)]
         fixed(f"servo{i+1}", servo_terms, 0.0, 0.0,
               sp["coulomb_friction_n"] if friction else 0.0)
         if presliding and sp["presliding_range_m"] > 0 and sp["coulomb_friction_n"] > 0:
             fixed(f"nutfriction{i+1}", servo_terms,
                   sp["coulomb_friction_n"] / sp["presliding_range_m"], 0.0)
+    # Controls: ctrl[0:3] the set-points q (the loop), ctrl[3:6] the feedforward force
+    # c v_set + m a_set (the viscous friction on the feedforward's actuator, not fed forward).
     act = ET.SubElement(mj, "actuator")
     for i in range(3):
-        ET.SubElement(act, "general", name=f"servo{i+1}", tendon=f"servo{i+1}", gaintype="fixed",
-                      gainprm="1", biastype="affine", biasprm=_f([0, -servo_k, -(servo_c + c_visc)]))
+        if servo_ki > 0:
+            ET.SubElement(act, "plugin", name=f"servo{i+1}", plugin="mujoco.pid",
+                          instance=f"pid{i+1}", tendon=f"servo{i+1}", actdim="1")
+        else:
+            ET.SubElement(act, "general", name=f"servo{i+1}", tendon=f"servo{i+1}",
+                          gaintype="fixed", gainprm=_f(servo_k), biastype="affine",
+                          biasprm=_f([0, -servo_k, -servo_c]))
+    for i in range(3):
+        ET.SubElement(act, "general", name=f"feedforward{i+1}", tendon=f"servo{i+1}",
+                      gaintype="fixed", gainprm="1", biastype="affine",
+                      biasprm=_f([0, 0, -c_visc]))
     sen = ET.SubElement(mj, "sensor")
     ET.SubElement(sen, "framepos", name="tcp_pos", objtype="site", objname="tcp")
     ET.indent(mj)

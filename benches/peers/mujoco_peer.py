@@ -3,39 +3,42 @@
 
 The same mechanism in MuJoCo (`mjcf.py` generates the MJCF from models/delta_shaker.urdf and
 models/delta_shaker.toml: links folded into the drive as in the twin, the loops closed by
-`equality weld`, the compliant axes as joint and fixed-tendon stiffness and damping, the servo a
-`general` actuator with the twin's loop spring m Kv Kp, m Kv and its feedforward; the
-differences from the twin are listed in mjcf.py), measured in one run against the rapier
-twin's binary:
+`equality weld`, the compliant axes as joint and fixed-tendon stiffness and damping, the nuts'
+rotor inerter as the armature of a slide relative to the base, the hysteretic feet's Maxwell
+branches as auxiliary coordinates, the servo's PI velocity + P position cascade as MuJoCo's
+`mujoco.pid` actuator plugin beside a feedforward actuator; the differences from the twin are
+listed in mjcf.py), measured in one run against the rapier twin's binary:
   1. modes: `mjd_transitionFD` about home (gravity off: the linear model neglects gravity's
      geometric stiffness), the eigenvalues z of the step's transition matrix as s = ln z / dt, at
-     a fine step (1/262144 s: MuJoCo's continuous model) and at the runner's 1/9216 s (Euler and
+     a fine step (1/262144 s: MuJoCo's continuous model) and at the runner's 1/8192 s (Euler and
      implicitfast), beside `deltatwin modal --json` (the pre-sliding elements as their tangent
      springs, the EMA's regime, on both sides), on its feet and anchored;
   2. drive FRF: one slider at a time, a Schroeder multisine of 1-100 Hz every 1 Hz (0.1 m/s^2
-     RMS set-point acceleration, 1 s period, 2 s fade-in and settling, 4 periods read), MuJoCo
-     stepped at 1/9216 s (`COMPLIANT_STEP_RATE_HZ`; also at 1/18432 and 1/32768 s, with RK4, at
-     a tenth of the amplitude and with gravity), the platform centre's acceleration by second
-     differences of its position (corrected for the difference's own gain) over the set-point,
-     against `deltatwin modal frf` (friction sliding, its default) at the same lines: the
-     complex error per line and slider, |H_mj[:, j] - H_twin[:, j]| / |H_twin[:, j]| over the
-     three accelerations, median and worst over 1-100 Hz;
+     RMS set-point acceleration, 1 s period, 2 s fade-in and settling, 4 periods read), MuJoCo's
+     Euler stepped at 1, 2, 3 and 4 steps per runner step (1/8192 s, `COMPLIANT_STEP_RATE_HZ`,
+     to 1/32768 s; the longest within 1 % on the worst line is its step at the twin's
+     accuracy), implicitfast at 1/8192 s, a tenth of the amplitude and gravity on; the
+     platform centre's acceleration by second differences of its position (corrected for the
+     difference's own gain) over the set-point, against `deltatwin modal frf` (friction
+     sliding, its default) at the same lines: the complex error per line and slider,
+     |H_mj[:, j] - H_twin[:, j]| / |H_twin[:, j]| over the three accelerations, median and
+     worst over 1-100 Hz. No RK4: it integrates damping explicitly, and the feet's Maxwell
+     coordinates are stiff for it;
   3. µs per step: the `deltatwin bench twin` workload (full compliant twin on its feet, servo,
      200 kg payload at 0.5 m, three-axis 2.2 multisine 0.5-30 Hz faded in over 0.5 s, one thread)
      in MuJoCo (`mujoco.rollout`: the step loop in C, one thread; also from a Python loop of
-     `mj_step`), at the bench's 1/32000 s, at the runner's 1/9216 s and at 1/18432 s (MuJoCo's
-     step for the twin's 1 % FRF accuracy), friction off and on (`frictionloss`); integrators and
-     solvers surveyed at 1/9216 s; each repeat runs `deltatwin bench twin --json` and then the
+     `mj_step`), at the bench's 1/32000 s, at the runner's 1/8192 s, at 1/16384 s and at the
+     equal-accuracy step of section 2, friction off and on (`frictionloss`); integrators and
+     solvers surveyed at 1/8192 s; each repeat runs `deltatwin bench twin --json` and then the
      MuJoCo cases back to back (sequentially), medians over repeats; then `deltatwin bench step
-     --oversampling 9 --reference 18` for the twin's cost at 1/9216 s.
+     --oversampling 8 --reference 16` for the twin's cost at 1/8192 s.
 
-Run from the repository root (the binary reads models/ relative to it), ≈ 4 min:
-    /tmp/mjvenv/bin/python benches/peers/mujoco_peer.py --bin target/release/deltatwin \
-        --out out/mujoco_peer
+Run from the repository root (the binary reads models/ relative to it), ≈ 3 min:
+    python3 benches/peers/mujoco_peer.py --bin target/release/deltatwin --out out/mujoco_peer
 prints one JSON document (`summary` first in importance: the README's numbers) and writes it
-to OUT/mujoco_peer.json with the MJCF used (OUT/*.xml). Needs `pip install mujoco` (and numpy).
-The load average is recorded before and after each timed run; on a shared machine quote the
-medians (wall and CPU).
+to OUT/mujoco_peer.json with the MJCF used (OUT/*.xml). Needs `pip install mujoco` (4.1; and
+numpy). The load average is recorded before and after each timed run; on a shared machine quote
+the medians (wall and CPU).
 """
 import argparse, json, math, os, subprocess, sys, tempfile, time
 
@@ -50,7 +53,7 @@ except ImportError:  # pragma: no cover
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import mjcf  # noqa: E402
 
-STEP_RATE_HZ = 9 * 1024.0  # the runner's step when this comparison was made (src/sim/plant/mod.rs COMPLIANT_STEP_RATE_HZ, 8 × 1024 since the feet's damper was centred; not re-run)
+STEP_RATE_HZ = 8 * 1024.0  # the runner's step (src/sim/plant/mod.rs COMPLIANT_STEP_RATE_HZ)
 BENCH_DT = 1.0 / 32000.0   # src/sim/mod.rs SolverSettings::COMPLIANT_DT_S (bench twin)
 STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
@@ -84,8 +87,9 @@ def mujoco_modes(mach, base, dt, integrator, fmax_hz):
     s = np.log(z.astype(complex)) / dt
     modes = sorted((abs(x) / (2 * math.pi), -x.real / abs(x), x.imag / (2 * math.pi))
                    for x in s if x.imag > 1e-6 and abs(x) / (2 * math.pi) < fmax_hz)
+    n_maxwell = sum(1 for j in range(m.njnt) if m.joint(j).name.startswith("maxwell"))
     return {"dt_s": dt, "integrator": integrator, "max_abs_eig_step": float(np.abs(z).max()),
-            "nv": int(m.nv),
+            "nv": int(m.nv), "n_maxwell": n_maxwell,
             "modes": [{"freq_hz": f, "damping_ratio": zt, "damped_freq_hz": fd} for f, zt, fd in modes]}
 
 
@@ -150,7 +154,7 @@ def mujoco_frf(mach, dt, integrator, solver, lines_hz, rms_mps2, settle_s, perio
                base="feet"):
     m, _, info = model_of(mach, base=base, cardan_friction="sliding", gravity=gravity, dt=dt,
                           integrator=integrator, solver=solver)
-    k, c, _, mr = mach.servo()
+    _, c, _, mr, _ = mach.servo()
     fs = 1.0 / dt
     per = int(round(fs))  # 1 s period: lines every 1 Hz
     n_settle = int(round(settle_s * fs))
@@ -169,8 +173,9 @@ def mujoco_frf(mach, dt, integrator, solver, lines_hz, rms_mps2, settle_s, perio
         q, _, _ = schroeder(t, lines_hz, rms_mps2, 0.5 * settle_s)
         qc, _, ac = schroeder(t + shift_all, lines_hz, rms_mps2, 0.5 * settle_s)
         _, vc, _ = schroeder(t + shift, lines_hz, rms_mps2, 0.5 * settle_s)
-        ctrl = np.zeros((1, n, 3))
-        ctrl[0, :, j] = k * qc[:n] + c * vc[:n] + mr * ac[:n]
+        ctrl = np.zeros((1, n, 6))
+        ctrl[0, :, j] = qc[:n]  # the loop's set-point
+        ctrl[0, :, 3 + j] = c * vc[:n] + mr * ac[:n]  # velocity and acceleration feedforward
         d = mujoco.MjData(m)
         mujoco.mj_forward(m, d)
         s0 = initial_state(m, d)
@@ -275,9 +280,9 @@ class MujocoBench:
                                        payload_kg=200.0, gravity=True, dt=dt,
                                        integrator=integrator, solver=solver, friction=friction,
                                        iterations=iterations, tolerance=tolerance)
-        k, c, _, mr = mach.servo()
+        _, c, _, mr, _ = mach.servo()
         q, v, a, self.peak_disp_m = bench_trajectory(mach, dt, duration_s)
-        self.ctrl = np.ascontiguousarray((k * q + c * v + mr * a)[None])
+        self.ctrl = np.ascontiguousarray(np.hstack([q, c * v + mr * a])[None])
         self.meta = {"dt_s": dt, "integrator": integrator, "solver": solver, "friction": friction,
                      "iterations": iterations, "tolerance": tolerance,
                      "steps": int(self.ctrl.shape[1])}
@@ -337,16 +342,16 @@ def twin_bench_once(bin_, duration_s):
 
 
 def twin_bench_step(bin_):
-    """The runner's path at 9 steps per 1024 Hz sample (1/9216 s) from `deltatwin bench step`
+    """The runner's path at 9 steps per 1024 Hz sample (1/8192 s) from `deltatwin bench step`
     (its scenario: the unloaded machine on its feet, friction on; reference 18 steps a sample,
     the shortest the command takes): the twin's µs per step at the runner's step."""
     lb = loadavg()
-    doc = json.loads(subprocess.run([bin_, "bench", "step", "--oversampling", "9", "--reference",
-                                     "18", "--json"], check=True, capture_output=True,
+    doc = json.loads(subprocess.run([bin_, "bench", "step", "--oversampling", "8", "--reference",
+                                     "16", "--json"], check=True, capture_output=True,
                                     text=True).stdout)
     c = doc["result"]["cases"][0]
     return {"dt_s": c["dt_s"], "us_per_step": c["us_per_step"],
-            "drive_frf_worst_vs_1_18432": c["drive_frf"]["worst"],
+            "drive_frf_worst_vs_1_16384": c["drive_frf"]["worst"],
             "scenario": doc["settings"]["scenario"], "loadavg_before": lb,
             "loadavg_after": loadavg()}
 
@@ -360,13 +365,18 @@ def summary(out):
                 {"label": p["label"], "twin_hz": round(p["twin_hz"], 3),
                  "twin_zeta": round(p["twin_zeta"], 4),
                  "mujoco_hz": round(p["mujoco_hz"], 3), "mujoco_zeta": round(p["mujoco_zeta"], 4),
-                 "mujoco_1_9216_euler_hz": round(q["mujoco_hz"], 3)}
+                 "mujoco_1_8192_euler_hz": round(q["mujoco_hz"], 3)}
                 for p, q in zip(r["fine_euler"]["paired"], r["runner_euler"]["paired"])]
     if "drive_frf" in out:
         sm["drive_frf_error"] = [
             {"integrator": r["integrator"], "dt_s": r["dt_s"], "rms_mps2": r["rms_set_point_accel_mps2"],
              "gravity": r["gravity"], "median": r["error"]["median"], "worst": r["error"]["worst"],
-             "worst_at_hz": r["error"]["worst_at"]["freq_hz"]} for r in out["drive_frf"]["runs"]]
+             "worst_at_hz": r["error"]["worst_at"]["freq_hz"],
+             "worst_vs_own_1_65536": r.get("error_vs_own_reference", {}).get("worst")}
+            for r in out["drive_frf"]["runs"]]
+        sm["drive_frf_steps_per_runner_step"] = {
+            "within_1pc_of_linear_model": out["drive_frf"]["equal_accuracy_steps_per_runner_step"],
+            "within_1pc_of_own_1_65536": out["drive_frf"].get("own_rule_steps_per_runner_step")}
     if "bench" in out:
         b = out["bench"]
         sm["us_per_step"] = {
@@ -375,17 +385,27 @@ def summary(out):
             **{f"mujoco_{k}": v["us_per_step_median"] for k, v in b["mujoco"].items()},
             **{f"mujoco_{k}_cpu": v["cpu_us_per_step_median"] for k, v in b["mujoco"].items()},
             "ratio_1_32000_median_of_pairs": b["ratio_rapier_over_mujoco_1_32000_median"]}
-        if "rapier_bench_step_1_9216" in b:
-            rs = b["rapier_bench_step_1_9216"]["us_per_step"]
-            mj18 = b["mujoco"]["1_18432"]["us_per_step_median"]
-            sm["us_per_step"]["rapier_bench_step_1_9216"] = rs
-            sm["us_per_step"]["ratio_1_9216"] = b["ratio_rapier_over_mujoco_1_9216"]
-            # Wall seconds per simulated second at equal drive-FRF accuracy (<= 1 % worst line):
-            # the twin at 1/9216 s, MuJoCo's Euler at 1/18432 s.
-            sm["equal_accuracy_wall_s_per_sim_s"] = {
-                "rapier_1_9216": rs * 1e-6 * STEP_RATE_HZ,
-                "mujoco_euler_1_18432": mj18 * 1e-6 * 2 * STEP_RATE_HZ,
-                "ratio": rs / (2 * mj18)}
+        if "rapier_bench_step_1_8192" in b:
+            rs = b["rapier_bench_step_1_8192"]["us_per_step"]
+            sm["us_per_step"]["rapier_bench_step_1_8192"] = rs
+            sm["us_per_step"]["ratio_1_8192"] = b["ratio_rapier_over_mujoco_1_8192"]
+            # Wall seconds per simulated second at equal drive-FRF accuracy (<= 1 % worst line,
+            # friction on): the twin at 1/8192 s, MuJoCo's Euler at the longest step within 1 %
+            # of the linear model, and of its own 1/65536 s run (the twin's own rule).
+            for tag, case in (("equal_accuracy_wall_s_per_sim_s", "equal_accuracy_friction"),
+                              ("own_rule_wall_s_per_sim_s", "own_rule_friction")):
+                eq = b["mujoco"].get(case)
+                if case == "own_rule_friction" and eq is None and out.get("drive_frf", {}).get(
+                        "own_rule_steps_per_runner_step") == out.get("drive_frf", {}).get(
+                        "equal_accuracy_steps_per_runner_step"):
+                    eq = b["mujoco"].get("equal_accuracy_friction")
+                if eq is None:
+                    continue
+                mj = eq["us_per_step_median"] * 1e-6 / eq["dt_s"]
+                sm[tag] = {"rapier_1_8192": rs * 1e-6 * STEP_RATE_HZ,
+                           f"mujoco_euler_friction_1_{int(round(1 / eq['dt_s']))}": mj,
+                           "mujoco_steps_per_runner_step": round(1 / (eq["dt_s"] * STEP_RATE_HZ)),
+                           "ratio": rs * 1e-6 * STEP_RATE_HZ / mj}
     return sm
 
 
@@ -398,10 +418,15 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--frf-rms-mps2", type=float, default=0.1)
     ap.add_argument("--no-bench-step", action="store_true",
-                    help="skip `deltatwin bench step` (the twin's cost at 1/9216 s, ≈ 50 s)")
+                    help="skip `deltatwin bench step` (the twin's cost at 1/8192 s, ≈ 50 s)")
     ap.add_argument("--skip", default="", help="comma list of sections to skip: modes,frf,bench")
+    ap.add_argument("--quick", action="store_true",
+                    help="the test's run (tests/it/sim/peer.rs, ≈ 15 s): the modes, the drive FRF "
+                         "at the runner's step only, no bench")
     a = ap.parse_args()
     skip = set(filter(None, a.skip.split(",")))
+    if a.quick:
+        skip.add("bench")
     os.makedirs(a.out, exist_ok=True)
     mach = mjcf.Machine(a.model)
     out = {"mujoco_version": mujoco.__version__, "model": a.model, "bin": a.bin,
@@ -413,8 +438,10 @@ def main():
         for base in ("feet", "anchored"):
             ours = twin_modes(a.bin, base)
             fine = mujoco_modes(mach, base, 1.0 / 262144, "Euler", 150.0)
-            # Two welds lock 12 of MuJoCo's joint coordinates.
-            rows = {"twin_dof": ours["dof"], "mujoco_dof": fine["nv"] - 12}
+            # Two welds lock 12 of MuJoCo's joint coordinates and three tendon equalities hold
+            # the rotors to the nuts; the feet's Maxwell coordinates are first-order states
+            # (the twin's linear model counts them as states, not degrees of freedom).
+            rows = {"twin_dof": ours["dof"], "mujoco_dof": fine["nv"] - 12 - 3 - fine["n_maxwell"]}
             for tag, integ, h in (("fine_euler", "Euler", 1.0 / 262144),
                                   ("runner_euler", "Euler", dt),
                                   ("runner_implicitfast", "implicitfast", dt)):
@@ -435,19 +462,38 @@ def main():
         # tenth of the amplitude (the delta's kinematic nonlinearity, absent from the linear
         # model, sets the floor at low lines); a finer step (the integrator's own error); gravity
         # on (the sag and its geometric stiffness, absent from the linear model).
-        for integ, h, rms, grav in (("Euler", dt, a.frf_rms_mps2, False),
-                                    ("implicitfast", dt, a.frf_rms_mps2, False),
-                                    ("RK4", dt, a.frf_rms_mps2, False),
-                                    ("Euler", dt, 0.1 * a.frf_rms_mps2, False),
-                                    ("Euler", 0.5 * dt, a.frf_rms_mps2, False),
-                                    ("Euler", 1.0 / 32768, a.frf_rms_mps2, False),
-                                    ("Euler", dt, a.frf_rms_mps2, True)):
+        # Euler at 1, 2, 3 and 4 steps per runner step: the longest within 1 % on the worst
+        # line is MuJoCo's step at the twin's accuracy (the bench's "equal accuracy" case).
+        euler_steps = (1,) if a.quick else (1, 2, 3, 4)
+        others = [] if a.quick else [("implicitfast", dt, a.frf_rms_mps2, False),
+                                     ("Euler", dt, 0.1 * a.frf_rms_mps2, False),
+                                     ("Euler", dt, a.frf_rms_mps2, True)]
+        # MuJoCo's own converged reference (Euler at 1/65536 s, as the twin's `bench step`
+        # takes rapier's): the step rule the twin obeys, applied to MuJoCo, without the two
+        # models' differences that the comparison with the linear model also holds.
+        H_own = None
+        if not a.quick:
+            H_own, ref_meta = mujoco_frf(mach, dt / 8, "Euler", "Newton", lines, a.frf_rms_mps2,
+                                         2.0, 4, False)
+            ref_meta["error"] = frf_error(H_own, Ht, lines)
+            ref_meta["error"].pop("per_line")
+            frf["own_reference"] = ref_meta
+        for integ, h, rms, grav in ([("Euler", dt / k, a.frf_rms_mps2, False) for k in euler_steps]
+                                    + others):
             Hm, meta = mujoco_frf(mach, h, integ, "Newton", lines, rms, 2.0, 4, grav)
             meta["rms_set_point_accel_mps2"] = rms
             meta["error"] = frf_error(Hm, Ht, lines)
             if frf["runs"]:
                 meta["error"].pop("per_line")
+            if H_own is not None and rms == a.frf_rms_mps2 and not grav:
+                own = frf_error(Hm, H_own, lines)
+                meta["error_vs_own_reference"] = {k: own[k] for k in ("median", "worst", "worst_at")}
             frf["runs"].append(meta)
+        euler = list(zip(euler_steps, frf["runs"]))
+        within = [k for k, r in euler if r["error"]["worst"] < 0.01]
+        frf["equal_accuracy_steps_per_runner_step"] = within[0] if within else None
+        own = [k for k, r in euler if r.get("error_vs_own_reference", {}).get("worst", 1) < 0.01]
+        frf["own_rule_steps_per_runner_step"] = own[0] if own else None
         out["drive_frf"] = frf
 
     if "bench" not in skip:
@@ -460,7 +506,9 @@ def main():
         # Integrators and solvers at the runner's step: 1 s of the workload, median of 3.
         survey = []
         cases_survey = [(i, sv) for i in ("Euler", "implicitfast") for sv in ("Newton", "CG", "PGS")]
-        for integ, solver in cases_survey + [("RK4", "Newton")]:
+        # No RK4: it integrates damping explicitly, and the feet's Maxwell coordinates (damper
+        # over armature 1e6 1/s, mjcf.py) are stiff for any explicit damping at these steps.
+        for integ, solver in cases_survey:
             wb = MujocoBench(mach, dt, 1.0, integ, solver, False)
             runs = [wb.time_once() for _ in range(3)]
             py = wb.time_python_loop(2000)
@@ -468,12 +516,18 @@ def main():
                            "us_per_step_median": summarise(runs)["us_per_step_median"],
                            "solver_iterations_mean": py["solver_iterations_mean"],
                            "finite": all(r["finite"] for r in runs)})
-        bench["survey_1_9216"] = survey
+        bench["survey_1_8192"] = survey
         cases = {"1_32000": (BENCH_DT, False), "1_32000_friction": (BENCH_DT, True),
-                 "1_9216": (dt, False), "1_9216_friction": (dt, True),
-                 # Two steps per runner step: MuJoCo's Euler within 1 % on the drive FRF, as
-                 # the twin is at 1/9216 s (equal accuracy, section 2).
-                 "1_18432": (0.5 * dt, False)}
+                 "1_8192": (dt, False), "1_8192_friction": (dt, True),
+                 "1_16384": (0.5 * dt, False)}
+        # MuJoCo's Euler at the longest step within 1 % on the drive FRF (section 2), as the
+        # twin is at 1/8192 s: friction on, as the twin's `bench step` has it.
+        k_eq = out.get("drive_frf", {}).get("equal_accuracy_steps_per_runner_step")
+        if k_eq:
+            cases["equal_accuracy_friction"] = (dt / k_eq, True)
+        k_own = out.get("drive_frf", {}).get("own_rule_steps_per_runner_step")
+        if k_own and k_own != k_eq:
+            cases["own_rule_friction"] = (dt / k_own, True)
         wbs = {tag: MujocoBench(mach, h, D, "Euler", "Newton", fr) for tag, (h, fr) in cases.items()}
         for tag, wb in wbs.items():
             with open(os.path.join(a.out, f"delta_shaker_bench_{tag}.xml"), "w") as f:
@@ -487,7 +541,7 @@ def main():
             ratios.append(tr["us_per_step"] / mj_runs["1_32000"][-1]["us_per_step"])
         bench["rapier_bench_twin"] = {"settings": settings, **summarise(twin_runs)}
         bench["mujoco"] = {tag: {**wbs[tag].meta, **summarise(mj_runs[tag])} for tag in cases}
-        for tag in ("1_32000", "1_9216"):
+        for tag in ("1_32000", "1_8192"):
             bench["mujoco"][tag]["python_loop"] = wbs[tag].time_python_loop(20000)
         bench["ratio_rapier_over_mujoco_1_32000_pairs"] = ratios
         bench["ratio_rapier_over_mujoco_1_32000_median"] = float(np.median(ratios))
@@ -496,9 +550,9 @@ def main():
             / bench["mujoco"]["1_32000_friction"]["us_per_step_median"])
         if not a.no_bench_step:
             bs = twin_bench_step(a.bin)
-            bench["rapier_bench_step_1_9216"] = bs
-            bench["ratio_rapier_over_mujoco_1_9216"] = (
-                bs["us_per_step"] / bench["mujoco"]["1_9216"]["us_per_step_median"])
+            bench["rapier_bench_step_1_8192"] = bs
+            bench["ratio_rapier_over_mujoco_1_8192"] = (
+                bs["us_per_step"] / bench["mujoco"]["1_8192"]["us_per_step_median"])
         out["bench"] = bench
 
     out["summary"] = summary(out)

@@ -11,6 +11,7 @@ mod linear;
 mod linear_plant;
 mod modal;
 mod payload;
+mod peer;
 mod plant;
 mod pose;
 mod precheck;
