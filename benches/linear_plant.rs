@@ -1,112 +1,51 @@
 //! Benchmark of the linear plant (issue 13 item 3): the compliant twin's linear model behind the
-//! scenario runner (`machine.plant = "linear"`), the main job's scenario, driven by a 10 s
-//! three-axis multisine (1–100 Hz, 1 m/s² RMS per axis, 1 s period) at the lab rate 1024 Hz.
+//! scenario runner (`machine.plant = "linear"`), the main job's scenario, driven by a three-axis
+//! multisine (1–100 Hz, 1 m/s² RMS per axis, 1 s period) at the lab rate 1024 Hz: the workload of
+//! `deltatwin bench linear` ([`deltatwin::sim::bench::LinearWorkload`], one code path).
 //!
-//! Criterion times one 1 s simulation (the whole `Plant::simulate`: set-points, exact steps,
-//! outputs, anti-alias decimation); after the group one 10 s run is timed once and its µs per
-//! simulation step and real-time factor are printed. Run: `cargo bench --bench linear_plant`.
+//! Criterion times one 2 s simulation (lead-in + one period: the whole `Plant::simulate`); after
+//! the group one 10 s run is timed once and its µs per simulation step and real-time factor are
+//! printed. Run: `cargo bench --bench linear_plant`.
 
 use criterion::{Criterion, criterion_group};
-use deltatwin::model::Machine;
-use deltatwin::scenario::run::Plant;
-use deltatwin::scenario::{PlantKind, Scenario};
-use deltatwin::signal::DriveTrajectory;
-use deltatwin::sim::LinearPlant;
-use deltatwin::sim::linear_plant::LINEAR_OVERSAMPLING;
+use deltatwin::scenario::Scenario;
+use deltatwin::sim::bench::LinearWorkload;
 use std::hint::black_box;
-use std::ops::ControlFlow;
-use std::time::Instant;
 
-const FS_HZ: f64 = 1024.0;
-
-/// One 1 s period per axis: 100 lines at 1..=100 Hz, phases from a fixed recurrence, scaled to
-/// 1 m/s² RMS; `periods` periods after a one-period fade-in.
-fn drive(periods: usize) -> DriveTrajectory {
-    let n = FS_HZ as usize;
-    let period: [Vec<f64>; 3] = std::array::from_fn(|axis| {
-        let amp = (2.0f64 / 100.0).sqrt();
-        (0..n)
-            .map(|k| {
-                let t = k as f64 / FS_HZ;
-                (1..=100)
-                    .map(|l| {
-                        let phase = (l * l + 7 * axis) as f64 * 0.618;
-                        amp * (std::f64::consts::TAU * l as f64 * t + phase).sin()
-                    })
-                    .sum()
-            })
-            .collect()
-    });
-    DriveTrajectory::from_periodic(&period, FS_HZ, 1, periods).unwrap()
-}
-
-fn plant(m: &Machine) -> LinearPlant<'_> {
+fn workload(periods: usize) -> LinearWorkload {
     let sc = Scenario::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/scenarios/pseudo_random_3axis_unloaded.toml"
     ))
-    .unwrap()
-    .with_plant(PlantKind::Linear)
     .unwrap();
-    LinearPlant::new(m, &sc).unwrap()
-}
-
-fn machine() -> Machine {
-    Machine::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/delta_shaker.toml"
-    ))
-    .unwrap()
+    LinearWorkload::new(sc, periods).unwrap()
 }
 
 fn bench(c: &mut Criterion) {
-    let m = machine();
-    let mut p = plant(&m);
-    let d = drive(1);
-    c.bench_function("linear plant, 2 s (fade-in + 1 s multisine)", |b| {
-        b.iter(|| {
-            let ch = p
-                .simulate("bench", &d, &mut |_| ControlFlow::Continue(()))
-                .unwrap();
-            black_box(ch.samples)
-        })
+    let w = workload(1);
+    let m = deltatwin::job::scenario_machine(&w.scenario).unwrap();
+    let mut p = w.plant(&m).unwrap();
+    c.bench_function("linear plant, 2 s (lead-in + 1 s multisine)", |b| {
+        b.iter(|| black_box(w.run(&mut p).unwrap()))
     });
 }
 
-/// This thread's CPU time, s (Linux `schedstat`; `None` elsewhere): on a shared machine the
-/// wall time counts the other jobs too, so both are printed.
-fn thread_cpu_s() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
-    Some(ns * 1e-9)
-}
-
 fn full_run() {
-    let m = machine();
-    let t0 = Instant::now();
-    let mut p = plant(&m);
-    let build = t0.elapsed().as_secs_f64();
-    let d = drive(10);
-    let (t0, c0) = (Instant::now(), thread_cpu_s());
-    let ch = p
-        .simulate("bench", &d, &mut |_| ControlFlow::Continue(()))
-        .unwrap();
-    let wall = t0.elapsed().as_secs_f64();
-    let cpu = c0.zip(thread_cpu_s()).map(|(a, b)| b - a);
-    let steps = (ch.samples - 1) * LINEAR_OVERSAMPLING;
-    let sim_s = (ch.samples - 1) as f64 / FS_HZ;
+    let w = workload(10);
+    let m = deltatwin::job::scenario_machine(&w.scenario).unwrap();
+    let t = w.time_full_run(&m).unwrap();
     println!(
-        "linear plant ({} states), {sim_s:.0} s multisine at dt = 1/{:.0} s, one thread: wall {:.2} µs/step, real-time factor {:.0} (simulated s per wall s); building the plant took {build:.2} s",
-        p.settings()["state_len"],
-        FS_HZ * LINEAR_OVERSAMPLING as f64,
-        wall / steps as f64 * 1e6,
-        sim_s / wall
+        "linear plant ({} states), {:.0} s multisine at dt = 1/{:.0} s, one thread: wall {:.2} µs/step, real-time factor {:.0} (simulated s per wall s); building the plant took {:.2} s",
+        t.state_len,
+        t.timing.steps as f64 * t.step_s,
+        1.0 / t.step_s,
+        t.timing.us_per_step,
+        t.timing.real_time_factor,
+        t.build_s
     );
-    if let Some(cpu) = cpu {
+    if let (Some(us), Some(rt)) = (t.timing.cpu_us_per_step, t.timing.cpu_real_time_factor) {
         println!(
-            "  thread CPU time: {:.2} µs/step, real-time factor {:.0} (simulated s per CPU s)",
-            cpu / steps as f64 * 1e6,
-            sim_s / cpu
+            "  thread CPU time: {us:.2} µs/step, real-time factor {rt:.0} (simulated s per CPU s)"
         );
     }
 }

@@ -1,18 +1,19 @@
-//! `deltatwin bench twin|atlas [--json]`: the speed of the workloads users run, measured (never
-//! asserted), with the machine (cores, CPU model, load), the settings and the crate version in
-//! the JSON so that a figure can be compared with another one later. The criterion benches
-//! (`cargo bench`) stay for development; `bench twin` runs the same workload as
-//! `cargo bench --bench twin` ([`deltatwin::sim::bench::TwinWorkload`]).
+//! `deltatwin bench twin|linear|atlas|step [--json]`: the speed of the workloads users run,
+//! measured (never asserted), with the machine (cores, CPU model, load), the settings and the
+//! crate version in the JSON so that a figure can be compared with another one later. The
+//! criterion benches (`cargo bench`) stay for development; `bench twin` and `bench linear` run
+//! the same workloads as `cargo bench --bench twin` and `--bench linear_plant`
+//! ([`deltatwin::sim::bench::TwinWorkload`], [`deltatwin::sim::bench::LinearWorkload`]).
 //!
 //! Extension point: a workload is one [`Workload`] variant, its argument struct and one function
-//! returning a [`Report`] (the linear plant's case is added with the linear plant).
+//! returning a [`Report`].
 
 use super::{CliError, CliResult, emit};
 use anyhow::anyhow;
 use clap::{Args, Subcommand};
 use deltatwin::design::atlas::{self, AtlasSpec, GridRange, Method};
 use deltatwin::model::Machine;
-use deltatwin::sim::bench::{PAYLOAD_COM_M, PAYLOAD_KG, TwinWorkload};
+use deltatwin::sim::bench::{LinearWorkload, PAYLOAD_COM_M, PAYLOAD_KG, TwinWorkload};
 use serde::Serialize;
 use serde_json::json;
 use std::path::PathBuf;
@@ -29,6 +30,10 @@ pub enum Workload {
     /// The full compliant twin (servo, friction, 200 kg payload) on a three-axis multisine, one
     /// thread: µs per step and real-time factor.
     Twin(TwinArgs),
+    /// The linear plant (`--plant linear`) of a scenario, the main job's by default, on a
+    /// three-axis multisine (1–100 Hz, 1 m/s² RMS per axis), one thread: µs per step and
+    /// real-time factor.
+    Linear(LinearArgs),
     /// The normalised design atlas (2.1.2), all cores: positions per second.
     Atlas(AtlasBenchArgs),
     /// The compliant twin's step by its in-band response: the runner's path at several steps
@@ -77,6 +82,19 @@ pub struct TwinArgs {
     /// Simulated duration of the multisine, s (0 < T ≤ 600).
     #[arg(long, default_value_t = 10.0)]
     pub duration_s: f64,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct LinearArgs {
+    /// Scenario whose machine (model file, overrides, sensors' rate) the linear plant is built
+    /// from; its excitation is not used.
+    #[arg(long, default_value = "scenarios/pseudo_random_3axis_unloaded.toml")]
+    pub scenario: PathBuf,
+    /// 1 s periods of the multisine after a one-period lead-in (1 ≤ N ≤ 600).
+    #[arg(long, default_value_t = 10)]
+    pub periods: usize,
     #[arg(long)]
     pub json: bool,
 }
@@ -145,6 +163,7 @@ fn measured<T>(
 pub fn run(a: BenchArgs) -> CliResult {
     match a.workload {
         Workload::Twin(t) => twin(t),
+        Workload::Linear(t) => linear(t),
         Workload::Atlas(t) => atlas(t),
         Workload::Step(t) => step(t),
     }
@@ -192,6 +211,48 @@ fn twin(a: TwinArgs) -> CliResult {
             s.pgs_iterations,
             t.us_per_step,
             t.real_time_factor
+        )
+    })
+}
+
+fn linear(a: LinearArgs) -> CliResult {
+    if !(1..=600).contains(&a.periods) {
+        return Err(CliError::input(anyhow!(
+            "--periods: expected 1 ≤ N ≤ 600, found {}",
+            a.periods
+        )));
+    }
+    let scenario = deltatwin::scenario::Scenario::load(&a.scenario).map_err(CliError::input)?;
+    let w = LinearWorkload::new(scenario, a.periods).map_err(CliError::from_fault)?;
+    let machine = deltatwin::job::scenario_machine(&w.scenario).map_err(CliError::input)?;
+    let (t, machine_info) = measured(|| w.time_full_run(&machine).map_err(CliError::from_fault))?;
+    let report = Report {
+        workload: "linear",
+        crate_version: env!("CARGO_PKG_VERSION"),
+        machine: machine_info,
+        settings: json!({
+            "scenario": a.scenario,
+            "periods": a.periods,
+            "lab_rate_hz": w.drive.fs_hz,
+            "step_s": t.step_s,
+            "threads": 1,
+        }),
+        result: serde_json::to_value(&t).map_err(CliError::internal)?,
+    };
+    emit(a.json, &report, || {
+        let cpu = match (t.timing.cpu_us_per_step, t.timing.cpu_real_time_factor) {
+            (Some(us), Some(rt)) => format!("; CPU time {us:.2} µs/step, {rt:.0}×"),
+            _ => String::new(),
+        };
+        format!(
+            "linear plant ({} states, {}), {:.0} s multisine at dt = 1/{:.0} s, one thread: wall clock {:.2} µs/step, real-time factor {:.0}{cpu}; building the plant {:.2} s\n",
+            t.state_len,
+            a.scenario.display(),
+            t.timing.steps as f64 * t.step_s,
+            1.0 / t.step_s,
+            t.timing.us_per_step,
+            t.timing.real_time_factor,
+            t.build_s
         )
     })
 }

@@ -47,3 +47,38 @@ fn bench_twin_refuses_a_bad_duration() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--duration-s") && err.contains('0'), "{err}");
 }
+
+#[test]
+fn bench_linear_runs_the_main_jobs_linear_plant_and_reports_its_step() {
+    let out = run(&["bench", "linear", "--periods", "1", "--json"]);
+    let v = json(&out);
+    assert_eq!(v["workload"], "linear");
+    assert_eq!(
+        v["settings"]["scenario"],
+        "scenarios/pseudo_random_3axis_unloaded.toml"
+    );
+    assert_eq!(v["settings"]["lab_rate_hz"], 1024.0);
+    let r = &v["result"];
+    // A one-period lead-in and one period of 1 s at 1024 Hz, two exact steps a lab sample.
+    assert_eq!(r["samples"], 2 * 1024);
+    let oversampling = deltatwin::sim::linear_plant::LINEAR_OVERSAMPLING as u64;
+    assert_eq!(r["steps"], (2 * 1024 - 1) * oversampling);
+    assert_eq!(r["step_s"], 1.0 / (1024.0 * oversampling as f64));
+    // The structure's states, the set-points' and the integrators' (PI loops, feet branches).
+    assert!(r["state_len"].as_u64().unwrap() > 50, "{r}");
+    assert!(r["us_per_step"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn bench_linear_refuses_a_bad_period_count_and_a_missing_scenario() {
+    for periods in ["0", "601"] {
+        let out = run(&["bench", "linear", "--periods", periods]);
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--periods") && err.contains(periods), "{err}");
+    }
+    let out = run(&["bench", "linear", "--scenario", "no/such/scenario.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no/such/scenario.toml"), "{err}");
+}
