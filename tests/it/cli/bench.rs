@@ -82,3 +82,26 @@ fn bench_linear_refuses_a_bad_period_count_and_a_missing_scenario() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no/such/scenario.toml"), "{err}");
 }
+
+/// `benches/payload_200kg.toml` times the `bench twin` workload's payload at the runner's step
+/// (README, Speed): it must stay that payload on the main job's machine.
+#[test]
+fn the_200_kg_bench_scenario_carries_the_bench_twin_payload() {
+    use deltatwin::scenario::{Payload, Scenario};
+    use deltatwin::sim::bench::{PAYLOAD_COM_M, PAYLOAD_KG};
+    let root = crate::common::repo_root();
+    let bench = Scenario::load(root.join("benches/payload_200kg.toml")).unwrap();
+    let main = Scenario::load(root.join("scenarios/pseudo_random_3axis_unloaded.toml")).unwrap();
+    assert_eq!(
+        bench.scenario.payload,
+        Payload::Rigid {
+            mass_kg: PAYLOAD_KG,
+            com_height_m: PAYLOAD_COM_M
+        }
+    );
+    let model = |s: &deltatwin::scenario::LoadedScenario| {
+        std::fs::canonicalize(s.resolve(&s.scenario.machine.model)).unwrap()
+    };
+    assert_eq!(model(&bench), model(&main));
+    assert_eq!(bench.scenario.excitation, main.scenario.excitation);
+}
