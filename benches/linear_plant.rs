@@ -4,7 +4,7 @@
 //! `deltatwin bench linear` ([`deltatwin::sim::bench::LinearWorkload`], one code path).
 //!
 //! Criterion times one 2 s simulation (lead-in + one period: the whole `Plant::simulate`); after
-//! the group one 10 s run is timed once and its µs per simulation step and real-time factor are
+//! the group one 11 s run (lead-in + 10 periods) is timed once and its µs per simulation step and real-time factor are
 //! printed. Run: `cargo bench --bench linear_plant`.
 
 use criterion::{Criterion, criterion_group};

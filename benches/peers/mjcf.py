@@ -17,8 +17,9 @@ default), written for MuJoCo's reduced coordinates. What maps to what:
 - Base on its seven rubber feet: three slides and three hinges at the base group's CoM (small
   motions: micrometres, microradians); each foot is three fixed tendons (x, y, z displacement of
   the foot point, the small-motion kinematics of the base's six joint coordinates) with the
-  foot's stiffness (ring foot 1 x the levelling factor). With the model file's hysteretic law
-  (`damping_law = "hysteretic"`, the default) the tendons carry the equilibrium spring k_inf
+  foot's stiffness (ring foot 1 x the levelling factor). With the hysteretic law
+  (`damping_law = "hysteretic"`, as models/delta_shaker.toml sets it) the tendons carry the
+  equilibrium spring k_inf
   and the generalised Maxwell series of `model::rubber` (the same least-squares fit, redone
   here) acts through auxiliary coordinates: for each branch b and each eigenvector v of the
   feet's storage stiffness over the base's six coordinates, a coordinate z with the spring
@@ -38,7 +39,10 @@ default), written for MuJoCo's reduced coordinates. What maps to what:
   as the `armature` of a "rotor" slide z relative to the base, held to the nut by a tendon
   equality (nut z - base z at the slider - rotor = 0; soft, as the welds).
 - Screw (with the link's axial compliance in series, `compliance::screw_with_link`): a fixed
-  tendon rotor - carriage slide z (both relative to the base).
+  tendon rotor - carriage slide z (both relative to the base). On the rotor and not on the nut
+  body: the soft equality then carries only the 2 % body's own inertia force, not the screw's
+  and the loop's (in the twin the body sits between the screw and the loop; equal while the
+  equality holds).
 - Servo loop (the model file's PI velocity + P position cascade, no load feedforward): on the
   fixed tendon "servo" = the rotor's slide (the nut relative to the base; reaction on the
   base), MuJoCo's `mujoco.pid` actuator plugin with kp = m Kv (Kp + 1/Ti), kd = m Kv,

@@ -33,7 +33,8 @@ listed in mjcf.py), measured in one run against the rapier twin's binary:
      MuJoCo cases back to back (sequentially), medians over repeats; then `deltatwin bench step
      --oversampling 8 --reference 16` for the twin's cost at 1/8192 s.
 
-Run from the repository root (the binary reads models/ relative to it), ≈ 3 min:
+Run from the repository root (the binary reads models/ relative to it), ≈ 5 min (6 min with
+`--repeats 5`; `--quick`, what tests/it/sim/peer.rs runs, ≈ 7 s):
     python3 benches/peers/mujoco_peer.py --bin target/release/deltatwin --out out/mujoco_peer
 prints one JSON document (`summary` first in importance: the README's numbers) and writes it
 to OUT/mujoco_peer.json with the MJCF used (OUT/*.xml). Needs `pip install mujoco` (4.1; and
@@ -342,9 +343,9 @@ def twin_bench_once(bin_, duration_s):
 
 
 def twin_bench_step(bin_):
-    """The runner's path at 9 steps per 1024 Hz sample (1/8192 s) from `deltatwin bench step`
-    (its scenario: the unloaded machine on its feet, friction on; reference 18 steps a sample,
-    the shortest the command takes): the twin's µs per step at the runner's step."""
+    """The runner's path at 8 steps per 1024 Hz sample (1/8192 s) from `deltatwin bench step`
+    (its scenario: the unloaded machine on its feet, friction on; reference 16 steps a sample):
+    the twin's µs per step at the runner's step."""
     lb = loadavg()
     doc = json.loads(subprocess.run([bin_, "bench", "step", "--oversampling", "8", "--reference",
                                      "16", "--json"], check=True, capture_output=True,
@@ -421,7 +422,7 @@ def main():
                     help="skip `deltatwin bench step` (the twin's cost at 1/8192 s, ≈ 50 s)")
     ap.add_argument("--skip", default="", help="comma list of sections to skip: modes,frf,bench")
     ap.add_argument("--quick", action="store_true",
-                    help="the test's run (tests/it/sim/peer.rs, ≈ 15 s): the modes, the drive FRF "
+                    help="the test's run (tests/it/sim/peer.rs, ≈ 7 s): the modes, the drive FRF "
                          "at the runner's step only, no bench")
     a = ap.parse_args()
     skip = set(filter(None, a.skip.split(",")))
@@ -441,7 +442,9 @@ def main():
             # Two welds lock 12 of MuJoCo's joint coordinates and three tendon equalities hold
             # the rotors to the nuts; the feet's Maxwell coordinates are first-order states
             # (the twin's linear model counts them as states, not degrees of freedom).
-            rows = {"twin_dof": ours["dof"], "mujoco_dof": fine["nv"] - 12 - 3 - fine["n_maxwell"]}
+            rows = {"twin_dof": ours["dof"], "mujoco_dof": fine["nv"] - 12 - 3 - fine["n_maxwell"],
+                    "twin_mode_count": sum(1 for o in ours["modes"] if o["freq_hz"] < 150),
+                    "mujoco_mode_count": len(fine["modes"])}
             for tag, integ, h in (("fine_euler", "Euler", 1.0 / 262144),
                                   ("runner_euler", "Euler", dt),
                                   ("runner_implicitfast", "implicitfast", dt)):

@@ -223,6 +223,15 @@ fn linear(a: LinearArgs) -> CliResult {
         )));
     }
     let scenario = deltatwin::scenario::Scenario::load(&a.scenario).map_err(CliError::input)?;
+    // The workload's lines run to 100 Hz over a 1 s period: they must lie below the runner's
+    // anti-alias pass band (0.4 of the lab rate) and the period be a whole number of samples.
+    let fs_hz = scenario.scenario.sensors.rate_hz;
+    if !(fs_hz >= 250.0 && fs_hz.fract() == 0.0) {
+        return Err(CliError::input(anyhow!(
+            "{}: sensors.rate_hz: expected a whole number ≥ 250 Hz (the workload's 100 Hz lines below 0.4 of the lab rate), found {fs_hz}",
+            a.scenario.display()
+        )));
+    }
     let w = LinearWorkload::new(scenario, a.periods).map_err(CliError::from_fault)?;
     let machine = deltatwin::job::scenario_machine(&w.scenario).map_err(CliError::input)?;
     let (t, machine_info) = measured(|| w.time_full_run(&machine).map_err(CliError::from_fault))?;

@@ -176,7 +176,9 @@ pub struct LinearTiming {
 }
 
 impl LinearWorkload {
-    /// The workload on `scenario`'s machine with the linear plant, `periods` periods long.
+    /// The workload on `scenario`'s machine with the linear plant, `periods` periods long. The
+    /// scenario's lab rate must be a whole number of hertz above 250 Hz (the 100 Hz lines below
+    /// the runner's anti-alias pass band, 0.4 of the rate): `deltatwin bench linear` checks it.
     pub fn new(scenario: LoadedScenario, periods: usize) -> Result<Self, RunError> {
         let scenario = scenario.with_plant(PlantKind::Linear)?;
         let fs_hz = scenario.scenario.sensors.rate_hz;

@@ -75,7 +75,10 @@ fn bench_linear_refuses_a_bad_period_count_and_a_missing_scenario() {
         let out = run(&["bench", "linear", "--periods", periods]);
         assert_eq!(out.status.code(), Some(2));
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains("--periods") && err.contains(periods), "{err}");
+        assert!(
+            err.contains("--periods") && err.contains(&format!("found {periods}")),
+            "{err}"
+        );
     }
     let out = run(&["bench", "linear", "--scenario", "no/such/scenario.toml"]);
     assert_eq!(out.status.code(), Some(2));
@@ -104,4 +107,24 @@ fn the_200_kg_bench_scenario_carries_the_bench_twin_payload() {
     };
     assert_eq!(model(&bench), model(&main));
     assert_eq!(bench.scenario.excitation, main.scenario.excitation);
+}
+
+#[test]
+fn bench_linear_refuses_a_lab_rate_its_100_hz_lines_would_alias_at() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = crate::common::shortened_scenario(
+        "scenarios/pseudo_random_3axis_unloaded.toml",
+        dir.path(),
+        |t| {
+            t.replace("rate_hz = 1024.0", "rate_hz = 200.0")
+                .replace("band_hz = [1.0, 100.0]", "band_hz = [1.0, 50.0]")
+        },
+    );
+    let out = run(&["bench", "linear", "--scenario", path.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("sensors.rate_hz") && err.contains("found 200"),
+        "{err}"
+    );
 }

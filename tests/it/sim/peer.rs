@@ -6,7 +6,7 @@
 //! here as a moved mode, not as a quietly stale table.
 //!
 //! Needs `python3 -m pip install numpy mujoco==4.1.0` (skipped with a notice without them,
-//! a failure under `CI`). ≈ 15 s: the `--quick` run (modes, the drive FRF at the runner's step).
+//! a failure under `CI`). ≈ 7 s: the `--quick` run (modes, the drive FRF at the runner's step).
 
 use crate::common::python_or_skip;
 use std::path::Path;
@@ -45,6 +45,15 @@ fn mujoco_peer_modes_and_drive_frf_match_the_linear_model() {
         assert_eq!(m["twin_dof"], m["mujoco_dof"], "{base}: degrees of freedom");
         let paired = m["fine_euler"]["paired"].as_array().unwrap();
         let twin_count = if base == "feet" { 9 } else { 3 };
+        assert_eq!(
+            m["twin_mode_count"], twin_count,
+            "{base}: the twin's modes below 150 Hz"
+        );
+        // One MuJoCo pole per twin mode, none spurious (`pair_modes` would pair the nearest).
+        assert_eq!(
+            m["mujoco_mode_count"], twin_count,
+            "{base}: MuJoCo's poles below 150 Hz"
+        );
         assert_eq!(
             paired.len(),
             twin_count,
