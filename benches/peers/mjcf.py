@@ -249,6 +249,7 @@ class Machine:
         k = c * (sp["position_gain_per_s"] + rate)
         ki = c * sp["position_gain_per_s"] * rate
         assert not sp.get("load_feedforward", False), "the peer has no screw-force feedforward"
+        assert sp.get("controller_rate_hz", 0.0) == 0.0, "the peer's cascade is continuous"
         return k, c, sp["viscous_friction_nspm"], m, ki
 
     def feet_series(self):

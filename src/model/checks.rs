@@ -229,6 +229,9 @@ pub mod ranges {
     /// explicit force in the twin, is faster than a few steps (`Kv Kp h²/Ti` of order 1 at the
     /// runner's step); above 10 s it does nothing in the thesis's tests.
     pub const INTEGRAL_TIME_S: [f64; 2] = [1e-3, 10.0];
+    /// A digital drive's controller rate, Hz (below 500 Hz the loop's 1.5-period lag would be
+    /// a quarter of the 200 Hz velocity loop's period and more).
+    pub const CONTROLLER_RATE_HZ: [f64; 2] = [500.0, 1.0e6];
     /// Relaxation frequencies of a hysteretic rubber's Maxwell series: at most this many (each
     /// adds six states to the linear model).
     pub const RELAXATION_FREQUENCIES: usize = 8;
@@ -452,6 +455,12 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
         ),
         ranges::INTEGRAL_TIME_S,
         "0 (a P velocity loop) or between 1e-3 and 10 s",
+    )?;
+    zero_or_within(
+        cp,
+        ("servo.controller_rate_hz", c.servo.controller_rate_hz),
+        ranges::CONTROLLER_RATE_HZ,
+        "0 (a continuous cascade) or between 500 Hz and 1 MHz",
     )?;
     check_feet_damping(cp, &c.feet)?;
     let [lo, hi] = ranges::FEET_COUNT;

@@ -141,6 +141,13 @@ pub struct ServoSection {
     /// a P velocity loop, the nut held by the loop's spring alone.
     #[serde(default)]
     pub velocity_integral_time_s: f64,
+    /// The drive's controller rate, Hz: above 0 the cascade is a digital controller that
+    /// samples the nut's position and velocity at this rate and applies the force it computed
+    /// one period later, held for a period (zero-order hold plus one period of computation: a
+    /// lag of 1.5 periods); the acceleration feedforward stays continuous (a torque feedforward
+    /// enters at the current loop). 0 (the default when absent): a continuous cascade.
+    #[serde(default)]
+    pub controller_rate_hz: f64,
     /// Coulomb friction of screw + rail per actuator, N (0: none).
     pub coulomb_friction_n: f64,
     /// Viscous friction of screw + rail per actuator, N·s/m.

@@ -275,6 +275,7 @@ pub(crate) fn servo_loop_coefficients(
     crate::sim::twin::ServoLoop {
         stiffness_n_per_m: k,
         damping_ns_per_m: crate::sim::scheme_damping(k, c, solver),
+        undelayed_damping_ns_per_m: c,
         integral_gain_n_per_m_s: sp.integral_gain(m).unwrap_or(0.0),
     }
 }

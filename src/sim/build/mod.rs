@@ -209,6 +209,12 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
         },
         loop_integral: Default::default(),
         loop_explicit: [false; 3],
+        digital: match config.drive {
+            DriveMode::Servo(sp) if sp.controller_rate_hz > 0.0 => {
+                Some(crate::sim::twin::DigitalLoop::new(sp.controller_rate_hz))
+            }
+            _ => None,
+        },
         peak_force_n: machine
             .drive
             .force_from_torque_n(machine.drive.peak_torque_nm),

@@ -38,7 +38,9 @@
 //! numerical part `k h` (`LinearOptions::numerical_damping_step_s`) builds at that same step
 //! (`deltatwin modal --step-s` does), so the model's total is `max(c, k h)` as rapier's.
 //!
-//! A PI servo loop's integral is an [`crate::linear::Integrator`] on the servo spring's axis; the
+//! A PI servo loop's integral is an [`crate::linear::Integrator`] on the servo spring's axis; a
+//! digital cascade's lag (`servo.controller_rate_hz` > 0) a Padé(1,1) delay, its direct part in
+//! the servo spring and one leaky integrator per nut (`springs::digital_loop_integrator`); the
 //! hysteretic feet (`Twin::foot_maxwell`: explicit forces in the twin, no joints) are springs
 //! of their instantaneous stiffness `k∞ + Σ k_b` ([`springs::hysteretic_foot_spring`]) and
 //! their Maxwell branches leaky integrators, six per branch for all seven feet
@@ -291,12 +293,19 @@ fn read_structure(
                     &config.solver,
                 ));
                 // A PI velocity loop's integral: `ẏ = d = −e`, force `−g y = g ∫ e dt`.
+                let spring = s.springs.len() - 1;
                 if let Some(gain) = sp.integral_gain(twin.reflected_mass_kg()) {
                     let name = format!("servo {} integral", i + 1);
-                    let spring = s.springs.len() - 1;
                     let integral = s.spring_axis_integrator(name, spring, 2, gain);
                     s.integrators
                         .push(integral.map_err(|source| SimError::LinearModel { source })?);
+                }
+                // A digital cascade's lag (`springs::digital_loop_integrator`).
+                if let Some(lag) =
+                    springs::digital_loop_integrator(&s, spring, i, (&sp, twin.reflected_mass_kg()))
+                {
+                    s.integrators
+                        .push(lag.map_err(|source| SimError::LinearModel { source })?);
                 }
             }
             continue;

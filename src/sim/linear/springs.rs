@@ -150,10 +150,19 @@ pub(super) fn servo_spring(
     solver: &super::super::SolverSettings,
 ) -> Spring {
     let (k, c_loop) = sp.loop_spring(reflected_kg);
-    let c = super::super::scheme_damping(k, c_loop, solver) + sp.viscous_friction_nspm;
     let name = format!("servo {}", i + 1);
     let mut numerical_stiffness = [0.0; 6];
-    numerical_stiffness[2] = k;
+    let (k, c) = match digital_loop_delay_s(sp) {
+        // The digital cascade (`sim::twin::DigitalLoop`): an explicit force, no numerical
+        // part; its lag as [`digital_loop_integrator`]'s Padé(1,1) delay, whose direct part
+        // is this spring: stiffness `4c/τ − k`, damping `−c`.
+        Some(tau) => (4.0 * c_loop / tau - k, -c_loop + sp.viscous_friction_nspm),
+        None => {
+            numerical_stiffness[2] = k;
+            let c = super::super::scheme_damping(k, c_loop, solver) + sp.viscous_friction_nspm;
+            (k, c)
+        }
+    };
     Spring {
         numerical_stiffness,
         input: Some(SpringInput {
@@ -164,6 +173,40 @@ pub(super) fn servo_spring(
         inertance: [0.0, 0.0, rotor_kg, 0.0, 0.0, 0.0],
         ..axial_z_spring(name, anchor_m, base, nut_index, k, c)
     }
+}
+
+/// The digital cascade's lag `τ = 1.5 T` (a zero-order hold and one period of computation,
+/// `sim::twin::DigitalLoop`), s; `None` for a continuous cascade.
+pub(super) fn digital_loop_delay_s(sp: &super::super::ServoParams) -> Option<f64> {
+    (sp.controller_rate_hz > 0.0).then(|| 1.5 / sp.controller_rate_hz)
+}
+
+/// The digital cascade's lag on servo spring `spring` as a Padé(1,1) delay `D(s) = (1 −
+/// sτ/2)/(1 + sτ/2)` of the whole loop force `k δ + c δ̇ + g y` (`δ` the spring's deformation,
+/// `y = ∫δ` the PI loop's integral): `D = −1 + 2/(1 + sτ/2)` splits it into the direct part
+/// in the spring (stiffness `4c/τ − k`, damping `−c`: [`servo_spring`]), the PI integral's
+/// force `−g y` unchanged, and this leaky integrator `ẏ₂ = δ − (2/τ) y₂` with the force
+/// `−2γ y₂`, `γ = (2/τ)(k − 2c/τ − gτ/2)`. Exact for the Padé form, whose phase is within
+/// 0.1° of the pure delay's to 100 Hz at 4 kHz. The acceleration feedforward is not delayed
+/// (as in the twin).
+pub(super) fn digital_loop_integrator(
+    s: &Structure,
+    spring: usize,
+    i: usize,
+    (sp, reflected_kg): (&super::super::ServoParams, f64),
+) -> Option<Result<crate::linear::Integrator, crate::linear::LinearError>> {
+    let tau = digital_loop_delay_s(sp)?;
+    let (k, c) = sp.loop_spring(reflected_kg);
+    let g = sp.integral_gain(reflected_kg).unwrap_or(0.0);
+    let gamma = 2.0 / tau * (k - 2.0 * c / tau - 0.5 * g * tau);
+    let name = format!("servo {} controller lag", i + 1);
+    Some(
+        s.spring_axis_integrator(name, spring, 2, 2.0 * gamma)
+            .map(|integ| crate::linear::Integrator {
+                leak_per_s: 2.0 / tau,
+                ..integ
+            }),
+    )
 }
 
 /// Hysteretic foot `k` (an explicit force in the twin, `sim::hysteretic`) as a spring ground →

@@ -5,7 +5,8 @@
 //!
 //! Owns: the servo loop (position/velocity cascade with feedforward, a PI velocity loop's
 //! integral as an explicit force, viscous friction, the rotor's inerter in the loop's motor row,
-//! and the torque limit decided per step), the read-back
+//! and the torque limit decided per step; or the cascade as a digital controller at the model
+//! file's `servo.controller_rate_hz`, [`controller`]), the read-back
 //! conventions (impulses / dt with rapier's sign, only the last substep's impulses; see
 //! `docs/engine.md`), the Newton–Euler reconstruction of the slider-side cardan reactions and link
 //! forces, and the standing body's contact force.
@@ -13,7 +14,11 @@
 //! May use: rapier, [`crate::model`], [`crate::kinematics::dynamics`] (the oracle's data type),
 //! the rest of [`crate::sim`].
 
+mod controller;
 mod forces;
+
+pub(crate) use controller::DigitalLoop;
+use controller::LoopSample;
 
 use super::GRAVITY_MPS2;
 use super::bushing::LinkSpring;
@@ -83,6 +88,9 @@ pub struct Twin {
     /// Whether nut `i`'s loop is the explicit force at the torque limit this step (its row
     /// the rotor's inerter alone: `set_servo_motor`).
     pub(super) loop_explicit: [bool; 3],
+    /// The cascade as a digital controller (`servo.controller_rate_hz` > 0; [`controller`]):
+    /// its held force instead of the implicit motor spring.
+    pub(super) digital: Option<DigitalLoop>,
     pub(super) home_slider_m: [f64; 3],
     pub(super) links: [usize; 3],
     pub(super) carriage_bodies: [RigidBodyHandle; 3],
@@ -122,6 +130,9 @@ pub struct Twin {
 pub(crate) struct ServoLoop {
     pub(crate) stiffness_n_per_m: f64,
     pub(crate) damping_ns_per_m: f64,
+    /// `m Kv` as stated, before the numerical-damping law (the digital cascade's damper,
+    /// an explicit force with no numerical part).
+    pub(crate) undelayed_damping_ns_per_m: f64,
     /// A PI velocity loop's integral force per unit `∫ e dt`, `m Kv Kp / Ti`, N/(m·s); 0 with
     /// a P velocity loop.
     pub(crate) integral_gain_n_per_m_s: f64,
@@ -358,6 +369,7 @@ impl Twin {
         // the friction's are applied at the nut's home point (added to the external base
         // forces `step_with` has set).
         let h_s = self.config.solver.dt_s / self.config.solver.substeps as f64;
+        self.sample_digital_loop(q_m, v_mps);
         for i in 0..3 {
             let (rel_m, v, base_pt) = self.nut_on_base(i);
             // The loop (position error → velocity command, velocity error → force) is
@@ -384,7 +396,11 @@ impl Twin {
                 other_forces_n: ff - friction - screw[i],
                 rel_m,
             };
-            let explicit_loop = self.set_servo_motor(i, &target, self.peak_force_n - ff.abs());
+            let cap_n = self.peak_force_n - ff.abs();
+            let explicit_loop = match self.digital {
+                Some(d) => self.set_digital_motor(i, d.held_n(i), cap_n),
+                None => self.set_servo_motor(i, &target, cap_n),
+            };
             let ff = ff + explicit_loop;
             self.motor_force_n[i] = ff;
             let nut = &mut self.world.bodies[self.nuts[i]];
@@ -398,10 +414,68 @@ impl Twin {
         }
     }
 
-    /// The PI loop's integral force on nut `i` over the coming step, N (0 with a P loop).
+    /// The digital cascade's sample at this step's start, if one is due: each nut's error
+    /// towards the set-point at the step's start (`q_m − h v`, as the implicit loop's target).
+    fn sample_digital_loop(&mut self, q_m: &[f64; 3], v_mps: &[f64; 3]) {
+        let h = self.config.solver.dt_s;
+        let t_s = self.steps as f64 * h;
+        let Some(mut d) = self.digital else {
+            return;
+        };
+        let v_set = d.sample_velocity_set_point(*v_mps);
+        if !d.due(t_s, h) {
+            self.digital = Some(d);
+            return;
+        }
+        let samples = std::array::from_fn(|i| {
+            let (rel_m, v, _) = self.nut_on_base(i);
+            LoopSample {
+                error_m: q_m[i] - h * v_mps[i] - self.home_slider_m[i] - rel_m,
+                velocity_error_mps: v_set[i] - v,
+            }
+        });
+        let sp = &self.servo_loop;
+        d.sample(
+            samples,
+            self.saturated,
+            (
+                sp.stiffness_n_per_m,
+                sp.undelayed_damping_ns_per_m,
+                sp.integral_gain_n_per_m_s,
+            ),
+        );
+        self.digital = Some(d);
+    }
+
+    /// Nut `i`'s motor row under the digital cascade: the rotor's inerter alone (`b/h` towards
+    /// the step's start velocity); returns the held force, capped at `cap_n` (the peak less the
+    /// feedforward; beyond it the drive is saturated), N.
+    fn set_digital_motor(&mut self, i: usize, held_n: f64, cap_n: f64) -> f64 {
+        let h_s = self.config.solver.dt_s / self.config.solver.substeps as f64;
+        let v0 = self.rotor_relative_velocity_mps(i);
+        self.rotor_v0_mps[i] = v0;
+        self.loop_explicit[i] = true;
+        let cap = cap_n.max(0.0);
+        let force = held_n.clamp(-cap, cap);
+        self.saturated[i] |= force != held_n;
+        if let Some(j) = self
+            .world
+            .impulse_joints
+            .get_mut(self.servo_joints[i], false)
+        {
+            let motor = &mut j.data.motors[JointAxis::LinZ as usize];
+            motor.max_force = f64::MAX;
+            (motor.stiffness, motor.damping, motor.target_vel) =
+                (0.0, self.rotor_inertance_kg / h_s, v0);
+        }
+        force
+    }
+
+    /// The PI loop's integral force on nut `i` over the coming step, N (0 with a P loop, and
+    /// under the digital cascade, whose held force holds its integral).
     fn loop_integral_force_n(&self, i: usize) -> f64 {
         let g = self.servo_loop.integral_gain_n_per_m_s;
-        if g == 0.0 {
+        if g == 0.0 || self.digital.is_some() {
             return 0.0;
         }
         let li = self.loop_integral[i];
@@ -411,7 +485,7 @@ impl Twin {
     /// Advance the PI loops' integrals over the step just taken towards the set-points `q_m`
     /// (see [`LoopIntegral`]).
     fn update_loop_integrals(&mut self, q_m: &[f64; 3]) {
-        if self.servo_loop.integral_gain_n_per_m_s == 0.0 {
+        if self.servo_loop.integral_gain_n_per_m_s == 0.0 || self.digital.is_some() {
             return;
         }
         let h = self.config.solver.dt_s;

@@ -192,7 +192,7 @@ fn regression_implausible_models_are_refused_by_model_check() {
         let (_d, p) = broken_model(|u| u.replacen(from, to, 1), |t| t);
         refused(&["model", "check", p.to_str().unwrap()], &[word]);
     }
-    let toml_cases: [(&str, &str, &str); 14] = [
+    let toml_cases: [(&str, &str, &str); 16] = [
         ("stroke_m = 0.200", "stroke_m = 1e9", "stroke_m"),
         (
             "vertex_stiffness_n_per_m = 5.5e6",
@@ -239,6 +239,16 @@ fn regression_implausible_models_are_refused_by_model_check() {
             "velocity_integral_time_s = 0.03",
             "velocity_integral_time_s = 1e-300",
             "servo.velocity_integral_time_s",
+        ),
+        (
+            "controller_rate_hz = 0.0 ",
+            "controller_rate_hz = 100.0 ",
+            "servo.controller_rate_hz",
+        ),
+        (
+            "controller_rate_hz = 0.0 ",
+            "controller_rate_hz = nan ",
+            "servo.controller_rate_hz",
         ),
         (
             "relaxation_frequencies_hz = [3.0, 30.0, 300.0]",

@@ -587,7 +587,21 @@ fn dft(t_s: &[f64], x: &[f64], freq_hz: f64) -> nalgebra::Complex<f64> {
 #[test]
 #[ignore = "long check (~46 s on the 2-core machine): cargo test --release --test it -- --ignored"]
 fn drive_frf_matches_a_rapier_multisine() {
-    drive_frf_check([0.0; 3]);
+    drive_frf_check([0.0; 3], 0.0);
+}
+
+/// Issue 14 item 1, the cascade at a controller rate (`servo.controller_rate_hz`, here 4 kHz:
+/// 8 twin steps a sample at 1/32000 s): rapier's digital loop (samples, one period of
+/// computation, a zero-order hold: `sim::twin::DigitalLoop`) against the linear model with the
+/// loop's 1.5-period lag as a Padé(1,1) delay, the same tolerances as the continuous check. It
+/// can fail: the continuous cascade's model misses the digital twin's z lines by 0.67 % at
+/// 100 Hz, the lagged model by 0.05 %, and this asserts a fourfold difference. Found by it: the
+/// digital loop first paired the nut's velocity at `t − h/2` with the set-point's at `t + h/2`
+/// (+0.020 rad at 100 Hz, whatever the rate).
+#[test]
+#[ignore = "long check (~46 s on the 2-core machine): cargo test --release --test it -- --ignored"]
+fn drive_frf_with_a_digital_controller_matches_a_rapier_multisine() {
+    drive_frf_check([0.0; 3], 4000.0);
 }
 
 /// Issue 12 item 2 at two workspace corners: [`drive_frf_matches_a_rapier_multisine`]'s
@@ -596,19 +610,40 @@ fn drive_frf_matches_a_rapier_multisine() {
 #[ignore = "long check (~1.5 min on the 2-core machine): cargo test --release --test it -- --ignored"]
 fn drive_frf_matches_a_rapier_multisine_at_two_workspace_corners() {
     for c in CORNERS_M {
-        drive_frf_check(c);
+        drive_frf_check(c, 0.0);
     }
 }
 
-fn drive_frf_check(offset_m: [f64; 3]) {
+/// The linear model of `m` with the twin `cfg` about the pose `offset_m`.
+fn linear_of(m: &Machine, cfg: &TwinConfig, offset_m: [f64; 3]) -> LinearModel {
+    let s = twin_structure_at(m, cfg, LinearBuild::default(), &PoseMove::to(offset_m)).unwrap();
+    let opts = LinearOptions {
+        numerical_damping_step_s: Some(SolverSettings::COMPLIANT_DT_S),
+    };
+    assemble(&s, opts).unwrap()
+}
+
+/// [`config`] anchored, its cascade at `controller_rate_hz` (0: continuous).
+fn config_at_rate(controller_rate_hz: f64) -> TwinConfig {
+    let mut cfg = config(BaseSupport::Anchored);
+    if let DriveMode::Servo(sp) = &mut cfg.drive {
+        sp.controller_rate_hz = controller_rate_hz;
+    }
+    cfg
+}
+
+fn drive_frf_check(offset_m: [f64; 3], controller_rate_hz: f64) {
     use deltatwin::sim::{Multisine, record_periodic_at, trajectory::SliderTrajectory};
     let m = machine_at(offset_m);
-    let cfg = config(BaseSupport::Anchored);
-    let model = linear_at(&m, BaseSupport::Anchored, offset_m);
+    let cfg = config_at_rate(controller_rate_hz);
+    let model = linear_of(&m, &cfg, offset_m);
+    // The continuous cascade's model: what a digital twin must differ from.
+    let continuous = linear_of(&m, &config_at_rate(0.0), offset_m);
     let q_pose = deltatwin::sim::pose::pose_setpoints(&m, offset_m).unwrap();
     let offset = Vector3::from(offset_m);
     let lines: Vec<f64> = (1..=100).map(|k| k as f64).collect();
     let h = deltatwin::linear::frf(&model, &lines).unwrap();
+    let h_continuous = deltatwin::linear::frf(&continuous, &lines).unwrap();
     for axis in [2usize, 0] {
         let sig = Multisine::schroeder(axis, 1.0, 100, 0.1);
         // Lead-in 8 s: the 40 Hz platform modes (ζ ≈ 0.0043 since rapier's default multibody
@@ -638,6 +673,7 @@ fn drive_frf_check(offset_m: [f64; 3]) {
         let (mut worst, mut worst_f, mut sum2, mut ref2) = (0.0f64, 0.0, 0.0, 0.0);
         // Lines away from the 40 Hz platform modes and the 60–65 Hz antiresonance of x.
         let mut worst_away = 0.0f64;
+        let mut worst_vs_continuous = 0.0f64;
         let mut predicted_lines = Vec::with_capacity(lines.len());
         for (k, f) in lines.iter().enumerate() {
             let ar = dft(t, &a, *f);
@@ -650,6 +686,10 @@ fn drive_frf_check(offset_m: [f64; 3]) {
             // step) and the magnitude was low by an O(h) 1.0 % at 100 Hz (3.9 % at 1/8192 s).
             predicted_lines.push(pred);
             let e = (ar - pred).norm() / pred.norm();
+            let pred_c: nalgebra::Complex<f64> = (0..3)
+                .map(|i| h_continuous[k][(axis, i)] * dft(t, &q[i], *f))
+                .sum();
+            worst_vs_continuous = worst_vs_continuous.max((ar - pred_c).norm() / pred_c.norm());
             if k % 10 == 9 || (37..44).contains(&k) {
                 println!(
                     "  axis {axis} {f:5.1} Hz |rapier| {:.4e} |linear| {:.4e} phase diff {:+.3} rad err {:.3}",
@@ -712,6 +752,18 @@ fn drive_frf_check(offset_m: [f64; 3]) {
             worst_away < tol,
             "{offset_m:?} m, axis {axis}: complex error {worst_away} > {tol}"
         );
+        println!(
+            "{offset_m:?} m, axis {axis}, controller {controller_rate_hz} Hz: worst line against the continuous cascade's model {:.2} %",
+            100.0 * worst_vs_continuous
+        );
+        if controller_rate_hz > 0.0 && axis == 2 {
+            // The lag is seen: at 4 kHz the continuous cascade's model misses the digital twin
+            // by 0.67 % (z, 100 Hz) where the lagged model is within 0.05 %.
+            assert!(
+                worst_vs_continuous > 0.005 && worst < 0.25 * worst_vs_continuous,
+                "{worst} against the lagged model, {worst_vs_continuous} against the continuous one"
+            );
+        }
     }
 }
 
@@ -786,4 +838,44 @@ fn folded_links_keep_the_modes_below_100_hz() {
             }
         }
     }
+}
+
+/// Issue 14 item 1: a digital cascade (`servo.controller_rate_hz` > 0) adds one lag state per
+/// nut (`sim::linear` springs' `digital_loop_integrator`) and nothing else; at 0 the model is
+/// the continuous cascade's, state for state.
+#[test]
+fn a_digital_controller_adds_one_lag_state_per_nut() {
+    let m = machine();
+    let structure = |rate: f64| {
+        twin_structure_at(
+            &m,
+            &config_at_rate(rate),
+            LinearBuild::default(),
+            &PoseMove::to([0.0; 3]),
+        )
+        .unwrap()
+    };
+    let (continuous, digital) = (structure(0.0), structure(4000.0));
+    let lags = |s: &deltatwin::linear::Structure| {
+        s.integrators
+            .iter()
+            .filter(|i| i.name.ends_with("controller lag"))
+            .count()
+    };
+    assert_eq!(lags(&continuous), 0);
+    assert_eq!(lags(&digital), 3);
+    assert_eq!(digital.integrators.len(), continuous.integrators.len() + 3);
+    for lag in digital
+        .integrators
+        .iter()
+        .filter(|i| i.name.ends_with("lag"))
+    {
+        // λ = 2/τ with τ = 1.5 periods of 1/4000 s.
+        assert!(
+            (lag.leak_per_s - 2.0 / 1.5 * 4000.0).abs() < 1e-9,
+            "{}",
+            lag.leak_per_s
+        );
+    }
+    assert_eq!(digital.springs.len(), continuous.springs.len());
 }
