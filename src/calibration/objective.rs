@@ -33,6 +33,21 @@ pub fn twin_modes(
     max_freq_hz: f64,
 ) -> Result<TwinModes, CalibrationError> {
     let machine = source.machine_with(values)?;
+    // A digital cascade's lag puts a Padé spring `4c/τ − k` (tens of times the loop's k) in
+    // the servo axis, which the strain-energy shares the pairing weighs by would count.
+    let rate = machine
+        .params
+        .compliance
+        .as_ref()
+        .map_or(0.0, |c| c.servo.controller_rate_hz);
+    if rate != 0.0 {
+        return Err(CalibrationError::Bad {
+            path: source.params_path.clone(),
+            key: "compliance.servo.controller_rate_hz".into(),
+            found: rate,
+            expected: "0 to calibrate (a continuous cascade): the modes are paired by strain-energy shares, which a digital cascade's Padé spring distorts",
+        });
+    }
     let mut cfg = TwinConfig::full(&machine, RigidPayload::block(0.0, 0.5))?;
     cfg.payload = None;
     cfg.base = base;

@@ -229,9 +229,13 @@ pub mod ranges {
     /// explicit force in the twin, is faster than a few steps (`Kv Kp h²/Ti` of order 1 at the
     /// runner's step); above 10 s it does nothing in the thesis's tests.
     pub const INTEGRAL_TIME_S: [f64; 2] = [1e-3, 10.0];
-    /// A digital drive's controller rate, Hz (below 500 Hz the loop's 1.5-period lag would be
-    /// a quarter of the 200 Hz velocity loop's period and more).
+    /// A digital drive's controller rate, Hz: the outer bounds; the velocity loop's gain sets
+    /// the working floor ([`MAX_LOOP_LAG_RAD`]).
     pub const CONTROLLER_RATE_HZ: [f64; 2] = [500.0, 1.0e6];
+    /// The digital loop's lag `1.5 Kv / rate` at the velocity loop's bandwidth, rad: 0.5 rad
+    /// (29°) leaves ≈ 50° of the ≈ 77° phase margin the shipped gains have continuous; the
+    /// margin is gone at ≈ 1.45 kHz with those gains.
+    pub const MAX_LOOP_LAG_RAD: f64 = 0.5;
     /// Relaxation frequencies of a hysteretic rubber's Maxwell series: at most this many (each
     /// adds six states to the linear model).
     pub const RELAXATION_FREQUENCIES: usize = 8;
@@ -462,6 +466,17 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
         ranges::CONTROLLER_RATE_HZ,
         "0 (a continuous cascade) or between 500 Hz and 1 MHz",
     )?;
+    // The digital loop's 1.5-period lag eats the velocity loop's phase margin (≈ 77° with the
+    // shipped gains): at most 0.5 rad of lag at the loop's bandwidth Kv, ≈ 50° left.
+    let rate = c.servo.controller_rate_hz;
+    if rate > 0.0 && 1.5 * c.servo.velocity_gain_rad_per_s / rate > ranges::MAX_LOOP_LAG_RAD {
+        return Err(cp.bad(
+            "compliance",
+            "servo.controller_rate_hz",
+            rate,
+            "at least 3 × servo.velocity_gain_rad_per_s (the loop's 1.5-period lag at most 0.5 rad at its bandwidth: 3770 Hz with the shipped gains)",
+        ));
+    }
     check_feet_damping(cp, &c.feet)?;
     let [lo, hi] = ranges::FEET_COUNT;
     if !(lo..=hi).contains(&c.feet.count) {

@@ -209,12 +209,7 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
         },
         loop_integral: Default::default(),
         loop_explicit: [false; 3],
-        digital: match config.drive {
-            DriveMode::Servo(sp) if sp.controller_rate_hz > 0.0 => {
-                Some(crate::sim::twin::DigitalLoop::new(sp.controller_rate_hz))
-            }
-            _ => None,
-        },
+        digital: digital_loop(config)?,
         peak_force_n: machine
             .drive
             .force_from_torque_n(machine.drive.peak_torque_nm),
@@ -254,4 +249,25 @@ fn build_twin(machine: &Machine, config: &TwinConfig) -> Result<Twin, SimError> 
             .collect();
     }
     Ok(twin)
+}
+
+/// The servo's digital cascade, if the model file gives it a rate: refused above the twin's
+/// step rate (a sample every step at most; the linear model's lag is 1.5 of the rate's periods).
+fn digital_loop(config: &TwinConfig) -> Result<Option<crate::sim::twin::DigitalLoop>, SimError> {
+    let DriveMode::Servo(sp) = config.drive else {
+        return Ok(None);
+    };
+    if sp.controller_rate_hz <= 0.0 {
+        return Ok(None);
+    }
+    if sp.controller_rate_hz * config.solver.dt_s > 1.0 + 1e-9 {
+        return Err(SimError::InvalidSetting {
+            name: "servo.controller_rate_hz",
+            value: sp.controller_rate_hz,
+            expected: "at most the twin's step rate (1 / dt_s)",
+        });
+    }
+    Ok(Some(crate::sim::twin::DigitalLoop::new(
+        sp.controller_rate_hz,
+    )))
 }

@@ -13,14 +13,21 @@
 //! (`sim::linear`). The acceleration feedforward is not sampled: a torque feedforward enters at
 //! the drive's current loop, tens of kHz (an assumption, as the rate itself: the thesis gives no
 //! drive data).
+//!
+//! What the linear model's single lag leaves out (small at 1/32000 s, where the twin and the
+//! model agree within 0.05 % on z; not measured at the runner's 1/8192 s): the velocity error
+//! is read at `t − h/2` (the twin's velocities are the step before's means), so the damper's
+//! path lags `1.5 T + h/2`; the rectangle rule's integral leads by `T/2`; and the hold's
+//! magnitude droop (`sinc(ωT/2)`, 0.999 at 100 Hz and 4 kHz) is not in the all-pass Padé form.
 
 /// The digital cascade's state for the three nuts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct DigitalLoop {
     /// The sample period `T`, s.
     pub(crate) period_s: f64,
-    /// Twin time of the next sample, s.
-    next_sample_s: f64,
+    /// Samples taken: the next is at `samples · T` (a count, so that the schedule does not
+    /// drift by rounding as a running sum of periods would).
+    samples: u64,
     /// The force computed at the last sample, applied from the next one, N.
     pending_n: [f64; 3],
     /// The force applied now, N.
@@ -45,7 +52,7 @@ impl DigitalLoop {
     pub(crate) fn new(rate_hz: f64) -> Self {
         Self {
             period_s: 1.0 / rate_hz,
-            next_sample_s: 0.0,
+            samples: 0,
             pending_n: [0.0; 3],
             held_n: [0.0; 3],
             integral_m_s: [0.0; 3],
@@ -67,7 +74,7 @@ impl DigitalLoop {
     /// that starts at or after the sample time (within a millionth of a step, so that a period
     /// of whole steps samples on the same step every time).
     pub(crate) fn due(&self, t_s: f64, h_s: f64) -> bool {
-        t_s >= self.next_sample_s - 1e-6 * h_s
+        t_s >= self.samples as f64 * self.period_s - 1e-6 * h_s
     }
 
     /// Take a sample: the pending force becomes the held one, `samples` and the gains
@@ -87,7 +94,7 @@ impl DigitalLoop {
             }
             self.pending_n[i] = k * s.error_m + c * s.velocity_error_mps + g * self.integral_m_s[i];
         }
-        self.next_sample_s += self.period_s;
+        self.samples += 1;
     }
 
     /// The force the controller applies to nut `i` now, N.

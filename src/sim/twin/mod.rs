@@ -456,7 +456,13 @@ impl Twin {
         self.rotor_v0_mps[i] = v0;
         self.loop_explicit[i] = true;
         let cap = cap_n.max(0.0);
-        let force = held_n.clamp(-cap, cap);
+        // A NaN force (a diverged state) is no force, and the drive saturated, as the
+        // continuous loop's NaN prediction is.
+        let force = if held_n.is_nan() {
+            0.0
+        } else {
+            held_n.clamp(-cap, cap)
+        };
         self.saturated[i] |= force != held_n;
         if let Some(j) = self
             .world

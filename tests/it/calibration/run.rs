@@ -93,3 +93,26 @@ fn calibration_is_bit_identical_across_runs_and_threads() {
         assert!(r.residual.abs() < 0.03, "{}: {}", r.name, r.residual);
     }
 }
+
+/// A digital cascade puts its Padé spring (`4c/τ − k`, ≈ 37 × k at 4 kHz) in the servo axis,
+/// which the pairing's strain-energy shares would count: the calibration refuses it, naming the
+/// key, instead of pairing by distorted shares.
+#[test]
+fn calibration_refuses_a_digital_cascade_naming_the_key() {
+    use deltatwin::model::named::NamedValue;
+    let t = Targets::load(repo_path("calibration/targets.toml")).unwrap();
+    let src = ModelSource::read(&t.model_path).unwrap();
+    let rate = NamedValue {
+        key: "compliance.servo.controller_rate_hz".into(),
+        value: 4000.0,
+        comment: None,
+    };
+    let err = twin_modes(&src, &[rate], BaseSupport::RubberFeet, 150.0)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("compliance.servo.controller_rate_hz") && err.contains("4000"),
+        "{err}"
+    );
+}

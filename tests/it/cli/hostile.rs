@@ -192,7 +192,7 @@ fn regression_implausible_models_are_refused_by_model_check() {
         let (_d, p) = broken_model(|u| u.replacen(from, to, 1), |t| t);
         refused(&["model", "check", p.to_str().unwrap()], &[word]);
     }
-    let toml_cases: [(&str, &str, &str); 16] = [
+    let toml_cases: [(&str, &str, &str); 19] = [
         ("stroke_m = 0.200", "stroke_m = 1e9", "stroke_m"),
         (
             "vertex_stiffness_n_per_m = 5.5e6",
@@ -249,6 +249,22 @@ fn regression_implausible_models_are_refused_by_model_check() {
             "controller_rate_hz = 0.0 ",
             "controller_rate_hz = nan ",
             "servo.controller_rate_hz",
+        ),
+        (
+            "controller_rate_hz = 0.0 ",
+            "controller_rate_hz = -4000.0 ",
+            "servo.controller_rate_hz",
+        ),
+        (
+            "controller_rate_hz = 0.0 ",
+            "controller_rate_hz = 2e6 ",
+            "servo.controller_rate_hz",
+        ),
+        (
+            // Within the outer bounds, but its lag would eat the velocity loop's margin.
+            "controller_rate_hz = 0.0 ",
+            "controller_rate_hz = 2000.0 ",
+            "3 × servo.velocity_gain_rad_per_s",
         ),
         (
             "relaxation_frequencies_hz = [3.0, 30.0, 300.0]",

@@ -878,4 +878,37 @@ fn a_digital_controller_adds_one_lag_state_per_nut() {
         );
     }
     assert_eq!(digital.springs.len(), continuous.springs.len());
+    // The Padé form's direct part in the servo spring: stiffness 4c/τ − k, damping −c + c_visc.
+    let sp = crate::common::servo();
+    let mr = m.drive.reflected_mass_kg();
+    let (k, c) = sp.loop_spring(mr);
+    let tau = 1.5 / 4000.0;
+    for s in digital
+        .springs
+        .iter()
+        .filter(|s| s.name.starts_with("servo"))
+    {
+        assert!(
+            (s.stiffness[2] / (4.0 * c / tau - k) - 1.0).abs() < 1e-12,
+            "{}",
+            s.stiffness[2]
+        );
+        assert!((s.damping[2] - (sp.viscous_friction_nspm - c)).abs() < 1e-6 * c);
+        assert_eq!(s.numerical_stiffness[2], 0.0, "an explicit force: no k h");
+    }
+    // The lag state's force gain 2γ, γ = (2/τ)(k − 2c/τ − gτ/2): negative with these gains.
+    let g = sp.integral_gain(mr).unwrap_or(0.0);
+    let gamma = 2.0 / tau * (k - 2.0 * c / tau - 0.5 * g * tau);
+    for lag in digital
+        .integrators
+        .iter()
+        .filter(|i| i.name.ends_with("lag"))
+    {
+        let o = lag.output.expect("on the servo axis");
+        assert!(
+            (o.gain / (2.0 * gamma) - 1.0).abs() < 1e-12 && o.gain < 0.0,
+            "{}",
+            o.gain
+        );
+    }
 }

@@ -485,3 +485,27 @@ fn servo_nuts_do_not_load_the_base_with_their_reflected_mass() {
     assert!((rapier / servo - 1.0).abs() < 0.01, "{rapier} vs {servo}");
     assert!(rapier / sources < 2.0, "{rapier} vs {sources}");
 }
+
+/// A digital cascade samples at most every step: a rate above the twin's step rate is refused
+/// at build (the linear model's lag would be 1.5 of the rate's periods, the twin's 1.5 steps),
+/// and one at the step rate is built.
+#[test]
+fn a_controller_rate_above_the_step_rate_is_refused() {
+    let m = machine();
+    let mut cfg = crate::common::full_twin(deltatwin::sim::RigidPayload::block(0.0, 0.5));
+    let at = |cfg: &mut deltatwin::sim::TwinConfig, rate: f64| {
+        cfg.drive = deltatwin::sim::DriveMode::Servo(ServoParams {
+            controller_rate_hz: rate,
+            ..crate::common::servo()
+        });
+    };
+    let step_rate_hz = 1.0 / cfg.solver.dt_s;
+    at(&mut cfg, 2.0 * step_rate_hz);
+    let err = deltatwin::sim::Twin::new(&m, &cfg).err().expect("refused");
+    assert!(
+        err.to_string().contains("servo.controller_rate_hz"),
+        "{err}"
+    );
+    at(&mut cfg, step_rate_hz);
+    assert!(deltatwin::sim::Twin::new(&m, &cfg).is_ok());
+}
