@@ -591,8 +591,9 @@ fn drive_frf_matches_a_rapier_multisine() {
 }
 
 /// Issue 14 item 1, the cascade at a controller rate (`servo.controller_rate_hz`, here 4 kHz:
-/// 8 twin steps a sample at 1/32000 s): rapier's digital loop (samples, one period of
-/// computation, a zero-order hold: `sim::twin::DigitalLoop`) against the linear model with the
+/// 8 twin steps a sample at 1/32000 s; then 4096 Hz at the runner's 1/8192 s): rapier's
+/// digital loop (samples, one period of computation, a zero-order hold:
+/// `sim::twin::DigitalLoop`) against the linear model with the
 /// loop's 1.5-period lag as a Padé(1,1) delay, the same tolerances as the continuous check. It
 /// can fail: the continuous cascade's model misses the digital twin's z lines by 0.67 % at
 /// 100 Hz, the lagged model by 0.05 %, and this asserts a fourfold difference. Found by it: the
@@ -602,6 +603,9 @@ fn drive_frf_matches_a_rapier_multisine() {
 #[ignore = "long check (~46 s on the 2-core machine): cargo test --release --test it -- --ignored"]
 fn drive_frf_with_a_digital_controller_matches_a_rapier_multisine() {
     drive_frf_check([0.0; 3], 4000.0);
+    // At the runner's step, 2 steps a sample: the damper path's extra h/2 (61 µs) is not in
+    // the model's lag; measured z 0.07 %, x 0.30 % (the continuous cascade there 0.10 / 0.26 %).
+    drive_frf_check_at([0.0; 3], 4096.0, 1.0 / 8192.0);
 }
 
 /// Issue 12 item 2 at two workspace corners: [`drive_frf_matches_a_rapier_multisine`]'s
@@ -618,14 +622,15 @@ fn drive_frf_matches_a_rapier_multisine_at_two_workspace_corners() {
 fn linear_of(m: &Machine, cfg: &TwinConfig, offset_m: [f64; 3]) -> LinearModel {
     let s = twin_structure_at(m, cfg, LinearBuild::default(), &PoseMove::to(offset_m)).unwrap();
     let opts = LinearOptions {
-        numerical_damping_step_s: Some(SolverSettings::COMPLIANT_DT_S),
+        numerical_damping_step_s: Some(cfg.solver.dt_s),
     };
     assemble(&s, opts).unwrap()
 }
 
-/// [`config`] anchored, its cascade at `controller_rate_hz` (0: continuous).
-fn config_at_rate(controller_rate_hz: f64) -> TwinConfig {
+/// [`config`] anchored at step `dt_s`, its cascade at `controller_rate_hz` (0: continuous).
+fn config_at_rate(controller_rate_hz: f64, dt_s: f64) -> TwinConfig {
     let mut cfg = config(BaseSupport::Anchored);
+    cfg.solver.dt_s = dt_s;
     if let DriveMode::Servo(sp) = &mut cfg.drive {
         sp.controller_rate_hz = controller_rate_hz;
     }
@@ -633,12 +638,16 @@ fn config_at_rate(controller_rate_hz: f64) -> TwinConfig {
 }
 
 fn drive_frf_check(offset_m: [f64; 3], controller_rate_hz: f64) {
+    drive_frf_check_at(offset_m, controller_rate_hz, SolverSettings::COMPLIANT_DT_S);
+}
+
+fn drive_frf_check_at(offset_m: [f64; 3], controller_rate_hz: f64, dt_s: f64) {
     use deltatwin::sim::{Multisine, record_periodic_at, trajectory::SliderTrajectory};
     let m = machine_at(offset_m);
-    let cfg = config_at_rate(controller_rate_hz);
+    let cfg = config_at_rate(controller_rate_hz, dt_s);
     let model = linear_of(&m, &cfg, offset_m);
     // The continuous cascade's model: what a digital twin must differ from.
-    let continuous = linear_of(&m, &config_at_rate(0.0), offset_m);
+    let continuous = linear_of(&m, &config_at_rate(0.0, dt_s), offset_m);
     let q_pose = deltatwin::sim::pose::pose_setpoints(&m, offset_m).unwrap();
     let offset = Vector3::from(offset_m);
     let lines: Vec<f64> = (1..=100).map(|k| k as f64).collect();
@@ -849,7 +858,7 @@ fn a_digital_controller_adds_one_lag_state_per_nut() {
     let structure = |rate: f64| {
         twin_structure_at(
             &m,
-            &config_at_rate(rate),
+            &config_at_rate(rate, SolverSettings::COMPLIANT_DT_S),
             LinearBuild::default(),
             &PoseMove::to([0.0; 3]),
         )
