@@ -464,16 +464,7 @@ impl Twin {
             held_n.clamp(-cap, cap)
         };
         self.saturated[i] |= force != held_n;
-        if let Some(j) = self
-            .world
-            .impulse_joints
-            .get_mut(self.servo_joints[i], false)
-        {
-            let motor = &mut j.data.motors[JointAxis::LinZ as usize];
-            motor.max_force = f64::MAX;
-            (motor.stiffness, motor.damping, motor.target_vel) =
-                (0.0, self.rotor_inertance_kg / h_s, v0);
-        }
+        self.write_servo_row(i, (0.0, self.rotor_inertance_kg / h_s, v0), None);
         force
     }
 
@@ -535,33 +526,48 @@ impl Twin {
         let explicit = predicted_n.is_nan() || predicted_n.abs() > cap_n;
         self.saturated[i] |= explicit;
         self.loop_explicit[i] = explicit;
+        let row = if explicit {
+            (0.0, b_per_h, v0)
+        } else {
+            // The loop's gain `h k + c` towards the set-point's velocity and the rotor's
+            // `b/h` towards the step's start: one damping `c + b/h`, so the target is
+            // their weighted mean.
+            let target_vel = (gain * target.vel_mps + b_per_h * v0) / (gain + b_per_h);
+            (k, c + b_per_h, target_vel)
+        };
+        if !self.write_servo_row(i, row, Some(target.pos_m)) || !explicit {
+            return 0.0;
+        }
+        let sign = if predicted_n.is_nan() {
+            0.0
+        } else {
+            predicted_n.signum()
+        };
+        sign * cap_n.max(0.0)
+    }
+
+    /// Write nut `i`'s loop motor row, `(stiffness, damping, target velocity)` and the target
+    /// position if given, uncapped; false if the joint is gone.
+    fn write_servo_row(
+        &mut self,
+        i: usize,
+        (stiffness, damping, target_vel): (f64, f64, f64),
+        target_pos_m: Option<f64>,
+    ) -> bool {
         let Some(j) = self
             .world
             .impulse_joints
             .get_mut(self.servo_joints[i], false)
         else {
-            return 0.0;
+            return false;
         };
         let motor = &mut j.data.motors[JointAxis::LinZ as usize];
         motor.max_force = f64::MAX;
-        motor.target_pos = target.pos_m;
-        if explicit {
-            (motor.stiffness, motor.damping, motor.target_vel) = (0.0, b_per_h, v0);
-            let sign = if predicted_n.is_nan() {
-                0.0
-            } else {
-                predicted_n.signum()
-            };
-            sign * cap_n.max(0.0)
-        } else {
-            // The loop's gain `h k + c` towards the set-point's velocity and the rotor's
-            // `b/h` towards the step's start: one damping `c + b/h`, so the target is
-            // their weighted mean.
-            motor.stiffness = k;
-            motor.damping = c + b_per_h;
-            motor.target_vel = (gain * target.vel_mps + b_per_h * v0) / (gain + b_per_h);
-            0.0
+        if let Some(p) = target_pos_m {
+            motor.target_pos = p;
         }
+        (motor.stiffness, motor.damping, motor.target_vel) = (stiffness, damping, target_vel);
+        true
     }
 
     /// The servo loops' forces of the last step (their motors' impulses / dt; the force on
