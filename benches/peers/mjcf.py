@@ -287,7 +287,9 @@ class Machine:
                 p = np.zeros(3)
             else:
                 a = 2 * math.pi * (n - 1) / n_ring
-                p = np.array([math.cos(a), math.sin(a), 0.0]) * f["circle_radius_m"]
+                # The ring's aspect (`feet.layout_aspect`, 1 = a circle): an ellipse R a by R / a.
+                aspect = f.get("layout_aspect", 1.0)
+                p = np.array([math.cos(a) * aspect, math.sin(a) / aspect, 0.0]) * f["circle_radius_m"]
             s = f["foot_1_stiffness_factor"] if n == 1 else 1.0
             out.append((self.home[self.roles["base"]] + p, k * s, c * s))
         return out

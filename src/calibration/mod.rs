@@ -183,7 +183,12 @@ pub fn calibrate_observed(
     let hi: Vec<f64> = t.parameters.iter().map(|p| p.upper.ln()).collect();
     let f = |x: &[f64]| -> Result<Vec<f64>, CalibrationError> {
         let (ms, pairs) = target_rows(&source, t, x)?;
-        Ok(residuals(&ms.modes, &t.targets, &pairs, t.damping_weight()))
+        Ok(residuals(
+            &ms,
+            &t.targets,
+            &pairs,
+            (t.damping_weight(), t.mac_weight()),
+        ))
     };
     // Finite differences follow the modes paired at the reference point (kept between calls:
     // the Jacobian's columns share one reference).
@@ -203,10 +208,10 @@ pub fn calibrate_observed(
         )?;
         let tracked = objective::track(&ms_ref.modes, pairs_ref, &ms);
         Ok(residuals(
-            &ms.modes,
+            &ms,
             &t.targets,
             &tracked,
-            t.damping_weight(),
+            (t.damping_weight(), t.mac_weight()),
         ))
     };
     let opts = lsq::LsqOptions::default();
@@ -254,7 +259,7 @@ pub fn calibrate_observed(
         .collect();
     let (ms0, p0) = target_rows(&source, t, &x_file)?;
     let (ms, p) = target_rows(&source, t, &fit.x)?;
-    let res = residuals(&ms.modes, &t.targets, &p, t.damping_weight());
+    let res = residuals(&ms, &t.targets, &p, (t.damping_weight(), t.mac_weight()));
     // The damping residuals follow the frequency ones, in target order.
     let mut damping_res = res[t.targets.len()..].iter();
     let rows = t

@@ -6,21 +6,35 @@
 
 use super::CalibrationError;
 use super::targets::ModeTarget;
-use crate::linear::{LinearOptions, Mode, Structure, TEMPLATES, assemble, modes};
+use crate::linear::{LinearOptions, Mode, SHAPE_RADIUS_M, Structure, TEMPLATES, assemble, modes};
+use crate::model::Machine;
 use crate::model::named::{ModelSource, NamedValue};
 use crate::sim::linear::{LinearBuild, twin_structure};
 use crate::sim::{BaseSupport, RigidPayload, SolverSettings, TwinConfig};
+use nalgebra::{Matrix6x2, Vector3, Vector6};
 use serde::Serialize;
 
 /// Residual of a target no mode could be paired with (a 172 % miss in log terms).
 const UNPAIRED_RESIDUAL: f64 = 1.0;
 
 /// The linear twin's modes and, per mode, the share of its strain energy in the rubber feet
-/// (which springs hold it: the base on its feet, or the mechanism).
+/// (which springs hold it: the base on its feet, or the mechanism), with the centre of the
+/// platform's pitch the templates are taken about.
 #[derive(Debug, Clone)]
 pub struct TwinModes {
     pub modes: Vec<Mode>,
     pub feet_share: Vec<f64>,
+    /// The platform's pitch centre relative to the TCP, `pivot − TCP`, world, m: where the link
+    /// lines meet ([`crate::kinematics::Geometry::link_lines_meeting_point`]; ≈ 0.2 m above the
+    /// TCP at home). `None`: pitch about the TCP.
+    pub pitch_pivot_m: Option<Vector3<f64>>,
+}
+
+/// The platform's pitch centre relative to the TCP at `tcp_m` (see
+/// [`TwinModes::pitch_pivot_m`]), from the machine's kinematic geometry.
+pub fn pitch_pivot_m(machine: &Machine, tcp_m: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let meet = machine.geometry.link_lines_meeting_point(tcp_m).ok()??;
+    Some(meet - tcp_m)
 }
 
 /// The linear twin's modes below `max_freq_hz` for the named `values` and the base support,
@@ -59,12 +73,17 @@ pub fn twin_modes(
         },
     )?;
     let modes = modes(&model, Some(max_freq_hz))?;
-    Ok(TwinModes::new(&s, modes))
+    let pivot = pitch_pivot_m(&machine, &machine.home_platform_m);
+    Ok(TwinModes::new(&s, modes, pivot))
 }
 
 impl TwinModes {
     /// The modes of a model of `structure`, with their feet shares (springs named `foot N`).
-    pub fn new(structure: &Structure, modes: Vec<Mode>) -> Self {
+    pub fn new(
+        structure: &Structure,
+        modes: Vec<Mode>,
+        pitch_pivot_m: Option<Vector3<f64>>,
+    ) -> Self {
         let feet: Vec<bool> = structure
             .springs
             .iter()
@@ -81,7 +100,16 @@ impl TwinModes {
                     .sum()
             })
             .collect();
-        Self { modes, feet_share }
+        Self {
+            modes,
+            feet_share,
+            pitch_pivot_m,
+        }
+    }
+
+    /// [`template_mac`] of mode `m` with this twin's pitch centre.
+    pub fn template_mac(&self, m: usize, template: &str) -> f64 {
+        template_mac(&self.modes[m], template, self.pitch_pivot_m.as_ref())
     }
 }
 
@@ -93,19 +121,32 @@ fn is_structure(template: &str) -> bool {
 /// MAC of a mode's shape with a template subspace on the coordinates of the subsystem the
 /// template names: the structure's six (base translation and rotation) for a structure mode,
 /// the platform's six relative to the structure for a platform mode; the share of that block's
-/// squared norm in the template's coordinates. On all twelve coordinates a structure mode of
-/// this tall machine scores low (the platform on top swings more than the base it rides on).
-pub fn template_mac(mode: &Mode, template: &str) -> f64 {
+/// squared norm in the template's subspace. On all twelve coordinates a structure mode of this
+/// tall machine scores low (the platform on top swings more than the base it rides on).
+///
+/// The platform's pitch is the rotation about horizontal axes through `pitch_pivot_m` (relative
+/// to the TCP): the mechanism pitches about the point where the link lines meet, ≈ 0.2 m above
+/// the TCP, so its TCP moves sideways by ≈ 0.2 θ as it tilts by θ. The thesis's MAC 0.99 is
+/// against the FEM's pitch of the same mechanism, not against a tilt about the TCP: about the
+/// TCP (`None`, and `deltatwin modal`'s label column) the twin's pitch reads 0.70 whatever its
+/// stiffness, the 0.30 being that sideways motion.
+pub fn template_mac(mode: &Mode, template: &str, pitch_pivot_m: Option<&Vector3<f64>>) -> f64 {
     let coords = TEMPLATES
         .iter()
         .find(|(n, _)| *n == template)
         .map_or(&[][..], |(_, c)| *c);
     let block = if is_structure(template) { 6..12 } else { 0..6 };
-    let norm2: f64 = mode.shape[block]
+    let norm2: f64 = mode.shape[block.clone()]
         .iter()
         .map(|v| v * v)
         .sum::<f64>()
         .max(1e-300);
+    if template == "platform pitch"
+        && let Some(r) = pitch_pivot_m
+    {
+        let s = Vector6::from_column_slice(&mode.shape[block]);
+        return pitch_projection(&s, r) / norm2;
+    }
     coords
         .iter()
         .map(|&i| mode.shape[i] * mode.shape[i])
@@ -113,16 +154,33 @@ pub fn template_mac(mode: &Mode, template: &str) -> f64 {
         / norm2
 }
 
+/// Squared norm of the projection of a platform shape (x, y, z, rotations × radius) on the
+/// rotations about the x and y axes through `pivot_m` (relative to the TCP): a rotation θ about
+/// axis e moves the TCP by `θ e × (−pivot)`.
+fn pitch_projection(s: &Vector6<f64>, pivot_m: &Vector3<f64>) -> f64 {
+    let column = |e: Vector3<f64>| {
+        let t = e.cross(&(-pivot_m));
+        let r = e * SHAPE_RADIUS_M;
+        Vector6::new(t.x, t.y, t.z, r.x, r.y, r.z)
+    };
+    let v = Matrix6x2::from_columns(&[column(Vector3::x()), column(Vector3::y())]);
+    let vts = v.transpose() * s;
+    // The two columns are independent (each has its own rotation): the Gram matrix inverts.
+    let gram = v.transpose() * v;
+    gram.try_inverse()
+        .map_or(0.0, |g| (vts.transpose() * g * vts)[(0, 0)])
+}
+
 /// The pairing score of a mode with a target's template: its MAC on the template's subsystem
 /// times the share of the mode's strain energy held by that subsystem's springs (the feet for a
 /// structure mode, the mechanism for a platform mode).
-pub fn pairing_score(mode: &Mode, feet_share: f64, template: &str) -> f64 {
+pub fn pairing_score(tm: &TwinModes, m: usize, template: &str) -> f64 {
     let held = if is_structure(template) {
-        feet_share
+        tm.feet_share[m]
     } else {
-        1.0 - feet_share
+        1.0 - tm.feet_share[m]
     };
-    template_mac(mode, template) * held
+    tm.template_mac(m, template) * held
 }
 
 /// One target's pairing.
@@ -145,7 +203,7 @@ pub fn pair(tm: &TwinModes, targets: &[ModeTarget]) -> Vec<Pairing> {
     let mut cand: Vec<(f64, f64, usize, usize)> = Vec::new();
     for (t, tg) in targets.iter().enumerate() {
         for (m, md) in modes.iter().enumerate() {
-            let mac = pairing_score(md, tm.feet_share[m], &tg.template);
+            let mac = pairing_score(tm, m, &tg.template);
             let dist = (md.freq_hz / tg.freq_hz).ln().abs();
             cand.push((mac, dist, t, m));
         }
@@ -169,7 +227,7 @@ pub fn pair(tm: &TwinModes, targets: &[ModeTarget]) -> Vec<Pairing> {
         // A mode with nothing of the template (or held by none of its subsystem's springs,
         // e.g. a structure template on an anchored base) is not a candidate.
         if score > 0.0 && out[t].mode.is_none() && !used[m] {
-            let mac = template_mac(&modes[m], &targets[t].template);
+            let mac = tm.template_mac(m, &targets[t].template);
             out[t] = Pairing {
                 mode: Some(m),
                 mac,
@@ -212,13 +270,16 @@ pub fn pair(tm: &TwinModes, targets: &[ModeTarget]) -> Vec<Pairing> {
 
 /// The weighted log residuals for `modes` paired as `pairs`: each target's frequency
 /// `w ln(f / f_target)`, then, for the targets with a damping ratio, in target order,
-/// `w w_ζ ln(ζ / ζ_target)` (`w_ζ` = `damping_weight`, [`super::TargetsFile::damping_weight`]).
+/// `w w_ζ ln(ζ / ζ_target)` (`w_ζ` = [`super::TargetsFile::damping_weight`]), then, for the
+/// targets with a MAC floor, `w w_MAC max(0, ln(min_mac / MAC))` (`w_MAC` =
+/// [`super::TargetsFile::mac_weight`]).
 pub fn residuals(
-    modes: &[Mode],
+    tm: &TwinModes,
     targets: &[ModeTarget],
     pairs: &[Pairing],
-    damping_weight: f64,
+    (damping_weight, mac_weight): (f64, f64),
 ) -> Vec<f64> {
+    let modes = &tm.modes;
     let frequency = targets.iter().zip(pairs).map(|(t, p)| match p.mode {
         Some(m) => t.weight * (modes[m].freq_hz / t.freq_hz).ln(),
         None => t.weight * UNPAIRED_RESIDUAL,
@@ -232,7 +293,21 @@ pub fn residuals(
             _ => w * UNPAIRED_RESIDUAL,
         })
     });
-    frequency.chain(damping).collect()
+    // The MAC is taken on the mode itself (not `Pairing::mac`, which a tracked finite
+    // difference carries over from its reference point).
+    let shape = targets.iter().zip(pairs).filter_map(|(t, p)| {
+        let floor = t.min_mac?;
+        let w = t.weight * mac_weight;
+        Some(match p.mode {
+            Some(m) => {
+                w * (floor / tm.template_mac(m, &t.template).max(1e-300))
+                    .ln()
+                    .max(0.0)
+            }
+            None => w * UNPAIRED_RESIDUAL,
+        })
+    });
+    frequency.chain(damping).chain(shape).collect()
 }
 
 /// MAC of two real shapes on the 12 coordinates, |aᵀb|² / (|a|² |b|²).

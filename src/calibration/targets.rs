@@ -29,6 +29,11 @@ pub struct TargetsFile {
     /// damping_rel_sd`, so that every residual has the same standard deviation.
     #[serde(default)]
     pub damping_rel_sd: Option<f64>,
+    /// Relative standard deviation of a MAC floor's reading (needed when a target has
+    /// `min_mac`): its hinge residual `max(0, ln(min_mac / MAC))` is weighted by
+    /// `frequency_rel_sd / mac_rel_sd`.
+    #[serde(default)]
+    pub mac_rel_sd: Option<f64>,
     #[serde(rename = "parameter")]
     pub parameters: Vec<ParameterSpec>,
     #[serde(rename = "target")]
@@ -59,6 +64,11 @@ pub struct ModeTarget {
     /// The mode's damping ratio, when the thesis gives it (a second residual of this target).
     #[serde(default)]
     pub damping_ratio: Option<f64>,
+    /// A floor on the paired mode's [`crate::calibration::objective::template_mac`] (the
+    /// thesis's EMA table gives each mode's MAC against the FEM's shape, 0.86–0.99): a hinge
+    /// residual, zero at or above the floor, `ln(min_mac / MAC)` below it.
+    #[serde(default)]
+    pub min_mac: Option<f64>,
     #[serde(default = "one")]
     pub weight: f64,
     /// How the figure is read from the thesis.
@@ -71,6 +81,12 @@ impl TargetsFile {
     pub fn damping_weight(&self) -> f64 {
         self.damping_rel_sd
             .map_or(1.0, |sd| self.frequency_rel_sd / sd)
+    }
+
+    /// The weight of a MAC floor's residual relative to a frequency residual (1 without MAC
+    /// floors: unused).
+    pub fn mac_weight(&self) -> f64 {
+        self.mac_rel_sd.map_or(1.0, |sd| self.frequency_rel_sd / sd)
     }
 }
 
@@ -188,7 +204,29 @@ fn check(path: &Path, f: &TargetsFile) -> Result<(), CalibrationError> {
         }
         None => {}
     }
+    let floored = f.targets.iter().any(|t| t.min_mac.is_some());
+    match f.mac_rel_sd {
+        Some(sd) => positive("mac_rel_sd".into(), sd)?,
+        None if floored => {
+            return Err(CalibrationError::Missing {
+                path: path.to_path_buf(),
+                key: "mac_rel_sd".into(),
+                why: "a target has min_mac: the relative standard deviation of a MAC reading (finite and > 0)",
+            });
+        }
+        None => {}
+    }
     for (i, t) in f.targets.iter().enumerate() {
+        if let Some(m) = t.min_mac
+            && !(m.is_finite() && m > 0.0 && m <= 1.0)
+        {
+            return Err(bad(
+                path,
+                format!("target[{i}].min_mac ({})", t.name),
+                m,
+                "between 0 (exclusive) and 1",
+            ));
+        }
         positive(format!("target[{i}].freq_hz ({})", t.name), t.freq_hz)?;
         if let Some(z) = t.damping_ratio
             && !(z.is_finite() && z > 0.0 && z < 1.0)

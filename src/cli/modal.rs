@@ -435,12 +435,16 @@ fn strain_energy(model: &LinearModel, md: &Mode) -> Vec<ElementShare> {
 /// The thesis EMA rows with the twin's modes paired to them as `deltatwin calibrate` pairs
 /// (MAC with the row's template on its subsystem × the subsystem's strain-energy share; one
 /// mode per EMA frequency), so the table shows what the calibration fitted.
-fn thesis_rows(model: &LinearModel, ms: &[Mode]) -> Vec<ThesisRow> {
+fn thesis_rows(
+    model: &LinearModel,
+    ms: &[Mode],
+    pitch_pivot_m: Option<nalgebra::Vector3<f64>>,
+) -> Vec<ThesisRow> {
     use deltatwin::calibration::ModeTarget;
     use deltatwin::calibration::objective::{TwinModes, pair};
     use deltatwin::linear::TEMPLATES;
     use deltatwin::thesis::EMA_MODES;
-    let tm = TwinModes::new(&model.structure, ms.to_vec());
+    let tm = TwinModes::new(&model.structure, ms.to_vec(), pitch_pivot_m);
     let mut targets = Vec::new();
     for (mode, _, ema) in EMA_MODES.iter() {
         if TEMPLATES.iter().any(|(n, c)| n == mode && !c.is_empty()) {
@@ -450,6 +454,7 @@ fn thesis_rows(model: &LinearModel, ms: &[Mode]) -> Vec<ThesisRow> {
                     template: mode.to_string(),
                     freq_hz: *f,
                     damping_ratio: None,
+                    min_mac: None,
                     weight: 1.0,
                     note: String::new(),
                 });
@@ -515,7 +520,12 @@ fn table(c: &CommonArgs, out: Option<&std::path::Path>) -> CliResult {
     let model = build(c)?;
     let ms = modes(&model, Some(c.max_freq_hz)).map_err(CliError::internal)?;
     let rows: Vec<ModeRow> = ms.iter().map(|m| row(&model, m)).collect();
-    let thesis = thesis_rows(&model, &ms);
+    // The platform's pitch centre at the pose linearised about, as `deltatwin calibrate` takes
+    // it (the link lines' meeting point).
+    let m = machine(c)?;
+    let tcp = m.home_platform_m + nalgebra::Vector3::from(pose_offset_m(c)?);
+    let pivot = deltatwin::calibration::objective::pitch_pivot_m(&m, &tcp);
+    let thesis = thesis_rows(&model, &ms, pivot);
     let s = ModalSummary {
         base: match c.base {
             BaseArg::Feet => "rubber feet",

@@ -274,6 +274,31 @@ impl Geometry {
         Ok(Vector3::new(dxy.x, dxy.y, h) / self.link_length_m)
     }
 
+    /// The point where the three link lines meet (least squares: the point nearest to all
+    /// three), world, m; `None` when the links are parallel (`b = s`). At home it lies on the
+    /// platform's axis, above the platform joints (the sliders are below them): the platform can
+    /// pitch or yaw about it without stretching a link or moving a screw (digest §3), so it is
+    /// the centre of the platform's pitch.
+    pub fn link_lines_meeting_point(
+        &self,
+        p: &Vector3<f64>,
+    ) -> Result<Option<Vector3<f64>>, KinematicsError> {
+        let mut a = Matrix3::zeros();
+        let mut rhs = Vector3::zeros();
+        for i in 0..3 {
+            let u = self.link_unit(p, i)?;
+            let normal = Matrix3::identity() - u * u.transpose();
+            a += normal;
+            rhs += normal * (p + self.platform_joint_offset(i));
+        }
+        // Parallel links make `a` rank 2 (its smallest eigenvalue 0); three distinct directions
+        // give it no eigenvalue below ~ the square of their spread.
+        if a.symmetric_eigenvalues().min() < 1e-9 {
+            return Ok(None);
+        }
+        Ok(a.lu().solve(&rhs))
+    }
+
     /// Jacobian `J = ∂q/∂p` (eqs 2.20–2.22): row `i` is `[d_x/h_i, d_y/h_i, 1]`, so that
     /// `q̇ = J ṗ`. Independent of `p_z`.
     pub fn jacobian(&self, p: &Vector3<f64>) -> Result<Matrix3<f64>, KinematicsError> {

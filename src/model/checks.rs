@@ -357,6 +357,7 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
             Factor,
         ),
         ("feet.circle_radius_m", c.feet.circle_radius_m, Length),
+        ("feet.layout_aspect", c.feet.layout_aspect, Factor),
         (
             "feet.shear_stiffness_n_per_m",
             c.feet.shear_stiffness_n_per_m,

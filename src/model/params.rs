@@ -278,8 +278,19 @@ impl BearingCompliance {
 #[serde(deny_unknown_fields)]
 pub struct FeetParams {
     pub count: usize,
-    /// Feet other than the centre one sit on a circle of this radius, m.
+    /// Feet other than the centre one sit on a circle of this radius, m (an ellipse when
+    /// [`Self::layout_aspect`] ≠ 1: semi-axes `R a` along x, `R / a` along y).
     pub circle_radius_m: f64,
+    /// The ring's aspect `a` (default 1, the circle): ring foot k at angle θ_k sits at
+    /// `(R a cos θ_k, R sin θ_k / a)`. An aspect ≠ 1 keeps the layout's two mirror planes (x = 0,
+    /// y = 0), so the base's translations stay uncoupled from its rotation about the vertical,
+    /// and makes its rocking stiffness differ about x and y: a second way to split the
+    /// 25 / 30 Hz translations besides ring foot 1's factor, one that leaves the rotation's
+    /// shape clean but barely splits them (23.3 / 24.0 Hz at 1.6, the y rocking then at 53 Hz:
+    /// README "The shape check"). The thesis's seven feet need not be three-fold symmetric;
+    /// their layout is not given.
+    #[serde(default = "one")]
+    pub layout_aspect: f64,
     pub shear_stiffness_n_per_m: f64,
     pub vertical_stiffness_n_per_m: f64,
     /// Stiffness factor (shear and vertical) of ring foot 1, the one on the base's +x axis:
@@ -332,4 +343,8 @@ impl FeetParams {
             .map(Some),
         }
     }
+}
+
+fn one() -> f64 {
+    1.0
 }

@@ -203,7 +203,8 @@ pub(super) fn insert_feet(
             Vector3::zeros()
         } else {
             let a = std::f64::consts::TAU * (k - 1) as f64 / n_ring as f64;
-            Vector3::new(a.cos(), a.sin(), 0.0) * c.feet.circle_radius_m
+            let aspect = c.feet.layout_aspect;
+            Vector3::new(a.cos() * aspect, a.sin() / aspect, 0.0) * c.feet.circle_radius_m
         };
         let world_pt = base_link_home * Point3::from(local);
         let in_base = groups.body_home[roles.base].inverse() * world_pt;

@@ -97,3 +97,28 @@ fn a_damping_ratio_out_of_range_or_without_its_sd_is_refused() {
         "damping_rel_sd",
     );
 }
+
+#[test]
+fn a_mac_floor_out_of_range_or_without_its_sd_is_refused() {
+    let floor = |v: &'static str| {
+        move |t: &str| {
+            t.replacen(
+                "damping_rel_sd = 0.3",
+                "mac_rel_sd = 0.05\ndamping_rel_sd = 0.3",
+                1,
+            )
+            .replacen(
+                "freq_hz = 43.0",
+                &format!("freq_hz = 43.0\nmin_mac = {v}"),
+                1,
+            )
+        }
+    };
+    refused(floor("nan"), "target[4].min_mac");
+    refused(floor("1.5"), "target[4].min_mac");
+    refused(floor("0.0"), "target[4].min_mac");
+    refused(
+        |t| t.replacen("freq_hz = 43.0", "freq_hz = 43.0\nmin_mac = 0.8", 1),
+        "mac_rel_sd",
+    );
+}

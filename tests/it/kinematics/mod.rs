@@ -45,6 +45,64 @@ mod unit {
         assert!(worst < 1e-12, "worst FK(IK(p)) error {worst:e} m");
     }
 
+    /// Distance of `c` from link `i`'s line at pose `p`, m.
+    fn line_distance_m(g: &Geometry, p: &Vector3<f64>, i: usize, c: &Vector3<f64>) -> f64 {
+        let a = c - (p + g.platform_joint_offset(i));
+        let u = g.link_unit(p, i).unwrap();
+        (a - u * a.dot(&u)).norm()
+    }
+
+    #[test]
+    fn link_lines_meet_on_the_axis_above_the_platform_joints_at_home() {
+        let g = Geometry::thesis();
+        let p = home(&g);
+        let c = g.link_lines_meeting_point(&p).unwrap().unwrap();
+        // Similar triangles: a link rises `p_z` (sliders at 0) over the horizontal `s − b`, so
+        // its line goes on to the axis `b p_z / (s − b)` above its platform joint.
+        let above = g.platform_radius_m * p.z / g.offset_m();
+        assert!(
+            (c.z - p.z - above).abs() < 1e-12,
+            "{} vs {above}",
+            c.z - p.z
+        );
+        assert!(c.x.abs() < 1e-12 && c.y.abs() < 1e-12, "{c}");
+        assert!(
+            (above - 0.1936).abs() < 1e-4,
+            "the digest's ≈ 0.19 m: {above}"
+        );
+        for i in 0..3 {
+            assert!(line_distance_m(&g, &p, i, &c) < 1e-12);
+        }
+    }
+
+    #[test]
+    fn link_lines_meeting_point_is_the_nearest_point_off_home() {
+        let g = Geometry::thesis();
+        let p = home(&g) + Vector3::new(0.013, -0.017, 0.021);
+        let c = g.link_lines_meeting_point(&p).unwrap().unwrap();
+        let cost = |x: &Vector3<f64>| -> f64 {
+            (0..3).map(|i| line_distance_m(&g, &p, i, x).powi(2)).sum()
+        };
+        let at = cost(&c);
+        for k in 0..3 {
+            for sign in [-1.0, 1.0] {
+                let mut d = Vector3::zeros();
+                d[k] = sign * 1e-4;
+                assert!(cost(&(c + d)) > at, "axis {k}: not a minimum");
+            }
+        }
+    }
+
+    #[test]
+    fn vertical_links_have_no_meeting_point() {
+        // b = s: every link is vertical, the lines are parallel.
+        let g = Geometry::new(0.3, 0.3, 0.2).unwrap();
+        assert_eq!(
+            g.link_lines_meeting_point(&Vector3::new(0.0, 0.0, 0.1)),
+            Ok(None)
+        );
+    }
+
     #[test]
     fn jacobian_equals_finite_differences_of_inverse() {
         let g = Geometry::thesis();

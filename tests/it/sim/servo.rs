@@ -107,8 +107,8 @@ fn servo_twin_at_rest_equals_hand_statics_and_the_rigid_twin_sensors() {
         } else {
             let a = std::f64::consts::TAU * (i - 1) as f64 / (feet.count - 1) as f64;
             (
-                feet.circle_radius_m * a.cos(),
-                feet.circle_radius_m * a.sin(),
+                feet.circle_radius_m * a.cos() * feet.layout_aspect,
+                feet.circle_radius_m * a.sin() / feet.layout_aspect,
             )
         };
         let ki = feet.vertical_stiffness_n_per_m
