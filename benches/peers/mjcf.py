@@ -385,9 +385,14 @@ def build_mjcf(mach, *, base="feet", cardan_friction="sliding", payload_kg=0.0,
         ET.SubElement(el, "inertial", pos=_f(L["com"]), mass=_f(L["mass"]),
                       fullinertia=_f([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]))
 
+    # LuGre's micro-damping (`outer_axis_damping_law = "lugre"`) acts while the Dahl element
+    # pre-slides: a dashpot then, none once it slides (MuJoCo's frictionloss is the sliding).
+    lugre = car.get("outer_axis_damping_law", "viscous") == "lugre"
+    outer_damping = car["outer_axis_damping_nms_per_rad"] if presliding or not lugre else 0.0
+
     def outer_joint(el, name, axis):
         kw = dict(name=name, type="hinge", pos="0 0 0", axis=_f(axis),
-                  damping=_f(car["outer_axis_damping_nms_per_rad"]))
+                  damping=_f(outer_damping))
         if presliding:
             kw["stiffness"] = _f(car["outer_axis_stiffness_nm_per_rad"])
         if friction:

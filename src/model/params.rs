@@ -181,6 +181,27 @@ pub struct CardanParams {
     /// stiffness σ0 and this its sliding level Tc (pre-sliding range Tc / σ0); 0 keeps the
     /// stiffness as an elastic spring.
     pub outer_axis_friction_torque_nm: f64,
+    /// What the outer axes' damping acts on (default: the axis's rotation rate).
+    #[serde(default)]
+    pub outer_axis_damping_law: AxisDampingLaw,
+}
+
+/// What the outer cardan axes' damping `c` (`outer_axis_damping_nms_per_rad`) acts on.
+#[derive(Debug, Clone, Copy, Default, Deserialize, serde::Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum AxisDampingLaw {
+    /// A dashpot on the axis's rotation rate, `c θ̇`, beside the Dahl element: the same damping
+    /// at a hammer's micro-radians and at the drive's milliradians.
+    #[default]
+    Viscous,
+    /// LuGre's micro-damping (Canudas de Wit et al., IEEE TAC 40(3) 1995, the σ1 term): `c ż`
+    /// on the rate of the Dahl element's deflection `z = T / σ0`, `ż = θ̇ (1 − (T / Tc) sgn θ̇)`.
+    /// Within the pre-sliding range `ż ≈ θ̇` (a hammer: the viscous law's damping); once the
+    /// element slides `ż → 0` and the damping fades (the drive's swing: the rolling pair
+    /// damps by its level Tc alone). Dissipative everywhere (`ż θ̇ ≥ 0`). Without a Dahl
+    /// element (`outer_axis_friction_torque_nm` = 0) the axis is the elastic spring, whose
+    /// deflection is the rotation: the law is then the dashpot.
+    Lugre,
 }
 
 /// The links' own elasticity (thesis 2.4, Fig. 36: a square-section bar milled from a standard

@@ -113,6 +113,11 @@ pub struct PreSlidingAxis {
     /// spring; a torque does not depend on it).
     pub anchor_home_m: Vector3<f64>,
     pub dahl: Dahl,
+    /// LuGre's micro-damping σ1 on the element's deflection rate, N·m·s/rad (0: none; see
+    /// [`crate::model::params::AxisDampingLaw::Lugre`]).
+    pub micro_damping_nms: f64,
+    /// The deflection rate `ż = ΔT / (σ0 h)` over the last step, rad/s.
+    deflection_rate_radps: f64,
     /// Body 2's rotation relative to body 1 after the last update (the element's increment is
     /// read from positions, see [`PreSlidingAxis::update`]).
     previous_relative: UnitQuaternion<f64>,
@@ -136,6 +141,8 @@ impl PreSlidingAxis {
             axis_in_body1,
             anchor_home_m,
             dahl,
+            micro_damping_nms: 0.0,
+            deflection_rate_radps: 0.0,
             previous_relative: UnitQuaternion::identity(),
         };
         axis.previous_relative = relative_rotation(world, axis.body1, axis.body2);
@@ -148,10 +155,23 @@ impl PreSlidingAxis {
         to_na_vec(r * to_rapier_vec(&self.axis_in_body1))
     }
 
+    /// With LuGre's micro-damping σ1 on the deflection rate (builder).
+    pub fn with_micro_damping(mut self, micro_damping_nms: f64) -> Self {
+        self.micro_damping_nms = micro_damping_nms;
+        self
+    }
+
+    /// The element's torque for the coming step, N·m: the Dahl torque and the micro-damping
+    /// `σ1 ż` on the last step's deflection rate (explicit, as the torque: symplectic Euler's
+    /// half-step lag, an apparent stiffness `−σ1 h ω² / 2`, ≈ −1 % on the pitch at 1/8192 s).
+    pub fn torque_nm(&self) -> f64 {
+        self.dahl.force() + self.micro_damping_nms * self.deflection_rate_radps
+    }
+
     /// Add this element's torque pair to the two bodies (body 2 gets `−T a`, body 1 `+T a`);
     /// the caller clears the bodies' torques first.
     pub fn apply(&self, world: &mut PhysicsWorld) {
-        let t = to_rapier_vec(&(self.axis_world(world) * self.dahl.force()));
+        let t = to_rapier_vec(&(self.axis_world(world) * self.torque_nm()));
         world.bodies[self.body2].add_torque(-t, true);
         world.bodies[self.body1].add_torque(t, true);
     }
@@ -164,14 +184,16 @@ impl PreSlidingAxis {
     /// `regression_presliding_axis_reads_positions_not_late_velocities`; in the twin's virtual
     /// EMA the pitch read ζ 0.0065 that way, 0.0079 from positions, the linear model 0.0076).
     /// With positions the explicit torque is symplectic Euler's: no numerical damping.
-    pub fn update(&mut self, world: &PhysicsWorld) {
+    pub fn update(&mut self, world: &PhysicsWorld, dt_s: f64) {
         let turn = axis_increment(
             world,
             (self.body1, self.body2),
             &mut self.previous_relative,
             &self.axis_in_body1,
         );
+        let before = self.dahl.force();
         self.dahl.advance(turn);
+        self.deflection_rate_radps = (self.dahl.force() - before) / (self.dahl.stiffness() * dt_s);
     }
 }
 

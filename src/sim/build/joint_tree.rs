@@ -11,7 +11,7 @@
 
 use super::compliance::{LinkHalves, link_spring_joint};
 use super::mass_groups::{Bodies, MassGroups};
-use crate::model::params::CardanParams;
+use crate::model::params::{AxisDampingLaw, CardanParams};
 use crate::model::{JointKind, Machine};
 use crate::sim::bushing::ExplicitAxisDamper;
 use crate::sim::config::{Topology, TwinConfig};
@@ -232,12 +232,29 @@ fn insert_tree_edge(
         } else {
             p.outer_axis_stiffness_nm_per_rad
         };
-        let stated = p.outer_axis_damping_nms_per_rad;
+        // LuGre's micro-damping acts on the Dahl element's deflection rate, inside the
+        // element; the axis's own dashpot (motor and explicit half) is then none.
+        // Without a Dahl element (Tc = 0) the axis is the elastic spring, whose deflection is
+        // the rotation: LuGre's law is then the dashpot.
+        let lugre = p.outer_axis_damping_law == AxisDampingLaw::Lugre
+            && p.outer_axis_friction_torque_nm > 0.0;
+        let stated = if lugre {
+            0.0
+        } else {
+            p.outer_axis_damping_nms_per_rad
+        };
         explicit_damping = crate::sim::explicit_damping_share(elastic, stated, &t.config.solver);
         if p.outer_axis_friction_torque_nm > 0.0 {
-            friction = Some(Dahl::new(
-                p.outer_axis_stiffness_nm_per_rad,
-                p.outer_axis_friction_torque_nm,
+            friction = Some((
+                Dahl::new(
+                    p.outer_axis_stiffness_nm_per_rad,
+                    p.outer_axis_friction_torque_nm,
+                ),
+                if lugre {
+                    p.outer_axis_damping_nms_per_rad
+                } else {
+                    0.0
+                },
             ));
         }
         add_outer_axis_motor(
@@ -274,7 +291,7 @@ fn insert_tree_edge(
         .translation
         .vector;
     Ok(EdgeElements {
-        presliding: friction.map(|dahl| {
+        presliding: friction.map(|(dahl, micro_damping)| {
             PreSlidingAxis::new(
                 world,
                 j.name.clone(),
@@ -284,6 +301,7 @@ fn insert_tree_edge(
                 anchor_home_m,
                 dahl,
             )
+            .with_micro_damping(micro_damping)
         }),
         damper: (explicit_damping > 0.0).then(|| {
             ExplicitAxisDamper::new(

@@ -47,12 +47,15 @@ pub(super) fn presliding_spring(
 ) -> Spring {
     let mut stiffness = [0.0; 6];
     stiffness[3] = axis.dahl.stiffness();
+    // LuGre's micro-damping: within the pre-sliding range the deflection rate is the axis's.
+    let mut damping = [0.0; 6];
+    damping[3] = axis.micro_damping_nms;
     explicit_element(
         format!("cardan {n}"),
         (map.index(axis.body1), map.index(axis.body2)),
         axis_frame(axis.axis_world(world), axis.anchor_home_m),
         stiffness,
-        [0.0; 6],
+        damping,
     )
 }
 

@@ -319,10 +319,10 @@ impl Twin {
         if matches!(self.config.drive, DriveMode::Servo(_)) {
             self.update_loop_integrals(q_m);
         }
-        for axis in &mut self.presliding {
-            axis.update(&self.world);
-        }
         let h = self.config.solver.dt_s;
+        for axis in &mut self.presliding {
+            axis.update(&self.world, h);
+        }
         for d in &mut self.axis_dampers {
             d.update(&self.world, h);
         }

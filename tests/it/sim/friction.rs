@@ -369,8 +369,9 @@ fn the_plant_records_the_cardan_friction_torques() {
 /// grows nor decays (the Dahl loop at A/r = 5e-6 dissipates ζ ≈ 1e-6), at √(σ0/J): measured
 /// ζ 2.6e-6, +0.06 %. One substep, as in the twin: with rapier's default four, the torque held
 /// over the step while the positions move inside it grows at ζ −0.0185 (ωh = 0.1).
-#[test]
-fn regression_presliding_axis_reads_positions_not_late_velocities() {
+/// A free vibration after a short hammer on one multibody revolute held by a Dahl element (with
+/// LuGre's micro-damping `micro_damping_nms`): its frequency, Hz, and damping ratio.
+fn free_vibration_on_a_dahl_axis(micro_damping_nms: f64) -> (f64, f64) {
     use deltatwin::sim::friction::PreSlidingAxis;
     use rapier3d_f64::math::{Pose, Vector};
     use rapier3d_f64::prelude::{
@@ -409,7 +410,8 @@ fn regression_presliding_axis_reads_positions_not_late_velocities() {
         Vector3::x(),
         Vector3::zeros(),
         Dahl::new(sigma0, level),
-    );
+    )
+    .with_micro_damping(micro_damping_nms);
     let angle = |w: &PhysicsWorld| {
         let (ax, a) = w.bodies[link].rotation().to_axis_angle();
         ax.x * a
@@ -423,7 +425,7 @@ fn regression_presliding_axis_reads_positions_not_late_velocities() {
         }
         axis.apply(&mut w);
         w.step();
-        axis.update(&w);
+        axis.update(&w, h);
         theta.push(angle(&w));
     }
     // Peaks of the free vibration after the hammer.
@@ -435,16 +437,82 @@ fn regression_presliding_axis_reads_positions_not_late_velocities() {
     let cycles = (peaks.len() - 1) as f64;
     let period_s = (last.0 - first.0) as f64 * h / cycles;
     let zeta = (first.1 / last.1).ln() / (std::f64::consts::TAU * cycles);
-    let f_expected = (sigma0 / inertia).sqrt() / std::f64::consts::TAU;
-    println!(
-        "free vibration on a Dahl axis: {:.3} Hz (√(σ0/J) {f_expected:.3} Hz), ζ {zeta:.2e} over {cycles} cycles",
-        1.0 / period_s
-    );
-    assert!(zeta.abs() < 1.0e-3, "ζ {zeta}");
-    assert!((1.0 / period_s / f_expected - 1.0).abs() < 0.01);
+    (1.0 / period_s, zeta)
 }
 
-/// The shipped model's cardans carry a viscous part beside their Dahl elements (the pitch's
+#[test]
+fn regression_presliding_axis_reads_positions_not_late_velocities() {
+    let (sigma0, inertia): (f64, f64) = (100.0, 0.01);
+    let (freq_hz, zeta) = free_vibration_on_a_dahl_axis(0.0);
+    let f_expected = (sigma0 / inertia).sqrt() / std::f64::consts::TAU;
+    println!(
+        "free vibration on a Dahl axis: {freq_hz:.3} Hz (√(σ0/J) {f_expected:.3} Hz), ζ {zeta:.2e}"
+    );
+    assert!(zeta.abs() < 1.0e-3, "ζ {zeta}");
+    assert!((freq_hz / f_expected - 1.0).abs() < 0.01);
+}
+
+/// LuGre's micro-damping σ1 (`AxisDampingLaw::Lugre`): within the pre-sliding range (a hammer's
+/// 1e-5 of it) the element's deflection rate is the axis's, so a free vibration decays as a
+/// viscous `σ1` would make it, `ζ = σ1 / (2 √(σ0 J))`: 0.05 here, within 3 % (the explicit
+/// torque's half-step lag, `ωh / 2` = 0.05 rad at this coarse step, moves it a little).
+#[test]
+fn lugre_micro_damping_damps_a_hammer_like_a_dashpot() {
+    let (sigma0, inertia): (f64, f64) = (100.0, 0.01);
+    let sigma1 = 0.1 * (sigma0 * inertia).sqrt();
+    let (freq_hz, zeta) = free_vibration_on_a_dahl_axis(sigma1);
+    let expected = sigma1 / (2.0 * (sigma0 * inertia).sqrt());
+    println!("LuGre axis: {freq_hz:.3} Hz, ζ {zeta:.4} (σ1 / 2√(σ0 J) = {expected:.4})");
+    assert!((zeta / expected - 1.0).abs() < 0.03, "ζ {zeta}");
+}
+
+/// Energy of LuGre's micro-damping per cycle of `θ = A sin ωt` against a dashpot of the same
+/// coefficient (`π c ω A²`): ≈ 1 well inside the pre-sliding range (1.0000 at A/r 1e-3), small once the element
+/// slides (the law's point: the hammer's damping, not the drive's). `ż θ̇ ≥ 0` at every step.
+#[test]
+fn lugre_micro_damping_fades_once_the_element_slides() {
+    let (sigma0, level, sigma1) = (1000.0, 1.0, 5.0);
+    let range = level / sigma0;
+    let w = std::f64::consts::TAU * 40.0;
+    let n = 4000;
+    let h = std::f64::consts::TAU / w / n as f64;
+    let ratio = |amplitude: f64| {
+        let mut dahl = Dahl::new(sigma0, level);
+        let mut energy = 0.0;
+        let theta = |k: usize| amplitude * (w * h * k as f64).sin();
+        // Two cycles; the second measured (the first leaves the virgin curve).
+        for k in 0..2 * n {
+            let d = theta(k + 1) - theta(k);
+            let before = dahl.force();
+            dahl.advance(d);
+            let z_dot = (dahl.force() - before) / (sigma0 * h);
+            assert!(z_dot * d >= 0.0);
+            if k >= n {
+                energy += sigma1 * z_dot * d;
+            }
+        }
+        energy / (std::f64::consts::PI * sigma1 * w * amplitude * amplitude)
+    };
+    let small = ratio(1e-3 * range);
+    let large = ratio(100.0 * range);
+    println!("LuGre micro-damping / dashpot energy: {small:.4} at A/r 1e-3, {large:.4} at A/r 100");
+    assert!((small - 1.0).abs() < 0.01, "{small}");
+    assert!(large < 0.05, "{large}");
+}
+
+/// The machine with the cardans' damping law set to `law`.
+fn with_cardan_damping_law(law: deltatwin::model::params::AxisDampingLaw) -> Machine {
+    let mut m = crate::common::machine();
+    m.params
+        .compliance
+        .as_mut()
+        .unwrap()
+        .cardan
+        .outer_axis_damping_law = law;
+    m
+}
+
+/// The viscous law: the cardans carry a dashpot beside their Dahl elements (the pitch's
 /// calibrated damping): the rapier world has a damping-only motor on each of the six outer axes
 /// and, under the twin's centred law, an explicit damper half beside it
 /// (`sim::bushing::ExplicitAxisDamper`); the linear model reads both back in both friction
@@ -452,7 +520,7 @@ fn regression_presliding_axis_reads_positions_not_late_velocities() {
 /// damping.
 #[test]
 fn the_viscous_part_sits_beside_the_dahl_elements_in_both_regimes() {
-    let m = crate::common::machine();
+    let m = with_cardan_damping_law(deltatwin::model::params::AxisDampingLaw::Viscous);
     let c = m.params.compliance.as_ref().unwrap().cardan.clone();
     assert!(c.outer_axis_friction_torque_nm > 0.0 && c.outer_axis_damping_nms_per_rad > 0.0);
     for cardan_friction in [CardanFriction::PreSliding, CardanFriction::Sliding] {
@@ -482,6 +550,55 @@ fn the_viscous_part_sits_beside_the_dahl_elements_in_both_regimes() {
                 d.name
             );
         }
+    }
+}
+
+/// LuGre's law: the damping lives in the Dahl elements (`PreSlidingAxis::micro_damping_nms`),
+/// no motor or explicit half damps the axes; the linear model carries it in each element's
+/// tangent spring (`cardan N`: σ0 and σ1 about the axis) when the elements pre-slide, and not
+/// at all when they slide (the drive's regime: `ż → 0`).
+#[test]
+fn lugre_damping_sits_in_the_dahl_elements_and_leaves_with_the_sliding() {
+    let m = with_cardan_damping_law(deltatwin::model::params::AxisDampingLaw::Lugre);
+    let c = m.params.compliance.as_ref().unwrap().cardan.clone();
+    for (cardan_friction, expected) in [
+        (CardanFriction::PreSliding, 6),
+        (CardanFriction::Sliding, 0),
+    ] {
+        let build = LinearBuild {
+            cardan_friction,
+            ..LinearBuild::default()
+        };
+        let s = twin_structure(&m, &no_payload(), build).unwrap();
+        let damped: Vec<&deltatwin::linear::Spring> = s
+            .springs
+            .iter()
+            .filter(|sp| sp.name.starts_with("cardan") && sp.damping[3] > 0.0)
+            .collect();
+        assert_eq!(damped.len(), expected, "{cardan_friction:?}");
+        for sp in damped {
+            assert!(!sp.name.starts_with("cardan damper"), "{}", sp.name);
+            assert_eq!(
+                sp.stiffness[3], c.outer_axis_stiffness_nm_per_rad,
+                "{}",
+                sp.name
+            );
+            assert_eq!(
+                sp.damping[3], c.outer_axis_damping_nms_per_rad,
+                "{}",
+                sp.name
+            );
+        }
+    }
+    let twin = Twin::new(&m, &no_payload()).unwrap();
+    assert!(twin.axis_dampers().is_empty());
+    assert_eq!(twin.presliding_axes().len(), 6);
+    for axis in twin.presliding_axes() {
+        assert_eq!(
+            axis.micro_damping_nms, c.outer_axis_damping_nms_per_rad,
+            "{}",
+            axis.joint
+        );
     }
 }
 
