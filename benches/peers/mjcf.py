@@ -51,8 +51,9 @@ default), written for MuJoCo's reduced coordinates. What maps to what:
   acceleration feedforward) and the bias - c_visc dL/dt (the viscous friction, not fed
   forward, as in the twin). The plugin's force is explicit and its integral a rectangle rule
   (the twin: the trapezoid, the integral at the step's middle).
-- Cardans: the URDF revolutes as hinges; the six outer axes carry the model file's viscous part
-  (19.4 N m s/rad) and, with `cardan_friction="presliding"` (the EMA's small amplitude, the
+- Cardans: the URDF revolutes as hinges; the six outer axes carry the model file's damping
+  (19.5 N m s/rad: a dashpot, or LuGre's micro-damping, which acts while the elements
+  pre-slide and is dropped when they slide) and, with `cardan_friction="presliding"` (the EMA's small amplitude, the
   default of `deltatwin modal`), the Dahl elements' tangent stiffness sigma0 as joint stiffness;
   the nuts' Dahl elements as sigma0 = Fc / range on the servo tendon's line (a second tendon).
   `cardan_friction="sliding"` (the drive FRF's regime, the default of `deltatwin modal frf`): no
@@ -387,7 +388,9 @@ def build_mjcf(mach, *, base="feet", cardan_friction="sliding", payload_kg=0.0,
 
     # LuGre's micro-damping (`outer_axis_damping_law = "lugre"`) acts while the Dahl element
     # pre-slides: a dashpot then, none once it slides (MuJoCo's frictionloss is the sliding).
-    lugre = car.get("outer_axis_damping_law", "viscous") == "lugre"
+    # Without a Dahl level the twin's LuGre law is the dashpot (the element is the elastic spring).
+    lugre = (car.get("outer_axis_damping_law", "viscous") == "lugre"
+             and car["outer_axis_friction_torque_nm"] > 0)
     outer_damping = car["outer_axis_damping_nms_per_rad"] if presliding or not lugre else 0.0
 
     def outer_joint(el, name, axis):

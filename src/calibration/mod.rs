@@ -260,8 +260,14 @@ pub fn calibrate_observed(
     let (ms0, p0) = target_rows(&source, t, &x_file)?;
     let (ms, p) = target_rows(&source, t, &fit.x)?;
     let res = residuals(&ms, &t.targets, &p, (t.damping_weight(), t.mac_weight()));
-    // The damping residuals follow the frequency ones, in target order.
+    // The damping residuals follow the frequency ones, then the MAC floors', in target order.
     let mut damping_res = res[t.targets.len()..].iter();
+    let damped = t
+        .targets
+        .iter()
+        .filter(|x| x.damping_ratio.is_some())
+        .count();
+    let mut mac_res = res[t.targets.len() + damped..].iter();
     let rows = t
         .targets
         .iter()
@@ -281,6 +287,8 @@ pub fn calibrate_observed(
             target_damping_ratio: tg.damping_ratio,
             residual: res[i],
             damping_residual: tg.damping_ratio.and_then(|_| damping_res.next().copied()),
+            min_mac: tg.min_mac,
+            mac_residual: tg.min_mac.and_then(|_| mac_res.next().copied()),
         })
         .collect();
     let validations = validate(&source, t, &x_file, &fit.x)?;

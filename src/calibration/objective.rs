@@ -1,8 +1,10 @@
 //! The calibration's objective on the linear model: a parameter vector (log values of named
 //! model-file parameters) → the compliant twin's linear model ([`twin_structure`], the same
 //! builder as `deltatwin modal`) → its modes → each target paired with a mode by MAC against
-//! the target's template shape (not by the mode's own label) → residuals `w ln(f / f_target)`,
-//! and `w w_ζ ln(ζ / ζ_target)` for the targets that give a damping ratio.
+//! the target's template shape (not by the mode's own label; the platform's pitch about the
+//! point where the link lines meet) → residuals `w ln(f / f_target)`, `w w_ζ ln(ζ / ζ_target)`
+//! for the targets that give a damping ratio, and `w w_MAC max(0, ln(min_mac / MAC))` for the
+//! targets with a MAC floor.
 
 use super::CalibrationError;
 use super::targets::ModeTarget;

@@ -57,11 +57,17 @@ fn strip_provenance(text: &str) -> String {
 }
 
 fn provenance(targets: &Targets, cal: &Calibration, command: &str) -> String {
+    let floors = cal.targets.iter().filter(|r| r.min_mac.is_some()).count();
     let mut s = format!("{BEGIN}\n");
     s += &format!("# command: {command}\n");
     s += &format!("# targets: {} ({})\n", targets.path.display(), cal.source);
     s += &format!(
-        "# objective: ½ Σ (w ln(f_twin / f_target))² + ½ Σ (w w_ζ ln(ζ_twin / ζ_target))² = {:.3e} over {} targets, {} residuals (best of {} starts: start {})\n",
+        "# objective: ½ Σ (w ln(f_twin / f_target))² + ½ Σ (w w_ζ ln(ζ_twin / ζ_target))²{} = {:.3e} over {} targets, {} residuals (best of {} starts: start {})\n",
+        if floors > 0 {
+            " + ½ Σ (w w_MAC max(0, ln(MAC_min / MAC)))²"
+        } else {
+            ""
+        },
         cal.objective,
         cal.targets.len(),
         cal.targets.len()
@@ -69,7 +75,8 @@ fn provenance(targets: &Targets, cal: &Calibration, command: &str) -> String {
                 .targets
                 .iter()
                 .filter(|r| r.target_damping_ratio.is_some())
-                .count(),
+                .count()
+            + floors,
         cal.starts.len(),
         cal.best_start
     );

@@ -46,6 +46,10 @@ pub struct TargetRow {
     pub residual: f64,
     /// Weighted log residual of the damping ratio (targets with one).
     pub damping_residual: Option<f64>,
+    /// The target's MAC floor, when it has one.
+    pub min_mac: Option<f64>,
+    /// Weighted hinge residual of the MAC floor (targets with one; 0 at or above it).
+    pub mac_residual: Option<f64>,
 }
 
 /// A validation figure: never in the objective.

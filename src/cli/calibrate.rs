@@ -110,6 +110,14 @@ fn human(c: &Calibration, out: &Path) -> String {
                 )),
             );
         }
+        if let (Some(floor), Some(res)) = (r.min_mac, r.mac_residual) {
+            s += &format!(
+                "  {:<44}  MAC floor {floor:.2}: MAC {:.3}, residual {res:.3e}{}\n",
+                "",
+                r.mac,
+                if res > 0.0 { " (below the floor)" } else { "" }
+            );
+        }
     }
     s += "parameters (log-scaled; rel. sd from the covariance):\n";
     for p in &c.parameters {

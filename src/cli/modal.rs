@@ -73,7 +73,8 @@ pub struct CommonArgs {
     pub drive: DriveArg,
     /// The pre-sliding friction elements (the cardans' outer axes and the nuts): `presliding`
     /// (small amplitude, a hammer test: each element its tangent spring; the default) or
-    /// `sliding` (the drive's swing: no spring; the default of `modal frf`, a drive FRF).
+    /// `sliding` (the drive's swing: no spring, and no damping from the cardans' LuGre law; the
+    /// default of `modal frf`, a drive FRF).
     #[arg(long, value_enum)]
     pub cardan_friction: Option<CardanFrictionArg>,
     /// The pose linearised about: the platform's offset from home, m, as `X,Y,Z`, inside the

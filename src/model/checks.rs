@@ -357,7 +357,6 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
             Factor,
         ),
         ("feet.circle_radius_m", c.feet.circle_radius_m, Length),
-        ("feet.layout_aspect", c.feet.layout_aspect, Factor),
         (
             "feet.shear_stiffness_n_per_m",
             c.feet.shear_stiffness_n_per_m,
@@ -479,6 +478,11 @@ fn check_compliance(cp: &Checker, c: &super::params::ComplianceParams) -> Result
         ));
     }
     check_feet_damping(cp, &c.feet)?;
+    // An elliptic ring within a factor of 5 of the circle (beyond, the feet crowd on one axis).
+    let aspect = c.feet.layout_aspect;
+    if !(aspect.is_finite() && (0.2..=5.0).contains(&aspect)) {
+        return Err(cp.bad("compliance", "feet.layout_aspect", aspect, "0.2 to 5"));
+    }
     let [lo, hi] = ranges::FEET_COUNT;
     if !(lo..=hi).contains(&c.feet.count) {
         let count = c.feet.count as f64;

@@ -173,8 +173,9 @@ pub struct ServoSection {
 pub struct CardanParams {
     /// Rotational stiffness about each outer axis, N·m/rad.
     pub outer_axis_stiffness_nm_per_rad: f64,
-    /// Rotational viscous damping about each outer axis, N·m·s/rad; with a Dahl element
-    /// (`outer_axis_friction_torque_nm` > 0) a viscous part beside it.
+    /// Rotational damping about each outer axis, N·m·s/rad: a dashpot, or with a Dahl element
+    /// (`outer_axis_friction_torque_nm` > 0) what [`Self::outer_axis_damping_law`] says (a
+    /// dashpot beside it, or LuGre's micro-damping on its deflection).
     pub outer_axis_damping_nms_per_rad: f64,
     /// Rolling friction torque of each outer axis's preloaded pair, N·m. Above 0 the axis is
     /// a Dahl pre-sliding element (`sim::friction`): the stiffness above is its pre-sliding
@@ -303,8 +304,9 @@ pub struct FeetParams {
     /// [`Self::layout_aspect`] ≠ 1: semi-axes `R a` along x, `R / a` along y).
     pub circle_radius_m: f64,
     /// The ring's aspect `a` (default 1, the circle): ring foot k at angle θ_k sits at
-    /// `(R a cos θ_k, R sin θ_k / a)`. An aspect ≠ 1 keeps the layout's two mirror planes (x = 0,
-    /// y = 0), so the base's translations stay uncoupled from its rotation about the vertical,
+    /// `(R a cos θ_k, R sin θ_k / a)`, 0.2 to 5. An aspect ≠ 1 keeps the layout's mirror planes
+    /// (y = 0 always, x = 0 for an even ring such as the thesis's six), so the base's
+    /// translations stay uncoupled from its rotation about the vertical,
     /// and makes its rocking stiffness differ about x and y: a second way to split the
     /// 25 / 30 Hz translations besides ring foot 1's factor, one that leaves the rotation's
     /// shape clean but barely splits them (23.3 / 24.0 Hz at 1.6, the y rocking then at 53 Hz:

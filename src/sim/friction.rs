@@ -11,9 +11,14 @@
 //! drive), and a hysteresis loop in between (damping that grows with amplitude). It is
 //! rate-independent: the torque depends on the path of the angle only.
 //!
+//! On the cardans the element may carry LuGre's micro-damping σ1 (Canudas de Wit et al. 1995)
+//! on its deflection rate (`[compliance.cardan] outer_axis_damping_law = "lugre"`): the damping
+//! of a hammer's micro-radians, which fades as the element slides. The Dahl part stays
+//! rate-independent; the σ1 part is a rate.
+//!
 //! Owns: [`Dahl`] (the element, pure), [`PreSlidingAxis`] (one element between two rapier
 //! bodies about a joint axis: reads their relative rotation from their positions, applies the
-//! torque pair) and [`PreSlidingNut`] (one element between a servo nut and the base along the
+//! torque pair, with its micro-damping) and [`PreSlidingNut`] (one element between a servo nut and the base along the
 //! screw; the servo loop in `super::twin` applies its force with the motor's).
 //!
 //! May use: rapier (bodies), nalgebra, [`crate::sim::convert`].
@@ -162,8 +167,11 @@ impl PreSlidingAxis {
     }
 
     /// The element's torque for the coming step, N·m: the Dahl torque and the micro-damping
-    /// `σ1 ż` on the last step's deflection rate (explicit, as the torque: symplectic Euler's
-    /// half-step lag, an apparent stiffness `−σ1 h ω² / 2`, ≈ −1 % on the pitch at 1/8192 s).
+    /// `σ1 ż` on the last step's deflection rate. Explicit, as the torque, and not centred (the
+    /// viscous law's dashpot is half implicit): the rate is half a step late, an apparent
+    /// stiffness `+σ1 h ω² / 2`, ≈ +0.9 % on the pitch's frequency at 1/8192 s and +0.2 % at
+    /// 1/32000 s; stable while `σ1 h` is well below the axis's inertia (2 J: the outer axis
+    /// carries its link, ≥ 1e-2 kg·m², against σ1 h = 2.4e-3 at 1/8192 s).
     pub fn torque_nm(&self) -> f64 {
         self.dahl.force() + self.micro_damping_nms * self.deflection_rate_radps
     }
@@ -193,7 +201,12 @@ impl PreSlidingAxis {
         );
         let before = self.dahl.force();
         self.dahl.advance(turn);
-        self.deflection_rate_radps = (self.dahl.force() - before) / (self.dahl.stiffness() * dt_s);
+        // Only with a micro-damping: a zero σ0 or step would make the rate NaN, and 0 × NaN is
+        // NaN in the torque.
+        if self.micro_damping_nms > 0.0 {
+            self.deflection_rate_radps =
+                (self.dahl.force() - before) / (self.dahl.stiffness() * dt_s);
+        }
     }
 }
 

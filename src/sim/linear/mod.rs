@@ -13,8 +13,9 @@
 //!   with a stiffness or damping → springs (stiffness, damping on that joint axis); the
 //!   multibody root's free joint is not a joint (the outer cardan axes' elastic springs are
 //!   motors on their revolutes: springs named `cardan N`); the cardans' Dahl friction elements,
-//!   explicit torques in the twin, enter through [`CardanFriction`] (their tangent spring σ0 or
-//!   nothing), read from `Twin::presliding_axes`;
+//!   explicit torques in the twin, enter through [`CardanFriction`] (their tangent spring σ0,
+//!   with LuGre's micro-damping σ1 when the law has it, or nothing), read from
+//!   `Twin::presliding_axes`;
 //! - the nuts ([`DriveModel`]): with the servo model (the default) each nut is a body on its guide
 //!   to the ground with the rotor's inerter to the base (together the reflected mass, relative to
 //!   the base: `build::drive::NUT_BODY_FRACTION`; the loop's joint carries the inerter as a damping
@@ -383,7 +384,8 @@ fn read_structure(
         add_joint(&mut s, name, data, poses, b1, b2, None, None, None);
     }
     // The centred outer axes' explicit damper halves, in both friction regimes (the viscous
-    // part beside the Dahl element is always on).
+    // law's dashpot beside the Dahl element is always on; the LuGre law has none here: its
+    // damping is in the pre-sliding elements below).
     for (n, d) in twin.axis_dampers().iter().enumerate() {
         s.springs.push(axis_damper_spring(n + 1, d, world, &map));
     }

@@ -1,6 +1,7 @@
 //! The linear model's springs that are no joint of the rapier world: the pre-sliding friction
 //! elements (the outer cardan axes' and the nuts' Dahl elements, explicit forces in the twin) as
-//! their tangent springs σ0 ([`super::CardanFriction::PreSliding`]), and each nut's servo loop
+//! their tangent springs σ0, with the cardans' LuGre micro-damping σ1 when the law has it
+//! ([`super::CardanFriction::PreSliding`]), and each nut's servo loop
 //! as a spring-damper base → nut with the set-point as input ([`super::DriveModel::Servo`]).
 //!
 //! May use rapier (the world the axes are read from), [`crate::linear`] (the spring type) and

@@ -228,7 +228,8 @@ impl ChannelRecorder {
                 .collect();
         }
         for ((_, ch), a) in self.cardan_friction.iter_mut().zip(axes) {
-            ch.push(a.dahl.force());
+            // The torque applied: the Dahl part and, with the LuGre law, its micro-damping.
+            ch.push(a.torque_nm());
         }
         if step.is_multiple_of(self.os) {
             for (i, q_m) in q.iter().enumerate() {

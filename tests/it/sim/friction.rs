@@ -320,46 +320,61 @@ fn regression_platform_torques_do_not_accumulate() {
     );
 }
 
-/// The runner's plant records the six friction torques (bounded by the level, and sliding:
-/// some reach 90 % of it under a 10 Hz sine, where the swing is three pre-sliding ranges); the
-/// rigid machine records none.
+/// The plant records each outer cardan axis's applied torque (six channels, one sample per
+/// record line). Under the viscous law it is the Dahl element's, bounded by its level Tc; under
+/// the LuGre law it adds the micro-damping `σ1 ż`, which peaks past Tc just after each reversal
+/// (`ż` up to 2θ̇ there), so the channel is the torque the bodies feel. The rigid machine
+/// records none.
 #[test]
 fn the_plant_records_the_cardan_friction_torques() {
-    let m = machine();
-    let run = |overrides: &str| {
-        let sc = sine_edges_x_with_overrides(overrides, "friction_channels.toml");
-        let mut plant = TwinPlant::new(&m, &sc).unwrap();
-        let fs = sc.scenario.sensors.rate_hz;
-        let n = (0.2 * fs) as usize;
-        let x: Vec<f64> = (0..n)
-            .map(|k| 1.4 * (std::f64::consts::TAU * 10.0 * k as f64 / fs).sin())
-            .collect();
-        let drive =
-            DriveTrajectory::with_lead_in(&[x, vec![0.0; n], vec![0.0; n]], fs, n, 1).unwrap();
-        simulate_to_end(&mut plant, "friction", &drive)
+    use deltatwin::model::params::AxisDampingLaw;
+    let peak_of = |law: AxisDampingLaw| {
+        let m = with_cardan_damping_law(law);
+        let run = |overrides: &str| {
+            let sc = sine_edges_x_with_overrides(overrides, "friction_channels.toml");
+            let mut plant = TwinPlant::new(&m, &sc).unwrap();
+            let fs = sc.scenario.sensors.rate_hz;
+            let n = (0.2 * fs) as usize;
+            let x: Vec<f64> = (0..n)
+                .map(|k| 1.4 * (std::f64::consts::TAU * 10.0 * k as f64 / fs).sin())
+                .collect();
+            let drive =
+                DriveTrajectory::with_lead_in(&[x, vec![0.0; n], vec![0.0; n]], fs, n, 1).unwrap();
+            simulate_to_end(&mut plant, "friction", &drive)
+        };
+        let ch = run("rigid = false\n");
+        assert_eq!(ch.cardan_friction_torque_nm.len(), 6);
+        for (name, v) in &ch.cardan_friction_torque_nm {
+            assert_eq!(v.len(), ch.samples);
+            assert!(name.starts_with("cardan_"), "{name}");
+        }
+        assert!(run("rigid = true\n").cardan_friction_torque_nm.is_empty());
+        ch.cardan_friction_torque_nm
+            .iter()
+            .flat_map(|(_, v)| v)
+            .fold(0.0f64, |a, v| a.max(v.abs()))
     };
-    let ch = run("rigid = false\n");
-    let level = m
+    let level = machine()
         .params
         .compliance
         .as_ref()
         .unwrap()
         .cardan
         .outer_axis_friction_torque_nm;
-    assert_eq!(ch.cardan_friction_torque_nm.len(), 6);
-    let peak = ch
-        .cardan_friction_torque_nm
-        .iter()
-        .flat_map(|(_, v)| v)
-        .fold(0.0f64, |a, v| a.max(v.abs()));
-    println!("cardan friction torque peak {peak:.3} N·m (level {level} N·m)");
+    let viscous = peak_of(AxisDampingLaw::Viscous);
+    let lugre = peak_of(AxisDampingLaw::Lugre);
+    println!(
+        "cardan torque peak {viscous:.3} N·m viscous law, {lugre:.3} N·m LuGre (level {level} N·m)"
+    );
     // The anti-alias filter may overshoot a sliding plateau's corners a little.
-    assert!(peak <= 1.05 * level && peak > 0.9 * level, "{peak}");
-    for (name, v) in &ch.cardan_friction_torque_nm {
-        assert_eq!(v.len(), ch.samples);
-        assert!(name.starts_with("cardan_"), "{name}");
-    }
-    assert!(run("rigid = true\n").cardan_friction_torque_nm.is_empty());
+    assert!(
+        viscous <= 1.05 * level && viscous > 0.9 * level,
+        "{viscous}"
+    );
+    assert!(
+        lugre > 1.05 * level,
+        "the micro-damping is not in the channel: {lugre}"
+    );
 }
 
 /// Regression: the element once read its increment from `angvel()`, which rapier's multibody
@@ -469,6 +484,8 @@ fn lugre_micro_damping_damps_a_hammer_like_a_dashpot() {
 /// Energy of LuGre's micro-damping per cycle of `θ = A sin ωt` against a dashpot of the same
 /// coefficient (`π c ω A²`): ≈ 1 well inside the pre-sliding range (1.0000 at A/r 1e-3), small once the element
 /// slides (the law's point: the hammer's damping, not the drive's). `ż θ̇ ≥ 0` at every step.
+/// The law on the pure element (`Dahl` and `ż = ΔT / (σ0 h)`, as `PreSlidingAxis::update` takes
+/// it); the hammer test above goes through `PreSlidingAxis` itself.
 #[test]
 fn lugre_micro_damping_fades_once_the_element_slides() {
     let (sigma0, level, sigma1) = (1000.0, 1.0, 5.0);
