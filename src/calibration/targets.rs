@@ -192,30 +192,28 @@ fn check(path: &Path, f: &TargetsFile) -> Result<(), CalibrationError> {
             });
         }
     }
-    let damped = f.targets.iter().any(|t| t.damping_ratio.is_some());
-    match f.damping_rel_sd {
-        Some(sd) => positive("damping_rel_sd".into(), sd)?,
-        None if damped => {
-            return Err(CalibrationError::Missing {
-                path: path.to_path_buf(),
-                key: "damping_rel_sd".into(),
-                why: "a target has damping_ratio: the relative standard deviation of its reading (finite and > 0)",
-            });
-        }
-        None => {}
-    }
-    let floored = f.targets.iter().any(|t| t.min_mac.is_some());
-    match f.mac_rel_sd {
-        Some(sd) => positive("mac_rel_sd".into(), sd)?,
-        None if floored => {
-            return Err(CalibrationError::Missing {
-                path: path.to_path_buf(),
-                key: "mac_rel_sd".into(),
-                why: "a target has min_mac: the relative standard deviation of a MAC reading (finite and > 0)",
-            });
-        }
-        None => {}
-    }
+    // A residual's standard deviation: checked when given, required when a target uses it.
+    let sd = |key: &'static str, value: Option<f64>, used: bool, why: &'static str| match value {
+        Some(v) => positive(key.into(), v),
+        None if used => Err(CalibrationError::Missing {
+            path: path.to_path_buf(),
+            key: key.into(),
+            why,
+        }),
+        None => Ok(()),
+    };
+    sd(
+        "damping_rel_sd",
+        f.damping_rel_sd,
+        f.targets.iter().any(|t| t.damping_ratio.is_some()),
+        "a target has damping_ratio: the relative standard deviation of its reading (finite and > 0)",
+    )?;
+    sd(
+        "mac_rel_sd",
+        f.mac_rel_sd,
+        f.targets.iter().any(|t| t.min_mac.is_some()),
+        "a target has min_mac: the relative standard deviation of a MAC reading (finite and > 0)",
+    )?;
     for (i, t) in f.targets.iter().enumerate() {
         if let Some(m) = t.min_mac
             && !(m.is_finite() && m > 0.0 && m <= 1.0)
