@@ -18,8 +18,9 @@
 //!
 //! Owns: [`Dahl`] (the element, pure), [`PreSlidingAxis`] (one element between two rapier
 //! bodies about a joint axis: reads their relative rotation from their positions, applies the
-//! torque pair, with its micro-damping) and [`PreSlidingNut`] (one element between a servo nut and the base along the
-//! screw; the servo loop in `super::twin` applies its force with the motor's).
+//! torque pair, with its micro-damping) and [`PreSlidingNut`] (one element between a servo nut
+//! and the base along the screw; the servo loop in `super::twin` applies its force with the
+//! motor's).
 //!
 //! May use: rapier (bodies), nalgebra, [`crate::sim::convert`].
 

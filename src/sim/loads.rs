@@ -29,7 +29,8 @@ impl Twin {
     }
 
     /// The pre-sliding friction elements, in the order the tree was built (the linear model
-    /// takes their tangent stiffness and micro-damping; `torque_nm()` is each one's torque now, N·m).
+    /// takes their tangent stiffness and micro-damping; `torque_nm()` is each one's torque now,
+    /// N·m).
     pub fn presliding_axes(&self) -> &[PreSlidingAxis] {
         &self.presliding
     }

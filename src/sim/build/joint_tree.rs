@@ -238,11 +238,9 @@ fn insert_tree_edge(
         // the rotation: LuGre's law is then the dashpot.
         let lugre = p.outer_axis_damping_law == AxisDampingLaw::Lugre
             && p.outer_axis_friction_torque_nm > 0.0;
-        let stated = if lugre {
-            0.0
-        } else {
-            p.outer_axis_damping_nms_per_rad
-        };
+        let c = p.outer_axis_damping_nms_per_rad;
+        // (the axis's dashpot, the element's micro-damping)
+        let (stated, micro_damping) = if lugre { (0.0, c) } else { (c, 0.0) };
         explicit_damping = crate::sim::explicit_damping_share(elastic, stated, &t.config.solver);
         if p.outer_axis_friction_torque_nm > 0.0 {
             friction = Some((
@@ -250,11 +248,7 @@ fn insert_tree_edge(
                     p.outer_axis_stiffness_nm_per_rad,
                     p.outer_axis_friction_torque_nm,
                 ),
-                if lugre {
-                    p.outer_axis_damping_nms_per_rad
-                } else {
-                    0.0
-                },
+                micro_damping,
             ));
         }
         add_outer_axis_motor(

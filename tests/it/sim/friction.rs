@@ -529,6 +529,23 @@ fn with_cardan_damping_law(law: deltatwin::model::params::AxisDampingLaw) -> Mac
     m
 }
 
+/// The linear model's cardan springs that damp their axis, in the friction regime given.
+fn damped_cardan_springs(
+    m: &Machine,
+    cardan_friction: CardanFriction,
+) -> Vec<deltatwin::linear::Spring> {
+    let build = LinearBuild {
+        cardan_friction,
+        ..LinearBuild::default()
+    };
+    twin_structure(m, &no_payload(), build)
+        .unwrap()
+        .springs
+        .into_iter()
+        .filter(|sp| sp.name.starts_with("cardan") && sp.damping[3] > 0.0)
+        .collect()
+}
+
 /// The viscous law: the cardans carry a dashpot beside their Dahl elements (the pitch's
 /// calibrated damping): the rapier world has a damping-only motor on each of the six outer axes
 /// and, under the twin's centred law, an explicit damper half beside it
@@ -541,18 +558,9 @@ fn the_viscous_part_sits_beside_the_dahl_elements_in_both_regimes() {
     let c = m.params.compliance.as_ref().unwrap().cardan.clone();
     assert!(c.outer_axis_friction_torque_nm > 0.0 && c.outer_axis_damping_nms_per_rad > 0.0);
     for cardan_friction in [CardanFriction::PreSliding, CardanFriction::Sliding] {
-        let build = LinearBuild {
-            cardan_friction,
-            ..LinearBuild::default()
-        };
-        let s = twin_structure(&m, &no_payload(), build).unwrap();
-        let viscous: Vec<&deltatwin::linear::Spring> = s
-            .springs
-            .iter()
-            .filter(|sp| sp.name.starts_with("cardan") && sp.damping[3] > 0.0)
-            .collect();
+        let viscous = damped_cardan_springs(&m, cardan_friction);
         assert_eq!(viscous.len(), 12, "{cardan_friction:?}");
-        let (dampers, motors): (Vec<&&deltatwin::linear::Spring>, Vec<_>) = viscous
+        let (dampers, motors): (Vec<&deltatwin::linear::Spring>, Vec<_>) = viscous
             .iter()
             .partition(|sp| sp.name.starts_with("cardan damper"));
         assert_eq!((dampers.len(), motors.len()), (6, 6));
@@ -582,18 +590,9 @@ fn lugre_damping_sits_in_the_dahl_elements_and_leaves_with_the_sliding() {
         (CardanFriction::PreSliding, 6),
         (CardanFriction::Sliding, 0),
     ] {
-        let build = LinearBuild {
-            cardan_friction,
-            ..LinearBuild::default()
-        };
-        let s = twin_structure(&m, &no_payload(), build).unwrap();
-        let damped: Vec<&deltatwin::linear::Spring> = s
-            .springs
-            .iter()
-            .filter(|sp| sp.name.starts_with("cardan") && sp.damping[3] > 0.0)
-            .collect();
+        let damped = damped_cardan_springs(&m, cardan_friction);
         assert_eq!(damped.len(), expected, "{cardan_friction:?}");
-        for sp in damped {
+        for sp in &damped {
             assert!(!sp.name.starts_with("cardan damper"), "{}", sp.name);
             assert_eq!(
                 sp.stiffness[3], c.outer_axis_stiffness_nm_per_rad,
