@@ -5,15 +5,20 @@
 //! the parameter covariance) and the validation figures that are never fitted; the calibrated
 //! model file written with its provenance.
 //!
+//! The harmonic stage ([`harmonic`], `stage = "harmonic"` in its targets file) fits friction
+//! levels to a stepped sine's 3X/1X on the rapier twin (issue 14 item 2, the harmonic term).
+//!
 //! Owns: [`targets`] (the targets file), [`objective`] (model → paired residuals), [`lsq`] (the
 //! bounded Levenberg–Marquardt), [`result`] (the result types), [`statistics`] (the Jacobian's
 //! SVD and the parameter covariance), [`provenance`] (the calibrated model file and its
 //! provenance block), and here the errors, the starts and the search.
 //!
 //! May use: [`crate::model`] (named parameters), [`crate::sim`] (the linear model's builder),
-//! [`crate::linear`], [`crate::report`] (atomic writes). Deterministic: one thread, a fixed
+//! [`crate::linear`], [`crate::report`] (atomic writes); the harmonic stage [`crate::scenario`]
+//! and [`crate::job`] (the stepped-sine runs). Deterministic: one thread, a fixed
 //! order of evaluations and deterministic starts, so the same command gives the same file.
 
+pub mod harmonic;
 pub mod lsq;
 pub mod objective;
 mod provenance;
@@ -21,7 +26,8 @@ mod result;
 mod statistics;
 pub mod targets;
 
-pub use provenance::calibrated_text;
+pub use harmonic::{HarmonicCalibration, HarmonicTargets, calibrate_harmonic};
+pub use provenance::{calibrated_text, harmonic_calibrated_text};
 pub use result::{Calibration, FittedParameter, StartRow, TargetRow, ValidationRow};
 pub use targets::{ModeTarget, ParameterSpec, Targets, TargetsFile, Validation};
 
@@ -90,13 +96,110 @@ pub enum CalibrationError {
     Linear(#[from] crate::linear::LinearError),
     #[error(transparent)]
     Report(#[from] crate::report::ReportError),
+    /// The harmonic stage's scenario file.
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
+    /// A run of the harmonic stage (boxed: the runner's error is large).
+    #[error(transparent)]
+    Run(#[from] Box<crate::scenario::run::RunError>),
 }
 
 impl CalibrationError {
     /// Bad input (exit 2) rather than a defect.
     pub fn is_input(&self) -> bool {
-        !matches!(self, Self::Linear(_) | Self::Report(_) | Self::Sim(_))
+        match self {
+            Self::Run(e) => e.is_input(),
+            _ => !matches!(self, Self::Linear(_) | Self::Report(_) | Self::Sim(_)),
+        }
     }
+}
+
+/// Either stage's targets file: `stage = "harmonic"` on top makes it the harmonic stage's
+/// ([`harmonic`]), otherwise it is the modal stage's ([`Targets`]).
+#[derive(Debug, Clone)]
+pub enum AnyTargets {
+    Modal(Box<Targets>),
+    Harmonic(Box<HarmonicTargets>),
+}
+
+impl AnyTargets {
+    /// Read `path` once and load it as the stage it names.
+    pub fn load(path: impl AsRef<std::path::Path>) -> Result<Self, CalibrationError> {
+        let path = path.as_ref();
+        let text = crate::limits::read_text(path, crate::limits::Limit::TomlBytes, "targets file")?;
+        let stage = toml::from_str::<toml::Table>(&text)
+            .ok()
+            .and_then(|t| t.get("stage").and_then(|v| v.as_str().map(str::to_owned)));
+        if stage.as_deref() == Some("harmonic") {
+            return Ok(Self::Harmonic(Box::new(HarmonicTargets::parse(
+                path, &text,
+            )?)));
+        }
+        Ok(Self::Modal(Box::new(Targets::parse(path, &text)?)))
+    }
+}
+
+/// The model file's values of `specs`, as logarithms (each must be finite and > 0).
+fn file_values(
+    source: &ModelSource,
+    specs: &[ParameterSpec],
+    targets_path: &std::path::Path,
+    model_path: &std::path::Path,
+) -> Result<Vec<f64>, CalibrationError> {
+    let mut x_file = Vec::new();
+    for (i, p) in specs.iter().enumerate() {
+        let v = source
+            .get(&p.key)
+            .map_err(|_| CalibrationError::UnknownParameter {
+                path: targets_path.to_path_buf(),
+                key: format!("parameter[{i}].key"),
+                name: p.key.clone(),
+                model: model_path.to_path_buf(),
+            })?;
+        if !(v.is_finite() && v > 0.0) {
+            return Err(CalibrationError::Bad {
+                path: model_path.to_path_buf(),
+                key: p.key.clone(),
+                found: v,
+                expected: "finite and > 0 (a log-scaled parameter)",
+            });
+        }
+        x_file.push(v.ln());
+    }
+    Ok(x_file)
+}
+
+/// The fitted parameters' rows: values, bounds hit, relative sd from the covariance.
+fn fitted(
+    specs: &[ParameterSpec],
+    x_file: &[f64],
+    x: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    covariance: &DMatrix<f64>,
+) -> Vec<FittedParameter> {
+    specs
+        .iter()
+        .enumerate()
+        .map(|(j, p)| {
+            let at_bound = if (x[j] - lo[j]).abs() < 1e-6 {
+                Some("lower")
+            } else if (x[j] - hi[j]).abs() < 1e-6 {
+                Some("upper")
+            } else {
+                None
+            };
+            FittedParameter {
+                key: p.key.clone(),
+                before: x_file[j].exp(),
+                value: x[j].exp(),
+                lower: p.lower,
+                upper: p.upper,
+                at_bound,
+                rel_sd: covariance[(j, j)].max(0.0).sqrt(),
+            }
+        })
+        .collect()
 }
 /// The named values for log-parameters `x`.
 fn named(specs: &[ParameterSpec], x: &[f64]) -> Vec<NamedValue> {
@@ -159,26 +262,7 @@ pub fn calibrate_observed(
 ) -> Result<Calibration, CalibrationError> {
     let t = &targets.file;
     let source = ModelSource::read(&targets.model_path)?;
-    let mut x_file = Vec::new();
-    for (i, p) in t.parameters.iter().enumerate() {
-        let v = source
-            .get(&p.key)
-            .map_err(|_| CalibrationError::UnknownParameter {
-                path: targets.path.clone(),
-                key: format!("parameter[{i}].key"),
-                name: p.key.clone(),
-                model: targets.model_path.clone(),
-            })?;
-        if !(v.is_finite() && v > 0.0) {
-            return Err(CalibrationError::Bad {
-                path: targets.model_path.clone(),
-                key: p.key.clone(),
-                found: v,
-                expected: "finite and > 0 (a log-scaled parameter)",
-            });
-        }
-        x_file.push(v.ln());
-    }
+    let x_file = file_values(&source, &t.parameters, &targets.path, &targets.model_path)?;
     let lo: Vec<f64> = t.parameters.iter().map(|p| p.lower.ln()).collect();
     let hi: Vec<f64> = t.parameters.iter().map(|p| p.upper.ln()).collect();
     let f = |x: &[f64]| -> Result<Vec<f64>, CalibrationError> {
@@ -233,30 +317,7 @@ pub fn calibrate_observed(
     }
     let (best_start, fit) = best.expect("at least one start");
     let stats = statistics(&fit.jacobian, t.frequency_rel_sd);
-    let parameters = t
-        .parameters
-        .iter()
-        .enumerate()
-        .map(|(j, p)| {
-            let v = fit.x[j].exp();
-            let at_bound = if (fit.x[j] - lo[j]).abs() < 1e-6 {
-                Some("lower")
-            } else if (fit.x[j] - hi[j]).abs() < 1e-6 {
-                Some("upper")
-            } else {
-                None
-            };
-            FittedParameter {
-                key: p.key.clone(),
-                before: x_file[j].exp(),
-                value: v,
-                lower: p.lower,
-                upper: p.upper,
-                at_bound,
-                rel_sd: stats.covariance[(j, j)].max(0.0).sqrt(),
-            }
-        })
-        .collect();
+    let parameters = fitted(&t.parameters, &x_file, &fit.x, &lo, &hi, &stats.covariance);
     let (ms0, p0) = target_rows(&source, t, &x_file)?;
     let (ms, p) = target_rows(&source, t, &fit.x)?;
     let res = residuals(&ms, &t.targets, &p, (t.damping_weight(), t.mac_weight()));

@@ -6,6 +6,7 @@
 //! Uses [`crate::model::named`] (the model file's text with named values replaced) and the
 //! result types of [`super`].
 
+use super::harmonic::{HarmonicCalibration, HarmonicTargets};
 use super::{Calibration, CalibrationError, Targets};
 use crate::model::named::{ModelSource, NamedValue};
 
@@ -18,42 +19,112 @@ pub fn calibrated_text(
     urdf: Option<&str>,
 ) -> Result<String, CalibrationError> {
     let source = ModelSource::read(&targets.model_path)?;
-    let values: Vec<NamedValue> = cal
-        .parameters
+    let values = fitted_values(
+        &cal.parameters,
+        &targets.file.parameters,
+        &format!("{} (`{command}`)", cal.source),
+    );
+    let body = source.text_with(&values, urdf)?;
+    Ok(format!(
+        "{}{}",
+        provenance(targets, cal, command),
+        strip_provenance(&body, (BEGIN, END))
+    ))
+}
+
+/// The fitted values with their comments: `calibration: <from>[, at its … bound]; <why>`.
+fn fitted_values(
+    parameters: &[super::FittedParameter],
+    specs: &[super::ParameterSpec],
+    from: &str,
+) -> Vec<NamedValue> {
+    parameters
         .iter()
-        .zip(&targets.file.parameters)
+        .zip(specs)
         .map(|(p, spec)| NamedValue {
             key: p.key.clone(),
             value: p.value,
             comment: Some(format!(
-                "calibration: {} (`{}`){}; {}",
-                cal.source,
-                command,
+                "calibration: {from}{}; {}",
                 p.at_bound
                     .map_or(String::new(), |b| format!(", at its {b} bound")),
                 spec.why
             )),
         })
-        .collect();
-    let body = source.text_with(&values, urdf)?;
-    Ok(format!(
-        "{}{}",
-        provenance(targets, cal, command),
-        strip_provenance(&body)
-    ))
+        .collect()
 }
 
 const BEGIN: &str = "# --- calibration provenance ---";
 const END: &str = "# --- end of calibration provenance ---";
+/// The harmonic stage's block: its own markers, so that either stage's re-run replaces its own
+/// block and keeps the other's.
+const HARMONIC_BEGIN: &str = "# --- harmonic calibration provenance ---";
+const HARMONIC_END: &str = "# --- end of harmonic calibration provenance ---";
 
-fn strip_provenance(text: &str) -> String {
-    match (text.find(BEGIN), text.find(END)) {
+fn strip_provenance(text: &str, (begin, end): (&str, &str)) -> String {
+    match (text.find(begin), text.find(end)) {
         (Some(a), Some(b)) if b > a => {
-            let tail = &text[b + END.len()..];
+            let tail = &text[b + end.len()..];
             format!("{}{}", &text[..a], tail.trim_start_matches('\n'))
         }
         _ => text.to_string(),
     }
+}
+
+/// The harmonic stage's calibrated model file: the model file with the fitted friction values
+/// (each with its calibration comment) and the harmonic provenance block on top, after the
+/// modal stage's block when the file has one.
+pub fn harmonic_calibrated_text(
+    targets: &HarmonicTargets,
+    cal: &HarmonicCalibration,
+    command: &str,
+    urdf: Option<&str>,
+) -> Result<String, CalibrationError> {
+    let source = ModelSource::read(&targets.model_path)?;
+    let values = fitted_values(
+        &cal.parameters,
+        &targets.file.parameters,
+        &format!("{} (`{command}`, the rapier twin)", cal.source),
+    );
+    let body = strip_provenance(
+        &source.text_with(&values, urdf)?,
+        (HARMONIC_BEGIN, HARMONIC_END),
+    );
+    let mut s = format!("{HARMONIC_BEGIN}\n# command: {command}\n");
+    s += &format!(
+        "# targets: {} ({}); scenario {}\n",
+        targets.path.display(),
+        cal.source,
+        cal.scenario_path.display()
+    );
+    s += &format!(
+        "# objective: ½ Σ ln(ratio_twin / ratio_target)² = {:.3e} over {} targets (best of {} starts: start {}; {} curves)\n",
+        cal.objective,
+        cal.targets.len(),
+        cal.starts.len(),
+        cal.best_start,
+        cal.evaluations
+    );
+    for r in &cal.targets {
+        s += &format!(
+            "#   {:<52} target {:.3}  twin {:.3} (at {} Hz)\n",
+            r.name, r.target, r.after, r.after_at_hz
+        );
+    }
+    s += &format!("{HARMONIC_END}\n");
+    // After the modal block, when there is one: that block stays the file's first lines.
+    Ok(match body.find(END) {
+        Some(b) => {
+            let cut = b + END.len() + 1;
+            format!(
+                "{}{}{}",
+                &body[..cut.min(body.len())],
+                s,
+                &body[cut.min(body.len())..]
+            )
+        }
+        None => format!("{s}{body}"),
+    })
 }
 
 fn provenance(targets: &Targets, cal: &Calibration, command: &str) -> String {

@@ -118,10 +118,15 @@ impl Targets {
     /// Read and check `path` (the parameter keys are checked against the model later, when it
     /// is read: [`super::calibrate`]).
     pub fn load(path: impl AsRef<Path>) -> Result<Self, CalibrationError> {
-        let path = path.as_ref().to_path_buf();
-        let text =
-            crate::limits::read_text(&path, crate::limits::Limit::TomlBytes, "targets file")?;
-        let file: TargetsFile = toml::from_str(&text).map_err(|e| CalibrationError::Toml {
+        let path = path.as_ref();
+        let text = crate::limits::read_text(path, crate::limits::Limit::TomlBytes, "targets file")?;
+        Self::parse(path, &text)
+    }
+
+    /// Parse and check `text`, read from `path`.
+    pub fn parse(path: &Path, text: &str) -> Result<Self, CalibrationError> {
+        let path = path.to_path_buf();
+        let file: TargetsFile = toml::from_str(text).map_err(|e| CalibrationError::Toml {
             path: path.clone(),
             message: e.to_string().trim_end().to_string(),
         })?;
@@ -144,6 +149,50 @@ fn bad(path: &Path, key: String, found: f64, expected: &'static str) -> Calibrat
     }
 }
 
+/// The `[[parameter]]` entries of either stage: 1 to `max` (`count` says so in an error),
+/// bounds finite, > 0 and ordered, keys unique.
+pub(super) fn check_parameters(
+    path: &Path,
+    parameters: &[ParameterSpec],
+    (max, count): (usize, &'static str),
+) -> Result<(), CalibrationError> {
+    let positive = |key: String, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(bad(path, key, v, "finite and > 0"))
+        }
+    };
+    if parameters.is_empty() || parameters.len() > max {
+        return Err(CalibrationError::Bad {
+            path: path.to_path_buf(),
+            key: "parameter".into(),
+            found: parameters.len() as f64,
+            expected: count,
+        });
+    }
+    for (i, p) in parameters.iter().enumerate() {
+        positive(format!("parameter[{i}].lower ({})", p.key), p.lower)?;
+        positive(format!("parameter[{i}].upper ({})", p.key), p.upper)?;
+        if p.upper <= p.lower {
+            return Err(bad(
+                path,
+                format!("parameter[{i}].upper ({})", p.key),
+                p.upper,
+                "greater than lower",
+            ));
+        }
+        if parameters[..i].iter().any(|q| q.key == p.key) {
+            return Err(CalibrationError::Duplicate {
+                path: path.to_path_buf(),
+                key: format!("parameter[{i}].key"),
+                name: p.key.clone(),
+            });
+        }
+    }
+    Ok(())
+}
+
 fn check(path: &Path, f: &TargetsFile) -> Result<(), CalibrationError> {
     let positive = |key: String, v: f64| {
         if v.is_finite() && v > 0.0 {
@@ -157,14 +206,7 @@ fn check(path: &Path, f: &TargetsFile) -> Result<(), CalibrationError> {
     if !(1..=64).contains(&f.starts) {
         return Err(bad(path, "starts".into(), f.starts as f64, "1 to 64"));
     }
-    if f.parameters.is_empty() || f.parameters.len() > 32 {
-        return Err(bad(
-            path,
-            "parameter".into(),
-            f.parameters.len() as f64,
-            "1 to 32 [[parameter]] entries",
-        ));
-    }
+    check_parameters(path, &f.parameters, (32, "1 to 32 [[parameter]] entries"))?;
     if f.targets.is_empty() || f.targets.len() > 64 {
         return Err(bad(
             path,
@@ -172,25 +214,6 @@ fn check(path: &Path, f: &TargetsFile) -> Result<(), CalibrationError> {
             f.targets.len() as f64,
             "1 to 64 [[target]] entries",
         ));
-    }
-    for (i, p) in f.parameters.iter().enumerate() {
-        positive(format!("parameter[{i}].lower ({})", p.key), p.lower)?;
-        positive(format!("parameter[{i}].upper ({})", p.key), p.upper)?;
-        if p.upper <= p.lower {
-            return Err(bad(
-                path,
-                format!("parameter[{i}].upper ({})", p.key),
-                p.upper,
-                "greater than lower",
-            ));
-        }
-        if f.parameters[..i].iter().any(|q| q.key == p.key) {
-            return Err(CalibrationError::Duplicate {
-                path: path.to_path_buf(),
-                key: format!("parameter[{i}].key"),
-                name: p.key.clone(),
-            });
-        }
     }
     // A residual's standard deviation: checked when given, required when a target uses it.
     let sd = |key: &'static str, value: Option<f64>, used: bool, why: &'static str| match value {

@@ -5,7 +5,10 @@
 
 use super::{CliError, CliResult, emit};
 use clap::Args;
-use deltatwin::calibration::{Calibration, Targets, calibrate_observed, calibrated_text};
+use deltatwin::calibration::{
+    AnyTargets, Calibration, FittedParameter, HarmonicCalibration, HarmonicTargets, Targets,
+    calibrate_harmonic, calibrate_observed, calibrated_text, harmonic_calibrated_text,
+};
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -21,7 +24,7 @@ pub struct CalibrateArgs {
 
 /// The `urdf` entry for a file written to `out`: unchanged beside the model, otherwise the
 /// model's URDF path as given (relative to the working directory).
-fn urdf_for(out: &Path, targets: &Targets) -> Option<String> {
+fn urdf_for(out: &Path, targets_model: &Path) -> Option<String> {
     let dir = |p: &Path| {
         let d = p
             .parent()
@@ -29,12 +32,12 @@ fn urdf_for(out: &Path, targets: &Targets) -> Option<String> {
             .unwrap_or(Path::new("."));
         std::fs::canonicalize(d).ok()
     };
-    if let (Some(a), Some(b)) = (dir(&targets.model_path), dir(out))
+    if let (Some(a), Some(b)) = (dir(targets_model), dir(out))
         && a == b
     {
         return None;
     }
-    let urdf = deltatwin::model::named::ModelSource::read(&targets.model_path)
+    let urdf = deltatwin::model::named::ModelSource::read(targets_model)
         .ok()?
         .urdf_path;
     std::path::absolute(&urdf)
@@ -43,30 +46,128 @@ fn urdf_for(out: &Path, targets: &Targets) -> Option<String> {
 }
 
 pub fn run(a: CalibrateArgs) -> CliResult {
-    let targets = Targets::load(&a.targets).map_err(CliError::from_fault)?;
-    let shown = super::progress::CountProgress::new(a.json, "calibration starts");
-    let cal = calibrate_observed(&targets, &|d, t| shown.report(d, t));
-    shown.finish();
-    let cal = cal.map_err(CliError::from_fault)?;
-    let out = a.out.clone().unwrap_or_else(|| {
-        let stem = targets
-            .model_path
+    match AnyTargets::load(&a.targets).map_err(CliError::from_fault)? {
+        AnyTargets::Modal(t) => run_modal(&a, &t),
+        AnyTargets::Harmonic(h) => run_harmonic(&a, &h),
+    }
+}
+
+/// `--out`, or `<model>.calibrated.toml` beside the model.
+fn out_path(a: &CalibrateArgs, model_path: &Path) -> PathBuf {
+    a.out.clone().unwrap_or_else(|| {
+        let stem = model_path
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_else(|| "model".into());
-        targets
-            .model_path
-            .with_file_name(format!("{stem}.calibrated.toml"))
-    });
+        model_path.with_file_name(format!("{stem}.calibrated.toml"))
+    })
+}
+
+/// The command line written into the provenance.
+fn command(a: &CalibrateArgs) -> String {
     let mut command = format!("deltatwin calibrate {}", a.targets.display());
     if let Some(o) = &a.out {
         command += &format!(" --out {}", o.display());
     }
-    let urdf = urdf_for(&out, &targets);
-    let text =
-        calibrated_text(&targets, &cal, &command, urdf.as_deref()).map_err(CliError::from_fault)?;
+    command
+}
+
+fn run_modal(a: &CalibrateArgs, targets: &Targets) -> CliResult {
+    let shown = super::progress::CountProgress::new(a.json, "calibration starts");
+    let cal = calibrate_observed(targets, &|d, t| shown.report(d, t));
+    shown.finish();
+    let cal = cal.map_err(CliError::from_fault)?;
+    let out = out_path(a, &targets.model_path);
+    let urdf = urdf_for(&out, &targets.model_path);
+    let text = calibrated_text(targets, &cal, &command(a), urdf.as_deref())
+        .map_err(CliError::from_fault)?;
     deltatwin::report::write_atomic(&out, text.as_bytes()).map_err(CliError::internal)?;
     emit(a.json, &cal, || human(&cal, &out))
+}
+
+fn run_harmonic(a: &CalibrateArgs, h: &HarmonicTargets) -> CliResult {
+    let started = std::time::Instant::now();
+    let quiet = a.json;
+    let cal = calibrate_harmonic(h, &|start, k| {
+        if !quiet {
+            eprintln!(
+                "harmonic stage: start {} of {}, curve {k} ({} stepped-sine runs) after {:.0} s",
+                start + 1,
+                h.file.starts,
+                h.freqs_hz.len(),
+                started.elapsed().as_secs_f64()
+            );
+        }
+    })
+    .map_err(CliError::from_fault)?;
+    let out = out_path(a, &h.model_path);
+    let urdf = urdf_for(&out, &h.model_path);
+    let text = harmonic_calibrated_text(h, &cal, &command(a), urdf.as_deref())
+        .map_err(CliError::from_fault)?;
+    deltatwin::report::write_atomic(&out, text.as_bytes()).map_err(CliError::internal)?;
+    emit(a.json, &cal, || human_harmonic(&cal, &out))
+}
+
+fn human_harmonic(c: &HarmonicCalibration, out: &Path) -> String {
+    let mut s = format!(
+        "harmonic calibration of {} to {} ({}) on the rapier twin, scenario {}: objective ½Σr² = {:.3e}, best of {} starts (start {}, {} iterations; {} curves in all)\n",
+        c.model_path.display(),
+        c.targets_path.display(),
+        c.source,
+        c.scenario_path.display(),
+        c.objective,
+        c.starts.len(),
+        c.best_start,
+        c.iterations,
+        c.evaluations
+    );
+    for (k, st) in c.starts.iter().enumerate() {
+        s += &format!(
+            "  start {k}: cost {:.3e} after {} iterations from {}\n",
+            st.cost,
+            st.iterations,
+            st.start
+                .iter()
+                .map(|v| format!("{v:.3e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    s += "targets (residual ln(ratio_twin / ratio_target)):\n";
+    for r in &c.targets {
+        s += &format!(
+            "  {:<52} {}X/1X target {:.3}  before {:.3} (at {} Hz)  after {:.3} (at {} Hz)  {:+6.1} %\n",
+            r.name,
+            r.order,
+            r.target,
+            r.before,
+            r.before_at_hz,
+            r.after,
+            r.after_at_hz,
+            100.0 * r.residual.exp_m1()
+        );
+    }
+    s += &parameter_lines(&c.parameters);
+    s += "singular values of the Jacobian d r / d ln p, with their right singular vectors:\n";
+    s += &singular_lines(&c.singular_values, &c.singular_vectors, &c.parameters);
+    s += "the curve, nX/1X of the targets' orders (before → after):\n";
+    let orders: std::collections::BTreeSet<usize> = c.targets.iter().map(|r| r.order).collect();
+    for (k, f) in c.before.freq_hz.iter().enumerate() {
+        let cells: Vec<String> = orders
+            .iter()
+            .map(|&o| {
+                let g = |r: &Vec<f64>| r.get(o - 1).copied().unwrap_or(0.0);
+                format!(
+                    "{o}X {:.3} → {:.3}",
+                    g(&c.before.ratios[k]),
+                    g(&c.after.ratios[k])
+                )
+            })
+            .collect();
+        s += &format!("  {f:6.1} Hz  {}\n", cells.join("  "));
+    }
+    s += &format!("calibrated model file: {}\n", out.display());
+    s
 }
 
 fn human(c: &Calibration, out: &Path) -> String {
@@ -119,33 +220,9 @@ fn human(c: &Calibration, out: &Path) -> String {
             );
         }
     }
-    s += "parameters (log-scaled; rel. sd from the covariance):\n";
-    for p in &c.parameters {
-        s += &format!(
-            "  {:<48} {:11.4e} (before {:10.3e}; bounds {:.2e} … {:.2e}){}  sd {:.1} %\n",
-            p.key,
-            p.value,
-            p.before,
-            p.lower,
-            p.upper,
-            p.at_bound
-                .map_or(String::new(), |b| format!("  AT {b} BOUND")),
-            100.0 * p.rel_sd
-        );
-    }
+    s += &parameter_lines(&c.parameters);
     s += "singular values of the Jacobian d r / d ln p, with their right singular vectors:\n";
-    for (k, sv) in c.singular_values.iter().enumerate() {
-        let v = &c.singular_vectors[k];
-        let mut idx: Vec<usize> = (0..v.len()).collect();
-        idx.sort_by(|&a, &b| v[b].abs().total_cmp(&v[a].abs()));
-        let terms: Vec<String> = idx
-            .iter()
-            .take(3)
-            .filter(|&&i| v[i].abs() > 0.2)
-            .map(|&i| format!("{:+.2} {}", v[i], short(&c.parameters[i].key)))
-            .collect();
-        s += &format!("  s{} = {:10.3e}   {}\n", k + 1, sv, terms.join(", "));
-    }
+    s += &singular_lines(&c.singular_values, &c.singular_vectors, &c.parameters);
     s += "correlation of the log-parameters:\n";
     let var: Vec<f64> = (0..c.parameters.len())
         .map(|i| c.covariance[i][i])
@@ -174,6 +251,43 @@ fn human(c: &Calibration, out: &Path) -> String {
         }
     }
     s += &format!("calibrated model file: {}\n", out.display());
+    s
+}
+
+/// The fitted parameters, one line each, bounds hit flagged.
+fn parameter_lines(parameters: &[FittedParameter]) -> String {
+    let mut s = String::from("parameters (log-scaled; rel. sd from the covariance):\n");
+    for p in parameters {
+        s += &format!(
+            "  {:<48} {:11.4e} (before {:10.3e}; bounds {:.2e} … {:.2e}){}  sd {:.1} %\n",
+            p.key,
+            p.value,
+            p.before,
+            p.lower,
+            p.upper,
+            p.at_bound
+                .map_or(String::new(), |b| format!("  AT {b} BOUND")),
+            100.0 * p.rel_sd
+        );
+    }
+    s
+}
+
+/// Each singular value with the (up to three) parameters its right vector leans on.
+fn singular_lines(values: &[f64], vectors: &[Vec<f64>], parameters: &[FittedParameter]) -> String {
+    let mut s = String::new();
+    for (k, sv) in values.iter().enumerate() {
+        let v = &vectors[k];
+        let mut idx: Vec<usize> = (0..v.len()).collect();
+        idx.sort_by(|&a, &b| v[b].abs().total_cmp(&v[a].abs()));
+        let terms: Vec<String> = idx
+            .iter()
+            .take(3)
+            .filter(|&&i| v[i].abs() > 0.2)
+            .map(|&i| format!("{:+.2} {}", v[i], short(&parameters[i].key)))
+            .collect();
+        s += &format!("  s{} = {:10.3e}   {}\n", k + 1, sv, terms.join(", "));
+    }
     s
 }
 

@@ -57,6 +57,11 @@ pub struct EmaArgs {
     /// PGS iterations of the solver (default: the twin's default).
     #[arg(long)]
     pub pgs_iterations: Option<usize>,
+    /// Peak force of each hammer hit (a 0.5 ms half-sine), N. A friction-damped mode depends
+    /// on it: the cardans' Dahl elements see more of their pre-sliding range the harder the
+    /// hit, so two levels tell the micro-damping from the sliding part (issue 14).
+    #[arg(long, default_value_t = 200.0)]
+    pub peak_force_n: f64,
     /// Highest model order (denominator degree) of the pole fit (default: 44 poly-reference,
     /// 80 with `--scalar`; at most 200).
     #[arg(long, value_parser = clap::value_parser!(u32).range(2..=200))]
@@ -391,8 +396,15 @@ fn ema(a: EmaArgs) -> CliResult {
     deltatwin::limits::Limit::RunSamples
         .check("--record-s", a.record_s, steps, "simulation steps")
         .map_err(CliError::input)?;
+    if !(a.peak_force_n.is_finite() && a.peak_force_n > 0.0 && a.peak_force_n <= 1.0e5) {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--peak-force-n {} must be above 0 and at most 1e5 N (a modal hammer's range)",
+            a.peak_force_n
+        )));
+    }
     let opts = ModalOptions {
         record_s: a.record_s,
+        peak_force_n: a.peak_force_n,
         ..if a.scalar {
             ModalOptions::scalar()
         } else {

@@ -69,7 +69,9 @@ fn allowed(module: &str) -> &'static [&'static str] {
         "report" => &["thesis", "scenario", "analysis", "signal"],
         "job" => &["scenario", "record", "report", "model"],
         "study" => &["limits", "job", "scenario", "report", "model"],
-        "calibration" => &["limits", "linear", "model", "sim", "report", "thesis"],
+        "calibration" => &[
+            "limits", "linear", "model", "sim", "report", "thesis", "scenario", "job",
+        ],
         other => panic!("unknown module {other}"),
     }
 }

@@ -1,25 +1,7 @@
 //! The targets file's refusals: every bad entry exits 2 naming the key.
 
-use crate::common::{repo_path, run_deltatwin};
-
 fn refused(edit: impl Fn(&str) -> String, key: &str) {
-    let text = std::fs::read_to_string(repo_path("calibration/targets.toml")).unwrap();
-    let edited = edit(&text);
-    assert_ne!(edited, text, "the edit changed nothing");
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("targets.toml");
-    let models = format!("\"{}/", repo_path("models").display());
-    std::fs::write(&path, edited.replace("\"../models/", &models)).unwrap();
-    let out = run_deltatwin(&[
-        "calibrate",
-        path.to_str().unwrap(),
-        "--out",
-        dir.path().join("out.toml").to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains(key), "{key} not named in: {err}");
-    assert!(!dir.path().join("out.toml").exists());
+    super::refused_edit("targets.toml", edit, key);
 }
 
 #[test]

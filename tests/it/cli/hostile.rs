@@ -408,6 +408,17 @@ fn regression_an_endless_virtual_ema_record_is_refused() {
     );
 }
 
+/// A hammer force of 0, below 0 or NaN would make every FRF 0/0: refused before simulating.
+#[test]
+fn a_non_positive_hammer_force_is_refused() {
+    for f in ["0", "-5", "NaN", "1e9"] {
+        refused(
+            &["simulate", "ema", &format!("--peak-force-n={f}")],
+            &["--peak-force-n", "must be above 0"],
+        );
+    }
+}
+
 /// `check` builds every stage as `run` does and checks each drive against the machine's limits
 /// (a dry run): a stroke breach in the last sine of a scenario is refused before anything runs,
 /// naming the stage — `check` used to pass it and `run` stopped after simulating the first.

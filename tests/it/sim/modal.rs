@@ -19,6 +19,10 @@ fn on_feet() -> &'static ModalTest {
 }
 
 fn ema(base: BaseSupport) -> ModalTest {
+    ema_at(base, ModalOptions::default().peak_force_n)
+}
+
+fn ema_at(base: BaseSupport, peak_force_n: f64) -> ModalTest {
     let m = machine();
     let mut cfg = crate::common::full_twin(deltatwin::sim::RigidPayload::block(0.0, 0.0));
     cfg.payload = None;
@@ -28,12 +32,13 @@ fn ema(base: BaseSupport) -> ModalTest {
     assert!(matches!(cfg.drive, DriveMode::Servo(sp) if sp.nut_dahl().is_some()));
     let opts = ModalOptions {
         record_s: 1.5,
+        peak_force_n,
         ..ModalOptions::default()
     };
     let t = virtual_ema(&m, &cfg, &Hit::default_set(&m), &opts).unwrap();
     for md in &t.modes {
         println!(
-            "{base:?}: {:6.1} Hz  ζ {:.3}  {}",
+            "{base:?}, {peak_force_n} N: {:6.1} Hz  ζ {:.3}  {}",
             md.freq_hz, md.damping_ratio, md.label
         );
     }
@@ -110,6 +115,42 @@ fn virtual_ema_on_feet_matches_the_thesis_table() {
             .all(|(_, _, l)| *l == "platform rotation about vertical"),
         "{light:?}"
     );
+}
+
+/// The pitch pair's poles: near 48 Hz, heavily damped (ζ 0.3–0.7).
+fn pitch_pair(t: &ModalTest) -> Vec<f64> {
+    let mut f: Vec<f64> = t
+        .modes
+        .iter()
+        .filter(|m| (40.0..55.0).contains(&m.freq_hz) && (0.3..0.7).contains(&m.damping_ratio))
+        .map(|m| m.freq_hz)
+        .collect();
+    f.sort_by(f64::total_cmp);
+    f
+}
+
+/// The pitch is held by the cardans' Dahl elements, whose secant stiffness falls as a hit
+/// reaches into their pre-sliding range (Tc / σ0 ≈ 0.5 mrad): the harder the hammer, the lower
+/// the pitch, as a preloaded bearing's friction-held mode does. Measured (record 2 s, `deltatwin
+/// simulate ema --peak-force-n F`): 5 N 47.66 / 48.00 Hz, 20 N 47.63 / 48.01, 200 N 47.36 /
+/// 47.75, 600 N 46.03 / 46.75; the linear model (the tangent at rest) 47.96 / 48.00. This is
+/// half of the 200 N hits' offset from the linear model; the other half, −0.6 % on the lower
+/// pole even at 5 N, is not amplitude (README, "The cardans' damping law").
+#[test]
+#[ignore = "long check (~40 s on the 2-core machine): cargo test --release --test it -- --ignored"]
+fn the_pitch_softens_as_the_hammer_reaches_into_the_dahl_range() {
+    let soft = pitch_pair(&ema_at(BaseSupport::RubberFeet, 5.0));
+    let mid = pitch_pair(on_feet());
+    let hard = pitch_pair(&ema_at(BaseSupport::RubberFeet, 600.0));
+    println!("pitch pair: 5 N {soft:?}, 200 N {mid:?}, 600 N {hard:?}");
+    assert!(soft.len() == 2 && mid.len() == 2 && hard.len() == 2);
+    for k in 0..2 {
+        assert!(hard[k] < mid[k] && mid[k] < soft[k], "pole {k}");
+    }
+    // At 5 N the Dahl elements stay at their tangent: within 1 % of the linear model's pair.
+    for (f, lin) in soft.iter().zip([47.96, 48.00]) {
+        assert!((f / lin - 1.0).abs() < 0.01, "{f} vs {lin}");
+    }
 }
 
 /// Regression: the servo nuts' reflected mass (298 kg each) once hung on the base laterally,

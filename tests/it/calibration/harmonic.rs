@@ -1,0 +1,173 @@
+//! The harmonic stage of `deltatwin calibrate` (`calibration/harmonic.toml`, on the rapier
+//! twin): its curve is the stepped sine's own reading, the same bits on any thread count; its
+//! targets file's refusals name the key; its fit is reproducible.
+
+use crate::common::repo_path;
+use deltatwin::calibration::harmonic::harmonic_curve;
+use deltatwin::calibration::{AnyTargets, HarmonicTargets};
+use deltatwin::scenario::run::{self, Results, RunOptions};
+use deltatwin::scenario::{Excitation, LoadedScenario};
+
+fn shipped() -> HarmonicTargets {
+    match AnyTargets::load(repo_path("calibration/harmonic.toml")).unwrap() {
+        AnyTargets::Harmonic(h) => *h,
+        AnyTargets::Modal(_) => panic!("harmonic.toml is the harmonic stage's"),
+    }
+}
+
+/// The whole stepped sine at `freqs` (one scenario, its steps in order) through the runner.
+fn stepped_sine(sc: &LoadedScenario, freqs: [f64; 2], scale: f64) -> Vec<Vec<f64>> {
+    let mut sc = sc.clone();
+    if let Excitation::SteppedSine(s) = &mut sc.scenario.excitation {
+        (s.freq_from_hz, s.freq_to_hz, s.freq_step_hz) = (freqs[0], freqs[1], freqs[1] - freqs[0]);
+    }
+    let m = deltatwin::job::scenario_machine(&sc).unwrap();
+    let mut plant = deltatwin::sim::scenario_plant(&m, &sc).unwrap();
+    let opts = RunOptions {
+        out_dir: None,
+        duration_scale: Some(scale),
+    };
+    let r = run::run(&sc, plant.as_mut(), None, &opts, &mut |_| {
+        std::ops::ControlFlow::Continue(())
+    })
+    .unwrap();
+    let Results::SteppedSine { steps } = r.results else {
+        panic!("a stepped sine")
+    };
+    steps.into_iter().map(|s| s.centre).collect()
+}
+
+/// One run per frequency in parallel reads the same bits as the stepped sine's own steps (each
+/// step starts from rest at home), with one thread or two.
+#[test]
+fn the_stage_reads_what_the_stepped_sine_reads() {
+    let mut h = shipped();
+    h.freqs_hz = vec![9.0, 27.0];
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let c2 = two.install(|| harmonic_curve(&h, &[]).unwrap());
+    let c1 = one.install(|| harmonic_curve(&h, &[]).unwrap());
+    assert_eq!(c1, c2, "thread count changed the curve");
+    let whole = stepped_sine(&h.scenario, [9.0, 27.0], h.file.duration_scale);
+    assert_eq!(c2.ratios, whole, "the stage differs from the stepped sine");
+    // And it is a friction reading, not noise: 3X well above the 2X and 4X at 9 Hz.
+    println!("centre 1X..4X at 9 / 27 Hz: {:?}", c2.ratios);
+    assert!(c2.ratios[0][2] > 10.0 * c2.ratios[0][1].max(c2.ratios[0][3]));
+}
+
+/// Values given to the curve are the model's: a friction-free nut and cardans leave (almost)
+/// no 3X.
+#[test]
+fn the_curve_takes_the_parameters_given() {
+    let mut h = shipped();
+    h.freqs_hz = vec![9.0];
+    let none = |key: &str| deltatwin::model::named::NamedValue {
+        key: key.into(),
+        value: 0.0,
+        comment: None,
+    };
+    let free = harmonic_curve(
+        &h,
+        &[
+            none("compliance.cardan.outer_axis_friction_torque_nm"),
+            none("compliance.servo.coulomb_friction_n"),
+        ],
+    )
+    .unwrap();
+    let shipped = harmonic_curve(&h, &[]).unwrap();
+    println!(
+        "3X/1X at 9 Hz: shipped {:.4}, friction-free {:.2e}",
+        shipped.ratios[0][2], free.ratios[0][2]
+    );
+    assert!(free.ratios[0][2] < 0.01 * shipped.ratios[0][2]);
+}
+
+fn refused(edit: impl Fn(&str) -> String, key: &str) {
+    super::refused_edit("harmonic.toml", edit, key);
+}
+
+/// Every bad entry of the harmonic targets file exits 2 naming the key, before any run.
+#[test]
+fn bad_harmonic_targets_are_refused_naming_the_key() {
+    // (the text replaced, its replacement, the key the refusal must name)
+    let cases = [
+        (
+            "duration_scale = 0.25",
+            "duration_scale = 0.0",
+            "duration_scale",
+        ),
+        (
+            "duration_scale = 0.25",
+            "duration_scale = 2.0",
+            "duration_scale",
+        ),
+        ("ratio_rel_sd = 0.1", "ratio_rel_sd = nan", "ratio_rel_sd"),
+        ("fd_step = 0.05", "fd_step = 0.0", "fd_step"),
+        ("starts = 4", "starts = 0", "starts"),
+        ("order = 3", "order = 5", "target[0].order"),
+        ("at_hz = 27.0", "at_hz = 28.0", "target[1].at_hz"),
+        ("ratio = 0.76", "ratio = -0.76", "target[0].ratio"),
+        (
+            "lower = 10.0\nupper = 1000.0",
+            "lower = 1000.0\nupper = 10.0",
+            "parameter[1].upper",
+        ),
+        (
+            "compliance.servo.coulomb_friction_n",
+            "compliance.servo.coulomb_friction",
+            "compliance.servo.coulomb_friction",
+        ),
+        (
+            "\"harmonic_x_1.toml\"",
+            "\"../scenarios/drive_frf.toml\"",
+            "expected a stepped sine",
+        ),
+        (
+            "stage = \"harmonic\"",
+            "stage = \"harmonic\"\nmax_freq_hz = 3",
+            "max_freq_hz",
+        ),
+    ];
+    for (from, to, key) in cases {
+        refused(|t| t.replacen(from, to, 1), key);
+    }
+}
+
+/// The fit is reproducible bit for bit (two runs of one iteration) and moves toward the targets.
+#[test]
+#[ignore = "long check (~2 min on the 2-core machine): cargo test --release --test it -- --ignored"]
+fn the_harmonic_fit_is_reproducible_and_descends() {
+    let mut h = shipped();
+    h.file.max_iterations = 1;
+    h.file.starts = 1;
+    let a = deltatwin::calibration::calibrate_harmonic(&h, &|_, _| {}).unwrap();
+    let b = deltatwin::calibration::calibrate_harmonic(&h, &|_, _| {}).unwrap();
+    let values = |c: &deltatwin::calibration::HarmonicCalibration| {
+        c.parameters
+            .iter()
+            .map(|p| p.value.to_bits())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(values(&a), values(&b));
+    let cost = |rows: &[deltatwin::calibration::harmonic::HarmonicRow], after: bool| {
+        rows.iter()
+            .map(|r| {
+                (if after { r.after } else { r.before } / r.target)
+                    .ln()
+                    .powi(2)
+            })
+            .sum::<f64>()
+    };
+    println!(
+        "cost before {:.4}, after one iteration {:.4}",
+        cost(&a.targets, false),
+        cost(&a.targets, true)
+    );
+    assert!(cost(&a.targets, true) < cost(&a.targets, false));
+}
