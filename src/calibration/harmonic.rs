@@ -1,7 +1,7 @@
 //! The harmonic stage of `deltatwin calibrate` (issue 14 item 2, the harmonic term; thesis
 //! 3.2.2b, Figs. 56–61): bounded, log-scaled least squares of named model-file parameters (the
-//! friction levels) to the 3X/1X of a stepped sine at the platform centre, on the rapier twin:
-//! the linear model has no harmonics.
+//! friction levels) to the nX/1X ratios (2X, 3X, …) of a stepped sine at the platform centre,
+//! on the rapier twin: the linear model has no harmonics.
 //!
 //! Owns the harmonic targets file (`stage = "harmonic"`, e.g. `calibration/harmonic.toml`), the
 //! twin's harmonic curve at a set of parameter values ([`harmonic_curve`]: one stepped-sine run
@@ -181,6 +181,7 @@ fn check(path: &Path, f: &HarmonicFile, sc: &LoadedScenario) -> Result<Vec<f64>,
             "1 to 16 [[target]] entries",
         ));
     }
+    check_machine(path, f, sc)?;
     let Excitation::SteppedSine(spec) = &sc.scenario.excitation else {
         return Err(CalibrationError::Toml {
             path: path.to_path_buf(),
@@ -227,12 +228,73 @@ fn check(path: &Path, f: &HarmonicFile, sc: &LoadedScenario) -> Result<Vec<f64>,
     Ok(freqs)
 }
 
+/// The scenario must run the compliant rapier twin with nothing in its `[machine]` that shadows
+/// a fitted parameter; each bound must be a value the model accepts and wider than the
+/// finite-difference step. All checked before the first (minutes-long) run.
+fn check_machine(
+    path: &Path,
+    f: &HarmonicFile,
+    sc: &LoadedScenario,
+) -> Result<(), CalibrationError> {
+    let m = &sc.scenario.machine;
+    let refuse = |message: String| CalibrationError::Toml {
+        path: path.to_path_buf(),
+        message: format!("scenario = {:?}: {message}", f.scenario),
+    };
+    if m.plant != crate::scenario::PlantKind::Rapier {
+        return Err(refuse(
+            "machine.plant must be the rapier twin (the linear plant has no friction, so no harmonics)".into(),
+        ));
+    }
+    if m.overrides.rigid == Some(true) {
+        return Err(refuse(
+            "machine.overrides.rigid = true: the rigid design model has no friction to fit".into(),
+        ));
+    }
+    for (i, p) in f.parameters.iter().enumerate() {
+        let shadowed = m.parameters.contains_key(&p.key)
+            || (p.key == "compliance.servo.coulomb_friction_n"
+                && m.overrides.coulomb_friction_n.is_some());
+        if shadowed {
+            return Err(refuse(format!(
+                "its [machine] sets parameter[{i}] ({}), which the stage fits",
+                p.key
+            )));
+        }
+        if f.fd_step >= (p.upper / p.lower).ln() {
+            return Err(bad(
+                path,
+                format!("parameter[{i}].upper ({})", p.key),
+                p.upper,
+                "above lower × e^fd_step (a finite difference must fit inside the bounds)",
+            ));
+        }
+    }
+    // The model must accept the box's corners (its plausible ranges, `model::checks`).
+    let source = ModelSource::read(sc.resolve(&m.model))?;
+    for corner in [false, true] {
+        let values: Vec<NamedValue> = f
+            .parameters
+            .iter()
+            .map(|p| NamedValue {
+                key: p.key.clone(),
+                value: if corner { p.upper } else { p.lower },
+                comment: None,
+            })
+            .collect();
+        source.machine_with(&values)?;
+    }
+    Ok(())
+}
+
 /// The twin's centre harmonics, 1X..nX over 1X, at each step frequency.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct HarmonicCurve {
     pub freq_hz: Vec<f64>,
     /// Per step: 1X..nX divided by 1X (the runner's `centre`).
     pub ratios: Vec<Vec<f64>>,
+    /// The runs' warnings, each once (e.g. a drive over the force budget).
+    pub warnings: Vec<String>,
 }
 
 impl HarmonicCurve {
@@ -258,12 +320,18 @@ impl HarmonicCurve {
     }
 }
 
-/// One step of the scenario at `freq_hz` on the model with `values`, run to its report.
+/// A run that failed on the twin (not the user's input).
+fn failed(why: String) -> CalibrationError {
+    CalibrationError::Run(Box::new(crate::scenario::run::RunError::plant_failed(why)))
+}
+
+/// One step of the scenario at `freq_hz` on the model with `values`, run to its report: the
+/// centre's ratios and the run's warnings.
 fn one_step(
     h: &HarmonicTargets,
     values: &[NamedValue],
     freq_hz: f64,
-) -> Result<Vec<f64>, CalibrationError> {
+) -> Result<(Vec<f64>, Vec<String>), CalibrationError> {
     let mut sc = h.scenario.clone();
     if let Excitation::SteppedSine(spec) = &mut sc.scenario.excitation {
         spec.freq_from_hz = freq_hz;
@@ -285,10 +353,20 @@ fn one_step(
         ControlFlow::Continue(())
     })
     .map_err(Box::new)?;
-    match report.results {
-        Results::SteppedSine { steps } if steps.len() == 1 => Ok(steps[0].centre.clone()),
-        _ => unreachable!("a one-step stepped sine reports one step"),
+    let centre = match report.results {
+        Results::SteppedSine { steps } if steps.len() == 1 => steps[0].centre.clone(),
+        _ => {
+            return Err(failed(format!(
+                "the {freq_hz} Hz step reported no result (the run ended early)"
+            )));
+        }
+    };
+    if centre.iter().any(|r| !r.is_finite()) {
+        return Err(failed(format!(
+            "the {freq_hz} Hz step read a non-finite harmonic ratio: {centre:?}"
+        )));
     }
+    Ok((centre, report.warnings))
 }
 
 /// The twin's harmonic curve with `values` in place of the model file's numbers: every step
@@ -297,14 +375,23 @@ pub fn harmonic_curve(
     h: &HarmonicTargets,
     values: &[NamedValue],
 ) -> Result<HarmonicCurve, CalibrationError> {
-    let ratios = h
+    // Every step's outcome, then the lowest frequency's error: the same on any thread count.
+    let steps: Vec<_> = h
         .freqs_hz
         .par_iter()
         .map(|&f| one_step(h, values, f))
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect();
+    let mut ratios = Vec::with_capacity(steps.len());
+    let mut warnings = std::collections::BTreeSet::new();
+    for step in steps {
+        let (r, w) = step?;
+        ratios.push(r);
+        warnings.extend(w);
+    }
     Ok(HarmonicCurve {
         freq_hz: h.freqs_hz.clone(),
         ratios,
+        warnings: warnings.into_iter().collect(),
     })
 }
 

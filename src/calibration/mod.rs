@@ -6,7 +6,7 @@
 //! model file written with its provenance.
 //!
 //! The harmonic stage ([`harmonic`], `stage = "harmonic"` in its targets file) fits friction
-//! levels to a stepped sine's 3X/1X on the rapier twin (issue 14 item 2, the harmonic term).
+//! levels to a stepped sine's nX/1X on the rapier twin (issue 14 item 2, the harmonic term).
 //!
 //! Owns: [`targets`] (the targets file), [`objective`] (model → paired residuals), [`lsq`] (the
 //! bounded Levenberg–Marquardt), [`result`] (the result types), [`statistics`] (the Jacobian's
@@ -15,8 +15,9 @@
 //!
 //! May use: [`crate::model`] (named parameters), [`crate::sim`] (the linear model's builder),
 //! [`crate::linear`], [`crate::report`] (atomic writes); the harmonic stage [`crate::scenario`]
-//! and [`crate::job`] (the stepped-sine runs). Deterministic: one thread, a fixed
-//! order of evaluations and deterministic starts, so the same command gives the same file.
+//! and [`crate::job`] (the stepped-sine runs). Deterministic: a fixed order of evaluations and
+//! deterministic starts (the modal stage on one thread; the harmonic stage's runs in parallel,
+//! each independent and collected in order), so the same command gives the same file.
 
 pub mod harmonic;
 pub mod lsq;
@@ -130,10 +131,21 @@ impl AnyTargets {
         let stage = toml::from_str::<toml::Table>(&text)
             .ok()
             .and_then(|t| t.get("stage").and_then(|v| v.as_str().map(str::to_owned)));
-        if stage.as_deref() == Some("harmonic") {
-            return Ok(Self::Harmonic(Box::new(HarmonicTargets::parse(
-                path, &text,
-            )?)));
+        match stage.as_deref() {
+            Some("harmonic") => {
+                return Ok(Self::Harmonic(Box::new(HarmonicTargets::parse(
+                    path, &text,
+                )?)));
+            }
+            Some(other) => {
+                return Err(CalibrationError::Toml {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "stage = {other:?}: expected \"harmonic\" (the modal stage's file has no stage key)"
+                    ),
+                });
+            }
+            None => {}
         }
         Ok(Self::Modal(Box::new(Targets::parse(path, &text)?)))
     }

@@ -113,15 +113,17 @@ pub fn harmonic_calibrated_text(
     }
     s += &format!("{HARMONIC_END}\n");
     // After the modal block, when there is one: that block stays the file's first lines.
+    // After the line that ends the modal block (at a char boundary whatever that line holds;
+    // a block that ends the file gets its newline first).
     Ok(match body.find(END) {
         Some(b) => {
-            let cut = b + END.len() + 1;
-            format!(
-                "{}{}{}",
-                &body[..cut.min(body.len())],
-                s,
-                &body[cut.min(body.len())..]
-            )
+            let cut = body[b..].find('\n').map_or(body.len(), |i| b + i + 1);
+            let sep = if body[..cut].ends_with('\n') {
+                ""
+            } else {
+                "\n"
+            };
+            format!("{}{sep}{s}{}", &body[..cut], &body[cut..])
         }
         None => format!("{s}{body}"),
     })

@@ -1,7 +1,8 @@
-//! `deltatwin calibrate TARGETS.toml [--out FILE]`: model updating of the compliant twin to the
-//! thesis EMA on the linear model (issue 14, modal part); prints each target's residual, the
-//! parameters (bounds hit flagged), the Jacobian's singular values and the parameter
-//! covariance, and writes the calibrated model file atomically with its provenance.
+//! `deltatwin calibrate TARGETS.toml [--out FILE]`: model updating of the compliant twin (issue
+//! 14 item 2). The modal stage fits the thesis EMA on the linear model; a file with `stage =
+//! "harmonic"` fits friction levels to a stepped sine's harmonics on the rapier twin. Either
+//! prints each target's residual, the parameters (bounds hit flagged) and the Jacobian's singular
+//! values, and writes the calibrated model file atomically with its provenance.
 
 use super::{CliError, CliResult, emit};
 use clap::Args;
@@ -52,14 +53,15 @@ pub fn run(a: CalibrateArgs) -> CliResult {
     }
 }
 
-/// `--out`, or `<model>.calibrated.toml` beside the model.
-fn out_path(a: &CalibrateArgs, model_path: &Path) -> PathBuf {
+/// `--out`, or `<model>.<suffix>.toml` beside the model (`calibrated` for the modal stage,
+/// `harmonic` for the harmonic one: a default run of one stage never overwrites the other's).
+fn out_path(a: &CalibrateArgs, model_path: &Path, suffix: &str) -> PathBuf {
     a.out.clone().unwrap_or_else(|| {
         let stem = model_path
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_else(|| "model".into());
-        model_path.with_file_name(format!("{stem}.calibrated.toml"))
+        model_path.with_file_name(format!("{stem}.{suffix}.toml"))
     })
 }
 
@@ -77,7 +79,7 @@ fn run_modal(a: &CalibrateArgs, targets: &Targets) -> CliResult {
     let cal = calibrate_observed(targets, &|d, t| shown.report(d, t));
     shown.finish();
     let cal = cal.map_err(CliError::from_fault)?;
-    let out = out_path(a, &targets.model_path);
+    let out = out_path(a, &targets.model_path, "calibrated");
     let urdf = urdf_for(&out, &targets.model_path);
     let text = calibrated_text(targets, &cal, &command(a), urdf.as_deref())
         .map_err(CliError::from_fault)?;
@@ -91,16 +93,15 @@ fn run_harmonic(a: &CalibrateArgs, h: &HarmonicTargets) -> CliResult {
     let cal = calibrate_harmonic(h, &|start, k| {
         if !quiet {
             eprintln!(
-                "harmonic stage: start {} of {}, curve {k} ({} stepped-sine runs) after {:.0} s",
-                start + 1,
-                h.file.starts,
+                "harmonic stage: start {start} (0 to {}), curve {k} ({} stepped-sine runs) after {:.0} s",
+                h.file.starts - 1,
                 h.freqs_hz.len(),
                 started.elapsed().as_secs_f64()
             );
         }
     })
     .map_err(CliError::from_fault)?;
-    let out = out_path(a, &h.model_path);
+    let out = out_path(a, &h.model_path, "harmonic");
     let urdf = urdf_for(&out, &h.model_path);
     let text = harmonic_calibrated_text(h, &cal, &command(a), urdf.as_deref())
         .map_err(CliError::from_fault)?;
@@ -150,7 +151,10 @@ fn human_harmonic(c: &HarmonicCalibration, out: &Path) -> String {
     s += &parameter_lines(&c.parameters);
     s += "singular values of the Jacobian d r / d ln p, with their right singular vectors:\n";
     s += &singular_lines(&c.singular_values, &c.singular_vectors, &c.parameters);
-    s += "the curve, nX/1X of the targets' orders (before → after):\n";
+    for w in &c.after.warnings {
+        s += &format!("warning (the runs at the fitted values): {w}\n");
+    }
+    s += "the curve, nX/1X of the targets' orders (the model file's values → the fitted ones):\n";
     let orders: std::collections::BTreeSet<usize> = c.targets.iter().map(|r| r.order).collect();
     for (k, f) in c.before.freq_hz.iter().enumerate() {
         let cells: Vec<String> = orders

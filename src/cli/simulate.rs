@@ -57,9 +57,9 @@ pub struct EmaArgs {
     /// PGS iterations of the solver (default: the twin's default).
     #[arg(long)]
     pub pgs_iterations: Option<usize>,
-    /// Peak force of each hammer hit (a 0.5 ms half-sine), N. A friction-damped mode depends
-    /// on it: the cardans' Dahl elements see more of their pre-sliding range the harder the
-    /// hit, so two levels tell the micro-damping from the sliding part (issue 14).
+    /// Peak force of each hammer hit (a 0.5 ms half-sine), N. A friction-held mode depends on
+    /// it: the harder the hit, the further the cardans' Dahl elements reach into their
+    /// pre-sliding range and the lower the platform's pitch (README, "The cardans' damping law").
     #[arg(long, default_value_t = 200.0)]
     pub peak_force_n: f64,
     /// Highest model order (denominator degree) of the pole fit (default: 44 poly-reference,

@@ -2,7 +2,7 @@
 //! twin): its curve is the stepped sine's own reading, the same bits on any thread count; its
 //! targets file's refusals name the key; its fit is reproducible.
 
-use crate::common::repo_path;
+use crate::common::{repo_path, run_deltatwin};
 use deltatwin::calibration::harmonic::harmonic_curve;
 use deltatwin::calibration::{AnyTargets, HarmonicTargets};
 use deltatwin::scenario::run::{self, Results, RunOptions};
@@ -170,4 +170,145 @@ fn the_harmonic_fit_is_reproducible_and_descends() {
         cost(&a.targets, true)
     );
     assert!(cost(&a.targets, true) < cost(&a.targets, false));
+}
+
+/// A scenario that cannot measure the fitted friction, or that sets a fitted key itself, is
+/// refused naming it before any run; so is a `stage` that is not "harmonic".
+#[test]
+fn a_scenario_that_cannot_measure_the_friction_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = std::fs::read_to_string(repo_path("calibration/harmonic_x_1.toml")).unwrap();
+    let targets = std::fs::read_to_string(repo_path("calibration/harmonic.toml")).unwrap();
+    let model = format!("\"{}/", repo_path("models").display());
+    let model_line = "model = \"../models/delta_shaker.toml\"\n";
+    let rigid = format!("{model_line}\n[machine.overrides]\nrigid = true\n");
+    let cases = [
+        (
+            "[machine]\n",
+            "[machine]\nplant = \"linear\"\n",
+            "machine.plant",
+        ),
+        (model_line, rigid.as_str(), "rigid"),
+        (
+            "[excitation]\n",
+            "[machine.parameters]\n\"compliance.servo.coulomb_friction_n\" = 60.0\n\n[excitation]\n",
+            "parameter[1] (compliance.servo.coulomb_friction_n)",
+        ),
+    ];
+    for (k, (from, to, key)) in cases.iter().enumerate() {
+        let sc = scenario
+            .replacen(from, to, 1)
+            .replace("\"../models/", &model);
+        let sc_path = dir.path().join(format!("sc{k}.toml"));
+        std::fs::write(&sc_path, &sc).unwrap();
+        let t = targets.replace("\"../models/", &model).replace(
+            "\"harmonic_x_1.toml\"",
+            &format!("{:?}", sc_path.display().to_string()),
+        );
+        let t_path = dir.path().join(format!("t{k}.toml"));
+        std::fs::write(&t_path, t).unwrap();
+        let out = run_deltatwin(&[
+            "calibrate",
+            t_path.to_str().unwrap(),
+            "--out",
+            "/nonexistent/x.toml",
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "case {k}: {err}");
+        assert!(err.contains(key), "case {k}: {key} not named in: {err}");
+    }
+    let t_path = dir.path().join("stage.toml");
+    std::fs::write(
+        &t_path,
+        targets.replacen("stage = \"harmonic\"", "stage = \"modal\"", 1),
+    )
+    .unwrap();
+    let out = run_deltatwin(&["calibrate", t_path.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("stage = \"modal\""), "{err}");
+}
+
+/// The harmonic stage's file keeps the modal stage's provenance block first, puts its own after
+/// it, and replaces its own on a re-run (the same text twice).
+#[test]
+fn the_harmonic_provenance_follows_the_modal_block_and_replaces_itself() {
+    use deltatwin::calibration::harmonic::{HarmonicCalibration, HarmonicCurve, HarmonicRow};
+    use deltatwin::calibration::{FittedParameter, harmonic_calibrated_text};
+    let dir = tempfile::tempdir().unwrap();
+    for f in ["delta_shaker.toml", "delta_shaker.urdf"] {
+        std::fs::copy(repo_path("models").join(f), dir.path().join(f)).unwrap();
+    }
+    let mut h = shipped();
+    h.model_path = dir.path().join("delta_shaker.toml");
+    let curve = HarmonicCurve {
+        freq_hz: vec![27.0],
+        ratios: vec![vec![1.0, 0.0, 0.5, 0.0]],
+        warnings: vec![],
+    };
+    let cal = HarmonicCalibration {
+        targets_path: h.path.clone(),
+        model_path: h.model_path.clone(),
+        scenario_path: h.scenario.path.clone(),
+        source: "test".into(),
+        objective: 0.1,
+        best_start: 0,
+        starts: vec![],
+        iterations: 1,
+        evaluations: 3,
+        parameters: h
+            .file
+            .parameters
+            .iter()
+            .map(|p| FittedParameter {
+                key: p.key.clone(),
+                before: p.lower,
+                value: p.lower * 2.0,
+                lower: p.lower,
+                upper: p.upper,
+                at_bound: None,
+                rel_sd: 0.1,
+            })
+            .collect(),
+        targets: vec![HarmonicRow {
+            name: "t".into(),
+            order: 3,
+            at_hz: Some(27.0),
+            target: 0.76,
+            before: 0.04,
+            before_at_hz: 27.0,
+            after: 0.5,
+            after_at_hz: 27.0,
+            residual: (0.5f64 / 0.76).ln(),
+        }],
+        before: curve.clone(),
+        after: curve,
+        singular_values: vec![],
+        singular_vectors: vec![],
+    };
+    let first = harmonic_calibrated_text(&h, &cal, "cmd", None).unwrap();
+    let modal_end = first
+        .find("# --- end of calibration provenance ---")
+        .unwrap();
+    let harmonic_begin = first
+        .find("# --- harmonic calibration provenance ---")
+        .unwrap();
+    assert!(first.starts_with("# --- calibration provenance ---"));
+    assert!(harmonic_begin > modal_end);
+    std::fs::write(&h.model_path, &first).unwrap();
+    let second = harmonic_calibrated_text(&h, &cal, "cmd", None).unwrap();
+    assert_eq!(first, second, "a re-run stacked a second block");
+    assert_eq!(
+        second
+            .matches("# --- harmonic calibration provenance ---")
+            .count(),
+        1
+    );
+    // The fitted values are in the text, with their calibration comments, and it still loads.
+    assert!(
+        second.contains("outer_axis_friction_torque_nm = 0.6 "),
+        "{}",
+        &second[..2000]
+    );
+    deltatwin::model::Machine::load(&h.model_path).unwrap();
 }
