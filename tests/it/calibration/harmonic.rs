@@ -95,7 +95,9 @@ fn refused(edit: impl Fn(&str) -> String, key: &str) {
 /// Every bad entry of the harmonic targets file exits 2 naming the key, before any run.
 #[test]
 fn bad_harmonic_targets_are_refused_naming_the_key() {
-    // (the text replaced, its replacement, the key the refusal must name)
+    // (the text replaced, its replacement, the key the refusal must name). Each pattern is a
+    // key's own line, not a word a comment may hold first: an edit that misses the key would
+    // leave a valid file, and the test would run the whole fit (13 min) before failing.
     let cases = [
         (
             "duration_scale = 0.25",
@@ -119,8 +121,8 @@ fn bad_harmonic_targets_are_refused_naming_the_key() {
             "parameter[1].upper",
         ),
         (
-            "compliance.servo.coulomb_friction_n",
-            "compliance.servo.coulomb_friction",
+            "key = \"compliance.servo.coulomb_friction_n\"",
+            "key = \"compliance.servo.coulomb_friction\"",
             "compliance.servo.coulomb_friction",
         ),
         (
