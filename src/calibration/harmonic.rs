@@ -6,8 +6,8 @@
 //! Owns the harmonic targets file (`stage = "harmonic"`, e.g. `calibration/harmonic.toml`), the
 //! twin's harmonic curve at a set of parameter values ([`harmonic_curve`]: one stepped-sine run
 //! per frequency, in parallel) and the fit ([`calibrate_harmonic`]). May use [`crate::scenario`]
-//! (the stepped-sine runner, the same code as `deltatwin run`), [`crate::job`] (the scenario's
-//! machine with its parameters), [`crate::sim`] (the plant), [`crate::model`] and the modal
+//! (the stepped-sine runner, the same code as `deltatwin run`), [`crate::sim`] (the plant),
+//! [`crate::model`] (one machine per curve, from the model file read once) and the modal
 //! stage's solver, statistics and result types ([`super`]).
 //!
 //! Why one run per frequency: the runner simulates every step of a stepped sine from rest at
@@ -18,7 +18,7 @@
 
 use super::result::FittedParameter;
 use super::statistics::statistics;
-use super::targets::ParameterSpec;
+use super::targets::{ParameterSpec, bad, positive};
 use super::{CalibrationError, lsq};
 use crate::model::named::{ModelSource, NamedValue};
 use crate::scenario::run::{Results, RunOptions};
@@ -89,20 +89,6 @@ pub struct HarmonicTargets {
     pub freqs_hz: Vec<f64>,
 }
 
-fn bad(
-    path: &Path,
-    key: impl Into<String>,
-    found: f64,
-    expected: &'static str,
-) -> CalibrationError {
-    CalibrationError::Bad {
-        path: path.to_path_buf(),
-        key: key.into(),
-        found,
-        expected,
-    }
-}
-
 impl HarmonicTargets {
     /// Parse and check `text` (read from `path`), then load its scenario.
     pub fn parse(path: &Path, text: &str) -> Result<Self, CalibrationError> {
@@ -131,13 +117,7 @@ impl HarmonicTargets {
 
 /// Check every number of `f` against itself and its scenario; the step frequencies.
 fn check(path: &Path, f: &HarmonicFile, sc: &LoadedScenario) -> Result<Vec<f64>, CalibrationError> {
-    let positive = |key: String, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(bad(path, key, v, "finite and > 0"))
-        }
-    };
+    let positive = |key: String, v: f64| positive(path, key, v);
     if f.stage != "harmonic" {
         return Err(CalibrationError::Toml {
             path: path.to_path_buf(),
@@ -325,11 +305,11 @@ fn failed(why: String) -> CalibrationError {
     CalibrationError::Run(Box::new(crate::scenario::run::RunError::plant_failed(why)))
 }
 
-/// One step of the scenario at `freq_hz` on the model with `values`, run to its report: the
-/// centre's ratios and the run's warnings.
+/// One step of the scenario at `freq_hz` on `machine`, run to its report: the centre's ratios
+/// and the run's warnings.
 fn one_step(
     h: &HarmonicTargets,
-    values: &[NamedValue],
+    machine: &crate::model::Machine,
     freq_hz: f64,
 ) -> Result<(Vec<f64>, Vec<String>), CalibrationError> {
     let mut sc = h.scenario.clone();
@@ -337,14 +317,7 @@ fn one_step(
         spec.freq_from_hz = freq_hz;
         spec.freq_to_hz = freq_hz;
     }
-    for v in values {
-        sc.scenario
-            .machine
-            .parameters
-            .insert(v.key.clone(), v.value);
-    }
-    let machine = crate::job::scenario_machine(&sc)?;
-    let mut plant = crate::sim::scenario_plant(&machine, &sc).map_err(Box::new)?;
+    let mut plant = crate::sim::scenario_plant(machine, &sc).map_err(Box::new)?;
     let opts = RunOptions {
         out_dir: None,
         duration_scale: Some(h.file.duration_scale),
@@ -369,17 +342,32 @@ fn one_step(
     Ok((centre, report.warnings))
 }
 
-/// The twin's harmonic curve with `values` in place of the model file's numbers: every step
-/// from rest, the steps in parallel, collected in frequency order.
+/// The twin's harmonic curve on the model `source` (the targets' model, read once) with the
+/// scenario's `machine.parameters` and then `values` in place of its numbers: one machine for
+/// every step, each step from rest, the steps in parallel, collected in frequency order.
 pub fn harmonic_curve(
     h: &HarmonicTargets,
+    source: &ModelSource,
     values: &[NamedValue],
 ) -> Result<HarmonicCurve, CalibrationError> {
+    let scenario_values = h
+        .scenario
+        .scenario
+        .machine
+        .parameters
+        .iter()
+        .map(|(key, value)| NamedValue {
+            key: key.clone(),
+            value: *value,
+            comment: None,
+        });
+    let all: Vec<NamedValue> = scenario_values.chain(values.iter().cloned()).collect();
+    let machine = source.machine_with(&all)?;
     // Every step's outcome, then the lowest frequency's error: the same on any thread count.
     let steps: Vec<_> = h
         .freqs_hz
         .par_iter()
-        .map(|&f| one_step(h, values, f))
+        .map(|&f| one_step(h, &machine, f))
         .collect();
     let mut ratios = Vec::with_capacity(steps.len());
     let mut warnings = std::collections::BTreeSet::new();
@@ -444,11 +432,6 @@ pub struct HarmonicCalibration {
     pub singular_vectors: Vec<Vec<f64>>,
 }
 
-/// The named values for log-parameters `x`.
-fn named(specs: &[ParameterSpec], x: &[f64]) -> Vec<NamedValue> {
-    super::named(specs, x)
-}
-
 /// Fit the harmonic targets of `h` on the rapier twin from each start; the best start's
 /// result. `evaluated(start, curves)` is called after each curve (the CLI's progress).
 pub fn calibrate_harmonic(
@@ -463,7 +446,7 @@ pub fn calibrate_harmonic(
     let count = std::cell::Cell::new(0usize);
     let start = std::cell::Cell::new(0usize);
     let curve = |x: &[f64]| -> Result<HarmonicCurve, CalibrationError> {
-        let c = harmonic_curve(h, &named(&f.parameters, x))?;
+        let c = harmonic_curve(h, &source, &super::named(&f.parameters, x))?;
         count.set(count.get() + 1);
         evaluated(start.get(), count.get());
         Ok(c)

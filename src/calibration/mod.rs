@@ -15,7 +15,7 @@
 //!
 //! May use: [`crate::model`] (named parameters), [`crate::sim`] (the linear model's builder),
 //! [`crate::linear`], [`crate::report`] (atomic writes); the harmonic stage [`crate::scenario`]
-//! and [`crate::job`] (the stepped-sine runs). Deterministic: a fixed order of evaluations and
+//! (the stepped-sine runs). Deterministic: a fixed order of evaluations and
 //! deterministic starts (the modal stage on one thread; the harmonic stage's runs in parallel,
 //! each independent and collected in order), so the same command gives the same file.
 

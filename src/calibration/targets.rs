@@ -140,12 +140,26 @@ impl Targets {
     }
 }
 
-fn bad(path: &Path, key: String, found: f64, expected: &'static str) -> CalibrationError {
+pub(super) fn bad(
+    path: &Path,
+    key: impl Into<String>,
+    found: f64,
+    expected: &'static str,
+) -> CalibrationError {
     CalibrationError::Bad {
         path: path.to_path_buf(),
-        key,
+        key: key.into(),
         found,
         expected,
+    }
+}
+
+/// `v` must be finite and > 0, or the error names `key`.
+pub(super) fn positive(path: &Path, key: String, v: f64) -> Result<(), CalibrationError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(path, key, v, "finite and > 0"))
     }
 }
 
@@ -156,13 +170,7 @@ pub(super) fn check_parameters(
     parameters: &[ParameterSpec],
     (max, count): (usize, &'static str),
 ) -> Result<(), CalibrationError> {
-    let positive = |key: String, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(bad(path, key, v, "finite and > 0"))
-        }
-    };
+    let positive = |key: String, v: f64| positive(path, key, v);
     if parameters.is_empty() || parameters.len() > max {
         return Err(CalibrationError::Bad {
             path: path.to_path_buf(),
@@ -194,23 +202,17 @@ pub(super) fn check_parameters(
 }
 
 fn check(path: &Path, f: &TargetsFile) -> Result<(), CalibrationError> {
-    let positive = |key: String, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(bad(path, key, v, "finite and > 0"))
-        }
-    };
+    let positive = |key: String, v: f64| positive(path, key, v);
     positive("max_freq_hz".into(), f.max_freq_hz)?;
     positive("frequency_rel_sd".into(), f.frequency_rel_sd)?;
     if !(1..=64).contains(&f.starts) {
-        return Err(bad(path, "starts".into(), f.starts as f64, "1 to 64"));
+        return Err(bad(path, "starts", f.starts as f64, "1 to 64"));
     }
     check_parameters(path, &f.parameters, (32, "1 to 32 [[parameter]] entries"))?;
     if f.targets.is_empty() || f.targets.len() > 64 {
         return Err(bad(
             path,
-            "target".into(),
+            "target",
             f.targets.len() as f64,
             "1 to 64 [[target]] entries",
         ));

@@ -70,7 +70,7 @@ fn allowed(module: &str) -> &'static [&'static str] {
         "job" => &["scenario", "record", "report", "model"],
         "study" => &["limits", "job", "scenario", "report", "model"],
         "calibration" => &[
-            "limits", "linear", "model", "sim", "report", "thesis", "scenario", "job",
+            "limits", "linear", "model", "sim", "report", "thesis", "scenario",
         ],
         other => panic!("unknown module {other}"),
     }

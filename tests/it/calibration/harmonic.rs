@@ -8,6 +8,11 @@ use deltatwin::calibration::{AnyTargets, HarmonicTargets};
 use deltatwin::scenario::run::{self, Results, RunOptions};
 use deltatwin::scenario::{Excitation, LoadedScenario};
 
+/// The targets' model, read once (what `calibrate_harmonic` passes to the curve).
+fn source(h: &HarmonicTargets) -> deltatwin::model::named::ModelSource {
+    deltatwin::model::named::ModelSource::read(&h.model_path).unwrap()
+}
+
 fn shipped() -> HarmonicTargets {
     match AnyTargets::load(repo_path("calibration/harmonic.toml")).unwrap() {
         AnyTargets::Harmonic(h) => *h,
@@ -51,8 +56,8 @@ fn the_stage_reads_what_the_stepped_sine_reads() {
         .num_threads(1)
         .build()
         .unwrap();
-    let c2 = two.install(|| harmonic_curve(&h, &[]).unwrap());
-    let c1 = one.install(|| harmonic_curve(&h, &[]).unwrap());
+    let c2 = two.install(|| harmonic_curve(&h, &source(&h), &[]).unwrap());
+    let c1 = one.install(|| harmonic_curve(&h, &source(&h), &[]).unwrap());
     assert_eq!(c1, c2, "thread count changed the curve");
     let whole = stepped_sine(&h.scenario, [9.0, 27.0], h.file.duration_scale);
     assert_eq!(c2.ratios, whole, "the stage differs from the stepped sine");
@@ -74,13 +79,14 @@ fn the_curve_takes_the_parameters_given() {
     };
     let free = harmonic_curve(
         &h,
+        &source(&h),
         &[
             none("compliance.cardan.outer_axis_friction_torque_nm"),
             none("compliance.servo.coulomb_friction_n"),
         ],
     )
     .unwrap();
-    let shipped = harmonic_curve(&h, &[]).unwrap();
+    let shipped = harmonic_curve(&h, &source(&h), &[]).unwrap();
     println!(
         "3X/1X at 9 Hz: shipped {:.4}, friction-free {:.2e}",
         shipped.ratios[0][2], free.ratios[0][2]
