@@ -459,23 +459,10 @@ pub fn calibrate_harmonic(
         cost_tolerance: 1e-4,
         step_tolerance: 1e-3,
     };
-    let mut best: Option<(usize, lsq::LsqResult)> = None;
-    let mut starts = Vec::new();
-    for s in 0..f.starts {
+    let (best_start, fit, starts) = super::multi_start(f.starts, (&x_file, &lo, &hi), |s, x0| {
         start.set(s);
-        let x0 = super::start_point(s, &x_file, &lo, &hi);
-        let fit = lsq::solve(&r, |xp: &[f64], _: &[f64]| r(xp), &x0, &lo, &hi, &opts)?;
-        starts.push(super::StartRow {
-            start: x0.iter().map(|v| v.exp()).collect(),
-            cost: fit.cost,
-            iterations: fit.iterations,
-            evaluations: fit.evaluations,
-        });
-        if best.as_ref().is_none_or(|(_, b)| fit.cost < b.cost) {
-            best = Some((s, fit));
-        }
-    }
-    let (best_start, fit) = best.expect("at least one start");
+        lsq::solve(&r, |xp: &[f64], _: &[f64]| r(xp), x0, &lo, &hi, &opts)
+    })?;
     let before = curve(&x_file)?;
     let after = curve(&fit.x)?;
     let stats = statistics(&fit.jacobian, f.ratio_rel_sd);

@@ -242,6 +242,32 @@ fn start_point(s: usize, x_file: &[f64], lo: &[f64], hi: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// Solve from each deterministic start (`solve(s, x0)`) and keep the cheapest (the first of
+/// equal costs): the best start, its result and every start's row. Both stages search so.
+fn multi_start(
+    count: usize,
+    (x_file, lo, hi): (&[f64], &[f64], &[f64]),
+    mut solve: impl FnMut(usize, &[f64]) -> Result<lsq::LsqResult, CalibrationError>,
+) -> Result<(usize, lsq::LsqResult, Vec<StartRow>), CalibrationError> {
+    let mut best: Option<(usize, lsq::LsqResult)> = None;
+    let mut starts = Vec::new();
+    for s in 0..count {
+        let x0 = start_point(s, x_file, lo, hi);
+        let r = solve(s, &x0)?;
+        starts.push(StartRow {
+            start: x0.iter().map(|v| v.exp()).collect(),
+            cost: r.cost,
+            iterations: r.iterations,
+            evaluations: r.evaluations,
+        });
+        if best.as_ref().is_none_or(|(_, b)| r.cost < b.cost) {
+            best = Some((s, r));
+        }
+    }
+    let (s, r) = best.expect("at least one start (checked on load)");
+    Ok((s, r, starts))
+}
+
 /// Paired target rows for the values `x` (log).
 fn target_rows(
     source: &ModelSource,
@@ -311,23 +337,11 @@ pub fn calibrate_observed(
         ))
     };
     let opts = lsq::LsqOptions::default();
-    let mut best: Option<(usize, lsq::LsqResult)> = None;
-    let mut starts = Vec::new();
-    for s in 0..t.starts {
-        let x0 = start_point(s, &x_file, &lo, &hi);
-        let r = lsq::solve(&f, &fd, &x0, &lo, &hi, &opts)?;
-        starts.push(StartRow {
-            start: x0.iter().map(|v| v.exp()).collect(),
-            cost: r.cost,
-            iterations: r.iterations,
-            evaluations: r.evaluations,
-        });
-        if best.as_ref().is_none_or(|(_, b)| r.cost < b.cost) {
-            best = Some((s, r));
-        }
+    let (best_start, fit, starts) = multi_start(t.starts, (&x_file, &lo, &hi), |s, x0| {
+        let r = lsq::solve(&f, &fd, x0, &lo, &hi, &opts);
         start_done(s + 1, t.starts);
-    }
-    let (best_start, fit) = best.expect("at least one start");
+        r
+    })?;
     let stats = statistics(&fit.jacobian, t.frequency_rel_sd);
     let parameters = fitted(&t.parameters, &x_file, &fit.x, &lo, &hi, &stats.covariance);
     let (ms0, p0) = target_rows(&source, t, &x_file)?;

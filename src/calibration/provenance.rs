@@ -18,13 +18,13 @@ pub fn calibrated_text(
     command: &str,
     urdf: Option<&str>,
 ) -> Result<String, CalibrationError> {
-    let source = ModelSource::read(&targets.model_path)?;
-    let values = fitted_values(
-        &cal.parameters,
-        &targets.file.parameters,
-        &format!("{} (`{command}`)", cal.source),
-    );
-    let body = source.text_with(&values, urdf)?;
+    let from = format!("{} (`{command}`)", cal.source);
+    let body = fitted_text(
+        &targets.model_path,
+        (&cal.parameters, &targets.file.parameters),
+        &from,
+        urdf,
+    )?;
     Ok(format!(
         "{}{}",
         provenance(targets, cal, command),
@@ -32,13 +32,15 @@ pub fn calibrated_text(
     ))
 }
 
-/// The fitted values with their comments: `calibration: <from>[, at its … bound]; <why>`.
-fn fitted_values(
-    parameters: &[super::FittedParameter],
-    specs: &[super::ParameterSpec],
+/// The model file's text with the fitted values, each commented `calibration: <from>[, at its
+/// … bound]; <why>`.
+fn fitted_text(
+    model_path: &std::path::Path,
+    (parameters, specs): (&[super::FittedParameter], &[super::ParameterSpec]),
     from: &str,
-) -> Vec<NamedValue> {
-    parameters
+    urdf: Option<&str>,
+) -> Result<String, CalibrationError> {
+    let values: Vec<NamedValue> = parameters
         .iter()
         .zip(specs)
         .map(|(p, spec)| NamedValue {
@@ -51,7 +53,8 @@ fn fitted_values(
                 spec.why
             )),
         })
-        .collect()
+        .collect();
+    Ok(ModelSource::read(model_path)?.text_with(&values, urdf)?)
 }
 
 const BEGIN: &str = "# --- calibration provenance ---";
@@ -80,14 +83,14 @@ pub fn harmonic_calibrated_text(
     command: &str,
     urdf: Option<&str>,
 ) -> Result<String, CalibrationError> {
-    let source = ModelSource::read(&targets.model_path)?;
-    let values = fitted_values(
-        &cal.parameters,
-        &targets.file.parameters,
-        &format!("{} (`{command}`, the rapier twin)", cal.source),
-    );
+    let from = format!("{} (`{command}`, the rapier twin)", cal.source);
     let body = strip_provenance(
-        &source.text_with(&values, urdf)?,
+        &fitted_text(
+            &targets.model_path,
+            (&cal.parameters, &targets.file.parameters),
+            &from,
+            urdf,
+        )?,
         (HARMONIC_BEGIN, HARMONIC_END),
     );
     let mut s = format!("{HARMONIC_BEGIN}\n# command: {command}\n");
